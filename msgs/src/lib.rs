@@ -1,0 +1,77 @@
+//! braco's message types, their typed topic names, and the codecs that put them on the wire.
+//!
+//! The types mirror the ROS messages a student knows (`sensor_msgs/JointState`,
+//! `std_msgs/Float64`, `geometry_msgs/Pose`, `control_msgs/JointControllerState`, …), with
+//! SI units, radians and `f64` throughout. Every `stamp` is **simulated time in seconds**
+//! (the simulator owns the clock).
+//!
+//! **World frame**: right-handed, z up, gravity along −z, origin at the robot's root link.
+//! Quaternions are `[x, y, z, w]`, as in ROS.
+//!
+//! # Wire formats
+//! - [`Format::Postcard`]: the default for Rust publishers, tagged with the Zenoh encoding
+//!   `application/postcard` and the message type's name as its schema (`…;JointState`).
+//!   `msgs/python/braco_msgs.py` reads and writes it byte for byte.
+//! - [`Format::Json`]: `application/json`; what a five-line Python script sends. Every
+//!   decoder accepts it, and untagged text that parses as JSON; a [`Float64`] also takes a
+//!   bare number (`0.5`).
+//!
+//! This crate knows nothing of Zenoh: encodings are passed in as strings, so it can be used
+//! (and tested) anywhere.
+//!
+//! ```
+//! use braco_msgs::{Float64, Format, Message};
+//! let bytes = Float64 { data: 0.5 }.encode(Format::Postcard);
+//! assert_eq!(Float64::decode(&bytes, Some("application/postcard;Float64")).unwrap().data, 0.5);
+//! assert_eq!(Float64::decode(b"0.5", None).unwrap().data, 0.5);
+//! ```
+
+mod codec;
+mod name;
+mod types;
+
+pub mod registry;
+
+pub use codec::{DecodeError, Format, Message, JSON_ENCODING, POSTCARD_ENCODING};
+pub use name::{NameError, Service, Topic};
+pub use types::*;
+
+/// The topics and services of the architecture, relative to a robot's namespace.
+///
+/// A node resolves them against its namespace (`arm_model/joint_states`); nobody formats a
+/// key by hand.
+pub mod topics {
+    use crate::*;
+
+    /// Every joint's state, at the joint_state_controller's `publish_rate`.
+    pub const JOINT_STATES: Topic<JointState> = Topic::fixed("joint_states");
+    /// The hardware interface's joint state, every physics step (simulator → controllers).
+    pub const HARDWARE_STATE: Topic<JointState> = Topic::fixed("hardware/state");
+    /// Efforts to apply (controllers → simulator).
+    pub const HARDWARE_EFFORT: Topic<JointEfforts> = Topic::fixed("hardware/effort");
+    /// Every link's pose in the world frame.
+    pub const TF: Topic<LinkPoses> = Topic::fixed("tf");
+    /// Simulated time.
+    pub const CLOCK: Topic<Clock> = Topic::fixed("clock");
+    /// Joint-space goals for the FK node.
+    pub const FK_GOAL: Topic<JointGoal> = Topic::fixed("fk/goal");
+    /// Results of FK goals.
+    pub const FK_RESULT: Topic<MotionResult> = Topic::fixed("fk/result");
+    /// Task-space goals for the IK node.
+    pub const IK_GOAL: Topic<PoseGoal> = Topic::fixed("ik/goal");
+    /// Results of IK goals.
+    pub const IK_RESULT: Topic<MotionResult> = Topic::fixed("ik/result");
+    /// The end effector's pose, from FK of the joint states.
+    pub const EE_POSE: Topic<PoseStamped> = Topic::fixed("ee_pose");
+    /// Log lines and reports of bad input, from every node (ROS's `/rosout`).
+    pub const ROSOUT: Topic<Log> = Topic::fixed("rosout");
+
+    /// `<controller>/command`: a controller's setpoint.
+    pub fn controller_command(controller: &str) -> Result<Topic<Float64>, NameError> {
+        Topic::under(controller, "command")
+    }
+    /// `<controller>/state`: a controller's state.
+    pub fn controller_state(controller: &str) -> Result<Topic<JointControllerState>, NameError> {
+        Topic::under(controller, "state")
+    }
+}

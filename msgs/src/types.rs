@@ -1,0 +1,355 @@
+//! The message types. Field order is wire order (postcard): append, never reorder.
+//!
+//! Only serde features that postcard supports are used here: no `skip_serializing_if`,
+//! no `flatten`, no untagged enums. `#[serde(default)]` fields may be left out of JSON.
+
+use serde::{Deserialize, Serialize};
+
+macro_rules! message {
+    ($($t:ident),* $(,)?) => {
+        $(impl crate::Message for $t { const TYPE: &'static str = stringify!($t); })*
+        /// The name of every message type, as used for the schema and `--type`.
+        pub const MESSAGE_TYPES: &[&str] = &["Float64", $(stringify!($t)),*];
+    };
+}
+
+
+/// `std_msgs/Float64`: one number; the command of a position, velocity or effort controller.
+///
+/// As JSON it is `{"data": 0.5}` or the bare number `0.5`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Float64 {
+    /// The value, in the unit of what it commands (rad, rad/s, m, N·m or N).
+    pub data: f64,
+}
+
+/// `sensor_msgs/JointState`: the state of a set of joints, in matching order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct JointState {
+    /// s, simulated time of the measurement.
+    #[serde(default)]
+    pub stamp: f64,
+    /// Joint names, as in the URDF.
+    pub name: Vec<String>,
+    /// rad (revolute, continuous) or m (prismatic), child relative to parent.
+    #[serde(default)]
+    pub position: Vec<f64>,
+    /// rad/s or m/s. Empty when not measured.
+    #[serde(default)]
+    pub velocity: Vec<f64>,
+    /// N·m or N, the effort applied. Empty when not measured.
+    #[serde(default)]
+    pub effort: Vec<f64>,
+}
+
+/// Efforts to apply to joints (controllers → simulator): the effort interface.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct JointEfforts {
+    /// s, simulated time of the state these efforts answer.
+    #[serde(default)]
+    pub stamp: f64,
+    /// Physics step these efforts answer (lockstep counts on it); 0 when free-running.
+    #[serde(default)]
+    pub step: u64,
+    /// Joint names, as in the URDF.
+    pub name: Vec<String>,
+    /// N·m (revolute) or N (prismatic), along the joint axis.
+    pub effort: Vec<f64>,
+}
+
+/// `control_msgs/JointControllerState`: what a PID joint controller is doing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct JointControllerState {
+    /// s, simulated time.
+    pub stamp: f64,
+    /// The controlled joint.
+    pub joint: String,
+    /// Setpoint: rad, m, rad/s or m/s (by controller type).
+    pub set_point: f64,
+    /// Measured value, same unit as `set_point`.
+    pub process_value: f64,
+    /// Time derivative of `process_value`.
+    pub process_value_dot: f64,
+    /// `set_point − process_value` (shortest angle for continuous joints).
+    pub error: f64,
+    /// s, time since the previous update.
+    pub time_step: f64,
+    /// N·m or N, the effort commanded (after saturation).
+    pub command: f64,
+    /// Proportional gain.
+    pub p: f64,
+    /// Integral gain.
+    pub i: f64,
+    /// Derivative gain.
+    pub d: f64,
+    /// Integral clamp (N·m or N).
+    pub i_clamp: f64,
+    /// Whether the integral is clamped by anti-windup.
+    pub antiwindup: bool,
+}
+
+/// `geometry_msgs/Point`: m, in the frame of its container.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Point {
+    /// m.
+    pub x: f64,
+    /// m.
+    pub y: f64,
+    /// m.
+    pub z: f64,
+}
+
+/// `geometry_msgs/Quaternion`: a unit quaternion, `[x, y, z, w]` order as in ROS.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Quaternion {
+    /// Vector part, x.
+    pub x: f64,
+    /// Vector part, y.
+    pub y: f64,
+    /// Vector part, z.
+    pub z: f64,
+    /// Scalar part.
+    pub w: f64,
+}
+
+impl Default for Quaternion {
+    fn default() -> Self {
+        Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 }
+    }
+}
+
+/// `geometry_msgs/Pose`: a position and an orientation, of a frame in its parent frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Pose {
+    /// m.
+    pub position: Point,
+    /// Rotation from the child frame to the parent frame.
+    pub orientation: Quaternion,
+}
+
+/// `geometry_msgs/PoseStamped`: a pose in a named frame at a time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PoseStamped {
+    /// s, simulated time.
+    pub stamp: f64,
+    /// The frame the pose is in (`world` or a link name).
+    pub frame_id: String,
+    /// The link this pose is of.
+    pub child_frame_id: String,
+    /// Pose of `child_frame_id` in `frame_id`.
+    pub pose: Pose,
+}
+
+/// Every link's pose in the world frame (what `/tf` carries in ROS, flattened).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct LinkPoses {
+    /// s, simulated time.
+    pub stamp: f64,
+    /// Link names, as in the URDF.
+    pub name: Vec<String>,
+    /// Pose of each link's frame in the world frame.
+    pub pose: Vec<Pose>,
+}
+
+/// `rosgraph_msgs/Clock`: simulated time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Clock {
+    /// s, simulated time since the start (or the last reset).
+    pub clock: f64,
+    /// Physics steps since the start (or the last reset).
+    pub step: u64,
+}
+
+/// A joint-space goal for the FK node: move these joints to these positions.
+///
+/// JSON: `{"position": [0.5, 0.2, -0.3]}`; `name` may be left out (then the chain's
+/// joints, root to tip).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct JointGoal {
+    /// Chosen by the sender; echoed in the result.
+    #[serde(default)]
+    pub id: String,
+    /// Joint names; empty means the chain's movable joints, root to tip.
+    #[serde(default)]
+    pub name: Vec<String>,
+    /// rad or m, one per joint.
+    pub position: Vec<f64>,
+    /// s, time to take for the move (a trajectory); none means a step command.
+    #[serde(default)]
+    pub duration: Option<f64>,
+}
+
+/// A task-space goal for the IK node.
+///
+/// JSON: `{"position": [1.0, 0.5, 1.2]}`, optionally with `"orientation": [x, y, z, w]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PoseGoal {
+    /// Chosen by the sender; echoed in the result.
+    #[serde(default)]
+    pub id: String,
+    /// m, target position of the tip link, world frame.
+    pub position: [f64; 3],
+    /// Target orientation `[x, y, z, w]`, world frame; none means position only.
+    #[serde(default)]
+    pub orientation: Option<[f64; 4]>,
+    /// Tip link; none means the robot's end effector.
+    #[serde(default)]
+    pub tip: Option<String>,
+    /// Preferred IK branch (for example `front_up`); none means nearest to the current joints.
+    #[serde(default)]
+    pub branch: Option<String>,
+    /// Move along a straight line in task space (IK per waypoint) instead of in joint space.
+    #[serde(default)]
+    pub cartesian: bool,
+    /// s, time to take for the move; none means a step command.
+    #[serde(default)]
+    pub duration: Option<f64>,
+}
+
+/// How a motion goal ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionStatus {
+    /// The arm reached the goal within tolerance.
+    #[default]
+    Succeeded,
+    /// The goal was invalid (wrong joints, NaN, outside limits, unreachable); nothing moved.
+    Rejected,
+    /// The arm moved but did not settle within tolerance before the timeout.
+    TimedOut,
+    /// Replaced by a newer goal before it finished.
+    Preempted,
+}
+
+/// The result of an FK or IK goal.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct MotionResult {
+    /// s, simulated time when the goal ended.
+    pub stamp: f64,
+    /// The goal's `id`.
+    pub id: String,
+    /// How it ended.
+    pub status: MotionStatus,
+    /// Why, in words (empty on success).
+    pub message: String,
+    /// Joint names, root to tip.
+    pub name: Vec<String>,
+    /// rad or m, the joint positions commanded.
+    pub commanded: Vec<f64>,
+    /// rad or m, the joint positions measured at the end.
+    pub measured: Vec<f64>,
+    /// Tip pose that FK predicts for `commanded`, world frame.
+    pub predicted: Pose,
+    /// Tip pose that FK gives for `measured`, world frame.
+    pub reached: Pose,
+    /// m, distance between the predicted (or target) and reached tip positions.
+    pub position_error: f64,
+    /// s, simulated time from the goal to settling.
+    pub time_to_settle: f64,
+    /// IK only: every solution found, each checked by FK (rad or m, root to tip).
+    pub solutions: Vec<Vec<f64>>,
+}
+
+/// `trajectory_msgs/JointTrajectoryPoint`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct JointTrajectoryPoint {
+    /// rad or m, one per joint.
+    pub positions: Vec<f64>,
+    /// rad/s or m/s; empty to let the controller choose.
+    #[serde(default)]
+    pub velocities: Vec<f64>,
+    /// rad/s² or m/s²; empty to let the controller choose.
+    #[serde(default)]
+    pub accelerations: Vec<f64>,
+    /// N·m or N; usually empty.
+    #[serde(default)]
+    pub effort: Vec<f64>,
+    /// s, from the trajectory's start.
+    pub time_from_start: f64,
+}
+
+/// `trajectory_msgs/JointTrajectory`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct JointTrajectory {
+    /// s, simulated time to start at; 0 means now.
+    #[serde(default)]
+    pub stamp: f64,
+    /// Joint names.
+    pub joint_names: Vec<String>,
+    /// The points, with increasing `time_from_start`.
+    pub points: Vec<JointTrajectoryPoint>,
+}
+
+/// Severity of a [`Log`] line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum LogLevel {
+    /// Detail for debugging.
+    Debug,
+    /// Normal operation.
+    #[default]
+    Info,
+    /// Something was wrong and was dropped or corrected; the node goes on.
+    Warn,
+    /// Something failed.
+    Error,
+}
+
+/// `rosgraph_msgs/Log`: a line from a node; bad input is reported this way.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Log {
+    /// s, simulated time (0 when the node does not know it).
+    pub stamp: f64,
+    /// Severity.
+    pub level: LogLevel,
+    /// The node that wrote it.
+    pub node: String,
+    /// The key it concerns (empty when none).
+    pub key: String,
+    /// What happened, and what to do.
+    pub msg: String,
+}
+
+impl crate::Message for Float64 {
+    const TYPE: &'static str = "Float64";
+    fn from_json(value: serde_json::Value) -> Result<Self, serde_json::Error> {
+        match value {
+            serde_json::Value::Number(n) => Ok(Float64 { data: n.as_f64().unwrap_or(f64::NAN) }),
+            other => serde_json::from_value(other),
+        }
+    }
+}
+
+message!(
+    JointState,
+    JointEfforts,
+    JointControllerState,
+    Point,
+    Quaternion,
+    Pose,
+    PoseStamped,
+    LinkPoses,
+    Clock,
+    JointGoal,
+    PoseGoal,
+    MotionResult,
+    JointTrajectoryPoint,
+    JointTrajectory,
+    Log,
+);
