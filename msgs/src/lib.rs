@@ -33,7 +33,7 @@ mod types;
 pub mod registry;
 
 pub use codec::{DecodeError, Format, Message, JSON_ENCODING, POSTCARD_ENCODING};
-pub use name::{NameError, Service, Topic};
+pub use name::{validate as validate_name, NameError, Service, Topic, RESERVED_CHUNK};
 pub use types::*;
 
 /// The topics and services of the architecture, relative to a robot's namespace.

@@ -1,0 +1,144 @@
+//! Typed publishers and subscribers.
+
+use std::marker::PhantomData;
+
+use braco_msgs::{Message, Topic};
+use zenoh::{
+    handlers::{FifoChannel, FifoChannelHandler, RingChannel, RingChannelHandler},
+    liveliness::LivelinessToken,
+    sample::Sample,
+};
+
+use crate::{graph::Entity, Error, Node};
+
+/// A publisher of one message type on one key.
+pub struct Publisher<T> {
+    publisher: zenoh::pubsub::Publisher<'static>,
+    format: braco_msgs::Format,
+    key: String,
+    _token: LivelinessToken,
+    _type: PhantomData<fn(T)>,
+}
+
+impl<T: Message> Publisher<T> {
+    /// Publishes a message, in the node's format.
+    pub async fn put(&self, msg: &T) -> Result<(), Error> {
+        self.publisher.put(msg.encode(self.format)).await.map_err(|e| Error::zenoh(&self.key, e))
+    }
+
+    /// The full key it publishes on.
+    pub fn key(&self) -> &str {
+        &self.key
+    }
+}
+
+/// What a subscriber keeps when messages come faster than it reads them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Queue {
+    /// Keep the newest `n`, drop the oldest: for states (only the latest matters).
+    KeepLast(usize),
+    /// Keep all, up to `n`; when full, the sender waits (back-pressure): for commands and
+    /// goals, which must never be dropped silently.
+    Fifo(usize),
+}
+
+enum Handler {
+    Ring(zenoh::pubsub::Subscriber<RingChannelHandler<Sample>>),
+    Fifo(zenoh::pubsub::Subscriber<FifoChannelHandler<Sample>>),
+}
+
+/// A subscriber that yields decoded messages; what does not decode is reported and skipped.
+pub struct Subscriber<T> {
+    node: Node,
+    key: String,
+    handler: Handler,
+    _token: LivelinessToken,
+    _type: PhantomData<fn() -> T>,
+}
+
+impl<T: Message> Subscriber<T> {
+    /// The next message that decodes. A payload that does not is reported on `rosout`
+    /// (with the key, the expected type and what was wrong) and skipped.
+    pub async fn recv(&mut self) -> Result<T, Error> {
+        loop {
+            let sample = match &self.handler {
+                Handler::Ring(h) => h.recv_async().await,
+                Handler::Fifo(h) => h.recv_async().await,
+            }
+            .map_err(|_| Error::Closed(self.key.clone()))?;
+            match decode_sample::<T>(&sample) {
+                Ok(msg) => return Ok(msg),
+                Err(e) => self.node.report_bad_input(sample.key_expr().as_str(), &e).await,
+            }
+        }
+    }
+
+    /// The next message, if one is waiting; never blocks. Bad payloads are reported and skipped.
+    pub async fn try_recv(&mut self) -> Result<Option<T>, Error> {
+        loop {
+            let sample = match &self.handler {
+                Handler::Ring(h) => h.try_recv(),
+                Handler::Fifo(h) => h.try_recv(),
+            }
+            .map_err(|_| Error::Closed(self.key.clone()))?;
+            let Some(sample) = sample else { return Ok(None) };
+            match decode_sample::<T>(&sample) {
+                Ok(msg) => return Ok(Some(msg)),
+                Err(e) => self.node.report_bad_input(sample.key_expr().as_str(), &e).await,
+            }
+        }
+    }
+
+    /// The full key it listens on.
+    pub fn key(&self) -> &str {
+        &self.key
+    }
+}
+
+/// Decodes a sample as `T`, naming its key in the error.
+pub(crate) fn decode_sample<T: Message>(sample: &Sample) -> Result<T, Error> {
+    let encoding = sample.encoding().to_string();
+    T::decode(&sample.payload().to_bytes(), Some(&encoding))
+        .map_err(|source| Error::Decode { key: sample.key_expr().to_string(), source })
+}
+
+impl Node {
+    /// A publisher on `topic`, in this node's namespace.
+    pub async fn publisher<T: Message>(&self, topic: &Topic<T>) -> Result<Publisher<T>, Error> {
+        let key = self.topic_key(topic)?;
+        let format = self.format();
+        let publisher = self
+            .session()
+            .declare_publisher(key.clone())
+            .encoding(format.encoding(T::TYPE))
+            .await
+            .map_err(|e| Error::zenoh(key.as_str(), e))?;
+        let token = self.declare_token(Entity::Publisher { type_name: T::TYPE.into(), topic: topic.name().into() }).await?;
+        Ok(Publisher { publisher, format, key: key.to_string(), _token: token, _type: PhantomData })
+    }
+
+    /// A subscriber to `topic`, in this node's namespace.
+    pub async fn subscriber<T: Message>(&self, topic: &Topic<T>, queue: Queue) -> Result<Subscriber<T>, Error> {
+        let key = self.topic_key(topic)?;
+        let builder = self.session().declare_subscriber(key.clone());
+        let map = |e| Error::zenoh(key.as_str(), e);
+        let handler = match queue {
+            Queue::KeepLast(n) => Handler::Ring(builder.with(RingChannel::new(n.max(1))).await.map_err(map)?),
+            Queue::Fifo(n) => Handler::Fifo(builder.with(FifoChannel::new(n.max(1))).await.map_err(map)?),
+        };
+        let token = self.declare_token(Entity::Subscriber { type_name: T::TYPE.into(), topic: topic.name().into() }).await?;
+        Ok(Subscriber {
+            node: self.clone(),
+            key: key.to_string(),
+            handler,
+            _token: token,
+            _type: PhantomData,
+        })
+    }
+
+    pub(crate) async fn declare_token(&self, entity: Entity) -> Result<LivelinessToken, Error> {
+        let key = self.token(&entity);
+        self.session().liveliness().declare_token(key.clone()).await.map_err(|e| Error::zenoh(key, e))
+    }
+}
+

@@ -1,0 +1,49 @@
+//! The connection flags every braco command takes.
+
+use std::path::PathBuf;
+
+use braco_runtime::{Mode, SessionConfig};
+
+/// How to join the Zenoh network.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct ConnectArgs {
+    /// Zenoh mode: `peer` (default; finds others by multicast) or `client` (through a router).
+    #[arg(long, env = "BRACO_MODE", value_parser = parse_mode)]
+    pub mode: Option<Mode>,
+    /// Endpoint to connect to, e.g. `tcp/192.168.0.10:7447` (repeatable).
+    #[arg(long, short = 'e', env = "BRACO_CONNECT", value_delimiter = ',')]
+    pub connect: Vec<String>,
+    /// Endpoint to listen on, e.g. `tcp/0.0.0.0:7448` (repeatable).
+    #[arg(long, short = 'l', env = "BRACO_LISTEN", value_delimiter = ',')]
+    pub listen: Vec<String>,
+    /// A Zenoh JSON5 configuration file (else `$ZENOH_CONFIG`, else Zenoh's defaults).
+    #[arg(long, short = 'c', env = "BRACO_ZENOH_CONFIG")]
+    pub config: Option<PathBuf>,
+    /// Do not look for peers by multicast (only the --connect endpoints).
+    #[arg(long, env = "BRACO_NO_MULTICAST")]
+    pub no_multicast: bool,
+}
+
+fn parse_mode(s: &str) -> Result<Mode, String> {
+    s.parse()
+}
+
+impl ConnectArgs {
+    /// The runtime's session configuration.
+    pub fn session_config(&self) -> SessionConfig {
+        SessionConfig {
+            config_file: self.config.clone(),
+            mode: self.mode,
+            connect: self.connect.clone(),
+            listen: self.listen.clone(),
+            no_multicast: self.no_multicast,
+        }
+    }
+
+    /// Opens the session, printing where it connects.
+    pub async fn open(&self) -> anyhow::Result<zenoh::Session> {
+        let session = self.session_config().open().await?;
+        tracing::debug!("zenoh session {} open", session.zid());
+        Ok(session)
+    }
+}

@@ -1,0 +1,68 @@
+//! The command line: one module per verb.
+
+mod connect;
+mod graph;
+mod param;
+mod router;
+mod service;
+mod topic;
+
+use clap::{Parser, Subcommand};
+
+pub use connect::ConnectArgs;
+
+/// braco: a robot arm framework in the ROS style, over Zenoh, without ROS.
+///
+/// Start the demo arm with `braco launch`, then look around with `braco node list` and
+/// `braco topic echo arm_model/joint_states`.
+#[derive(Parser)]
+#[command(name = "braco", version, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Topics: list, echo, publish, measure rates.
+    #[command(subcommand)]
+    Topic(topic::TopicCommand),
+    /// Nodes: list the nodes on the network.
+    #[command(subcommand)]
+    Node(graph::NodeCommand),
+    /// Services: call one.
+    #[command(subcommand)]
+    Service(service::ServiceCommand),
+    /// Parameters: list, get and set a node's parameters, live.
+    #[command(subcommand)]
+    Param(param::ParamCommand),
+    /// Run Zenoh's router, for a classroom or a network without multicast.
+    Router(router::RouterArgs),
+}
+
+/// Parses the command line and runs the verb.
+pub fn run() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    let rt = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    rt.block_on(async move {
+        match cli.command {
+            Command::Topic(c) => topic::run(c).await,
+            Command::Node(c) => graph::run_node(c).await,
+            Command::Service(c) => service::run(c).await,
+            Command::Param(c) => param::run(c).await,
+            Command::Router(c) => router::run(c).await,
+        }
+    })
+}
+
+/// Logs to stderr; `RUST_LOG=debug` shows more, `RUST_LOG=zenoh=info` shows Zenoh's own.
+pub fn init_logging() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,zenoh=warn,zenoh_transport=error"));
+    let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).try_init();
+}
+
+/// A key as a ROS user types it: `/arm_model/joint_states` → `arm_model/joint_states`.
+pub fn ros_key(key: &str) -> String {
+    key.trim_start_matches('/').to_string()
+}
