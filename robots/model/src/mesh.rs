@@ -1,0 +1,241 @@
+//! Triangle meshes: STL reading and writing, closedness, and mass properties.
+//!
+//! Mass properties use the divergence-theorem integrals of D. Eberly, "Polyhedral Mass
+//! Properties (Revisited)", Geometric Tools, 2002. Written here (30 lines) rather than
+//! pulling in parry, which would put a physics crate under every user of robot models;
+//! `braco-sim` checks it against rapier's `MassProperties::from_trimesh`.
+
+use std::{collections::HashMap, path::Path};
+
+use nalgebra::{Matrix3, Point3, Vector3};
+
+/// A triangle mesh in metres, with shared vertices.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TriMesh {
+    /// m.
+    pub vertices: Vec<Point3<f64>>,
+    /// Indices into `vertices`, counter-clockwise seen from outside.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Mass, centre of mass and inertia of a solid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassProperties {
+    /// kg.
+    pub mass: f64,
+    /// m³.
+    pub volume: f64,
+    /// m, in the mesh frame.
+    pub center_of_mass: Point3<f64>,
+    /// kg·m², about the centre of mass, axes of the mesh frame.
+    pub inertia: Matrix3<f64>,
+}
+
+impl TriMesh {
+    /// Reads an ASCII or binary STL file and applies `scale` (the URDF `scale` attribute).
+    pub fn read_stl(path: &Path, scale: [f64; 3]) -> Result<TriMesh, String> {
+        let mut file = std::fs::File::open(path).map_err(|e| format!("cannot open: {e}"))?;
+        Self::from_stl_reader(&mut file, scale)
+    }
+
+    /// Reads STL from bytes.
+    pub fn from_stl_bytes(bytes: &[u8], scale: [f64; 3]) -> Result<TriMesh, String> {
+        Self::from_stl_reader(&mut std::io::Cursor::new(bytes), scale)
+    }
+
+    fn from_stl_reader<R: std::io::Read + std::io::Seek>(reader: &mut R, scale: [f64; 3]) -> Result<TriMesh, String> {
+        let indexed = stl_io::read_stl(reader).map_err(|e| format!("not a readable STL file: {e}"))?;
+        if indexed.faces.is_empty() {
+            return Err("it has no triangles".into());
+        }
+        Ok(TriMesh {
+            vertices: indexed
+                .vertices
+                .iter()
+                .map(|v| Point3::new(v[0] as f64 * scale[0], v[1] as f64 * scale[1], v[2] as f64 * scale[2]))
+                .collect(),
+            triangles: indexed.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect(),
+        })
+    }
+
+    /// Writes a binary STL, vertices divided by `unit` (0.001 writes millimetres).
+    pub fn write_stl(&self, path: &Path, unit: f64) -> std::io::Result<()> {
+        let tris: Vec<stl_io::Triangle> = self
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| self.vertices[i as usize]);
+                let n = (b - a).cross(&(c - a)).normalize();
+                let v = |p: Point3<f64>| stl_io::Vector::new([(p.x / unit) as f32, (p.y / unit) as f32, (p.z / unit) as f32]);
+                stl_io::Triangle { normal: stl_io::Vector::new([n.x as f32, n.y as f32, n.z as f32]), vertices: [v(a), v(b), v(c)] }
+            })
+            .collect();
+        let mut file = std::fs::File::create(path)?;
+        stl_io::write_stl(&mut file, tris.iter())
+    }
+
+    /// Checks that the mesh is closed and consistently oriented: every edge is shared by
+    /// exactly two triangles, once in each direction. Returns what is wrong otherwise.
+    pub fn check_closed(&self) -> Result<(), String> {
+        let mut edges: HashMap<(u32, u32), i32> = HashMap::new();
+        for t in &self.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *edges.entry((a.min(b), a.max(b))).or_default() += if a < b { 1 } else { -1 };
+            }
+        }
+        let mut counts: HashMap<(u32, u32), usize> = HashMap::new();
+        for t in &self.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *counts.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+        let open = counts.values().filter(|&&c| c != 2).count();
+        if open > 0 {
+            return Err(format!("it is not closed: {open} edge(s) are not shared by exactly two triangles"));
+        }
+        let flipped = edges.values().filter(|&&s| s != 0).count();
+        if flipped > 0 {
+            return Err(format!("its triangles are not consistently oriented ({flipped} edge(s))"));
+        }
+        Ok(())
+    }
+
+    /// Mass properties of the solid the mesh bounds, at uniform `density` (kg/m³).
+    /// A mesh with inward normals gives a negative volume: this flips it.
+    pub fn mass_properties(&self, density: f64) -> MassProperties {
+        fn sub(w0: f64, w1: f64, w2: f64) -> (f64, f64, f64, f64, f64, f64) {
+            let t0 = w0 + w1;
+            let f1 = t0 + w2;
+            let t1 = w0 * w0;
+            let t2 = t1 + w1 * t0;
+            let f2 = t2 + w2 * f1;
+            let f3 = w0 * t1 + w1 * t2 + w2 * f2;
+            (f1, f2, f3, f2 + w0 * (f1 + w0), f2 + w1 * (f1 + w1), f2 + w2 * (f1 + w2))
+        }
+        let mut s = [0.0f64; 10];
+        for t in &self.triangles {
+            let [p0, p1, p2] = t.map(|i| self.vertices[i as usize]);
+            let d = (p1 - p0).cross(&(p2 - p0));
+            let (f1x, f2x, f3x, g0x, g1x, g2x) = sub(p0.x, p1.x, p2.x);
+            let (_, f2y, f3y, g0y, g1y, g2y) = sub(p0.y, p1.y, p2.y);
+            let (_, f2z, f3z, g0z, g1z, g2z) = sub(p0.z, p1.z, p2.z);
+            s[0] += d.x * f1x;
+            s[1] += d.x * f2x;
+            s[2] += d.y * f2y;
+            s[3] += d.z * f2z;
+            s[4] += d.x * f3x;
+            s[5] += d.y * f3y;
+            s[6] += d.z * f3z;
+            s[7] += d.x * (p0.y * g0x + p1.y * g1x + p2.y * g2x);
+            s[8] += d.y * (p0.z * g0y + p1.z * g1y + p2.z * g2y);
+            s[9] += d.z * (p0.x * g0z + p1.x * g1z + p2.x * g2z);
+        }
+        let mult = [1.0 / 6.0, 1.0 / 24.0, 1.0 / 24.0, 1.0 / 24.0, 1.0 / 60.0, 1.0 / 60.0, 1.0 / 60.0, 1.0 / 120.0, 1.0 / 120.0, 1.0 / 120.0];
+        let sign = if s[0] < 0.0 { -1.0 } else { 1.0 };
+        let s: Vec<f64> = s.iter().zip(mult).map(|(v, m)| v * m * sign).collect();
+        let volume = s[0];
+        let c = Vector3::new(s[1], s[2], s[3]) / volume;
+        let ixx = s[5] + s[6] - volume * (c.y * c.y + c.z * c.z);
+        let iyy = s[4] + s[6] - volume * (c.z * c.z + c.x * c.x);
+        let izz = s[4] + s[5] - volume * (c.x * c.x + c.y * c.y);
+        let ixy = -(s[7] - volume * c.x * c.y);
+        let iyz = -(s[8] - volume * c.y * c.z);
+        let ixz = -(s[9] - volume * c.z * c.x);
+        MassProperties {
+            mass: volume * density,
+            volume,
+            center_of_mass: Point3::from(c),
+            inertia: Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz) * density,
+        }
+    }
+
+    /// A closed cylinder along +z from `z = 0` to `z = length`, with `segments` sides.
+    /// The built-in `arm_model`'s meshes are made by this.
+    pub fn cylinder(radius: f64, length: f64, segments: u32) -> TriMesh {
+        let n = segments.max(3);
+        let mut vertices = Vec::with_capacity(2 * n as usize + 2);
+        for k in 0..n {
+            let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            vertices.push(Point3::new(radius * a.cos(), radius * a.sin(), 0.0));
+            vertices.push(Point3::new(radius * a.cos(), radius * a.sin(), length));
+        }
+        let bottom = vertices.len() as u32;
+        vertices.push(Point3::new(0.0, 0.0, 0.0));
+        vertices.push(Point3::new(0.0, 0.0, length));
+        let top = bottom + 1;
+        let mut triangles = Vec::with_capacity(4 * n as usize);
+        for k in 0..n {
+            let (b0, t0) = (2 * k, 2 * k + 1);
+            let (b1, t1) = (2 * ((k + 1) % n), 2 * ((k + 1) % n) + 1);
+            triangles.push([b0, b1, t1]);
+            triangles.push([b0, t1, t0]);
+            triangles.push([bottom, b1, b0]);
+            triangles.push([top, t0, t1]);
+        }
+        TriMesh { vertices, triangles }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cube() -> TriMesh {
+        let v = |x, y, z| Point3::new(x, y, z);
+        TriMesh {
+            vertices: vec![v(0., 0., 0.), v(1., 0., 0.), v(1., 1., 0.), v(0., 1., 0.), v(0., 0., 1.), v(1., 0., 1.), v(1., 1., 1.), v(0., 1., 1.)],
+            triangles: vec![
+                [0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4],
+                [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7],
+            ],
+        }
+    }
+
+    #[test]
+    fn unit_cube_of_water_weighs_a_tonne_with_the_textbook_inertia() {
+        let m = cube().mass_properties(1000.0);
+        assert!((m.mass - 1000.0).abs() < 1e-9);
+        assert!((m.center_of_mass - Point3::new(0.5, 0.5, 0.5)).norm() < 1e-12);
+        // I = m (a² + a²) / 12 = 166.67 kg·m² (solid cube).
+        assert!((m.inertia[(0, 0)] - 1000.0 / 6.0).abs() < 1e-9);
+        assert!(m.inertia[(0, 1)].abs() < 1e-9);
+        cube().check_closed().unwrap();
+    }
+
+    #[test]
+    fn a_cylinder_mesh_approaches_the_closed_form() {
+        let (r, h, rho) = (0.35, 0.4, 1024.0);
+        let m = TriMesh::cylinder(r, h, 256).mass_properties(rho);
+        let mass = rho * std::f64::consts::PI * r * r * h;
+        assert!((m.mass / mass - 1.0).abs() < 1e-3, "{} vs {mass}", m.mass);
+        let izz = mass * r * r / 2.0;
+        let ixx = mass * (3.0 * r * r + h * h) / 12.0;
+        assert!((m.inertia[(2, 2)] / izz - 1.0).abs() < 2e-3);
+        assert!((m.inertia[(0, 0)] / ixx - 1.0).abs() < 2e-3);
+        assert!((m.center_of_mass.z - h / 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_open_mesh_is_reported() {
+        let mut c = cube();
+        c.triangles.pop();
+        assert!(c.check_closed().unwrap_err().contains("not closed"));
+    }
+
+    #[test]
+    fn mass_scales_with_the_cube_of_the_mesh_scale() {
+        let dir = std::env::temp_dir().join(format!("braco-mesh-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("cube_mm.stl");
+        // Written in millimetres, read back with scale 0.001 ... and 0.002.
+        cube().write_stl(&path, 0.001).unwrap();
+        let one = TriMesh::read_stl(&path, [0.001; 3]).unwrap().mass_properties(1000.0);
+        let two = TriMesh::read_stl(&path, [0.002; 3]).unwrap().mass_properties(1000.0);
+        assert!((one.mass - 1000.0).abs() < 1e-6);
+        assert!((two.mass / one.mass - 8.0).abs() < 1e-9);
+        assert!((two.inertia[(0, 0)] / one.inertia[(0, 0)] - 32.0).abs() < 1e-9);
+        std::fs::remove_dir_all(dir).ok();
+    }
+}

@@ -1,0 +1,271 @@
+//! The robot model: links and joints in a tree, in SI units.
+
+use std::{path::PathBuf, sync::Arc};
+
+use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+
+use crate::{GazeboRosControl, Transmission, TriMesh};
+
+/// Index of a link in [`Robot::links`].
+pub type LinkId = usize;
+/// Index of a joint in [`Robot::joints`].
+pub type JointId = usize;
+
+/// A robot: links joined by joints into a tree, as in its URDF.
+#[derive(Debug, Clone)]
+pub struct Robot {
+    /// `<robot name>`.
+    pub name: String,
+    /// Where it came from: a file, or `builtin:<name>`.
+    pub source: PathBuf,
+    /// Links, in file order.
+    pub links: Vec<Link>,
+    /// Joints, in file order.
+    pub joints: Vec<Joint>,
+    /// The root link (the one that is no joint's child).
+    pub root: LinkId,
+    /// `<transmission>` elements.
+    pub transmissions: Vec<Transmission>,
+    /// The `gazebo_ros_control` plugin, if the file has one.
+    pub gazebo_ros_control: Option<GazeboRosControl>,
+    /// The expanded URDF text (after xacro).
+    pub urdf: String,
+}
+
+/// A link: a rigid body with its inertia and shapes.
+#[derive(Debug, Clone)]
+pub struct Link {
+    /// `<link name>`.
+    pub name: String,
+    /// Mass properties; none for a massless frame (like a tool tip).
+    pub inertial: Option<Inertial>,
+    /// What it looks like.
+    pub visuals: Vec<Shape>,
+    /// What it collides as.
+    pub collisions: Vec<Shape>,
+    /// The joint whose child this link is (none for the root).
+    pub parent_joint: Option<JointId>,
+    /// Joints whose parent this link is.
+    pub child_joints: Vec<JointId>,
+}
+
+/// Mass properties of a link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inertial {
+    /// Centre of mass frame in the link frame (the inertia is expressed in it).
+    pub origin: Isometry3<f64>,
+    /// kg.
+    pub mass: f64,
+    /// kg·m², about the centre of mass, in the `origin` frame.
+    pub inertia: Matrix3<f64>,
+}
+
+/// A visual or collision shape.
+#[derive(Debug, Clone)]
+pub struct Shape {
+    /// Pose in the link frame.
+    pub origin: Isometry3<f64>,
+    /// The geometry.
+    pub geometry: Geometry,
+    /// RGBA colour in [0, 1], if the URDF gives one.
+    pub color: Option<[f64; 4]>,
+}
+
+/// URDF geometries. Mesh vertices are already scaled to metres.
+#[derive(Debug, Clone)]
+pub enum Geometry {
+    /// Box with full side lengths, m.
+    Box {
+        /// m, along x, y, z.
+        size: [f64; 3],
+    },
+    /// Cylinder along z, centred, m.
+    Cylinder {
+        /// m.
+        radius: f64,
+        /// m.
+        length: f64,
+    },
+    /// Sphere, m.
+    Sphere {
+        /// m.
+        radius: f64,
+    },
+    /// A triangle mesh, read from an STL file.
+    Mesh {
+        /// The file as the URDF names it (`package://arm_model/meshes/link_00.stl`).
+        uri: String,
+        /// The file it resolved to.
+        path: PathBuf,
+        /// The `scale` attribute.
+        scale: [f64; 3],
+        /// Vertices in metres (scale applied), shared by every user.
+        mesh: Arc<TriMesh>,
+    },
+}
+
+/// URDF joint types.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotates about its axis, within limits.
+    Revolute,
+    /// Rotates about its axis, no limits.
+    Continuous,
+    /// Slides along its axis, within limits.
+    Prismatic,
+    /// Does not move.
+    Fixed,
+    /// Six degrees of freedom (not supported by the kinematics).
+    Floating,
+    /// Moves in a plane (not supported by the kinematics).
+    Planar,
+}
+
+impl JointKind {
+    /// Whether the joint has one degree of freedom that braco drives.
+    pub fn is_movable(self) -> bool {
+        matches!(self, JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic)
+    }
+
+    /// The URDF name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Continuous => "continuous",
+            JointKind::Prismatic => "prismatic",
+            JointKind::Fixed => "fixed",
+            JointKind::Floating => "floating",
+            JointKind::Planar => "planar",
+        }
+    }
+}
+
+/// `<limit>`: position, effort and velocity limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// rad or m (−∞ for a continuous joint).
+    pub lower: f64,
+    /// rad or m (+∞ for a continuous joint).
+    pub upper: f64,
+    /// N·m or N, the largest effort the actuator gives.
+    pub effort: f64,
+    /// rad/s or m/s.
+    pub velocity: f64,
+}
+
+/// `<mimic>`: this joint follows another: `q = multiplier · q_other + offset`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mimic {
+    /// The joint followed.
+    pub joint: String,
+    /// Dimensionless.
+    pub multiplier: f64,
+    /// rad or m.
+    pub offset: f64,
+}
+
+/// A joint between a parent and a child link.
+#[derive(Debug, Clone)]
+pub struct Joint {
+    /// `<joint name>`.
+    pub name: String,
+    /// Its type.
+    pub kind: JointKind,
+    /// Parent link.
+    pub parent: LinkId,
+    /// Child link.
+    pub child: LinkId,
+    /// Joint frame in the parent link frame (at zero position).
+    pub origin: Isometry3<f64>,
+    /// Unit axis in the joint frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// Limits (continuous joints: infinite position limits).
+    pub limits: Limits,
+    /// N·m·s/rad (or N·s/m), viscous damping.
+    pub damping: f64,
+    /// N·m (or N), Coulomb friction.
+    pub friction: f64,
+    /// Mimic relation, if any.
+    pub mimic: Option<Mimic>,
+}
+
+impl Joint {
+    /// The child frame in the parent frame at joint position `q` (rad or m).
+    pub fn transform(&self, q: f64) -> Isometry3<f64> {
+        match self.kind {
+            JointKind::Revolute | JointKind::Continuous => {
+                self.origin * UnitQuaternion::from_axis_angle(&self.axis, q)
+            }
+            JointKind::Prismatic => self.origin * Translation3::from(self.axis.into_inner() * q),
+            _ => self.origin,
+        }
+    }
+}
+
+impl Robot {
+    /// A link's index by name.
+    pub fn link_id(&self, name: &str) -> Option<LinkId> {
+        self.links.iter().position(|l| l.name == name)
+    }
+
+    /// A joint's index by name.
+    pub fn joint_id(&self, name: &str) -> Option<JointId> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// A joint by name, or an error that lists the joints there are.
+    pub fn joint(&self, name: &str) -> Result<&Joint, String> {
+        self.joint_id(name).map(|i| &self.joints[i]).ok_or_else(|| {
+            format!("no joint `{name}` in robot `{}`; its joints are: {}", self.name, self.movable_joint_names().join(", "))
+        })
+    }
+
+    /// Movable, non-mimic joints in tree order (depth first from the root): the joint
+    /// order of `joint_states` and of every joint vector braco exchanges.
+    pub fn movable_joints(&self) -> Vec<JointId> {
+        let mut out = Vec::new();
+        let mut stack = vec![self.root];
+        while let Some(link) = stack.pop() {
+            for &j in self.links[link].child_joints.iter().rev() {
+                stack.push(self.joints[j].child);
+            }
+            if let Some(j) = self.links[link].parent_joint {
+                if self.joints[j].kind.is_movable() && self.joints[j].mimic.is_none() {
+                    out.push(j);
+                }
+            }
+        }
+        out
+    }
+
+    /// Names of [`Robot::movable_joints`].
+    pub fn movable_joint_names(&self) -> Vec<String> {
+        self.movable_joints().into_iter().map(|j| self.joints[j].name.clone()).collect()
+    }
+
+    /// The joints from the root to `link`, root first.
+    pub fn path_to(&self, link: LinkId) -> Vec<JointId> {
+        let mut path = Vec::new();
+        let mut at = link;
+        while let Some(j) = self.links[at].parent_joint {
+            path.push(j);
+            at = self.joints[j].parent;
+        }
+        path.reverse();
+        path
+    }
+
+    /// The default end effector: the deepest leaf link (the last one in file order among
+    /// the deepest, so a tool frame written last wins).
+    pub fn end_effector(&self) -> LinkId {
+        (0..self.links.len())
+            .filter(|&l| self.links[l].child_joints.is_empty())
+            .max_by_key(|&l| (self.path_to(l).len(), l))
+            .unwrap_or(self.root)
+    }
+
+    /// Total mass, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.links.iter().filter_map(|l| l.inertial.as_ref()).map(|i| i.mass).sum()
+    }
+}
