@@ -1,1 +1,33 @@
+//! Forward and inverse kinematics of serial arms: pure Rust, `f64`, SI units, no Zenoh.
+//!
+//! - [`Chain`]: the movable joints from a robot's root to a tip link (fixed joints folded
+//!   in). [`Chain::fk`] and [`Chain::jacobian_into`] do not allocate.
+//! - [`link_poses`]: every link's pose for a joint vector (the whole tree, mimic joints too).
+//! - [`dh`]: the chain's Denavit–Hartenberg table, standard and modified, extracted from the
+//!   joint axes.
+//! - [`ik`]: a geometric solver for yaw–pitch–pitch arms like `arm_model` (every branch),
+//!   and a numerical damped-least-squares solver for any chain, with restarts. Every answer
+//!   is checked by FK before it is returned.
+//!
+//! ```
+//! use braco_kinematics::Chain;
+//! let robot = braco_robot::Robot::builtin("arm_model").unwrap();
+//! let chain = Chain::new(&robot, None).unwrap();
+//! let tip = chain.fk(&[0.0, 0.0, 0.0]).unwrap();
+//! assert!((tip.translation.vector.z - 3.2).abs() < 1e-12); // 0.5 + 0.5 + 0.4 + 1.0 + 0.8
+//! ```
 
+mod chain;
+pub mod dh;
+mod error;
+pub mod ik;
+mod tree;
+
+pub use chain::{Chain, ChainJoint, ChainJointKind};
+pub use error::KinematicsError;
+pub use tree::link_poses;
+
+/// Angle error of a rotation, rad: the angle of `a⁻¹ b`.
+pub fn rotation_error(a: &nalgebra::UnitQuaternion<f64>, b: &nalgebra::UnitQuaternion<f64>) -> f64 {
+    a.angle_to(b)
+}

@@ -1,0 +1,205 @@
+use nalgebra::{Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3};
+
+use braco_robot::{JointKind, Robot};
+
+use crate::KinematicsError;
+
+/// How a chain joint moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChainJointKind {
+    /// Rotation about the axis (revolute or continuous).
+    Revolute,
+    /// Translation along the axis.
+    Prismatic,
+}
+
+/// One movable joint of a chain.
+#[derive(Debug, Clone)]
+pub struct ChainJoint {
+    /// The URDF joint name.
+    pub name: String,
+    /// Rotation or translation.
+    pub kind: ChainJointKind,
+    /// Pose of this joint's frame in the previous joint's moved frame (fixed joints between
+    /// them folded in; the first is in the robot's root frame).
+    pub origin: Isometry3<f64>,
+    /// Unit axis in the joint frame.
+    pub axis: Vector3<f64>,
+    /// rad or m; −∞ and +∞ for continuous joints.
+    pub lower: f64,
+    /// rad or m.
+    pub upper: f64,
+    /// Whether the joint is continuous (no limits; angles wrap).
+    pub continuous: bool,
+}
+
+/// The movable joints from a robot's root to a tip link: a serial chain.
+///
+/// Built once from a [`Robot`]; evaluating it does not allocate. The chain is a newtype
+/// that guarantees its invariant (only 1-DOF joints, no mimic), so the solvers do not
+/// re-check it.
+#[derive(Debug, Clone)]
+pub struct Chain {
+    joints: Vec<ChainJoint>,
+    /// Tip link frame in the last joint's moved frame.
+    tip: Isometry3<f64>,
+    tip_name: String,
+    root_name: String,
+}
+
+impl Chain {
+    /// The chain from the root to `tip` (none: the robot's end effector).
+    pub fn new(robot: &Robot, tip: Option<&str>) -> Result<Chain, KinematicsError> {
+        let tip_id = match tip {
+            Some(name) => robot.link_id(name).ok_or_else(|| KinematicsError::UnknownLink {
+                link: name.into(),
+                robot: robot.name.clone(),
+                known: robot.links.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", "),
+            })?,
+            None => robot.end_effector(),
+        };
+        let mut joints = Vec::new();
+        let mut pending = Isometry3::identity();
+        for j in robot.path_to(tip_id) {
+            let joint = &robot.joints[j];
+            let kind = match joint.kind {
+                JointKind::Fixed => {
+                    pending *= joint.origin;
+                    continue;
+                }
+                _ if joint.mimic.is_some() => {
+                    return Err(KinematicsError::UnsupportedJoint { joint: joint.name.clone(), kind: "a mimic joint" })
+                }
+                JointKind::Revolute | JointKind::Continuous => ChainJointKind::Revolute,
+                JointKind::Prismatic => ChainJointKind::Prismatic,
+                other => return Err(KinematicsError::UnsupportedJoint { joint: joint.name.clone(), kind: other.as_str() }),
+            };
+            joints.push(ChainJoint {
+                name: joint.name.clone(),
+                kind,
+                origin: pending * joint.origin,
+                axis: joint.axis.into_inner(),
+                lower: joint.limits.lower,
+                upper: joint.limits.upper,
+                continuous: joint.kind == JointKind::Continuous,
+            });
+            pending = Isometry3::identity();
+        }
+        Ok(Chain { joints, tip: pending, tip_name: robot.links[tip_id].name.clone(), root_name: robot.links[robot.root].name.clone() })
+    }
+
+    /// Number of joints (degrees of freedom).
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The joints, root to tip.
+    pub fn joints(&self) -> &[ChainJoint] {
+        &self.joints
+    }
+
+    /// Joint names, root to tip.
+    pub fn joint_names(&self) -> Vec<String> {
+        self.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// The tip link's name.
+    pub fn tip_name(&self) -> &str {
+        &self.tip_name
+    }
+
+    /// The root link's name (the frame poses are given in).
+    pub fn root_name(&self) -> &str {
+        &self.root_name
+    }
+
+    /// The tip frame in the last joint's frame.
+    pub fn tip_offset(&self) -> &Isometry3<f64> {
+        &self.tip
+    }
+
+    /// Checks a joint vector: right length, finite values.
+    pub fn check(&self, q: &[f64]) -> Result<(), KinematicsError> {
+        if q.len() != self.joints.len() {
+            return Err(KinematicsError::WrongLength { expected: self.joints.len(), got: q.len(), names: self.joint_names().join(", ") });
+        }
+        if let Some((j, v)) = self.joints.iter().zip(q).find(|(_, v)| !v.is_finite()) {
+            return Err(KinematicsError::NotFinite { joint: j.name.clone(), value: *v });
+        }
+        Ok(())
+    }
+
+    /// Whether `q` is inside every joint's limits (with a tolerance `tol`).
+    pub fn within_limits(&self, q: &[f64], tol: f64) -> bool {
+        self.joints.iter().zip(q).all(|(j, v)| *v >= j.lower - tol && *v <= j.upper + tol)
+    }
+
+    /// The tip pose in the root frame, checked.
+    pub fn fk(&self, q: &[f64]) -> Result<Isometry3<f64>, KinematicsError> {
+        self.check(q)?;
+        Ok(self.fk_unchecked(q))
+    }
+
+    /// The tip pose in the root frame; `q` must have [`Chain::dof`] finite values.
+    #[inline]
+    pub fn fk_unchecked(&self, q: &[f64]) -> Isometry3<f64> {
+        let mut t = Isometry3::identity();
+        for (j, &v) in self.joints.iter().zip(q) {
+            t = t * j.origin * motion(j, v);
+        }
+        t * self.tip
+    }
+
+    /// The geometric Jacobian at the tip, in the root frame: rows are linear velocity
+    /// (m/s) then angular velocity (rad/s), per unit joint velocity. `out` must be 6 × dof.
+    pub fn jacobian_into(&self, q: &[f64], out: &mut Matrix6xX<f64>) {
+        let tip = self.fk_unchecked(q).translation.vector;
+        let mut t = Isometry3::identity();
+        for (k, (j, &v)) in self.joints.iter().zip(q).enumerate() {
+            t *= j.origin;
+            let z = t.rotation * j.axis;
+            let mut col = out.column_mut(k);
+            match j.kind {
+                ChainJointKind::Revolute => {
+                    let lin = z.cross(&(tip - t.translation.vector));
+                    col.fixed_rows_mut::<3>(0).copy_from(&lin);
+                    col.fixed_rows_mut::<3>(3).copy_from(&z);
+                }
+                ChainJointKind::Prismatic => {
+                    col.fixed_rows_mut::<3>(0).copy_from(&z);
+                    col.fixed_rows_mut::<3>(3).fill(0.0);
+                }
+            }
+            t *= motion(j, v);
+        }
+    }
+
+    /// The geometric Jacobian (allocates; see [`Chain::jacobian_into`]).
+    pub fn jacobian(&self, q: &[f64]) -> Result<Matrix6xX<f64>, KinematicsError> {
+        self.check(q)?;
+        let mut j = Matrix6xX::zeros(self.dof());
+        self.jacobian_into(q, &mut j);
+        Ok(j)
+    }
+
+    /// Yoshikawa's manipulability `sqrt(det(J Jᵀ))` of the position rows (m³ per rad³ for a
+    /// 3-DOF arm); 0 at a singularity.
+    pub fn manipulability(&self, q: &[f64]) -> Result<f64, KinematicsError> {
+        let j = self.jacobian(q)?;
+        let jv = j.fixed_rows::<3>(0);
+        Ok((jv * jv.transpose()).determinant().max(0.0).sqrt())
+    }
+
+    /// Mid-range of each joint's limits ([−π, π] → 0 for continuous joints): the nominal seed.
+    pub fn mid_limits(&self) -> Vec<f64> {
+        self.joints.iter().map(|j| if j.lower.is_finite() && j.upper.is_finite() { 0.5 * (j.lower + j.upper) } else { 0.0 }).collect()
+    }
+}
+
+#[inline]
+pub(crate) fn motion(j: &ChainJoint, v: f64) -> Isometry3<f64> {
+    match j.kind {
+        ChainJointKind::Revolute => Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_scaled_axis(j.axis * v)),
+        ChainJointKind::Prismatic => Isometry3::from_parts(Translation3::from(j.axis * v), UnitQuaternion::identity()),
+    }
+}

@@ -1,0 +1,447 @@
+//! Inverse kinematics. Every solution is checked by FK before it is returned: a solver
+//! answer that FK does not confirm is never given out.
+//!
+//! - [`Geometric3Dof`]: closed form for yaw–pitch–pitch arms (`arm_model`): every branch,
+//!   shoulder front/back × elbow up/down.
+//! - [`Numerical`]: damped least squares (Levenberg–Marquardt with an adaptive damping,
+//!   joints clamped to their limits) from the seed, then from random seeds until a budget
+//!   of restarts or time runs out. TRAC-IK runs such a Newton solver side by side with an
+//!   SQP solver; braco has only the first, with random restarts (see the benchmark).
+
+use std::time::{Duration, Instant};
+
+use nalgebra::{Isometry3, Matrix6, Matrix6xX, UnitQuaternion, Vector3, Vector6};
+use rand::{Rng, SeedableRng};
+
+use crate::{chain::Chain, KinematicsError};
+
+/// What an IK query asks for: a tip position, and optionally an orientation (root frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target {
+    /// m.
+    pub position: Vector3<f64>,
+    /// None: position only.
+    pub orientation: Option<UnitQuaternion<f64>>,
+}
+
+impl Target {
+    /// A position-only target.
+    pub fn position(x: f64, y: f64, z: f64) -> Self {
+        Target { position: Vector3::new(x, y, z), orientation: None }
+    }
+    /// A full pose target.
+    pub fn pose(pose: &Isometry3<f64>) -> Self {
+        Target { position: pose.translation.vector, orientation: Some(pose.rotation) }
+    }
+}
+
+/// One IK solution, confirmed by FK.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// rad or m, chain order.
+    pub q: Vec<f64>,
+    /// m, FK tip position minus the target.
+    pub position_error: f64,
+    /// rad (0 for a position-only target).
+    pub rotation_error: f64,
+    /// The branch (geometric solver): `front_up`, `front_down`, `back_up`, `back_down`.
+    pub branch: Option<&'static str>,
+}
+
+/// Why IK gave no solution.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IkError {
+    /// The target is out of the arm's reach.
+    #[error("the target is outside the workspace: {reason}")]
+    OutsideWorkspace {
+        /// Which bound it breaks, with numbers.
+        reason: String,
+    },
+    /// Solutions exist, but none within the joint limits.
+    #[error("every solution breaks a joint limit: {detail}")]
+    JointLimits {
+        /// The joint and value of the nearest one.
+        detail: String,
+    },
+    /// The arm is at (or the target needs) a singular configuration the solver cannot leave.
+    #[error("singular configuration: {0}")]
+    Singular(String),
+    /// The budget ran out before the tolerance was met.
+    #[error("no solution within tolerance after {restarts} restart(s) ({elapsed_ms:.2} ms); best: {best_position_error:.2e} m, {best_rotation_error:.2e} rad")]
+    Timeout {
+        /// Restarts tried.
+        restarts: usize,
+        /// Time spent, ms.
+        elapsed_ms: f64,
+        /// Best position error reached, m.
+        best_position_error: f64,
+        /// Best rotation error reached, rad.
+        best_rotation_error: f64,
+    },
+    /// The solver does not apply to this chain.
+    #[error("this solver does not apply: {0}")]
+    NotApplicable(String),
+    /// The query itself is wrong.
+    #[error(transparent)]
+    Input(#[from] KinematicsError),
+}
+
+/// Tolerances that define success (the TRAC-IK protocol's defaults).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    /// m.
+    pub position: f64,
+    /// rad.
+    pub rotation: f64,
+}
+
+impl Default for Tolerance {
+    fn default() -> Self {
+        Tolerance { position: 1e-5, rotation: 1e-5 }
+    }
+}
+
+/// Checks a candidate with FK: within tolerance and limits. The one gate every solver's
+/// answer passes through.
+pub fn confirm(chain: &Chain, q: Vec<f64>, target: &Target, tol: &Tolerance, branch: Option<&'static str>) -> Option<Solution> {
+    if chain.check(&q).is_err() || !chain.within_limits(&q, 1e-9) {
+        return None;
+    }
+    let pose = chain.fk_unchecked(&q);
+    let position_error = (pose.translation.vector - target.position).norm();
+    let rotation_error = target.orientation.map_or(0.0, |r| pose.rotation.angle_to(&r));
+    (position_error <= tol.position && rotation_error <= tol.rotation).then_some(Solution { q, position_error, rotation_error, branch })
+}
+
+/// Sorts solutions nearest first to `current` (Euclidean distance in joint space).
+pub fn sort_nearest(solutions: &mut [Solution], current: &[f64]) {
+    let dist = |s: &Solution| s.q.iter().zip(current).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+    solutions.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
+}
+
+/// Wraps an angle into the joint's limits by whole turns, if some turn fits.
+fn fit_turns(v: f64, lower: f64, upper: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    let mut a = (v + std::f64::consts::PI).rem_euclid(tau) - std::f64::consts::PI;
+    if !lower.is_finite() {
+        return a;
+    }
+    while a < lower - 1e-12 {
+        a += tau;
+    }
+    while a > upper + 1e-12 && a - tau >= lower - 1e-12 {
+        a -= tau;
+    }
+    a
+}
+
+/// Closed-form IK for yaw–pitch–pitch arms: joint 1 about the base's vertical, joints 2
+/// and 3 parallel to each other and perpendicular to it (`arm_model`, and many teaching
+/// arms). Lateral and forward offsets of the shoulder are allowed.
+#[derive(Debug, Clone)]
+pub struct Geometric3Dof {
+    chain: Chain,
+    base: Isometry3<f64>,
+    s3: f64,
+    e: Vector3<f64>,
+    u: Vector3<f64>,
+    p2: (f64, f64),
+    lateral: f64,
+    l1: f64,
+    g1: f64,
+    l2: f64,
+    g2: f64,
+}
+
+impl Geometric3Dof {
+    /// Derives the arm's geometry from its chain; `NotApplicable` says why it does not fit.
+    pub fn new(chain: &Chain) -> Result<Self, IkError> {
+        let na = |why: &str| Err(IkError::NotApplicable(why.to_string()));
+        if chain.dof() != 3 {
+            return na(&format!("it needs exactly 3 joints, the chain has {}", chain.dof()));
+        }
+        let js = chain.joints();
+        if js.iter().any(|j| j.kind != crate::ChainJointKind::Revolute) {
+            return na("all three joints must be revolute");
+        }
+        // Frame of joint 1 (at q1 = 0) in the root frame; everything else in that frame.
+        let base = js[0].origin;
+        let z1 = js[0].axis;
+        let zero = [0.0; 3];
+        let mut t = Isometry3::identity();
+        let mut frames = Vec::new();
+        for (j, v) in js.iter().zip(zero) {
+            t = t * j.origin;
+            frames.push(t);
+            t *= crate::chain::motion(j, v);
+        }
+        let tip = t * *chain.tip_offset();
+        let inv = base.inverse();
+        let a2 = (inv.rotation * frames[1].rotation) * js[1].axis;
+        let a3 = (inv.rotation * frames[2].rotation) * js[2].axis;
+        let z = z1.normalize();
+        if a2.dot(&z).abs() > 1e-9 || a2.cross(&a3).norm() > 1e-9 {
+            return na("joints 2 and 3 must be parallel to each other and perpendicular to joint 1");
+        }
+        let u = a2.normalize();
+        let e = u.cross(&z);
+        let p = |iso: &Isometry3<f64>| (inv * iso).translation.vector;
+        let (p2, p3, pt) = (p(&frames[1]), p(&frames[2]), p(&tip));
+        // Rotations about joints 2 and 3 keep the tip's offset along their axis constant.
+        let lat = pt.dot(&u);
+        let planar = |v: Vector3<f64>| (v.dot(&e), v.dot(&z));
+        let (l1v, l2v) = (planar(p3 - p2), planar(pt - p3));
+        let ang = |v: (f64, f64)| v.0.atan2(v.1);
+        let len = |v: (f64, f64)| v.0.hypot(v.1);
+        Ok(Geometric3Dof {
+            chain: chain.clone(),
+            base,
+            s3: a3.dot(&u).signum(),
+            e,
+            u,
+            p2: planar(p2),
+            lateral: lat,
+            l1: len(l1v),
+            g1: ang(l1v),
+            l2: len(l2v),
+            g2: ang(l2v),
+        })
+    }
+
+    /// The chain it solves.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// Every branch that reaches the target within limits, each confirmed by FK, nearest
+    /// first to `current`. Orientation is ignored (3 DOF place the tip only).
+    pub fn solve_all(&self, target: &Target, current: &[f64], tol: &Tolerance) -> Result<Vec<Solution>, IkError> {
+        self.chain.check(current)?;
+        if !target.position.iter().all(|v| v.is_finite()) {
+            return Err(KinematicsError::NotFinite { joint: "target".into(), value: f64::NAN }.into());
+        }
+        let target = Target { position: target.position, orientation: None };
+        let local = self.base.inverse_transform_point(&target.position.into()).coords;
+        let (x, y, h) = (local.x, local.y, local.dot(&Vector3::z()));
+        let horiz2 = x * x + y * y;
+        let d = self.lateral;
+        if horiz2 < d * d - 1e-12 {
+            return Err(IkError::OutsideWorkspace {
+                reason: format!("it is {:.4} m from the base axis, closer than the arm's lateral offset {:.4} m", horiz2.sqrt(), d.abs()),
+            });
+        }
+        let rho_abs = (horiz2 - d * d).max(0.0).sqrt();
+        let reach = self.l1 + self.l2;
+        let inner = (self.l1 - self.l2).abs();
+        let mut candidates = Vec::new();
+        let mut unreachable = None;
+        for (rho, shoulder) in [(rho_abs, "front"), (-rho_abs, "back")] {
+            // q1: turn the arm plane so that the point (rho, lateral) lands on (x, y).
+            let w = self.e * rho + self.u * d;
+            let q1 = y.atan2(x) - w.y.atan2(w.x);
+            let dx = (rho - self.p2.0, h - self.p2.1);
+            let dist = dx.0.hypot(dx.1);
+            if dist > reach + 1e-12 || dist < inner - 1e-12 {
+                unreachable = Some(format!(
+                    "it is {dist:.4} m from the shoulder; the arm reaches from {inner:.4} to {reach:.4} m"
+                ));
+                continue;
+            }
+            let c = ((dist * dist - self.l1 * self.l1 - self.l2 * self.l2) / (2.0 * self.l1 * self.l2)).clamp(-1.0, 1.0);
+            for delta in [c.acos(), -c.acos()] {
+                let psi1 = dx.0.atan2(dx.1) - (self.l2 * delta.sin()).atan2(self.l1 + self.l2 * delta.cos());
+                let th2 = psi1 - self.g1;
+                let th3 = delta - self.g2 + self.g1;
+                // Elbow above the shoulder–target line is "up".
+                let el = (self.p2.0 + self.l1 * psi1.sin(), self.p2.1 + self.l1 * psi1.cos());
+                let cross = dx.0 * (el.1 - self.p2.1) - dx.1 * (el.0 - self.p2.0);
+                let up = (cross > 0.0) == (dx.0 >= 0.0);
+                let branch = match (shoulder, up) {
+                    ("front", true) => "front_up",
+                    ("front", false) => "front_down",
+                    (_, true) => "back_up",
+                    _ => "back_down",
+                };
+                let js = self.chain.joints();
+                let q = vec![
+                    fit_turns(q1, js[0].lower, js[0].upper),
+                    fit_turns(th2, js[1].lower, js[1].upper),
+                    fit_turns(self.s3 * th3, js[2].lower, js[2].upper),
+                ];
+                candidates.push((q, branch));
+                if c.abs() >= 1.0 {
+                    break; // fully stretched or folded: one elbow solution
+                }
+            }
+        }
+        if candidates.is_empty() {
+            return Err(IkError::OutsideWorkspace { reason: unreachable.unwrap_or_default() });
+        }
+        let mut out: Vec<Solution> = Vec::new();
+        let mut limit_detail = None;
+        for (q, branch) in candidates {
+            if !self.chain.within_limits(&q, 1e-9) {
+                if limit_detail.is_none() {
+                    limit_detail = self.chain.joints().iter().zip(&q).find(|(j, v)| **v < j.lower || **v > j.upper).map(|(j, v)| {
+                        format!("{branch} needs {} = {v:.4}, outside [{}, {}]", j.name, j.lower, j.upper)
+                    });
+                }
+                continue;
+            }
+            if let Some(s) = confirm(&self.chain, q, &target, tol, Some(branch)) {
+                if !out.iter().any(|o| o.q.iter().zip(&s.q).all(|(a, b)| (a - b).abs() < 1e-9)) {
+                    out.push(s);
+                }
+            }
+        }
+        if out.is_empty() {
+            return Err(match limit_detail {
+                Some(detail) => IkError::JointLimits { detail },
+                None => IkError::Singular("no branch passed the FK check".into()),
+            });
+        }
+        sort_nearest(&mut out, current);
+        Ok(out)
+    }
+}
+
+/// Budget and tolerances of the numerical solver.
+#[derive(Debug, Clone, Copy)]
+pub struct NumericalOptions {
+    /// Success tolerances.
+    pub tolerance: Tolerance,
+    /// Iterations per attempt.
+    pub max_iterations: usize,
+    /// Random restarts after the seeded attempt.
+    pub max_restarts: usize,
+    /// Wall-clock budget (TRAC-IK's timeout); none: only the counts above bound it.
+    pub timeout: Option<Duration>,
+    /// Seed of the random restarts (runs are repeatable).
+    pub seed: u64,
+}
+
+impl Default for NumericalOptions {
+    fn default() -> Self {
+        NumericalOptions { tolerance: Tolerance::default(), max_iterations: 100, max_restarts: 200, timeout: Some(Duration::from_millis(5)), seed: 0x6272_6163_6f }
+    }
+}
+
+/// Damped-least-squares IK for any chain. Holds its work buffers: reuse it.
+pub struct Numerical {
+    chain: Chain,
+    jac: Matrix6xX<f64>,
+    rng: rand::rngs::StdRng,
+}
+
+impl Numerical {
+    /// A solver for `chain`.
+    pub fn new(chain: &Chain) -> Self {
+        Numerical { chain: chain.clone(), jac: Matrix6xX::zeros(chain.dof()), rng: rand::rngs::StdRng::seed_from_u64(0) }
+    }
+
+    /// The chain it solves.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    fn error(&self, q: &[f64], target: &Target) -> (Vector6<f64>, f64, f64) {
+        let pose = self.chain.fk_unchecked(q);
+        let dp = target.position - pose.translation.vector;
+        let dr = target.orientation.map_or(Vector3::zeros(), |r| (r * pose.rotation.inverse()).scaled_axis());
+        (Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z), dp.norm(), dr.norm())
+    }
+
+    /// One Levenberg–Marquardt descent from `q`; returns the end point and its errors.
+    fn descend(&mut self, mut q: Vec<f64>, target: &Target, opts: &NumericalOptions) -> (Vec<f64>, f64, f64) {
+        let rows = if target.orientation.is_some() { 6 } else { 3 };
+        let (mut e, mut pe, mut re) = self.error(&q, target);
+        let mut lambda = 1e-3;
+        let mut trial = q.clone();
+        for _ in 0..opts.max_iterations {
+            if pe <= opts.tolerance.position * 0.1 && re <= opts.tolerance.rotation * 0.1 {
+                break;
+            }
+            self.chain.jacobian_into(&q, &mut self.jac);
+            let j = &self.jac;
+            // (J Jᵀ + λ² I) y = e on the active rows, then Δq = Jᵀ y.
+            let mut a = Matrix6::identity();
+            for r in 0..rows {
+                for c in 0..rows {
+                    a[(r, c)] = j.row(r).dot(&j.row(c)) + if r == c { lambda * lambda } else { 0.0 };
+                }
+            }
+            let y = match a.fixed_view::<6, 6>(0, 0).into_owned().cholesky() {
+                Some(ch) => {
+                    let mut rhs = e;
+                    if rows == 3 {
+                        rhs.fixed_rows_mut::<3>(3).fill(0.0);
+                    }
+                    ch.solve(&rhs)
+                }
+                None => break,
+            };
+            for (k, joint) in self.chain.joints().iter().enumerate() {
+                let dq: f64 = (0..rows).map(|r| j[(r, k)] * y[r]).sum();
+                trial[k] = (q[k] + dq).clamp(joint.lower, joint.upper);
+            }
+            let (e2, pe2, re2) = self.error(&trial, target);
+            if pe2 + re2 < pe + re {
+                std::mem::swap(&mut q, &mut trial);
+                (e, pe, re) = (e2, pe2, re2);
+                lambda = (lambda * 0.5).max(1e-9);
+            } else {
+                lambda *= 4.0;
+                if lambda > 1e3 {
+                    break;
+                }
+            }
+        }
+        (q, pe, re)
+    }
+
+    fn random_q(&mut self) -> Vec<f64> {
+        let rng = &mut self.rng;
+        self.chain
+            .joints()
+            .iter()
+            .map(|j| {
+                let (lo, hi) = if j.lower.is_finite() && j.upper.is_finite() { (j.lower, j.upper) } else { (-std::f64::consts::PI, std::f64::consts::PI) };
+                rng.random_range(lo..=hi)
+            })
+            .collect()
+    }
+
+    /// Solves from `seed` (usually the current joints), then from random seeds. The
+    /// solution is confirmed by FK and inside the limits.
+    pub fn solve(&mut self, target: &Target, seed: &[f64], opts: &NumericalOptions) -> Result<Solution, IkError> {
+        self.chain.check(seed)?;
+        if !target.position.iter().all(|v| v.is_finite()) {
+            return Err(KinematicsError::NotFinite { joint: "target position".into(), value: f64::NAN }.into());
+        }
+        let start = Instant::now();
+        self.rng = rand::rngs::StdRng::seed_from_u64(opts.seed);
+        let mut q0: Vec<f64> = seed.iter().zip(self.chain.joints()).map(|(v, j)| v.clamp(j.lower, j.upper)).collect();
+        let (mut best_pe, mut best_re) = (f64::INFINITY, f64::INFINITY);
+        let mut attempt = 0;
+        loop {
+            let (q, pe, re) = self.descend(q0, target, opts);
+            if let Some(s) = confirm(&self.chain, q, target, &opts.tolerance, None) {
+                return Ok(s);
+            }
+            if pe + re < best_pe + best_re {
+                (best_pe, best_re) = (pe, re);
+            }
+            let elapsed = start.elapsed();
+            if opts.timeout.is_some_and(|t| elapsed >= t) || attempt == opts.max_restarts {
+                return Err(IkError::Timeout {
+                    restarts: attempt,
+                    elapsed_ms: elapsed.as_secs_f64() * 1e3,
+                    best_position_error: best_pe,
+                    best_rotation_error: best_re,
+                });
+            }
+            q0 = self.random_q();
+            attempt += 1;
+        }
+    }
+}

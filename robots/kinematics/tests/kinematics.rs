@@ -1,0 +1,198 @@
+//! FK against hand-derived closed forms, Jacobian against finite differences, DH tables
+//! against FK, and IK round trips on every built-in arm.
+
+use braco_kinematics::{dh, ik, link_poses, Chain};
+use braco_robot::Robot;
+use nalgebra::{Isometry3, Matrix6xX, UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
+
+fn chain(name: &str) -> Chain {
+    Chain::new(&Robot::builtin(name).unwrap(), None).unwrap()
+}
+
+fn random_q(chain: &Chain, rng: &mut impl Rng) -> Vec<f64> {
+    chain.joints().iter().map(|j| rng.random_range(j.lower.max(-3.0)..=j.upper.min(3.0))).collect()
+}
+
+#[test]
+fn arm_model_fk_matches_the_closed_form_by_hand() {
+    // Shoulder at h = 0.5 + 0.5 + 0.4 = 1.4 m; links 1.0 and 0.8 m, pitching about y.
+    // r = L1 sin q2 + L2 sin(q2 + q3), z = 1.4 + L1 cos q2 + L2 cos(q2 + q3), x = r cos q1, y = r sin q1.
+    let c = chain("arm_model");
+    let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+    for _ in 0..200 {
+        let q = random_q(&c, &mut rng);
+        let r = 1.0 * q[1].sin() + 0.8 * (q[1] + q[2]).sin();
+        let expect = Vector3::new(r * q[0].cos(), r * q[0].sin(), 1.4 + q[1].cos() + 0.8 * (q[1] + q[2]).cos());
+        let got = c.fk(&q).unwrap().translation.vector;
+        assert!((got - expect).norm() < 1e-12, "q = {q:?}: {got} vs {expect}");
+    }
+}
+
+/// The textbook standard-DH product, written out independently of the crate.
+fn dh_product(rows: &[(f64, f64, f64)], q: &[f64]) -> Isometry3<f64> {
+    let mut t = Isometry3::identity();
+    for (&(d, a, alpha), &theta) in rows.iter().zip(q) {
+        let (ct, st, ca, sa) = (theta.cos(), theta.sin(), alpha.cos(), alpha.sin());
+        let m = nalgebra::Matrix4::new(ct, -st * ca, st * sa, a * ct, st, ct * ca, -ct * sa, a * st, 0.0, sa, ca, d, 0.0, 0.0, 0.0, 1.0);
+        let rot = nalgebra::Rotation3::from_matrix_unchecked(m.fixed_view::<3, 3>(0, 0).into_owned());
+        t *= Isometry3::from_parts(nalgebra::Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]), UnitQuaternion::from_rotation_matrix(&rot));
+    }
+    t
+}
+
+#[test]
+fn ur5_fk_matches_its_published_dh_table() {
+    use std::f64::consts::FRAC_PI_2;
+    // Universal Robots' UR5 table (d, a, alpha).
+    let rows = [(0.089159, 0.0, FRAC_PI_2), (0.0, -0.425, 0.0), (0.0, -0.39225, 0.0), (0.10915, 0.0, FRAC_PI_2), (0.09465, 0.0, -FRAC_PI_2), (0.0823, 0.0, 0.0)];
+    let c = chain("ur5");
+    let mut rng = rand::rngs::StdRng::seed_from_u64(2);
+    for _ in 0..200 {
+        let q = random_q(&c, &mut rng);
+        let a = c.fk(&q).unwrap();
+        let b = dh_product(&rows, &q);
+        assert!((a.translation.vector - b.translation.vector).norm() < 1e-9, "{q:?}");
+        assert!(a.rotation.angle_to(&b.rotation) < 1e-9);
+    }
+}
+
+#[test]
+fn jacobian_matches_finite_differences_on_every_arm() {
+    for name in ["arm_model", "ur5", "panda"] {
+        let c = chain(name);
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        let mut jac = Matrix6xX::zeros(c.dof());
+        for _ in 0..50 {
+            let q = random_q(&c, &mut rng);
+            c.jacobian_into(&q, &mut jac);
+            let h = 1e-6;
+            let t0 = c.fk(&q).unwrap();
+            for k in 0..c.dof() {
+                let mut q2 = q.clone();
+                q2[k] += h;
+                let t1 = c.fk(&q2).unwrap();
+                let dv = (t1.translation.vector - t0.translation.vector) / h;
+                let dw = (t1.rotation * t0.rotation.inverse()).scaled_axis() / h;
+                let col = jac.column(k);
+                assert!((col.fixed_rows::<3>(0) - dv).norm() < 1e-5, "{name} joint {k} linear");
+                assert!((col.fixed_rows::<3>(3) - dw).norm() < 1e-5, "{name} joint {k} angular");
+            }
+        }
+    }
+}
+
+#[test]
+fn extracted_dh_tables_reproduce_fk_in_both_conventions() {
+    for name in ["arm_model", "ur5", "panda"] {
+        let c = chain(name);
+        let (s, m) = (dh::standard(&c), dh::modified(&c));
+        let mut rng = rand::rngs::StdRng::seed_from_u64(4);
+        for _ in 0..100 {
+            let q = random_q(&c, &mut rng);
+            let t = c.fk(&q).unwrap();
+            for table in [&s, &m] {
+                let u = table.fk(&q);
+                assert!((t.translation.vector - u.translation.vector).norm() < 1e-9, "{name} {:?}", table.convention);
+                assert!(t.rotation.angle_to(&u.rotation) < 1e-9, "{name} {:?}", table.convention);
+            }
+        }
+    }
+}
+
+#[test]
+fn ur5_extracted_dh_table_has_the_published_link_lengths() {
+    let t = dh::standard(&chain("ur5"));
+    let a: Vec<f64> = t.rows.iter().map(|r| r.a.abs()).collect();
+    let d: Vec<f64> = t.rows.iter().map(|r| r.d.abs()).collect();
+    for (got, want) in a.iter().zip([0.0, 0.425, 0.39225, 0.0, 0.0, 0.0]) {
+        assert!((got - want).abs() < 1e-9, "a = {a:?}");
+    }
+    for (got, want) in d.iter().zip([0.089159, 0.0, 0.0, 0.10915, 0.09465, 0.0823]) {
+        assert!((got - want).abs() < 1e-9, "d = {d:?}");
+    }
+}
+
+#[test]
+fn geometric_ik_gives_every_branch_and_each_passes_the_fk_check() {
+    let c = chain("arm_model");
+    let solver = ik::Geometric3Dof::new(&c).unwrap();
+    let tol = ik::Tolerance::default();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let mut four = 0;
+    for _ in 0..500 {
+        let q = random_q(&c, &mut rng);
+        let target = ik::Target { position: c.fk(&q).unwrap().translation.vector, orientation: None };
+        let sols = solver.solve_all(&target, &q, &tol).unwrap();
+        assert!(sols.iter().any(|s| s.q.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-6)), "the original q {q:?} is not among {sols:?}");
+        for s in &sols {
+            let p = c.fk(&s.q).unwrap().translation.vector;
+            assert!((p - target.position).norm() < 1e-9);
+        }
+        // Nearest first: the first solution is the original configuration.
+        assert!(sols[0].q.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-6));
+        if sols.len() == 4 {
+            four += 1;
+        }
+    }
+    assert!(four > 50, "only {four} targets had all four branches");
+}
+
+#[test]
+fn geometric_ik_names_why_a_target_is_unreachable() {
+    let solver = ik::Geometric3Dof::new(&chain("arm_model")).unwrap();
+    let e = solver.solve_all(&ik::Target::position(5.0, 0.0, 1.4), &[0.0; 3], &ik::Tolerance::default()).unwrap_err();
+    assert!(matches!(e, ik::IkError::OutsideWorkspace { .. }), "{e}");
+    assert!(e.to_string().contains("reaches from"), "{e}");
+}
+
+#[test]
+fn numerical_ik_round_trips_full_poses_on_the_six_and_seven_dof_arms() {
+    for name in ["ur5", "panda"] {
+        let c = chain(name);
+        let mut solver = ik::Numerical::new(&c);
+        let mut rng = rand::rngs::StdRng::seed_from_u64(6);
+        let opts = ik::NumericalOptions { timeout: None, ..Default::default() };
+        let mut ok = 0;
+        for _ in 0..100 {
+            let q = random_q(&c, &mut rng);
+            let target = ik::Target::pose(&c.fk(&q).unwrap());
+            if let Ok(s) = solver.solve(&target, &c.mid_limits(), &opts) {
+                let t = c.fk(&s.q).unwrap();
+                assert!((t.translation.vector - target.position).norm() < 1e-5);
+                assert!(c.within_limits(&s.q, 1e-9));
+                ok += 1;
+            }
+        }
+        assert!(ok >= 99, "{name}: {ok}/100 solved");
+    }
+}
+
+#[test]
+fn numerical_ik_reports_an_unreachable_target_with_its_best_error() {
+    let c = chain("ur5");
+    let mut solver = ik::Numerical::new(&c);
+    let opts = ik::NumericalOptions { max_restarts: 3, timeout: None, ..Default::default() };
+    let e = solver.solve(&ik::Target::position(3.0, 0.0, 0.0), &c.mid_limits(), &opts).unwrap_err();
+    let ik::IkError::Timeout { best_position_error, .. } = e else { panic!("{e}") };
+    assert!(best_position_error > 1.5);
+}
+
+#[test]
+fn wrong_joint_counts_and_nan_are_typed_errors() {
+    let c = chain("arm_model");
+    assert!(c.fk(&[0.0, 0.0]).unwrap_err().to_string().contains("expected 3 joint values (base_to_00, 00_to_01, 01_to_02), got 2"));
+    assert!(c.fk(&[0.0, f64::NAN, 0.0]).unwrap_err().to_string().contains("00_to_01"));
+}
+
+#[test]
+fn link_poses_cover_every_link_and_agree_with_the_chain() {
+    let robot = Robot::builtin("panda").unwrap();
+    let c = Chain::new(&robot, None).unwrap();
+    let q = c.mid_limits();
+    let poses = link_poses(&robot, &q).unwrap();
+    assert_eq!(poses.len(), robot.links.len());
+    let tip = poses[robot.end_effector()];
+    let t = c.fk(&q).unwrap();
+    assert!((tip.translation.vector - t.translation.vector).norm() < 1e-12);
+}
