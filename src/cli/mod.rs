@@ -3,6 +3,7 @@
 mod connect;
 mod graph;
 mod param;
+mod robot;
 mod router;
 mod service;
 mod topic;
@@ -38,11 +39,28 @@ enum Command {
     Param(param::ParamCommand),
     /// Run Zenoh's router, for a classroom or a network without multicast.
     Router(router::RouterArgs),
+    /// Robot descriptions: info, check, mesh inertia.
+    #[command(subcommand)]
+    Robot(robot::RobotCommand),
+    /// Forward kinematics: the tip pose for joint values.
+    ///
+    /// Example: `braco fk arm_model 0.5 0.3 -0.6`
+    Fk(robot::FkArgs),
+    /// Inverse kinematics: joint values for a tip position (and orientation).
+    ///
+    /// Example: `braco ik arm_model 1.0 0.5 2.0`
+    Ik(robot::IkArgs),
 }
 
 /// Parses the command line and runs the verb.
 pub fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
+    match cli.command {
+        Command::Robot(c) => return robot::run(c),
+        Command::Fk(a) => return robot::fk(a),
+        Command::Ik(a) => return robot::ik(a),
+        _ => {}
+    }
     let rt = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
     rt.block_on(async move {
         match cli.command {
@@ -51,6 +69,7 @@ pub fn run() -> anyhow::Result<()> {
             Command::Service(c) => service::run(c).await,
             Command::Param(c) => param::run(c).await,
             Command::Router(c) => router::run(c).await,
+            Command::Robot(_) | Command::Fk(_) | Command::Ik(_) => Ok(()),
         }
     })
 }
