@@ -45,6 +45,7 @@ pub struct SetArgs {
     /// The parameter.
     pub name: String,
     /// The new value, as JSON (`150`, `true`, `"text"`).
+    #[arg(allow_hyphen_values = true)]
     pub value: String,
     #[command(flatten)]
     pub connect: ConnectArgs,

@@ -17,7 +17,7 @@ pub struct CallArgs {
     /// The service key (a leading `/` is dropped).
     pub key: String,
     /// The request as JSON (default `{}`).
-    #[arg(default_value = "{}")]
+    #[arg(default_value = "{}", allow_hyphen_values = true)]
     pub request: String,
     /// How long to wait for the answer, s.
     #[arg(long, default_value_t = 5.0)]

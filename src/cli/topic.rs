@@ -49,6 +49,7 @@ pub struct PubArgs {
     /// The key (a leading `/` is dropped).
     pub key: String,
     /// The message as JSON, e.g. `0.5` or `{"position": [0.1, 0.2, 0.3]}`.
+    #[arg(allow_hyphen_values = true)]
     pub json: String,
     /// The message type (e.g. `Float64`); sent as postcard. Without it the JSON is sent as is.
     #[arg(long = "type", short = 't')]

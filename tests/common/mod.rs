@@ -1,0 +1,72 @@
+//! Helpers for the end-to-end tests: real Zenoh sessions on loopback, real `braco` processes.
+#![allow(dead_code)]
+
+use std::{
+    process::{Child, Command, Output, Stdio},
+    time::{Duration, Instant},
+};
+
+use braco_runtime::{Namespace, Node, NodeOptions, SessionConfig};
+
+/// A free TCP port on loopback.
+pub fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+
+/// A session that listens on `port` (others connect to it), multicast off.
+pub async fn listening_session(port: u16) -> zenoh::Session {
+    SessionConfig { listen: vec![format!("tcp/127.0.0.1:{port}")], no_multicast: true, ..SessionConfig::loopback(&[]) }
+        .open()
+        .await
+        .unwrap()
+}
+
+pub async fn node(session: &zenoh::Session, ns: &str, name: &str) -> Node {
+    Node::new(session, &Namespace::new(ns).unwrap(), name, NodeOptions::default()).await.unwrap()
+}
+
+/// `braco ARGS --connect tcp/127.0.0.1:PORT --no-multicast`.
+pub fn braco(port: u16, args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_braco"));
+    c.args(args).args(["--connect", &format!("tcp/127.0.0.1:{port}"), "--no-multicast"]);
+    c.env("RUST_LOG", "warn").stdin(Stdio::null());
+    c
+}
+
+/// Runs a command to completion within `timeout`, killing it otherwise.
+pub fn run_with_timeout(mut cmd: Command, timeout: Duration) -> Output {
+    let child = cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    wait_with_timeout(child, timeout)
+}
+
+pub fn wait_with_timeout(mut child: Child, timeout: Duration) -> Output {
+    let start = Instant::now();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            return child.wait_with_output().unwrap();
+        }
+        if start.elapsed() > timeout {
+            child.kill().ok();
+            let out = child.wait_with_output().unwrap();
+            panic!(
+                "process timed out after {timeout:?}\nstdout: {}\nstderr: {}",
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Waits for a future with a timeout, so that a hang fails the test instead of CI.
+pub async fn within<T>(secs: f64, what: &str, f: impl std::future::Future<Output = T>) -> T {
+    tokio::time::timeout(Duration::from_secs_f64(secs), f).await.unwrap_or_else(|_| panic!("timed out waiting for {what}"))
+}
