@@ -1,0 +1,53 @@
+"""Publish a command as plain JSON with eclipse-zenoh: no braco code needed.
+
+    python examples/python/publish_json.py --key arm_model/joint1_position_controller/command --value 0.5
+
+Takes the same connection flags as braco (--connect, --listen, --mode, --no-multicast).
+"""
+
+import argparse
+import json
+import time
+
+import zenoh
+
+
+def session_config(args):
+    conf = zenoh.Config()
+    if args.mode:
+        conf.insert_json5("mode", json.dumps(args.mode))
+    if args.connect:
+        conf.insert_json5("connect/endpoints", json.dumps(args.connect))
+    if args.listen:
+        conf.insert_json5("listen/endpoints", json.dumps(args.listen))
+    if args.no_multicast:
+        conf.insert_json5("scouting/multicast/enabled", "false")
+    return conf
+
+
+def connection_flags(parser):
+    parser.add_argument("--connect", "-e", action="append", default=[], help="endpoint, e.g. tcp/192.168.0.10:7447")
+    parser.add_argument("--listen", "-l", action="append", default=[])
+    parser.add_argument("--mode", choices=["peer", "client"])
+    parser.add_argument("--no-multicast", action="store_true")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--key", default="arm_model/joint1_position_controller/command")
+    parser.add_argument("--value", default="0.5", help="any JSON: a number, or an object")
+    parser.add_argument("--count", type=int, default=1)
+    connection_flags(parser)
+    args = parser.parse_args()
+    message = json.loads(args.value)
+    with zenoh.open(session_config(args)) as session:
+        publisher = session.declare_publisher(args.key, encoding=zenoh.Encoding.APPLICATION_JSON)
+        time.sleep(0.5)  # let discovery find the subscribers
+        for _ in range(args.count):
+            publisher.put(json.dumps(message))
+            print(f"published {json.dumps(message)} on {args.key}", flush=True)
+            time.sleep(0.1)
+
+
+if __name__ == "__main__":
+    main()

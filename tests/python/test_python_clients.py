@@ -1,0 +1,99 @@
+"""The real eclipse-zenoh Python client against real braco processes."""
+
+import json
+import os
+import pathlib
+import socket
+import subprocess
+import sys
+import time
+
+import zenoh
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BRACO = os.environ.get("BRACO_BIN", str(ROOT / "target" / "debug" / "braco"))
+EXAMPLES = ROOT / "examples" / "python"
+sys.path.insert(0, str(ROOT / "msgs" / "python"))
+import braco_msgs  # noqa: E402
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def flags(port, listen=False):
+    return (["--listen" if listen else "--connect", f"tcp/127.0.0.1:{port}"]) + ["--no-multicast"]
+
+
+def test_eclipse_zenoh_matches_the_pinned_rust_version():
+    cargo = (ROOT / "Cargo.toml").read_text()
+    assert 'zenoh = { version = "=1.10.2"' in cargo
+    from importlib.metadata import version
+
+    assert version("eclipse-zenoh") == "1.10.2"
+
+
+def test_a_plain_json_script_reaches_braco():
+    port = free_port()
+    echo = subprocess.Popen(
+        [BRACO, "topic", "echo", "arm_model/joint1_position_controller/command", "--count", "1", "--json", "--timeout", "20"]
+        + flags(port, listen=True),
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    time.sleep(1.0)
+    pub = subprocess.run(
+        [sys.executable, str(EXAMPLES / "publish_json.py"), "--value", "0.5", "--count", "3"] + flags(port),
+        capture_output=True, text=True, timeout=30,
+    )
+    assert pub.returncode == 0, pub.stderr
+    out, err = echo.communicate(timeout=30)
+    assert echo.returncode == 0, err
+    line = json.loads(out.splitlines()[0])
+    assert line["msg"] == 0.5 and line["key"] == "arm_model/joint1_position_controller/command"
+
+
+def test_python_decodes_postcard_that_braco_publishes():
+    port = free_port()
+    echo = subprocess.Popen(
+        [sys.executable, str(EXAMPLES / "echo_postcard.py"), "--key", "arm_model/joint_states", "--count", "1", "--timeout", "20"]
+        + flags(port, listen=True),
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    time.sleep(1.0)
+    msg = {"stamp": 2.5, "name": ["base_to_00", "00_to_01"], "position": [0.1, -0.2], "velocity": [], "effort": []}
+    pub = subprocess.run(
+        [BRACO, "topic", "pub", "arm_model/joint_states", json.dumps(msg), "--type", "JointState", "--rate", "10", "--count", "20"] + flags(port),
+        capture_output=True, text=True, timeout=30,
+    )
+    assert pub.returncode == 0, pub.stderr
+    out, err = echo.communicate(timeout=30)
+    assert echo.returncode == 0, err
+    line = json.loads(out.splitlines()[0])
+    assert line["type"] == "JointState"
+    assert line["msg"] == msg
+
+
+def test_python_postcard_is_read_by_braco_and_garbage_is_reported():
+    port = free_port()
+    echo = subprocess.Popen(
+        [BRACO, "topic", "echo", "arm_model/fk/goal", "--count", "1", "--json", "--timeout", "20"] + flags(port, listen=True),
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    time.sleep(1.0)
+    conf = zenoh.Config()
+    conf.insert_json5("connect/endpoints", json.dumps([f"tcp/127.0.0.1:{port}"]))
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    payload, encoding = braco_msgs.encode("JointGoal", {"id": "py", "position": [0.5, 0.2, -0.3]})
+    with zenoh.open(conf) as session:
+        time.sleep(0.5)
+        session.put("arm_model/fk/goal", b"\xff\xfe", encoding="application/postcard;JointGoal")
+        for _ in range(10):
+            session.put("arm_model/fk/goal", payload, encoding=encoding)
+            time.sleep(0.1)
+    out, err = echo.communicate(timeout=30)
+    assert echo.returncode == 0, err
+    assert "warning" in err and "arm_model/fk/goal" in err, err
+    line = json.loads(out.splitlines()[0])
+    assert line["msg"] == {"id": "py", "name": [], "position": [0.5, 0.2, -0.3], "duration": None}
