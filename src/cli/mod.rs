@@ -2,6 +2,7 @@
 
 mod connect;
 mod graph;
+mod launch;
 mod param;
 mod robot;
 mod router;
@@ -25,6 +26,14 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Launch nodes from a YAML launch file (none: the built-in demo on arm_model).
+    ///
+    /// Example: `braco launch` or `braco launch config/demo.launch.yaml --prefix lab/alice`
+    Launch(launch::LaunchArgs),
+    /// Run one node.
+    ///
+    /// Example: `braco run kinematics --robot ur5`
+    Run(launch::RunArgs),
     /// Topics: list, echo, publish, measure rates.
     #[command(subcommand)]
     Topic(topic::TopicCommand),
@@ -64,6 +73,8 @@ pub fn run() -> anyhow::Result<()> {
     let rt = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
     rt.block_on(async move {
         match cli.command {
+            Command::Launch(a) => launch::launch(a).await,
+            Command::Run(a) => launch::run(a).await,
             Command::Topic(c) => topic::run(c).await,
             Command::Node(c) => graph::run_node(c).await,
             Command::Service(c) => service::run(c).await,

@@ -1,0 +1,147 @@
+//! The kinematics node: a thin wrapper that serves `braco-kinematics` over Zenoh.
+//!
+//! - service `P/fk/compute`: [`JointGoal`] → [`PoseStamped`] of the tip (pure FK, no motion);
+//! - service `P/ik/solve`: [`PoseGoal`] → [`MotionResult`] with every solution, each checked
+//!   by FK (geometric for yaw–pitch–pitch arms, numerical otherwise), nearest to the
+//!   current joints first; nothing moves;
+//! - topic `P/ee_pose`: the tip's pose, from FK of every `P/joint_states` message.
+//!
+//! Moving the arm to a goal (`P/fk/goal`, `P/ik/goal`) needs the controllers and is not here yet.
+
+use std::sync::{Arc, Mutex};
+
+use braco_kinematics::{ik, Chain};
+use braco_msgs::{topics, JointGoal, JointState, MotionResult, MotionStatus, Point, Pose, PoseGoal, PoseStamped, Quaternion, Service};
+use braco_robot::Robot;
+use braco_runtime::{Error, Node, Queue};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+
+/// `P/fk/compute`.
+pub const FK_COMPUTE: Service<JointGoal, PoseStamped> = Service::fixed("fk/compute");
+/// `P/ik/solve`.
+pub const IK_SOLVE: Service<PoseGoal, MotionResult> = Service::fixed("ik/solve");
+
+/// A pose message from an isometry.
+pub fn pose_msg(iso: &Isometry3<f64>) -> Pose {
+    let p = iso.translation.vector;
+    let q = iso.rotation.coords;
+    Pose { position: Point { x: p.x, y: p.y, z: p.z }, orientation: Quaternion { x: q.x, y: q.y, z: q.z, w: q.w } }
+}
+
+/// Orders a goal's joint values as the chain's, checking names and count.
+pub fn chain_order(chain: &Chain, names: &[String], values: &[f64]) -> Result<Vec<f64>, String> {
+    let expected = chain.joint_names();
+    if names.is_empty() {
+        if values.len() != expected.len() {
+            return Err(format!("expected {} positions ({}), got {}", expected.len(), expected.join(", "), values.len()));
+        }
+        return Ok(values.to_vec());
+    }
+    if names.len() != values.len() {
+        return Err(format!("{} names but {} positions", names.len(), values.len()));
+    }
+    let mut q = vec![f64::NAN; expected.len()];
+    for (n, v) in names.iter().zip(values) {
+        let i = expected.iter().position(|e| e == n).ok_or_else(|| format!("no joint `{n}` in the chain; its joints are: {}", expected.join(", ")))?;
+        q[i] = *v;
+    }
+    if let Some(i) = q.iter().position(|v| v.is_nan()) {
+        return Err(format!("joint `{}` is missing from the goal", expected[i]));
+    }
+    Ok(q)
+}
+
+/// Runs the kinematics node until the returned handles are dropped.
+pub async fn spawn(node: Node, robot: Arc<Robot>) -> Result<Vec<tokio::task::JoinHandle<()>>, Error> {
+    let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Config(e.to_string()))?);
+    let current = Arc::new(Mutex::new(chain.mid_limits()));
+
+    let c = chain.clone();
+    let fk = node
+        .serve(&FK_COMPUTE, move |goal: JointGoal| {
+            let c = c.clone();
+            async move {
+                let q = chain_order(&c, &goal.name, &goal.position)?;
+                let tip = c.fk(&q).map_err(|e| e.to_string())?;
+                Ok(PoseStamped { stamp: 0.0, frame_id: c.root_name().into(), child_frame_id: c.tip_name().into(), pose: pose_msg(&tip) })
+            }
+        })
+        .await?;
+
+    let (c, cur) = (chain.clone(), current.clone());
+    let ik_handle = node
+        .serve(&IK_SOLVE, move |goal: PoseGoal| {
+            let (c, cur) = (c.clone(), cur.clone());
+            async move { Ok(solve(&c, &goal, &cur.lock().map(|q| q.clone()).unwrap_or_default())) }
+        })
+        .await?;
+
+    let mut states = node.subscriber(&topics::JOINT_STATES, Queue::KeepLast(1)).await?;
+    let ee = node.publisher(&topics::EE_POSE).await?;
+    let (c, n) = (chain.clone(), node.clone());
+    let state_task = tokio::spawn(async move {
+        let _keep = (fk, ik_handle);
+        while let Ok(js) = states.recv().await {
+            let JointState { stamp, name, position, .. } = js;
+            match chain_order(&c, &name, &position).and_then(|q| c.fk(&q).map(|t| (q, t)).map_err(|e| e.to_string())) {
+                Ok((q, tip)) => {
+                    if let Ok(mut cur) = current.lock() {
+                        *cur = q;
+                    }
+                    let msg = PoseStamped { stamp, frame_id: c.root_name().into(), child_frame_id: c.tip_name().into(), pose: pose_msg(&tip) };
+                    if let Err(e) = ee.put(&msg).await {
+                        tracing::warn!("ee_pose: {e}");
+                    }
+                }
+                Err(e) => n.report_bad_input(states.key(), &e).await,
+            }
+        }
+    });
+    Ok(vec![state_task])
+}
+
+/// Solves an IK goal; the result says why when there is no solution.
+pub fn solve(chain: &Chain, goal: &PoseGoal, current: &[f64]) -> MotionResult {
+    let mut result = MotionResult { id: goal.id.clone(), name: chain.joint_names(), ..Default::default() };
+    let reject = |mut r: MotionResult, message: String| {
+        r.status = MotionStatus::Rejected;
+        r.message = message;
+        r
+    };
+    if goal.tip.as_deref().is_some_and(|t| t != chain.tip_name()) {
+        return reject(result, format!("tip `{}` is not served; this node solves for `{}`", goal.tip.as_deref().unwrap_or(""), chain.tip_name()));
+    }
+    if !goal.position.iter().all(|v| v.is_finite()) {
+        return reject(result, format!("the target position {:?} is not finite", goal.position));
+    }
+    let orientation = match goal.orientation {
+        Some([x, y, z, w]) => {
+            let n = (x * x + y * y + z * z + w * w).sqrt();
+            if !(n > 1e-9 && n.is_finite()) {
+                return reject(result, format!("the orientation [{x}, {y}, {z}, {w}] is not a rotation"));
+            }
+            Some(UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z)))
+        }
+        None => None,
+    };
+    let target = ik::Target { position: Vector3::from(goal.position), orientation };
+    let solutions = match ik::Geometric3Dof::new(chain) {
+        Ok(g) if orientation.is_none() => g.solve_all(&target, current, &ik::Tolerance::default()),
+        _ => ik::Numerical::new(chain).solve(&target, current, &ik::NumericalOptions::default()).map(|s| vec![s]),
+    };
+    match solutions {
+        Ok(mut s) => {
+            if let Some(b) = &goal.branch {
+                s.sort_by_key(|x| x.branch != Some(b.as_str()));
+            }
+            let best = &s[0];
+            let tip = chain.fk_unchecked(&best.q);
+            result.commanded = best.q.clone();
+            result.predicted = pose_msg(&tip);
+            result.position_error = best.position_error;
+            result.solutions = s.iter().map(|x| x.q.clone()).collect();
+            result
+        }
+        Err(e) => reject(result, e.to_string()),
+    }
+}

@@ -1,0 +1,140 @@
+//! `braco launch [FILE]` and `braco run NODE`: nodes as tasks in this process.
+
+use std::{path::PathBuf, sync::Arc};
+
+use braco_msgs::Format;
+use braco_robot::Robot;
+use braco_runtime::{Namespace, Node, NodeOptions};
+use serde::Deserialize;
+
+use super::ConnectArgs;
+
+/// The built-in demo launch file.
+const DEMO: &str = include_str!("../../config/demo.launch.yaml");
+
+/// The nodes braco can run.
+const NODE_KINDS: &[(&str, &str)] = &[("kinematics", "FK/IK services and ee_pose")];
+
+/// A launch file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LaunchFile {
+    /// A built-in robot or a path.
+    robot: String,
+    /// Key prefix; default from the URDF.
+    #[serde(default)]
+    namespace: Option<String>,
+    /// What the publishers send.
+    #[serde(default)]
+    format: Option<Format>,
+    nodes: Vec<NodeEntry>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NodeEntry {
+    name: String,
+    node: String,
+}
+
+#[derive(clap::Args)]
+pub struct LaunchArgs {
+    /// A launch file (YAML); none runs the built-in demo (config/demo.launch.yaml).
+    pub file: Option<PathBuf>,
+    /// Prefix every key, e.g. `lab/alice` (a classroom).
+    #[arg(long, env = "BRACO_PREFIX")]
+    pub prefix: Option<String>,
+    /// Publish JSON instead of postcard (for scripts without the codec module).
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub connect: ConnectArgs,
+}
+
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// The node to run (`kinematics`).
+    pub node: String,
+    /// A built-in robot or a .urdf/.xacro file.
+    #[arg(long, default_value = "arm_model")]
+    pub robot: String,
+    /// The namespace (default: from the URDF, else the robot's name).
+    #[arg(long)]
+    pub namespace: Option<String>,
+    /// Publish JSON instead of postcard.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub connect: ConnectArgs,
+}
+
+pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
+    let (text, origin) = match &args.file {
+        Some(p) => (std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", p.display()))?, p.display().to_string()),
+        None => (DEMO.to_string(), "the built-in demo (config/demo.launch.yaml)".to_string()),
+    };
+    let file: LaunchFile = serde_yaml_ng::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+    let format = if args.json { Format::Json } else { file.format.unwrap_or_default() };
+    let nodes: Vec<(String, String)> = file.nodes.into_iter().map(|n| (n.name, n.node)).collect();
+    start(&args.connect, &file.robot, file.namespace.as_deref(), args.prefix.as_deref(), format, &nodes, &origin).await
+}
+
+pub async fn run(args: RunArgs) -> anyhow::Result<()> {
+    let format = if args.json { Format::Json } else { NodeOptions::from_env()?.format };
+    let nodes = vec![(args.node.clone(), args.node.clone())];
+    start(&args.connect, &args.robot, args.namespace.as_deref(), None, format, &nodes, "the command line").await
+}
+
+async fn start(
+    connect: &ConnectArgs,
+    robot: &str,
+    namespace: Option<&str>,
+    prefix: Option<&str>,
+    format: Format,
+    nodes: &[(String, String)],
+    origin: &str,
+) -> anyhow::Result<()> {
+    for (name, kind) in nodes {
+        if !NODE_KINDS.iter().any(|(k, _)| k == kind) {
+            let known: Vec<String> = NODE_KINDS.iter().map(|(k, d)| format!("{k} ({d})")).collect();
+            anyhow::bail!("{origin}: node `{name}` has unknown kind `{kind}`; braco has: {}", known.join(", "));
+        }
+    }
+    println!("loading robot {robot}");
+    let robot = Arc::new(Robot::load(robot)?);
+    let ns_name = namespace
+        .map(str::to_string)
+        .or_else(|| robot.gazebo_ros_control.as_ref().and_then(|g| g.robot_namespace.clone()))
+        .unwrap_or_else(|| robot.name.clone());
+    let ns = Namespace::new(&ns_name)?.prefixed(prefix.unwrap_or(""))?;
+    println!("opening the Zenoh session");
+    let session = connect.open().await?;
+    let mut tasks = Vec::new();
+    let mut keep = Vec::new();
+    for (name, kind) in nodes {
+        let node = Node::new(&session, &ns, name, NodeOptions { format }).await?;
+        match kind.as_str() {
+            "kinematics" => tasks.extend(braco_kinematics_nodes::spawn(node.clone(), robot.clone()).await?),
+            _ => unreachable_kind(kind)?,
+        }
+        println!("started node /{ns}/{name} ({kind})");
+        keep.push(node);
+    }
+    println!("\nrunning {} node(s) in namespace {ns}; try, in another terminal:", nodes.len());
+    println!("  braco node list");
+    println!("  braco service call {ns}/fk/compute '{{\"position\": [0.5, 0.3, -0.6]}}'");
+    println!("  braco service call {ns}/ik/solve '{{\"position\": [1.0, 0.5, 2.0]}}'");
+    println!("Ctrl-C stops.");
+    braco_runtime::shutdown_signal().await;
+    println!("stopping");
+    for t in tasks {
+        t.abort();
+    }
+    drop(keep);
+    let _ = session.close().await;
+    Ok(())
+}
+
+fn unreachable_kind(kind: &str) -> anyhow::Result<()> {
+    anyhow::bail!("node kind `{kind}` is listed but not wired: this is a bug in braco")
+}
