@@ -1,0 +1,54 @@
+//! FK, Jacobian and geometric IK, braco against openrr's `k` in the same run.
+//!
+//!     cargo bench -p braco-kinematics --bench fk_jacobian
+
+use braco_kinematics::{ik, Chain};
+use braco_robot::Robot;
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::Matrix6xX;
+use std::hint::black_box;
+
+fn k_chain(robot: &Robot, tip: &str) -> k::SerialChain<f64> {
+    let dir = std::env::temp_dir().join("braco-bench-urdf");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{}.urdf", robot.name));
+    std::fs::write(&path, &robot.urdf).unwrap();
+    let chain = k::Chain::<f64>::from_urdf_file(&path).unwrap();
+    let end = chain.find_link(tip).unwrap();
+    k::SerialChain::from_end(end)
+}
+
+fn bench(c: &mut Criterion) {
+    for name in ["ur5", "panda"] {
+        let robot = Robot::builtin(name).unwrap();
+        let chain = Chain::new(&robot, None).unwrap();
+        let q = chain.mid_limits();
+        let kc = k_chain(&robot, chain.tip_name());
+        let mut jac = Matrix6xX::zeros(chain.dof());
+        let mut g = c.benchmark_group(format!("{name}_{}dof", chain.dof()));
+        g.bench_function("fk/braco", |b| b.iter(|| black_box(chain.fk_unchecked(black_box(&q)))));
+        g.bench_function("fk/k", |b| {
+            b.iter(|| {
+                kc.set_joint_positions_unchecked(black_box(&q));
+                black_box(kc.end_transform())
+            })
+        });
+        g.bench_function("jacobian/braco", |b| b.iter(|| chain.jacobian_into(black_box(&q), &mut jac)));
+        g.bench_function("jacobian/k", |b| {
+            b.iter(|| {
+                kc.set_joint_positions_unchecked(black_box(&q));
+                kc.update_transforms();
+                black_box(k::jacobian(&kc))
+            })
+        });
+        g.finish();
+    }
+    let arm = Chain::new(&Robot::builtin("arm_model").unwrap(), None).unwrap();
+    let solver = ik::Geometric3Dof::new(&arm).unwrap();
+    let target = ik::Target { position: arm.fk_unchecked(&[0.5, 0.3, -0.6]).translation.vector, orientation: None };
+    let tol = ik::Tolerance::default();
+    c.bench_function("arm_model_3dof/geometric_ik_all_branches", |b| b.iter(|| black_box(solver.solve_all(black_box(&target), &[0.0; 3], &tol))));
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
