@@ -1,0 +1,124 @@
+//! JointState publish → receive through braco's runtime against raw zenoh, same run, same
+//! layout: two sessions in one process, peer to peer over TCP loopback, ping-pong.
+//!
+//!     cargo bench -p braco-runtime --bench pubsub
+
+use std::time::{Duration, Instant};
+
+use braco_msgs::{Format, JointState, Message, Topic};
+use braco_runtime::{Namespace, Node, NodeOptions, Queue, SessionConfig};
+use criterion::{criterion_group, criterion_main, Criterion};
+
+fn state() -> JointState {
+    let names: Vec<String> = (1..=6).map(|i| format!("joint{i}")).collect();
+    JointState { stamp: 1.0, name: names, position: vec![0.1; 6], velocity: vec![0.2; 6], effort: vec![0.3; 6] }
+}
+
+fn bench(c: &mut Criterion) {
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let (a, b) = rt.block_on(async {
+        let a = SessionConfig { listen: vec![format!("tcp/127.0.0.1:{port}")], ..SessionConfig::loopback(&[]) }.open().await.unwrap();
+        let b = SessionConfig::loopback(&[format!("tcp/127.0.0.1:{port}")]).open().await.unwrap();
+        tokio::time::sleep(Duration::from_millis(500)).await;
+        (a, b)
+    });
+    let ns = Namespace::new("bench").unwrap();
+    let ping: Topic<JointState> = Topic::fixed("ping");
+    let pong: Topic<JointState> = Topic::fixed("pong");
+    let msg = state();
+    let bytes = msg.encode(Format::Postcard);
+
+    // braco: typed publisher/subscriber, decode and re-encode at the echo side.
+    let (na, nb) = rt.block_on(async {
+        (Node::new(&a, &ns, "a", NodeOptions::default()).await.unwrap(), Node::new(&b, &ns, "b", NodeOptions::default()).await.unwrap())
+    });
+    let (pub_ping, mut sub_pong) = rt.block_on(async { (na.publisher(&ping).await.unwrap(), na.subscriber(&pong, Queue::Fifo(1024)).await.unwrap()) });
+    let echo = rt.block_on(async {
+        let mut s = nb.subscriber(&ping, Queue::Fifo(1024)).await.unwrap();
+        let p = nb.publisher(&pong).await.unwrap();
+        tokio::spawn(async move {
+            while let Ok(m) = s.recv().await {
+                let _ = p.put(&m).await;
+            }
+        })
+    });
+    // raw zenoh: the same bytes, no decoding.
+    let (raw_pub, raw_sub) = rt.block_on(async {
+        let p = a.declare_publisher("raw/ping").await.unwrap();
+        let s = a.declare_subscriber("raw/pong").await.unwrap();
+        let es = b.declare_subscriber("raw/ping").await.unwrap();
+        let ep = b.declare_publisher("raw/pong").await.unwrap();
+        tokio::spawn(async move {
+            while let Ok(sample) = es.recv_async().await {
+                let _ = ep.put(sample.payload().clone()).await;
+            }
+        });
+        (p, s)
+    });
+    rt.block_on(async { tokio::time::sleep(Duration::from_millis(500)).await });
+
+    let mut g = c.benchmark_group("joint_state_round_trip");
+    g.bench_function("braco", |bch| {
+        bch.iter(|| {
+            rt.block_on(async {
+                pub_ping.put(&msg).await.unwrap();
+                sub_pong.recv().await.unwrap()
+            })
+        })
+    });
+    g.bench_function("raw_zenoh", |bch| {
+        bch.iter(|| {
+            rt.block_on(async {
+                raw_pub.put(bytes.clone()).await.unwrap();
+                raw_sub.recv_async().await.unwrap()
+            })
+        })
+    });
+    g.finish();
+
+    // Throughput: a burst of 200 messages (within every queue bound) echoed back messages, until the last arrives.
+    let mut g = c.benchmark_group("joint_state_throughput_200");
+    g.sample_size(10);
+    g.bench_function("braco", |bch| {
+        bch.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                let t = Instant::now();
+                rt.block_on(async {
+                    for _ in 0..200 {
+                        pub_ping.put(&msg).await.unwrap();
+                    }
+                    for _ in 0..200 {
+                        sub_pong.recv().await.unwrap();
+                    }
+                });
+                total += t.elapsed();
+            }
+            total
+        })
+    });
+    g.bench_function("raw_zenoh", |bch| {
+        bch.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                let t = Instant::now();
+                rt.block_on(async {
+                    for _ in 0..200 {
+                        raw_pub.put(bytes.clone()).await.unwrap();
+                    }
+                    for _ in 0..200 {
+                        raw_sub.recv_async().await.unwrap();
+                    }
+                });
+                total += t.elapsed();
+            }
+            total
+        })
+    });
+    g.finish();
+    echo.abort();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
