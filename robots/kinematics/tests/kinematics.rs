@@ -196,3 +196,14 @@ fn link_poses_cover_every_link_and_agree_with_the_chain() {
     let t = c.fk(&q).unwrap();
     assert!((tip.translation.vector - t.translation.vector).norm() < 1e-12);
 }
+
+#[test]
+fn a_mimic_joint_follows_its_leader_in_link_poses() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../model/tests/xacro");
+    let robot = Robot::from_file(&dir.join("features.urdf.xacro"), &braco_robot::SearchPath::default()).unwrap();
+    let poses = link_poses(&robot, &[0.0, 0.05]).unwrap();
+    let tool = poses[robot.link_id("tool").unwrap()].translation.vector;
+    let finger = poses[robot.link_id("finger").unwrap()].translation.vector;
+    assert!((tool.z - 0.55).abs() < 1e-12, "prismatic j2 moves the tool up by 0.05: {tool}");
+    assert!((finger.x - (-0.05 + 0.01)).abs() < 1e-12, "mimic j3 = -1 * j2 + 0.01 along x: {finger}");
+}

@@ -31,6 +31,6 @@ mod validate;
 pub use builtin::{builtin_names, BUILTIN_ROBOTS};
 pub use error::{Problem, RobotError};
 pub use extras::{GazeboRosControl, Transmission};
-pub use load::SearchPath;
+pub use load::{expand_xacro, SearchPath};
 pub use mesh::TriMesh;
 pub use model::*;

@@ -1,0 +1,7 @@
+<?xml version="1.0"?>
+<!-- expect: line 4: <link name="a">: its inertia is not positive definite -->
+<robot name="r">
+  <link name="a">
+    <inertial><mass value="1"/><inertia ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+  </link>
+</robot>

@@ -1,0 +1,2 @@
+<!-- expect: not a valid URDF -->
+<robot name="r"><link name="a"></robot>

@@ -1,0 +1,79 @@
+//! `braco robot|fk|ik` as a student types them.
+
+mod common;
+
+use std::{process::Command, time::Duration};
+
+use common::*;
+
+fn braco(args: &[&str]) -> std::process::Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_braco"));
+    c.args(args);
+    run_with_timeout(c, Duration::from_secs(60))
+}
+
+#[test]
+fn fk_prints_the_tip_pose_as_json() {
+    let out = braco(&["fk", "arm_model", "0", "0", "0", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(v["link"], "ee_link");
+    assert_eq!(v["position"], serde_json::json!([0.0, 0.0, 3.2]));
+    assert_eq!(v["orientation"], serde_json::json!([0.0, 0.0, 0.0, 1.0]));
+}
+
+#[test]
+fn ik_solutions_land_on_the_target_when_fed_back_to_fk() {
+    let out = braco(&["ik", "arm_model", "1.0", "0.5", "2.0", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let sols = v["solutions"].as_array().unwrap();
+    assert!(!sols.is_empty());
+    for q in sols {
+        let q: Vec<String> = q.as_array().unwrap().iter().map(|x| x.as_f64().unwrap().to_string()).collect();
+        let mut args = vec!["fk", "arm_model"];
+        args.extend(q.iter().map(String::as_str));
+        args.push("--json");
+        let fk: serde_json::Value = serde_json::from_str(&stdout(&braco(&args))).unwrap();
+        let p: Vec<f64> = fk["position"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+        assert!((p[0] - 1.0).abs() < 1e-6 && (p[1] - 0.5).abs() < 1e-6 && (p[2] - 2.0).abs() < 1e-6, "{p:?}");
+    }
+}
+
+#[test]
+fn full_pose_ik_on_the_six_dof_arm() {
+    let out = braco(&["ik", "ur5", "0.3", "0.2", "0.4", "0", "1", "0", "0", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(v["solver"], "numerical");
+    assert!(v["position_error"][0].as_f64().unwrap() < 1e-5);
+}
+
+#[test]
+fn wrong_input_gives_errors_that_say_what_to_do() {
+    let out = braco(&["fk", "arm_model", "0.1", "0.2"]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("expected 3 joint values (base_to_00, 00_to_01, 01_to_02), got 2"), "{}", stderr(&out));
+    let out = braco(&["ik", "arm_model", "9", "0", "1"]);
+    assert!(stderr(&out).contains("outside the workspace"), "{}", stderr(&out));
+    let out = braco(&["robot", "info", "arm_modle"]);
+    assert!(stderr(&out).contains("neither a built-in robot (arm_model, ur5, panda)"), "{}", stderr(&out));
+    let out = braco(&["fk", "arm_model", "0", "0", "0", "--tip", "hand"]);
+    assert!(stderr(&out).contains("no link `hand`"), "{}", stderr(&out));
+}
+
+#[test]
+fn robot_check_and_info_and_inertia() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let out = braco(&["robot", "check", &format!("{root}/robots/model/tests/broken/lower_above_upper.urdf")]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("line 6: <joint name=\"j\">: lower limit 1 > upper limit -1"), "{}", stderr(&out));
+    let out = braco(&["robot", "check", &format!("{root}/robots/arm_model/urdf/arm_model.urdf.xacro")]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let info = stdout(&braco(&["robot", "info", "ur5"]));
+    assert!(info.contains("DH table (Standard") && info.contains("shoulder_pan_joint"), "{info}");
+    let out = braco(&["robot", "inertia", &format!("{root}/robots/arm_model/meshes/link_00.stl"), "--density", "1024", "--scale", "0.001"]);
+    let text = stdout(&out);
+    let mass: f64 = text.split("<mass value=\"").nth(1).unwrap().split('"').next().unwrap().parse().unwrap();
+    assert!((mass / 157.633 - 1.0).abs() < 0.01, "{text}");
+}
