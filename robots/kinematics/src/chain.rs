@@ -4,6 +4,9 @@ use braco_robot::{JointKind, Robot};
 
 use crate::KinematicsError;
 
+/// Chains up to this many joints compute their Jacobian in one pass with a stack buffer.
+pub const MAX_STACK_DOF: usize = 16;
+
 /// How a chain joint moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ChainJointKind {
@@ -153,6 +156,36 @@ impl Chain {
     /// The geometric Jacobian at the tip, in the root frame: rows are linear velocity
     /// (m/s) then angular velocity (rad/s), per unit joint velocity. `out` must be 6 × dof.
     pub fn jacobian_into(&self, q: &[f64], out: &mut Matrix6xX<f64>) {
+        // One pass: joint axes and origins into a stack buffer, then the columns.
+        let mut axes = [(Vector3::zeros(), Vector3::zeros()); MAX_STACK_DOF];
+        if self.joints.len() > MAX_STACK_DOF {
+            return self.jacobian_long(q, out);
+        }
+        let mut t = Isometry3::identity();
+        for (k, (j, &v)) in self.joints.iter().zip(q).enumerate() {
+            t *= j.origin;
+            axes[k] = (t.rotation * j.axis, t.translation.vector);
+            t *= motion(j, v);
+        }
+        let tip = (t * self.tip).translation.vector;
+        for (k, j) in self.joints.iter().enumerate() {
+            let (z, p) = axes[k];
+            let mut col = out.column_mut(k);
+            match j.kind {
+                ChainJointKind::Revolute => {
+                    col.fixed_rows_mut::<3>(0).copy_from(&z.cross(&(tip - p)));
+                    col.fixed_rows_mut::<3>(3).copy_from(&z);
+                }
+                ChainJointKind::Prismatic => {
+                    col.fixed_rows_mut::<3>(0).copy_from(&z);
+                    col.fixed_rows_mut::<3>(3).fill(0.0);
+                }
+            }
+        }
+    }
+
+    /// Two passes, no buffer: for chains longer than [`MAX_STACK_DOF`].
+    fn jacobian_long(&self, q: &[f64], out: &mut Matrix6xX<f64>) {
         let tip = self.fk_unchecked(q).translation.vector;
         let mut t = Isometry3::identity();
         for (k, (j, &v)) in self.joints.iter().zip(q).enumerate() {

@@ -213,16 +213,13 @@ impl Geometric3Dof {
         &self.chain
     }
 
-    /// Every branch that reaches the target within limits, each confirmed by FK, nearest
-    /// first to `current`. Orientation is ignored (3 DOF place the tip only).
-    pub fn solve_all(&self, target: &Target, current: &[f64], tol: &Tolerance) -> Result<Vec<Solution>, IkError> {
-        self.chain.check(current)?;
+    /// The closed-form candidates (up to four), before limits and the FK check.
+    fn candidates(&self, target: &Target) -> Result<([([f64; 3], &'static str); 4], usize), IkError> {
         if !target.position.iter().all(|v| v.is_finite()) {
             return Err(KinematicsError::NotFinite { joint: "target".into(), value: f64::NAN }.into());
         }
-        let target = Target { position: target.position, orientation: None };
         let local = self.base.inverse_transform_point(&target.position.into()).coords;
-        let (x, y, h) = (local.x, local.y, local.dot(&Vector3::z()));
+        let (x, y, h) = (local.x, local.y, local.z);
         let horiz2 = x * x + y * y;
         let d = self.lateral;
         if horiz2 < d * d - 1e-12 {
@@ -233,75 +230,104 @@ impl Geometric3Dof {
         let rho_abs = (horiz2 - d * d).max(0.0).sqrt();
         let reach = self.l1 + self.l2;
         let inner = (self.l1 - self.l2).abs();
-        let mut candidates = Vec::new();
+        let js = self.chain.joints();
+        let mut out = [([0.0; 3], ""); 4];
+        let mut n = 0;
         let mut unreachable = None;
-        for (rho, shoulder) in [(rho_abs, "front"), (-rho_abs, "back")] {
+        for (rho, front) in [(rho_abs, true), (-rho_abs, false)] {
             // q1: turn the arm plane so that the point (rho, lateral) lands on (x, y).
             let w = self.e * rho + self.u * d;
             let q1 = y.atan2(x) - w.y.atan2(w.x);
             let dx = (rho - self.p2.0, h - self.p2.1);
             let dist = dx.0.hypot(dx.1);
             if dist > reach + 1e-12 || dist < inner - 1e-12 {
-                unreachable = Some(format!(
-                    "it is {dist:.4} m from the shoulder; the arm reaches from {inner:.4} to {reach:.4} m"
-                ));
+                unreachable = Some((dist, inner, reach));
                 continue;
             }
             let c = ((dist * dist - self.l1 * self.l1 - self.l2 * self.l2) / (2.0 * self.l1 * self.l2)).clamp(-1.0, 1.0);
-            for delta in [c.acos(), -c.acos()] {
-                let psi1 = dx.0.atan2(dx.1) - (self.l2 * delta.sin()).atan2(self.l1 + self.l2 * delta.cos());
+            let delta0 = c.acos();
+            for delta in [delta0, -delta0] {
+                let (sd, cd) = delta.sin_cos();
+                let psi1 = dx.0.atan2(dx.1) - (self.l2 * sd).atan2(self.l1 + self.l2 * cd);
                 let th2 = psi1 - self.g1;
                 let th3 = delta - self.g2 + self.g1;
                 // Elbow above the shoulder–target line is "up".
-                let el = (self.p2.0 + self.l1 * psi1.sin(), self.p2.1 + self.l1 * psi1.cos());
-                let cross = dx.0 * (el.1 - self.p2.1) - dx.1 * (el.0 - self.p2.0);
+                let (s1, c1) = psi1.sin_cos();
+                let cross = dx.0 * (self.l1 * c1) - dx.1 * (self.l1 * s1);
                 let up = (cross > 0.0) == (dx.0 >= 0.0);
-                let branch = match (shoulder, up) {
-                    ("front", true) => "front_up",
-                    ("front", false) => "front_down",
-                    (_, true) => "back_up",
-                    _ => "back_down",
+                let branch = match (front, up) {
+                    (true, true) => "front_up",
+                    (true, false) => "front_down",
+                    (false, true) => "back_up",
+                    (false, false) => "back_down",
                 };
-                let js = self.chain.joints();
-                let q = vec![
-                    fit_turns(q1, js[0].lower, js[0].upper),
-                    fit_turns(th2, js[1].lower, js[1].upper),
-                    fit_turns(self.s3 * th3, js[2].lower, js[2].upper),
-                ];
-                candidates.push((q, branch));
-                if c.abs() >= 1.0 {
+                out[n] = (
+                    [
+                        fit_turns(q1, js[0].lower, js[0].upper),
+                        fit_turns(th2, js[1].lower, js[1].upper),
+                        fit_turns(self.s3 * th3, js[2].lower, js[2].upper),
+                    ],
+                    branch,
+                );
+                n += 1;
+                if delta0 == 0.0 || delta0 == std::f64::consts::PI {
                     break; // fully stretched or folded: one elbow solution
                 }
             }
         }
-        if candidates.is_empty() {
-            return Err(IkError::OutsideWorkspace { reason: unreachable.unwrap_or_default() });
+        if n == 0 {
+            let (dist, inner, reach) = unreachable.unwrap_or_default();
+            return Err(IkError::OutsideWorkspace {
+                reason: format!("it is {dist:.4} m from the shoulder; the arm reaches from {inner:.4} to {reach:.4} m"),
+            });
         }
-        let mut out: Vec<Solution> = Vec::new();
-        let mut limit_detail = None;
-        for (q, branch) in candidates {
-            if !self.chain.within_limits(&q, 1e-9) {
-                if limit_detail.is_none() {
-                    limit_detail = self.chain.joints().iter().zip(&q).find(|(j, v)| **v < j.lower || **v > j.upper).map(|(j, v)| {
-                        format!("{branch} needs {} = {v:.4}, outside [{}, {}]", j.name, j.lower, j.upper)
-                    });
-                }
-                continue;
+        Ok((out, n))
+    }
+
+    fn limit_error(&self, cands: &[([f64; 3], &'static str)]) -> IkError {
+        for (q, branch) in cands {
+            if let Some((j, v)) = self.chain.joints().iter().zip(q).find(|(j, v)| **v < j.lower || **v > j.upper) {
+                return IkError::JointLimits { detail: format!("{branch} needs {} = {v:.4}, outside [{}, {}]", j.name, j.lower, j.upper) };
             }
-            if let Some(s) = confirm(&self.chain, q, &target, tol, Some(branch)) {
+        }
+        IkError::Singular("no branch passed the FK check".into())
+    }
+
+    /// Every branch that reaches the target within limits, each confirmed by FK, nearest
+    /// first to `current`. Orientation is ignored (3 DOF place the tip only).
+    pub fn solve_all(&self, target: &Target, current: &[f64], tol: &Tolerance) -> Result<Vec<Solution>, IkError> {
+        self.chain.check(current)?;
+        let target = Target { position: target.position, orientation: None };
+        let (cands, n) = self.candidates(&target)?;
+        let mut out: Vec<Solution> = Vec::with_capacity(n);
+        for (q, branch) in &cands[..n] {
+            if let Some(s) = confirm(&self.chain, q.to_vec(), &target, tol, Some(branch)) {
                 if !out.iter().any(|o| o.q.iter().zip(&s.q).all(|(a, b)| (a - b).abs() < 1e-9)) {
                     out.push(s);
                 }
             }
         }
         if out.is_empty() {
-            return Err(match limit_detail {
-                Some(detail) => IkError::JointLimits { detail },
-                None => IkError::Singular("no branch passed the FK check".into()),
-            });
+            return Err(self.limit_error(&cands[..n]));
         }
         sort_nearest(&mut out, current);
         Ok(out)
+    }
+
+    /// The branch nearest to `current` that is within limits and confirmed by FK: the one
+    /// a controller would move to. Cheaper than [`Geometric3Dof::solve_all`] (one FK check).
+    pub fn solve_nearest(&self, target: &Target, current: &[f64], tol: &Tolerance) -> Result<Solution, IkError> {
+        self.chain.check(current)?;
+        let target = Target { position: target.position, orientation: None };
+        let (mut cands, n) = self.candidates(&target)?;
+        let dist = |q: &[f64; 3]| q.iter().zip(current).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+        cands[..n].sort_by(|a, b| dist(&a.0).total_cmp(&dist(&b.0)));
+        for (q, branch) in &cands[..n] {
+            if let Some(s) = confirm(&self.chain, q.to_vec(), &target, tol, Some(branch)) {
+                return Ok(s);
+            }
+        }
+        Err(self.limit_error(&cands[..n]))
     }
 }
 

@@ -207,3 +207,19 @@ fn a_mimic_joint_follows_its_leader_in_link_poses() {
     assert!((tool.z - 0.55).abs() < 1e-12, "prismatic j2 moves the tool up by 0.05: {tool}");
     assert!((finger.x - (-0.05 + 0.01)).abs() < 1e-12, "mimic j3 = -1 * j2 + 0.01 along x: {finger}");
 }
+
+#[test]
+fn the_nearest_geometric_solution_is_the_first_of_all_branches() {
+    let c = chain("arm_model");
+    let solver = ik::Geometric3Dof::new(&c).unwrap();
+    let tol = ik::Tolerance::default();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    for _ in 0..200 {
+        let q = random_q(&c, &mut rng);
+        let current = random_q(&c, &mut rng);
+        let target = ik::Target { position: c.fk(&q).unwrap().translation.vector, orientation: None };
+        let all = solver.solve_all(&target, &current, &tol).unwrap();
+        let nearest = solver.solve_nearest(&target, &current, &tol).unwrap();
+        assert_eq!(nearest.q, all[0].q);
+    }
+}
