@@ -50,6 +50,8 @@ enum Handler {
 /// A subscriber that yields decoded messages; what does not decode is reported and skipped.
 pub struct Subscriber<T> {
     node: Node,
+    /// `application/postcard;<T>`: samples with exactly this encoding take the fast path.
+    postcard: zenoh::bytes::Encoding,
     key: String,
     handler: Handler,
     _token: LivelinessToken,
@@ -66,11 +68,22 @@ impl<T: Message> Subscriber<T> {
                 Handler::Fifo(h) => h.recv_async().await,
             }
             .map_err(|_| Error::Closed(self.key.clone()))?;
-            match decode_sample::<T>(&sample) {
+            match self.decode(&sample) {
                 Ok(msg) => return Ok(msg),
                 Err(e) => self.node.report_bad_input(sample.key_expr().as_str(), &e).await,
             }
         }
+    }
+
+    fn decode(&self, sample: &Sample) -> Result<T, Error> {
+        if sample.encoding() == &self.postcard {
+            // The common case between braco nodes: no encoding string to build or parse.
+            let bytes = sample.payload().to_bytes();
+            if let Ok((msg, [])) = postcard::take_from_bytes::<T>(&bytes) {
+                return Ok(msg);
+            }
+        }
+        decode_sample(sample)
     }
 
     /// The next message, if one is waiting; never blocks. Bad payloads are reported and skipped.
@@ -82,7 +95,7 @@ impl<T: Message> Subscriber<T> {
             }
             .map_err(|_| Error::Closed(self.key.clone()))?;
             let Some(sample) = sample else { return Ok(None) };
-            match decode_sample::<T>(&sample) {
+            match self.decode(&sample) {
                 Ok(msg) => return Ok(Some(msg)),
                 Err(e) => self.node.report_bad_input(sample.key_expr().as_str(), &e).await,
             }
@@ -129,6 +142,7 @@ impl Node {
         let token = self.declare_token(Entity::Subscriber { type_name: T::TYPE.into(), topic: topic.name().into() }).await?;
         Ok(Subscriber {
             node: self.clone(),
+            postcard: zenoh::bytes::Encoding::from(braco_msgs::Format::Postcard.encoding(T::TYPE)),
             key: key.to_string(),
             handler,
             _token: token,

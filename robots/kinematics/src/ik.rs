@@ -46,6 +46,10 @@ pub struct Solution {
     pub rotation_error: f64,
     /// The branch (geometric solver): `front_up`, `front_down`, `back_up`, `back_down`.
     pub branch: Option<&'static str>,
+    /// Numerical solver: random restarts used (0: the seed converged).
+    pub restarts: usize,
+    /// Numerical solver: iterations in all, over every attempt.
+    pub iterations: usize,
 }
 
 /// Why IK gave no solution.
@@ -110,7 +114,7 @@ pub fn confirm(chain: &Chain, q: Vec<f64>, target: &Target, tol: &Tolerance, bra
     let pose = chain.fk_unchecked(&q);
     let position_error = (pose.translation.vector - target.position).norm();
     let rotation_error = target.orientation.map_or(0.0, |r| pose.rotation.angle_to(&r));
-    (position_error <= tol.position && rotation_error <= tol.rotation).then_some(Solution { q, position_error, rotation_error, branch })
+    (position_error <= tol.position && rotation_error <= tol.rotation).then_some(Solution { q, position_error, rotation_error, branch, restarts: 0, iterations: 0 })
 }
 
 /// Sorts solutions nearest first to `current` (Euclidean distance in joint space).
@@ -348,7 +352,7 @@ pub struct NumericalOptions {
 
 impl Default for NumericalOptions {
     fn default() -> Self {
-        NumericalOptions { tolerance: Tolerance::default(), max_iterations: 100, max_restarts: 200, timeout: Some(Duration::from_millis(5)), seed: 0x6272_6163_6f }
+        NumericalOptions { tolerance: Tolerance::default(), max_iterations: 20, max_restarts: 200, timeout: Some(Duration::from_millis(5)), seed: 0x6272_6163_6f }
     }
 }
 
@@ -378,12 +382,13 @@ impl Numerical {
     }
 
     /// One Levenberg–Marquardt descent from `q`; returns the end point and its errors.
-    fn descend(&mut self, mut q: Vec<f64>, target: &Target, opts: &NumericalOptions) -> (Vec<f64>, f64, f64) {
+    fn descend(&mut self, mut q: Vec<f64>, target: &Target, opts: &NumericalOptions, iterations: &mut usize) -> (Vec<f64>, f64, f64) {
         let rows = if target.orientation.is_some() { 6 } else { 3 };
         let (mut e, mut pe, mut re) = self.error(&q, target);
         let mut lambda = 1e-3;
         let mut trial = q.clone();
         for _ in 0..opts.max_iterations {
+            *iterations += 1;
             if pe <= opts.tolerance.position * 0.1 && re <= opts.tolerance.rotation * 0.1 {
                 break;
             }
@@ -449,10 +454,11 @@ impl Numerical {
         let mut q0: Vec<f64> = seed.iter().zip(self.chain.joints()).map(|(v, j)| v.clamp(j.lower, j.upper)).collect();
         let (mut best_pe, mut best_re) = (f64::INFINITY, f64::INFINITY);
         let mut attempt = 0;
+        let mut iterations = 0;
         loop {
-            let (q, pe, re) = self.descend(q0, target, opts);
+            let (q, pe, re) = self.descend(q0, target, opts, &mut iterations);
             if let Some(s) = confirm(&self.chain, q, target, &opts.tolerance, None) {
-                return Ok(s);
+                return Ok(Solution { restarts: attempt, iterations, ..s });
             }
             if pe + re < best_pe + best_re {
                 (best_pe, best_re) = (pe, re);
