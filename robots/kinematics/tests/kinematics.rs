@@ -223,3 +223,23 @@ fn the_nearest_geometric_solution_is_the_first_of_all_branches() {
         assert_eq!(nearest.q, all[0].q);
     }
 }
+
+#[test]
+fn panda_fk_matches_frankas_modified_dh_table() {
+    use std::f64::consts::FRAC_PI_2;
+    // Franka's table (a_{i-1}, d_i, alpha_{i-1}), Craig's convention, and the flange d = 0.107 m.
+    let rows = [(0.0, 0.333, 0.0), (0.0, 0.0, -FRAC_PI_2), (0.0, 0.316, FRAC_PI_2), (0.0825, 0.0, FRAC_PI_2), (-0.0825, 0.384, -FRAC_PI_2), (0.0, 0.0, FRAC_PI_2), (0.088, 0.0, FRAC_PI_2)];
+    let c = chain("panda");
+    let mut rng = rand::rngs::StdRng::seed_from_u64(8);
+    for _ in 0..200 {
+        let q = random_q(&c, &mut rng);
+        let mut t = Isometry3::identity();
+        for (&(a, d, alpha), &theta) in rows.iter().zip(&q) {
+            t *= Isometry3::rotation(Vector3::x() * alpha) * Isometry3::translation(a, 0.0, 0.0) * Isometry3::rotation(Vector3::z() * theta) * Isometry3::translation(0.0, 0.0, d);
+        }
+        t *= Isometry3::translation(0.0, 0.0, 0.107);
+        let got = c.fk(&q).unwrap();
+        assert!((got.translation.vector - t.translation.vector).norm() < 1e-9, "{q:?}");
+        assert!(got.rotation.angle_to(&t.rotation) < 1e-9);
+    }
+}
