@@ -1,0 +1,484 @@
+use std::collections::HashMap;
+
+use braco_robot::{Geometry, JointKind, Robot};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
+use rapier3d_f64::prelude::*;
+
+/// Standard gravity, m/s² (CGPM 1901; the value ISO 80000-3 gives for g_n).
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// Simulation settings. The defaults override rapier's where they do not fit an arm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimConfig {
+    /// s, physics step (rapier's default is 1/60; an arm under PID wants 1 kHz).
+    pub dt: f64,
+    /// m/s², world frame.
+    pub gravity: [f64; 3],
+    /// Constraint solver iterations (rapier's default 4; 1 is enough for joint limits alone).
+    pub solver_iterations: usize,
+    /// Whether to add a ground plane at z = 0 that the links' collision shapes hit.
+    pub ground: bool,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig { dt: 1e-3, gravity: [0.0, 0.0, -STANDARD_GRAVITY], solver_iterations: 4, ground: true }
+    }
+}
+
+/// A robot the simulator cannot build, or input it refuses.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A moving link (with everything below it) has no mass: its acceleration is undefined.
+    #[error("link `{link}` moves (joint `{joint}`) but it and the links below it have no mass: give it an <inertial>")]
+    MasslessLink {
+        /// The link.
+        link: String,
+        /// The joint that moves it.
+        joint: String,
+    },
+    /// A joint type the simulator does not handle.
+    #[error("joint `{joint}` is {kind}: the simulator takes revolute, continuous, prismatic and fixed joints")]
+    UnsupportedJoint {
+        /// The joint.
+        joint: String,
+        /// Its type.
+        kind: &'static str,
+    },
+    /// Efforts (or positions) for a joint the robot does not have.
+    #[error("no joint `{joint}` in robot `{robot}`; its joints are: {known}")]
+    UnknownJoint {
+        /// The name given.
+        joint: String,
+        /// The robot.
+        robot: String,
+        /// Its movable joints.
+        known: String,
+    },
+    /// Names and values of different lengths.
+    #[error("{names} joint names but {values} values")]
+    LengthMismatch {
+        /// Names given.
+        names: usize,
+        /// Values given.
+        values: usize,
+    },
+    /// A NaN or infinite value.
+    #[error("joint `{joint}`: {value} is not a finite number")]
+    NotFinite {
+        /// The joint.
+        joint: String,
+        /// The value.
+        value: f64,
+    },
+    /// rapier refused the model (should not happen for a valid tree).
+    #[error("rapier could not build joint `{0}`")]
+    Build(String),
+}
+
+struct SimJoint {
+    name: String,
+    prismatic: bool,
+    handle: MultibodyJointHandle,
+    parent: RigidBodyHandle,
+    child: RigidBodyHandle,
+    /// Joint axis in the child link frame.
+    axis: Vector3<f64>,
+    lower: f64,
+    upper: f64,
+    effort_limit: f64,
+    velocity_limit: f64,
+    damping: f64,
+    friction: f64,
+}
+
+/// A simulated robot: rapier's world, the joints' efforts, and the clock.
+pub struct Sim {
+    robot_name: String,
+    config: SimConfig,
+    params: IntegrationParameters,
+    pipeline: PhysicsPipeline,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    ccd: CCDSolver,
+    joints: Vec<SimJoint>,
+    links: Vec<(String, RigidBodyHandle)>,
+    index: HashMap<String, usize>,
+    command: Vec<f64>,
+    applied: Vec<f64>,
+    time: f64,
+    steps: u64,
+}
+
+fn pose(iso: &Isometry3<f64>) -> Pose {
+    (*iso).into()
+}
+
+fn iso(p: &Pose) -> Isometry3<f64> {
+    (*p).into()
+}
+
+fn vec(v: Vector3<f64>) -> Vector {
+    Vector::new(v.x, v.y, v.z)
+}
+
+/// A rotation taking the x axis onto `axis`: rapier's free joint axis is the frame's x.
+fn x_to(axis: &Unit<Vector3<f64>>) -> UnitQuaternion<f64> {
+    UnitQuaternion::rotation_between(&Vector3::x(), axis).unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI))
+}
+
+impl Sim {
+    /// Builds the simulation of `robot`, all joints at zero.
+    pub fn new(robot: &Robot, config: SimConfig) -> Result<Sim, SimError> {
+        Sim::with_positions(robot, config, &[])
+    }
+
+    /// Builds the simulation with initial joint positions (`robot.movable_joints()` order;
+    /// missing trailing values are zero).
+    pub fn with_positions(robot: &Robot, config: SimConfig, q0: &[f64]) -> Result<Sim, SimError> {
+        let mut params = IntegrationParameters { dt: config.dt, ..IntegrationParameters::default() };
+        params.num_solver_iterations = config.solver_iterations.max(1);
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+        let mut multibody_joints = MultibodyJointSet::new();
+
+        // Subtree masses, to refuse a massless moving link before rapier sees it.
+        let mut subtree = vec![0.0; robot.links.len()];
+        fn mass_below(robot: &Robot, link: usize, out: &mut [f64]) -> f64 {
+            let own = robot.links[link].inertial.as_ref().map_or(0.0, |i| i.mass);
+            let m = own + robot.links[link].child_joints.iter().map(|&j| mass_below(robot, robot.joints[j].child, out)).sum::<f64>();
+            out[link] = m;
+            m
+        }
+        mass_below(robot, robot.root, &mut subtree);
+
+        let poses = link_poses_at(robot, q0);
+        let mut handles = vec![RigidBodyHandle::invalid(); robot.links.len()];
+        let arm = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
+        for (i, link) in robot.links.iter().enumerate() {
+            let builder = if i == robot.root { RigidBodyBuilder::fixed() } else { RigidBodyBuilder::dynamic() };
+            let mut builder = builder.pose(pose(&poses[i])).can_sleep(false).linear_damping(0.0).angular_damping(0.0);
+            if let Some(inertial) = &link.inertial {
+                // The inertia tensor in the link frame's axes, about the centre of mass.
+                let r: Rotation3<f64> = inertial.origin.rotation.to_rotation_matrix();
+                let i_link: Matrix3<f64> = r.matrix() * inertial.inertia * r.matrix().transpose();
+                let com = inertial.origin.translation.vector;
+                let m = i_link;
+                let mat = rapier3d_f64::math::Matrix::from_cols_array(&[m[(0, 0)], m[(1, 0)], m[(2, 0)], m[(0, 1)], m[(1, 1)], m[(2, 1)], m[(0, 2)], m[(1, 2)], m[(2, 2)]]);
+                builder = builder.additional_mass_properties(MassProperties::with_inertia_matrix(vec(com), inertial.mass, mat));
+            }
+            let h = bodies.insert(builder.build());
+            handles[i] = h;
+            for shape in &link.collisions {
+                let Some(c) = collider(&shape.geometry) else { continue };
+                let c = c.position(pose(&shape.origin)).density(0.0).collision_groups(arm).friction(0.8).build();
+                colliders.insert_with_parent(c, h, &mut bodies);
+            }
+        }
+        if config.ground {
+            let ground = bodies.insert(RigidBodyBuilder::fixed().build());
+            let g = ColliderBuilder::halfspace(rapier3d_f64::na::Unit::new_unchecked(Vector::Z))
+                .collision_groups(InteractionGroups::new(Group::GROUP_2, Group::GROUP_1, InteractionTestMode::And))
+                .friction(0.8)
+                .build();
+            colliders.insert_with_parent(g, ground, &mut bodies);
+        }
+
+        let mut joints = Vec::new();
+        let movable = robot.movable_joints();
+        for (j, joint) in robot.joints.iter().enumerate() {
+            let frame = x_to(&joint.axis);
+            let (free, prismatic) = match joint.kind {
+                JointKind::Fixed => (None, false),
+                JointKind::Revolute | JointKind::Continuous => (Some(JointAxis::AngX), false),
+                JointKind::Prismatic => (Some(JointAxis::LinX), true),
+                other => return Err(SimError::UnsupportedJoint { joint: joint.name.clone(), kind: other.as_str() }),
+            };
+            if free.is_some() && subtree[joint.child] <= 0.0 {
+                return Err(SimError::MasslessLink { link: robot.links[joint.child].name.clone(), joint: joint.name.clone() });
+            }
+            let locked = match free {
+                None => JointAxesMask::LOCKED_FIXED_AXES,
+                Some(JointAxis::AngX) => JointAxesMask::LOCKED_REVOLUTE_AXES,
+                Some(_) => JointAxesMask::LOCKED_PRISMATIC_AXES,
+            };
+            let mut b = GenericJointBuilder::new(locked)
+                .local_frame1(pose(&(joint.origin * Isometry3::from_parts(Default::default(), frame))))
+                .local_frame2(pose(&Isometry3::from_parts(Default::default(), frame)))
+                .contacts_enabled(false);
+            if let (Some(axis), JointKind::Revolute | JointKind::Prismatic) = (free, joint.kind) {
+                b = b.limits(axis, [joint.limits.lower, joint.limits.upper]);
+            }
+            let handle = multibody_joints
+                .insert(handles[joint.parent], handles[joint.child], b.build(), true)
+                .ok_or_else(|| SimError::Build(joint.name.clone()))?;
+            if free.is_some() && joint.mimic.is_none() && movable.contains(&j) {
+                joints.push((
+                    movable.iter().position(|&m| m == j).unwrap_or(0),
+                    SimJoint {
+                        name: joint.name.clone(),
+                        prismatic,
+                        handle,
+                        parent: handles[joint.parent],
+                        child: handles[joint.child],
+                        axis: joint.axis.into_inner(),
+                        lower: joint.limits.lower,
+                        upper: joint.limits.upper,
+                        effort_limit: if joint.limits.effort > 0.0 { joint.limits.effort } else { f64::INFINITY },
+                        velocity_limit: if joint.limits.velocity > 0.0 { joint.limits.velocity } else { f64::INFINITY },
+                        damping: joint.damping,
+                        friction: joint.friction,
+                    },
+                ));
+            }
+        }
+        joints.sort_by_key(|(i, _)| *i);
+        let joints: Vec<SimJoint> = joints.into_iter().map(|(_, j)| j).collect();
+
+        // Put the generalized coordinates at q0 (the bodies were placed there already).
+        let mut sim = Sim {
+            robot_name: robot.name.clone(),
+            config,
+            params,
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            bodies,
+            colliders,
+            impulse_joints: ImpulseJointSet::new(),
+            multibody_joints,
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+            index: joints.iter().enumerate().map(|(i, j)| (j.name.clone(), i)).collect(),
+            command: vec![0.0; joints.len()],
+            applied: vec![0.0; joints.len()],
+            joints,
+            links: robot.links.iter().zip(&handles).map(|(l, h)| (l.name.clone(), *h)).collect(),
+            time: 0.0,
+            steps: 0,
+        };
+        sim.displace_to(q0);
+        Ok(sim)
+    }
+
+    fn displace_to(&mut self, q0: &[f64]) {
+        for (k, j) in self.joints.iter().enumerate() {
+            let target = q0.get(k).copied().unwrap_or(0.0);
+            if let Some((mb, link_id)) = self.multibody_joints.get_mut(j.handle) {
+                let Some(link) = mb.link(link_id) else { continue };
+                let dof = link.assembly_id();
+                let current = link.joint().coords()[if j.prismatic { 0 } else { 3 }];
+                let mut disp = vec![0.0; mb.ndofs()];
+                if dof < disp.len() {
+                    disp[dof] = target - current;
+                    mb.apply_displacements(&disp);
+                }
+            }
+        }
+        let roots: Vec<_> = self.joints.iter().filter_map(|j| self.multibody_joints.get(j.handle).map(|(mb, _)| mb.root().rigid_body_handle())).collect();
+        for root in roots {
+            if let Some(link) = self.multibody_joints.rigid_body_link(root).copied() {
+                if let Some(mb) = self.multibody_joints.get_multibody_mut(link.multibody) {
+                    mb.forward_kinematics(&self.bodies, true);
+                    mb.update_rigid_bodies(&mut self.bodies, true);
+                }
+            }
+        }
+    }
+
+    /// The robot's name.
+    pub fn robot_name(&self) -> &str {
+        &self.robot_name
+    }
+
+    /// The settings it runs with.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// s, simulated time since the start.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Physics steps since the start.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The driven joints, in `joint_states` order.
+    pub fn joint_names(&self) -> Vec<String> {
+        self.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// Sets the efforts to apply from the next step on (N·m or N), by joint name. Joints not
+    /// named keep their effort. Nothing changes if any name or value is refused.
+    pub fn set_efforts(&mut self, names: &[String], efforts: &[f64]) -> Result<(), SimError> {
+        if names.len() != efforts.len() {
+            return Err(SimError::LengthMismatch { names: names.len(), values: efforts.len() });
+        }
+        let mut idx = Vec::with_capacity(names.len());
+        for (n, v) in names.iter().zip(efforts) {
+            let i = *self.index.get(n).ok_or_else(|| SimError::UnknownJoint { joint: n.clone(), robot: self.robot_name.clone(), known: self.joint_names().join(", ") })?;
+            if !v.is_finite() {
+                return Err(SimError::NotFinite { joint: n.clone(), value: *v });
+            }
+            idx.push(i);
+        }
+        for (i, v) in idx.into_iter().zip(efforts) {
+            self.command[i] = *v;
+        }
+        Ok(())
+    }
+
+    /// Sets every joint's effort, in `joint_states` order.
+    pub fn set_all_efforts(&mut self, efforts: &[f64]) -> Result<(), SimError> {
+        let names = self.joint_names();
+        self.set_efforts(&names, efforts)
+    }
+
+    /// rad or m, in `joint_states` order.
+    pub fn positions(&self) -> Vec<f64> {
+        self.joints.iter().map(|j| self.coord(j)).collect()
+    }
+
+    /// rad/s or m/s.
+    pub fn velocities(&self) -> Vec<f64> {
+        self.joints.iter().map(|j| self.rate(j)).collect()
+    }
+
+    /// N·m or N, the efforts applied in the last step (after saturation, with damping and friction).
+    pub fn applied_efforts(&self) -> &[f64] {
+        &self.applied
+    }
+
+    fn coord(&self, j: &SimJoint) -> f64 {
+        self.multibody_joints
+            .get(j.handle)
+            .and_then(|(mb, id)| mb.link(id).map(|l| l.joint().coords()[if j.prismatic { 0 } else { 3 }]))
+            .unwrap_or(f64::NAN)
+    }
+
+    fn rate(&self, j: &SimJoint) -> f64 {
+        // The difference of the child's and parent's velocities along the axis: exact, where
+        // rapier's joint_velocity() carries a small residual under motors.
+        let (Some(c), Some(p)) = (self.bodies.get(j.child), self.bodies.get(j.parent)) else { return f64::NAN };
+        let axis: Vector3<f64> = iso(c.position()).rotation * j.axis;
+        if j.prismatic {
+            let lin: Vector3<f64> = (c.linvel() - p.velocity_at_point(c.center_of_mass())).into();
+            lin.dot(&axis)
+        } else {
+            let w: Vector3<f64> = (c.angvel() - p.angvel()).into();
+            w.dot(&axis)
+        }
+    }
+
+    /// Every link's pose in the world frame, in URDF link order.
+    pub fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
+        self.links.iter().map(|(n, h)| (n.clone(), self.bodies.get(*h).map(|b| iso(b.position())).unwrap_or_default())).collect()
+    }
+
+    /// One physics step of `dt`: saturate and apply the efforts, step rapier, advance time.
+    pub fn step(&mut self) {
+        let q = self.positions();
+        let v = self.velocities();
+        for (k, j) in self.joints.iter().enumerate() {
+            let mut tau = self.command[k].clamp(-j.effort_limit, j.effort_limit);
+            // ros_control's soft-limit semantics: no push further past a limit, and none in
+            // the direction of motion above the velocity limit.
+            if (q[k] >= j.upper && tau > 0.0) || (q[k] <= j.lower && tau < 0.0) || (v[k].abs() >= j.velocity_limit && tau * v[k] > 0.0) {
+                tau = 0.0;
+            }
+            // URDF <dynamics>: viscous damping, and Coulomb friction smoothed over 1 mrad/s.
+            tau -= j.damping * v[k] + j.friction * (v[k] / 1e-3).tanh();
+            self.applied[k] = tau;
+            let (Some(child_pose), Some(child_com)) = (self.bodies.get(j.child).map(|b| iso(b.position())), self.bodies.get(j.child).map(|b| b.center_of_mass())) else { continue };
+            let axis = vec(child_pose.rotation * j.axis);
+            for (h, s) in [(j.child, 1.0), (j.parent, -1.0)] {
+                if let Some(b) = self.bodies.get_mut(h) {
+                    if j.prismatic {
+                        b.add_force_at_point(axis * (s * tau), child_com, true);
+                    } else {
+                        b.add_torque(axis * (s * tau), true);
+                    }
+                }
+            }
+        }
+        // rapier gives every multibody DoF a default damping (0.1); URDF damping is applied
+        // above instead. The DoF layout settles on the first step, so this runs every step.
+        let roots: Vec<_> = self.joints.iter().filter_map(|j| self.multibody_joints.get(j.handle).map(|(mb, _)| mb.root().rigid_body_handle())).collect();
+        for root in roots {
+            if let Some(link) = self.multibody_joints.rigid_body_link(root).copied() {
+                if let Some(mb) = self.multibody_joints.get_multibody_mut(link.multibody) {
+                    mb.damping_mut().fill(0.0);
+                }
+            }
+        }
+        let g = self.config.gravity;
+        self.pipeline.step(
+            Vector::new(g[0], g[1], g[2]),
+            &self.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+        for j in &self.joints {
+            for h in [j.child, j.parent] {
+                if let Some(b) = self.bodies.get_mut(h) {
+                    b.reset_torques(false);
+                    b.reset_forces(false);
+                }
+            }
+        }
+        self.steps += 1;
+        self.time = self.steps as f64 * self.config.dt;
+    }
+}
+
+/// Link poses for initial joint values (zero where none given), by the robot's own joint
+/// transforms: the same placement the multibody will have.
+fn link_poses_at(robot: &Robot, q0: &[f64]) -> Vec<Isometry3<f64>> {
+    let movable = robot.movable_joints();
+    let mut value = vec![0.0; robot.joints.len()];
+    for (k, &j) in movable.iter().enumerate() {
+        value[j] = q0.get(k).copied().unwrap_or(0.0);
+    }
+    let mut poses = vec![Isometry3::identity(); robot.links.len()];
+    let mut stack = vec![robot.root];
+    while let Some(link) = stack.pop() {
+        for &j in &robot.links[link].child_joints {
+            let joint = &robot.joints[j];
+            poses[joint.child] = poses[link] * joint.transform(value[j]);
+            stack.push(joint.child);
+        }
+    }
+    poses
+}
+
+fn collider(g: &Geometry) -> Option<ColliderBuilder> {
+    Some(match g {
+        Geometry::Box { size } => ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
+        // rapier's cylinders stand along y; URDF's along z.
+        Geometry::Cylinder { radius, length } => ColliderBuilder::cylinder(length / 2.0, *radius).rotation(Vector::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0)),
+        Geometry::Sphere { radius } => ColliderBuilder::ball(*radius),
+        Geometry::Mesh { mesh, .. } => {
+            let pts: Vec<Vector> = mesh.vertices.iter().map(|p| Vector::new(p.x, p.y, p.z)).collect();
+            ColliderBuilder::convex_hull(&pts)?
+        }
+    })
+}
