@@ -77,3 +77,21 @@ fn robot_check_and_info_and_inertia() {
     let mass: f64 = text.split("<mass value=\"").nth(1).unwrap().split('"').next().unwrap().parse().unwrap();
     assert!((mass / 157.633 - 1.0).abs() < 0.01, "{text}");
 }
+
+#[test]
+fn sim_run_writes_a_csv_a_spreadsheet_can_read() {
+    let path = std::env::temp_dir().join(format!("braco-swing-{}.csv", std::process::id()));
+    let out = braco(&["sim", "run", "arm_model", "--duration", "0.5", "--init", "0,0.5,0.5", "--csv", path.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "time,base_to_00,00_to_01,01_to_02,base_to_00.vel,00_to_01.vel,01_to_02.vel");
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 501);
+    assert_eq!(rows[0][..4], [0.0, 0.0, 0.5, 0.5]);
+    assert!((rows[500][0] - 0.5).abs() < 1e-12);
+    assert!(rows[500][2] > 0.6, "the arm falls forward under gravity: {:?}", rows[500]);
+    std::fs::remove_file(&path).ok();
+    let out = braco(&["sim", "run", "arm_model", "--effort", "1,2"]);
+    assert!(stderr(&out).contains("--effort has 2 values; arm_model has 3 joints"), "{}", stderr(&out));
+}

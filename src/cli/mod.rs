@@ -7,6 +7,7 @@ mod param;
 mod robot;
 mod router;
 mod service;
+mod sim;
 mod topic;
 
 use clap::{Parser, Subcommand};
@@ -51,6 +52,9 @@ enum Command {
     /// Robot descriptions: info, check, mesh inertia.
     #[command(subcommand)]
     Robot(robot::RobotCommand),
+    /// The simulator without Zenoh: headless runs to CSV.
+    #[command(subcommand)]
+    Sim(sim::SimCommand),
     /// Forward kinematics: the tip pose for joint values.
     ///
     /// Example: `braco fk arm_model 0.5 0.3 -0.6`
@@ -68,6 +72,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Robot(c) => return robot::run(c),
         Command::Fk(a) => return robot::fk(a),
         Command::Ik(a) => return robot::ik(a),
+        Command::Sim(c) => return sim::run(c),
         _ => {}
     }
     let rt = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
@@ -80,7 +85,7 @@ pub fn run() -> anyhow::Result<()> {
             Command::Service(c) => service::run(c).await,
             Command::Param(c) => param::run(c).await,
             Command::Router(c) => router::run(c).await,
-            Command::Robot(_) | Command::Fk(_) | Command::Ik(_) => Ok(()),
+            Command::Robot(_) | Command::Fk(_) | Command::Ik(_) | Command::Sim(_) => Ok(()),
         }
     })
 }
