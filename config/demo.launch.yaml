@@ -3,6 +3,13 @@
 # namespace: prefix of every key; default: the URDF's gazebo robotNamespace, else the robot's name.
 robot: arm_model
 nodes:
+  # Physics at 1 kHz in real time: hardware/state, hardware/effort, tf, clock, sim/reset|pause|step.
+  - name: sim
+    node: sim
+    params:
+      mode: realtime
+      tf_rate: 50
+      initial: [0.0, 0.3, 0.6]
   # FK and IK services (fk/compute, ik/solve) and ee_pose from joint_states.
   - name: kinematics
     node: kinematics

@@ -54,6 +54,8 @@ MOTION_STATUS = enum("succeeded", "rejected", "timed_out", "preempted")
 # Field name, type, default (for fields a JSON message may leave out). Order is wire order.
 SCHEMAS = {
     "Float64": [("data", F64, None)],
+    "Bool": [("data", BOOL, None)],
+    "UInt64": [("data", U64, None)],
     "JointState": [
         ("stamp", F64, 0.0),
         ("name", seq(STR), None),

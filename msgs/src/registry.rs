@@ -20,6 +20,8 @@ macro_rules! dispatch {
     ($name:expr, $t:ident => $body:expr) => {
         match $name {
             "Float64" => { type $t = Float64; $body }
+            "Bool" => { type $t = Bool; $body }
+            "UInt64" => { type $t = UInt64; $body }
             "JointState" => { type $t = JointState; $body }
             "JointEfforts" => { type $t = JointEfforts; $body }
             "JointControllerState" => { type $t = JointControllerState; $body }

@@ -24,6 +24,22 @@ pub struct Float64 {
     pub data: f64,
 }
 
+/// `std_msgs/Bool`: a switch (pause the simulator, say).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Bool {
+    /// The value.
+    pub data: bool,
+}
+
+/// `std_msgs/UInt64`: a count (of simulator steps, say).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct UInt64 {
+    /// The value.
+    pub data: u64,
+}
+
 /// `sensor_msgs/JointState`: the state of a set of joints, in matching order.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -337,6 +353,8 @@ impl crate::Message for Float64 {
 }
 
 message!(
+    Bool,
+    UInt64,
     JointState,
     JointEfforts,
     JointControllerState,

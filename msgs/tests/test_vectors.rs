@@ -30,6 +30,8 @@ fn vectors() -> Vec<Value> {
     vec![
         vector(&Float64 { data: 0.5 }),
         vector(&Float64 { data: -1e300 }),
+        vector(&Bool { data: true }),
+        vector(&UInt64 { data: 300 }),
         vector(&JointState {
             stamp: 1.25,
             name: vec!["base_to_00".into(), "00_to_01".into(), "01_to_02".into()],

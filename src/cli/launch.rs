@@ -13,7 +13,10 @@ use super::ConnectArgs;
 const DEMO: &str = include_str!("../../config/demo.launch.yaml");
 
 /// The nodes braco can run.
-const NODE_KINDS: &[(&str, &str)] = &[("kinematics", "FK/IK services and ee_pose")];
+const NODE_KINDS: &[(&str, &str)] = &[
+    ("sim", "rapier physics: hardware/state, hardware/effort, tf, clock, sim/reset|pause|step"),
+    ("kinematics", "FK/IK services and ee_pose"),
+];
 
 /// A launch file.
 #[derive(Debug, Deserialize)]
@@ -35,6 +38,33 @@ struct LaunchFile {
 struct NodeEntry {
     name: String,
     node: String,
+    /// The node's parameters (each kind has its own, checked when it starts).
+    #[serde(default)]
+    params: Option<serde_yaml_ng::Value>,
+}
+
+/// The simulator's parameters in a launch file.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct SimParams {
+    /// realtime, fast or lockstep.
+    #[serde(default)]
+    mode: Option<braco_sim::node::Mode>,
+    /// Realtime mode: simulated seconds per wall second.
+    #[serde(default)]
+    real_time_factor: Option<f64>,
+    /// Hz.
+    #[serde(default)]
+    tf_rate: Option<f64>,
+    /// s, physics step.
+    #[serde(default)]
+    dt: Option<f64>,
+    /// Initial joint positions, rad or m.
+    #[serde(default)]
+    initial: Option<Vec<f64>>,
+    /// Start paused.
+    #[serde(default)]
+    paused: Option<bool>,
 }
 
 #[derive(clap::Args)]
@@ -64,6 +94,9 @@ pub struct RunArgs {
     /// Publish JSON instead of postcard.
     #[arg(long)]
     pub json: bool,
+    /// The node's parameters as JSON, as in a launch file: `'{"mode": "fast"}'`.
+    #[arg(long)]
+    pub params: Option<String>,
     #[command(flatten)]
     pub connect: ConnectArgs,
 }
@@ -75,13 +108,17 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
     };
     let file: LaunchFile = serde_yaml_ng::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
     let format = if args.json { Format::Json } else { file.format.unwrap_or_default() };
-    let nodes: Vec<(String, String)> = file.nodes.into_iter().map(|n| (n.name, n.node)).collect();
+    let nodes: Vec<(String, String, Option<serde_yaml_ng::Value>)> = file.nodes.into_iter().map(|n| (n.name, n.node, n.params)).collect();
     start(&args.connect, &file.robot, file.namespace.as_deref(), args.prefix.as_deref(), format, &nodes, &origin).await
 }
 
 pub async fn run(args: RunArgs) -> anyhow::Result<()> {
     let format = if args.json { Format::Json } else { NodeOptions::from_env()?.format };
-    let nodes = vec![(args.node.clone(), args.node.clone())];
+    let params = match &args.params {
+        Some(p) => Some(serde_yaml_ng::from_str(p).map_err(|e| anyhow::anyhow!("--params: {e}"))?),
+        None => None,
+    };
+    let nodes = vec![(args.node.clone(), args.node.clone(), params)];
     start(&args.connect, &args.robot, args.namespace.as_deref(), None, format, &nodes, "the command line").await
 }
 
@@ -91,10 +128,10 @@ async fn start(
     namespace: Option<&str>,
     prefix: Option<&str>,
     format: Format,
-    nodes: &[(String, String)],
+    nodes: &[(String, String, Option<serde_yaml_ng::Value>)],
     origin: &str,
 ) -> anyhow::Result<()> {
-    for (name, kind) in nodes {
+    for (name, kind, _) in nodes {
         if !NODE_KINDS.iter().any(|(k, _)| k == kind) {
             let known: Vec<String> = NODE_KINDS.iter().map(|(k, d)| format!("{k} ({d})")).collect();
             anyhow::bail!("{origin}: node `{name}` has unknown kind `{kind}`; braco has: {}", known.join(", "));
@@ -111,10 +148,25 @@ async fn start(
     let session = connect.open().await?;
     let mut tasks = Vec::new();
     let mut keep = Vec::new();
-    for (name, kind) in nodes {
+    for (name, kind, params) in nodes {
         let node = Node::new(&session, &ns, name, NodeOptions { format }).await?;
         match kind.as_str() {
             "kinematics" => tasks.extend(braco_kinematics_nodes::spawn(node.clone(), robot.clone()).await?),
+            "sim" => {
+                let p: SimParams = match params {
+                    Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (sim) params: {e}"))?,
+                    None => SimParams::default(),
+                };
+                let mut c = braco_sim::node::SimNodeConfig::default();
+                if let Some(m) = p.mode { c.mode = m; }
+                if let Some(r) = p.real_time_factor { anyhow::ensure!(r > 0.0, "{origin}: node `{name}`: real_time_factor must be positive"); c.real_time_factor = r; }
+                if let Some(r) = p.tf_rate { anyhow::ensure!(r > 0.0, "{origin}: node `{name}`: tf_rate must be positive (Hz)"); c.tf_rate = r; }
+                if let Some(dt) = p.dt { anyhow::ensure!(dt > 0.0 && dt <= 0.1, "{origin}: node `{name}`: dt must be in (0, 0.1] s"); c.physics.dt = dt; }
+                if let Some(q) = p.initial { c.initial = q; }
+                if let Some(pz) = p.paused { c.paused = pz; }
+                println!("  sim: {:?} mode, dt {} s", c.mode, c.physics.dt);
+                tasks.push(braco_sim::node::spawn(node.clone(), robot.clone(), c).await?);
+            }
             _ => unreachable_kind(kind)?,
         }
         println!("started node /{ns}/{name} ({kind})");

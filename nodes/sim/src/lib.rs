@@ -23,6 +23,7 @@
 //! assert!((sim.time() - 0.1).abs() < 1e-12);
 //! ```
 
+pub mod node;
 mod world;
 
 pub use world::{Sim, SimConfig, SimError, STANDARD_GRAVITY};

@@ -1,0 +1,267 @@
+//! The simulator node: [`Sim`] over Zenoh, as `gazebo_ros_control` was for Gazebo.
+//!
+//! - subscribes `P/hardware/effort` ([`JointEfforts`]); bad names or values are reported
+//!   on `rosout` and dropped, the simulation goes on;
+//! - publishes `P/hardware/state` every step, `P/clock` every step, `P/tf` at `tf_rate`;
+//! - services `P/sim/reset` ([`JointGoal`]: positions, or none for the initial ones),
+//!   `P/sim/pause` ([`Bool`]), `P/sim/step` ([`UInt64`] steps; works while paused), each
+//!   answering with the [`Clock`].
+//!
+//! Time modes ([`Mode`]): `realtime` (scaled by `real_time_factor`), `fast` (as fast as it
+//! can), `lockstep` (a step happens only when efforts for the current step have arrived for
+//! every driven joint: runs are repeatable bit for bit).
+
+use std::{sync::Arc, time::Duration};
+
+use braco_msgs::{topics, Bool, Clock, JointEfforts, JointGoal, JointState, LinkPoses, Service, UInt64};
+use braco_robot::Robot;
+use braco_runtime::{Error, Node, Queue};
+use tokio::sync::{mpsc, oneshot};
+
+use crate::{Sim, SimConfig};
+
+/// `P/sim/reset`.
+pub const RESET: Service<JointGoal, Clock> = Service::fixed("sim/reset");
+/// `P/sim/pause`.
+pub const PAUSE: Service<Bool, Clock> = Service::fixed("sim/pause");
+/// `P/sim/step`.
+pub const STEP: Service<UInt64, Clock> = Service::fixed("sim/step");
+
+/// How simulated time relates to the wall clock.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Simulated time follows the wall clock (times `real_time_factor`).
+    #[default]
+    Realtime,
+    /// As fast as the CPU allows.
+    Fast,
+    /// A step only when every driven joint's effort for that step has arrived.
+    Lockstep,
+}
+
+impl std::str::FromStr for Mode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "realtime" => Ok(Mode::Realtime),
+            "fast" => Ok(Mode::Fast),
+            "lockstep" => Ok(Mode::Lockstep),
+            o => Err(format!("unknown mode `{o}`: use realtime, fast or lockstep")),
+        }
+    }
+}
+
+/// Settings of the simulator node.
+#[derive(Debug, Clone)]
+pub struct SimNodeConfig {
+    /// Physics settings.
+    pub physics: SimConfig,
+    /// Time mode.
+    pub mode: Mode,
+    /// Realtime mode: simulated seconds per wall-clock second.
+    pub real_time_factor: f64,
+    /// Hz, rate of `P/tf`.
+    pub tf_rate: f64,
+    /// Initial joint positions (rad or m; `joint_states` order).
+    pub initial: Vec<f64>,
+    /// Start paused.
+    pub paused: bool,
+}
+
+impl Default for SimNodeConfig {
+    fn default() -> Self {
+        SimNodeConfig { physics: SimConfig::default(), mode: Mode::Realtime, real_time_factor: 1.0, tf_rate: 50.0, initial: vec![], paused: false }
+    }
+}
+
+enum Request {
+    Reset(JointGoal, oneshot::Sender<Result<Clock, String>>),
+    Pause(bool, oneshot::Sender<Result<Clock, String>>),
+    Step(u64, oneshot::Sender<Result<Clock, String>>),
+}
+
+/// Starts the simulator node; it runs until the returned task is aborted.
+pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Result<tokio::task::JoinHandle<()>, Error> {
+    let sim = Sim::with_positions(&robot, config.physics.clone(), &config.initial).map_err(|e| Error::Config(e.to_string()))?;
+    let mut efforts = node.subscriber(&topics::HARDWARE_EFFORT, Queue::Fifo(1024)).await?;
+    let state_pub = node.publisher(&topics::HARDWARE_STATE).await?;
+    let clock_pub = node.publisher(&topics::CLOCK).await?;
+    let tf_pub = node.publisher(&topics::TF).await?;
+    let (tx, mut rx) = mpsc::channel::<Request>(16);
+    let t = tx.clone();
+    let reset = node
+        .serve(&RESET, move |g: JointGoal| {
+            let t = t.clone();
+            async move { ask(&t, |s| Request::Reset(g, s)).await }
+        })
+        .await?;
+    let t = tx.clone();
+    let pause = node
+        .serve(&PAUSE, move |b: Bool| {
+            let t = t.clone();
+            async move { ask(&t, |s| Request::Pause(b.data, s)).await }
+        })
+        .await?;
+    let t = tx.clone();
+    let step = node
+        .serve(&STEP, move |n: UInt64| {
+            let t = t.clone();
+            async move { ask(&t, |s| Request::Step(n.data, s)).await }
+        })
+        .await?;
+
+    Ok(tokio::spawn(async move {
+        let _services = (reset, pause, step);
+        let mut sim = sim;
+        let names = sim.joint_names();
+        let mut paused = config.paused;
+        let mut ready = vec![false; names.len()];
+        let tf_every = ((1.0 / config.tf_rate.max(1e-3)) / sim.config().dt).round().max(1.0) as u64;
+        let wall_start = std::time::Instant::now();
+        let mut sim_start = sim.time();
+        let publish = |sim: &Sim| {
+            let state = JointState {
+                stamp: sim.time(),
+                name: names.clone(),
+                position: sim.positions(),
+                velocity: sim.velocities(),
+                effort: sim.applied_efforts().to_vec(),
+            };
+            let clock = Clock { clock: sim.time(), step: sim.steps() };
+            let tf = (sim.steps() % tf_every == 0).then(|| {
+                let poses = sim.link_poses();
+                LinkPoses { stamp: sim.time(), name: poses.iter().map(|(n, _)| n.clone()).collect(), pose: poses.iter().map(|(_, p)| pose_msg(p)).collect() }
+            });
+            (state, clock, tf)
+        };
+        macro_rules! out {
+            ($sim:expr) => {{
+                let (state, clock, tf) = publish($sim);
+                let _ = state_pub.put(&state).await;
+                let _ = clock_pub.put(&clock).await;
+                if let Some(tf) = tf {
+                    let _ = tf_pub.put(&tf).await;
+                }
+            }};
+        }
+        out!(&sim);
+        loop {
+            // Requests and efforts first, without waiting.
+            while let Ok(req) = rx.try_recv() {
+                match req {
+                    Request::Reset(goal, reply) => {
+                        let q = if goal.position.is_empty() { config.initial.clone() } else { goal.position.clone() };
+                        let r = if !goal.name.is_empty() && goal.name != names {
+                            Err(format!("reset takes positions in joint_states order ({}) with no names, or exactly those names", names.join(", ")))
+                        } else {
+                            Sim::with_positions(&robot, config.physics.clone(), &q).map_err(|e| e.to_string())
+                        };
+                        match r {
+                            Ok(s) => {
+                                sim = s;
+                                ready.iter_mut().for_each(|r| *r = false);
+                                sim_start = sim.time();
+                                out!(&sim);
+                                let _ = reply.send(Ok(Clock { clock: sim.time(), step: sim.steps() }));
+                            }
+                            Err(e) => {
+                                let _ = reply.send(Err(e));
+                            }
+                        }
+                    }
+                    Request::Pause(p, reply) => {
+                        paused = p;
+                        let _ = reply.send(Ok(Clock { clock: sim.time(), step: sim.steps() }));
+                    }
+                    Request::Step(n, reply) => {
+                        for _ in 0..n {
+                            sim.step();
+                            out!(&sim);
+                        }
+                        let _ = reply.send(Ok(Clock { clock: sim.time(), step: sim.steps() }));
+                    }
+                }
+            }
+            loop {
+                match efforts.try_recv().await {
+                    Ok(Some(e)) => apply(&node, &mut sim, &e, &mut ready).await,
+                    Ok(None) => break,
+                    Err(_) => return,
+                }
+            }
+            if paused {
+                tokio::select! {
+                    r = rx.recv() => match r { Some(r) => { let _ = tx_requeue(&tx, r).await; } None => return },
+                    _ = tokio::time::sleep(Duration::from_millis(5)) => {}
+                }
+                continue;
+            }
+            match config.mode {
+                Mode::Fast => {
+                    sim.step();
+                    out!(&sim);
+                    if sim.steps() % 64 == 0 {
+                        tokio::task::yield_now().await;
+                    }
+                }
+                Mode::Lockstep => {
+                    if ready.iter().all(|r| *r) {
+                        sim.step();
+                        ready.iter_mut().for_each(|r| *r = false);
+                        out!(&sim);
+                    } else {
+                        // Wait for efforts (or a request) without spinning.
+                        tokio::select! {
+                            e = efforts.recv() => match e { Ok(e) => apply(&node, &mut sim, &e, &mut ready).await, Err(_) => return },
+                            r = rx.recv() => match r { Some(r) => { let _ = tx_requeue(&tx, r).await; } None => return },
+                        }
+                    }
+                }
+                Mode::Realtime => {
+                    // Run the steps that are due by the wall clock, then sleep a millisecond.
+                    let due = sim_start + wall_start.elapsed().as_secs_f64() * config.real_time_factor;
+                    let mut n = 0;
+                    while sim.time() + sim.config().dt <= due && n < 100 {
+                        sim.step();
+                        out!(&sim);
+                        n += 1;
+                    }
+                    tokio::time::sleep(Duration::from_millis(1)).await;
+                }
+            }
+        }
+    }))
+}
+
+async fn tx_requeue(tx: &mpsc::Sender<Request>, r: Request) -> Result<(), ()> {
+    tx.send(r).await.map_err(|_| ())
+}
+
+async fn ask(tx: &mpsc::Sender<Request>, make: impl FnOnce(oneshot::Sender<Result<Clock, String>>) -> Request) -> Result<Clock, String> {
+    let (s, r) = oneshot::channel();
+    tx.send(make(s)).await.map_err(|_| "the simulator stopped".to_string())?;
+    r.await.map_err(|_| "the simulator stopped".to_string())?
+}
+
+async fn apply(node: &Node, sim: &mut Sim, e: &JointEfforts, ready: &mut [bool]) {
+    if let Err(err) = sim.set_efforts(&e.name, &e.effort) {
+        node.report_bad_input(&node.namespace().key(topics::HARDWARE_EFFORT.name()), &err).await;
+        return;
+    }
+    // In lockstep, efforts count for the step they answer (stale ones are applied but do not count).
+    if e.step == sim.steps() {
+        let names = sim.joint_names();
+        for n in &e.name {
+            if let Some(i) = names.iter().position(|x| x == n) {
+                ready[i] = true;
+            }
+        }
+    }
+}
+
+fn pose_msg(p: &nalgebra::Isometry3<f64>) -> braco_msgs::Pose {
+    let t = p.translation.vector;
+    let q = p.rotation.coords;
+    braco_msgs::Pose { position: braco_msgs::Point { x: t.x, y: t.y, z: t.z }, orientation: braco_msgs::Quaternion { x: q.x, y: q.y, z: q.z, w: q.w } }
+}
