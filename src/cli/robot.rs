@@ -20,6 +20,13 @@ pub enum RobotCommand {
         /// The .urdf or .xacro file.
         file: PathBuf,
     },
+    /// Print the robot's URDF, xacro expanded (what `xacro FILE` prints in ROS).
+    ///
+    /// Example: `braco robot urdf arm_model > arm_model.urdf`
+    Urdf {
+        /// A built-in robot or a .urdf/.xacro file.
+        robot: String,
+    },
     /// Mass, centre of mass and inertia of a closed STL mesh at a density.
     ///
     /// Example: `braco robot inertia link.stl --density 2700 --scale 0.001`
@@ -90,6 +97,10 @@ pub fn run(command: RobotCommand) -> anyhow::Result<()> {
                 robot.movable_joints().len(),
                 robot.total_mass()
             );
+            Ok(())
+        }
+        RobotCommand::Urdf { robot } => {
+            print!("{}", Robot::load(&robot)?.urdf);
             Ok(())
         }
         RobotCommand::Inertia { mesh, density, scale } => {

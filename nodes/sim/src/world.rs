@@ -112,6 +112,8 @@ pub struct Sim {
     index: HashMap<String, usize>,
     command: Vec<f64>,
     applied: Vec<f64>,
+    /// The multibodies the joints belong to (one for a tree on a fixed root).
+    multibodies: Vec<MultibodyIndex>,
     time: f64,
     steps: u64,
 }
@@ -175,7 +177,9 @@ impl Sim {
             }
             let h = bodies.insert(builder.build());
             handles[i] = h;
-            for shape in &link.collisions {
+            // Links collide only with the ground (a multibody's self-contacts are off), so
+            // without a ground their shapes would cost time and do nothing.
+            for shape in link.collisions.iter().filter(|_| config.ground) {
                 let Some(c) = collider(&shape.geometry) else { continue };
                 let c = c.position(pose(&shape.origin)).density(0.0).collision_groups(arm).friction(0.8).build();
                 colliders.insert_with_parent(c, h, &mut bodies);
@@ -261,10 +265,20 @@ impl Sim {
             applied: vec![0.0; joints.len()],
             joints,
             links: robot.links.iter().zip(&handles).map(|(l, h)| (l.name.clone(), *h)).collect(),
+            multibodies: Vec::new(),
             time: 0.0,
             steps: 0,
         };
         sim.displace_to(q0);
+        let mut mbs: Vec<MultibodyIndex> = Vec::new();
+        for j in &sim.joints {
+            if let Some(l) = sim.multibody_joints.rigid_body_link(j.child) {
+                if !mbs.contains(&l.multibody) {
+                    mbs.push(l.multibody);
+                }
+            }
+        }
+        sim.multibodies = mbs;
         Ok(sim)
     }
 
@@ -370,13 +384,11 @@ impl Sim {
         // The difference of the child's and parent's velocities along the axis: exact, where
         // rapier's joint_velocity() carries a small residual under motors.
         let (Some(c), Some(p)) = (self.bodies.get(j.child), self.bodies.get(j.parent)) else { return f64::NAN };
-        let axis: Vector3<f64> = iso(c.position()).rotation * j.axis;
+        let axis = c.position().rotation * vec(j.axis);
         if j.prismatic {
-            let lin: Vector3<f64> = (c.linvel() - p.velocity_at_point(c.center_of_mass())).into();
-            lin.dot(&axis)
+            (c.linvel() - p.velocity_at_point(c.center_of_mass())).dot(axis)
         } else {
-            let w: Vector3<f64> = (c.angvel() - p.angvel()).into();
-            w.dot(&axis)
+            (c.angvel() - p.angvel()).dot(axis)
         }
     }
 
@@ -387,24 +399,26 @@ impl Sim {
 
     /// One physics step of `dt`: saturate and apply the efforts, step rapier, advance time.
     pub fn step(&mut self) {
-        let q = self.positions();
-        let v = self.velocities();
-        for (k, j) in self.joints.iter().enumerate() {
+        for k in 0..self.joints.len() {
+            let (q, v) = (self.coord(&self.joints[k]), self.rate(&self.joints[k]));
+            let j = &self.joints[k];
             let mut tau = self.command[k].clamp(-j.effort_limit, j.effort_limit);
             // ros_control's soft-limit semantics: no push further past a limit, and none in
             // the direction of motion above the velocity limit.
-            if (q[k] >= j.upper && tau > 0.0) || (q[k] <= j.lower && tau < 0.0) || (v[k].abs() >= j.velocity_limit && tau * v[k] > 0.0) {
+            if (q >= j.upper && tau > 0.0) || (q <= j.lower && tau < 0.0) || (v.abs() >= j.velocity_limit && tau * v > 0.0) {
                 tau = 0.0;
             }
             // URDF <dynamics>: viscous damping, and Coulomb friction smoothed over 1 mrad/s.
-            tau -= j.damping * v[k] + j.friction * (v[k] / 1e-3).tanh();
+            tau -= j.damping * v + j.friction * (v / 1e-3).tanh();
             self.applied[k] = tau;
-            let (Some(child_pose), Some(child_com)) = (self.bodies.get(j.child).map(|b| iso(b.position())), self.bodies.get(j.child).map(|b| b.center_of_mass())) else { continue };
-            let axis = vec(child_pose.rotation * j.axis);
-            for (h, s) in [(j.child, 1.0), (j.parent, -1.0)] {
+            let Some(child) = self.bodies.get(j.child) else { continue };
+            let axis = child.position().rotation * vec(j.axis);
+            let com = child.center_of_mass();
+            let (prismatic, handles) = (j.prismatic, [(j.child, 1.0), (j.parent, -1.0)]);
+            for (h, s) in handles {
                 if let Some(b) = self.bodies.get_mut(h) {
-                    if j.prismatic {
-                        b.add_force_at_point(axis * (s * tau), child_com, true);
+                    if prismatic {
+                        b.add_force_at_point(axis * (s * tau), com, true);
                     } else {
                         b.add_torque(axis * (s * tau), true);
                     }
@@ -413,12 +427,9 @@ impl Sim {
         }
         // rapier gives every multibody DoF a default damping (0.1); URDF damping is applied
         // above instead. The DoF layout settles on the first step, so this runs every step.
-        let roots: Vec<_> = self.joints.iter().filter_map(|j| self.multibody_joints.get(j.handle).map(|(mb, _)| mb.root().rigid_body_handle())).collect();
-        for root in roots {
-            if let Some(link) = self.multibody_joints.rigid_body_link(root).copied() {
-                if let Some(mb) = self.multibody_joints.get_multibody_mut(link.multibody) {
-                    mb.damping_mut().fill(0.0);
-                }
+        for &m in &self.multibodies {
+            if let Some(mb) = self.multibody_joints.get_multibody_mut(m) {
+                mb.damping_mut().fill(0.0);
             }
         }
         let g = self.config.gravity;

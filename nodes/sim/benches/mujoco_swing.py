@@ -1,0 +1,54 @@
+"""MuJoCo's side of benches/step_vs_mujoco.rs: step time and an unactuated swing.
+
+    python mujoco_swing.py URDF DT STEPS q1,q2,...
+
+Prints JSON: {"us_per_step_euler", "us_per_step_rk4", "trajectory": [[q...], ...]} with the
+RK4 trajectory sampled every step. Needs `pip install mujoco` (MuJoCo loads URDF itself).
+"""
+import json
+import re
+import sys
+import time
+
+import mujoco
+
+
+def model(path, dt, integrator):
+    xml = open(path).read()
+    # Keep every link a body; no visuals or collisions (the swing is in free space);
+    # the URDF's inertias as they are.
+    xml = re.sub(r"<collision>.*?</collision>", "", xml, flags=re.S)
+    xml = xml.replace(
+        "</robot>",
+        '<mujoco><compiler discardvisual="true" fusestatic="false" balanceinertia="false"/></mujoco></robot>',
+        1,
+    )
+    m = mujoco.MjModel.from_xml_string(xml)
+    m.opt.timestep = dt
+    m.opt.integrator = integrator
+    m.opt.gravity[:] = [0, 0, -9.80665]
+    m.dof_damping[:] = 0
+    m.dof_armature[:] = 0
+    return m
+
+
+def main():
+    path, dt, steps, q0 = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), [float(x) for x in sys.argv[4].split(",")]
+    out = {}
+    for name, integ in [("euler", mujoco.mjtIntegrator.mjINT_EULER), ("rk4", mujoco.mjtIntegrator.mjINT_RK4)]:
+        m = model(path, dt, integ)
+        d = mujoco.MjData(m)
+        d.qpos[: len(q0)] = q0
+        traj = [list(d.qpos)]
+        t = time.perf_counter()
+        for _ in range(steps):
+            mujoco.mj_step(m, d)
+            traj.append(list(d.qpos))
+        out[f"us_per_step_{name}"] = (time.perf_counter() - t) / steps * 1e6
+        if name == "rk4":
+            out["trajectory"] = traj
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,77 @@
+//! Step time and real-time factor of the built-in arms, headless, with MuJoCo (PyPI `mujoco`,
+//! which loads URDF itself) on the same URDF and dt in the same run, and the largest joint
+//! deviation between the two over a 1 s unactuated swing from the same state.
+//!
+//!     cargo bench -p braco-sim --bench step_vs_mujoco
+//!
+//! MuJoCo runs from `$BRACO_PYTHON` (default `.venv/bin/python`, then `python3`); without
+//! it, only braco's numbers are printed. MuJoCo's time includes its Python loop.
+
+use std::{process::Command, time::Instant};
+
+use braco_robot::Robot;
+use braco_sim::{Sim, SimConfig};
+
+fn python() -> Option<String> {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let candidates = [std::env::var("BRACO_PYTHON").ok(), Some(format!("{root}/.venv/bin/python")), Some("python3".into())];
+    candidates.into_iter().flatten().find(|p| Command::new(p).args(["-c", "import mujoco"]).output().is_ok_and(|o| o.status.success()))
+}
+
+fn main() {
+    if std::env::args().any(|a| a == "--list") {
+        return;
+    }
+    let py = python();
+    let dt = 1e-3;
+    let steps = 1000;
+    println!("{:<10} {:>10} {:>8} {:>16} {:>14} {:>8} {:>14} {:>14}", "robot", "braco µs", "RTF", "MuJoCo Euler µs", "MuJoCo RK4 µs", "ratio", "max|Δq| 0.5 s", "max|Δq| 1 s");
+    // Swings chosen to stay inside the joint limits for the whole second.
+    for (name, q0) in [("arm_model", vec![0.0, 0.15, 0.1]), ("ur5", vec![0.0, -1.2, 0.8, -0.5, 0.3, 0.0]), ("panda", vec![0.0, 0.3, 0.0, -1.8, 0.0, 1.9, 0.7])] {
+        let robot = Robot::builtin(name).unwrap();
+        let config = SimConfig { dt, ground: false, solver_iterations: 1, ..SimConfig::default() };
+        // Step time: the median of 5 runs of 1000 steps each.
+        let mut times = Vec::new();
+        let mut traj = Vec::new();
+        for run in 0..5 {
+            let mut sim = Sim::with_positions(&robot, config.clone(), &q0).unwrap();
+            if run == 0 {
+                traj.push(sim.positions());
+            }
+            let t = Instant::now();
+            for _ in 0..steps {
+                sim.step();
+                if run == 0 {
+                    traj.push(sim.positions());
+                }
+            }
+            times.push(t.elapsed().as_secs_f64() / steps as f64 * 1e6);
+        }
+        times.sort_by(f64::total_cmp);
+        let ours = times[2];
+        let rtf = dt * 1e6 / ours;
+        let (mut euler, mut rk4, mut dev, mut dev_half) = (f64::NAN, f64::NAN, f64::NAN, f64::NAN);
+        if let Some(py) = &py {
+            let urdf = std::env::temp_dir().join(format!("braco-bench-{name}.urdf"));
+            std::fs::write(&urdf, &robot.urdf).unwrap();
+            let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/mujoco_swing.py");
+            let q: Vec<String> = q0.iter().map(|v| v.to_string()).collect();
+            let out = Command::new(py).args([script, urdf.to_str().unwrap(), &dt.to_string(), &steps.to_string(), &q.join(",")]).output().unwrap();
+            if out.status.success() {
+                let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+                euler = v["us_per_step_euler"].as_f64().unwrap();
+                rk4 = v["us_per_step_rk4"].as_f64().unwrap();
+                let theirs: Vec<Vec<f64>> = serde_json::from_value(v["trajectory"].clone()).unwrap();
+                let max_dev = |n: usize| traj.iter().zip(&theirs).take(n).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max);
+                dev = max_dev(steps + 1);
+                dev_half = max_dev(steps / 2 + 1);
+            } else {
+                eprintln!("mujoco failed on {name}: {}", String::from_utf8_lossy(&out.stderr));
+            }
+        }
+        println!("{name:<10} {ours:>10.2} {rtf:>7.0}× {euler:>16.2} {rk4:>14.2} {:>7.2}× {dev_half:>14.2e} {dev:>14.2e}", ours / euler);
+    }
+    if py.is_none() {
+        println!("(MuJoCo not found: `pip install mujoco` in .venv, or set BRACO_PYTHON)");
+    }
+}
