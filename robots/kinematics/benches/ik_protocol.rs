@@ -62,18 +62,20 @@ fn main() {
         let arm = k::SerialChain::from_end(kchain.find_link(chain.tip_name()).unwrap());
         let ksolver = k::JacobianIkSolver::new(1e-5, 1e-5, 0.5, 100);
         let kn = n.min(2000);
-        let (mut times, mut ok) = (Vec::with_capacity(kn), 0);
         use k::InverseKinematicsSolver;
-        for q in targets.iter().take(kn) {
-            arm.set_joint_positions_unchecked(q);
-            arm.update_transforms();
-            let target = arm.end_transform();
-            arm.set_joint_positions_unchecked(&chain.mid_limits());
-            let t = Instant::now();
-            let r = ksolver.solve(&arm, &target);
-            times.push(t.elapsed().as_secs_f64() * 1e6);
-            ok += r.is_ok() as usize;
+        for (label, seeds) in [("nominal", None), ("random", Some(&randoms))] {
+            let (mut times, mut ok) = (Vec::with_capacity(kn), 0);
+            for (i, q) in targets.iter().take(kn).enumerate() {
+                arm.set_joint_positions_unchecked(q);
+                arm.update_transforms();
+                let target = arm.end_transform();
+                arm.set_joint_positions_unchecked(&seeds.map_or_else(|| chain.mid_limits(), |s| s[i].clone()));
+                let t = Instant::now();
+                let r = ksolver.solve(&arm, &target);
+                times.push(t.elapsed().as_secs_f64() * 1e6);
+                ok += r.is_ok() as usize;
+            }
+            stats(&format!("k JacobianIkSolver, {label} ({kn})"), &mut times, ok, kn);
         }
-        stats(&format!("k JacobianIkSolver, nominal ({kn})"), &mut times, ok, kn);
     }
 }
