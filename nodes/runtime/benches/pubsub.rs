@@ -58,6 +58,51 @@ fn bench(c: &mut Criterion) {
     });
     rt.block_on(async { tokio::time::sleep(Duration::from_millis(500)).await });
 
+    // The machine is shared and noisy: besides criterion's numbers, interleave the two in
+    // short rounds and report the median of the per-round ratios.
+    let (mut lat, mut thr) = (Vec::new(), Vec::new());
+    for _ in 0..30 {
+        let t = Instant::now();
+        rt.block_on(async {
+            for _ in 0..50 {
+                pub_ping.put(&msg).await.unwrap();
+                sub_pong.recv().await.unwrap();
+            }
+        });
+        let ours = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        rt.block_on(async {
+            for _ in 0..50 {
+                raw_pub.put(bytes.clone()).await.unwrap();
+                raw_sub.recv_async().await.unwrap();
+            }
+        });
+        lat.push(ours / t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        rt.block_on(async {
+            for _ in 0..200 {
+                pub_ping.put(&msg).await.unwrap();
+            }
+            for _ in 0..200 {
+                sub_pong.recv().await.unwrap();
+            }
+        });
+        let ours = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        rt.block_on(async {
+            for _ in 0..200 {
+                raw_pub.put(bytes.clone()).await.unwrap();
+            }
+            for _ in 0..200 {
+                raw_sub.recv_async().await.unwrap();
+            }
+        });
+        thr.push(t.elapsed().as_secs_f64() / ours);
+    }
+    lat.sort_by(f64::total_cmp);
+    thr.sort_by(f64::total_cmp);
+    println!("interleaved, median of 30 rounds: latency braco/raw = {:.3}x, throughput braco/raw = {:.3}x", lat[15], thr[15]);
+
     let mut g = c.benchmark_group("joint_state_round_trip");
     g.bench_function("braco", |bch| {
         bch.iter(|| {
