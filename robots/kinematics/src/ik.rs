@@ -250,15 +250,15 @@ impl Geometric3Dof {
             }
             let c = ((dist * dist - self.l1 * self.l1 - self.l2 * self.l2) / (2.0 * self.l1 * self.l2)).clamp(-1.0, 1.0);
             let delta0 = c.acos();
+            let ang_d = dx.0.atan2(dx.1);
             for delta in [delta0, -delta0] {
                 let (sd, cd) = delta.sin_cos();
-                let psi1 = dx.0.atan2(dx.1) - (self.l2 * sd).atan2(self.l1 + self.l2 * cd);
+                let psi1 = ang_d - (self.l2 * sd).atan2(self.l1 + self.l2 * cd);
                 let th2 = psi1 - self.g1;
                 let th3 = delta - self.g2 + self.g1;
-                // Elbow above the shoulder–target line is "up".
-                let (s1, c1) = psi1.sin_cos();
-                let cross = dx.0 * (self.l1 * c1) - dx.1 * (self.l1 * s1);
-                let up = (cross > 0.0) == (dx.0 >= 0.0);
+                // The elbow is above the shoulder–target line ("up") when it is on the
+                // counter-clockwise side of it going forward: the side sin δ picks.
+                let up = (delta > 0.0) == (dx.0 >= 0.0);
                 let branch = match (front, up) {
                     (true, true) => "front_up",
                     (true, false) => "front_down",
