@@ -175,3 +175,20 @@ fn every_built_in_arm_builds_and_falls_under_gravity() {
         assert_eq!(sim.link_poses().len(), robot.links.len());
     }
 }
+
+#[test]
+fn gravity_torques_hold_every_built_in_arm_still() {
+    for name in ["arm_model", "ur5", "panda"] {
+        let robot = Robot::builtin(name).unwrap();
+        let chain = braco_kinematics::Chain::new(&robot, None).unwrap();
+        let q0 = chain.mid_limits().iter().map(|v| v + 0.3).collect::<Vec<_>>();
+        let mut sim = Sim::with_positions(&robot, SimConfig { ground: false, ..SimConfig::default() }, &q0).unwrap();
+        let tau = braco_kinematics::gravity_torques(&robot, &q0, nalgebra::Vector3::new(0.0, 0.0, -G)).unwrap();
+        sim.set_all_efforts(&tau).unwrap();
+        for _ in 0..200 {
+            sim.step();
+        }
+        let drift = sim.positions().iter().zip(&q0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(drift < 1e-3, "{name} drifted {drift} rad in 0.2 s under its static gravity torques");
+    }
+}

@@ -20,11 +20,13 @@
 mod chain;
 pub mod dh;
 mod error;
+mod gravity;
 pub mod ik;
 mod tree;
 
 pub use chain::{Chain, ChainJoint, ChainJointKind};
 pub use error::KinematicsError;
+pub use gravity::gravity_torques;
 pub use tree::link_poses;
 
 /// Angle error of a rotation, rad: the angle of `a⁻¹ b`.
