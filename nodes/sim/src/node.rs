@@ -9,7 +9,8 @@
 //!
 //! Time modes ([`Mode`]): `realtime` (scaled by `real_time_factor`), `fast` (as fast as it
 //! can), `lockstep` (a step happens only when efforts for the current step have arrived for
-//! every driven joint: runs are repeatable bit for bit).
+//! every driven joint — `JointEfforts.step` equal to the clock's step, or `stamp` equal to the
+//! state's stamp: runs are repeatable bit for bit).
 
 use std::{sync::Arc, time::Duration};
 
@@ -249,8 +250,9 @@ async fn apply(node: &Node, sim: &mut Sim, e: &JointEfforts, ready: &mut [bool])
         node.report_bad_input(&node.namespace().key(topics::HARDWARE_EFFORT.name()), &err).await;
         return;
     }
-    // In lockstep, efforts count for the step they answer (stale ones are applied but do not count).
-    if e.step == sim.steps() {
+    // In lockstep, efforts count for the step they answer, named by its number or by the
+    // stamp of its state (stale ones are applied but do not count).
+    if (e.step != 0 && e.step == sim.steps()) || e.stamp == sim.time() {
         let names = sim.joint_names();
         for n in &e.name {
             if let Some(i) = names.iter().position(|x| x == n) {

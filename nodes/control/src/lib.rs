@@ -1,0 +1,20 @@
+//! ros_control's controllers for braco, configured by the ROS controller YAML unchanged.
+//!
+//! - [`pid::Pid`]: control_toolbox's PID, time passed in.
+//! - [`config::ControllerConfig`]: the YAML (`arm_model: {joint1_position_controller: {type,
+//!   joint, pid: {p, i, d}}}`), checked with errors that name the controller and the line.
+//! - [`ControllerManager`]: the controllers of one robot as plain Rust: feed it each hardware
+//!   state, get the efforts back.
+//! - [`node`]: the `controller_manager` node that runs it over Zenoh.
+//!
+//! Types: `joint_state_controller/JointStateController`,
+//! `effort_controllers/JointPositionController`, `effort_controllers/JointVelocityController`,
+//! `effort_controllers/JointEffortController`. Not yet: `position_controllers/*` (the simulator
+//! offers only an effort interface) and `effort_controllers/JointTrajectoryController`.
+
+pub mod config;
+mod manager;
+pub mod node;
+pub mod pid;
+
+pub use manager::{ControllerManager, Output};

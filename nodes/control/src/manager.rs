@@ -1,0 +1,202 @@
+//! The controllers of one robot, as plain Rust.
+
+use braco_msgs::{JointControllerState, JointState};
+use braco_robot::{JointKind, Robot};
+use nalgebra::Vector3;
+
+use crate::{
+    config::{ConfigError, ControllerConfig},
+    pid::{Gains, Pid},
+};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Position,
+    Velocity,
+    Effort,
+}
+
+#[derive(Debug, Clone)]
+struct JointController {
+    name: String,
+    kind: Kind,
+    joint: usize,
+    pid: Pid,
+    command: Option<f64>,
+    lower: f64,
+    upper: f64,
+    continuous: bool,
+    gravity: bool,
+    updates: u64,
+}
+
+/// What one update produced, besides the efforts.
+#[derive(Debug, Clone, Default)]
+pub struct Output {
+    /// N·m or N per joint, `joint_states` order.
+    pub efforts: Vec<f64>,
+    /// `joint_states` to publish now (joint_state_controller at its `publish_rate`).
+    pub joint_states: Option<JointState>,
+    /// `(controller, state)` to publish now (every 10 updates, as ros_controllers do).
+    pub states: Vec<(String, JointControllerState)>,
+}
+
+/// The controllers of one robot: feed it each hardware state, get the efforts.
+pub struct ControllerManager {
+    robot: Robot,
+    joints: Vec<String>,
+    controllers: Vec<JointController>,
+    state_rate: Option<f64>,
+    last_state_pub: Option<f64>,
+    last_stamp: Option<f64>,
+    gravity: Vector3<f64>,
+}
+
+/// ros_controllers publish a controller's state every this many updates.
+const STATE_EVERY: u64 = 10;
+
+/// Wraps an angle to (−π, π] (angles::normalize_angle).
+fn normalize(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let r = (a + std::f64::consts::PI).rem_euclid(t) - std::f64::consts::PI;
+    if r <= -std::f64::consts::PI { r + t } else { r }
+}
+
+impl ControllerManager {
+    /// The controllers `config` names for `robot`; a joint not in the URDF is an error naming
+    /// the controller and its line.
+    pub fn new(robot: &Robot, config: &ControllerConfig, gravity: Vector3<f64>) -> Result<Self, ConfigError> {
+        let joints = robot.movable_joint_names();
+        let mut controllers = Vec::new();
+        let mut state_rate = None;
+        for (name, spec) in &config.controllers {
+            let kind = match spec.kind.as_str() {
+                "joint_state_controller/JointStateController" => {
+                    state_rate = spec.publish_rate;
+                    continue;
+                }
+                "effort_controllers/JointPositionController" => Kind::Position,
+                "effort_controllers/JointVelocityController" => Kind::Velocity,
+                _ => Kind::Effort,
+            };
+            let joint_name = spec.joint.clone().unwrap_or_default();
+            let joint = joints.iter().position(|j| *j == joint_name).ok_or_else(|| {
+                config.error(name, format!("joint `{joint_name}` is not a movable joint of robot `{}`; its joints are: {}", robot.name, joints.join(", ")))
+            })?;
+            let urdf = robot.joint(&joint_name).map_err(|e| config.error(name, e))?;
+            controllers.push(JointController {
+                name: name.clone(),
+                kind,
+                joint,
+                pid: Pid::new(spec.pid.unwrap_or_default()),
+                command: None,
+                lower: urdf.limits.lower,
+                upper: urdf.limits.upper,
+                continuous: urdf.kind == JointKind::Continuous,
+                gravity: spec.gravity_compensation,
+                updates: 0,
+            });
+        }
+        Ok(ControllerManager { robot: robot.clone(), joints, controllers, state_rate, last_state_pub: None, last_stamp: None, gravity })
+    }
+
+    /// Names of the controllers that take a `command`.
+    pub fn commandable(&self) -> Vec<String> {
+        self.controllers.iter().map(|c| c.name.clone()).collect()
+    }
+
+    /// The gains of a controller.
+    pub fn gains(&self, controller: &str) -> Option<Gains> {
+        self.controllers.iter().find(|c| c.name == controller).map(|c| c.pid.gains)
+    }
+
+    /// Replaces a controller's gains (live tuning); the integral is kept.
+    pub fn set_gains(&mut self, controller: &str, gains: Gains) -> Result<(), String> {
+        let c = self.controllers.iter_mut().find(|c| c.name == controller).ok_or_else(|| format!("no controller `{controller}`"))?;
+        c.pid.gains = gains;
+        Ok(())
+    }
+
+    /// Sets a controller's command (rad, m, rad/s, m/s, N·m or N by its type). A position is
+    /// clamped to the URDF limits, as ros_controllers do; NaN is refused.
+    pub fn set_command(&mut self, controller: &str, value: f64) -> Result<f64, String> {
+        let known = self.commandable().join(", ");
+        let c = self.controllers.iter_mut().find(|c| c.name == controller).ok_or_else(|| format!("no controller `{controller}`; there are: {known}"))?;
+        if !value.is_finite() {
+            return Err(format!("controller `{controller}`: the command {value} is not a finite number"));
+        }
+        let v = if c.kind == Kind::Position && !c.continuous { value.clamp(c.lower, c.upper) } else { value };
+        c.command = Some(v);
+        Ok(v)
+    }
+
+    /// One update for a hardware state (positions, velocities in `joint_states` order, stamp
+    /// in simulated seconds). The time step is the change of stamp.
+    pub fn update(&mut self, state: &JointState) -> Output {
+        let dt = self.last_stamp.map_or(0.0, |t| state.stamp - t);
+        self.last_stamp = Some(state.stamp);
+        let n = self.joints.len();
+        let mut out = Output { efforts: vec![0.0; n], ..Default::default() };
+        let q = &state.position;
+        let v = &state.velocity;
+        if q.len() != n {
+            return out;
+        }
+        let gravity = if self.controllers.iter().any(|c| c.gravity) {
+            braco_kinematics::gravity_torques(&self.robot, q, self.gravity).unwrap_or_else(|_| vec![0.0; n])
+        } else {
+            vec![0.0; n]
+        };
+        for c in &mut self.controllers {
+            let (pos, vel) = (q[c.joint], v.get(c.joint).copied().unwrap_or(0.0));
+            // A position controller starts by holding where the joint is.
+            let command = *c.command.get_or_insert(match c.kind {
+                Kind::Position => pos,
+                _ => 0.0,
+            });
+            let (set_point, process, error, effort) = match c.kind {
+                Kind::Position => {
+                    let error = if c.continuous { normalize(command - pos) } else { command - pos };
+                    (command, pos, error, c.pid.update(error, dt))
+                }
+                Kind::Velocity => {
+                    let error = command - vel;
+                    (command, vel, error, c.pid.update(error, dt))
+                }
+                Kind::Effort => (command, 0.0, 0.0, command),
+            };
+            let effort = effort + if c.gravity { gravity[c.joint] } else { 0.0 };
+            out.efforts[c.joint] += effort;
+            c.updates += 1;
+            if c.updates % STATE_EVERY == 0 {
+                let g = c.pid.gains;
+                out.states.push((
+                    c.name.clone(),
+                    JointControllerState {
+                        stamp: state.stamp,
+                        joint: self.joints[c.joint].clone(),
+                        set_point,
+                        process_value: process,
+                        process_value_dot: vel,
+                        error,
+                        time_step: dt,
+                        command: effort,
+                        p: g.p,
+                        i: g.i,
+                        d: g.d,
+                        i_clamp: g.clamps().1,
+                        antiwindup: g.antiwindup,
+                    },
+                ));
+            }
+        }
+        if let Some(rate) = self.state_rate {
+            let due = self.last_state_pub.is_none_or(|t| state.stamp - t >= 1.0 / rate - 1e-9);
+            if due {
+                self.last_state_pub = Some(state.stamp);
+                out.joint_states = Some(state.clone());
+            }
+        }
+        out
+    }
+}

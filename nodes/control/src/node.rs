@@ -1,0 +1,78 @@
+//! The `controller_manager` node: [`ControllerManager`] over Zenoh.
+//!
+//! - subscribes `P/hardware/state`; answers each with `P/hardware/effort` (same stamp, so the
+//!   simulator's lockstep counts it);
+//! - publishes `P/joint_states` at the joint_state_controller's `publish_rate`, and
+//!   `P/<controller>/state` every 10 updates;
+//! - subscribes `P/<controller>/command` (Float64; a bare JSON number works); a NaN or a
+//!   payload that does not decode is reported on `rosout` and dropped;
+//! - parameters `<controller>/pid/p`, `…/i`, `…/d` change the gains live.
+
+use std::sync::Arc;
+
+use braco_msgs::{topics, Float64, JointEfforts};
+use braco_robot::Robot;
+use braco_runtime::{in_range, Error, Node, Param, Queue};
+use tokio::sync::mpsc;
+
+use crate::{config::ControllerConfig, ControllerManager};
+
+/// Starts the controller manager; it runs until the returned task is aborted.
+pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, gravity: [f64; 3]) -> Result<tokio::task::JoinHandle<()>, Error> {
+    let mut manager = ControllerManager::new(&robot, &config, gravity.into()).map_err(|e| Error::Config(e.to_string()))?;
+    let mut states = node.subscriber(&topics::HARDWARE_STATE, Queue::Fifo(1024)).await?;
+    let efforts = node.publisher(&topics::HARDWARE_EFFORT).await?;
+    let joint_states = node.publisher(&topics::JOINT_STATES).await?;
+    let (tx, mut commands) = mpsc::channel::<(String, f64)>(1024);
+    let mut tasks = Vec::new();
+    let mut state_pubs = Vec::new();
+    let mut gains: Vec<(String, [Param<f64>; 3])> = Vec::new();
+    for name in manager.commandable() {
+        let mut sub = node.subscriber(&topics::controller_command(&name)?, Queue::Fifo(64)).await?;
+        let tx = tx.clone();
+        let n = name.clone();
+        tasks.push(tokio::spawn(async move {
+            while let Ok(Float64 { data }) = sub.recv().await {
+                if tx.send((n.clone(), data)).await.is_err() {
+                    return;
+                }
+            }
+        }));
+        state_pubs.push((name.clone(), node.publisher(&topics::controller_state(&name)?).await?));
+        let g = manager.gains(&name).unwrap_or_default();
+        let p = |leaf: &str, v: f64, what: &str| node.declare_param(&format!("{name}/pid/{leaf}"), v, what, in_range(-1e9, 1e9));
+        gains.push((name.clone(), [p("p", g.p, "proportional gain")?, p("i", g.i, "integral gain")?, p("d", g.d, "derivative gain")?]));
+    }
+    Ok(tokio::spawn(async move {
+        let _tasks = tasks;
+        while let Ok(state) = states.recv().await {
+            while let Ok((name, value)) = commands.try_recv() {
+                if let Err(e) = manager.set_command(&name, value) {
+                    node.report_bad_input(&node.namespace().key(&format!("{name}/command")), &e).await;
+                }
+            }
+            for (name, [p, i, d]) in &gains {
+                if let Some(mut g) = manager.gains(name) {
+                    let (np, ni, nd) = (p.get(), i.get(), d.get());
+                    if (g.p, g.i, g.d) != (np, ni, nd) {
+                        (g.p, g.i, g.d) = (np, ni, nd);
+                        let _ = manager.set_gains(name, g);
+                    }
+                }
+            }
+            let out = manager.update(&state);
+            let msg = JointEfforts { stamp: state.stamp, step: 0, name: state.name.clone(), effort: out.efforts };
+            if let Err(e) = efforts.put(&msg).await {
+                tracing::warn!("hardware/effort: {e}");
+            }
+            if let Some(js) = out.joint_states {
+                let _ = joint_states.put(&js).await;
+            }
+            for (name, s) in out.states {
+                if let Some((_, p)) = state_pubs.iter().find(|(n, _)| *n == name) {
+                    let _ = p.put(&s).await;
+                }
+            }
+        }
+    }))
+}

@@ -1,0 +1,79 @@
+//! Controllers and simulator in closed loop over real Zenoh, in lockstep: the demo's gains
+//! settle every joint of arm_model, and the paper's own gains sag under gravity.
+
+mod common;
+
+use std::{sync::Arc, time::Duration};
+
+use braco_control::config::ControllerConfig;
+use braco_msgs::{topics, Float64, JointState};
+use braco_robot::Robot;
+use braco_runtime::Queue;
+use braco_sim::node::{Mode, SimNodeConfig};
+use common::*;
+
+/// Runs sim + controllers in lockstep from `initial`, commands `targets`, and returns the
+/// hardware states of the first `seconds` of simulated time.
+async fn run(ns: &str, yaml: &str, initial: [f64; 3], targets: [f64; 3], seconds: f64) -> Vec<JointState> {
+    let session = listening_session(free_port()).await;
+    let robot = Arc::new(Robot::builtin("arm_model").unwrap());
+    let config = ControllerConfig::from_str(yaml, "test.yaml").unwrap();
+    let user = node(&session, ns, "user").await;
+    let mut states = user.subscriber(&topics::HARDWARE_STATE, Queue::Fifo(100_000)).await.unwrap();
+    let cm = braco_control::node::spawn(node(&session, ns, "controller_manager").await, robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await.unwrap();
+    let mut commands = Vec::new();
+    for k in 1..=3 {
+        commands.push(user.publisher(&topics::controller_command(&format!("joint{k}_position_controller")).unwrap()).await.unwrap());
+    }
+    // Commands go out before the simulator starts, so they count from t = 0.
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    for (p, t) in commands.iter().zip(targets) {
+        p.put(&Float64 { data: t }).await.unwrap();
+    }
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let sim_config = SimNodeConfig { mode: Mode::Lockstep, initial: initial.to_vec(), ..Default::default() };
+    let sim = braco_sim::node::spawn(node(&session, ns, "sim").await, robot, sim_config).await.unwrap();
+    let mut out = Vec::new();
+    within(120.0, "the closed loop", async {
+        loop {
+            let s = states.recv().await.unwrap();
+            let done = s.stamp >= seconds;
+            out.push(s);
+            if done {
+                break;
+            }
+        }
+    })
+    .await;
+    sim.abort();
+    cm.abort();
+    out
+}
+
+fn settle_time(states: &[JointState], targets: [f64; 3], tol: f64) -> Option<f64> {
+    let last_out = states.iter().rposition(|s| s.position.iter().zip(targets).any(|(q, t)| (q - t).abs() > tol))?;
+    states.get(last_out + 1).map(|s| s.stamp)
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_demo_gains_settle_every_joint_within_a_milliradian_in_two_seconds() {
+    let yaml = include_str!("../config/demo_control.yaml");
+    let targets = [0.4, 0.6, 0.2];
+    let states = run("demo/arm_model", yaml, [0.0, 0.3, 0.6], targets, 3.0).await;
+    let last = states.last().unwrap();
+    let t = settle_time(&states, targets, 1e-3);
+    eprintln!("settled at {t:?} s; final {:?}", last.position);
+    assert!(t.is_some_and(|t| t < 2.0), "did not settle within 1 mrad in 2 s: {t:?}, final {:?}", last.position);
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_papers_gains_sag_under_gravity() {
+    let yaml = include_str!("../config/arm_model_control.yaml");
+    let targets = [0.0, 0.6, 0.2];
+    let states = run("paper/arm_model", yaml, [0.0, 0.6, 0.2], targets, 3.0).await;
+    let last = states.last().unwrap();
+    let sag = (last.position[1] - targets[1]).abs();
+    eprintln!("paper gains: final {:?}, shoulder error {sag} rad", last.position);
+    // p = 100 N·m/rad cannot hold the arm (hundreds of N·m of gravity load): it falls far.
+    assert!(sag > 0.1, "the paper's gains held the shoulder within {sag} rad");
+}
