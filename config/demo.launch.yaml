@@ -10,6 +10,11 @@ nodes:
       mode: realtime
       tf_rate: 50
       initial: [0.0, 0.3, 0.6]
+  # ros_control: joint_state_controller and a PID position controller per joint.
+  # controllers: a ROS controller YAML (relative to this file); default: config/demo_control.yaml.
+  # The paper's own file, config/arm_model_control.yaml, loads unchanged (its gains let the arm fall).
+  - name: controller_manager
+    node: controller_manager
   # FK and IK services (fk/compute, ik/solve) and ee_pose from joint_states.
   - name: kinematics
     node: kinematics

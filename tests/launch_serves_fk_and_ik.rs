@@ -56,14 +56,34 @@ async fn the_demo_launch_answers_fk_and_ik_and_stops_on_sigterm() {
     let got = within(15.0, "ee_pose", async {
         loop {
             js.put(&state).await.unwrap();
+            // The demo's own joint_states stream too: wait for the answer to ours.
             if let Ok(Some(p)) = tokio::time::timeout(Duration::from_millis(200), ee.recv()).await.map(Result::ok) {
-                return p;
+                if p.stamp == 7.0 {
+                    return p;
+                }
             }
         }
     })
     .await;
     assert_eq!(got.stamp, 7.0);
     assert!((got.pose.position.z - pose.pose.position.z).abs() < 1e-9);
+
+    // The simulated arm follows a command typed at the command line, in real time.
+    let mut joint_states = n.subscriber(&topics::JOINT_STATES, Queue::KeepLast(1)).await.unwrap();
+    let out = tokio::task::spawn_blocking(move || run_with_timeout(braco(port, &["topic", "pub", "arm_model/joint2_position_controller/command", "0.5"]), Duration::from_secs(20)))
+        .await
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let reached = within(20.0, "the shoulder to reach 0.5 rad", async {
+        loop {
+            let s = joint_states.recv().await.unwrap();
+            if s.stamp != 7.0 && (s.position[1] - 0.5).abs() < 1e-3 {
+                return s;
+            }
+        }
+    })
+    .await;
+    assert_eq!(reached.name, ["base_to_00", "00_to_01", "01_to_02"]);
 
     std::process::Command::new("kill").args(["-TERM", &pid.to_string()]).status().unwrap();
     let out = tokio::task::spawn_blocking(move || wait_with_timeout(child, Duration::from_secs(20))).await.unwrap();

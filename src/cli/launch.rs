@@ -13,7 +13,20 @@ use super::ConnectArgs;
 const DEMO: &str = include_str!("../../config/demo.launch.yaml");
 
 /// The nodes braco can run.
+/// The demo's controllers (config/demo_control.yaml).
+const DEMO_CONTROL: &str = include_str!("../../config/demo_control.yaml");
+
+/// The controller manager's parameters in a launch file.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct ControlParams {
+    /// A ROS controller YAML file (relative to the launch file); default: the demo's.
+    #[serde(default)]
+    controllers: Option<PathBuf>,
+}
+
 const NODE_KINDS: &[(&str, &str)] = &[
+    ("controller_manager", "ros_control controllers from the ROS controller YAML: joint_states, <controller>/command|state"),
     ("sim", "rapier physics: hardware/state, hardware/effort, tf, clock, sim/reset|pause|step"),
     ("kinematics", "FK/IK services and ee_pose"),
 ];
@@ -107,9 +120,10 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
         None => (DEMO.to_string(), "the built-in demo (config/demo.launch.yaml)".to_string()),
     };
     let file: LaunchFile = serde_yaml_ng::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+    let base = args.file.as_ref().and_then(|p| p.parent().map(|d| d.to_path_buf())).unwrap_or_else(|| PathBuf::from("."));
     let format = if args.json { Format::Json } else { file.format.unwrap_or_default() };
     let nodes: Vec<(String, String, Option<serde_yaml_ng::Value>)> = file.nodes.into_iter().map(|n| (n.name, n.node, n.params)).collect();
-    start(&args.connect, &file.robot, file.namespace.as_deref(), args.prefix.as_deref(), format, &nodes, &origin).await
+    start(&args.connect, &file.robot, file.namespace.as_deref(), args.prefix.as_deref(), format, &nodes, &origin, &base).await
 }
 
 pub async fn run(args: RunArgs) -> anyhow::Result<()> {
@@ -119,7 +133,7 @@ pub async fn run(args: RunArgs) -> anyhow::Result<()> {
         None => None,
     };
     let nodes = vec![(args.node.clone(), args.node.clone(), params)];
-    start(&args.connect, &args.robot, args.namespace.as_deref(), None, format, &nodes, "the command line").await
+    start(&args.connect, &args.robot, args.namespace.as_deref(), None, format, &nodes, "the command line", &PathBuf::from(".")).await
 }
 
 async fn start(
@@ -130,6 +144,7 @@ async fn start(
     format: Format,
     nodes: &[(String, String, Option<serde_yaml_ng::Value>)],
     origin: &str,
+    base: &std::path::Path,
 ) -> anyhow::Result<()> {
     for (name, kind, _) in nodes {
         if !NODE_KINDS.iter().any(|(k, _)| k == kind) {
@@ -152,6 +167,24 @@ async fn start(
         let node = Node::new(&session, &ns, name, NodeOptions { format }).await?;
         match kind.as_str() {
             "kinematics" => tasks.extend(braco_kinematics_nodes::spawn(node.clone(), robot.clone()).await?),
+            "controller_manager" => {
+                let p: ControlParams = match params {
+                    Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (controller_manager) params: {e}"))?,
+                    None => ControlParams::default(),
+                };
+                let config = match &p.controllers {
+                    Some(path) => {
+                        let path = if path.is_relative() { base.join(path) } else { path.clone() };
+                        braco_control::config::ControllerConfig::from_file(&path)?
+                    }
+                    None => braco_control::config::ControllerConfig::from_str(DEMO_CONTROL, "config/demo_control.yaml (built in)")?,
+                };
+                if config.namespace != ns.as_str().rsplit('/').next().unwrap_or("") {
+                    println!("  note: the controller file's namespace `{}` differs from the node's namespace `{ns}`; using `{ns}`", config.namespace);
+                }
+                println!("  controller_manager: {} controller(s) from {}", config.controllers.len(), config.source);
+                tasks.push(braco_control::node::spawn(node.clone(), robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await?);
+            }
             "sim" => {
                 let p: SimParams = match params {
                     Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (sim) params: {e}"))?,
@@ -176,6 +209,8 @@ async fn start(
     println!("  braco node list");
     println!("  braco service call {ns}/fk/compute '{{\"position\": [0.5, 0.3, -0.6]}}'");
     println!("  braco service call {ns}/ik/solve '{{\"position\": [1.0, 0.5, 2.0]}}'");
+    println!("  braco topic pub {ns}/joint2_position_controller/command 0.8");
+    println!("  braco topic echo {ns}/joint_states");
     println!("Ctrl-C stops.");
     braco_runtime::shutdown_signal().await;
     println!("stopping");
