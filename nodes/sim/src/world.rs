@@ -461,24 +461,12 @@ impl Sim {
     }
 }
 
-/// Link poses for initial joint values (zero where none given), by the robot's own joint
-/// transforms: the same placement the multibody will have.
+/// Link poses for initial joint values (zero where none given): the same placement the
+/// multibody will have.
 fn link_poses_at(robot: &Robot, q0: &[f64]) -> Vec<Isometry3<f64>> {
-    let movable = robot.movable_joints();
-    let mut value = vec![0.0; robot.joints.len()];
-    for (k, &j) in movable.iter().enumerate() {
-        value[j] = q0.get(k).copied().unwrap_or(0.0);
-    }
-    let mut poses = vec![Isometry3::identity(); robot.links.len()];
-    let mut stack = vec![robot.root];
-    while let Some(link) = stack.pop() {
-        for &j in &robot.links[link].child_joints {
-            let joint = &robot.joints[j];
-            poses[joint.child] = poses[link] * joint.transform(value[j]);
-            stack.push(joint.child);
-        }
-    }
-    poses
+    let n = robot.movable_joints().len();
+    let q: Vec<f64> = (0..n).map(|k| q0.get(k).copied().filter(|v| v.is_finite()).unwrap_or(0.0)).collect();
+    braco_kinematics::link_poses(robot, &q).unwrap_or_else(|_| vec![Isometry3::identity(); robot.links.len()])
 }
 
 fn collider(g: &Geometry) -> Option<ColliderBuilder> {

@@ -10,26 +10,19 @@ type LineOf<'a> = &'a dyn Fn(&str, &str) -> Option<usize>;
 /// most one parent, no loops.
 pub(crate) fn link_tree(robot: &mut Robot, line_of: LineOf) -> Vec<Problem> {
     let mut problems = Vec::new();
-    let mut seen = std::collections::HashSet::new();
-    for l in &robot.links {
-        if !seen.insert(l.name.clone()) {
-            problems.push(Problem {
-                element: format!("<link name=\"{}\">", l.name),
-                line: line_of("link", &l.name),
-                what: "this link name is used twice".into(),
-                fix: "give every link its own name".into(),
-            });
-        }
-    }
-    let mut seen = std::collections::HashSet::new();
-    for j in &robot.joints {
-        if !seen.insert(j.name.clone()) {
-            problems.push(Problem {
-                element: format!("<joint name=\"{}\">", j.name),
-                line: line_of("joint", &j.name),
-                what: "this joint name is used twice".into(),
-                fix: "give every joint its own name".into(),
-            });
+    let links = robot.links.iter().map(|l| l.name.as_str());
+    let joints = robot.joints.iter().map(|j| j.name.as_str());
+    for (tag, names) in [("link", links.collect::<Vec<_>>()), ("joint", joints.collect::<Vec<_>>())] {
+        let mut seen = std::collections::HashSet::new();
+        for name in names {
+            if !seen.insert(name) {
+                problems.push(Problem {
+                    element: format!("<{tag} name=\"{name}\">"),
+                    line: line_of(tag, name),
+                    what: format!("this {tag} name is used twice"),
+                    fix: format!("give every {tag} its own name"),
+                });
+            }
         }
     }
     for (id, j) in robot.joints.iter().enumerate() {
