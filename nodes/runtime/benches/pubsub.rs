@@ -56,52 +56,92 @@ fn bench(c: &mut Criterion) {
         });
         (p, s)
     });
+    // raw zenoh + postcard by hand: what a hand-written node does to use the JointState.
+    let (pc_pub, pc_sub) = rt.block_on(async {
+        let p = a.declare_publisher("pc/ping").await.unwrap();
+        let s = a.declare_subscriber("pc/pong").await.unwrap();
+        let es = b.declare_subscriber("pc/ping").await.unwrap();
+        let ep = b.declare_publisher("pc/pong").await.unwrap();
+        tokio::spawn(async move {
+            while let Ok(sample) = es.recv_async().await {
+                let m: JointState = postcard::from_bytes(&sample.payload().to_bytes()).unwrap();
+                let _ = ep.put(postcard::to_stdvec(&m).unwrap()).await;
+            }
+        });
+        (p, s)
+    });
     rt.block_on(async { tokio::time::sleep(Duration::from_millis(500)).await });
 
-    // The machine is shared and noisy: besides criterion's numbers, interleave the two in
-    // short rounds and report the median of the per-round ratios.
-    let (mut lat, mut thr) = (Vec::new(), Vec::new());
+    // The machine is shared and noisy: besides criterion's numbers, interleave the variants
+    // in short rounds and report the median of the per-round ratios. "raw+postcard" is raw
+    // zenoh with the JointState decoded and re-encoded by hand, as a node without braco would.
+    let time = |f: &mut dyn FnMut()| {
+        let t = Instant::now();
+        f();
+        t.elapsed().as_secs_f64()
+    };
+    let (mut r_raw, mut r_pc, mut b_raw, mut b_pc) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for _ in 0..30 {
-        let t = Instant::now();
-        rt.block_on(async {
+        let braco_rt = time(&mut || rt.block_on(async {
             for _ in 0..50 {
                 pub_ping.put(&msg).await.unwrap();
                 sub_pong.recv().await.unwrap();
             }
-        });
-        let ours = t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        rt.block_on(async {
+        }));
+        let raw_rt = time(&mut || rt.block_on(async {
             for _ in 0..50 {
                 raw_pub.put(bytes.clone()).await.unwrap();
                 raw_sub.recv_async().await.unwrap();
             }
-        });
-        lat.push(ours / t.elapsed().as_secs_f64());
-        let t = Instant::now();
-        rt.block_on(async {
+        }));
+        let pc_rt = time(&mut || rt.block_on(async {
+            for _ in 0..50 {
+                pc_pub.put(postcard::to_stdvec(&msg).unwrap()).await.unwrap();
+                let s = pc_sub.recv_async().await.unwrap();
+                let _: JointState = postcard::from_bytes(&s.payload().to_bytes()).unwrap();
+            }
+        }));
+        let braco_burst = time(&mut || rt.block_on(async {
             for _ in 0..200 {
                 pub_ping.put(&msg).await.unwrap();
             }
             for _ in 0..200 {
                 sub_pong.recv().await.unwrap();
             }
-        });
-        let ours = t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        rt.block_on(async {
+        }));
+        let raw_burst = time(&mut || rt.block_on(async {
             for _ in 0..200 {
                 raw_pub.put(bytes.clone()).await.unwrap();
             }
             for _ in 0..200 {
                 raw_sub.recv_async().await.unwrap();
             }
-        });
-        thr.push(t.elapsed().as_secs_f64() / ours);
+        }));
+        let pc_burst = time(&mut || rt.block_on(async {
+            for _ in 0..200 {
+                pc_pub.put(postcard::to_stdvec(&msg).unwrap()).await.unwrap();
+            }
+            for _ in 0..200 {
+                let s = pc_sub.recv_async().await.unwrap();
+                let _: JointState = postcard::from_bytes(&s.payload().to_bytes()).unwrap();
+            }
+        }));
+        r_raw.push(braco_rt / raw_rt);
+        r_pc.push(braco_rt / pc_rt);
+        b_raw.push(raw_burst / braco_burst);
+        b_pc.push(pc_burst / braco_burst);
     }
-    lat.sort_by(f64::total_cmp);
-    thr.sort_by(f64::total_cmp);
-    println!("interleaved, median of 30 rounds: latency braco/raw = {:.3}x, throughput braco/raw = {:.3}x", lat[15], thr[15]);
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!(
+        "interleaved, median of 30 rounds: latency braco/raw = {:.3}x, braco/raw+postcard = {:.3}x; throughput braco/raw = {:.3}x, braco/raw+postcard = {:.3}x",
+        median(&mut r_raw),
+        median(&mut r_pc),
+        median(&mut b_raw),
+        median(&mut b_pc)
+    );
 
     let mut g = c.benchmark_group("joint_state_round_trip");
     g.bench_function("braco", |bch| {
