@@ -1,0 +1,118 @@
+//! The controllers driving the simulator directly (plain Rust, no Zenoh): each type does what
+//! ros_controllers' does.
+
+use braco_control::{config::ControllerConfig, ControllerManager};
+use braco_msgs::JointState;
+use braco_robot::{Robot, SearchPath};
+use braco_sim::{Sim, SimConfig, STANDARD_GRAVITY};
+use nalgebra::Vector3;
+
+fn g() -> Vector3<f64> {
+    Vector3::new(0.0, 0.0, -STANDARD_GRAVITY)
+}
+
+fn state(sim: &Sim) -> JointState {
+    JointState { stamp: sim.time(), name: sim.joint_names(), position: sim.positions(), velocity: sim.velocities(), effort: vec![] }
+}
+
+/// Runs `seconds` of closed loop; returns the last state.
+fn run(sim: &mut Sim, cm: &mut ControllerManager, seconds: f64) -> JointState {
+    while sim.time() < seconds - 1e-12 {
+        let out = cm.update(&state(sim));
+        sim.set_all_efforts(&out.efforts).unwrap();
+        sim.step();
+    }
+    state(sim)
+}
+
+fn arm(yaml: &str, q0: &[f64]) -> (Sim, ControllerManager) {
+    let robot = Robot::builtin("arm_model").unwrap();
+    let cm = ControllerManager::new(&robot, &ControllerConfig::from_str(yaml, "test.yaml").unwrap(), g()).unwrap();
+    (Sim::with_positions(&robot, SimConfig::default(), q0).unwrap(), cm)
+}
+
+const DEMO: &str = include_str!("../../../config/demo_control.yaml");
+
+#[test]
+fn a_position_controller_holds_where_it_starts_until_commanded() {
+    let (mut sim, mut cm) = arm(DEMO, &[0.1, 0.4, 0.5]);
+    let s = run(&mut sim, &mut cm, 1.0);
+    for (q, start) in s.position.iter().zip([0.1, 0.4, 0.5]) {
+        assert!((q - start).abs() < 1e-3, "{:?}", s.position);
+    }
+}
+
+#[test]
+fn commands_beyond_the_urdf_limits_are_clamped_to_them() {
+    let (mut sim, mut cm) = arm(DEMO, &[0.0, 0.3, 0.6]);
+    assert_eq!(cm.set_command("joint2_position_controller", 5.0).unwrap(), 1.57);
+    let s = run(&mut sim, &mut cm, 6.0);
+    assert!((s.position[1] - 1.57).abs() < 2e-3, "{:?}", s.position);
+    assert!(cm.set_command("joint2_position_controller", f64::NAN).unwrap_err().contains("not a finite number"));
+    assert!(cm.set_command("joint9_position_controller", 0.0).unwrap_err().contains("no controller `joint9_position_controller`"));
+}
+
+#[test]
+fn a_velocity_controller_tracks_its_velocity() {
+    let yaml = "arm_model:\n  yaw:\n    type: effort_controllers/JointVelocityController\n    joint: base_to_00\n    pid: {p: 2000.0, i: 0.0, d: 0.0}\n  shoulder:\n    type: effort_controllers/JointPositionController\n    joint: 00_to_01\n    pid: {p: 3000.0, d: 700.0}\n    gravity_compensation: true\n  elbow:\n    type: effort_controllers/JointPositionController\n    joint: 01_to_02\n    pid: {p: 3000.0, d: 700.0}\n    gravity_compensation: true\n";
+    let (mut sim, mut cm) = arm(yaml, &[0.0, 0.3, 0.6]);
+    cm.set_command("yaw", 0.3).unwrap();
+    let s = run(&mut sim, &mut cm, 2.0);
+    assert!((s.velocity[0] - 0.3).abs() < 0.01, "{:?}", s.velocity);
+}
+
+#[test]
+fn an_effort_controller_passes_its_effort_through() {
+    let yaml = "arm_model:\n  yaw:\n    type: effort_controllers/JointEffortController\n    joint: base_to_00\n";
+    let (mut sim, mut cm) = arm(yaml, &[0.0, 0.0, 0.0]);
+    cm.set_command("yaw", 42.0).unwrap();
+    let out = cm.update(&state(&sim));
+    assert_eq!(out.efforts, [42.0, 0.0, 0.0]);
+    sim.set_all_efforts(&out.efforts).unwrap();
+    sim.step();
+    assert_eq!(sim.applied_efforts()[0], 42.0);
+}
+
+#[test]
+fn a_continuous_joint_turns_the_short_way() {
+    let urdf = r#"<robot name="wheel"><link name="base"/>
+      <link name="wheel"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+      <joint name="spin" type="continuous"><parent link="base"/><child link="wheel"/><axis xyz="0 0 1"/><limit effort="100" velocity="10"/></joint></robot>"#;
+    let robot = Robot::from_urdf_str(urdf, "wheel.urdf".as_ref(), ".".as_ref(), &SearchPath::default(), true).unwrap();
+    let yaml = "wheel:\n  c:\n    type: effort_controllers/JointPositionController\n    joint: spin\n    pid: {p: 10.0, d: 2.0}\n";
+    let mut cm = ControllerManager::new(&robot, &ControllerConfig::from_str(yaml, "w.yaml").unwrap(), g()).unwrap();
+    let mut sim = Sim::with_positions(&robot, SimConfig { ground: false, ..SimConfig::default() }, &[3.0]).unwrap();
+    // From 3.0 rad to -3.0 rad: the short way is +0.28 rad through π, not -6 rad.
+    cm.set_command("c", -3.0).unwrap();
+    let first = cm.update(&state(&sim));
+    let _ = cm.update(&state(&sim));
+    assert!(first.efforts[0] == 0.0);
+    let out = cm.update(&JointState { stamp: 0.002, ..state(&sim) });
+    assert!(out.efforts[0] > 0.0, "turned the long way: {:?}", out.efforts);
+    let s = run(&mut sim, &mut cm, 4.0);
+    let wrapped = (s.position[0] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    assert!((wrapped + 3.0).abs() < 1e-2 && s.position[0] > 3.0, "ended at {} ({wrapped})", s.position[0]);
+}
+
+#[test]
+fn a_joint_not_in_the_urdf_is_named_with_its_controller_and_line() {
+    let robot = Robot::builtin("arm_model").unwrap();
+    let yaml = DEMO.replace("joint: 01_to_02", "joint: 01_to_03");
+    let e = ControllerManager::new(&robot, &ControllerConfig::from_str(&yaml, "demo.yaml").unwrap(), g()).err().unwrap().to_string();
+    assert!(e.contains("demo.yaml:21: controller `joint3_position_controller`: joint `01_to_03` is not a movable joint of robot `arm_model`"), "{e}");
+}
+
+#[test]
+fn controller_states_come_every_ten_updates_and_joint_states_at_the_publish_rate() {
+    let (mut sim, mut cm) = arm(DEMO, &[0.0, 0.3, 0.6]);
+    let (mut states, mut joint_states) = (0, 0);
+    for _ in 0..1000 {
+        let out = cm.update(&state(&sim));
+        states += out.states.len();
+        joint_states += out.joint_states.is_some() as usize;
+        sim.set_all_efforts(&out.efforts).unwrap();
+        sim.step();
+    }
+    assert_eq!(states, 3 * 100);
+    assert_eq!(joint_states, 50, "50 Hz over 1 s");
+}
