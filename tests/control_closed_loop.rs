@@ -77,3 +77,40 @@ async fn the_papers_gains_sag_under_gravity() {
     // p = 100 N·m/rad cannot hold the arm (hundreds of N·m of gravity load): it falls far.
     assert!(sag > 0.1, "the paper's gains held the shoulder within {sag} rad");
 }
+
+#[tokio::test(flavor = "multi_thread")]
+async fn gains_change_live_and_a_nan_command_is_reported() {
+    let port = free_port();
+    let session = listening_session(port).await;
+    let ns = "live/arm_model";
+    let robot = Arc::new(Robot::builtin("arm_model").unwrap());
+    let config = ControllerConfig::from_str(include_str!("../config/demo_control.yaml"), "demo_control.yaml").unwrap();
+    let user = node(&session, ns, "user").await;
+    let mut rosout = user.subscriber(&topics::ROSOUT, Queue::Fifo(64)).await.unwrap();
+    let mut state = user.subscriber(&topics::controller_state("joint2_position_controller").unwrap(), Queue::KeepLast(1)).await.unwrap();
+    let cm = braco_control::node::spawn(node(&session, ns, "controller_manager").await, robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await.unwrap();
+    let sim = braco_sim::node::spawn(node(&session, ns, "sim").await, robot, SimNodeConfig { initial: vec![0.0, 0.3, 0.6], ..Default::default() }).await.unwrap();
+    let s = within(10.0, "a controller state", state.recv()).await.unwrap();
+    assert_eq!((s.p, s.d, s.joint.as_str()), (3000.0, 700.0, "00_to_01"));
+
+    let out = tokio::task::spawn_blocking(move || {
+        run_with_timeout(braco(port, &["param", "set", "live/arm_model/controller_manager", "joint2_position_controller/pid/p", "1500"]), Duration::from_secs(20))
+    })
+    .await
+    .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    within(10.0, "the new gain in the controller state", async {
+        while state.recv().await.unwrap().p != 1500.0 {}
+    })
+    .await;
+
+    let cmd = user.publisher(&topics::controller_command("joint2_position_controller").unwrap()).await.unwrap();
+    cmd.put(&Float64 { data: f64::NAN }).await.unwrap();
+    let log = within(10.0, "the report", rosout.recv()).await.unwrap();
+    assert!(log.msg.contains("not a finite number") && log.key.ends_with("joint2_position_controller/command"), "{log:?}");
+    // Still holding where it was.
+    let s = within(10.0, "a controller state", state.recv()).await.unwrap();
+    assert!((s.process_value - 0.3).abs() < 0.01, "{s:?}");
+    sim.abort();
+    cm.abort();
+}
