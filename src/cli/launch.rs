@@ -163,10 +163,33 @@ async fn start(
     let session = connect.open().await?;
     let mut tasks = Vec::new();
     let mut keep = Vec::new();
+    // The controllers in use, so that the kinematics node can command them.
+    let mut controllers = braco_control::config::ControllerConfig::from_str(DEMO_CONTROL, "config/demo_control.yaml (built in)")?;
     for (name, kind, params) in nodes {
         let node = Node::new(&session, &ns, name, NodeOptions { format }).await?;
         match kind.as_str() {
-            "kinematics" => tasks.extend(braco_kinematics_nodes::spawn(node.clone(), robot.clone()).await?),
+            "kinematics" => {
+                tasks.extend(braco_kinematics_nodes::spawn(node.clone(), robot.clone()).await?);
+                let chain = std::sync::Arc::new(braco_kinematics::Chain::new(&robot, None)?);
+                let per_joint: Option<Vec<String>> = chain
+                    .joint_names()
+                    .iter()
+                    .map(|j| {
+                        controllers
+                            .controllers
+                            .iter()
+                            .find(|(_, c)| c.kind == "effort_controllers/JointPositionController" && c.joint.as_deref() == Some(j.as_str()))
+                            .map(|(n, _)| n.clone())
+                    })
+                    .collect();
+                match per_joint {
+                    Some(controllers) => {
+                        let config = braco_kinematics_nodes::motion::MotionConfig { controllers, tolerance: 1e-3, settle_velocity: 1e-2, timeout: 10.0 };
+                        tasks.push(braco_kinematics_nodes::motion::spawn(node.clone(), chain, config).await?);
+                    }
+                    None => println!("  kinematics: no position controller for every joint, so fk/goal and ik/goal are off"),
+                }
+            }
             "controller_manager" => {
                 let p: ControlParams = match params {
                     Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (controller_manager) params: {e}"))?,
@@ -183,6 +206,7 @@ async fn start(
                     println!("  note: the controller file's namespace `{}` differs from the node's namespace `{ns}`; using `{ns}`", config.namespace);
                 }
                 println!("  controller_manager: {} controller(s) from {}", config.controllers.len(), config.source);
+                controllers = config.clone();
                 tasks.push(braco_control::node::spawn(node.clone(), robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await?);
             }
             "sim" => {

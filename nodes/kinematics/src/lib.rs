@@ -6,7 +6,10 @@
 //!   current joints first; nothing moves;
 //! - topic `P/ee_pose`: the tip's pose, from FK of every `P/joint_states` message.
 //!
-//! Moving the arm to a goal (`P/fk/goal`, `P/ik/goal`) needs the controllers and is not here yet.
+//! - [`motion`]: goals on `P/fk/goal` and `P/ik/goal` move the arm through its position
+//!   controllers and report on `P/fk/result` / `P/ik/result`.
+
+pub mod motion;
 
 use std::sync::{Arc, Mutex};
 

@@ -1,0 +1,38 @@
+"""Shared by the goal scripts: publish a JSON goal, wait for its result."""
+
+import json
+import threading
+import time
+
+import zenoh
+
+from publish_json import session_config
+
+
+def send_goal(args, goal_key, result_key, goal, timeout):
+    """Publishes `goal` (a dict) as JSON on `goal_key`; returns the result dict with its id."""
+    done = threading.Event()
+    found = {}
+
+    def on_result(sample):
+        text = sample.payload.to_string() if "json" in str(sample.encoding) else None
+        if text is None:
+            import sys, pathlib
+            sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "msgs" / "python"))
+            import braco_msgs
+            r = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding))
+        else:
+            r = json.loads(text)
+        if r.get("id") == goal["id"]:
+            found.update(r)
+            done.set()
+
+    with zenoh.open(session_config(args)) as session:
+        session.declare_subscriber(result_key, on_result)
+        publisher = session.declare_publisher(goal_key, encoding=zenoh.Encoding.APPLICATION_JSON)
+        time.sleep(1.0)  # let discovery find the node
+        publisher.put(json.dumps(goal))
+        print(f"sent {json.dumps(goal)} on {goal_key}", flush=True)
+        if not done.wait(timeout):
+            raise SystemExit(f"no result on {result_key} within {timeout} s: is `braco launch` running?")
+    return found

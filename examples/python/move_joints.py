@@ -1,0 +1,35 @@
+"""Move the arm's joints (the FK node): publish a JointGoal as JSON, print the result.
+
+    python examples/python/move_joints.py 0.3 0.5 0.2 [--namespace arm_model]
+
+Joint values in rad, in the chain's order (`braco robot info arm_model`).
+"""
+
+import argparse
+import json
+import time
+
+from _result import send_goal
+from publish_json import connection_flags
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("position", type=float, nargs="+", help="joint values, rad")
+    parser.add_argument("--namespace", default="arm_model")
+    parser.add_argument("--timeout", type=float, default=30.0)
+    connection_flags(parser)
+    args = parser.parse_args()
+    goal = {"id": f"move_joints-{time.time():.3f}", "position": args.position}
+    r = send_goal(args, f"{args.namespace}/fk/goal", f"{args.namespace}/fk/result", goal, args.timeout)
+    print(json.dumps(r), flush=True)
+    if r["status"] == "succeeded":
+        p = r["reached"]["position"]
+        print(f"reached ({p['x']:.4f}, {p['y']:.4f}, {p['z']:.4f}) m in {r['time_to_settle']:.2f} s; "
+              f"FK predicted it within {r['position_error'] * 1000:.3f} mm", flush=True)
+    else:
+        raise SystemExit(f"{r['status']}: {r['message']}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,36 @@
+"""Move the arm's tip to a point (the IK node): publish a PoseGoal as JSON, print the result.
+
+    python examples/python/move_to.py 1.0 0.5 2.0 [--namespace arm_model]
+
+Coordinates in metres, world frame (z up).
+"""
+
+import argparse
+import json
+import time
+
+from _result import send_goal
+from publish_json import connection_flags
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("x", type=float)
+    parser.add_argument("y", type=float)
+    parser.add_argument("z", type=float)
+    parser.add_argument("--namespace", default="arm_model")
+    parser.add_argument("--timeout", type=float, default=30.0)
+    connection_flags(parser)
+    args = parser.parse_args()
+    goal = {"id": f"move_to-{time.time():.3f}", "position": [args.x, args.y, args.z]}
+    r = send_goal(args, f"{args.namespace}/ik/goal", f"{args.namespace}/ik/result", goal, args.timeout)
+    print(json.dumps(r), flush=True)
+    if r["status"] == "succeeded":
+        print(f"{len(r['solutions'])} IK solution(s); moved to {r['commanded']} and reached the target "
+              f"within {r['position_error'] * 1000:.3f} mm in {r['time_to_settle']:.2f} s", flush=True)
+    else:
+        raise SystemExit(f"{r['status']}: {r['message']}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,174 @@
+//! Motion goals: `P/fk/goal` (joint positions) and `P/ik/goal` (a tip position) move the arm
+//! through its position controllers, watch `P/joint_states` until it settles, and publish a
+//! [`MotionResult`] on `P/fk/result` or `P/ik/result`.
+//!
+//! One goal at a time: a new goal preempts the one moving. A goal that cannot be met
+//! (wrong joints, NaN, outside the limits, unreachable) gets a `rejected` result with the
+//! reason, and nothing moves.
+
+use std::sync::Arc;
+
+use braco_kinematics::Chain;
+use braco_msgs::{topics, Float64, JointGoal, JointState, MotionResult, MotionStatus, PoseGoal};
+use braco_runtime::{Error, Node, Publisher, Queue};
+use nalgebra::Vector3;
+
+use crate::{chain_order, pose_msg, solve};
+
+/// How goals are carried out.
+#[derive(Debug, Clone)]
+pub struct MotionConfig {
+    /// The position controller of each chain joint, chain order.
+    pub controllers: Vec<String>,
+    /// rad or m: every joint within this of its command counts as there.
+    pub tolerance: f64,
+    /// rad/s or m/s: and slower than this.
+    pub settle_velocity: f64,
+    /// s of simulated time before a goal times out.
+    pub timeout: f64,
+}
+
+struct Active {
+    id: String,
+    ik: bool,
+    commanded: Vec<f64>,
+    target: Option<Vector3<f64>>,
+    started: f64,
+    solutions: Vec<Vec<f64>>,
+}
+
+/// Starts the goal handling; it runs until the task is aborted.
+pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Result<tokio::task::JoinHandle<()>, Error> {
+    if config.controllers.len() != chain.dof() {
+        return Err(Error::Config(format!(
+            "motion goals need a position controller for each of {} joints ({}); found {}",
+            chain.dof(),
+            chain.joint_names().join(", "),
+            config.controllers.len()
+        )));
+    }
+    let mut commands = Vec::new();
+    for c in &config.controllers {
+        commands.push(node.publisher(&topics::controller_command(c)?).await?);
+    }
+    let mut fk_goals = node.subscriber(&topics::FK_GOAL, Queue::Fifo(16)).await?;
+    let mut ik_goals = node.subscriber(&topics::IK_GOAL, Queue::Fifo(16)).await?;
+    let mut states = node.subscriber(&topics::JOINT_STATES, Queue::KeepLast(1)).await?;
+    let fk_result = node.publisher(&topics::FK_RESULT).await?;
+    let ik_result = node.publisher(&topics::IK_RESULT).await?;
+    Ok(tokio::spawn(async move {
+        let mut active: Option<Active> = None;
+        let mut last: Option<JointState> = None;
+        loop {
+            tokio::select! {
+                g = fk_goals.recv() => {
+                    let Ok(g) = g else { return };
+                    preempt(&mut active, &chain, &last, &fk_result, &ik_result).await;
+                    match check_fk(&chain, &g) {
+                        Ok(q) => {
+                            command(&commands, &q).await;
+                            active = Some(Active { id: g.id, ik: false, commanded: q, target: None, started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: vec![] });
+                        }
+                        Err(message) => {
+                            let r = result(&chain, &g.id, MotionStatus::Rejected, message, &[], last.as_ref());
+                            let _ = fk_result.put(&r).await;
+                        }
+                    }
+                }
+                g = ik_goals.recv() => {
+                    let Ok(g) = g else { return };
+                    preempt(&mut active, &chain, &last, &fk_result, &ik_result).await;
+                    let current = last.as_ref().and_then(|s| chain_order(&chain, &s.name, &s.position).ok()).unwrap_or_else(|| chain.mid_limits());
+                    let r = solve_goal(&chain, &g, &current);
+                    if r.status == MotionStatus::Rejected {
+                        let mut r = r;
+                        r.stamp = last.as_ref().map_or(0.0, |s| s.stamp);
+                        if let Some(s) = &last { r.measured = chain_order(&chain, &s.name, &s.position).unwrap_or_default(); }
+                        let _ = ik_result.put(&r).await;
+                    } else {
+                        command(&commands, &r.commanded).await;
+                        active = Some(Active { id: g.id, ik: true, commanded: r.commanded.clone(), target: Some(Vector3::from(g.position)), started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: r.solutions });
+                    }
+                }
+                s = states.recv() => {
+                    let Ok(s) = s else { return };
+                    if let Some(a) = &active {
+                        if let Ok(q) = chain_order(&chain, &s.name, &s.position) {
+                            let v = chain_order(&chain, &s.name, &s.velocity).unwrap_or_else(|_| vec![0.0; q.len()]);
+                            let there = q.iter().zip(&a.commanded).all(|(x, c)| (x - c).abs() <= config.tolerance)
+                                && v.iter().all(|w| w.abs() <= config.settle_velocity);
+                            let late = s.stamp - a.started > config.timeout;
+                            if there || late {
+                                let (status, message) = if there { (MotionStatus::Succeeded, String::new()) } else {
+                                    (MotionStatus::TimedOut, format!("not within {} of the goal after {} s", config.tolerance, config.timeout))
+                                };
+                                let mut r = result(&chain, &a.id, status, message, &a.commanded, Some(&s));
+                                r.time_to_settle = s.stamp - a.started;
+                                r.solutions = a.solutions.clone();
+                                if let Some(t) = a.target {
+                                    let p = r.reached.position;
+                                    r.position_error = (Vector3::new(p.x, p.y, p.z) - t).norm();
+                                }
+                                let _ = if a.ik { ik_result.put(&r).await } else { fk_result.put(&r).await };
+                                active = None;
+                            }
+                        }
+                    }
+                    last = Some(s);
+                }
+            }
+        }
+    }))
+}
+
+fn check_fk(chain: &Chain, g: &JointGoal) -> Result<Vec<f64>, String> {
+    let q = chain_order(chain, &g.name, &g.position)?;
+    chain.check(&q).map_err(|e| e.to_string())?;
+    if let Some((j, v)) = chain.joints().iter().zip(&q).find(|(j, v)| **v < j.lower || **v > j.upper) {
+        return Err(format!("joint `{}` = {v} is outside its limits [{}, {}]", j.name, j.lower, j.upper));
+    }
+    Ok(q)
+}
+
+fn solve_goal(chain: &Chain, g: &PoseGoal, current: &[f64]) -> MotionResult {
+    solve(chain, g, current)
+}
+
+async fn command(commands: &[Publisher<Float64>], q: &[f64]) {
+    for (p, v) in commands.iter().zip(q) {
+        if let Err(e) = p.put(&Float64 { data: *v }).await {
+            tracing::warn!("command: {e}");
+        }
+    }
+}
+
+async fn preempt(active: &mut Option<Active>, chain: &Chain, last: &Option<JointState>, fk: &Publisher<MotionResult>, ik: &Publisher<MotionResult>) {
+    if let Some(a) = active.take() {
+        let r = result(chain, &a.id, MotionStatus::Preempted, "replaced by a newer goal".into(), &a.commanded, last.as_ref());
+        let _ = if a.ik { ik.put(&r).await } else { fk.put(&r).await };
+    }
+}
+
+/// A result with FK of the commanded and the measured joints.
+fn result(chain: &Chain, id: &str, status: MotionStatus, message: String, commanded: &[f64], state: Option<&JointState>) -> MotionResult {
+    let measured = state.and_then(|s| chain_order(chain, &s.name, &s.position).ok()).unwrap_or_default();
+    let predicted = chain.fk(commanded).ok();
+    let reached = chain.fk(&measured).ok();
+    MotionResult {
+        stamp: state.map_or(0.0, |s| s.stamp),
+        id: id.into(),
+        status,
+        message,
+        name: chain.joint_names(),
+        commanded: commanded.to_vec(),
+        measured,
+        predicted: predicted.as_ref().map(pose_msg).unwrap_or_default(),
+        reached: reached.as_ref().map(pose_msg).unwrap_or_default(),
+        position_error: match (predicted, reached) {
+            (Some(p), Some(r)) => (p.translation.vector - r.translation.vector).norm(),
+            _ => 0.0,
+        },
+        time_to_settle: 0.0,
+        solutions: vec![],
+    }
+}
