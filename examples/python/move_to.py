@@ -19,10 +19,11 @@ def main():
     parser.add_argument("y", type=float)
     parser.add_argument("z", type=float)
     parser.add_argument("--namespace", default="arm_model")
+    parser.add_argument("--cartesian", action="store_true", help="move the tip along a straight line")
     parser.add_argument("--timeout", type=float, default=30.0)
     connection_flags(parser)
     args = parser.parse_args()
-    goal = {"id": f"move_to-{time.time():.3f}", "position": [args.x, args.y, args.z]}
+    goal = {"id": f"move_to-{time.time():.3f}", "position": [args.x, args.y, args.z], "cartesian": args.cartesian}
     r = send_goal(args, f"{args.namespace}/ik/goal", f"{args.namespace}/ik/result", goal, args.timeout)
     print(json.dumps(r), flush=True)
     if r["status"] == "succeeded":

@@ -184,7 +184,7 @@ async fn start(
                     .collect();
                 match per_joint {
                     Some(controllers) => {
-                        let config = braco_kinematics_nodes::motion::MotionConfig { controllers, tolerance: 1e-3, settle_velocity: 1e-2, timeout: 10.0 };
+                        let config = braco_kinematics_nodes::motion::MotionConfig { controllers, tolerance: 2e-4, settle_velocity: 5e-3, timeout: 10.0 };
                         tasks.push(braco_kinematics_nodes::motion::spawn(node.clone(), chain, config).await?);
                     }
                     None => println!("  kinematics: no position controller for every joint, so fk/goal and ik/goal are off"),

@@ -71,3 +71,76 @@ def test_a_goal_with_the_wrong_joint_count_is_rejected(demo):
     r, [result] = script("move_joints.py", 0.1, 0.2, flags=demo, ok=False)
     assert result["status"] == "rejected"
     assert "expected 3 positions" in result["message"]
+
+
+def test_a_cartesian_move_keeps_the_tip_on_the_straight_line(demo):
+    import threading
+
+    import zenoh
+
+    sys.path.insert(0, str(ROOT / "msgs" / "python"))
+    import braco_msgs
+
+    script("move_to.py", 1.0, -0.3, 2.0, flags=demo)
+    start, end = (1.0, -0.3, 2.0), (1.0, 0.3, 2.0)
+    samples, lock = [], threading.Lock()
+
+    def on_pose(sample):
+        p = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding))["pose"]["position"]
+        with lock:
+            samples.append((p["x"], p["y"], p["z"]))
+
+    conf = zenoh.Config()
+    conf.insert_json5("connect/endpoints", json.dumps([demo[1]]))
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    with zenoh.open(conf) as session:
+        session.declare_subscriber("arm_model/ee_pose", on_pose)
+        time.sleep(0.5)
+        _, [result] = script("move_to.py", *end, "--cartesian", flags=demo)
+    assert result["status"] == "succeeded", result
+    assert result["position_error"] < 1e-3
+
+    def off_line(p):
+        # Distance from the segment start-end (along y here).
+        return math.hypot(p[0] - start[0], p[2] - start[2])
+
+    import math
+
+    moving = [p for p in samples if start[1] + 0.02 < p[1] < end[1] - 0.02]
+    assert len(moving) > 10, f"only {len(moving)} samples along the move"
+    worst = max(off_line(p) for p in moving)
+    assert worst < 0.01, f"the tip left the straight line by {worst * 1000:.1f} mm"
+
+
+def test_draw_circle_reaches_every_point(demo):
+    r, points = script("draw_circle.py", "--points", "6", flags=demo)
+    assert len(points) == 7
+    assert all(p["position_error"] < 1e-3 for p in points)
+
+
+def test_goals_with_missing_fields_nan_or_outside_limits_get_a_clear_result(demo):
+    import zenoh
+
+    results = {}
+    conf = zenoh.Config()
+    conf.insert_json5("connect/endpoints", json.dumps([demo[1]]))
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    with zenoh.open(conf) as session:
+        session.declare_subscriber("arm_model/fk/result", lambda s: results.setdefault(json.loads(s.payload.to_string())["id"] if "json" in str(s.encoding) else __import__("braco_msgs").decode(s.payload.to_bytes(), str(s.encoding))["id"], s))
+        pub = session.declare_publisher("arm_model/fk/goal", encoding=zenoh.Encoding.APPLICATION_JSON)
+        time.sleep(1.0)
+        pub.put(json.dumps({"id": "missing"}))
+        pub.put('{"id": "nan", "position": [0.1, NaN, 0.2]}')
+        pub.put(json.dumps({"id": "limits", "position": [0.0, 2.5, 0.0]}))
+        deadline = time.time() + 15
+        while len(results) < 3 and time.time() < deadline:
+            time.sleep(0.1)
+    sys.path.insert(0, str(ROOT / "msgs" / "python"))
+    import braco_msgs
+
+    decoded = {k: braco_msgs.decode(v.payload.to_bytes(), str(v.encoding)) for k, v in results.items()}
+    assert set(decoded) == {"missing", "nan", "limits"}, decoded.keys()
+    assert all(r["status"] == "rejected" for r in decoded.values())
+    assert "position" in decoded["missing"]["message"]
+    assert "00_to_01" in decoded["limits"]["message"] and "outside its limits" in decoded["limits"]["message"]
+    assert decoded["nan"]["message"]

@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use braco_kinematics::Chain;
 use braco_msgs::{topics, Float64, JointGoal, JointState, MotionResult, MotionStatus, PoseGoal};
-use braco_runtime::{Error, Node, Publisher, Queue};
+use braco_runtime::{Error, Node, Publisher, Queue, Received};
 use nalgebra::Vector3;
 
 use crate::{chain_order, pose_msg, solve};
@@ -31,6 +31,8 @@ pub struct MotionConfig {
 struct Active {
     id: String,
     ik: bool,
+    /// Cartesian moves: the joint waypoints still to command, in order.
+    waypoints: std::collections::VecDeque<Vec<f64>>,
     commanded: Vec<f64>,
     target: Option<Vector3<f64>>,
     started: f64,
@@ -61,13 +63,21 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
         let mut last: Option<JointState> = None;
         loop {
             tokio::select! {
-                g = fk_goals.recv() => {
-                    let Ok(g) = g else { return };
+                g = fk_goals.recv_checked() => {
+                    let g = match g {
+                        Ok(Received::Message(g)) => g,
+                        Ok(Received::Invalid { reason, payload }) => {
+                            let r = result(&chain, &goal_id(&payload), MotionStatus::Rejected, reason, &[], last.as_ref());
+                            let _ = fk_result.put(&r).await;
+                            continue;
+                        }
+                        Err(_) => return,
+                    };
                     preempt(&mut active, &chain, &last, &fk_result, &ik_result).await;
                     match check_fk(&chain, &g) {
                         Ok(q) => {
                             command(&commands, &q).await;
-                            active = Some(Active { id: g.id, ik: false, commanded: q, target: None, started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: vec![] });
+                            active = Some(Active { id: g.id, ik: false, waypoints: Default::default(), commanded: q, target: None, started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: vec![] });
                         }
                         Err(message) => {
                             let r = result(&chain, &g.id, MotionStatus::Rejected, message, &[], last.as_ref());
@@ -75,25 +85,50 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                         }
                     }
                 }
-                g = ik_goals.recv() => {
-                    let Ok(g) = g else { return };
+                g = ik_goals.recv_checked() => {
+                    let g = match g {
+                        Ok(Received::Message(g)) => g,
+                        Ok(Received::Invalid { reason, payload }) => {
+                            let r = result(&chain, &goal_id(&payload), MotionStatus::Rejected, reason, &[], last.as_ref());
+                            let _ = ik_result.put(&r).await;
+                            continue;
+                        }
+                        Err(_) => return,
+                    };
                     preempt(&mut active, &chain, &last, &fk_result, &ik_result).await;
                     let current = last.as_ref().and_then(|s| chain_order(&chain, &s.name, &s.position).ok()).unwrap_or_else(|| chain.mid_limits());
-                    let r = solve_goal(&chain, &g, &current);
+                    let mut r = solve_goal(&chain, &g, &current);
+                    let mut waypoints = std::collections::VecDeque::new();
+                    if g.cartesian && r.status != MotionStatus::Rejected {
+                        match straight_line(&chain, &g, &current) {
+                            Ok(w) => waypoints = w,
+                            Err(reason) => { r.status = MotionStatus::Rejected; r.message = reason; }
+                        }
+                    }
                     if r.status == MotionStatus::Rejected {
                         let mut r = r;
                         r.stamp = last.as_ref().map_or(0.0, |s| s.stamp);
                         if let Some(s) = &last { r.measured = chain_order(&chain, &s.name, &s.position).unwrap_or_default(); }
                         let _ = ik_result.put(&r).await;
                     } else {
-                        command(&commands, &r.commanded).await;
-                        active = Some(Active { id: g.id, ik: true, commanded: r.commanded.clone(), target: Some(Vector3::from(g.position)), started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: r.solutions });
+                        let first = waypoints.pop_front().unwrap_or_else(|| r.commanded.clone());
+                        command(&commands, &first).await;
+                        active = Some(Active { id: g.id, ik: true, waypoints, commanded: if g.cartesian { first } else { r.commanded.clone() }, target: Some(Vector3::from(g.position)), started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: r.solutions });
                     }
                 }
                 s = states.recv() => {
                     let Ok(s) = s else { return };
-                    if let Some(a) = &active {
+                    if let Some(a) = &mut active {
                         if let Ok(q) = chain_order(&chain, &s.name, &s.position) {
+                            // A Cartesian move: on to the next waypoint once near this one.
+                            if !a.waypoints.is_empty() && q.iter().zip(&a.commanded).all(|(x, c)| (x - c).abs() <= WAYPOINT_TOLERANCE) {
+                                if let Some(next) = a.waypoints.pop_front() {
+                                    command(&commands, &next).await;
+                                    a.commanded = next;
+                                }
+                                last = Some(s);
+                                continue;
+                            }
                             let v = chain_order(&chain, &s.name, &s.velocity).unwrap_or_else(|_| vec![0.0; q.len()]);
                             let there = q.iter().zip(&a.commanded).all(|(x, c)| (x - c).abs() <= config.tolerance)
                                 && v.iter().all(|w| w.abs() <= config.settle_velocity);
@@ -119,6 +154,42 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
             }
         }
     }))
+}
+
+/// rad: how near a waypoint the arm must be before the next one is commanded.
+const WAYPOINT_TOLERANCE: f64 = 0.02;
+/// m: waypoint spacing of a Cartesian move.
+const WAYPOINT_STEP: f64 = 0.01;
+
+/// The `id` of a goal that did not decode, if its JSON has one.
+fn goal_id(payload: &[u8]) -> String {
+    std::str::from_utf8(payload)
+        .ok()
+        .and_then(|t| t.split("\"id\"").nth(1))
+        .and_then(|rest| rest.split('"').nth(1))
+        .unwrap_or("")
+        .to_string()
+}
+
+/// Joint waypoints along the straight line from the current tip position to the goal, each
+/// by IK from the previous one (so the arm stays on one branch).
+fn straight_line(chain: &Chain, g: &PoseGoal, current: &[f64]) -> Result<std::collections::VecDeque<Vec<f64>>, String> {
+    let start = chain.fk(current).map_err(|e| e.to_string())?.translation.vector;
+    let end = Vector3::from(g.position);
+    let n = (((end - start).norm() / WAYPOINT_STEP).ceil() as usize).max(1);
+    let mut out = std::collections::VecDeque::with_capacity(n);
+    let mut q = current.to_vec();
+    for k in 1..=n {
+        let p = start + (end - start) * (k as f64 / n as f64);
+        let wp = PoseGoal { position: [p.x, p.y, p.z], cartesian: false, ..g.clone() };
+        let r = solve(chain, &wp, &q);
+        if r.status == MotionStatus::Rejected {
+            return Err(format!("the straight line leaves the reachable space at waypoint {k} of {n} ({:.3}, {:.3}, {:.3}): {}", p.x, p.y, p.z, r.message));
+        }
+        q = r.commanded;
+        out.push_back(q.clone());
+    }
+    Ok(out)
 }
 
 fn check_fk(chain: &Chain, g: &JointGoal) -> Result<Vec<f64>, String> {

@@ -86,6 +86,23 @@ impl<T: Message> Subscriber<T> {
         decode_sample(sample)
     }
 
+    /// The next payload: a message, or what did not decode (already reported on `rosout`),
+    /// for nodes that answer bad input with a result instead of only dropping it.
+    pub async fn recv_checked(&mut self) -> Result<Received<T>, Error> {
+        let sample = match &self.handler {
+            Handler::Ring(h) => h.recv_async().await,
+            Handler::Fifo(h) => h.recv_async().await,
+        }
+        .map_err(|_| Error::Closed(self.key.clone()))?;
+        match self.decode(&sample) {
+            Ok(msg) => Ok(Received::Message(msg)),
+            Err(e) => {
+                self.node.report_bad_input(sample.key_expr().as_str(), &e).await;
+                Ok(Received::Invalid { reason: e.to_string(), payload: sample.payload().to_bytes().into_owned() })
+            }
+        }
+    }
+
     /// The next message, if one is waiting; never blocks. Bad payloads are reported and skipped.
     pub async fn try_recv(&mut self) -> Result<Option<T>, Error> {
         loop {
@@ -106,6 +123,20 @@ impl<T: Message> Subscriber<T> {
     pub fn key(&self) -> &str {
         &self.key
     }
+}
+
+/// What [`Subscriber::recv_checked`] yields.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Received<T> {
+    /// A message that decoded.
+    Message(T),
+    /// A payload that did not.
+    Invalid {
+        /// Why, with the key and the expected type.
+        reason: String,
+        /// The bytes as they came.
+        payload: Vec<u8>,
+    },
 }
 
 /// Decodes a sample as `T`, naming its key in the error.
