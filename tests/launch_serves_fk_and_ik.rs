@@ -105,3 +105,39 @@ fn a_launch_file_with_a_typo_names_the_field_and_line() {
     let out = run_with_timeout(braco(free_port(), &["launch", file.to_str().unwrap()]), Duration::from_secs(20));
     assert!(stderr(&out).contains("unknown kind `kinematix`"), "{}", stderr(&out));
 }
+
+#[tokio::test(flavor = "multi_thread")]
+async fn full_pose_ik_on_the_six_dof_arm_through_the_node() {
+    let port = free_port();
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_braco"))
+        .args(["run", "kinematics", "--robot", "ur5", "--listen", &format!("tcp/127.0.0.1:{port}"), "--no-multicast"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let session = braco_runtime::SessionConfig::loopback(&[format!("tcp/127.0.0.1:{port}")]).open().await.unwrap();
+    let n = node(&session, "ur5", "student").await;
+    let fk = n.client(&FK_COMPUTE).unwrap();
+    let q = vec![0.3, -1.2, 1.1, -0.6, 0.8, 0.4];
+    let mut target = None;
+    for _ in 0..100 {
+        if let Ok(p) = fk.call(&JointGoal { position: q.clone(), ..Default::default() }, Duration::from_millis(500)).await {
+            target = Some(p);
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let target = target.expect("fk/compute never answered").pose;
+    let (p, o) = (target.position, target.orientation);
+    let goal = PoseGoal { id: "full".into(), position: [p.x, p.y, p.z], orientation: Some([o.x, o.y, o.z, o.w]), ..Default::default() };
+    let r = n.client(&IK_SOLVE).unwrap().call(&goal, Duration::from_secs(5)).await.unwrap();
+    assert_eq!(r.status, MotionStatus::Succeeded, "{}", r.message);
+    let got = fk.call(&JointGoal { position: r.commanded.clone(), ..Default::default() }, Duration::from_secs(5)).await.unwrap().pose;
+    let dp = ((got.position.x - p.x).powi(2) + (got.position.y - p.y).powi(2) + (got.position.z - p.z).powi(2)).sqrt();
+    let dot = (got.orientation.x * o.x + got.orientation.y * o.y + got.orientation.z * o.z + got.orientation.w * o.w).abs();
+    assert!(dp < 1e-5, "position error {dp} m");
+    assert!(2.0 * dot.min(1.0).acos() < 1e-4, "orientation off by {} rad", 2.0 * dot.min(1.0).acos());
+    std::process::Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    let out = tokio::task::spawn_blocking(move || wait_with_timeout(child, Duration::from_secs(20))).await.unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+}

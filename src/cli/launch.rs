@@ -235,6 +235,9 @@ async fn start(
     println!("  braco service call {ns}/ik/solve '{{\"position\": [1.0, 0.5, 2.0]}}'");
     println!("  braco topic pub {ns}/joint2_position_controller/command 0.8");
     println!("  braco topic echo {ns}/joint_states");
+    println!("  python examples/python/move_joints.py 0.3 0.5 0.2 --namespace {ns}   # FK goal (pip install eclipse-zenoh==1.10.2)");
+    println!("  python examples/python/move_to.py 1.0 0.5 2.0 --namespace {ns}       # IK goal");
+    println!("  python examples/python/draw_circle.py --namespace {ns}");
     println!("Ctrl-C stops.");
     braco_runtime::shutdown_signal().await;
     println!("stopping");
