@@ -17,10 +17,11 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("position", type=float, nargs="+", help="joint values, rad")
     parser.add_argument("--namespace", default="arm_model")
+    parser.add_argument("--duration", type=float, help="take this many seconds (a smooth move) instead of a step")
     parser.add_argument("--timeout", type=float, default=30.0)
     connection_flags(parser)
     args = parser.parse_args()
-    goal = {"id": f"move_joints-{time.time():.3f}", "position": args.position}
+    goal = {"id": f"move_joints-{time.time():.3f}", "position": args.position, "duration": args.duration}
     r = send_goal(args, f"{args.namespace}/fk/goal", f"{args.namespace}/fk/result", goal, args.timeout)
     print(json.dumps(r), flush=True)
     if r["status"] == "succeeded":

@@ -144,3 +144,11 @@ def test_goals_with_missing_fields_nan_or_outside_limits_get_a_clear_result(demo
     assert "position" in decoded["missing"]["message"]
     assert "00_to_01" in decoded["limits"]["message"] and "outside its limits" in decoded["limits"]["message"]
     assert decoded["nan"]["message"]
+
+
+def test_a_goal_with_a_duration_takes_that_long(demo):
+    script("move_joints.py", 0.0, 0.3, 0.3, flags=demo)
+    _, [result] = script("move_joints.py", 0.4, 0.5, 0.1, "--duration", "3", flags=demo)
+    assert result["status"] == "succeeded", result
+    assert 3.0 <= result["time_to_settle"] < 5.0, result["time_to_settle"]
+    assert result["position_error"] < 1e-3

@@ -2,6 +2,9 @@
 //! through its position controllers, watch `P/joint_states` until it settles, and publish a
 //! [`MotionResult`] on `P/fk/result` or `P/ik/result`.
 //!
+//! A `duration` makes the setpoint follow a cubic (zero velocity at both ends) from the current
+//! joints to the goal over that many seconds, instead of a step.
+//!
 //! One goal at a time: a new goal preempts the one moving. A goal that cannot be met
 //! (wrong joints, NaN, outside the limits, unreachable) gets a `rejected` result with the
 //! reason, and nothing moves.
@@ -36,6 +39,10 @@ struct Active {
     commanded: Vec<f64>,
     target: Option<Vector3<f64>>,
     started: f64,
+    /// A timed move: from these joints to `commanded` over `duration` s (a cubic in time).
+    timed: Option<(Vec<f64>, f64)>,
+    /// s, the timed move's duration (0 for a step): the timeout counts after it.
+    duration: f64,
     solutions: Vec<Vec<f64>>,
 }
 
@@ -76,8 +83,11 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                     preempt(&mut active, &chain, &last, &fk_result, &ik_result).await;
                     match check_fk(&chain, &g) {
                         Ok(q) => {
-                            command(&commands, &q).await;
-                            active = Some(Active { id: g.id, ik: false, waypoints: Default::default(), commanded: q, target: None, started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: vec![] });
+                            let timed = timed_move(&g.duration, &last, &chain);
+                            if timed.is_none() {
+                                command(&commands, &q).await;
+                            }
+                            active = Some(Active { id: g.id, ik: false, waypoints: Default::default(), commanded: q, target: None, duration: timed.as_ref().map_or(0.0, |t| t.1), timed, started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: vec![] });
                         }
                         Err(message) => {
                             let r = result(&chain, &g.id, MotionStatus::Rejected, message, &[], last.as_ref());
@@ -112,14 +122,29 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                         let _ = ik_result.put(&r).await;
                     } else {
                         let first = waypoints.pop_front().unwrap_or_else(|| r.commanded.clone());
-                        command(&commands, &first).await;
-                        active = Some(Active { id: g.id, ik: true, waypoints, commanded: if g.cartesian { first } else { r.commanded.clone() }, target: Some(Vector3::from(g.position)), started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: r.solutions });
+                        let timed = if g.cartesian { None } else { timed_move(&g.duration, &last, &chain) };
+                        if timed.is_none() {
+                            command(&commands, &first).await;
+                        }
+                        active = Some(Active { id: g.id, ik: true, waypoints, duration: timed.as_ref().map_or(0.0, |t| t.1), timed, commanded: if g.cartesian { first } else { r.commanded.clone() }, target: Some(Vector3::from(g.position)), started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: r.solutions });
                     }
                 }
                 s = states.recv() => {
                     let Ok(s) = s else { return };
                     if let Some(a) = &mut active {
                         if let Ok(q) = chain_order(&chain, &s.name, &s.position) {
+                            // A timed move: the setpoint follows a cubic from start to goal.
+                            if let Some((from, duration)) = &a.timed {
+                                let tau = ((s.stamp - a.started) / duration).clamp(0.0, 1.0);
+                                let blend = tau * tau * (3.0 - 2.0 * tau);
+                                let set: Vec<f64> = from.iter().zip(&a.commanded).map(|(f, c)| f + (c - f) * blend).collect();
+                                command(&commands, &set).await;
+                                if tau < 1.0 {
+                                    last = Some(s);
+                                    continue;
+                                }
+                                a.timed = None;
+                            }
                             // A Cartesian move: on to the next waypoint once near this one.
                             if !a.waypoints.is_empty() && q.iter().zip(&a.commanded).all(|(x, c)| (x - c).abs() <= WAYPOINT_TOLERANCE) {
                                 if let Some(next) = a.waypoints.pop_front() {
@@ -132,7 +157,7 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                             let v = chain_order(&chain, &s.name, &s.velocity).unwrap_or_else(|_| vec![0.0; q.len()]);
                             let there = q.iter().zip(&a.commanded).all(|(x, c)| (x - c).abs() <= config.tolerance)
                                 && v.iter().all(|w| w.abs() <= config.settle_velocity);
-                            let late = s.stamp - a.started > config.timeout;
+                            let late = s.stamp - a.started > config.timeout + a.duration;
                             if there || late {
                                 let (status, message) = if there { (MotionStatus::Succeeded, String::new()) } else {
                                     (MotionStatus::TimedOut, format!("not within {} of the goal after {} s", config.tolerance, config.timeout))
@@ -160,6 +185,13 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
 const WAYPOINT_TOLERANCE: f64 = 0.02;
 /// m: waypoint spacing of a Cartesian move.
 const WAYPOINT_STEP: f64 = 0.01;
+
+/// The start of a timed move, when the goal asks for a positive `duration` and the joints are known.
+fn timed_move(duration: &Option<f64>, last: &Option<JointState>, chain: &Chain) -> Option<(Vec<f64>, f64)> {
+    let d = duration.filter(|d| d.is_finite() && *d > 0.0)?;
+    let s = last.as_ref()?;
+    Some((chain_order(chain, &s.name, &s.position).ok()?, d))
+}
 
 /// The `id` of a goal that did not decode, if its JSON has one.
 fn goal_id(payload: &[u8]) -> String {
