@@ -71,14 +71,10 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
         loop {
             tokio::select! {
                 g = fk_goals.recv_checked() => {
-                    let g = match g {
-                        Ok(Received::Message(g)) => g,
-                        Ok(Received::Invalid { reason, payload }) => {
-                            let r = result(&chain, &goal_id(&payload), MotionStatus::Rejected, reason, &[], last.as_ref());
-                            let _ = fk_result.put(&r).await;
-                            continue;
-                        }
-                        Err(_) => return,
+                    let g = match accept(g, &chain, &last, &fk_result).await {
+                        Some(Some(g)) => g,
+                        Some(None) => continue,
+                        None => return,
                     };
                     preempt(&mut active, &chain, &last, &fk_result, &ik_result).await;
                     match check_fk(&chain, &g) {
@@ -96,14 +92,10 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                     }
                 }
                 g = ik_goals.recv_checked() => {
-                    let g = match g {
-                        Ok(Received::Message(g)) => g,
-                        Ok(Received::Invalid { reason, payload }) => {
-                            let r = result(&chain, &goal_id(&payload), MotionStatus::Rejected, reason, &[], last.as_ref());
-                            let _ = ik_result.put(&r).await;
-                            continue;
-                        }
-                        Err(_) => return,
+                    let g = match accept(g, &chain, &last, &ik_result).await {
+                        Some(Some(g)) => g,
+                        Some(None) => continue,
+                        None => return,
                     };
                     preempt(&mut active, &chain, &last, &fk_result, &ik_result).await;
                     let current = last.as_ref().and_then(|s| chain_order(&chain, &s.name, &s.position).ok()).unwrap_or_else(|| chain.mid_limits());
@@ -185,6 +177,20 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
 const WAYPOINT_TOLERANCE: f64 = 0.02;
 /// m: waypoint spacing of a Cartesian move.
 const WAYPOINT_STEP: f64 = 0.01;
+
+/// A goal as received: `Some(Some(goal))` to carry out, `Some(None)` when it did not decode
+/// (answered with a rejected result here), `None` when the subscription closed.
+async fn accept<T>(got: Result<Received<T>, Error>, chain: &Chain, last: &Option<JointState>, results: &Publisher<MotionResult>) -> Option<Option<T>> {
+    match got {
+        Ok(Received::Message(g)) => Some(Some(g)),
+        Ok(Received::Invalid { reason, payload }) => {
+            let r = result(chain, &goal_id(&payload), MotionStatus::Rejected, reason, &[], last.as_ref());
+            let _ = results.put(&r).await;
+            Some(None)
+        }
+        Err(_) => None,
+    }
+}
 
 /// The start of a timed move, when the goal asks for a positive `duration` and the joints are known.
 fn timed_move(duration: &Option<f64>, last: &Option<JointState>, chain: &Chain) -> Option<(Vec<f64>, f64)> {
