@@ -1,6 +1,7 @@
 """The paper's stage 4: plain eclipse-zenoh scripts drive the simulated arm of `braco launch`."""
 
 import json
+import math
 import os
 import pathlib
 import signal
@@ -14,6 +15,8 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BRACO = os.environ.get("BRACO_BIN", str(ROOT / "target" / "debug" / "braco"))
 EXAMPLES = ROOT / "examples" / "python"
+sys.path.insert(0, str(ROOT / "msgs" / "python"))
+import braco_msgs  # noqa: E402
 
 
 def free_port():
@@ -78,9 +81,6 @@ def test_a_cartesian_move_keeps_the_tip_on_the_straight_line(demo):
 
     import zenoh
 
-    sys.path.insert(0, str(ROOT / "msgs" / "python"))
-    import braco_msgs
-
     script("move_to.py", 1.0, -0.3, 2.0, flags=demo)
     start, end = (1.0, -0.3, 2.0), (1.0, 0.3, 2.0)
     samples, lock = [], threading.Lock()
@@ -104,8 +104,6 @@ def test_a_cartesian_move_keeps_the_tip_on_the_straight_line(demo):
         # Distance from the segment start-end (along y here).
         return math.hypot(p[0] - start[0], p[2] - start[2])
 
-    import math
-
     moving = [p for p in samples if start[1] + 0.02 < p[1] < end[1] - 0.02]
     assert len(moving) > 10, f"only {len(moving)} samples along the move"
     worst = max(off_line(p) for p in moving)
@@ -126,7 +124,7 @@ def test_goals_with_missing_fields_nan_or_outside_limits_get_a_clear_result(demo
     conf.insert_json5("connect/endpoints", json.dumps([demo[1]]))
     conf.insert_json5("scouting/multicast/enabled", "false")
     with zenoh.open(conf) as session:
-        session.declare_subscriber("arm_model/fk/result", lambda s: results.setdefault(json.loads(s.payload.to_string())["id"] if "json" in str(s.encoding) else __import__("braco_msgs").decode(s.payload.to_bytes(), str(s.encoding))["id"], s))
+        session.declare_subscriber("arm_model/fk/result", lambda s: results.setdefault(braco_msgs.decode(s.payload.to_bytes(), str(s.encoding))["id"], s))
         pub = session.declare_publisher("arm_model/fk/goal", encoding=zenoh.Encoding.APPLICATION_JSON)
         time.sleep(1.0)
         pub.put(json.dumps({"id": "missing"}))
@@ -135,9 +133,6 @@ def test_goals_with_missing_fields_nan_or_outside_limits_get_a_clear_result(demo
         deadline = time.time() + 15
         while len(results) < 3 and time.time() < deadline:
             time.sleep(0.1)
-    sys.path.insert(0, str(ROOT / "msgs" / "python"))
-    import braco_msgs
-
     decoded = {k: braco_msgs.decode(v.payload.to_bytes(), str(v.encoding)) for k, v in results.items()}
     assert set(decoded) == {"missing", "nan", "limits"}, decoded.keys()
     assert all(r["status"] == "rejected" for r in decoded.values())
