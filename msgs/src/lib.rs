@@ -70,6 +70,10 @@ pub mod topics {
     pub fn controller_command(controller: &str) -> Result<Topic<Float64>, NameError> {
         Topic::under(controller, "command")
     }
+    /// `<controller>/step_response`: how a position controller answered its last command.
+    pub fn controller_step_response(controller: &str) -> Result<Topic<StepResponse>, NameError> {
+        Topic::under(controller, "step_response")
+    }
     /// `<controller>/state`: a controller's state.
     pub fn controller_state(controller: &str) -> Result<Topic<JointControllerState>, NameError> {
         Topic::under(controller, "state")

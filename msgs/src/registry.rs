@@ -21,6 +21,7 @@ macro_rules! dispatch {
         match $name {
             "Float64" => { type $t = Float64; $body }
             "Bool" => { type $t = Bool; $body }
+            "StepResponse" => { type $t = StepResponse; $body }
             "UInt64" => { type $t = UInt64; $body }
             "JointState" => { type $t = JointState; $body }
             "JointEfforts" => { type $t = JointEfforts; $body }

@@ -108,6 +108,37 @@ pub struct JointControllerState {
     pub antiwindup: bool,
 }
 
+/// The step response of a position controller to a new command: the course's PID lab.
+///
+/// Published on `P/<controller>/step_response` once the joint has settled (or after 10 s, or
+/// when the next command arrives).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct StepResponse {
+    /// s, simulated time of the command.
+    pub stamp: f64,
+    /// The controller.
+    pub controller: String,
+    /// The joint.
+    pub joint: String,
+    /// rad or m, where the joint was at the command.
+    pub from: f64,
+    /// rad or m, the command.
+    pub to: f64,
+    /// s, from 10 % to 90 % of the step (NaN if never reached).
+    pub rise_time: f64,
+    /// %, the largest excursion past the command, of the step size.
+    pub overshoot: f64,
+    /// s, from the command until the joint stays within `band` of it (NaN if never).
+    pub settling_time: f64,
+    /// rad or m, the settling band: 2 % of the step, at least 1 mrad.
+    pub band: f64,
+    /// rad or m, command minus position at the end.
+    pub steady_state_error: f64,
+    /// Whether the joint settled (false: timed out or replaced by a newer command).
+    pub settled: bool,
+}
+
 /// `geometry_msgs/Point`: m, in the frame of its container.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -353,6 +384,7 @@ impl crate::Message for Float64 {
 }
 
 message!(
+    StepResponse,
     Bool,
     UInt64,
     JointState,

@@ -30,6 +30,19 @@ fn vectors() -> Vec<Value> {
     vec![
         vector(&Float64 { data: 0.5 }),
         vector(&Float64 { data: -1e300 }),
+        vector(&StepResponse {
+            stamp: 1.0,
+            controller: "joint1_position_controller".into(),
+            joint: "base_to_00".into(),
+            from: 0.0,
+            to: 0.5,
+            rise_time: 0.7,
+            overshoot: 1.5,
+            settling_time: 1.4,
+            band: 0.01,
+            steady_state_error: -0.0002,
+            settled: true,
+        }),
         vector(&Bool { data: true }),
         vector(&UInt64 { data: 300 }),
         vector(&JointState {

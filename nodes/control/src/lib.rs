@@ -16,5 +16,6 @@ pub mod config;
 mod manager;
 pub mod node;
 pub mod pid;
+pub mod step_response;
 
 pub use manager::{ControllerManager, Output};

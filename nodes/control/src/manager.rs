@@ -7,6 +7,7 @@ use nalgebra::Vector3;
 use crate::{
     config::{ConfigError, ControllerConfig},
     pid::{Gains, Pid},
+    step_response::StepRecorder,
 };
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -28,6 +29,7 @@ struct JointController {
     continuous: bool,
     gravity: bool,
     updates: u64,
+    step: Option<StepRecorder>,
 }
 
 /// What one update produced, besides the efforts.
@@ -39,6 +41,8 @@ pub struct Output {
     pub joint_states: Option<JointState>,
     /// `(controller, state)` to publish now (every 10 updates, as ros_controllers do).
     pub states: Vec<(String, JointControllerState)>,
+    /// Step-response reports that finished now.
+    pub step_responses: Vec<braco_msgs::StepResponse>,
 }
 
 /// The controllers of one robot: feed it each hardware state, get the efforts.
@@ -49,6 +53,8 @@ pub struct ControllerManager {
     state_rate: Option<f64>,
     last_state_pub: Option<f64>,
     last_stamp: Option<f64>,
+    last_positions: Vec<f64>,
+    pending: Vec<braco_msgs::StepResponse>,
     gravity: Vector3<f64>,
 }
 
@@ -95,9 +101,10 @@ impl ControllerManager {
                 continuous: urdf.kind == JointKind::Continuous,
                 gravity: spec.gravity_compensation,
                 updates: 0,
+                step: None,
             });
         }
-        Ok(ControllerManager { robot: robot.clone(), joints, controllers, state_rate, last_state_pub: None, last_stamp: None, gravity })
+        Ok(ControllerManager { robot: robot.clone(), joints, controllers, state_rate, last_state_pub: None, last_stamp: None, last_positions: vec![], pending: vec![], gravity })
     }
 
     /// Names of the controllers that take a `command`.
@@ -127,6 +134,14 @@ impl ControllerManager {
         }
         let v = if c.kind == Kind::Position && !c.continuous { value.clamp(c.lower, c.upper) } else { value };
         c.command = Some(v);
+        if c.kind == Kind::Position {
+            if let Some(old) = c.step.take() {
+                self.pending.push(old.report(false));
+            }
+            if let (Some(t), Some(q)) = (self.last_stamp, self.last_positions.get(c.joint)) {
+                c.step = StepRecorder::new(&c.name, &self.joints[c.joint], t, *q, v);
+            }
+        }
         Ok(v)
     }
 
@@ -136,7 +151,7 @@ impl ControllerManager {
         let dt = self.last_stamp.map_or(0.0, |t| state.stamp - t);
         self.last_stamp = Some(state.stamp);
         let n = self.joints.len();
-        let mut out = Output { efforts: vec![0.0; n], ..Default::default() };
+        let mut out = Output { efforts: vec![0.0; n], step_responses: std::mem::take(&mut self.pending), ..Default::default() };
         let q = &state.position;
         let v = &state.velocity;
         if q.len() != n {
@@ -166,6 +181,12 @@ impl ControllerManager {
                 Kind::Effort => (command, 0.0, 0.0, command),
             };
             let effort = effort + if c.gravity { gravity[c.joint] } else { 0.0 };
+            if let Some(rec) = &mut c.step {
+                if let Some(report) = rec.push(state.stamp, pos) {
+                    out.step_responses.push(report);
+                    c.step = None;
+                }
+            }
             out.efforts[c.joint] += effort;
             c.updates += 1;
             if c.updates % STATE_EVERY == 0 {
@@ -190,6 +211,7 @@ impl ControllerManager {
                 ));
             }
         }
+        self.last_positions.clone_from(q);
         if let Some(rate) = self.state_rate {
             let due = self.last_state_pub.is_none_or(|t| state.stamp - t >= 1.0 / rate - 1e-9);
             if due {

@@ -6,7 +6,9 @@
 //!   `P/<controller>/state` every 10 updates;
 //! - subscribes `P/<controller>/command` (Float64; a bare JSON number works); a NaN or a
 //!   payload that does not decode is reported on `rosout` and dropped;
-//! - parameters `<controller>/pid/p`, `…/i`, `…/d` change the gains live.
+//! - parameters `<controller>/pid/p`, `…/i`, `…/d` change the gains live;
+//! - publishes `P/<controller>/step_response` for every new position command, once the joint
+//!   settles (rise time, overshoot, settling time, steady-state error).
 
 use std::sync::Arc;
 
@@ -26,6 +28,7 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
     let (tx, mut commands) = mpsc::channel::<(String, f64)>(1024);
     let mut tasks = Vec::new();
     let mut state_pubs = Vec::new();
+    let mut step_pubs = Vec::new();
     let mut gains: Vec<(String, [Param<f64>; 3])> = Vec::new();
     for name in manager.commandable() {
         let mut sub = node.subscriber(&topics::controller_command(&name)?, Queue::Fifo(64)).await?;
@@ -39,6 +42,7 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
             }
         }));
         state_pubs.push((name.clone(), node.publisher(&topics::controller_state(&name)?).await?));
+        step_pubs.push((name.clone(), node.publisher(&topics::controller_step_response(&name)?).await?));
         let g = manager.gains(&name).unwrap_or_default();
         let p = |leaf: &str, v: f64, what: &str| node.declare_param(&format!("{name}/pid/{leaf}"), v, what, in_range(-1e9, 1e9));
         gains.push((name.clone(), [p("p", g.p, "proportional gain")?, p("i", g.i, "integral gain")?, p("d", g.d, "derivative gain")?]));
@@ -67,6 +71,11 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
             }
             if let Some(js) = out.joint_states {
                 let _ = joint_states.put(&js).await;
+            }
+            for r in out.step_responses {
+                if let Some((_, p)) = step_pubs.iter().find(|(n, _)| *n == r.controller) {
+                    let _ = p.put(&r).await;
+                }
             }
             for (name, s) in out.states {
                 if let Some((_, p)) = state_pubs.iter().find(|(n, _)| *n == name) {

@@ -116,3 +116,28 @@ fn controller_states_come_every_ten_updates_and_joint_states_at_the_publish_rate
     assert_eq!(states, 3 * 100);
     assert_eq!(joint_states, 50, "50 Hz over 1 s");
 }
+
+#[test]
+fn every_new_command_gets_a_step_response_report() {
+    let (mut sim, mut cm) = arm(DEMO, &[0.0, 0.3, 0.6]);
+    let _ = cm.update(&state(&sim));
+    cm.set_command("joint2_position_controller", 0.6).unwrap();
+    let mut reports = Vec::new();
+    while sim.time() < 5.0 && reports.is_empty() {
+        let out = cm.update(&state(&sim));
+        reports.extend(out.step_responses);
+        sim.set_all_efforts(&out.efforts).unwrap();
+        sim.step();
+    }
+    let r = &reports[0];
+    assert_eq!((r.controller.as_str(), r.joint.as_str()), ("joint2_position_controller", "00_to_01"));
+    assert!(r.settled && (r.from - 0.3).abs() < 1e-6 && r.to == 0.6, "{r:?}");
+    assert!(r.settling_time < 2.0 && r.rise_time > 0.0 && r.rise_time < r.settling_time, "{r:?}");
+    assert!(r.steady_state_error.abs() <= r.band, "{r:?}");
+    // A command replaced before it settles is reported as not settled.
+    cm.set_command("joint2_position_controller", 0.2).unwrap();
+    cm.set_command("joint2_position_controller", 0.4).unwrap();
+    let out = cm.update(&state(&sim));
+    assert_eq!(out.step_responses.len(), 1);
+    assert!(!out.step_responses[0].settled);
+}
