@@ -54,6 +54,7 @@ pub struct ControllerManager {
     last_state_pub: Option<f64>,
     last_stamp: Option<f64>,
     last_positions: Vec<f64>,
+    last_efforts: Vec<f64>,
     pending: Vec<braco_msgs::StepResponse>,
     gravity: Vector3<f64>,
 }
@@ -104,7 +105,7 @@ impl ControllerManager {
                 step: None,
             });
         }
-        Ok(ControllerManager { robot: robot.clone(), joints, controllers, state_rate, last_state_pub: None, last_stamp: None, last_positions: vec![], pending: vec![], gravity })
+        Ok(ControllerManager { robot: robot.clone(), joints, controllers, state_rate, last_state_pub: None, last_stamp: None, last_positions: vec![], last_efforts: vec![], pending: vec![], gravity })
     }
 
     /// Names of the controllers that take a `command`.
@@ -148,6 +149,11 @@ impl ControllerManager {
     /// One update for a hardware state (positions, velocities in `joint_states` order, stamp
     /// in simulated seconds). The time step is the change of stamp.
     pub fn update(&mut self, state: &JointState) -> Output {
+        // The same state again (a simulator repeating itself for a late joiner): the same
+        // answer, and no update of the controllers' history.
+        if self.last_stamp == Some(state.stamp) && !self.last_efforts.is_empty() {
+            return Output { efforts: self.last_efforts.clone(), step_responses: std::mem::take(&mut self.pending), ..Default::default() };
+        }
         let dt = self.last_stamp.map_or(0.0, |t| state.stamp - t);
         self.last_stamp = Some(state.stamp);
         let n = self.joints.len();
@@ -212,6 +218,7 @@ impl ControllerManager {
             }
         }
         self.last_positions.clone_from(q);
+        self.last_efforts.clone_from(&out.efforts);
         if let Some(rate) = self.state_rate {
             let due = self.last_state_pub.is_none_or(|t| state.stamp - t >= 1.0 / rate - 1e-9);
             if due {

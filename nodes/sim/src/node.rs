@@ -212,10 +212,12 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                         ready.iter_mut().for_each(|r| *r = false);
                         out!(&sim);
                     } else {
-                        // Wait for efforts (or a request) without spinning.
+                        // Wait for efforts (or a request) without spinning. A controller that
+                        // joined late missed the state it must answer: say it again.
                         tokio::select! {
                             e = efforts.recv() => match e { Ok(e) => apply(&node, &mut sim, &e, &mut ready).await, Err(_) => return },
                             r = rx.recv() => match r { Some(r) => { let _ = tx_requeue(&tx, r).await; } None => return },
+                            _ = tokio::time::sleep(Duration::from_millis(200)) => out!(&sim),
                         }
                     }
                 }
