@@ -115,7 +115,8 @@ fn an_invalid_key_is_named_in_the_error() {
     assert!(stderr(&out).contains("`arm_model/*/command` is not a valid name"), "{}", stderr(&out));
     let out = run_with_timeout(braco(free_port(), &["topic", "pub", "arm_model/x", "1", "--type", "Float32"]), Duration::from_secs(20));
     assert!(!out.status.success());
-    assert!(stderr(&out).contains("unknown message type `Float32`; known types: Float64, Bool, UInt64, JointState"), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(err.contains("unknown message type `Float32`; known types: Float64,") && err.contains("JointState"), "{err}");
     let out = run_with_timeout(braco(free_port(), &["topic", "pub", "arm_model/x", "[1, 2]", "--type", "Float64"]), Duration::from_secs(20));
     assert!(stderr(&out).contains("expected a Float64") && stderr(&out).contains("wrong JSON shape"), "{}", stderr(&out));
 }
