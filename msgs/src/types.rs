@@ -181,6 +181,14 @@ pub struct Pose {
     pub orientation: Quaternion,
 }
 
+#[cfg(feature = "nalgebra")]
+impl From<&nalgebra::Isometry3<f64>> for Pose {
+    fn from(iso: &nalgebra::Isometry3<f64>) -> Pose {
+        let (t, q) = (iso.translation.vector, iso.rotation.coords);
+        Pose { position: Point { x: t.x, y: t.y, z: t.z }, orientation: Quaternion { x: q.x, y: q.y, z: q.z, w: q.w } }
+    }
+}
+
 /// `geometry_msgs/PoseStamped`: a pose in a named frame at a time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]

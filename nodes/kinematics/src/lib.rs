@@ -14,7 +14,7 @@ pub mod motion;
 use std::sync::{Arc, Mutex};
 
 use braco_kinematics::{ik, Chain};
-use braco_msgs::{topics, JointGoal, JointState, MotionResult, MotionStatus, Point, Pose, PoseGoal, PoseStamped, Quaternion, Service};
+use braco_msgs::{topics, JointGoal, JointState, MotionResult, MotionStatus, Pose, PoseGoal, PoseStamped, Service};
 use braco_robot::Robot;
 use braco_runtime::{Error, Node, Queue};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
@@ -26,9 +26,7 @@ pub const IK_SOLVE: Service<PoseGoal, MotionResult> = Service::fixed("ik/solve")
 
 /// A pose message from an isometry.
 pub fn pose_msg(iso: &Isometry3<f64>) -> Pose {
-    let p = iso.translation.vector;
-    let q = iso.rotation.coords;
-    Pose { position: Point { x: p.x, y: p.y, z: p.z }, orientation: Quaternion { x: q.x, y: q.y, z: q.z, w: q.w } }
+    iso.into()
 }
 
 /// Orders a goal's joint values as the chain's, checking names and count.

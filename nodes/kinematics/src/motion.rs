@@ -99,7 +99,7 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                     };
                     preempt(&mut active, &chain, &last, &fk_result, &ik_result).await;
                     let current = last.as_ref().and_then(|s| chain_order(&chain, &s.name, &s.position).ok()).unwrap_or_else(|| chain.mid_limits());
-                    let mut r = solve_goal(&chain, &g, &current);
+                    let mut r = solve(&chain, &g, &current);
                     let mut waypoints = std::collections::VecDeque::new();
                     if g.cartesian && r.status != MotionStatus::Rejected {
                         match straight_line(&chain, &g, &current) {
@@ -237,10 +237,6 @@ fn check_fk(chain: &Chain, g: &JointGoal) -> Result<Vec<f64>, String> {
         return Err(format!("joint `{}` = {v} is outside its limits [{}, {}]", j.name, j.lower, j.upper));
     }
     Ok(q)
-}
-
-fn solve_goal(chain: &Chain, g: &PoseGoal, current: &[f64]) -> MotionResult {
-    solve(chain, g, current)
 }
 
 async fn command(commands: &[Publisher<Float64>], q: &[f64]) {

@@ -63,14 +63,45 @@ impl<T: Message> Subscriber<T> {
     /// (with the key, the expected type and what was wrong) and skipped.
     pub async fn recv(&mut self) -> Result<T, Error> {
         loop {
+            if let Received::Message(msg) = self.recv_checked().await? {
+                return Ok(msg);
+            }
+        }
+    }
+
+    /// The next payload: a message, or what did not decode (already reported on `rosout`),
+    /// for nodes that answer bad input with a result instead of only dropping it.
+    pub async fn recv_checked(&mut self) -> Result<Received<T>, Error> {
+        let sample = match &self.handler {
+            Handler::Ring(h) => h.recv_async().await,
+            Handler::Fifo(h) => h.recv_async().await,
+        }
+        .map_err(|_| Error::Closed(self.key.clone()))?;
+        Ok(self.check(sample).await)
+    }
+
+    /// The next message, if one is waiting; never blocks. Bad payloads are reported and skipped.
+    pub async fn try_recv(&mut self) -> Result<Option<T>, Error> {
+        loop {
             let sample = match &self.handler {
-                Handler::Ring(h) => h.recv_async().await,
-                Handler::Fifo(h) => h.recv_async().await,
+                Handler::Ring(h) => h.try_recv(),
+                Handler::Fifo(h) => h.try_recv(),
             }
             .map_err(|_| Error::Closed(self.key.clone()))?;
-            match self.decode(&sample) {
-                Ok(msg) => return Ok(msg),
-                Err(e) => self.node.report_bad_input(sample.key_expr().as_str(), &e).await,
+            let Some(sample) = sample else { return Ok(None) };
+            if let Received::Message(msg) = self.check(sample).await {
+                return Ok(Some(msg));
+            }
+        }
+    }
+
+    /// Decodes a sample; one that does not decode is reported on `rosout`.
+    async fn check(&self, sample: Sample) -> Received<T> {
+        match self.decode(&sample) {
+            Ok(msg) => Received::Message(msg),
+            Err(e) => {
+                self.node.report_bad_input(sample.key_expr().as_str(), &e).await;
+                Received::Invalid { reason: e.to_string(), payload: sample.payload().to_bytes().into_owned() }
             }
         }
     }
@@ -84,39 +115,6 @@ impl<T: Message> Subscriber<T> {
             }
         }
         decode_sample(sample)
-    }
-
-    /// The next payload: a message, or what did not decode (already reported on `rosout`),
-    /// for nodes that answer bad input with a result instead of only dropping it.
-    pub async fn recv_checked(&mut self) -> Result<Received<T>, Error> {
-        let sample = match &self.handler {
-            Handler::Ring(h) => h.recv_async().await,
-            Handler::Fifo(h) => h.recv_async().await,
-        }
-        .map_err(|_| Error::Closed(self.key.clone()))?;
-        match self.decode(&sample) {
-            Ok(msg) => Ok(Received::Message(msg)),
-            Err(e) => {
-                self.node.report_bad_input(sample.key_expr().as_str(), &e).await;
-                Ok(Received::Invalid { reason: e.to_string(), payload: sample.payload().to_bytes().into_owned() })
-            }
-        }
-    }
-
-    /// The next message, if one is waiting; never blocks. Bad payloads are reported and skipped.
-    pub async fn try_recv(&mut self) -> Result<Option<T>, Error> {
-        loop {
-            let sample = match &self.handler {
-                Handler::Ring(h) => h.try_recv(),
-                Handler::Fifo(h) => h.try_recv(),
-            }
-            .map_err(|_| Error::Closed(self.key.clone()))?;
-            let Some(sample) = sample else { return Ok(None) };
-            match self.decode(&sample) {
-                Ok(msg) => return Ok(Some(msg)),
-                Err(e) => self.node.report_bad_input(sample.key_expr().as_str(), &e).await,
-            }
-        }
     }
 
     /// The full key it listens on.

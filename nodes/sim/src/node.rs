@@ -132,7 +132,7 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
             let clock = Clock { clock: sim.time(), step: sim.steps() };
             let tf = (sim.steps() % tf_every == 0).then(|| {
                 let poses = sim.link_poses();
-                LinkPoses { stamp: sim.time(), name: poses.iter().map(|(n, _)| n.clone()).collect(), pose: poses.iter().map(|(_, p)| pose_msg(p)).collect() }
+                LinkPoses { stamp: sim.time(), name: poses.iter().map(|(n, _)| n.clone()).collect(), pose: poses.iter().map(|(_, p)| p.into()).collect() }
             });
             (state, clock, tf)
         };
@@ -262,10 +262,4 @@ async fn apply(node: &Node, sim: &mut Sim, e: &JointEfforts, ready: &mut [bool])
             }
         }
     }
-}
-
-fn pose_msg(p: &nalgebra::Isometry3<f64>) -> braco_msgs::Pose {
-    let t = p.translation.vector;
-    let q = p.rotation.coords;
-    braco_msgs::Pose { position: braco_msgs::Point { x: t.x, y: t.y, z: t.z }, orientation: braco_msgs::Quaternion { x: q.x, y: q.y, z: q.z, w: q.w } }
 }

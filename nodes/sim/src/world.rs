@@ -171,8 +171,8 @@ impl Sim {
                 let r: Rotation3<f64> = inertial.origin.rotation.to_rotation_matrix();
                 let i_link: Matrix3<f64> = r.matrix() * inertial.inertia * r.matrix().transpose();
                 let com = inertial.origin.translation.vector;
-                let m = i_link;
-                let mat = rapier3d_f64::math::Matrix::from_cols_array(&[m[(0, 0)], m[(1, 0)], m[(2, 0)], m[(0, 1)], m[(1, 1)], m[(2, 1)], m[(0, 2)], m[(1, 2)], m[(2, 2)]]);
+                // nalgebra stores column-major, as glam's from_cols_slice reads.
+                let mat = rapier3d_f64::math::Matrix::from_cols_slice(i_link.as_slice());
                 builder = builder.additional_mass_properties(MassProperties::with_inertia_matrix(vec(com), inertial.mass, mat));
             }
             let h = bodies.insert(builder.build());

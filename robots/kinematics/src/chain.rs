@@ -156,11 +156,11 @@ impl Chain {
     /// The geometric Jacobian at the tip, in the root frame: rows are linear velocity
     /// (m/s) then angular velocity (rad/s), per unit joint velocity. `out` must be 6 × dof.
     pub fn jacobian_into(&self, q: &[f64], out: &mut Matrix6xX<f64>) {
-        // One pass: joint axes and origins into a stack buffer, then the columns.
-        let mut axes = [(Vector3::zeros(), Vector3::zeros()); MAX_STACK_DOF];
         if self.joints.len() > MAX_STACK_DOF {
             return self.jacobian_long(q, out);
         }
+        // One pass: joint axes and origins into a stack buffer, then the columns.
+        let mut axes = [(Vector3::zeros(), Vector3::zeros()); MAX_STACK_DOF];
         let mut t = Isometry3::identity();
         for (k, (j, &v)) in self.joints.iter().zip(q).enumerate() {
             t *= j.origin;
@@ -170,17 +170,7 @@ impl Chain {
         let tip = (t * self.tip).translation.vector;
         for (k, j) in self.joints.iter().enumerate() {
             let (z, p) = axes[k];
-            let mut col = out.column_mut(k);
-            match j.kind {
-                ChainJointKind::Revolute => {
-                    col.fixed_rows_mut::<3>(0).copy_from(&z.cross(&(tip - p)));
-                    col.fixed_rows_mut::<3>(3).copy_from(&z);
-                }
-                ChainJointKind::Prismatic => {
-                    col.fixed_rows_mut::<3>(0).copy_from(&z);
-                    col.fixed_rows_mut::<3>(3).fill(0.0);
-                }
-            }
+            set_column(out, k, j.kind, &z, &p, &tip);
         }
     }
 
@@ -190,19 +180,7 @@ impl Chain {
         let mut t = Isometry3::identity();
         for (k, (j, &v)) in self.joints.iter().zip(q).enumerate() {
             t *= j.origin;
-            let z = t.rotation * j.axis;
-            let mut col = out.column_mut(k);
-            match j.kind {
-                ChainJointKind::Revolute => {
-                    let lin = z.cross(&(tip - t.translation.vector));
-                    col.fixed_rows_mut::<3>(0).copy_from(&lin);
-                    col.fixed_rows_mut::<3>(3).copy_from(&z);
-                }
-                ChainJointKind::Prismatic => {
-                    col.fixed_rows_mut::<3>(0).copy_from(&z);
-                    col.fixed_rows_mut::<3>(3).fill(0.0);
-                }
-            }
+            set_column(out, k, j.kind, &(t.rotation * j.axis), &t.translation.vector, &tip);
             t *= motion(j, v);
         }
     }
@@ -226,6 +204,22 @@ impl Chain {
     /// Mid-range of each joint's limits ([−π, π] → 0 for continuous joints): the nominal seed.
     pub fn mid_limits(&self) -> Vec<f64> {
         self.joints.iter().map(|j| if j.lower.is_finite() && j.upper.is_finite() { 0.5 * (j.lower + j.upper) } else { 0.0 }).collect()
+    }
+}
+
+/// Column `k` of the geometric Jacobian for a joint with world axis `z` through `p`.
+#[inline]
+fn set_column(out: &mut Matrix6xX<f64>, k: usize, kind: ChainJointKind, z: &Vector3<f64>, p: &Vector3<f64>, tip: &Vector3<f64>) {
+    let mut col = out.column_mut(k);
+    match kind {
+        ChainJointKind::Revolute => {
+            col.fixed_rows_mut::<3>(0).copy_from(&z.cross(&(tip - p)));
+            col.fixed_rows_mut::<3>(3).copy_from(z);
+        }
+        ChainJointKind::Prismatic => {
+            col.fixed_rows_mut::<3>(0).copy_from(z);
+            col.fixed_rows_mut::<3>(3).fill(0.0);
+        }
     }
 }
 
