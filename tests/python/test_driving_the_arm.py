@@ -2,27 +2,15 @@
 
 import json
 import math
-import os
-import pathlib
 import signal
-import socket
 import subprocess
 import sys
 import time
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-BRACO = os.environ.get("BRACO_BIN", str(ROOT / "target" / "debug" / "braco"))
-EXAMPLES = ROOT / "examples" / "python"
-sys.path.insert(0, str(ROOT / "msgs" / "python"))
+from _common import BRACO, EXAMPLES, client_config, free_port  # noqa: E402
 import braco_msgs  # noqa: E402
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
@@ -90,9 +78,7 @@ def test_a_cartesian_move_keeps_the_tip_on_the_straight_line(demo):
         with lock:
             samples.append((p["x"], p["y"], p["z"]))
 
-    conf = zenoh.Config()
-    conf.insert_json5("connect/endpoints", json.dumps([demo[1]]))
-    conf.insert_json5("scouting/multicast/enabled", "false")
+    conf = client_config(demo[1])
     with zenoh.open(conf) as session:
         session.declare_subscriber("arm_model/ee_pose", on_pose)
         time.sleep(0.5)
@@ -120,9 +106,7 @@ def test_goals_with_missing_fields_nan_or_outside_limits_get_a_clear_result(demo
     import zenoh
 
     results = {}
-    conf = zenoh.Config()
-    conf.insert_json5("connect/endpoints", json.dumps([demo[1]]))
-    conf.insert_json5("scouting/multicast/enabled", "false")
+    conf = client_config(demo[1])
     with zenoh.open(conf) as session:
         session.declare_subscriber("arm_model/fk/result", lambda s: results.setdefault(braco_msgs.decode(s.payload.to_bytes(), str(s.encoding))["id"], s))
         pub = session.declare_publisher("arm_model/fk/goal", encoding=zenoh.Encoding.APPLICATION_JSON)

@@ -1,26 +1,14 @@
 """The real eclipse-zenoh Python client against real braco processes."""
 
 import json
-import os
-import pathlib
-import socket
 import subprocess
 import sys
 import time
 
 import zenoh
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-BRACO = os.environ.get("BRACO_BIN", str(ROOT / "target" / "debug" / "braco"))
-EXAMPLES = ROOT / "examples" / "python"
-sys.path.insert(0, str(ROOT / "msgs" / "python"))
+from _common import BRACO, EXAMPLES, ROOT, client_config, free_port  # noqa: E402
 import braco_msgs  # noqa: E402
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def flags(port, listen=False):
@@ -82,9 +70,7 @@ def test_python_postcard_is_read_by_braco_and_garbage_is_reported():
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     time.sleep(1.0)
-    conf = zenoh.Config()
-    conf.insert_json5("connect/endpoints", json.dumps([f"tcp/127.0.0.1:{port}"]))
-    conf.insert_json5("scouting/multicast/enabled", "false")
+    conf = client_config(f"tcp/127.0.0.1:{port}")
     payload, encoding = braco_msgs.encode("JointGoal", {"id": "py", "position": [0.5, 0.2, -0.3]})
     with zenoh.open(conf) as session:
         time.sleep(0.5)

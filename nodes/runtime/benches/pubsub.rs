@@ -14,6 +14,31 @@ fn state() -> JointState {
     JointState { stamp: 1.0, name: names, position: vec![0.1; 6], velocity: vec![0.2; 6], effort: vec![0.3; 6] }
 }
 
+/// A raw zenoh ping publisher and pong subscriber on session `a`, with an echo on session
+/// `b` that forwards the bytes, or (`reencode`) decodes and re-encodes the JointState first.
+async fn raw_echo(
+    a: &zenoh::Session,
+    b: &zenoh::Session,
+    prefix: &str,
+    reencode: bool,
+) -> (zenoh::pubsub::Publisher<'static>, zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>) {
+    let p = a.declare_publisher(format!("{prefix}/ping")).await.unwrap();
+    let s = a.declare_subscriber(format!("{prefix}/pong")).await.unwrap();
+    let es = b.declare_subscriber(format!("{prefix}/ping")).await.unwrap();
+    let ep = b.declare_publisher(format!("{prefix}/pong")).await.unwrap();
+    tokio::spawn(async move {
+        while let Ok(sample) = es.recv_async().await {
+            let _ = if reencode {
+                let m: JointState = postcard::from_bytes(&sample.payload().to_bytes()).unwrap();
+                ep.put(postcard::to_stdvec(&m).unwrap()).await
+            } else {
+                ep.put(sample.payload().clone()).await
+            };
+        }
+    });
+    (p, s)
+}
+
 fn bench(c: &mut Criterion) {
     let rt = tokio::runtime::Runtime::new().unwrap();
     let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
@@ -44,32 +69,9 @@ fn bench(c: &mut Criterion) {
         })
     });
     // raw zenoh: the same bytes, no decoding.
-    let (raw_pub, raw_sub) = rt.block_on(async {
-        let p = a.declare_publisher("raw/ping").await.unwrap();
-        let s = a.declare_subscriber("raw/pong").await.unwrap();
-        let es = b.declare_subscriber("raw/ping").await.unwrap();
-        let ep = b.declare_publisher("raw/pong").await.unwrap();
-        tokio::spawn(async move {
-            while let Ok(sample) = es.recv_async().await {
-                let _ = ep.put(sample.payload().clone()).await;
-            }
-        });
-        (p, s)
-    });
+    let (raw_pub, raw_sub) = rt.block_on(raw_echo(&a, &b, "raw", false));
     // raw zenoh + postcard by hand: what a hand-written node does to use the JointState.
-    let (pc_pub, pc_sub) = rt.block_on(async {
-        let p = a.declare_publisher("pc/ping").await.unwrap();
-        let s = a.declare_subscriber("pc/pong").await.unwrap();
-        let es = b.declare_subscriber("pc/ping").await.unwrap();
-        let ep = b.declare_publisher("pc/pong").await.unwrap();
-        tokio::spawn(async move {
-            while let Ok(sample) = es.recv_async().await {
-                let m: JointState = postcard::from_bytes(&sample.payload().to_bytes()).unwrap();
-                let _ = ep.put(postcard::to_stdvec(&m).unwrap()).await;
-            }
-        });
-        (p, s)
-    });
+    let (pc_pub, pc_sub) = rt.block_on(raw_echo(&a, &b, "pc", true));
     rt.block_on(async { tokio::time::sleep(Duration::from_millis(500)).await });
 
     // The machine is shared and noisy: besides criterion's numbers, interleave the variants
