@@ -4,7 +4,7 @@
 #
 #   bash tests/run.sh
 #
-# A cold build takes 10-20 minutes on 2 cores (zenoh is most of it); later runs take about one.
+# A cold build takes 20-40 minutes on 2 cores (rerun and zenoh are most of it); later runs take a few.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -13,7 +13,7 @@ VENV=${BRACO_VENV:-$ROOT/.venv}
 
 step() { printf '\n==> %s\n' "$*"; }
 
-step "Python venv at $VENV (eclipse-zenoh, pytest)"
+step "Python venv at $VENV (eclipse-zenoh, pytest, rerun-sdk)"
 if [ ! -x "$VENV/bin/python" ]; then
     python3 -m venv "$VENV"
 fi

@@ -2,7 +2,8 @@
 
     python examples/python/publish_json.py --key arm_model/joint1_position_controller/command --value 0.5
 
-Takes the same connection flags as braco (--connect, --listen, --mode, --no-multicast).
+Takes the same connection flags as braco (--connect, --listen, --mode, --no-multicast, and
+--config FILE: a Zenoh JSON5 file such as a student's classroom configuration).
 """
 
 import argparse
@@ -13,7 +14,7 @@ import zenoh
 
 
 def session_config(args):
-    conf = zenoh.Config()
+    conf = zenoh.Config.from_file(args.config) if args.config else zenoh.Config()
     if args.mode:
         conf.insert_json5("mode", json.dumps(args.mode))
     if args.connect:
@@ -30,6 +31,7 @@ def connection_flags(parser):
     parser.add_argument("--listen", "-l", action="append", default=[])
     parser.add_argument("--mode", choices=["peer", "client"])
     parser.add_argument("--no-multicast", action="store_true")
+    parser.add_argument("--config", "-c", help="a Zenoh JSON5 config file (a classroom's <student>.json5)")
 
 
 def main():

@@ -1,9 +1,10 @@
 """Print the arm's joint states as they come (JSON-decoded with the codec module).
 
-    python examples/python/watch_joints.py [--count 10] [--namespace arm_model]
+    python examples/python/watch_joints.py [--count 10] [--namespace arm_model] [--json]
 """
 
 import argparse
+import json
 import pathlib
 import sys
 import threading
@@ -21,6 +22,7 @@ def main():
     parser.add_argument("--namespace", default="arm_model")
     parser.add_argument("--count", type=int, default=10)
     parser.add_argument("--timeout", type=float, default=20.0)
+    parser.add_argument("--json", action="store_true", help="print each message as one JSON line")
     connection_flags(parser)
     args = parser.parse_args()
     seen = [0]
@@ -28,8 +30,11 @@ def main():
 
     def on_sample(sample):
         m = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding), "JointState")
-        q = ", ".join(f"{n} {p:+.4f}" for n, p in zip(m["name"], m["position"]))
-        print(f"t {m['stamp']:8.3f} s  {q}", flush=True)
+        if args.json:
+            print(json.dumps(m), flush=True)
+        else:
+            q = ", ".join(f"{n} {p:+.4f}" for n, p in zip(m["name"], m["position"]))
+            print(f"t {m['stamp']:8.3f} s  {q}", flush=True)
         seen[0] += 1
         if seen[0] >= args.count:
             done.set()

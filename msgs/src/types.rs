@@ -9,7 +9,7 @@ macro_rules! message {
     ($($t:ident),* $(,)?) => {
         $(impl crate::Message for $t { const TYPE: &'static str = stringify!($t); })*
         /// The name of every message type, as used for the schema and `--type`.
-        pub const MESSAGE_TYPES: &[&str] = &["Float64", $(stringify!($t)),*];
+        pub const MESSAGE_TYPES: &[&str] = &["Float64", "Bool", $(stringify!($t)),*];
     };
 }
 
@@ -24,7 +24,9 @@ pub struct Float64 {
     pub data: f64,
 }
 
-/// `std_msgs/Bool`: a switch (pause the simulator, say).
+/// `std_msgs/Bool`: a switch (pause the simulator, the emergency stop).
+///
+/// As JSON it is `{"data": true}` or the bare `true`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Bool {
@@ -391,9 +393,18 @@ impl crate::Message for Float64 {
     }
 }
 
+impl crate::Message for Bool {
+    const TYPE: &'static str = "Bool";
+    fn from_json(value: serde_json::Value) -> Result<Self, serde_json::Error> {
+        match value {
+            serde_json::Value::Bool(data) => Ok(Bool { data }),
+            other => serde_json::from_value(other),
+        }
+    }
+}
+
 message!(
     StepResponse,
-    Bool,
     UInt64,
     JointState,
     JointEfforts,

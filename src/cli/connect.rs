@@ -10,7 +10,8 @@ pub struct ConnectArgs {
     /// Zenoh mode: `peer` (default; finds others by multicast) or `client` (through a router).
     #[arg(long, env = "BRACO_MODE", value_parser = parse_mode)]
     pub mode: Option<Mode>,
-    /// Endpoint to connect to, e.g. `tcp/192.168.0.10:7447` (repeatable).
+    /// Endpoint to connect to, e.g. `tcp/192.168.0.10:7447` (repeatable). A rerun viewer's
+    /// address (`rerun+http://HOST:9876/proxy`) goes to the logger instead.
     #[arg(long, short = 'e', env = "BRACO_CONNECT", value_delimiter = ',')]
     pub connect: Vec<String>,
     /// Endpoint to listen on, e.g. `tcp/0.0.0.0:7448` (repeatable).
@@ -34,10 +35,15 @@ impl ConnectArgs {
         SessionConfig {
             config_file: self.config.clone(),
             mode: self.mode,
-            connect: self.connect.clone(),
+            connect: self.connect.iter().filter(|e| !is_viewer_url(e)).cloned().collect(),
             listen: self.listen.clone(),
             no_multicast: self.no_multicast,
         }
+    }
+
+    /// The rerun viewer addresses among the `--connect` values.
+    pub fn viewer_urls(&self) -> Vec<String> {
+        self.connect.iter().filter(|e| is_viewer_url(e)).cloned().collect()
     }
 
     /// Opens the session, printing where it connects.
@@ -46,4 +52,10 @@ impl ConnectArgs {
         tracing::debug!("zenoh session {} open", session.zid());
         Ok(session)
     }
+}
+
+/// Whether a `--connect` value is a rerun viewer (`rerun://`, `rerun+http://`, `rerun+https://`)
+/// rather than a Zenoh endpoint (`tcp/…`).
+pub fn is_viewer_url(endpoint: &str) -> bool {
+    endpoint.starts_with("rerun://") || endpoint.starts_with("rerun+http://") || endpoint.starts_with("rerun+https://")
 }

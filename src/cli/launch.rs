@@ -25,7 +25,38 @@ struct ControlParams {
     controllers: Option<PathBuf>,
 }
 
+/// The logger's parameters in a launch file; the command line's --save, --spawn and a
+/// rerun --connect add to them.
+#[derive(Debug, Deserialize, Default, Clone)]
+#[serde(deny_unknown_fields)]
+struct LoggerParams {
+    /// An .rrd file to write (relative to the current folder).
+    #[serde(default)]
+    save: Option<PathBuf>,
+    /// Start the rerun viewer on this machine.
+    #[serde(default)]
+    spawn: bool,
+    /// A rerun viewer's address: `rerun+http://HOST:9876/proxy`.
+    #[serde(default)]
+    connect: Option<String>,
+    /// The robot namespaces to show in one recording (a classroom); default: the node's own.
+    #[serde(default)]
+    namespaces: Vec<String>,
+}
+
+/// Where the recording goes, from the command line (launch and run).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct ViewerArgs {
+    /// Record the arm to this .rrd file (adds a logger node; open it with `rerun FILE.rrd`).
+    #[arg(long, value_name = "FILE.rrd")]
+    pub save: Option<PathBuf>,
+    /// Show the arm in the rerun viewer, started on this machine (adds a logger node).
+    #[arg(long)]
+    pub spawn: bool,
+}
+
 const NODE_KINDS: &[(&str, &str)] = &[
+    ("logger", "rerun: the arm, its path and its plots, live (--spawn, --connect rerun+http://HOST:9876/proxy) or to a file (--save FILE.rrd)"),
     ("controller_manager", "ros_control controllers from the ROS controller YAML: joint_states, <controller>/command|state"),
     ("sim", "rapier physics: hardware/state, hardware/effort, tf, clock, sim/reset|pause|step"),
     ("kinematics", "FK/IK services and ee_pose"),
@@ -91,6 +122,8 @@ pub struct LaunchArgs {
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
+    pub viewer: ViewerArgs,
+    #[command(flatten)]
     pub connect: ConnectArgs,
 }
 
@@ -111,6 +144,8 @@ pub struct RunArgs {
     #[arg(long)]
     pub params: Option<String>,
     #[command(flatten)]
+    pub viewer: ViewerArgs,
+    #[command(flatten)]
     pub connect: ConnectArgs,
 }
 
@@ -122,8 +157,12 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
     let file: LaunchFile = serde_yaml_ng::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
     let base = args.file.as_ref().and_then(|p| p.parent().map(|d| d.to_path_buf())).unwrap_or_else(|| PathBuf::from("."));
     let format = if args.json { Format::Json } else { file.format.unwrap_or_default() };
-    let nodes: Vec<(String, String, Option<serde_yaml_ng::Value>)> = file.nodes.into_iter().map(|n| (n.name, n.node, n.params)).collect();
-    start(&args.connect, &file.robot, file.namespace.as_deref(), args.prefix.as_deref(), format, &nodes, &origin, &base).await
+    let mut nodes: Vec<(String, String, Option<serde_yaml_ng::Value>)> = file.nodes.into_iter().map(|n| (n.name, n.node, n.params)).collect();
+    let wants_viewer = args.viewer.save.is_some() || args.viewer.spawn || !args.connect.viewer_urls().is_empty();
+    if wants_viewer && !nodes.iter().any(|(_, kind, _)| kind == "logger") {
+        nodes.push(("logger".into(), "logger".into(), None));
+    }
+    start(&args.connect, &args.viewer, &file.robot, file.namespace.as_deref(), args.prefix.as_deref(), format, &nodes, &origin, &base).await
 }
 
 pub async fn run(args: RunArgs) -> anyhow::Result<()> {
@@ -133,11 +172,13 @@ pub async fn run(args: RunArgs) -> anyhow::Result<()> {
         None => None,
     };
     let nodes = vec![(args.node.clone(), args.node.clone(), params)];
-    start(&args.connect, &args.robot, args.namespace.as_deref(), None, format, &nodes, "the command line", &PathBuf::from(".")).await
+    start(&args.connect, &args.viewer, &args.robot, args.namespace.as_deref(), None, format, &nodes, "the command line", &PathBuf::from(".")).await
 }
 
+#[allow(clippy::too_many_arguments)]
 async fn start(
     connect: &ConnectArgs,
+    viewer: &ViewerArgs,
     robot: &str,
     namespace: Option<&str>,
     prefix: Option<&str>,
@@ -154,6 +195,9 @@ async fn start(
     }
     println!("loading robot {robot}");
     let robot = Arc::new(Robot::load(robot)?);
+    for w in &robot.warnings {
+        println!("  warning: {}: {w}", robot.source.display());
+    }
     let ns_name = namespace
         .map(str::to_string)
         .or_else(|| robot.gazebo_ros_control.as_ref().and_then(|g| g.robot_namespace.clone()))
@@ -163,6 +207,7 @@ async fn start(
     let session = connect.open().await?;
     let mut tasks = Vec::new();
     let mut keep = Vec::new();
+    let mut loggers = Vec::new();
     // The controllers in use, so that the kinematics node can command them.
     let mut controllers = braco_control::config::ControllerConfig::from_str(DEMO_CONTROL, "config/demo_control.yaml (built in)")?;
     for (name, kind, params) in nodes {
@@ -224,6 +269,23 @@ async fn start(
                 println!("  sim: {:?} mode, dt {} s", c.mode, c.physics.dt);
                 tasks.push(braco_sim::node::spawn(node.clone(), robot.clone(), c).await?);
             }
+            "logger" => {
+                let mut p: LoggerParams = match params {
+                    Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (logger) params: {e}"))?,
+                    None => LoggerParams::default(),
+                };
+                if viewer.save.is_some() {
+                    p.save = viewer.save.clone();
+                }
+                p.spawn |= viewer.spawn;
+                if let Some(url) = connect.viewer_urls().into_iter().next() {
+                    p.connect = Some(url);
+                }
+                loggers.push(start_logger(node.clone(), robot.clone(), p, origin, name).await?);
+                if let Some((_, t)) = loggers.last_mut() {
+                    tasks.append(t);
+                }
+            }
             _ => unreachable_kind(kind)?,
         }
         println!("started node /{ns}/{name} ({kind})");
@@ -244,9 +306,50 @@ async fn start(
     for t in tasks {
         t.abort();
     }
+    for (logger, _) in &loggers {
+        finish_logger(logger);
+    }
     drop(keep);
     let _ = session.close().await;
     Ok(())
+}
+
+#[cfg(feature = "logger")]
+type LoggerHandle = braco_logger::node::Logger;
+#[cfg(not(feature = "logger"))]
+type LoggerHandle = ();
+
+#[cfg(feature = "logger")]
+async fn start_logger(node: Node, robot: Arc<Robot>, p: LoggerParams, origin: &str, name: &str) -> anyhow::Result<(LoggerHandle, Vec<tokio::task::JoinHandle<()>>)> {
+    let sinks = braco_logger::Sinks { spawn: p.spawn, connect: p.connect, save: p.save };
+    let config = braco_logger::LoggerConfig { sinks: sinks.clone(), namespaces: p.namespaces };
+    let (logger, tasks) = braco_logger::spawn(node, robot, config).await.map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (logger): {e}"))?;
+    let mut to = Vec::new();
+    if let Some(f) = &sinks.save {
+        to.push(format!("file {}", f.display()));
+    }
+    if let Some(u) = &sinks.connect {
+        to.push(format!("viewer {u}"));
+    }
+    if sinks.spawn {
+        to.push("a viewer started here".to_string());
+    }
+    println!("  logger: recording to {}", to.join(", "));
+    Ok((logger, tasks))
+}
+
+/// Completes the recording (the .rrd file gets its footer).
+#[cfg(feature = "logger")]
+fn finish_logger(logger: &LoggerHandle) {
+    println!("  logger: closing the recording");
+    logger.finish();
+}
+#[cfg(not(feature = "logger"))]
+fn finish_logger(_: &LoggerHandle) {}
+
+#[cfg(not(feature = "logger"))]
+async fn start_logger(_: Node, _: Arc<Robot>, _: LoggerParams, origin: &str, name: &str) -> anyhow::Result<(LoggerHandle, Vec<tokio::task::JoinHandle<()>>)> {
+    anyhow::bail!("{origin}: node `{name}` (logger): this braco was built without the logger; build it with `cargo build --features logger`")
 }
 
 fn unreachable_kind(kind: &str) -> anyhow::Result<()> {

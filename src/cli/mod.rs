@@ -1,5 +1,7 @@
 //! The command line: one module per verb.
 
+mod bag;
+mod classroom;
 mod connect;
 mod graph;
 mod launch;
@@ -47,8 +49,19 @@ enum Command {
     /// Parameters: list, get and set a node's parameters, live.
     #[command(subcommand)]
     Param(param::ParamCommand),
+    /// Record every topic of a namespace to an MCAP file (what `rosbag record` did).
+    ///
+    /// Example: `braco record arm_model -o run1.mcap --duration 10`
+    Record(bag::RecordArgs),
+    /// Put a recording back on Zenoh, with its timing (what `rosbag play` did).
+    ///
+    /// Example: `braco replay run1.mcap --rate 2`
+    Replay(bag::ReplayArgs),
     /// Run Zenoh's router, for a classroom or a network without multicast.
     Router(router::RouterArgs),
+    /// A classroom: Zenoh configurations with access control for a roster of students.
+    #[command(subcommand)]
+    Classroom(classroom::ClassroomCommand),
     /// Robot descriptions: info, check, mesh inertia.
     #[command(subcommand)]
     Robot(robot::RobotCommand),
@@ -73,6 +86,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Fk(a) => return robot::fk(a),
         Command::Ik(a) => return robot::ik(a),
         Command::Sim(c) => return sim::run(c),
+        Command::Classroom(c) => return classroom::run(c),
         _ => {}
     }
     let rt = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
@@ -85,7 +99,9 @@ pub fn run() -> anyhow::Result<()> {
             Command::Service(c) => service::run(c).await,
             Command::Param(c) => param::run(c).await,
             Command::Router(c) => router::run(c).await,
-            Command::Robot(_) | Command::Fk(_) | Command::Ik(_) | Command::Sim(_) => Ok(()),
+            Command::Record(a) => bag::record(a).await,
+            Command::Replay(a) => bag::replay(a).await,
+            Command::Robot(_) | Command::Fk(_) | Command::Ik(_) | Command::Sim(_) | Command::Classroom(_) => Ok(()),
         }
     })
 }

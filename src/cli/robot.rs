@@ -87,7 +87,7 @@ pub fn run(command: RobotCommand) -> anyhow::Result<()> {
     match command {
         RobotCommand::Info(a) => info(a),
         RobotCommand::Check { file } => {
-            let robot = Robot::from_file(&file, &SearchPath::from_env())?;
+            let robot = Robot::from_file(&file, &SearchPath::from_env())?.strict()?;
             println!(
                 "{}: robot `{}` is valid: {} links, {} joints ({} movable), {:.3} kg",
                 file.display(),

@@ -57,6 +57,7 @@ pub struct ControllerManager {
     last_efforts: Vec<f64>,
     pending: Vec<braco_msgs::StepResponse>,
     gravity: Vector3<f64>,
+    estop: bool,
 }
 
 /// ros_controllers publish a controller's state every this many updates.
@@ -105,7 +106,7 @@ impl ControllerManager {
                 step: None,
             });
         }
-        Ok(ControllerManager { robot: robot.clone(), joints, controllers, state_rate, last_state_pub: None, last_stamp: None, last_positions: vec![], last_efforts: vec![], pending: vec![], gravity })
+        Ok(ControllerManager { robot: robot.clone(), joints, controllers, state_rate, last_state_pub: None, last_stamp: None, last_positions: vec![], last_efforts: vec![], pending: vec![], gravity, estop: false })
     }
 
     /// Names of the controllers that take a `command`.
@@ -125,11 +126,40 @@ impl ControllerManager {
         Ok(())
     }
 
+    /// The emergency stop. On: every position controller holds the position its joint has
+    /// now (zero velocity, the PID keeps it there against gravity), every velocity controller
+    /// commands zero velocity, every effort controller zero effort; commands are refused until
+    /// it is released. Off: commands are taken again; the joints stay where they were held.
+    pub fn set_estop(&mut self, on: bool) {
+        if on && !self.estop {
+            for c in &mut self.controllers {
+                c.command = match c.kind {
+                    Kind::Position => self.last_positions.get(c.joint).copied(),
+                    Kind::Velocity | Kind::Effort => Some(0.0),
+                };
+                if let Some(old) = c.step.take() {
+                    self.pending.push(old.report(false));
+                }
+            }
+        }
+        self.estop = on;
+    }
+
+    /// Whether the emergency stop is on.
+    pub fn estop(&self) -> bool {
+        self.estop
+    }
+
     /// Sets a controller's command (rad, m, rad/s, m/s, N·m or N by its type). A position is
-    /// clamped to the URDF limits, as ros_controllers do; NaN is refused.
+    /// clamped to the URDF limits, as ros_controllers do; NaN is refused, and so is every
+    /// command while the emergency stop is on.
     pub fn set_command(&mut self, controller: &str, value: f64) -> Result<f64, String> {
         let known = self.commandable().join(", ");
+        let estop = self.estop;
         let c = self.controllers.iter_mut().find(|c| c.name == controller).ok_or_else(|| format!("no controller `{controller}`; there are: {known}"))?;
+        if estop {
+            return Err(format!("controller `{controller}`: the emergency stop is on; the command {value} is refused until it is released"));
+        }
         if !value.is_finite() {
             return Err(format!("controller `{controller}`: the command {value} is not a finite number"));
         }

@@ -8,7 +8,9 @@
 //!   payload that does not decode is reported on `rosout` and dropped;
 //! - parameters `<controller>/pid/p`, `…/i`, `…/d` change the gains live;
 //! - publishes `P/<controller>/step_response` for every new position command, once the joint
-//!   settles (rise time, overshoot, settling time, steady-state error).
+//!   settles (rise time, overshoot, settling time, steady-state error);
+//! - obeys the emergency stop [`estop_key`] (Bool, `true` stops, `false` releases): see
+//!   [`ControllerManager::set_estop`].
 
 use std::sync::Arc;
 
@@ -18,6 +20,14 @@ use braco_runtime::{in_range, Error, Node, Param, Queue};
 use tokio::sync::mpsc;
 
 use crate::{config::ControllerConfig, ControllerManager};
+
+/// The emergency-stop key of a namespace: `estop` under its first chunk, so that one key
+/// stops a whole classroom (`lab/alice/arm_model` → `lab/estop`), or one robot run without
+/// a prefix (`arm_model` → `arm_model/estop`).
+pub fn estop_key(namespace: &braco_runtime::Namespace) -> String {
+    let first = namespace.as_str().split('/').next().unwrap_or("");
+    format!("{first}/estop")
+}
 
 /// Starts the controller manager; it runs until the returned task is aborted.
 pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, gravity: [f64; 3]) -> Result<tokio::task::JoinHandle<()>, Error> {
@@ -47,9 +57,31 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
         let p = |leaf: &str, v: f64, what: &str| node.declare_param(&format!("{name}/pid/{leaf}"), v, what, in_range(-1e9, 1e9));
         gains.push((name.clone(), [p("p", g.p, "proportional gain")?, p("i", g.i, "integral gain")?, p("d", g.d, "derivative gain")?]));
     }
+    // The emergency stop, outside the node's namespace: a plain subscription to one key.
+    let (estop_tx, estop_rx) = tokio::sync::watch::channel(false);
+    let key = estop_key(node.namespace());
+    let estop_sub = node.session().declare_subscriber(key.clone()).await.map_err(|e| Error::zenoh(&key, e))?;
+    let n = node.clone();
+    tasks.push(tokio::spawn(async move {
+        while let Ok(sample) = estop_sub.recv_async().await {
+            let encoding = sample.encoding().to_string();
+            match <braco_msgs::Bool as braco_msgs::Message>::decode(&sample.payload().to_bytes(), Some(&encoding)) {
+                Ok(b) => {
+                    let _ = estop_tx.send(b.data);
+                }
+                Err(e) => n.report_bad_input(&key, &e).await,
+            }
+        }
+    }));
     Ok(tokio::spawn(async move {
         let _tasks = tasks;
         while let Ok(state) = states.recv().await {
+            let stop = *estop_rx.borrow();
+            if stop != manager.estop() {
+                manager.set_estop(stop);
+                let what = if stop { "emergency stop: every joint holds where it is; commands are refused" } else { "emergency stop released: commands are taken again" };
+                node.log(if stop { braco_msgs::LogLevel::Warn } else { braco_msgs::LogLevel::Info }, "estop", what).await;
+            }
             while let Ok((name, value)) = commands.try_recv() {
                 if let Err(e) = manager.set_command(&name, value) {
                     node.report_bad_input(&node.namespace().key(&format!("{name}/command")), &e).await;

@@ -141,3 +141,24 @@ fn every_new_command_gets_a_step_response_report() {
     assert_eq!(out.step_responses.len(), 1);
     assert!(!out.step_responses[0].settled);
 }
+
+#[test]
+fn the_emergency_stop_holds_every_joint_where_it_is_and_refuses_commands_until_released() {
+    let (mut sim, mut cm) = arm(DEMO, &[0.0, 0.3, 0.6]);
+    cm.set_command("joint2_position_controller", 1.2).unwrap();
+    let moving = run(&mut sim, &mut cm, 0.3);
+    assert!(moving.position[1] > 0.35, "the shoulder should be on its way: {:?}", moving.position);
+    cm.set_estop(true);
+    let held_at = state(&sim).position;
+    let s = run(&mut sim, &mut cm, 2.3);
+    // It stops short of the goal, close to where it was when the stop came (it brakes).
+    assert!(s.position[1] < 1.0, "the stop did not stop the shoulder: {:?}", s.position);
+    assert!((s.position[1] - held_at[1]).abs() < 0.1, "held {:?}, now {:?}", held_at, s.position);
+    assert!(s.velocity.iter().all(|v| v.abs() < 1e-3), "still moving: {:?}", s.velocity);
+    let err = cm.set_command("joint2_position_controller", 0.0).unwrap_err();
+    assert!(err.contains("emergency stop is on"), "{err}");
+    cm.set_estop(false);
+    cm.set_command("joint2_position_controller", 0.0).unwrap();
+    let s = run(&mut sim, &mut cm, 5.0);
+    assert!(s.position[1].abs() < 2e-3, "{:?}", s.position);
+}

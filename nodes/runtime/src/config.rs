@@ -99,9 +99,15 @@ impl SessionConfig {
     /// Opens the session. A router that is not there gives an error that says so.
     pub async fn open(&self) -> Result<zenoh::Session, Error> {
         let config = self.to_zenoh()?;
+        let user = config.get_json("transport/auth/usrpwd/user").ok().and_then(|u| serde_json::from_str::<String>(&u).ok());
+        let endpoints = config.get_json("connect/endpoints").unwrap_or_default();
         zenoh::open(config).await.map_err(|e| Error::Open {
             reason: e.to_string(),
-            hint: if self.connect.is_empty() {
+            hint: if let Some(user) = user {
+                format!(
+                    "the router at {endpoints} refused user `{user}` or is not there: check the password in the configuration file, ask the teacher whether `{user}` is on the roster, and whether `braco router` runs"
+                )
+            } else if self.connect.is_empty() {
                 "check --listen and --config".to_string()
             } else {
                 format!(

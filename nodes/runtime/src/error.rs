@@ -63,7 +63,8 @@ pub enum Error {
 }
 
 impl Error {
-    pub(crate) fn zenoh(key: impl Into<String>, e: impl std::fmt::Display) -> Self {
+    /// A Zenoh operation on `key` failed.
+    pub fn zenoh(key: impl Into<String>, e: impl std::fmt::Display) -> Self {
         Error::Zenoh { key: key.into(), reason: e.to_string() }
     }
 }

@@ -70,6 +70,16 @@ impl Robot {
         Err(RobotError::UnknownRobot { name: name_or_path.to_string() })
     }
 
+    /// This robot if it has no warnings; otherwise its warnings as problems (for
+    /// `braco robot check`, where a missing visual mesh must be reported, not drawn around).
+    pub fn strict(self) -> Result<Robot, RobotError> {
+        if self.warnings.is_empty() {
+            Ok(self)
+        } else {
+            Err(RobotError::Invalid { path: self.source.clone(), problems: self.warnings })
+        }
+    }
+
     /// Loads a URDF file, or a xacro file (by its `.xacro` extension) after expanding it.
     pub fn from_file(path: &Path, search: &SearchPath) -> Result<Robot, RobotError> {
         let is_xacro = path.extension().is_some_and(|e| e == "xacro");
@@ -108,6 +118,7 @@ impl Robot {
         let parsed = urdf_rs::read_from_string(text).map_err(|e| urdf_err(e.to_string()))?;
 
         let mut problems = Vec::new();
+        let mut warnings = Vec::new();
         let mut links: Vec<Link> = Vec::with_capacity(parsed.links.len());
         for l in &parsed.links {
             let element = format!("<link name=\"{}\">", l.name);
@@ -121,16 +132,33 @@ impl Robot {
                     color: material.and_then(|m| m.color.as_ref()).map(|c| c.rgba.0),
                 })
             };
-            let visuals = l.visual.iter().filter_map(|v| shape(&v.origin, &v.geometry, v.material.as_ref(), &mut problems).ok()).collect();
-            let collisions = l.collision.iter().filter_map(|c| shape(&c.origin, &c.geometry, None, &mut problems).ok()).collect();
             let i = &l.inertial.inertia;
+            let inertial = has_inertial(&l.name).then(|| Inertial {
+                origin: pose(&l.inertial.origin),
+                mass: l.inertial.mass.value,
+                inertia: Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz),
+            });
+            // Visuals only draw the arm: a mesh that cannot be read is a warning, and a
+            // placeholder box is drawn instead (simulation and kinematics never use visuals).
+            let mut visual_problems = Vec::new();
+            let visuals = l
+                .visual
+                .iter()
+                .map(|v| {
+                    shape(&v.origin, &v.geometry, v.material.as_ref(), &mut visual_problems).unwrap_or_else(|()| {
+                        let (origin, size) = placeholder_box(inertial.as_ref());
+                        if let Some(p) = visual_problems.last_mut() {
+                            p.fix = format!("{}; until then a {:.3} x {:.3} x {:.3} m box is drawn in its place", p.fix, size[0], size[1], size[2]);
+                        }
+                        Shape { origin, geometry: Geometry::Box { size }, color: Some([1.0, 0.0, 1.0, 0.6]) }
+                    })
+                })
+                .collect();
+            warnings.extend(visual_problems);
+            let collisions = l.collision.iter().filter_map(|c| shape(&c.origin, &c.geometry, None, &mut problems).ok()).collect();
             links.push(Link {
                 name: l.name.clone(),
-                inertial: has_inertial(&l.name).then(|| Inertial {
-                    origin: pose(&l.inertial.origin),
-                    mass: l.inertial.mass.value,
-                    inertia: Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz),
-                }),
+                inertial,
                 visuals,
                 collisions,
                 parent_joint: None,
@@ -204,6 +232,7 @@ impl Robot {
             transmissions,
             gazebo_ros_control,
             urdf: text.to_string(),
+            warnings,
         };
         problems.extend(crate::validate::link_tree(&mut robot, &line_of));
         problems.extend(crate::validate::physics(&robot, &line_of));
@@ -223,6 +252,18 @@ pub fn expand_xacro(path: &Path, search: &SearchPath, args: &[(&str, &str)]) -> 
         builder = builder.with_arg(*k, *v);
     }
     builder.build().run(path).map_err(|e| RobotError::Xacro { path: path.to_path_buf(), message: e.to_string() })
+}
+
+/// Where to draw a link whose visual mesh is missing: the box with the link's mass and
+/// principal moments (a solid box of sides a, b, c has I_xx = m (b² + c²) / 12, and so on),
+/// at its centre of mass; a 5 cm cube at the link origin for a massless link.
+fn placeholder_box(inertial: Option<&Inertial>) -> (Isometry3<f64>, [f64; 3]) {
+    let Some(inertial) = inertial.filter(|i| i.mass > 0.0) else {
+        return (Isometry3::identity(), [0.05; 3]);
+    };
+    let (ixx, iyy, izz, m) = (inertial.inertia[(0, 0)], inertial.inertia[(1, 1)], inertial.inertia[(2, 2)], inertial.mass);
+    let side = |a: f64| (6.0 * a / m).max(0.0).sqrt().max(0.01);
+    (inertial.origin, [side(iyy + izz - ixx), side(ixx + izz - iyy), side(ixx + iyy - izz)])
 }
 
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {

@@ -30,6 +30,9 @@ pub struct Robot {
     pub gazebo_ros_control: Option<GazeboRosControl>,
     /// The expanded URDF text (after xacro).
     pub urdf: String,
+    /// What is wrong but does not stop the robot from loading: visual meshes that cannot be
+    /// read (drawn as boxes instead). `braco robot check` reports them as problems.
+    pub warnings: Vec<crate::Problem>,
 }
 
 /// A link: a rigid body with its inertia and shapes.

@@ -15,7 +15,7 @@ fn every_broken_file_gives_its_expected_error() {
         }
         let text = std::fs::read_to_string(&path).unwrap();
         let expect = text.split("<!-- expect: ").nth(1).and_then(|s| s.split(" -->").next()).unwrap_or_else(|| panic!("{name} has no expect comment"));
-        let err = match Robot::from_file(&path, &SearchPath::default()) {
+        let err = match Robot::from_file(&path, &SearchPath::default()).and_then(Robot::strict) {
             Ok(_) => panic!("{name} loaded, but should fail with: {expect}"),
             Err(e) => e.to_string(),
         };
@@ -24,4 +24,14 @@ fn every_broken_file_gives_its_expected_error() {
         checked += 1;
     }
     assert!(checked >= 14, "only {checked} broken files found");
+}
+
+#[test]
+fn a_missing_visual_mesh_is_a_warning_and_a_box_in_its_place() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/broken/missing_mesh.urdf");
+    let robot = Robot::from_file(&path, &SearchPath::default()).expect("a missing visual mesh must not stop loading");
+    assert_eq!(robot.warnings.len(), 1, "{:?}", robot.warnings);
+    let w = robot.warnings[0].to_string();
+    assert!(w.contains("meshes/nowhere.stl") && w.contains("box is drawn in its place"), "{w}");
+    assert!(matches!(robot.links[0].visuals[0].geometry, braco_robot::Geometry::Box { .. }));
 }

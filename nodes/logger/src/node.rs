@@ -1,0 +1,311 @@
+//! The Zenoh side of the logger: one subscription per robot namespace (`P/**`), each
+//! sample decoded by its key and handed to the [`Scene`].
+//!
+//! The logger reads, never writes (but for its own reports on `P/rosout`), so a teacher's
+//! logger can watch every student's robot.
+
+use std::{collections::HashMap, sync::Arc, time::Duration};
+
+use braco_kinematics::Chain;
+use braco_msgs::{JointControllerState, JointGoal, JointState, LinkPoses, Log, LogLevel, Message, MotionResult, MotionStatus, PoseGoal, StepResponse};
+use braco_robot::Robot;
+use braco_runtime::{Error, Node};
+use nalgebra::{Isometry3, Point3};
+use rerun::{RecordingStream, TextLogLevel};
+use zenoh::handlers::FifoChannel;
+
+use crate::{
+    scene::{child, Scene},
+    viewer::{Recording, Sinks},
+    TIMELINE,
+};
+
+/// When `P/tf` has been silent this long (simulated s), link poses come from FK of
+/// `P/joint_states` instead (a real arm, or a simulator without tf).
+const TF_SILENCE: f64 = 0.5;
+/// The logger's queue per namespace; beyond it Zenoh waits (no message is lost).
+const QUEUE: usize = 4096;
+
+/// What the logger shows and where it sends it.
+#[derive(Debug, Clone, Default)]
+pub struct LoggerConfig {
+    /// Where the recording goes.
+    pub sinks: Sinks,
+    /// The robot namespaces to show (a classroom: `lab/alice/arm_model`, …); empty: the
+    /// node's own.
+    pub namespaces: Vec<String>,
+}
+
+/// A running logger; [`Logger::finish`] completes the file before the process exits.
+#[derive(Clone)]
+pub struct Logger {
+    recording: Recording,
+}
+
+impl Logger {
+    /// Sends what is buffered and closes the .rrd file (viewers stay connected).
+    pub fn finish(&self) {
+        self.recording.finish();
+    }
+
+    /// The recording, for callers that log more.
+    pub fn recording(&self) -> &RecordingStream {
+        &self.recording.rec
+    }
+}
+
+/// Starts the logger for `robot` in `config.namespaces`, or the node's own namespace.
+pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Result<(Logger, Vec<tokio::task::JoinHandle<()>>), Error> {
+    let mut namespaces = Vec::new();
+    if config.namespaces.is_empty() {
+        namespaces.push(node.namespace().as_str().to_string());
+    }
+    for ns in &config.namespaces {
+        let ns = ns.trim_matches('/').to_string();
+        braco_msgs::validate_name(&ns).map_err(|e| Error::Config(format!("logger namespace `{ns}`: {e}")))?;
+        if !namespaces.contains(&ns) {
+            namespaces.push(ns);
+        }
+    }
+    let name = namespaces.join(", ");
+    let recording = Recording::open(&config.sinks, &name).map_err(|e| Error::Config(e.to_string()))?;
+    let rec = recording.rec.clone();
+    let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Config(e.to_string()))?);
+    let statics: Vec<Scene> = namespaces.iter().map(|ns| Scene::new(ns, robot.clone())).collect();
+    let layout = |rec: &RecordingStream| {
+        if let Err(e) = crate::blueprint::layout(&namespaces).send(rec, rerun::blueprint::BlueprintActivation::default()) {
+            tracing::warn!("logger: the layout could not be sent: {e}");
+        }
+    };
+    layout(&rec);
+    for s in &statics {
+        warn_on(s.log_static(&rec));
+    }
+
+    let mut tasks = Vec::new();
+    for ns in &namespaces {
+        let key = format!("{ns}/**");
+        let sub = node.session().declare_subscriber(key.clone()).with(FifoChannel::new(QUEUE)).await.map_err(|e| Error::zenoh(&key, e))?;
+        let mut state = Watched::new(ns, robot.clone(), chain.clone(), rec.clone(), node.clone());
+        tasks.push(tokio::spawn(async move {
+            while let Ok(sample) = sub.recv_async().await {
+                let key = sample.key_expr().as_str();
+                let Some(topic) = key.strip_prefix(state.prefix.as_str()) else { continue };
+                let encoding = sample.encoding().to_string();
+                if let Err(problem) = state.handle(topic, &sample.payload().to_bytes(), &encoding) {
+                    state.bad_input(key, &problem).await;
+                }
+            }
+        }));
+    }
+
+    // Viewers that come late or come back get the robot and the layout again.
+    let watch = recording.clone();
+    let names = namespaces.clone();
+    tasks.push(tokio::spawn(async move {
+        let mut tick = tokio::time::interval(Duration::from_secs(1));
+        loop {
+            tick.tick().await;
+            watch.poll();
+            if watch.take_reconnected() {
+                if let Err(e) = crate::blueprint::layout(&names).send(&watch.rec, rerun::blueprint::BlueprintActivation::default()) {
+                    tracing::warn!("logger: the layout could not be sent: {e}");
+                }
+                for s in &statics {
+                    warn_on(s.log_static(&watch.rec));
+                }
+            }
+        }
+    }));
+    Ok((Logger { recording }, tasks))
+}
+
+fn warn_on(r: rerun::RecordingStreamResult<()>) {
+    if let Err(e) = r {
+        tracing::warn!("logger: rerun refused a log call: {e}");
+    }
+}
+
+/// One namespace being watched.
+struct Watched {
+    /// `P/`.
+    prefix: String,
+    scene: Scene,
+    chain: Arc<Chain>,
+    rec: RecordingStream,
+    node: Node,
+    /// The latest stamp seen: the time of messages without one (goals).
+    now: f64,
+    /// The stamp of the latest `P/tf`.
+    last_tf: Option<f64>,
+    /// Bad messages per key, so that a flood is reported once in a while, not each time.
+    bad: HashMap<String, u64>,
+    /// Each movable joint's index in the robot's movable-joint order.
+    movable: HashMap<String, usize>,
+}
+
+impl Watched {
+    fn new(ns: &str, robot: Arc<Robot>, chain: Arc<Chain>, rec: RecordingStream, node: Node) -> Watched {
+        let movable = robot.movable_joint_names().into_iter().enumerate().map(|(i, n)| (n, i)).collect();
+        Watched {
+            prefix: format!("{ns}/"),
+            scene: Scene::new(ns, robot),
+            chain,
+            rec,
+            node,
+            now: 0.0,
+            last_tf: None,
+            bad: HashMap::new(),
+            movable,
+        }
+    }
+
+    fn at(&mut self, stamp: f64) {
+        if stamp.is_finite() {
+            self.now = stamp;
+        }
+        self.rec.set_duration_secs(TIMELINE, self.now);
+    }
+
+    fn path(&self, rest: &str) -> rerun::EntityPath {
+        child(self.scene.root(), rest)
+    }
+
+    fn scalar(&self, rest: &str, value: f64) {
+        if value.is_finite() {
+            warn_on(self.rec.log(self.path(rest), &rerun::Scalars::single(value)));
+        }
+    }
+
+    fn text(&self, level: &str, text: String) {
+        warn_on(self.rec.log(self.path("log"), &rerun::TextLog::new(text).with_level(TextLogLevel::from(level))));
+    }
+
+    /// Logs one message; `Err` says what was wrong with it.
+    fn handle(&mut self, topic: &str, payload: &[u8], encoding: &str) -> Result<(), String> {
+        fn decode<T: Message>(payload: &[u8], encoding: &str) -> Result<T, String> {
+            T::decode(payload, Some(encoding)).map_err(|e| e.to_string())
+        }
+        match topic {
+            "joint_states" => self.joint_states(&decode::<JointState>(payload, encoding)?),
+            "tf" => self.tf(&decode::<LinkPoses>(payload, encoding)?),
+            "rosout" => {
+                let m: Log = decode(payload, encoding)?;
+                self.at(if m.stamp > 0.0 { m.stamp } else { self.now });
+                let level = match m.level {
+                    LogLevel::Debug => TextLogLevel::DEBUG,
+                    LogLevel::Info => TextLogLevel::INFO,
+                    LogLevel::Warn => TextLogLevel::WARN,
+                    LogLevel::Error => TextLogLevel::ERROR,
+                };
+                self.text(level, format!("[{}] {}", m.node, m.msg));
+            }
+            "ik/goal" => {
+                let g: PoseGoal = decode(payload, encoding)?;
+                self.at(self.now);
+                let [x, y, z] = g.position;
+                warn_on(self.scene.log_goal(&self.rec, Point3::new(x, y, z), &format!("IK goal {}", g.id)));
+                self.text(TextLogLevel::INFO, format!("IK goal `{}`: position [{x:.3}, {y:.3}, {z:.3}] m{}", g.id, if g.cartesian { ", cartesian" } else { "" }));
+            }
+            "fk/goal" => {
+                let g: JointGoal = decode(payload, encoding)?;
+                self.at(self.now);
+                let q = braco_kinematics_nodes::chain_order(&self.chain, &g.name, &g.position);
+                let line = format!("FK goal `{}`: joints {:?}", g.id, g.position);
+                match q.ok().and_then(|q| self.chain.fk(&q).ok()) {
+                    Some(tip) => {
+                        let p = tip.translation.vector;
+                        warn_on(self.scene.log_goal(&self.rec, Point3::from(p), &format!("FK goal {}", g.id)));
+                        self.text(TextLogLevel::INFO, format!("{line} → tip at [{:.3}, {:.3}, {:.3}] m", p.x, p.y, p.z));
+                    }
+                    None => self.text(TextLogLevel::INFO, line),
+                }
+            }
+            "fk/result" | "ik/result" => {
+                let r: MotionResult = decode(payload, encoding)?;
+                self.at(r.stamp);
+                let what = if topic == "fk/result" { "FK" } else { "IK" };
+                let level = if r.status == MotionStatus::Succeeded { TextLogLevel::INFO } else { TextLogLevel::WARN };
+                let p = r.reached.position;
+                if r.status != MotionStatus::Rejected {
+                    warn_on(self.scene.log_reached(&self.rec, Point3::new(p.x, p.y, p.z), &format!("{what} {:?}", r.status).to_lowercase()));
+                }
+                self.text(level, format!("{what} result `{}`: {:?}, error {:.2e} m, {:.2} s: {}", r.id, r.status, r.position_error, r.time_to_settle, r.message));
+            }
+            // High-rate or duplicate topics: the picture is made from joint_states and tf.
+            "hardware/state" | "hardware/effort" | "clock" | "ee_pose" => {}
+            _ => {
+                if let Some(controller) = topic.strip_suffix("/state") {
+                    let s: JointControllerState = decode(payload, encoding)?;
+                    self.at(s.stamp);
+                    let _ = controller;
+                    self.scalar(&format!("joints/setpoint/{}", s.joint), s.set_point);
+                } else if let Some(controller) = topic.strip_suffix("/step_response") {
+                    let r: StepResponse = decode(payload, encoding)?;
+                    self.at(r.stamp);
+                    for (name, v) in [("rise_time", r.rise_time), ("overshoot", r.overshoot), ("settling_time", r.settling_time), ("steady_state_error", r.steady_state_error)] {
+                        self.scalar(&format!("step_response/{controller}/{name}"), v);
+                    }
+                    self.text(
+                        TextLogLevel::INFO,
+                        format!(
+                            "step response of {controller} ({}): {:.3} → {:.3}, rise {:.3} s, overshoot {:.1} %, settling {:.3} s, steady-state error {:.2e}{}",
+                            r.joint, r.from, r.to, r.rise_time, r.overshoot, r.settling_time, r.steady_state_error, if r.settled { "" } else { " (not settled)" }
+                        ),
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn joint_states(&mut self, m: &JointState) {
+        self.at(m.stamp);
+        for (i, name) in m.name.iter().enumerate() {
+            if let Some(v) = m.position.get(i) {
+                self.scalar(&format!("joints/position/{name}"), *v);
+            }
+            if let Some(v) = m.velocity.get(i) {
+                self.scalar(&format!("joints/velocity/{name}"), *v);
+            }
+            if let Some(v) = m.effort.get(i) {
+                self.scalar(&format!("joints/effort/{name}"), *v);
+            }
+        }
+        let tf_alive = self.last_tf.is_some_and(|t| (m.stamp - t).abs() < TF_SILENCE);
+        if !tf_alive {
+            let mut q = vec![f64::NAN; self.movable.len()];
+            for (name, v) in m.name.iter().zip(&m.position) {
+                if let Some(&i) = self.movable.get(name) {
+                    q[i] = *v;
+                }
+            }
+            if let Ok(poses) = braco_kinematics::link_poses(self.scene.robot(), &q) {
+                let poses: Vec<Option<Isometry3<f64>>> = poses.into_iter().map(Some).collect();
+                warn_on(self.scene.log_link_poses(&self.rec, self.now, &poses));
+            }
+        }
+    }
+
+    fn tf(&mut self, m: &LinkPoses) {
+        self.at(m.stamp);
+        self.last_tf = Some(m.stamp);
+        let (poses, unknown) = self.scene.poses_from_tf(m);
+        if !unknown.is_empty() && self.bad.insert(format!("tf:{}", unknown.join(",")), 1).is_none() {
+            self.text(TextLogLevel::WARN, format!("tf names links this robot does not have, or gives them bad poses: {}", unknown.join(", ")));
+        }
+        warn_on(self.scene.log_link_poses(&self.rec, self.now, &poses));
+    }
+
+    /// Reports a message that could not be used: the first one on each key, then every 100th.
+    async fn bad_input(&mut self, key: &str, problem: &str) {
+        let n = self.bad.entry(key.to_string()).or_insert(0);
+        *n += 1;
+        if *n == 1 || *n % 100 == 0 {
+            let count = *n;
+            tracing::warn!("logger: dropped a message on `{key}` ({count} so far): {problem}");
+            self.text(TextLogLevel::WARN, format!("dropped a message on `{key}` ({count} so far): {problem}"));
+            self.node.report_bad_input(key, &problem).await;
+        }
+    }
+}
