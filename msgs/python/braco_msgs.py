@@ -49,7 +49,7 @@ def struct_(name):
 
 
 LOG_LEVEL = enum("debug", "info", "warn", "error")
-MOTION_STATUS = enum("succeeded", "rejected", "timed_out", "preempted")
+MOTION_STATUS = enum("succeeded", "rejected", "timed_out", "preempted", "aborted")
 
 # Field name, type, default (for fields a JSON message may leave out). Order is wire order.
 SCHEMAS = {

@@ -74,6 +74,14 @@ pub mod topics {
     pub fn controller_step_response(controller: &str) -> Result<Topic<StepResponse>, NameError> {
         Topic::under(controller, "step_response")
     }
+    /// `<controller>/command` of a trajectory controller: the trajectory to follow.
+    pub fn trajectory_command(controller: &str) -> Result<Topic<JointTrajectory>, NameError> {
+        Topic::under(controller, "command")
+    }
+    /// `<controller>/result`: how a trajectory ended (ROS's follow_joint_trajectory result).
+    pub fn trajectory_result(controller: &str) -> Result<Topic<MotionResult>, NameError> {
+        Topic::under(controller, "result")
+    }
     /// `<controller>/state`: a controller's state.
     pub fn controller_state(controller: &str) -> Result<Topic<JointControllerState>, NameError> {
         Topic::under(controller, "state")

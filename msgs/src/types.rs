@@ -288,6 +288,8 @@ pub enum MotionStatus {
     TimedOut,
     /// Replaced by a newer goal before it finished.
     Preempted,
+    /// Stopped on the way: a joint left its path tolerance (a trajectory controller).
+    Aborted,
 }
 
 /// The result of an FK or IK goal.

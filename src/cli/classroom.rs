@@ -139,12 +139,14 @@ pub fn router_config(students: &[Student], listen: &str, passwords_file: &Path) 
         rule("estop-listen", &["declare_subscriber"], &["ingress"], &[format!("{LAB}/estop")]),
         rule("estop-hear", &["put"], &["egress"], &[format!("{LAB}/estop")]),
         rule("estop-send", &["put"], &["ingress"], &[format!("{LAB}/estop")]),
+        // A publisher only sends where it knows of subscribers: the teacher must hear of them.
+        rule("estop-subscribers", &["declare_subscriber"], &["egress"], &[format!("{LAB}/estop")]),
         rule("teacher-own", ALL, &["ingress", "egress"], &[format!("{LAB}/teacher/**"), format!("{LAB}/shared/**")]),
         rule("teacher-read-in", READ_IN, &["ingress"], &[format!("{LAB}/**")]),
         rule("teacher-read-out", READ_OUT, &["egress"], &[format!("{LAB}/**")]),
     ];
     let mut subjects = vec![json!({ "id": "teacher", "usernames": ["teacher"] })];
-    let mut policies = vec![json!({ "id": "teacher", "rules": ["shared-read-in", "shared-read-out", "estop-listen", "estop-hear", "estop-send", "teacher-own", "teacher-read-in", "teacher-read-out"], "subjects": ["teacher"] })];
+    let mut policies = vec![json!({ "id": "teacher", "rules": ["shared-read-in", "shared-read-out", "estop-listen", "estop-hear", "estop-send", "estop-subscribers", "teacher-own", "teacher-read-in", "teacher-read-out"], "subjects": ["teacher"] })];
     for s in students {
         let own = format!("own-{}", s.name);
         rules.push(rule(&own, ALL, &["ingress", "egress"], &[format!("{LAB}/{}/**", s.name)]));

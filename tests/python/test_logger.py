@@ -135,7 +135,7 @@ def test_link_transforms_match_the_published_tf(recording):
             continue
         at = [r for r in rows if r.get("sim_time") is not None and abs(r["sim_time"] - stamp) < 1e-6 and r.get("Transform3D:translation")]
         assert at, f"{entity}: no transform at sim_time {stamp}"
-        got = at[-1]["Transform3D:translation"]
+        got = at[-1]["Transform3D:translation"][0]
         want = relative(poses[parent], poses[link])
         assert all(abs(g - w) < 1e-5 for g, w in zip(got, want)), (entity, got, want)
         checked += 1

@@ -17,7 +17,39 @@ pub const CONTROLLER_TYPES: &[&str] = &[
     "effort_controllers/JointPositionController",
     "effort_controllers/JointVelocityController",
     "effort_controllers/JointEffortController",
+    "effort_controllers/JointTrajectoryController",
 ];
+
+/// The tolerances of a trajectory controller (ros_controllers' `constraints`); 0 means "not
+/// checked", as there.
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+pub struct Constraints {
+    /// s after the last point's time by which the goal must be met (0: no limit).
+    #[serde(default)]
+    pub goal_time: f64,
+    /// rad/s or m/s: a joint slower than this has stopped.
+    #[serde(default = "default_stopped_velocity")]
+    pub stopped_velocity_tolerance: f64,
+    /// Per joint: `{trajectory: rad, goal: rad}`.
+    #[serde(flatten)]
+    pub joints: BTreeMap<String, JointTolerance>,
+}
+
+fn default_stopped_velocity() -> f64 {
+    0.01
+}
+
+/// One joint's tolerances.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct JointTolerance {
+    /// rad or m: the largest error on the way; beyond it the trajectory is aborted.
+    #[serde(default)]
+    pub trajectory: f64,
+    /// rad or m: the largest error at the end.
+    #[serde(default)]
+    pub goal: f64,
+}
 
 /// One controller's entry.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -38,6 +70,24 @@ pub struct ControllerSpec {
     /// braco: add the static gravity load to the effort.
     #[serde(default)]
     pub gravity_compensation: bool,
+    /// The joints of a trajectory controller, in its order.
+    #[serde(default)]
+    pub joints: Option<Vec<String>>,
+    /// A trajectory controller's PID gains per joint.
+    #[serde(default)]
+    pub gains: Option<BTreeMap<String, Gains>>,
+    /// A trajectory controller's tolerances.
+    #[serde(default)]
+    pub constraints: Option<Constraints>,
+    /// Hz; accepted as ros_controllers do (braco publishes results, not a state stream).
+    #[serde(default)]
+    pub state_publish_rate: Option<f64>,
+    /// Hz; accepted as ros_controllers do.
+    #[serde(default)]
+    pub action_monitor_rate: Option<f64>,
+    /// s; accepted as ros_controllers do.
+    #[serde(default)]
+    pub stop_trajectory_duration: Option<f64>,
 }
 
 /// A controller YAML file: a namespace and its controllers.
@@ -113,6 +163,22 @@ impl ControllerConfig {
                     None => return Err(bad("no `publish_rate`: add `publish_rate: 50` (Hz)".into())),
                     Some(r) if !(r > 0.0 && r.is_finite()) => return Err(bad(format!("publish_rate {r} must be a positive number of Hz"))),
                     _ => {}
+                }
+            } else if spec.kind == "effort_controllers/JointTrajectoryController" {
+                let Some(joints) = spec.joints.as_ref().filter(|j| !j.is_empty()) else {
+                    return Err(bad("no `joints`: list the URDF joints it drives, e.g. `joints: [base_to_00, 00_to_01, 01_to_02]`".into()));
+                };
+                let gains = spec.gains.clone().unwrap_or_default();
+                if let Some(j) = joints.iter().find(|j| !gains.contains_key(*j)) {
+                    return Err(bad(format!("no gains for joint `{j}`: add `gains: {{{j}: {{p: 100.0, i: 0.01, d: 10.0}}}}`")));
+                }
+                if let Some(j) = gains.keys().find(|g| !joints.contains(g)) {
+                    return Err(bad(format!("gains for `{j}`, which is not in `joints`")));
+                }
+                if let Some(c) = &spec.constraints {
+                    if let Some(j) = c.joints.keys().find(|g| !joints.contains(g)) {
+                        return Err(bad(format!("constraints for `{j}`, which is not in `joints`")));
+                    }
                 }
             } else {
                 if spec.joint.is_none() {

@@ -7,15 +7,20 @@
 //!   state, get the efforts back.
 //! - [`node`]: the `controller_manager` node that runs it over Zenoh.
 //!
+//! - [`trajectory`]: the splines of ros_controllers' joint_trajectory_controller.
+//!
 //! Types: `joint_state_controller/JointStateController`,
 //! `effort_controllers/JointPositionController`, `effort_controllers/JointVelocityController`,
-//! `effort_controllers/JointEffortController`. Not yet: `position_controllers/*` (the simulator
-//! offers only an effort interface) and `effort_controllers/JointTrajectoryController`.
+//! `effort_controllers/JointEffortController`, `effort_controllers/JointTrajectoryController`
+//! (`joints`, `gains: {<joint>: {p, i, d}}`, `constraints: {goal_time,
+//! stopped_velocity_tolerance, <joint>: {trajectory, goal}}`). Not yet: `position_controllers/*`
+//! (the simulator offers only an effort interface).
 
 pub mod config;
 mod manager;
 pub mod node;
 pub mod pid;
 pub mod step_response;
+pub mod trajectory;
 
 pub use manager::{ControllerManager, Output};

@@ -1,6 +1,6 @@
 //! The controllers of one robot, as plain Rust.
 
-use braco_msgs::{JointControllerState, JointState};
+use braco_msgs::{JointControllerState, JointState, JointTrajectory, MotionResult, MotionStatus};
 use braco_robot::{JointKind, Robot};
 use nalgebra::Vector3;
 
@@ -8,7 +8,31 @@ use crate::{
     config::{ConfigError, ControllerConfig},
     pid::{Gains, Pid},
     step_response::StepRecorder,
+    trajectory::{Trajectory, Waypoint},
 };
+
+/// An `effort_controllers/JointTrajectoryController`: one PID per joint on the error to the
+/// trajectory's desired position, with the desired velocity's error as the derivative term.
+#[derive(Debug, Clone)]
+struct TrajectoryController {
+    name: String,
+    /// Indices in `joint_states` order.
+    joints: Vec<usize>,
+    names: Vec<String>,
+    pids: Vec<Pid>,
+    gravity: bool,
+    /// (trajectory, goal) per joint, rad or m; 0: not checked.
+    tolerances: Vec<(f64, f64)>,
+    goal_time: f64,
+    stopped_velocity: f64,
+    active: Option<Trajectory>,
+    /// The position held when no trajectory runs.
+    hold: Option<Vec<f64>>,
+    /// The desired state of the last update (where a new trajectory starts).
+    desired: Option<(Vec<f64>, Vec<f64>)>,
+    /// A trajectory received since the last update.
+    pending: Option<JointTrajectory>,
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Kind {
@@ -43,6 +67,8 @@ pub struct Output {
     pub states: Vec<(String, JointControllerState)>,
     /// Step-response reports that finished now.
     pub step_responses: Vec<braco_msgs::StepResponse>,
+    /// `(trajectory controller, result)` for trajectories that ended now.
+    pub trajectory_results: Vec<(String, MotionResult)>,
 }
 
 /// The controllers of one robot: feed it each hardware state, get the efforts.
@@ -58,6 +84,7 @@ pub struct ControllerManager {
     pending: Vec<braco_msgs::StepResponse>,
     gravity: Vector3<f64>,
     estop: bool,
+    trajectories: Vec<TrajectoryController>,
 }
 
 /// ros_controllers publish a controller's state every this many updates.
@@ -76,11 +103,39 @@ impl ControllerManager {
     pub fn new(robot: &Robot, config: &ControllerConfig, gravity: Vector3<f64>) -> Result<Self, ConfigError> {
         let joints = robot.movable_joint_names();
         let mut controllers = Vec::new();
+        let mut trajectories = Vec::new();
         let mut state_rate = None;
         for (name, spec) in &config.controllers {
             let kind = match spec.kind.as_str() {
                 "joint_state_controller/JointStateController" => {
                     state_rate = spec.publish_rate;
+                    continue;
+                }
+                "effort_controllers/JointTrajectoryController" => {
+                    let names = spec.joints.clone().unwrap_or_default();
+                    let gains = spec.gains.clone().unwrap_or_default();
+                    let constraints = spec.constraints.clone().unwrap_or_default();
+                    let mut idx = Vec::new();
+                    for j in &names {
+                        let i = joints.iter().position(|n| n == j).ok_or_else(|| {
+                            config.error(name, format!("joint `{j}` is not a movable joint of robot `{}`; its joints are: {}", robot.name, joints.join(", ")))
+                        })?;
+                        idx.push(i);
+                    }
+                    trajectories.push(TrajectoryController {
+                        name: name.clone(),
+                        joints: idx,
+                        pids: names.iter().map(|j| Pid::new(gains.get(j).copied().unwrap_or_default())).collect(),
+                        tolerances: names.iter().map(|j| constraints.joints.get(j).map_or((0.0, 0.0), |t| (t.trajectory, t.goal))).collect(),
+                        names,
+                        gravity: spec.gravity_compensation,
+                        goal_time: constraints.goal_time,
+                        stopped_velocity: constraints.stopped_velocity_tolerance,
+                        active: None,
+                        hold: None,
+                        desired: None,
+                        pending: None,
+                    });
                     continue;
                 }
                 "effort_controllers/JointPositionController" => Kind::Position,
@@ -106,7 +161,7 @@ impl ControllerManager {
                 step: None,
             });
         }
-        Ok(ControllerManager { robot: robot.clone(), joints, controllers, state_rate, last_state_pub: None, last_stamp: None, last_positions: vec![], last_efforts: vec![], pending: vec![], gravity, estop: false })
+        Ok(ControllerManager { robot: robot.clone(), joints, controllers, state_rate, last_state_pub: None, last_stamp: None, last_positions: vec![], last_efforts: vec![], pending: vec![], gravity, estop: false, trajectories })
     }
 
     /// Names of the controllers that take a `command`.
@@ -126,6 +181,35 @@ impl ControllerManager {
         Ok(())
     }
 
+    /// Names of the trajectory controllers (they take a `JointTrajectory` as `command`).
+    pub fn trajectory_controllers(&self) -> Vec<String> {
+        self.trajectories.iter().map(|c| c.name.clone()).collect()
+    }
+
+    /// Gives a trajectory controller a new trajectory, which starts at the next update (or at
+    /// `stamp`, if later) from the state the arm is asked to be in then, and replaces the one
+    /// running (its result: `preempted`). Joint names may come in any order; every joint of
+    /// the controller must be there.
+    pub fn set_trajectory(&mut self, controller: &str, trajectory: JointTrajectory) -> Result<(), String> {
+        let known = self.trajectory_controllers().join(", ");
+        let estop = self.estop;
+        let c = self.trajectories.iter_mut().find(|c| c.name == controller).ok_or_else(|| format!("no trajectory controller `{controller}`; there are: {known}"))?;
+        if estop {
+            return Err(format!("controller `{controller}`: the emergency stop is on; the trajectory is refused until it is released"));
+        }
+        if let Some(j) = trajectory.joint_names.iter().find(|j| !c.names.contains(j)) {
+            return Err(format!("controller `{controller}`: joint `{j}` is not one of its joints ({})", c.names.join(", ")));
+        }
+        if let Some(j) = c.names.iter().find(|j| !trajectory.joint_names.contains(j)) {
+            return Err(format!("controller `{controller}`: joint `{j}` is missing from joint_names"));
+        }
+        if trajectory.points.is_empty() {
+            return Err(format!("controller `{controller}`: the trajectory has no points"));
+        }
+        c.pending = Some(trajectory);
+        Ok(())
+    }
+
     /// The emergency stop. On: every position controller holds the position its joint has
     /// now (zero velocity, the PID keeps it there against gravity), every velocity controller
     /// commands zero velocity, every effort controller zero effort; commands are refused until
@@ -140,6 +224,11 @@ impl ControllerManager {
                 if let Some(old) = c.step.take() {
                     self.pending.push(old.report(false));
                 }
+            }
+            for c in &mut self.trajectories {
+                c.pending = None;
+                c.active = None;
+                c.hold = Some(c.joints.iter().map(|&j| self.last_positions.get(j).copied().unwrap_or(0.0)).collect());
             }
         }
         self.estop = on;
@@ -193,7 +282,7 @@ impl ControllerManager {
         if q.len() != n {
             return out;
         }
-        let gravity = if self.controllers.iter().any(|c| c.gravity) {
+        let gravity = if self.controllers.iter().any(|c| c.gravity) || self.trajectories.iter().any(|c| c.gravity) {
             braco_kinematics::gravity_torques(&self.robot, q, self.gravity).unwrap_or_else(|_| vec![0.0; n])
         } else {
             vec![0.0; n]
@@ -247,6 +336,15 @@ impl ControllerManager {
                 ));
             }
         }
+        for c in &mut self.trajectories {
+            let (efforts, result) = c.update(state, dt, &gravity);
+            for (k, &j) in c.joints.iter().enumerate() {
+                out.efforts[j] += efforts[k];
+            }
+            if let Some(r) = result {
+                out.trajectory_results.push((c.name.clone(), r));
+            }
+        }
         self.last_positions.clone_from(q);
         self.last_efforts.clone_from(&out.efforts);
         if let Some(rate) = self.state_rate {
@@ -257,5 +355,98 @@ impl ControllerManager {
             }
         }
         out
+    }
+}
+
+impl TrajectoryController {
+    fn result(&self, state: &JointState, status: MotionStatus, message: String) -> MotionResult {
+        MotionResult {
+            stamp: state.stamp,
+            status,
+            message,
+            name: self.names.clone(),
+            commanded: self.active.as_ref().map(|t| t.goal().to_vec()).unwrap_or_default(),
+            measured: self.joints.iter().map(|&j| state.position[j]).collect(),
+            ..Default::default()
+        }
+    }
+
+    /// One update: the efforts for this controller's joints, and a result if the
+    /// trajectory ended.
+    fn update(&mut self, state: &JointState, dt: f64, gravity: &[f64]) -> (Vec<f64>, Option<MotionResult>) {
+        let t = state.stamp;
+        let q: Vec<f64> = self.joints.iter().map(|&j| state.position[j]).collect();
+        let v: Vec<f64> = self.joints.iter().map(|&j| state.velocity.get(j).copied().unwrap_or(0.0)).collect();
+        let mut result = None;
+        if let Some(msg) = self.pending.take() {
+            let (p0, v0) = self.desired.clone().unwrap_or_else(|| (q.clone(), vec![0.0; q.len()]));
+            let start_time = if msg.stamp > t { msg.stamp } else { t };
+            let order: Vec<usize> = self.names.iter().map(|n| msg.joint_names.iter().position(|m| m == n).unwrap_or(0)).collect();
+            let pick = |v: &[f64]| -> Option<Vec<f64>> { (v.len() == msg.joint_names.len()).then(|| order.iter().map(|&i| v[i]).collect()) };
+            let points: Result<Vec<Waypoint>, String> = msg
+                .points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let position = pick(&p.positions).ok_or_else(|| format!("point {i} has {} positions for {} joints", p.positions.len(), msg.joint_names.len()))?;
+                    Ok(Waypoint { time: start_time + p.time_from_start, position, velocity: pick(&p.velocities), acceleration: pick(&p.accelerations) })
+                })
+                .collect();
+            let start = Waypoint { time: start_time, position: p0, velocity: Some(v0), acceleration: None };
+            match points.and_then(|pts| Trajectory::new(start, pts)) {
+                Ok(traj) => {
+                    if self.active.is_some() {
+                        result = Some(self.result(state, MotionStatus::Preempted, "replaced by a newer trajectory".into()));
+                    }
+                    self.active = Some(traj);
+                    self.hold = None;
+                }
+                Err(e) => result = Some(self.result(state, MotionStatus::Rejected, e)),
+            }
+        }
+        let (pos, vel) = match &self.active {
+            Some(traj) => {
+                let s = traj.sample(t);
+                (s.position, s.velocity)
+            }
+            None => (self.hold.get_or_insert_with(|| q.clone()).clone(), vec![0.0; q.len()]),
+        };
+        let mut efforts = Vec::with_capacity(q.len());
+        for k in 0..q.len() {
+            let e = self.pids[k].update_with_rate(pos[k] - q[k], vel[k] - v[k], dt);
+            efforts.push(e + if self.gravity { gravity[self.joints[k]] } else { 0.0 });
+        }
+        if let Some(traj) = &self.active {
+            let end = traj.end_time();
+            let errors: Vec<f64> = (0..q.len()).map(|k| (pos[k] - q[k]).abs()).collect();
+            if t < end {
+                if let Some(k) = (0..q.len()).find(|&k| self.tolerances[k].0 > 0.0 && errors[k] > self.tolerances[k].0) {
+                    let msg = format!("joint `{}` is {:.4} from its path, beyond its trajectory tolerance {}; holding where it is", self.names[k], errors[k], self.tolerances[k].0);
+                    result = Some(self.result(state, MotionStatus::Aborted, msg));
+                    self.hold = Some(q.clone());
+                    self.active = None;
+                }
+            } else {
+                let goal = traj.goal();
+                let within = (0..q.len()).all(|k| self.tolerances[k].1 == 0.0 || (goal[k] - q[k]).abs() <= self.tolerances[k].1);
+                let stopped = v.iter().all(|x| x.abs() <= self.stopped_velocity);
+                if within && stopped {
+                    result = Some(self.result(state, MotionStatus::Succeeded, format!("reached within tolerance {:.3} s after the last point's time", t - end)));
+                    self.hold = Some(goal.to_vec());
+                    self.active = None;
+                } else if self.goal_time > 0.0 && t > end + self.goal_time {
+                    let worst = (0..q.len()).max_by(|&a, &b| (goal[a] - q[a]).abs().total_cmp(&(goal[b] - q[b]).abs())).unwrap_or(0);
+                    let msg = format!("not at the goal {} s after the last point's time (goal_time): joint `{}` is {:.4} away", self.goal_time, self.names[worst], (goal[worst] - q[worst]).abs());
+                    result = Some(self.result(state, MotionStatus::TimedOut, msg));
+                    self.hold = Some(goal.to_vec());
+                    self.active = None;
+                }
+            }
+        }
+        self.desired = Some(match &self.active {
+            Some(_) => (pos, vel),
+            None => (self.hold.clone().unwrap_or(q), vec![0.0; self.joints.len()]),
+        });
+        (efforts, result)
     }
 }

@@ -9,6 +9,8 @@
 //! - parameters `<controller>/pid/p`, `…/i`, `…/d` change the gains live;
 //! - publishes `P/<controller>/step_response` for every new position command, once the joint
 //!   settles (rise time, overshoot, settling time, steady-state error);
+//! - a trajectory controller subscribes `P/<controller>/command` (JointTrajectory) and
+//!   publishes how each ended on `P/<controller>/result` (MotionResult);
 //! - obeys the emergency stop [`estop_key`] (Bool, `true` stops, `false` releases): see
 //!   [`ControllerManager::set_estop`].
 
@@ -57,6 +59,21 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
         let p = |leaf: &str, v: f64, what: &str| node.declare_param(&format!("{name}/pid/{leaf}"), v, what, in_range(-1e9, 1e9));
         gains.push((name.clone(), [p("p", g.p, "proportional gain")?, p("i", g.i, "integral gain")?, p("d", g.d, "derivative gain")?]));
     }
+    let (ttx, mut trajectories) = mpsc::channel::<(String, braco_msgs::JointTrajectory)>(64);
+    let mut result_pubs = Vec::new();
+    for name in manager.trajectory_controllers() {
+        let mut sub = node.subscriber(&topics::trajectory_command(&name)?, Queue::Fifo(16)).await?;
+        let tx = ttx.clone();
+        let n = name.clone();
+        tasks.push(tokio::spawn(async move {
+            while let Ok(t) = sub.recv().await {
+                if tx.send((n.clone(), t)).await.is_err() {
+                    return;
+                }
+            }
+        }));
+        result_pubs.push((name.clone(), node.publisher(&topics::trajectory_result(&name)?).await?));
+    }
     // The emergency stop, outside the node's namespace: a plain subscription to one key.
     let (estop_tx, estop_rx) = tokio::sync::watch::channel(false);
     let key = estop_key(node.namespace());
@@ -87,6 +104,15 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
                     node.report_bad_input(&node.namespace().key(&format!("{name}/command")), &e).await;
                 }
             }
+            while let Ok((name, t)) = trajectories.try_recv() {
+                if let Err(e) = manager.set_trajectory(&name, t) {
+                    node.report_bad_input(&node.namespace().key(&format!("{name}/command")), &e).await;
+                    if let Some((_, p)) = result_pubs.iter().find(|(n, _)| *n == name) {
+                        let r = braco_msgs::MotionResult { stamp: state.stamp, status: braco_msgs::MotionStatus::Rejected, message: e, ..Default::default() };
+                        let _ = p.put(&r).await;
+                    }
+                }
+            }
             for (name, [p, i, d]) in &gains {
                 if let Some(mut g) = manager.gains(name) {
                     let (np, ni, nd) = (p.get(), i.get(), d.get());
@@ -106,6 +132,11 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
             }
             for r in out.step_responses {
                 if let Some((_, p)) = step_pubs.iter().find(|(n, _)| *n == r.controller) {
+                    let _ = p.put(&r).await;
+                }
+            }
+            for (name, r) in out.trajectory_results {
+                if let Some((_, p)) = result_pubs.iter().find(|(n, _)| *n == name) {
                     let _ = p.put(&r).await;
                 }
             }

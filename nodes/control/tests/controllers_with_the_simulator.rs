@@ -162,3 +162,91 @@ fn the_emergency_stop_holds_every_joint_where_it_is_and_refuses_commands_until_r
     let s = run(&mut sim, &mut cm, 5.0);
     assert!(s.position[1].abs() < 2e-3, "{:?}", s.position);
 }
+
+const TRAJECTORY: &str = "arm_model:
+  joint_state_controller:
+    type: joint_state_controller/JointStateController
+    publish_rate: 50
+  arm_controller:
+    type: effort_controllers/JointTrajectoryController
+    joints: [base_to_00, 00_to_01, 01_to_02]
+    gravity_compensation: true
+    gains:
+      base_to_00: {p: 3000.0, i: 0.0, d: 700.0}
+      00_to_01: {p: 3000.0, i: 0.0, d: 700.0}
+      01_to_02: {p: 3000.0, i: 0.0, d: 700.0}
+    constraints:
+      goal_time: 2.0
+      stopped_velocity_tolerance: 0.01
+      base_to_00: {trajectory: 0.1, goal: 0.002}
+      00_to_01: {trajectory: 0.1, goal: 0.002}
+      01_to_02: {trajectory: 0.1, goal: 0.002}
+";
+
+fn point(positions: &[f64], velocities: &[f64], t: f64) -> braco_msgs::JointTrajectoryPoint {
+    braco_msgs::JointTrajectoryPoint { positions: positions.to_vec(), velocities: velocities.to_vec(), time_from_start: t, ..Default::default() }
+}
+
+/// Runs until a trajectory result comes (or `seconds`); the results and the largest error to
+/// the reference spline seen on the way.
+fn follow(sim: &mut Sim, cm: &mut ControllerManager, seconds: f64) -> Vec<braco_msgs::MotionResult> {
+    let mut results = Vec::new();
+    while sim.time() < seconds && results.is_empty() {
+        let out = cm.update(&state(sim));
+        results.extend(out.trajectory_results.into_iter().map(|(_, r)| r));
+        sim.set_all_efforts(&out.efforts).unwrap();
+        sim.step();
+    }
+    results
+}
+
+#[test]
+fn a_trajectory_controller_follows_a_cubic_trajectory_through_its_points_and_reports_success() {
+    let (mut sim, mut cm) = arm(TRAJECTORY, &[0.0, 0.3, 0.6]);
+    run(&mut sim, &mut cm, 0.1);
+    let t = braco_msgs::JointTrajectory {
+        stamp: 0.0,
+        // Any order: the controller maps the names.
+        joint_names: vec!["01_to_02".into(), "base_to_00".into(), "00_to_01".into()],
+        points: vec![point(&[0.8, 0.4, 0.6], &[0.2, 0.3, 0.2], 1.5), point(&[0.2, 0.8, 0.9], &[0.0, 0.0, 0.0], 3.0)],
+    };
+    cm.set_trajectory("arm_controller", t).unwrap();
+    // Half way to the first point the shoulder is between its start and the point.
+    let early = follow(&mut sim, &mut cm, 0.1 + 0.75);
+    assert!(early.is_empty(), "{early:?}");
+    let mid = state(&sim);
+    assert!(mid.position[1] > 0.32 && mid.position[1] < 0.6, "{:?}", mid.position);
+    let results = follow(&mut sim, &mut cm, 8.0);
+    assert_eq!(results.len(), 1, "{results:?}");
+    let r = &results[0];
+    assert_eq!(r.status, braco_msgs::MotionStatus::Succeeded, "{}", r.message);
+    // Reached after the last point's time (3 s after it started at 0.1 s), within goal_time.
+    assert!(r.stamp >= 3.1 && r.stamp < 5.1, "{}", r.stamp);
+    for (q, goal) in state(&sim).position.iter().zip([0.8, 0.9, 0.2]) {
+        assert!((q - goal).abs() < 2e-3, "{:?}", state(&sim).position);
+    }
+}
+
+#[test]
+fn a_trajectory_the_arm_cannot_follow_is_aborted_by_its_path_tolerance() {
+    let (mut sim, mut cm) = arm(TRAJECTORY, &[0.0, 0.3, 0.6]);
+    run(&mut sim, &mut cm, 0.1);
+    // Half a turn of the base in 50 ms: far beyond what 3000 N·m/rad can follow.
+    let t = braco_msgs::JointTrajectory { stamp: 0.0, joint_names: vec!["base_to_00".into(), "00_to_01".into(), "01_to_02".into()], points: vec![point(&[3.0, 0.3, 0.6], &[], 0.05)] };
+    cm.set_trajectory("arm_controller", t).unwrap();
+    let results = follow(&mut sim, &mut cm, 3.0);
+    assert_eq!(results[0].status, braco_msgs::MotionStatus::Aborted, "{:?}", results);
+    assert!(results[0].message.contains("`base_to_00`") && results[0].message.contains("trajectory tolerance"), "{}", results[0].message);
+}
+
+#[test]
+fn a_bad_trajectory_is_refused_with_the_reason() {
+    let (_, mut cm) = arm(TRAJECTORY, &[0.0, 0.3, 0.6]);
+    let missing = braco_msgs::JointTrajectory { stamp: 0.0, joint_names: vec!["base_to_00".into()], points: vec![point(&[0.1], &[], 1.0)] };
+    assert!(cm.set_trajectory("arm_controller", missing).unwrap_err().contains("joint `00_to_01` is missing"));
+    let wrong = braco_msgs::JointTrajectory { stamp: 0.0, joint_names: vec!["elbow".into()], points: vec![] };
+    assert!(cm.set_trajectory("arm_controller", wrong).unwrap_err().contains("joint `elbow` is not one of its joints"));
+    let bad_yaml = TRAJECTORY.replace("      01_to_02: {p: 3000.0, i: 0.0, d: 700.0}\n", "");
+    let e = ControllerConfig::from_str(&bad_yaml, "t.yaml").unwrap_err().to_string();
+    assert!(e.contains("t.yaml:5: controller `arm_controller`: no gains for joint `01_to_02`"), "{e}");
+}

@@ -84,10 +84,10 @@ impl Recording {
         if !sinks.spawn && sinks.connect.is_none() && sinks.save.is_none() {
             return Err(ViewerError::NoSink);
         }
+        // No batcher setting here: rerun picks it from the sinks (small batches for a viewer,
+        // 200 ms batches when there is a file, which keeps it ~10× smaller).
         let rec = RecordingStreamBuilder::new(crate::APPLICATION_ID)
             .recording_name(name)
-            // Live plots: small batches, sent often.
-            .batcher_config(ChunkBatcherConfig::LOW_LATENCY)
             .buffered()
             .map_err(|e| ViewerError::Rerun(e.to_string()))?;
         let mut out: Vec<Box<dyn LogSink>> = Vec::new();
