@@ -144,6 +144,7 @@ pub async fn record(args: RecordArgs) -> anyhow::Result<()> {
 pub async fn replay(args: ReplayArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.rate > 0.0 && args.rate.is_finite(), "--rate must be positive");
     let bytes = std::fs::read(&args.file).with_context(|| format!("cannot read {}", args.file.display()))?;
+    anyhow::ensure!(bytes.starts_with(mcap::MAGIC), "{} is not an MCAP file (it does not start with MCAP's magic bytes); `braco record` writes them", args.file.display());
     let recorded_ns = recorded_namespace(&bytes);
     let only = match &args.only {
         Some(k) => Some(zenoh::key_expr::KeyExpr::try_from(k.as_str()).map_err(|e| anyhow::anyhow!("--only `{k}`: {e}"))?),

@@ -197,3 +197,33 @@ def test_the_viewer_opens_with_the_braco_layout(recording):
                 for v in rb.column(col).to_pylist():
                     names.update(v if isinstance(v, list) else [v])
     assert "arm" in names and "joint positions and setpoints (rad, m)" in names, names
+
+
+def test_a_viewer_that_is_not_there_yet_gets_the_robot_and_the_plots_once_it_comes():
+    """`--connect rerun+http://…` with no viewer: the demo goes on, says so, and retries; a
+    viewer started later (here rerun's own headless receiver, saving what it gets) receives
+    the robot's meshes and the live plots."""
+    zport, vport = free_port(), free_port()
+    tmp = pathlib.Path(tempfile.mkdtemp())
+    url = f"rerun+http://127.0.0.1:{vport}/proxy"
+    demo = subprocess.Popen([BRACO, "launch", "--connect", url, "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast"],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    viewer = None
+    try:
+        time.sleep(4.0)
+        assert demo.poll() is None, "the demo stopped without a viewer"
+        env = {**os.environ, "HOME": str(tmp)}  # the rerun CLI writes analytics under $HOME
+        viewer = subprocess.Popen([sys.executable, "-m", "rerun", "--port", str(vport), "--save", str(tmp / "late.rrd")],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+        time.sleep(5.0)
+    finally:
+        demo.send_signal(signal.SIGINT)
+        out, _ = demo.communicate(timeout=30)
+        if viewer:
+            time.sleep(1.0)
+            viewer.send_signal(signal.SIGINT)
+            viewer.wait(timeout=20)
+    assert "no rerun viewer at" in out and "connected to the viewer" in out, out
+    rrd = read_rrd(tmp / "late.rrd")
+    assert any(any("Mesh3D:vertex_positions" in r for r in rows) for e, rows in rrd.items()), sorted(rrd)
+    assert rrd.get(f"/{NS}/joints/position/00_to_01"), sorted(rrd)

@@ -250,3 +250,48 @@ fn a_bad_trajectory_is_refused_with_the_reason() {
     let e = ControllerConfig::from_str(&bad_yaml, "t.yaml").unwrap_err().to_string();
     assert!(e.contains("t.yaml:5: controller `arm_controller`: no gains for joint `01_to_02`"), "{e}");
 }
+
+/// A 0.2 rad step of every joint at once, from `q0`, for a built-in arm and its controller
+/// file; the time every joint is within 1 mrad for good.
+fn step_every_joint(robot: &str, yaml: &str, q0: &[f64]) -> (Option<f64>, Vec<f64>, Vec<f64>) {
+    let robot = Robot::builtin(robot).unwrap();
+    let mut cm = ControllerManager::new(&robot, &ControllerConfig::from_str(yaml, "test.yaml").unwrap(), g()).unwrap();
+    let q0 = q0.to_vec();
+    let mut sim = Sim::with_positions(&robot, SimConfig::default(), &q0).unwrap();
+    let targets: Vec<f64> = q0.iter().map(|q| q + 0.2).collect();
+    for (k, t) in targets.iter().enumerate() {
+        cm.set_command(&format!("joint{}_position_controller", k + 1), *t).unwrap();
+    }
+    let mut settled = None;
+    while sim.time() < 5.0 {
+        let s = state(&sim);
+        let within = s.position.iter().zip(&targets).all(|(q, t)| (q - t).abs() < 1e-3);
+        match (within, settled) {
+            (true, None) => settled = Some(s.stamp),
+            (false, Some(_)) => settled = None,
+            _ => {}
+        }
+        let out = cm.update(&s);
+        sim.set_all_efforts(&out.efforts).unwrap();
+        sim.step();
+    }
+    (settled, state(&sim).position, targets)
+}
+
+#[test]
+fn every_joint_of_the_ur5_settles_a_step_within_a_milliradian_in_a_second() {
+    // The UR5's home pose, upright: at all zeros the arm lies along the ground.
+    let home = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0];
+    let (t, q, targets) = step_every_joint("ur5", include_str!("../../../config/ur5_control.yaml"), &home);
+    eprintln!("ur5 settled at {t:?} s");
+    assert!(t.is_some_and(|t| t < 1.0), "ur5: settled at {t:?}; final {q:?}, targets {targets:?}");
+}
+
+#[test]
+fn every_joint_of_the_panda_settles_a_step_within_a_milliradian_in_a_second() {
+    let robot = Robot::builtin("panda").unwrap();
+    let mid = braco_kinematics::Chain::new(&robot, None).unwrap().mid_limits();
+    let (t, q, targets) = step_every_joint("panda", include_str!("../../../config/panda_control.yaml"), &mid);
+    eprintln!("panda settled at {t:?} s");
+    assert!(t.is_some_and(|t| t < 1.0), "panda: settled at {t:?}; final {q:?}, targets {targets:?}");
+}

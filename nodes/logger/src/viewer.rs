@@ -159,6 +159,9 @@ pub struct ViewerSink {
     said_missing: AtomicBool,
 }
 
+/// How long a connection may take before the logger says the viewer is not there.
+const NOT_THERE_AFTER: Duration = Duration::from_secs(2);
+
 /// Seconds between two attempts to start a missing viewer program.
 const RESPAWN_INTERVAL: Duration = Duration::from_secs(10);
 
@@ -185,7 +188,13 @@ impl ViewerSink {
     /// a disconnection.
     fn poll(&self) {
         let mut inner = self.inner.lock();
-        let alive = inner.as_ref().is_some_and(|s| !matches!(s.status(), GrpcSinkConnectionState::Disconnected(_)));
+        let status = inner.as_ref().map(|s| s.status());
+        if let Some(GrpcSinkConnectionState::Connecting { started }) = status {
+            if started.elapsed() > NOT_THERE_AFTER && !self.said_missing.swap(true, Ordering::AcqRel) {
+                tracing::warn!("logger: no rerun viewer at {} yet; going on, and connecting as soon as one listens ({INSTALL_HINT})", self.url);
+            }
+        }
+        let alive = status.is_some_and(|s| !matches!(s, GrpcSinkConnectionState::Disconnected(_)));
         if alive {
             return;
         }
@@ -235,6 +244,7 @@ impl LogSink for ViewerSink {
             return;
         }
         if !self.connected.swap(true, Ordering::AcqRel) {
+            self.said_missing.store(false, Ordering::Release);
             tracing::info!("logger: connected to the viewer at {}", self.url);
             for m in self.preamble.lock().iter() {
                 sink.send(m.clone());
