@@ -12,15 +12,25 @@ use super::ConnectArgs;
 /// The built-in demo launch file.
 const DEMO: &str = include_str!("../../config/demo.launch.yaml");
 
-/// The nodes braco can run.
-/// The demo's controllers (config/demo_control.yaml).
-const DEMO_CONTROL: &str = include_str!("../../config/demo_control.yaml");
+/// The built-in controller files, by the built-in robot they are tuned for.
+const BUILTIN_CONTROL: &[(&str, &str, &str)] = &[
+    ("arm_model", "config/demo_control.yaml", include_str!("../../config/demo_control.yaml")),
+    ("ur5", "config/ur5_control.yaml", include_str!("../../config/ur5_control.yaml")),
+    ("panda", "config/panda_control.yaml", include_str!("../../config/panda_control.yaml")),
+];
+
+/// The built-in controllers for a robot (by its URDF name), or arm_model's demo ones.
+fn builtin_controllers(robot: &str) -> anyhow::Result<braco_control::config::ControllerConfig> {
+    let (_, file, text) = BUILTIN_CONTROL.iter().find(|(r, _, _)| *r == robot).unwrap_or(&BUILTIN_CONTROL[0]);
+    Ok(braco_control::config::ControllerConfig::from_str(text, &format!("{file} (built in)"))?)
+}
 
 /// The controller manager's parameters in a launch file.
 #[derive(Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 struct ControlParams {
-    /// A ROS controller YAML file (relative to the launch file); default: the demo's.
+    /// A ROS controller YAML file (relative to the launch file); default: the built-in one
+    /// for the robot (config/demo_control.yaml, ur5_control.yaml, panda_control.yaml).
     #[serde(default)]
     controllers: Option<PathBuf>,
 }
@@ -209,7 +219,7 @@ async fn start(
     let mut keep = Vec::new();
     let mut loggers = Vec::new();
     // The controllers in use, so that the kinematics node can command them.
-    let mut controllers = braco_control::config::ControllerConfig::from_str(DEMO_CONTROL, "config/demo_control.yaml (built in)")?;
+    let mut controllers = builtin_controllers(&robot.name)?;
     for (name, kind, params) in nodes {
         let node = Node::new(&session, &ns, name, NodeOptions { format }).await?;
         match kind.as_str() {
@@ -245,7 +255,7 @@ async fn start(
                         let path = if path.is_relative() { base.join(path) } else { path.clone() };
                         braco_control::config::ControllerConfig::from_file(&path)?
                     }
-                    None => braco_control::config::ControllerConfig::from_str(DEMO_CONTROL, "config/demo_control.yaml (built in)")?,
+                    None => builtin_controllers(&robot.name)?,
                 };
                 if config.namespace != ns.as_str().rsplit('/').next().unwrap_or("") {
                     println!("  note: the controller file's namespace `{}` differs from the node's namespace `{ns}`; using `{ns}`", config.namespace);

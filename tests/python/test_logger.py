@@ -227,3 +227,21 @@ def test_a_viewer_that_is_not_there_yet_gets_the_robot_and_the_plots_once_it_com
     rrd = read_rrd(tmp / "late.rrd")
     assert any(any("Mesh3D:vertex_positions" in r for r in rows) for e, rows in rrd.items()), sorted(rrd)
     assert rrd.get(f"/{NS}/joints/position/00_to_01"), sorted(rrd)
+
+
+def test_spawn_without_the_viewer_installed_says_how_to_install_it_and_the_arm_runs_on():
+    zport = free_port()
+    env = {**os.environ, "PATH": "/nonexistent"}  # no `rerun` program to start
+    demo = subprocess.Popen([BRACO, "launch", "--spawn", "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast"],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    try:
+        time.sleep(2.0)
+        seen = Recorder(f"tcp/127.0.0.1:{zport}")
+        time.sleep(1.5)
+        seen.close()
+        assert len(seen.joint_states) > 20, "the arm did not run without a viewer"
+    finally:
+        demo.send_signal(signal.SIGINT)
+        out, _ = demo.communicate(timeout=30)
+    assert demo.returncode == 0, out
+    assert "cannot start the rerun viewer" in out and "pip install rerun-sdk==0.36.3" in out, out

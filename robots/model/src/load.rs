@@ -129,7 +129,10 @@ impl Robot {
                 Ok::<_, ()>(Shape {
                     origin: pose(origin),
                     geometry,
-                    color: material.and_then(|m| m.color.as_ref()).map(|c| c.rgba.0),
+                    // An inline colour, else the robot-level <material name> it refers to.
+                    color: material.and_then(|m| {
+                        m.color.as_ref().or_else(|| parsed.materials.iter().find(|g| g.name == m.name).and_then(|g| g.color.as_ref()))
+                    }).map(|c| c.rgba.0),
                 })
             };
             let i = &l.inertial.inertia;
