@@ -125,8 +125,9 @@ struct SimParams {
 pub struct LaunchArgs {
     /// A launch file (YAML); none runs the built-in demo (config/demo.launch.yaml).
     pub file: Option<PathBuf>,
-    /// Prefix every key, e.g. `lab/alice` (a classroom).
-    #[arg(long, env = "BRACO_PREFIX")]
+    /// Prefix every key of every node, e.g. `lab/alice` (a classroom): the robot's keys
+    /// become `lab/alice/arm_model/…`. `--namespace` is the same flag.
+    #[arg(long, env = "BRACO_PREFIX", visible_alias = "namespace")]
     pub prefix: Option<String>,
     /// Publish JSON instead of postcard (for scripts without the codec module).
     #[arg(long)]

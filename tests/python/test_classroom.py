@@ -85,6 +85,9 @@ class Lab:
         cmd = in_host(host, sys.executable, str(EXAMPLES / name), *map(str, args), "--config", str(self.configs / f"{user}.json5"))
         return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
 
+    def braco(self, host, *args):
+        return subprocess.run(in_host(host, BRACO, *args), capture_output=True, text=True, timeout=60)
+
     def joints(self, host, user, namespace):
         """One joint_states message of `namespace`, seen with `user`'s credentials."""
         r = self.script(host, user, "watch_joints.py", "--namespace", namespace, "--count", "1", "--json", timeout=30)
@@ -101,7 +104,7 @@ def lab():
     if os.geteuid() != 0 or shutil.which("ip") is None:
         pytest.fail("the classroom tests need root and iproute2 (`ip netns`); CI runs as root")
     configs = pathlib.Path(tempfile.mkdtemp())
-    (configs / "roster.txt").write_text("# lab 3\nalice\nbob\n")
+    (configs / "roster.txt").write_text("# robotics lab 3, Tuesday\nalice\nbob\ncarol,her-own-password\n")
     r = subprocess.run([BRACO, "classroom", "init", "--roster", str(configs / "roster.txt"), "--out", str(configs),
                         "--router-host", HOSTS["router"]], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
@@ -153,12 +156,13 @@ def test_a_wrong_password_and_a_stranger_are_refused_at_once(lab):
 
 
 def test_the_teachers_estop_holds_every_arm_and_release_lets_them_move(lab):
-    r = lab.script("router", "teacher", "publish_json.py", "--key", "lab/estop", "--value", "true")
+    r = lab.braco("router", "topic", "pub", "lab/estop", "true", "--type", "Bool", "--config", str(lab.configs / "teacher.json5"))
     assert r.returncode == 0, r.stderr
     time.sleep(0.5)
     r = lab.script("alice", "alice", "move_joints.py", 0.1, 0.2, 0.3, "--namespace", "lab/alice/arm_model", "--timeout", "8")
     assert r.returncode != 0, "alice's arm moved during the emergency stop"
-    lab.script("router", "teacher", "publish_json.py", "--key", "lab/estop", "--value", "false")
+    r = lab.braco("router", "topic", "pub", "lab/estop", "false", "--type", "Bool", "--config", str(lab.configs / "teacher.json5"))
+    assert r.returncode == 0, r.stderr
     time.sleep(0.5)
     r = lab.script("alice", "alice", "move_joints.py", 0.1, 0.2, 0.3, "--namespace", "lab/alice/arm_model")
     assert r.returncode == 0, r.stdout + r.stderr

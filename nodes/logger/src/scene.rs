@@ -176,26 +176,19 @@ impl Scene {
         Ok(())
     }
 
-    /// A marker at a goal position (root frame, m) with a label.
+    /// A marker at a goal position (root frame, m) with a label: green, at `P/ee/goal`.
     pub fn log_goal(&self, rec: &RecordingStream, position: Point3<f64>, label: &str) -> RecordingStreamResult<()> {
-        rec.log(
-            child(&self.root, "ee/goal"),
-            &rerun::Points3D::new([[position.x as f32, position.y as f32, position.z as f32]])
-                .with_radii([0.02])
-                .with_colors([rerun::Color::from_rgb(40, 200, 80)])
-                .with_labels([label.to_string()]),
-        )
+        self.log_marker(rec, "ee/goal", position, 0.02, rerun::Color::from_rgb(40, 200, 80), label)
     }
 
-    /// A marker where a motion ended.
+    /// A marker where a motion ended: blue, at `P/ee/reached`.
     pub fn log_reached(&self, rec: &RecordingStream, position: Point3<f64>, label: &str) -> RecordingStreamResult<()> {
-        rec.log(
-            child(&self.root, "ee/reached"),
-            &rerun::Points3D::new([[position.x as f32, position.y as f32, position.z as f32]])
-                .with_radii([0.015])
-                .with_colors([rerun::Color::from_rgb(60, 120, 255)])
-                .with_labels([label.to_string()]),
-        )
+        self.log_marker(rec, "ee/reached", position, 0.015, rerun::Color::from_rgb(60, 120, 255), label)
+    }
+
+    fn log_marker(&self, rec: &RecordingStream, entity: &str, p: Point3<f64>, radius: f32, color: rerun::Color, label: &str) -> RecordingStreamResult<()> {
+        let point = [p.x as f32, p.y as f32, p.z as f32];
+        rec.log(child(&self.root, entity), &rerun::Points3D::new([point]).with_radii([radius]).with_colors([color]).with_labels([label.to_string()]))
     }
 }
 
