@@ -1,5 +1,6 @@
-//! Controllers and simulator in closed loop over real Zenoh, in lockstep: the demo's gains
-//! settle every joint of arm_model, and the paper's own gains sag under gravity.
+//! Controllers and simulator in closed loop over real Zenoh, in lockstep: the built-in
+//! controller files settle every joint of every built-in arm, and the paper's own gains sag
+//! under gravity.
 
 mod common;
 
@@ -15,20 +16,25 @@ use common::*;
 /// Runs sim + controllers in lockstep from `initial`, commands `targets`, and returns the
 /// hardware states of the first `seconds` of simulated time.
 async fn run(ns: &str, yaml: &str, initial: [f64; 3], targets: [f64; 3], seconds: f64) -> Vec<JointState> {
+    run_arm("arm_model", ns, yaml, &initial, &targets, seconds).await
+}
+
+/// [`run`] for any built-in arm: one position controller per joint, `joint<k>_position_controller`.
+async fn run_arm(robot: &str, ns: &str, yaml: &str, initial: &[f64], targets: &[f64], seconds: f64) -> Vec<JointState> {
     let session = listening_session(free_port()).await;
-    let robot = Arc::new(Robot::builtin("arm_model").unwrap());
+    let robot = Arc::new(Robot::builtin(robot).unwrap());
     let config = ControllerConfig::from_str(yaml, "test.yaml").unwrap();
     let user = node(&session, ns, "user").await;
     let mut states = user.subscriber(&topics::HARDWARE_STATE, Queue::Fifo(100_000)).await.unwrap();
     let cm = braco_control::node::spawn(node(&session, ns, "controller_manager").await, robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await.unwrap();
     let mut commands = Vec::new();
-    for k in 1..=3 {
+    for k in 1..=targets.len() {
         commands.push(user.publisher(&topics::controller_command(&format!("joint{k}_position_controller")).unwrap()).await.unwrap());
     }
     // Commands go out before the simulator starts, so they count from t = 0.
     tokio::time::sleep(Duration::from_millis(300)).await;
     for (p, t) in commands.iter().zip(targets) {
-        p.put(&Float64 { data: t }).await.unwrap();
+        p.put(&Float64 { data: *t }).await.unwrap();
     }
     tokio::time::sleep(Duration::from_millis(300)).await;
     let sim_config = SimNodeConfig { mode: Mode::Lockstep, initial: initial.to_vec(), ..Default::default() };
@@ -50,7 +56,7 @@ async fn run(ns: &str, yaml: &str, initial: [f64; 3], targets: [f64; 3], seconds
     out
 }
 
-fn settle_time(states: &[JointState], targets: [f64; 3], tol: f64) -> Option<f64> {
+fn settle_time(states: &[JointState], targets: &[f64], tol: f64) -> Option<f64> {
     let last_out = states.iter().rposition(|s| s.position.iter().zip(targets).any(|(q, t)| (q - t).abs() > tol))?;
     states.get(last_out + 1).map(|s| s.stamp)
 }
@@ -61,9 +67,28 @@ async fn the_demo_gains_settle_every_joint_within_a_milliradian_in_two_seconds()
     let targets = [0.4, 0.6, 0.2];
     let states = run("demo/arm_model", yaml, [0.0, 0.3, 0.6], targets, 3.0).await;
     let last = states.last().unwrap();
-    let t = settle_time(&states, targets, 1e-3);
+    let t = settle_time(&states, &targets, 1e-3);
     eprintln!("settled at {t:?} s; final {:?}", last.position);
     assert!(t.is_some_and(|t| t < 2.0), "did not settle within 1 mrad in 2 s: {t:?}, final {:?}", last.position);
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn every_joint_of_the_ur5_and_the_panda_settles_a_step_in_lockstep_over_zenoh() {
+    // The UR5 from its upright home pose (at all zeros it lies along the ground), the Panda
+    // from the middle of its limits; every joint steps 0.2 rad at once.
+    let ur5_home = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0];
+    let panda = Robot::builtin("panda").unwrap();
+    let panda_mid = braco_kinematics::Chain::new(&panda, None).unwrap().mid_limits();
+    for (robot, yaml, q0) in [
+        ("ur5", include_str!("../config/ur5_control.yaml"), ur5_home.to_vec()),
+        ("panda", include_str!("../config/panda_control.yaml"), panda_mid),
+    ] {
+        let targets: Vec<f64> = q0.iter().map(|q| q + 0.2).collect();
+        let states = run_arm(robot, &format!("steps/{robot}"), yaml, &q0, &targets, 1.5).await;
+        let t = settle_time(&states, &targets, 1e-3);
+        eprintln!("{robot}: settled within 1 mrad at {t:?} s");
+        assert!(t.is_some_and(|t| t < 1.0), "{robot}: did not settle within 1 mrad in 1 s: {t:?}, final {:?}", states.last().map(|s| &s.position));
+    }
 }
 
 #[tokio::test(flavor = "multi_thread")]
