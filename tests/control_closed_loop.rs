@@ -139,3 +139,17 @@ async fn gains_change_live_and_a_nan_command_is_reported() {
     sim.abort();
     cm.abort();
 }
+
+#[tokio::test(flavor = "multi_thread")]
+async fn position_controllers_move_the_arm_through_the_simulators_position_interface_in_lockstep() {
+    let yaml = "arm_model:
+  joint1_position_controller: {type: position_controllers/JointPositionController, joint: base_to_00}
+  joint2_position_controller: {type: position_controllers/JointPositionController, joint: 00_to_01}
+  joint3_position_controller: {type: position_controllers/JointPositionController, joint: 01_to_02}
+";
+    let targets = [0.4, 0.6, 0.2];
+    let states = run("position/arm_model", yaml, [0.0, 0.3, 0.6], targets, 2.0).await;
+    let t = settle_time(&states, &targets, 1e-3);
+    eprintln!("position interface: settled at {t:?} s");
+    assert!(t.is_some_and(|t| t < 1.0), "did not settle within 1 mrad in 1 s: {t:?}, final {:?}", states.last().map(|s| &s.position));
+}

@@ -69,6 +69,12 @@ SCHEMAS = {
         ("name", seq(STR), None),
         ("effort", seq(F64), None),
     ],
+    "JointPositions": [
+        ("stamp", F64, 0.0),
+        ("step", U64, 0),
+        ("name", seq(STR), None),
+        ("position", seq(F64), None),
+    ],
     "JointControllerState": [
         ("stamp", F64, None),
         ("joint", STR, None),

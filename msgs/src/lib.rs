@@ -49,6 +49,8 @@ pub mod topics {
     pub const HARDWARE_STATE: Topic<JointState> = Topic::fixed("hardware/state");
     /// Efforts to apply (controllers → simulator).
     pub const HARDWARE_EFFORT: Topic<JointEfforts> = Topic::fixed("hardware/effort");
+    /// Positions to hold (position controllers → simulator).
+    pub const HARDWARE_POSITION: Topic<JointPositions> = Topic::fixed("hardware/position");
     /// Every link's pose in the world frame.
     pub const TF: Topic<LinkPoses> = Topic::fixed("tf");
     /// Simulated time.

@@ -25,6 +25,7 @@ macro_rules! dispatch {
             "UInt64" => { type $t = UInt64; $body }
             "JointState" => { type $t = JointState; $body }
             "JointEfforts" => { type $t = JointEfforts; $body }
+            "JointPositions" => { type $t = JointPositions; $body }
             "JointControllerState" => { type $t = JointControllerState; $body }
             "Point" => { type $t = Point; $body }
             "Quaternion" => { type $t = Quaternion; $body }

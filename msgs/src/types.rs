@@ -78,6 +78,24 @@ pub struct JointEfforts {
     pub effort: Vec<f64>,
 }
 
+/// Positions to hold joints at (controllers → simulator): the position interface, what
+/// `position_controllers/*` write. The simulator's drive servo holds each named joint there
+/// (within the URDF effort limit) and ignores its effort until the next reset.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct JointPositions {
+    /// s, simulated time of the state these positions answer.
+    #[serde(default)]
+    pub stamp: f64,
+    /// Physics step these positions answer; 0 when free-running.
+    #[serde(default)]
+    pub step: u64,
+    /// Joint names, as in the URDF.
+    pub name: Vec<String>,
+    /// rad (revolute) or m (prismatic).
+    pub position: Vec<f64>,
+}
+
 /// `control_msgs/JointControllerState`: what a PID joint controller is doing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -410,6 +428,7 @@ message!(
     UInt64,
     JointState,
     JointEfforts,
+    JointPositions,
     JointControllerState,
     Point,
     Quaternion,

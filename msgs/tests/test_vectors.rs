@@ -54,6 +54,7 @@ fn vectors() -> Vec<Value> {
         }),
         vector(&JointState::default()),
         vector(&JointEfforts { stamp: 0.001, step: 300, name: vec!["j".into()], effort: vec![12.5] }),
+        vector(&JointPositions { stamp: 0.002, step: 301, name: vec!["j".into(), "k".into()], position: vec![0.25, -1.5] }),
         vector(&JointControllerState {
             stamp: 2.0,
             joint: "base_to_00".into(),

@@ -18,6 +18,7 @@ pub const CONTROLLER_TYPES: &[&str] = &[
     "effort_controllers/JointVelocityController",
     "effort_controllers/JointEffortController",
     "effort_controllers/JointTrajectoryController",
+    "position_controllers/JointPositionController",
 ];
 
 /// The tolerances of a trajectory controller (ros_controllers' `constraints`); 0 means "not
@@ -184,7 +185,8 @@ impl ControllerConfig {
                 if spec.joint.is_none() {
                     return Err(bad("no `joint`: name the URDF joint it drives".into()));
                 }
-                if spec.kind != "effort_controllers/JointEffortController" && spec.pid.is_none() {
+                let needs_pid = !matches!(spec.kind.as_str(), "effort_controllers/JointEffortController" | "position_controllers/JointPositionController");
+                if needs_pid && spec.pid.is_none() {
                     return Err(bad("no `pid`: add `pid: {p: 100.0, i: 0.01, d: 10.0}`".into()));
                 }
             }

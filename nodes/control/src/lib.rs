@@ -13,8 +13,9 @@
 //! `effort_controllers/JointPositionController`, `effort_controllers/JointVelocityController`,
 //! `effort_controllers/JointEffortController`, `effort_controllers/JointTrajectoryController`
 //! (`joints`, `gains: {<joint>: {p, i, d}}`, `constraints: {goal_time,
-//! stopped_velocity_tolerance, <joint>: {trajectory, goal}}`). Not yet: `position_controllers/*`
-//! (the simulator offers only an effort interface).
+//! stopped_velocity_tolerance, <joint>: {trajectory, goal}}`), and
+//! `position_controllers/JointPositionController` (the command goes to the joint's position
+//! interface, `P/hardware/position`, where the simulator's drive servo holds it).
 
 pub mod config;
 mod manager;

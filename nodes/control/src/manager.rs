@@ -39,6 +39,9 @@ enum Kind {
     Position,
     Velocity,
     Effort,
+    /// position_controllers/JointPositionController: the command goes to the joint's
+    /// position interface as it is (the simulator's drive servo holds it there).
+    PositionInterface,
 }
 
 #[derive(Debug, Clone)]
@@ -69,6 +72,9 @@ pub struct Output {
     pub step_responses: Vec<braco_msgs::StepResponse>,
     /// `(trajectory controller, result)` for trajectories that ended now.
     pub trajectory_results: Vec<(String, MotionResult)>,
+    /// Positions for the position interface (`position_controllers/*`), `joint_states` order
+    /// indices; empty when no such controller runs.
+    pub positions: Vec<(usize, f64)>,
 }
 
 /// The controllers of one robot: feed it each hardware state, get the efforts.
@@ -140,6 +146,7 @@ impl ControllerManager {
                 }
                 "effort_controllers/JointPositionController" => Kind::Position,
                 "effort_controllers/JointVelocityController" => Kind::Velocity,
+                "position_controllers/JointPositionController" => Kind::PositionInterface,
                 _ => Kind::Effort,
             };
             let joint_name = spec.joint.clone().unwrap_or_default();
@@ -181,6 +188,11 @@ impl ControllerManager {
         Ok(())
     }
 
+    /// Whether a controller writes to the position interface (`position_controllers/*`).
+    pub fn uses_position_interface(&self) -> bool {
+        self.controllers.iter().any(|c| c.kind == Kind::PositionInterface)
+    }
+
     /// Names of the trajectory controllers (they take a `JointTrajectory` as `command`).
     pub fn trajectory_controllers(&self) -> Vec<String> {
         self.trajectories.iter().map(|c| c.name.clone()).collect()
@@ -218,7 +230,7 @@ impl ControllerManager {
         if on && !self.estop {
             for c in &mut self.controllers {
                 c.command = match c.kind {
-                    Kind::Position => self.last_positions.get(c.joint).copied(),
+                    Kind::Position | Kind::PositionInterface => self.last_positions.get(c.joint).copied(),
                     Kind::Velocity | Kind::Effort => Some(0.0),
                 };
                 if let Some(old) = c.step.take() {
@@ -252,9 +264,10 @@ impl ControllerManager {
         if !value.is_finite() {
             return Err(format!("controller `{controller}`: the command {value} is not a finite number"));
         }
-        let v = if c.kind == Kind::Position && !c.continuous { value.clamp(c.lower, c.upper) } else { value };
+        let positional = matches!(c.kind, Kind::Position | Kind::PositionInterface);
+        let v = if positional && !c.continuous { value.clamp(c.lower, c.upper) } else { value };
         c.command = Some(v);
-        if c.kind == Kind::Position {
+        if positional {
             if let Some(old) = c.step.take() {
                 self.pending.push(old.report(false));
             }
@@ -291,7 +304,7 @@ impl ControllerManager {
             let (pos, vel) = (q[c.joint], v.get(c.joint).copied().unwrap_or(0.0));
             // A position controller starts by holding where the joint is.
             let command = *c.command.get_or_insert(match c.kind {
-                Kind::Position => pos,
+                Kind::Position | Kind::PositionInterface => pos,
                 _ => 0.0,
             });
             let (set_point, process, error, effort) = match c.kind {
@@ -304,8 +317,12 @@ impl ControllerManager {
                     (command, vel, error, c.pid.update(error, dt))
                 }
                 Kind::Effort => (command, 0.0, 0.0, command),
+                Kind::PositionInterface => {
+                    out.positions.push((c.joint, command));
+                    (command, pos, command - pos, 0.0)
+                }
             };
-            let effort = effort + if c.gravity { gravity[c.joint] } else { 0.0 };
+            let effort = effort + if c.gravity && c.kind != Kind::PositionInterface { gravity[c.joint] } else { 0.0 };
             if let Some(rec) = &mut c.step {
                 if let Some(report) = rec.push(state.stamp, pos) {
                     out.step_responses.push(report);

@@ -1,7 +1,8 @@
 //! The `controller_manager` node: [`ControllerManager`] over Zenoh.
 //!
 //! - subscribes `P/hardware/state`; answers each with `P/hardware/effort` (same stamp, so the
-//!   simulator's lockstep counts it);
+//!   simulator's lockstep counts it), and with `P/hardware/position` first when a
+//!   `position_controllers/JointPositionController` runs;
 //! - publishes `P/joint_states` at the joint_state_controller's `publish_rate`, and
 //!   `P/<controller>/state` every 10 updates;
 //! - subscribes `P/<controller>/command` (Float64; a bare JSON number works); a NaN or a
@@ -36,6 +37,11 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
     let mut manager = ControllerManager::new(&robot, &config, gravity.into()).map_err(|e| Error::Config(e.to_string()))?;
     let mut states = node.subscriber(&topics::HARDWARE_STATE, Queue::Fifo(1024)).await?;
     let efforts = node.publisher(&topics::HARDWARE_EFFORT).await?;
+    // Only when a position_controllers/* controller runs.
+    let positions = match manager.uses_position_interface() {
+        true => Some(node.publisher(&topics::HARDWARE_POSITION).await?),
+        false => None,
+    };
     let joint_states = node.publisher(&topics::JOINT_STATES).await?;
     let (tx, mut commands) = mpsc::channel::<(String, f64)>(1024);
     let mut tasks = Vec::new();
@@ -123,6 +129,11 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
                 }
             }
             let out = manager.update(&state);
+            // Positions first: the simulator (in lockstep) steps once the efforts are in.
+            if let (Some(p), false) = (&positions, out.positions.is_empty()) {
+                let (name, position) = out.positions.iter().map(|(j, v)| (state.name.get(*j).cloned().unwrap_or_default(), *v)).unzip();
+                let _ = p.put(&braco_msgs::JointPositions { stamp: state.stamp, step: 0, name, position }).await;
+            }
             let msg = JointEfforts { stamp: state.stamp, step: 0, name: state.name.clone(), effort: out.efforts };
             if let Err(e) = efforts.put(&msg).await {
                 tracing::warn!("hardware/effort: {e}");

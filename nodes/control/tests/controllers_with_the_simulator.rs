@@ -295,3 +295,47 @@ fn every_joint_of_the_panda_settles_a_step_within_a_milliradian_in_a_second() {
     eprintln!("panda settled at {t:?} s");
     assert!(t.is_some_and(|t| t < 1.0), "panda: settled at {t:?}; final {q:?}, targets {targets:?}");
 }
+
+const POSITION_INTERFACE: &str = "arm_model:
+  joint1_position_controller:
+    type: position_controllers/JointPositionController
+    joint: base_to_00
+  joint2_position_controller:
+    type: position_controllers/JointPositionController
+    joint: 00_to_01
+  joint3_position_controller:
+    type: position_controllers/JointPositionController
+    joint: 01_to_02
+";
+
+/// Runs the closed loop with the position interface: the manager's positions go to the
+/// simulator's drive servos.
+fn run_positions(sim: &mut Sim, cm: &mut ControllerManager, seconds: f64) -> JointState {
+    while sim.time() < seconds - 1e-12 {
+        let out = cm.update(&state(sim));
+        let names = sim.joint_names();
+        let (n, p): (Vec<String>, Vec<f64>) = out.positions.iter().map(|(j, v)| (names[*j].clone(), *v)).unzip();
+        sim.set_positions(&n, &p).unwrap();
+        sim.set_all_efforts(&out.efforts).unwrap();
+        sim.step();
+    }
+    state(sim)
+}
+
+#[test]
+fn position_controllers_hold_the_arm_and_move_it_through_the_position_interface() {
+    let (mut sim, mut cm) = arm(POSITION_INTERFACE, &[0.0, 0.3, 0.6]);
+    // Without a command each joint holds where it started, against gravity.
+    let s = run_positions(&mut sim, &mut cm, 1.0);
+    for (q, start) in s.position.iter().zip([0.0, 0.3, 0.6]) {
+        assert!((q - start).abs() < 1e-3, "{:?}", s.position);
+    }
+    for (k, t) in [0.4, 0.6, 0.2].iter().enumerate() {
+        cm.set_command(&format!("joint{}_position_controller", k + 1), *t).unwrap();
+    }
+    let s = run_positions(&mut sim, &mut cm, 3.0);
+    for (q, t) in s.position.iter().zip([0.4, 0.6, 0.2]) {
+        assert!((q - t).abs() < 1e-3, "{:?}", s.position);
+    }
+    assert!(s.velocity.iter().all(|v| v.abs() < 1e-3), "{:?}", s.velocity);
+}

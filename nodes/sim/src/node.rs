@@ -2,6 +2,8 @@
 //!
 //! - subscribes `P/hardware/effort` ([`JointEfforts`]); bad names or values are reported
 //!   on `rosout` and dropped, the simulation goes on;
+//! - subscribes `P/hardware/position` (`JointPositions`, the position interface): each named
+//!   joint is held there by its drive servo until the next reset (see [`Sim::set_positions`]);
 //! - publishes `P/hardware/state` every step, `P/clock` every step, `P/tf` at `tf_rate`;
 //! - services `P/sim/reset` ([`JointGoal`]: positions, or none for the initial ones),
 //!   `P/sim/pause` ([`Bool`]), `P/sim/step` ([`UInt64`] steps; works while paused), each
@@ -86,6 +88,7 @@ enum Request {
 pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Result<tokio::task::JoinHandle<()>, Error> {
     let sim = Sim::with_positions(&robot, config.physics.clone(), &config.initial).map_err(|e| Error::Config(e.to_string()))?;
     let mut efforts = node.subscriber(&topics::HARDWARE_EFFORT, Queue::Fifo(1024)).await?;
+    let mut positions = node.subscriber(&topics::HARDWARE_POSITION, Queue::Fifo(1024)).await?;
     let state_pub = node.publisher(&topics::HARDWARE_STATE).await?;
     let clock_pub = node.publisher(&topics::CLOCK).await?;
     let tf_pub = node.publisher(&topics::TF).await?;
@@ -184,6 +187,18 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                     }
                 }
             }
+            // Positions before efforts: a controller sends them first for the same step.
+            loop {
+                match positions.try_recv().await {
+                    Ok(Some(p)) => {
+                        if let Err(err) = sim.set_positions(&p.name, &p.position) {
+                            node.report_bad_input(&node.namespace().key(topics::HARDWARE_POSITION.name()), &err).await;
+                        }
+                    }
+                    Ok(None) => break,
+                    Err(_) => return,
+                }
+            }
             loop {
                 match efforts.try_recv().await {
                     Ok(Some(e)) => apply(&node, &mut sim, &e, &mut ready).await,
@@ -215,7 +230,18 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                         // Wait for efforts (or a request) without spinning. A controller that
                         // joined late missed the state it must answer: say it again.
                         tokio::select! {
-                            e = efforts.recv() => match e { Ok(e) => apply(&node, &mut sim, &e, &mut ready).await, Err(_) => return },
+                            e = efforts.recv() => match e {
+                                Ok(e) => {
+                                    // Positions for this step came before these efforts.
+                                    while let Ok(Some(p)) = positions.try_recv().await {
+                                        if let Err(err) = sim.set_positions(&p.name, &p.position) {
+                                            node.report_bad_input(&node.namespace().key(topics::HARDWARE_POSITION.name()), &err).await;
+                                        }
+                                    }
+                                    apply(&node, &mut sim, &e, &mut ready).await
+                                }
+                                Err(_) => return,
+                            },
                             r = rx.recv() => match r { Some(r) => { let _ = tx_requeue(&tx, r).await; } None => return },
                             _ = tokio::time::sleep(Duration::from_millis(200)) => out!(&sim),
                         }

@@ -111,6 +111,8 @@ pub struct Sim {
     links: Vec<(String, RigidBodyHandle)>,
     index: HashMap<String, usize>,
     command: Vec<f64>,
+    /// Position targets of the joints driven through their position interface.
+    position_target: Vec<Option<f64>>,
     applied: Vec<f64>,
     /// The multibodies the joints belong to (one for a tree on a fixed root).
     multibodies: Vec<MultibodyIndex>,
@@ -262,6 +264,7 @@ impl Sim {
             ccd: CCDSolver::new(),
             index: joints.iter().enumerate().map(|(i, j)| (j.name.clone(), i)).collect(),
             command: vec![0.0; joints.len()],
+            position_target: vec![None; joints.len()],
             applied: vec![0.0; joints.len()],
             joints,
             links: robot.links.iter().zip(&handles).map(|(l, h)| (l.name.clone(), *h)).collect(),
@@ -352,6 +355,61 @@ impl Sim {
         Ok(())
     }
 
+    /// Drives the named joints through their position interface from the next step on: the
+    /// joint's drive servo (rapier's force-based joint motor, solved with the joint) holds it
+    /// at the position, with at most the URDF effort; its effort command is ignored until
+    /// [`Sim::release_positions`]. Positions are clamped to the URDF limits. Nothing changes if
+    /// any name or value is refused.
+    pub fn set_positions(&mut self, names: &[String], positions: &[f64]) -> Result<(), SimError> {
+        if names.len() != positions.len() {
+            return Err(SimError::LengthMismatch { names: names.len(), values: positions.len() });
+        }
+        let mut idx = Vec::with_capacity(names.len());
+        for (n, v) in names.iter().zip(positions) {
+            let i = *self.index.get(n).ok_or_else(|| SimError::UnknownJoint { joint: n.clone(), robot: self.robot_name.clone(), known: self.joint_names().join(", ") })?;
+            if !v.is_finite() {
+                return Err(SimError::NotFinite { joint: n.clone(), value: *v });
+            }
+            idx.push(i);
+        }
+        for (i, v) in idx.into_iter().zip(positions) {
+            let j = &self.joints[i];
+            let target = if j.lower.is_finite() && j.upper.is_finite() { v.clamp(j.lower, j.upper) } else { *v };
+            self.position_target[i] = Some(target);
+            // Full effort at 1 mrad (or 1 mm) of error; critically damped or more.
+            let stiffness = if j.effort_limit.is_finite() { (j.effort_limit / 1e-3).clamp(1e3, 1e7) } else { 1e6 };
+            let (axis, max_force, handle) = (if j.prismatic { JointAxis::LinX } else { JointAxis::AngX }, j.effort_limit.min(1e12), j.handle);
+            if let Some((mb, link)) = self.multibody_joints.get_mut(handle) {
+                if let Some(l) = mb.link_mut(link) {
+                    l.joint.data.set_motor_model(axis, MotorModel::ForceBased);
+                    l.joint.data.set_motor_position(axis, target, stiffness, 0.02 * stiffness);
+                    l.joint.data.set_motor_max_force(axis, max_force);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Returns every joint to its effort interface (the drive servos let go).
+    pub fn release_positions(&mut self) {
+        for (i, j) in self.joints.iter().enumerate() {
+            if self.position_target[i].take().is_some() {
+                let axis = if j.prismatic { JointAxis::LinX } else { JointAxis::AngX };
+                if let Some((mb, link)) = self.multibody_joints.get_mut(j.handle) {
+                    if let Some(l) = mb.link_mut(link) {
+                        l.joint.data.set_motor(axis, 0.0, 0.0, 0.0, 0.0);
+                        l.joint.data.set_motor_max_force(axis, 0.0);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The position target of each joint driven through its position interface.
+    pub fn position_targets(&self) -> &[Option<f64>] {
+        &self.position_target
+    }
+
     /// Sets every joint's effort, in `joint_states` order.
     pub fn set_all_efforts(&mut self, efforts: &[f64]) -> Result<(), SimError> {
         let names = self.joint_names();
@@ -402,6 +460,11 @@ impl Sim {
         for k in 0..self.joints.len() {
             let (q, v) = (self.coord(&self.joints[k]), self.rate(&self.joints[k]));
             let j = &self.joints[k];
+            if self.position_target[k].is_some() {
+                // The drive servo (a joint motor) does the work; no effort command.
+                self.applied[k] = 0.0;
+                continue;
+            }
             let mut tau = self.command[k].clamp(-j.effort_limit, j.effort_limit);
             // ros_control's soft-limit semantics: no push further past a limit, and none in
             // the direction of motion above the velocity limit.
