@@ -188,16 +188,8 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                 }
             }
             // Positions before efforts: a controller sends them first for the same step.
-            loop {
-                match positions.try_recv().await {
-                    Ok(Some(p)) => {
-                        if let Err(err) = sim.set_positions(&p.name, &p.position) {
-                            node.report_bad_input(&node.namespace().key(topics::HARDWARE_POSITION.name()), &err).await;
-                        }
-                    }
-                    Ok(None) => break,
-                    Err(_) => return,
-                }
+            if apply_positions(&node, &mut sim, &mut positions).await.is_err() {
+                return;
             }
             loop {
                 match efforts.try_recv().await {
@@ -233,10 +225,8 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                             e = efforts.recv() => match e {
                                 Ok(e) => {
                                     // Positions for this step came before these efforts.
-                                    while let Ok(Some(p)) = positions.try_recv().await {
-                                        if let Err(err) = sim.set_positions(&p.name, &p.position) {
-                                            node.report_bad_input(&node.namespace().key(topics::HARDWARE_POSITION.name()), &err).await;
-                                        }
+                                    if apply_positions(&node, &mut sim, &mut positions).await.is_err() {
+                                        return;
                                     }
                                     apply(&node, &mut sim, &e, &mut ready).await
                                 }
@@ -271,6 +261,17 @@ async fn ask(tx: &mpsc::Sender<Request>, make: impl FnOnce(oneshot::Sender<Resul
     let (s, r) = oneshot::channel();
     tx.send(make(s)).await.map_err(|_| "the simulator stopped".to_string())?;
     r.await.map_err(|_| "the simulator stopped".to_string())?
+}
+
+/// Applies every waiting position command; bad ones are reported and dropped. `Err` when
+/// the subscription is gone.
+async fn apply_positions(node: &Node, sim: &mut Sim, positions: &mut braco_runtime::Subscriber<braco_msgs::JointPositions>) -> Result<(), ()> {
+    while let Some(p) = positions.try_recv().await.map_err(|_| ())? {
+        if let Err(err) = sim.set_positions(&p.name, &p.position) {
+            node.report_bad_input(&node.namespace().key(topics::HARDWARE_POSITION.name()), &err).await;
+        }
+    }
+    Ok(())
 }
 
 async fn apply(node: &Node, sim: &mut Sim, e: &JointEfforts, ready: &mut [bool]) {

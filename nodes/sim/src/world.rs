@@ -335,20 +335,29 @@ impl Sim {
         self.joints.iter().map(|j| j.name.clone()).collect()
     }
 
+    /// Each named joint's index, checking that the names are the robot's, the values finite,
+    /// and that there is one value per name.
+    fn joint_indices(&self, names: &[String], values: &[f64]) -> Result<Vec<usize>, SimError> {
+        if names.len() != values.len() {
+            return Err(SimError::LengthMismatch { names: names.len(), values: values.len() });
+        }
+        names
+            .iter()
+            .zip(values)
+            .map(|(n, v)| {
+                let i = *self.index.get(n).ok_or_else(|| SimError::UnknownJoint { joint: n.clone(), robot: self.robot_name.clone(), known: self.joint_names().join(", ") })?;
+                if !v.is_finite() {
+                    return Err(SimError::NotFinite { joint: n.clone(), value: *v });
+                }
+                Ok(i)
+            })
+            .collect()
+    }
+
     /// Sets the efforts to apply from the next step on (N·m or N), by joint name. Joints not
     /// named keep their effort. Nothing changes if any name or value is refused.
     pub fn set_efforts(&mut self, names: &[String], efforts: &[f64]) -> Result<(), SimError> {
-        if names.len() != efforts.len() {
-            return Err(SimError::LengthMismatch { names: names.len(), values: efforts.len() });
-        }
-        let mut idx = Vec::with_capacity(names.len());
-        for (n, v) in names.iter().zip(efforts) {
-            let i = *self.index.get(n).ok_or_else(|| SimError::UnknownJoint { joint: n.clone(), robot: self.robot_name.clone(), known: self.joint_names().join(", ") })?;
-            if !v.is_finite() {
-                return Err(SimError::NotFinite { joint: n.clone(), value: *v });
-            }
-            idx.push(i);
-        }
+        let idx = self.joint_indices(names, efforts)?;
         for (i, v) in idx.into_iter().zip(efforts) {
             self.command[i] = *v;
         }
@@ -361,17 +370,7 @@ impl Sim {
     /// [`Sim::release_positions`]. Positions are clamped to the URDF limits. Nothing changes if
     /// any name or value is refused.
     pub fn set_positions(&mut self, names: &[String], positions: &[f64]) -> Result<(), SimError> {
-        if names.len() != positions.len() {
-            return Err(SimError::LengthMismatch { names: names.len(), values: positions.len() });
-        }
-        let mut idx = Vec::with_capacity(names.len());
-        for (n, v) in names.iter().zip(positions) {
-            let i = *self.index.get(n).ok_or_else(|| SimError::UnknownJoint { joint: n.clone(), robot: self.robot_name.clone(), known: self.joint_names().join(", ") })?;
-            if !v.is_finite() {
-                return Err(SimError::NotFinite { joint: n.clone(), value: *v });
-            }
-            idx.push(i);
-        }
+        let idx = self.joint_indices(names, positions)?;
         for (i, v) in idx.into_iter().zip(positions) {
             let j = &self.joints[i];
             let target = if j.lower.is_finite() && j.upper.is_finite() { v.clamp(j.lower, j.upper) } else { *v };
