@@ -23,6 +23,8 @@ use crate::{
 /// When `P/tf` has been silent this long (simulated s), link poses come from FK of
 /// `P/joint_states` instead (a real arm, or a simulator without tf).
 const TF_SILENCE: f64 = 0.5;
+/// High-rate or duplicate topics, not decoded: the picture is made from joint_states and tf.
+const IGNORED: &[&str] = &["hardware/state", "hardware/effort", "hardware/position", "clock", "ee_pose"];
 /// The logger's queue per namespace; beyond it Zenoh waits (no message is lost).
 const QUEUE: usize = 4096;
 
@@ -91,6 +93,9 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
             while let Ok(sample) = sub.recv_async().await {
                 let key = sample.key_expr().as_str();
                 let Some(topic) = key.strip_prefix(state.prefix.as_str()) else { continue };
+                if IGNORED.contains(&topic) {
+                    continue;
+                }
                 let encoding = sample.encoding().to_string();
                 if let Err(problem) = state.handle(topic, &sample.payload().to_bytes(), &encoding) {
                     state.bad_input(key, &problem).await;
@@ -232,8 +237,7 @@ impl Watched {
                 }
                 self.text(level, format!("{what} result `{}`: {:?}, error {:.2e} m, {:.2} s: {}", r.id, r.status, r.position_error, r.time_to_settle, r.message));
             }
-            // High-rate or duplicate topics: the picture is made from joint_states and tf.
-            "hardware/state" | "hardware/effort" | "clock" | "ee_pose" => {}
+            _ if IGNORED.contains(&topic) => {}
             _ => {
                 if let Some(controller) = topic.strip_suffix("/state") {
                     let s: JointControllerState = decode(payload, encoding)?;
