@@ -1,0 +1,55 @@
+"""The trajectory controller of `config/trajectory.launch.yaml`, driven by a plain
+eclipse-zenoh script (examples/python/follow_trajectory.py) and by raw JSON."""
+
+import json
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+import zenoh
+
+from _common import BRACO, EXAMPLES, ROOT, client_config, free_port  # noqa: E402
+import braco_msgs  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def demo():
+    port = free_port()
+    proc = subprocess.Popen([BRACO, "launch", str(ROOT / "config" / "trajectory.launch.yaml"), "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    time.sleep(1.5)
+    yield f"tcp/127.0.0.1:{port}"
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=20)
+    assert proc.returncode == 0, out
+
+
+def test_the_example_trajectory_ends_at_its_last_point(demo):
+    r = subprocess.run([sys.executable, str(EXAMPLES / "follow_trajectory.py"), "--connect", demo, "--no-multicast"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stdout + r.stderr
+    result = json.loads([l for l in r.stdout.splitlines() if l.startswith("{")][0])
+    assert result["status"] == "succeeded"
+    assert all(abs(m - g) < 2e-3 for m, g in zip(result["measured"], [0.8, 0.9, 0.2])), result
+
+
+def test_a_trajectory_whose_times_go_back_is_rejected_with_the_point(demo):
+    bad = {"joint_names": ["base_to_00", "00_to_01", "01_to_02"],
+           "points": [{"positions": [0.1, 0.5, 0.3], "time_from_start": 2.0}, {"positions": [0.2, 0.5, 0.3], "time_from_start": 1.0}]}
+    got, done = {}, threading.Event()
+
+    def on_result(sample):
+        got.update(braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding), "MotionResult"))
+        done.set()
+
+    with zenoh.open(client_config(demo)) as s:
+        s.declare_subscriber("arm_model/arm_controller/result", on_result)
+        p = s.declare_publisher("arm_model/arm_controller/command", encoding=zenoh.Encoding.APPLICATION_JSON)
+        time.sleep(1.0)
+        p.put(json.dumps(bad))
+        assert done.wait(20), "no result"
+    assert got["status"] == "rejected"
+    assert "point 1" in got["message"] and "must increase" in got["message"], got
