@@ -140,7 +140,7 @@ pub struct LaunchArgs {
 
 #[derive(clap::Args)]
 pub struct RunArgs {
-    /// The node to run (`kinematics`).
+    /// The node to run: `sim`, `controller_manager`, `kinematics` or `logger`.
     pub node: String,
     /// A built-in robot or a .urdf/.xacro file.
     #[arg(long, default_value = "arm_model")]

@@ -35,7 +35,7 @@ enum Command {
     Launch(launch::LaunchArgs),
     /// Run one node.
     ///
-    /// Example: `braco run kinematics --robot ur5`
+    /// Example: `braco run kinematics --robot ur5`, `braco run logger --spawn`
     Run(launch::RunArgs),
     /// Topics: list, echo, publish, measure rates.
     #[command(subcommand)]
