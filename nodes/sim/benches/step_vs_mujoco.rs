@@ -26,7 +26,13 @@ fn main() {
     let dt = 1e-3;
     let steps = 1000;
     println!("{:<10} {:>10} {:>8} {:>16} {:>14} {:>8} {:>14} {:>14}", "robot", "braco µs", "RTF", "MuJoCo Euler µs", "MuJoCo RK4 µs", "ratio", "max|Δq| 0.5 s", "max|Δq| 1 s");
-    // Swings chosen to stay inside the joint limits for the whole second.
+    // arm_model and the UR5 swing inside their joint limits for the whole second. The Panda
+    // has no rest pose inside its limits: unactuated, it falls onto joint 2's upper limit
+    // (1.7628 rad) within the second from any start, and the two simulators stop a joint at a
+    // limit differently. Measured (2026-12): at 50 ms braco and MuJoCo agree within 2e-4 rad
+    // on the UR5; at 1 s rapier with dt 1e-3 and 1 solver iteration is 0.07 rad from its own
+    // dt → 0 limit (4 iterations: 0.017; dt 1e-4: 6.6e-3), and the violent UR5 swing (a wrist
+    // turns ~6 rad) amplifies that: the deviation from MuJoCo is integration error, not model.
     for (name, q0) in [("arm_model", vec![0.0, 0.15, 0.1]), ("ur5", vec![0.0, -1.2, 0.8, -0.5, 0.3, 0.0]), ("panda", vec![0.0, 0.3, 0.0, -1.8, 0.0, 1.9, 0.7])] {
         let robot = Robot::builtin(name).unwrap();
         let config = SimConfig { dt, ground: false, solver_iterations: 1, ..SimConfig::default() };
