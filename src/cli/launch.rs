@@ -234,7 +234,7 @@ async fn start(
                         controllers
                             .controllers
                             .iter()
-                            .find(|(_, c)| c.kind == "effort_controllers/JointPositionController" && c.joint.as_deref() == Some(j.as_str()))
+                            .find(|(_, c)| c.kind.ends_with("/JointPositionController") && c.joint.as_deref() == Some(j.as_str()))
                             .map(|(n, _)| n.clone())
                     })
                     .collect();
@@ -311,6 +311,9 @@ async fn start(
     println!("  python examples/python/move_joints.py 0.3 0.5 0.2 --namespace {ns}   # FK goal (pip install eclipse-zenoh==1.10.2)");
     println!("  python examples/python/move_to.py 1.0 0.5 2.0 --namespace {ns}       # IK goal");
     println!("  python examples/python/draw_circle.py --namespace {ns}");
+    if loggers.is_empty() {
+        println!("  (next time, `braco launch --spawn` shows the arm and its plots in rerun: pip install rerun-sdk==0.36.3)");
+    }
     println!("Ctrl-C stops.");
     braco_runtime::shutdown_signal().await;
     println!("stopping");
