@@ -54,6 +54,10 @@ pub struct InitArgs {
     /// The router's address as the lab PCs reach it (written into their configurations).
     #[arg(long, default_value = "127.0.0.1")]
     pub router_host: String,
+    /// Overwrite a classroom already in --out (everyone without a password in the roster
+    /// gets a new one).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// One line of the roster.
@@ -195,6 +199,12 @@ pub fn run(command: ClassroomCommand) -> anyhow::Result<()> {
     let students = parse_roster(&text, &a.roster.display().to_string())?;
     let port = a.listen.rsplit(':').next().filter(|p| p.parse::<u16>().is_ok()).with_context(|| format!("--listen `{}` has no port; write it as tcp/0.0.0.0:7447", a.listen))?;
     let router = format!("tcp/{}:{port}", a.router_host);
+    if a.out.join("passwords.txt").exists() && !a.force {
+        anyhow::bail!(
+            "{} already holds a classroom (passwords.txt): writing it again would give everyone new passwords; use --force to overwrite it, or another --out",
+            a.out.display()
+        );
+    }
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
     let out = a.out.canonicalize()?;
     let teacher = Student { name: "teacher".into(), password: new_password() };
