@@ -53,3 +53,28 @@ def test_a_trajectory_whose_times_go_back_is_rejected_with_the_point(demo):
         assert done.wait(20), "no result"
     assert got["status"] == "rejected"
     assert "point 1" in got["message"] and "must increase" in got["message"], got
+
+
+def test_the_logger_shows_the_trajectorys_result_and_the_path():
+    import pathlib
+    import tempfile
+
+    from test_logger import read_rrd
+
+    port = free_port()
+    rrd = pathlib.Path(tempfile.mkdtemp()) / "trajectory.rrd"
+    proc = subprocess.Popen([BRACO, "launch", str(ROOT / "config" / "trajectory.launch.yaml"), "--save", str(rrd),
+                             "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        time.sleep(1.5)
+        r = subprocess.run([sys.executable, str(EXAMPLES / "follow_trajectory.py"), "--connect", f"tcp/127.0.0.1:{port}", "--no-multicast"],
+                           capture_output=True, text=True, timeout=60)
+        assert r.returncode == 0, r.stdout + r.stderr
+    finally:
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=30)
+    entities = read_rrd(rrd)
+    texts = [t for row in entities["/arm_model/log"] for t in (row.get("TextLog:text") or [])]
+    assert any("trajectory of arm_controller: Succeeded" in t for t in texts), texts
+    strips = [row["LineStrips3D:strips"] for row in entities["/arm_model/ee/path"] if row.get("LineStrips3D:strips")]
+    assert strips and len(strips[-1][0]) > 50, "the path of the trajectory is missing"

@@ -239,11 +239,17 @@ impl Watched {
             }
             _ if IGNORED.contains(&topic) => {}
             _ => {
-                if let Some(controller) = topic.strip_suffix("/state") {
+                if topic.ends_with("/state") {
+                    // A controller's state: its setpoint, plotted with the joint's position.
                     let s: JointControllerState = decode(payload, encoding)?;
                     self.at(s.stamp);
-                    let _ = controller;
                     self.scalar(&format!("joints/setpoint/{}", s.joint), s.set_point);
+                } else if let Some(controller) = topic.strip_suffix("/result") {
+                    // A trajectory controller's result.
+                    let r: MotionResult = decode(payload, encoding)?;
+                    self.at(r.stamp);
+                    let level = if r.status == MotionStatus::Succeeded { TextLogLevel::INFO } else { TextLogLevel::WARN };
+                    self.text(level, format!("trajectory of {controller}: {:?}: {}", r.status, r.message));
                 } else if let Some(controller) = topic.strip_suffix("/step_response") {
                     let r: StepResponse = decode(payload, encoding)?;
                     self.at(r.stamp);
