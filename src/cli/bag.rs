@@ -32,7 +32,7 @@ pub struct RecordArgs {
     /// Stop after this many seconds (default: at Ctrl-C).
     #[arg(long)]
     pub duration: Option<f64>,
-    /// Leave out the 1 kHz hardware topics (`hardware/state`, `hardware/effort`, `clock`).
+    /// Leave out the 1 kHz hardware topics (`hardware/state`, `hardware/effort`, `hardware/position`, `clock`).
     #[arg(long)]
     pub no_hardware: bool,
     #[command(flatten)]
@@ -111,7 +111,7 @@ pub async fn record(args: RecordArgs) -> anyhow::Result<()> {
         let topic = sample.key_expr().as_str().to_string();
         if args.no_hardware {
             let rel = topic.strip_prefix(&format!("{ns}/")).unwrap_or(&topic);
-            if matches!(rel, "hardware/state" | "hardware/effort" | "clock") {
+            if matches!(rel, "hardware/state" | "hardware/effort" | "hardware/position" | "clock") {
                 continue;
             }
         }
