@@ -76,5 +76,8 @@ def test_the_logger_shows_the_trajectorys_result_and_the_path():
     entities = read_rrd(rrd)
     texts = [t for row in entities["/arm_model/log"] for t in (row.get("TextLog:text") or [])]
     assert any("trajectory of arm_controller: Succeeded" in t for t in texts), texts
+    # The desired positions along the spline are plotted as the joints' setpoints.
+    setpoints = [row["Scalars:scalars"][0] for row in entities["/arm_model/joints/setpoint/00_to_01"]]
+    assert any(0.35 < v < 0.85 for v in setpoints) and abs(setpoints[-1] - 0.9) < 1e-9, setpoints[-5:]
     strips = [row["LineStrips3D:strips"] for row in entities["/arm_model/ee/path"] if row.get("LineStrips3D:strips")]
     assert strips and len(strips[-1][0]) > 50, "the path of the trajectory is missing"

@@ -32,6 +32,7 @@ struct TrajectoryController {
     desired: Option<(Vec<f64>, Vec<f64>)>,
     /// A trajectory received since the last update.
     pending: Option<JointTrajectory>,
+    updates: u64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -141,6 +142,7 @@ impl ControllerManager {
                         hold: None,
                         desired: None,
                         pending: None,
+                        updates: 0,
                     });
                     continue;
                 }
@@ -357,6 +359,34 @@ impl ControllerManager {
             let (efforts, result) = c.update(state, dt, &gravity);
             for (k, &j) in c.joints.iter().enumerate() {
                 out.efforts[j] += efforts[k];
+            }
+            // Each joint's desired and actual position, as per-joint controllers report them.
+            c.updates += 1;
+            if c.updates % STATE_EVERY == 0 {
+                if let Some((pos, _)) = &c.desired {
+                    for (k, &j) in c.joints.iter().enumerate() {
+                        let g = c.pids[k].gains;
+                        let process = state.position[j];
+                        out.states.push((
+                            c.name.clone(),
+                            JointControllerState {
+                                stamp: state.stamp,
+                                joint: c.names[k].clone(),
+                                set_point: pos[k],
+                                process_value: process,
+                                process_value_dot: state.velocity.get(j).copied().unwrap_or(0.0),
+                                error: pos[k] - process,
+                                time_step: dt,
+                                command: efforts[k],
+                                p: g.p,
+                                i: g.i,
+                                d: g.d,
+                                i_clamp: g.clamps().1,
+                                antiwindup: g.antiwindup,
+                            },
+                        ));
+                    }
+                }
             }
             if let Some(r) = result {
                 out.trajectory_results.push((c.name.clone(), r));

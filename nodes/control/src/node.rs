@@ -10,8 +10,9 @@
 //! - parameters `<controller>/pid/p`, `…/i`, `…/d` change the gains live;
 //! - publishes `P/<controller>/step_response` for every new position command, once the joint
 //!   settles (rise time, overshoot, settling time, steady-state error);
-//! - a trajectory controller subscribes `P/<controller>/command` (JointTrajectory) and
-//!   publishes how each ended on `P/<controller>/result` (MotionResult);
+//! - a trajectory controller subscribes `P/<controller>/command` (JointTrajectory),
+//!   publishes how each ended on `P/<controller>/result` (MotionResult), and every 10
+//!   updates one `P/<controller>/state` per joint (desired and actual position);
 //! - obeys the emergency stop [`estop_key`] (Bool, `true` stops, `false` releases): see
 //!   [`ControllerManager::set_estop`].
 
@@ -79,6 +80,7 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
             }
         }));
         result_pubs.push((name.clone(), node.publisher(&topics::trajectory_result(&name)?).await?));
+        state_pubs.push((name.clone(), node.publisher(&topics::controller_state(&name)?).await?));
     }
     // The emergency stop, outside the node's namespace: a plain subscription to one key.
     let (estop_tx, estop_rx) = tokio::sync::watch::channel(false);
