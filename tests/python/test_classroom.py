@@ -172,7 +172,9 @@ def test_the_router_restarted_the_nodes_reconnect_and_go_on(lab):
     lab.stop("router")
     time.sleep(1.0)
     lab.start("router", "router", "router", "--config", str(lab.configs / "router.json5"))
-    time.sleep(4.0)
+    # Back when alice's joint states come through the router again (within 30 s).
+    lab.joints("alice", "alice", "lab/alice/arm_model")
+    time.sleep(1.0)
     r = lab.script("alice", "alice", "move_joints.py", 0.2, 0.4, 0.4, "--namespace", "lab/alice/arm_model")
     assert r.returncode == 0, r.stdout + r.stderr + lab.log("alice")
 
