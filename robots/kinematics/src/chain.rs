@@ -1,4 +1,4 @@
-use nalgebra::{Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix6xX, Quaternion, Translation3, UnitQuaternion, Vector3};
 
 use braco_robot::{JointKind, Robot};
 
@@ -44,6 +44,8 @@ pub struct ChainJoint {
 #[derive(Debug, Clone)]
 pub struct Chain {
     joints: Vec<ChainJoint>,
+    /// Per joint, its origin with the motion folded in (see [`JointMove`]).
+    moves: Vec<JointMove>,
     /// Tip link frame in the last joint's moved frame.
     tip: Isometry3<f64>,
     tip_name: String,
@@ -88,7 +90,8 @@ impl Chain {
             });
             pending = Isometry3::identity();
         }
-        Ok(Chain { joints, tip: pending, tip_name: robot.links[tip_id].name.clone(), root_name: robot.links[robot.root].name.clone() })
+        let moves = joints.iter().map(JointMove::new).collect();
+        Ok(Chain { joints, moves, tip: pending, tip_name: robot.links[tip_id].name.clone(), root_name: robot.links[robot.root].name.clone() })
     }
 
     /// Number of joints (degrees of freedom).
@@ -147,8 +150,8 @@ impl Chain {
     #[inline]
     pub fn fk_unchecked(&self, q: &[f64]) -> Isometry3<f64> {
         let mut t = Isometry3::identity();
-        for (j, &v) in self.joints.iter().zip(q) {
-            t = t * j.origin * motion(j, v);
+        for (m, &v) in self.moves.iter().zip(q) {
+            t *= m.at(v);
         }
         t * self.tip
     }
@@ -161,11 +164,12 @@ impl Chain {
         }
         // One pass: joint axes and origins into a stack buffer, then the columns.
         let mut axes = [(Vector3::zeros(), Vector3::zeros()); MAX_STACK_DOF];
+        // A joint's axis is the same before and after its own motion, and so is a revolute
+        // joint's origin (a prismatic column does not use it): the frame after serves.
         let mut t = Isometry3::identity();
-        for (k, (j, &v)) in self.joints.iter().zip(q).enumerate() {
-            t *= j.origin;
+        for (k, ((j, m), &v)) in self.joints.iter().zip(&self.moves).zip(q).enumerate() {
+            t *= m.at(v);
             axes[k] = (t.rotation * j.axis, t.translation.vector);
-            t *= motion(j, v);
         }
         let tip = (t * self.tip).translation.vector;
         for (k, j) in self.joints.iter().enumerate() {
@@ -178,10 +182,9 @@ impl Chain {
     fn jacobian_long(&self, q: &[f64], out: &mut Matrix6xX<f64>) {
         let tip = self.fk_unchecked(q).translation.vector;
         let mut t = Isometry3::identity();
-        for (k, (j, &v)) in self.joints.iter().zip(q).enumerate() {
-            t *= j.origin;
+        for (k, ((j, m), &v)) in self.joints.iter().zip(&self.moves).zip(q).enumerate() {
+            t *= m.at(v);
             set_column(out, k, j.kind, &(t.rotation * j.axis), &t.translation.vector, &tip);
-            t *= motion(j, v);
         }
     }
 
@@ -219,6 +222,39 @@ fn set_column(out: &mut Matrix6xX<f64>, k: usize, kind: ChainJointKind, z: &Vect
         ChainJointKind::Prismatic => {
             col.fixed_rows_mut::<3>(0).copy_from(z);
             col.fixed_rows_mut::<3>(3).fill(0.0);
+        }
+    }
+}
+
+/// A joint's `origin * motion(v)` with the constant parts multiplied out once: FK then
+/// costs one isometry product per joint instead of two.
+#[derive(Debug, Clone)]
+struct JointMove {
+    kind: ChainJointKind,
+    origin: Isometry3<f64>,
+    /// Revolute: origin.rotation ⊗ (0, axis), so that origin.rotation ⊗ (cos v/2 + sin v/2 · axis)
+    /// = cos v/2 · origin.rotation + sin v/2 · turn.
+    turn: Quaternion<f64>,
+    /// Prismatic: the axis in the parent's frame, origin.rotation · axis.
+    slide: Vector3<f64>,
+}
+
+impl JointMove {
+    fn new(j: &ChainJoint) -> Self {
+        let axis = Quaternion::from_imag(j.axis);
+        JointMove { kind: j.kind, origin: j.origin, turn: j.origin.rotation.quaternion() * axis, slide: j.origin.rotation * j.axis }
+    }
+
+    /// The joint's frame after its motion `v` (rad or m), in the parent's moved frame.
+    #[inline]
+    fn at(&self, v: f64) -> Isometry3<f64> {
+        match self.kind {
+            ChainJointKind::Revolute => {
+                let (s, c) = (0.5 * v).sin_cos();
+                let q = self.origin.rotation.quaternion() * c + self.turn * s;
+                Isometry3::from_parts(self.origin.translation, UnitQuaternion::new_unchecked(q))
+            }
+            ChainJointKind::Prismatic => Isometry3::from_parts(Translation3::from(self.origin.translation.vector + self.slide * v), self.origin.rotation),
         }
     }
 }

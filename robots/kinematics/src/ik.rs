@@ -125,23 +125,55 @@ pub fn sort_nearest(solutions: &mut [Solution], current: &[f64]) {
 
 /// Wraps an angle into the joint's limits by whole turns, if some turn fits.
 fn fit_turns(v: f64, lower: f64, upper: f64) -> f64 {
-    let tau = std::f64::consts::TAU;
-    let mut a = (v + std::f64::consts::PI).rem_euclid(tau) - std::f64::consts::PI;
+    use std::f64::consts::{PI, TAU};
+    // The solver's angles are sums of two atan2 at most: a conditional turn wraps them,
+    // and `rem_euclid` (a division) is kept for anything wider.
+    let mut a = if v.abs() <= 3.0 * PI { v } else { (v + PI).rem_euclid(TAU) - PI };
+    if a > PI {
+        a -= TAU;
+    } else if a < -PI {
+        a += TAU;
+    }
     if !lower.is_finite() {
         return a;
     }
     while a < lower - 1e-12 {
-        a += tau;
+        a += TAU;
     }
-    while a > upper + 1e-12 && a - tau >= lower - 1e-12 {
-        a -= tau;
+    while a > upper + 1e-12 && a - TAU >= lower - 1e-12 {
+        a -= TAU;
     }
     a
+}
+
+/// A complex number as (re, im): the planar rotations of the closed form are products of
+/// these, so that each joint angle costs one `atan2`.
+type C = (f64, f64);
+
+#[inline]
+fn cmul(a: C, b: C) -> C {
+    (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0)
+}
+
+#[inline]
+fn conj(a: C) -> C {
+    (a.0, -a.1)
+}
+
+#[inline]
+fn arg(a: C) -> f64 {
+    a.1.atan2(a.0)
 }
 
 /// Closed-form IK for yaw–pitch–pitch arms: joint 1 about the base's vertical, joints 2
 /// and 3 parallel to each other and perpendicular to it (`arm_model`, and many teaching
 /// arms). Lateral and forward offsets of the shoulder are allowed.
+///
+/// The geometry is the textbook one (Spong, Hutchinson & Vidyasagar, *Robot Modeling and
+/// Control*, §5.3, the elbow manipulator): the waist angle from the target's bearing, then
+/// the planar two-link problem by the law of cosines. The angles are written as arguments
+/// of products of complex numbers, so that each costs one `atan2` and no other
+/// transcendental function.
 #[derive(Debug, Clone)]
 pub struct Geometric3Dof {
     chain: Chain,
@@ -149,12 +181,15 @@ pub struct Geometric3Dof {
     s3: f64,
     e: Vector3<f64>,
     u: Vector3<f64>,
+    z: Vector3<f64>,
     p2: (f64, f64),
     lateral: f64,
     l1: f64,
-    g1: f64,
     l2: f64,
-    g2: f64,
+    /// e^(−i·g1): joint 2's zero is the upper arm's direction at q = 0, g1 from `up`.
+    g1: C,
+    /// g1 − g2, rad: joint 3's zero against the forearm's direction.
+    g12: f64,
 }
 
 impl Geometric3Dof {
@@ -187,6 +222,7 @@ impl Geometric3Dof {
         if a2.dot(&z).abs() > 1e-9 || a2.cross(&a3).norm() > 1e-9 {
             return na("joints 2 and 3 must be parallel to each other and perpendicular to joint 1");
         }
+        // (e, u, z) is right-handed, u = z × e: turning about z by q1 takes e towards u.
         let u = a2.normalize();
         let e = u.cross(&z);
         let p = |iso: &Isometry3<f64>| (inv * iso).translation.vector;
@@ -197,18 +233,20 @@ impl Geometric3Dof {
         let (l1v, l2v) = (planar(p3 - p2), planar(pt - p3));
         let ang = |v: (f64, f64)| v.0.atan2(v.1);
         let len = |v: (f64, f64)| v.0.hypot(v.1);
+        let (g1, g2) = (ang(l1v), ang(l2v));
         Ok(Geometric3Dof {
             chain: chain.clone(),
             base,
             s3: a3.dot(&u).signum(),
             e,
             u,
+            z,
             p2: planar(p2),
             lateral: lat,
             l1: len(l1v),
-            g1: ang(l1v),
             l2: len(l2v),
-            g2: ang(l2v),
+            g1: (g1.cos(), -g1.sin()),
+            g12: g1 - g2,
         })
     }
 
@@ -222,8 +260,9 @@ impl Geometric3Dof {
         if !target.position.iter().all(|v| v.is_finite()) {
             return Err(KinematicsError::NotFinite { joint: "target".into(), value: f64::NAN }.into());
         }
+        // The target in joint 1's frame, on the axes (e, u, z).
         let local = self.base.inverse_transform_point(&target.position.into()).coords;
-        let (x, y, h) = (local.x, local.y, local.z);
+        let (x, y, h) = (local.dot(&self.e), local.dot(&self.u), local.dot(&self.z));
         let horiz2 = x * x + y * y;
         let d = self.lateral;
         if horiz2 < d * d - 1e-12 {
@@ -232,33 +271,39 @@ impl Geometric3Dof {
             });
         }
         let rho_abs = (horiz2 - d * d).max(0.0).sqrt();
-        let reach = self.l1 + self.l2;
-        let inner = (self.l1 - self.l2).abs();
+        let (l1, l2) = (self.l1, self.l2);
+        let reach = l1 + l2;
+        let inner = (l1 - l2).abs();
         let js = self.chain.joints();
         let mut out = [([0.0; 3], ""); 4];
         let mut n = 0;
         let mut unreachable = None;
         for (rho, front) in [(rho_abs, true), (-rho_abs, false)] {
-            // q1: turn the arm plane so that the point (rho, lateral) lands on (x, y).
-            let w = self.e * rho + self.u * d;
-            let q1 = y.atan2(x) - w.y.atan2(w.x);
+            // q1 turns the arm-plane point (rho, lateral) onto the target's (x, y):
+            // q1 = arg(x + iy) − arg(rho + i·lateral).
+            let q1 = arg(cmul((x, y), conj((rho, d))));
+            // The planar two-link problem from the shoulder, in (forward, up).
             let dx = (rho - self.p2.0, h - self.p2.1);
-            let dist = dx.0.hypot(dx.1);
+            let dist2 = dx.0 * dx.0 + dx.1 * dx.1;
+            let dist = dist2.sqrt();
             if dist > reach + 1e-12 || dist < inner - 1e-12 {
                 unreachable = Some((dist, inner, reach));
                 continue;
             }
-            let c = ((dist * dist - self.l1 * self.l1 - self.l2 * self.l2) / (2.0 * self.l1 * self.l2)).clamp(-1.0, 1.0);
-            let delta0 = c.acos();
-            let ang_d = dx.0.atan2(dx.1);
-            for delta in [delta0, -delta0] {
-                let (sd, cd) = delta.sin_cos();
-                let psi1 = ang_d - (self.l2 * sd).atan2(self.l1 + self.l2 * cd);
-                let th2 = psi1 - self.g1;
-                let th3 = delta - self.g2 + self.g1;
+            // Law of cosines: the elbow's bend δ = ±δ0 has cos δ = c, sin δ = ±s.
+            let c = ((dist2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)).clamp(-1.0, 1.0);
+            let s = (1.0 - c * c).max(0.0).sqrt();
+            let delta0 = s.atan2(c);
+            // The shoulder–target direction (an angle from `up` towards `forward`), less g1.
+            let toward = cmul((dx.1, dx.0), self.g1);
+            // The upper arm points off that direction by arg(l1 + l2·e^(iδ)).
+            let elbow = (l1 + l2 * c, l2 * s);
+            for (sign, bend) in [(1.0, conj(elbow)), (-1.0, elbow)] {
+                let th2 = arg(cmul(toward, bend));
+                let th3 = sign * delta0 + self.g12;
                 // The elbow is above the shoulder–target line ("up") when it is on the
                 // counter-clockwise side of it going forward: the side sin δ picks.
-                let up = (delta > 0.0) == (dx.0 >= 0.0);
+                let up = (sign * delta0 > 0.0) == (dx.0 >= 0.0);
                 let branch = match (front, up) {
                     (true, true) => "front_up",
                     (true, false) => "front_down",
@@ -266,15 +311,11 @@ impl Geometric3Dof {
                     (false, false) => "back_down",
                 };
                 out[n] = (
-                    [
-                        fit_turns(q1, js[0].lower, js[0].upper),
-                        fit_turns(th2, js[1].lower, js[1].upper),
-                        fit_turns(self.s3 * th3, js[2].lower, js[2].upper),
-                    ],
+                    [fit_turns(q1, js[0].lower, js[0].upper), fit_turns(th2, js[1].lower, js[1].upper), fit_turns(self.s3 * th3, js[2].lower, js[2].upper)],
                     branch,
                 );
                 n += 1;
-                if delta0 == 0.0 || delta0 == std::f64::consts::PI {
+                if s == 0.0 {
                     break; // fully stretched or folded: one elbow solution
                 }
             }
@@ -323,10 +364,15 @@ impl Geometric3Dof {
     pub fn solve_nearest(&self, target: &Target, current: &[f64], tol: &Tolerance) -> Result<Solution, IkError> {
         self.chain.check(current)?;
         let target = Target { position: target.position, orientation: None };
-        let (mut cands, n) = self.candidates(&target)?;
+        let (cands, n) = self.candidates(&target)?;
         let dist = |q: &[f64; 3]| q.iter().zip(current).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
-        cands[..n].sort_by(|a, b| dist(&a.0).total_cmp(&dist(&b.0)));
-        for (q, branch) in &cands[..n] {
+        let mut order = [(0.0, 0); 4];
+        for (k, (q, _)) in cands[..n].iter().enumerate() {
+            order[k] = (dist(q), k);
+        }
+        order[..n].sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        for &(_, k) in &order[..n] {
+            let (q, branch) = &cands[k];
             if let Some(s) = confirm(&self.chain, q.to_vec(), &target, tol, Some(branch)) {
                 return Ok(s);
             }
