@@ -58,10 +58,19 @@ pub trait Message: Serialize + DeserializeOwned + Send + Sync + 'static {
 
     /// Encodes the message in `format`.
     fn encode(&self, format: Format) -> Vec<u8> {
+        self.encode_into(format, Vec::new())
+    }
+
+    /// Encodes the message in `format` at the end of `buf`. A publisher passes a buffer
+    /// sized like its last message, so that the encoding allocates once.
+    fn encode_into(&self, format: Format, mut buf: Vec<u8>) -> Vec<u8> {
+        // Serializing these plain structs to a Vec cannot fail.
         match format {
-            // Serializing these plain structs to a Vec cannot fail.
-            Format::Postcard => postcard::to_stdvec(self).unwrap_or_default(),
-            Format::Json => serde_json::to_vec(self).unwrap_or_default(),
+            Format::Postcard => postcard::to_extend(self, buf).unwrap_or_default(),
+            Format::Json => {
+                let _ = serde_json::to_writer(&mut buf, self);
+                buf
+            }
         }
     }
 

@@ -1,6 +1,9 @@
 //! Typed publishers and subscribers.
 
-use std::marker::PhantomData;
+use std::{
+    marker::PhantomData,
+    sync::atomic::{AtomicUsize, Ordering},
+};
 
 use braco_msgs::{Message, Topic};
 use zenoh::{
@@ -15,6 +18,8 @@ use crate::{graph::Entity, Error, Node};
 pub struct Publisher<T> {
     publisher: zenoh::pubsub::Publisher<'static>,
     format: braco_msgs::Format,
+    /// Bytes of the last message: the next one's buffer starts that big.
+    last_len: AtomicUsize,
     key: String,
     _token: LivelinessToken,
     _type: PhantomData<fn(T)>,
@@ -23,7 +28,9 @@ pub struct Publisher<T> {
 impl<T: Message> Publisher<T> {
     /// Publishes a message, in the node's format.
     pub async fn put(&self, msg: &T) -> Result<(), Error> {
-        self.publisher.put(msg.encode(self.format)).await.map_err(|e| Error::zenoh(&self.key, e))
+        let bytes = msg.encode_into(self.format, Vec::with_capacity(self.last_len.load(Ordering::Relaxed)));
+        self.last_len.store(bytes.len(), Ordering::Relaxed);
+        self.publisher.put(bytes).await.map_err(|e| Error::zenoh(&self.key, e))
     }
 
     /// The full key it publishes on.
@@ -156,7 +163,7 @@ impl Node {
             .await
             .map_err(|e| Error::zenoh(key.as_str(), e))?;
         let token = self.declare_token(Entity::Publisher { type_name: T::TYPE.into(), topic: topic.name().into() }).await?;
-        Ok(Publisher { publisher, format, key: key.to_string(), _token: token, _type: PhantomData })
+        Ok(Publisher { publisher, format, last_len: AtomicUsize::new(0), key: key.to_string(), _token: token, _type: PhantomData })
     }
 
     /// A subscriber to `topic`, in this node's namespace.
