@@ -108,7 +108,8 @@ pub struct Sim {
     soft_bodies: SoftBodySet,
     ccd: CCDSolver,
     joints: Vec<SimJoint>,
-    links: Vec<(String, RigidBodyHandle)>,
+    /// Every link: its name, the body it is part of, and its pose in that body's frame.
+    links: Vec<(String, RigidBodyHandle, Isometry3<f64>)>,
     index: HashMap<String, usize>,
     command: Vec<f64>,
     /// Position targets of the joints driven through their position interface.
@@ -148,6 +149,10 @@ impl Sim {
     pub fn with_positions(robot: &Robot, config: SimConfig, q0: &[f64]) -> Result<Sim, SimError> {
         let mut params = IntegrationParameters { dt: config.dt, ..IntegrationParameters::default() };
         params.num_solver_iterations = config.solver_iterations.max(1);
+        // No continuous collision detection: at 1 kHz an arm's link moves millimetres per
+        // step, far less than its own size, so nothing tunnels through the ground; the
+        // check alone costs about 1 % of a step.
+        params.max_ccd_substeps = 0;
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
         let mut multibody_joints = MultibodyJointSet::new();
@@ -163,28 +168,34 @@ impl Sim {
         mass_below(robot, robot.root, &mut subtree);
 
         let poses = link_poses_at(robot, q0);
+        // Fixed joints are folded away, as Gazebo's URDF import does ("fixed joint
+        // lumping"): a link fixed to its parent becomes part of the parent's body, with
+        // its mass, inertia and shapes. The multibody then has one link per moving body,
+        // and its dynamics (dense, in rapier) cost less. Poses of folded links are their
+        // body's pose times their fixed offset.
+        let (owner, offset) = fold_fixed_joints(robot);
         let mut handles = vec![RigidBodyHandle::invalid(); robot.links.len()];
         let arm = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
-        for (i, link) in robot.links.iter().enumerate() {
+        for i in (0..robot.links.len()).filter(|&i| owner[i] == i) {
             let builder = if i == robot.root { RigidBodyBuilder::fixed() } else { RigidBodyBuilder::dynamic() };
             let mut builder = builder.pose(pose(&poses[i])).can_sleep(false).linear_damping(0.0).angular_damping(0.0);
-            if let Some(inertial) = &link.inertial {
-                // The inertia tensor in the link frame's axes, about the centre of mass.
-                let r: Rotation3<f64> = inertial.origin.rotation.to_rotation_matrix();
-                let i_link: Matrix3<f64> = r.matrix() * inertial.inertia * r.matrix().transpose();
-                let com = inertial.origin.translation.vector;
+            let parts: Vec<(Isometry3<f64>, &braco_robot::Inertial)> =
+                (0..robot.links.len()).filter(|&l| owner[l] == i).filter_map(|l| robot.links[l].inertial.as_ref().map(|a| (offset[l], a))).collect();
+            if let Some((com, mass, inertia)) = lumped_inertia(&parts) {
                 // nalgebra stores column-major, as glam's from_cols_slice reads.
-                let mat = rapier3d_f64::math::Matrix::from_cols_slice(i_link.as_slice());
-                builder = builder.additional_mass_properties(MassProperties::with_inertia_matrix(vec(com), inertial.mass, mat));
+                let mat = rapier3d_f64::math::Matrix::from_cols_slice(inertia.as_slice());
+                builder = builder.additional_mass_properties(MassProperties::with_inertia_matrix(vec(com), mass, mat));
             }
-            let h = bodies.insert(builder.build());
-            handles[i] = h;
+            handles[i] = bodies.insert(builder.build());
+        }
+        for i in 0..robot.links.len() {
+            handles[i] = handles[owner[i]];
             // Links collide only with the ground (a multibody's self-contacts are off), so
             // without a ground their shapes would cost time and do nothing.
-            for shape in link.collisions.iter().filter(|_| config.ground) {
+            for shape in robot.links[i].collisions.iter().filter(|_| config.ground) {
                 let Some(c) = collider(&shape.geometry) else { continue };
-                let c = c.position(pose(&shape.origin)).density(0.0).collision_groups(arm).friction(0.8).build();
-                colliders.insert_with_parent(c, h, &mut bodies);
+                let c = c.position(pose(&(offset[i] * shape.origin))).density(0.0).collision_groups(arm).friction(0.8).build();
+                colliders.insert_with_parent(c, handles[i], &mut bodies);
             }
         }
         if config.ground {
@@ -201,7 +212,7 @@ impl Sim {
         for (j, joint) in robot.joints.iter().enumerate() {
             let frame = x_to(&joint.axis);
             let (free, prismatic) = match joint.kind {
-                JointKind::Fixed => (None, false),
+                JointKind::Fixed => continue, // folded into the parent's body above
                 JointKind::Revolute | JointKind::Continuous => (Some(JointAxis::AngX), false),
                 JointKind::Prismatic => (Some(JointAxis::LinX), true),
                 other => return Err(SimError::UnsupportedJoint { joint: joint.name.clone(), kind: other.as_str() }),
@@ -215,7 +226,7 @@ impl Sim {
                 Some(_) => JointAxesMask::LOCKED_PRISMATIC_AXES,
             };
             let mut b = GenericJointBuilder::new(locked)
-                .local_frame1(pose(&(joint.origin * Isometry3::from_parts(Default::default(), frame))))
+                .local_frame1(pose(&(offset[joint.parent] * joint.origin * Isometry3::from_parts(Default::default(), frame))))
                 .local_frame2(pose(&Isometry3::from_parts(Default::default(), frame)))
                 .contacts_enabled(false);
             if let (Some(axis), JointKind::Revolute | JointKind::Prismatic) = (free, joint.kind) {
@@ -267,7 +278,7 @@ impl Sim {
             position_target: vec![None; joints.len()],
             applied: vec![0.0; joints.len()],
             joints,
-            links: robot.links.iter().zip(&handles).map(|(l, h)| (l.name.clone(), *h)).collect(),
+            links: robot.links.iter().zip(&handles).zip(&offset).map(|((l, h), o)| (l.name.clone(), *h, *o)).collect(),
             multibodies: Vec::new(),
             time: 0.0,
             steps: 0,
@@ -451,7 +462,7 @@ impl Sim {
 
     /// Every link's pose in the world frame, in URDF link order.
     pub fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
-        self.links.iter().map(|(n, h)| (n.clone(), self.bodies.get(*h).map(|b| iso(b.position())).unwrap_or_default())).collect()
+        self.links.iter().map(|(n, h, o)| (n.clone(), self.bodies.get(*h).map(|b| iso(b.position()) * o).unwrap_or_default())).collect()
     }
 
     /// One physics step of `dt`: saturate and apply the efforts, step rapier, advance time.
@@ -520,6 +531,57 @@ impl Sim {
         }
         self.steps += 1;
         self.time = self.steps as f64 * self.config.dt;
+    }
+}
+
+/// For every link, the link whose body it is part of once fixed joints are folded away
+/// (itself, for the root and the child of every moving joint), and its pose in that link's
+/// frame.
+fn fold_fixed_joints(robot: &Robot) -> (Vec<usize>, Vec<Isometry3<f64>>) {
+    let mut owner: Vec<usize> = (0..robot.links.len()).collect();
+    let mut offset = vec![Isometry3::identity(); robot.links.len()];
+    let mut stack = vec![robot.root];
+    while let Some(link) = stack.pop() {
+        for &j in &robot.links[link].child_joints {
+            let joint = &robot.joints[j];
+            if joint.kind == JointKind::Fixed {
+                owner[joint.child] = owner[link];
+                offset[joint.child] = offset[link] * joint.origin;
+            }
+            stack.push(joint.child);
+        }
+    }
+    (owner, offset)
+}
+
+/// The mass (kg), centre of mass (m) and inertia about it (kg·m²) of links rigidly joined,
+/// each given with its pose in the body's frame; all in the body's frame. The parallel axis
+/// theorem moves each link's inertia to the common centre of mass. None: no mass at all.
+fn lumped_inertia(parts: &[(Isometry3<f64>, &braco_robot::Inertial)]) -> Option<(Vector3<f64>, f64, Matrix3<f64>)> {
+    let placed: Vec<(f64, Vector3<f64>, Matrix3<f64>)> = parts
+        .iter()
+        .map(|(at, inertial)| {
+            let frame = at * inertial.origin;
+            let r: Rotation3<f64> = frame.rotation.to_rotation_matrix();
+            (inertial.mass, frame.translation.vector, r.matrix() * inertial.inertia * r.matrix().transpose())
+        })
+        .collect();
+    match placed.as_slice() {
+        [] => None,
+        // One link (the common case): its own numbers, unchanged by the sums below.
+        [(m, c, i)] => Some((*c, *m, *i)),
+        _ => {
+            let mass: f64 = placed.iter().map(|p| p.0).sum();
+            if mass <= 0.0 {
+                return None;
+            }
+            let com = placed.iter().map(|(m, c, _)| c * *m).sum::<Vector3<f64>>() / mass;
+            let inertia = placed.iter().map(|(m, c, i)| {
+                let d = c - com;
+                i + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * *m
+            });
+            Some((com, mass, inertia.sum()))
+        }
     }
 }
 

@@ -192,3 +192,36 @@ fn gravity_torques_hold_every_built_in_arm_still() {
         assert!(drift < 1e-3, "{name} drifted {drift} rad in 0.2 s under its static gravity torques");
     }
 }
+
+/// The same pendulum with its mass split: a rod link on the hinge carries half, and a bob
+/// link fixed to the rod (with a rotated joint origin and inertial frame) carries the other
+/// half. The simulator folds the fixed link into the rod's body; the period is the compound
+/// pendulum's, and the folded link's pose is the rod's pose times its fixed offset.
+#[test]
+fn a_link_on_a_fixed_joint_swings_as_part_of_its_parent() {
+    let urdf = format!(
+        r#"<robot name="split">
+  <link name="world"/>
+  <link name="rod"><inertial><origin xyz="0 0 -0.5"/><mass value="0.5"/><inertia ixx="{I_COM}" ixy="0" ixz="0" iyy="{I_COM}" iyz="0" izz="{I_COM}"/></inertial></link>
+  <link name="bob"><inertial><origin xyz="0.25 0 0" rpy="0.3 0.2 0.1"/><mass value="0.5"/><inertia ixx="{I_COM}" ixy="0" ixz="0" iyy="{I_COM}" iyz="0" izz="{I_COM}"/></inertial></link>
+  <joint name="hinge" type="revolute"><parent link="world"/><child link="rod"/><origin xyz="0 0 2"/><axis xyz="0 1 0"/>
+    <limit lower="-10" upper="10" effort="100" velocity="100"/></joint>
+  <joint name="weld" type="fixed"><parent link="rod"/><child link="bob"/><origin xyz="0 0 -1" rpy="0 1.5707963267948966 0"/></joint>
+</robot>"#
+    );
+    let robot = Robot::from_urdf_str(&urdf, "split.urdf".as_ref(), ".".as_ref(), &SearchPath::default(), true).unwrap();
+    let mut sim = Sim::with_positions(&robot, config(), &[0.01]).unwrap();
+    // The bob's centre of mass: 0.25 m along the bob's x, which the weld turns to −z.
+    let (m1, l1, m2, l2) = (0.5, 0.5, 0.5, 1.25);
+    let (m, l) = (m1 + m2, (m1 * l1 + m2 * l2) / (m1 + m2));
+    let i_pivot = 2.0 * I_COM + m1 * l1 * l1 + m2 * l2 * l2;
+    let expected = 2.0 * std::f64::consts::PI * (i_pivot / (m * G * l)).sqrt();
+    let t = measured_period(&mut sim, 10.0);
+    assert!((t - expected).abs() / expected < 2e-3, "period {t} s, the compound pendulum's {expected} s");
+
+    let poses: std::collections::HashMap<String, nalgebra::Isometry3<f64>> = sim.link_poses().into_iter().collect();
+    let weld = robot.joints.iter().find(|j| j.name == "weld").unwrap().origin;
+    let expected_bob = poses["rod"] * weld;
+    assert!((poses["bob"].translation.vector - expected_bob.translation.vector).norm() < 1e-12);
+    assert!(poses["bob"].rotation.angle_to(&expected_bob.rotation) < 1e-12);
+}
