@@ -7,6 +7,11 @@
 //! shapes against a ground plane. Time is passed in by steps of `dt`: nothing here reads a
 //! clock, so runs are deterministic and can go as fast as the CPU allows.
 //!
+//! Links on fixed joints are folded into their parent's body (their mass and inertia added
+//! by the parallel axis theorem, their shapes attached to it), as Gazebo's URDF import
+//! does: the multibody has one link per moving body, and a step costs less. Their poses
+//! still come out, from their body's pose and the fixed offset.
+//!
 //! The effort interface follows ros_control: [`Sim::set_efforts`] takes N·m (N for prismatic
 //! joints); each step the efforts are saturated as `EffortJointSaturationHandle` and the
 //! soft limits do it (|τ| ≤ effort limit; no push further past a position limit; none in the
