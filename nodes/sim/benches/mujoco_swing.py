@@ -4,6 +4,9 @@
 
 Prints JSON: {"us_per_step_euler", "us_per_step_rk4", "trajectory": [[q...], ...]} with the
 RK4 trajectory sampled every step. Needs `pip install mujoco` (MuJoCo loads URDF itself).
+
+The step times come from `mujoco.rollout`, MuJoCo's own C loop (the best of 3 runs), so no
+Python overhead is counted; the trajectory comes from a Python loop of `mj_step`.
 """
 import json
 import re
@@ -11,6 +14,8 @@ import sys
 import time
 
 import mujoco
+import mujoco.rollout
+import numpy
 
 
 def model(path, dt, integrator):
@@ -39,13 +44,21 @@ def main():
         m = model(path, dt, integ)
         d = mujoco.MjData(m)
         d.qpos[: len(q0)] = q0
-        traj = [list(d.qpos)]
-        t = time.perf_counter()
-        for _ in range(steps):
-            mujoco.mj_step(m, d)
-            traj.append(list(d.qpos))
-        out[f"us_per_step_{name}"] = (time.perf_counter() - t) / steps * 1e6
+        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        state0 = numpy.zeros(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, state0, spec)
+        best = float("inf")
+        for _ in range(3):
+            t = time.perf_counter()
+            mujoco.rollout.rollout(m, d, state0, nstep=steps)
+            best = min(best, time.perf_counter() - t)
+        out[f"us_per_step_{name}"] = best / steps * 1e6
         if name == "rk4":
+            mujoco.mj_setState(m, d, state0, spec)
+            traj = [list(d.qpos)]
+            for _ in range(steps):
+                mujoco.mj_step(m, d)
+                traj.append(list(d.qpos))
             out["trajectory"] = traj
     print(json.dumps(out))
 

@@ -5,7 +5,8 @@
 //!     cargo bench -p braco-sim --bench step_vs_mujoco
 //!
 //! MuJoCo runs from `$BRACO_PYTHON` (default `.venv/bin/python`, then `python3`); without
-//! it, only braco's numbers are printed. MuJoCo's time includes its Python loop.
+//! it, only braco's numbers are printed. MuJoCo's time is its own C loop (`mujoco.rollout`),
+//! no Python in it. `ratio` is the median of five rounds' braco / MuJoCo Euler.
 
 use std::{process::Command, time::Instant};
 
@@ -36,46 +37,57 @@ fn main() {
     for (name, q0) in [("arm_model", vec![0.0, 0.15, 0.1]), ("ur5", vec![0.0, -1.2, 0.8, -0.5, 0.3, 0.0]), ("panda", vec![0.0, 0.3, 0.0, -1.8, 0.0, 1.9, 0.7])] {
         let robot = Robot::builtin(name).unwrap();
         let config = SimConfig { dt, ground: false, solver_iterations: 1, ..SimConfig::default() };
-        // Step time: the median of 5 runs of 1000 steps each.
-        let mut times = Vec::new();
+        let urdf = std::env::temp_dir().join(format!("braco-bench-{name}.urdf"));
+        std::fs::write(&urdf, &robot.urdf).unwrap();
+        let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/mujoco_swing.py");
+        let q: Vec<String> = q0.iter().map(|v| v.to_string()).collect();
+        // The machine is shared and noisy: five rounds, each 1000 braco steps then a MuJoCo
+        // run, and the medians of the times and of the per-round ratios.
+        let (mut ours, mut euler, mut rk4, mut ratio) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut traj = Vec::new();
-        for run in 0..5 {
+        let (mut dev, mut dev_half) = (f64::NAN, f64::NAN);
+        for round in 0..5 {
             let mut sim = Sim::with_positions(&robot, config.clone(), &q0).unwrap();
-            if run == 0 {
-                traj.push(sim.positions());
-            }
             let t = Instant::now();
             for _ in 0..steps {
                 sim.step();
-                if run == 0 {
+            }
+            let us = t.elapsed().as_secs_f64() / steps as f64 * 1e6;
+            ours.push(us);
+            if round == 0 {
+                // The swing, recorded apart from the timed runs.
+                let mut sim = Sim::with_positions(&robot, config.clone(), &q0).unwrap();
+                traj.push(sim.positions());
+                for _ in 0..steps {
+                    sim.step();
                     traj.push(sim.positions());
                 }
             }
-            times.push(t.elapsed().as_secs_f64() / steps as f64 * 1e6);
-        }
-        times.sort_by(f64::total_cmp);
-        let ours = times[2];
-        let rtf = dt * 1e6 / ours;
-        let (mut euler, mut rk4, mut dev, mut dev_half) = (f64::NAN, f64::NAN, f64::NAN, f64::NAN);
-        if let Some(py) = &py {
-            let urdf = std::env::temp_dir().join(format!("braco-bench-{name}.urdf"));
-            std::fs::write(&urdf, &robot.urdf).unwrap();
-            let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/mujoco_swing.py");
-            let q: Vec<String> = q0.iter().map(|v| v.to_string()).collect();
+            let Some(py) = &py else { continue };
             let out = Command::new(py).args([script, urdf.to_str().unwrap(), &dt.to_string(), &steps.to_string(), &q.join(",")]).output().unwrap();
-            if out.status.success() {
-                let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-                euler = v["us_per_step_euler"].as_f64().unwrap();
-                rk4 = v["us_per_step_rk4"].as_f64().unwrap();
+            if !out.status.success() {
+                eprintln!("mujoco failed on {name}: {}", String::from_utf8_lossy(&out.stderr));
+                continue;
+            }
+            let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            let e = v["us_per_step_euler"].as_f64().unwrap();
+            euler.push(e);
+            rk4.push(v["us_per_step_rk4"].as_f64().unwrap());
+            ratio.push(us / e);
+            if round == 0 {
                 let theirs: Vec<Vec<f64>> = serde_json::from_value(v["trajectory"].clone()).unwrap();
                 let max_dev = |n: usize| traj.iter().zip(&theirs).take(n).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max);
                 dev = max_dev(steps + 1);
                 dev_half = max_dev(steps / 2 + 1);
-            } else {
-                eprintln!("mujoco failed on {name}: {}", String::from_utf8_lossy(&out.stderr));
             }
         }
-        println!("{name:<10} {ours:>10.2} {rtf:>7.0}× {euler:>16.2} {rk4:>14.2} {:>7.2}× {dev_half:>14.2e} {dev:>14.2e}", ours / euler);
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+        };
+        let (ours, euler, rk4, ratio) = (median(&mut ours), median(&mut euler), median(&mut rk4), median(&mut ratio));
+        let rtf = dt * 1e6 / ours;
+        println!("{name:<10} {ours:>10.2} {rtf:>7.0}× {euler:>16.2} {rk4:>14.2} {ratio:>7.2}× {dev_half:>14.2e} {dev:>14.2e}");
     }
     if py.is_none() {
         println!("(MuJoCo not found: `pip install mujoco` in .venv, or set BRACO_PYTHON)");
