@@ -59,14 +59,11 @@ fn bench(c: &mut Criterion) {
         (Node::new(&a, &ns, "a", NodeOptions::default()).await.unwrap(), Node::new(&b, &ns, "b", NodeOptions::default()).await.unwrap())
     });
     let (pub_ping, mut sub_pong) = rt.block_on(async { (na.publisher(&ping).await.unwrap(), na.subscriber(&pong, Queue::Fifo(1024)).await.unwrap()) });
-    let echo = rt.block_on(async {
-        let mut s = nb.subscriber(&ping, Queue::Fifo(1024)).await.unwrap();
-        let p = nb.publisher(&pong).await.unwrap();
-        tokio::spawn(async move {
-            while let Ok(m) = s.recv().await {
-                let _ = p.put(&m).await;
-            }
-        })
+    let (mut s, p) = rt.block_on(async { (nb.subscriber(&ping, Queue::Fifo(1024)).await.unwrap(), nb.publisher(&pong).await.unwrap()) });
+    let echo = rt.spawn(async move {
+        while let Ok(m) = s.recv().await {
+            let _ = p.put(&m).await;
+        }
     });
     // raw zenoh: the same bytes, no decoding.
     let (raw_pub, raw_sub) = rt.block_on(raw_echo(&a, &b, "raw", false));

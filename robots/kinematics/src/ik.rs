@@ -146,6 +146,9 @@ fn fit_turns(v: f64, lower: f64, upper: f64) -> f64 {
     a
 }
 
+/// Up to four (joint angles, branch name), and how many of them there are.
+type Candidates = ([([f64; 3], &'static str); 4], usize);
+
 /// A complex number as (re, im): the planar rotations of the closed form are products of
 /// these, so that each joint angle costs one `atan2`.
 type C = (f64, f64);
@@ -210,7 +213,7 @@ impl Geometric3Dof {
         let mut t = Isometry3::identity();
         let mut frames = Vec::new();
         for (j, v) in js.iter().zip(zero) {
-            t = t * j.origin;
+            t *= j.origin;
             frames.push(t);
             t *= crate::chain::motion(j, v);
         }
@@ -256,7 +259,7 @@ impl Geometric3Dof {
     }
 
     /// The closed-form candidates (up to four), before limits and the FK check.
-    fn candidates(&self, target: &Target) -> Result<([([f64; 3], &'static str); 4], usize), IkError> {
+    fn candidates(&self, target: &Target) -> Result<Candidates, IkError> {
         if !target.position.iter().all(|v| v.is_finite()) {
             return Err(KinematicsError::NotFinite { joint: "target".into(), value: f64::NAN }.into());
         }
