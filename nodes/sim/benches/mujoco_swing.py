@@ -2,8 +2,8 @@
 
     python mujoco_swing.py URDF DT STEPS q1,q2,...
 
-Prints JSON: {"us_per_step_euler", "us_per_step_rk4", "trajectory": [[q...], ...]} with the
-RK4 trajectory sampled every step. Needs `pip install mujoco` (MuJoCo loads URDF itself).
+Prints JSON: {"us_per_step_euler", "us_per_step_rk4", "trajectory": [[q...], ...],
+"trajectory_euler"}: the RK4 and the Euler trajectories, sampled every step. Needs `pip install mujoco` (MuJoCo loads URDF itself).
 
 The step times come from `mujoco.rollout`, MuJoCo's own C loop (the best of 3 runs), so no
 Python overhead is counted; the trajectory comes from a Python loop of `mj_step`.
@@ -53,13 +53,12 @@ def main():
             mujoco.rollout.rollout(m, d, state0, nstep=steps)
             best = min(best, time.perf_counter() - t)
         out[f"us_per_step_{name}"] = best / steps * 1e6
-        if name == "rk4":
-            mujoco.mj_setState(m, d, state0, spec)
-            traj = [list(d.qpos)]
-            for _ in range(steps):
-                mujoco.mj_step(m, d)
-                traj.append(list(d.qpos))
-            out["trajectory"] = traj
+        mujoco.mj_setState(m, d, state0, spec)
+        traj = [list(d.qpos)]
+        for _ in range(steps):
+            mujoco.mj_step(m, d)
+            traj.append(list(d.qpos))
+        out["trajectory" if name == "rk4" else "trajectory_euler"] = traj
     print(json.dumps(out))
 
 

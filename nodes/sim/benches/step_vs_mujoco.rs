@@ -26,7 +26,10 @@ fn main() {
     let py = python();
     let dt = 1e-3;
     let steps = 1000;
-    println!("{:<10} {:>10} {:>8} {:>16} {:>14} {:>8} {:>14} {:>14}", "robot", "braco µs", "RTF", "MuJoCo Euler µs", "MuJoCo RK4 µs", "ratio", "max|Δq| 0.5 s", "max|Δq| 1 s");
+    println!(
+        "{:<10} {:>10} {:>8} {:>16} {:>14} {:>8} {:>14} {:>14} {:>16}",
+        "robot", "braco µs", "RTF", "MuJoCo Euler µs", "MuJoCo RK4 µs", "ratio", "max|Δq| 0.5 s", "max|Δq| 1 s", "Euler vs RK4 1 s"
+    );
     // arm_model and the UR5 swing inside their joint limits for the whole second. The Panda
     // has no rest pose inside its limits: unactuated, it falls onto joint 2's upper limit
     // (1.7628 rad) within the second from any start, and the two simulators stop a joint at a
@@ -45,7 +48,7 @@ fn main() {
         // run, and the medians of the times and of the per-round ratios.
         let (mut ours, mut euler, mut rk4, mut ratio) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut traj = Vec::new();
-        let (mut dev, mut dev_half) = (f64::NAN, f64::NAN);
+        let (mut dev, mut dev_half, mut dev_euler) = (f64::NAN, f64::NAN, f64::NAN);
         for round in 0..5 {
             let mut sim = Sim::with_positions(&robot, config.clone(), &q0).unwrap();
             let t = Instant::now();
@@ -76,9 +79,12 @@ fn main() {
             ratio.push(us / e);
             if round == 0 {
                 let theirs: Vec<Vec<f64>> = serde_json::from_value(v["trajectory"].clone()).unwrap();
-                let max_dev = |n: usize| traj.iter().zip(&theirs).take(n).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max);
-                dev = max_dev(steps + 1);
-                dev_half = max_dev(steps / 2 + 1);
+                let euler_traj: Vec<Vec<f64>> = serde_json::from_value(v["trajectory_euler"].clone()).unwrap();
+                let max_dev = |a: &[Vec<f64>], b: &[Vec<f64>], n: usize| a.iter().zip(b).take(n).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max);
+                dev = max_dev(&traj, &theirs, steps + 1);
+                dev_half = max_dev(&traj, &theirs, steps / 2 + 1);
+                // How far MuJoCo's own Euler is from its RK4: what a first-order step costs.
+                dev_euler = max_dev(&euler_traj, &theirs, steps + 1);
             }
         }
         let median = |v: &mut Vec<f64>| {
@@ -87,7 +93,7 @@ fn main() {
         };
         let (ours, euler, rk4, ratio) = (median(&mut ours), median(&mut euler), median(&mut rk4), median(&mut ratio));
         let rtf = dt * 1e6 / ours;
-        println!("{name:<10} {ours:>10.2} {rtf:>7.0}× {euler:>16.2} {rk4:>14.2} {ratio:>7.2}× {dev_half:>14.2e} {dev:>14.2e}");
+        println!("{name:<10} {ours:>10.2} {rtf:>7.0}× {euler:>16.2} {rk4:>14.2} {ratio:>7.2}× {dev_half:>14.2e} {dev:>14.2e} {dev_euler:>16.2e}");
     }
     if py.is_none() {
         println!("(MuJoCo not found: `pip install mujoco` in .venv, or set BRACO_PYTHON)");
