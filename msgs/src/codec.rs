@@ -67,10 +67,10 @@ pub trait Message: Serialize + DeserializeOwned + Send + Sync + 'static {
         // Serializing these plain structs to a Vec cannot fail.
         match format {
             Format::Postcard => postcard::to_extend(self, buf).unwrap_or_default(),
-            Format::Json => {
-                let _ = serde_json::to_writer(&mut buf, self);
-                buf
-            }
+            Format::Json => match serde_json::to_writer(&mut buf, self) {
+                Ok(()) => buf,
+                Err(_) => Vec::new(),
+            },
         }
     }
 
