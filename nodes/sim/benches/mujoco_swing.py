@@ -3,7 +3,8 @@
     python mujoco_swing.py URDF DT STEPS q1,q2,...
 
 Prints JSON: {"us_per_step_euler", "us_per_step_rk4", "trajectory": [[q...], ...],
-"trajectory_euler"}: the RK4 and the Euler trajectories, sampled every step. Needs `pip install mujoco` (MuJoCo loads URDF itself).
+"trajectory_euler"}: the RK4 and the Euler trajectories, sampled every step. Needs
+`pip install mujoco` (MuJoCo loads URDF itself).
 
 The step times come from `mujoco.rollout`, MuJoCo's own C loop (the best of 3 runs), so no
 Python overhead is counted; the trajectory comes from a Python loop of `mj_step`.

@@ -126,8 +126,8 @@ pub fn sort_nearest(solutions: &mut [Solution], current: &[f64]) {
 /// Wraps an angle into the joint's limits by whole turns, if some turn fits.
 fn fit_turns(v: f64, lower: f64, upper: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
-    // The solver's angles are sums of two atan2 at most: a conditional turn wraps them,
-    // and `rem_euclid` (a division) is kept for anything wider.
+    // The solver's angles are one atan2 plus at most a constant offset: a conditional turn
+    // wraps them, and `rem_euclid` (a division) is kept for anything wider.
     let mut a = if v.abs() <= 3.0 * PI { v } else { (v + PI).rem_euclid(TAU) - PI };
     if a > PI {
         a -= TAU;
