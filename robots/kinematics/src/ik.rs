@@ -163,10 +163,15 @@ fn conj(a: C) -> C {
     (a.0, -a.1)
 }
 
+/// The arguments of eight complex numbers, rad in (−π, π]: `wide`'s `f64x8::atan2`
+/// (Agner Fog's vector class library, within 2 ulp of libm here) costs about what two
+/// scalar libm calls do.
 #[inline]
-fn arg(a: C) -> f64 {
-    a.1.atan2(a.0)
+fn args8(z: &[C; 8]) -> [f64; 8] {
+    let (re, im) = (z.map(|z| z.0), z.map(|z| z.1));
+    wide::f64x8::from(im).atan2(wide::f64x8::from(re)).to_array()
 }
+
 
 /// Closed-form IK for yaw–pitch–pitch arms: joint 1 about the base's vertical, joints 2
 /// and 3 parallel to each other and perpendicular to it (`arm_model`, and many teaching
@@ -277,14 +282,19 @@ impl Geometric3Dof {
         let (l1, l2) = (self.l1, self.l2);
         let reach = l1 + l2;
         let inner = (l1 - l2).abs();
-        let js = self.chain.joints();
-        let mut out = [([0.0; 3], ""); 4];
-        let mut n = 0;
+        // Every angle of every branch is the argument of one complex number; the eight are
+        // gathered first and taken with one vector atan2 (lanes: q1 front, back; elbow bend
+        // δ0 front, back; q2 front up/down, back up/down). Unused lanes stay (1, 0) → 0.
+        let mut args: [C; 8] = [(1.0, 0.0); 8];
+        let mut reachable = [false; 2];
+        let mut stretched = [false; 2];
+        // Whether the target is ahead of the shoulder (forward > 0) on that side.
+        let mut ahead = [false; 2];
         let mut unreachable = None;
-        for (rho, front) in [(rho_abs, true), (-rho_abs, false)] {
+        for (k, rho) in [rho_abs, -rho_abs].into_iter().enumerate() {
             // q1 turns the arm-plane point (rho, lateral) onto the target's (x, y):
             // q1 = arg(x + iy) − arg(rho + i·lateral).
-            let q1 = arg(cmul((x, y), conj((rho, d))));
+            args[k] = cmul((x, y), conj((rho, d)));
             // The planar two-link problem from the shoulder, in (forward, up).
             let dx = (rho - self.p2.0, h - self.p2.1);
             let dist2 = dx.0 * dx.0 + dx.1 * dx.1;
@@ -293,20 +303,35 @@ impl Geometric3Dof {
                 unreachable = Some((dist, inner, reach));
                 continue;
             }
+            reachable[k] = true;
+            ahead[k] = dx.0 >= 0.0;
             // Law of cosines: the elbow's bend δ = ±δ0 has cos δ = c, sin δ = ±s.
             let c = ((dist2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)).clamp(-1.0, 1.0);
             let s = (1.0 - c * c).max(0.0).sqrt();
-            let delta0 = s.atan2(c);
+            stretched[k] = s == 0.0;
+            args[2 + k] = (c, s);
             // The shoulder–target direction (an angle from `up` towards `forward`), less g1.
             let toward = cmul((dx.1, dx.0), self.g1);
             // The upper arm points off that direction by arg(l1 + l2·e^(iδ)).
             let elbow = (l1 + l2 * c, l2 * s);
-            for (sign, bend) in [(1.0, conj(elbow)), (-1.0, elbow)] {
-                let th2 = arg(cmul(toward, bend));
+            args[4 + 2 * k] = cmul(toward, conj(elbow));
+            args[5 + 2 * k] = cmul(toward, elbow);
+        }
+        let angles = args8(&args);
+        let js = self.chain.joints();
+        let mut out = [([0.0; 3], ""); 4];
+        let mut n = 0;
+        for (k, front) in [(0, true), (1, false)] {
+            if !reachable[k] {
+                continue;
+            }
+            let (q1, delta0) = (angles[k], angles[2 + k]);
+            for (e, sign) in [(0, 1.0), (1, -1.0)] {
+                let th2 = angles[4 + 2 * k + e];
                 let th3 = sign * delta0 + self.g12;
                 // The elbow is above the shoulder–target line ("up") when it is on the
                 // counter-clockwise side of it going forward: the side sin δ picks.
-                let up = (sign * delta0 > 0.0) == (dx.0 >= 0.0);
+                let up = (sign * delta0 > 0.0) == ahead[k];
                 let branch = match (front, up) {
                     (true, true) => "front_up",
                     (true, false) => "front_down",
@@ -318,7 +343,7 @@ impl Geometric3Dof {
                     branch,
                 );
                 n += 1;
-                if s == 0.0 {
+                if stretched[k] {
                     break; // fully stretched or folded: one elbow solution
                 }
             }
@@ -524,5 +549,35 @@ impl Numerical {
             q0 = self.random_q();
             attempt += 1;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_vector_atan2_agrees_with_libm_on_every_quadrant_axis_and_tiny_value() {
+        let values = [0.0, -0.0, 1e-300, -1e-300, 1e-9, -1e-9, 0.3, -0.3, 1.0, -1.0, 2.4142, -2.4142, 7.0, -7.0, 1e12, -1e12];
+        let mut worst = 0.0f64;
+        for &y in &values {
+            for xs in values.chunks(8) {
+                let z: [C; 8] = std::array::from_fn(|k| (xs[k], y));
+                for (got, (x, y)) in args8(&z).into_iter().zip(z) {
+                    let want = y.atan2(x);
+                    let err = (got - want).abs();
+                    assert!(err <= 4.0 * f64::EPSILON * want.abs().max(1e-300), "atan2({y}, {x}): {got} against libm's {want}");
+                    worst = worst.max(err);
+                }
+            }
+        }
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        for _ in 0..10_000 {
+            let z: [C; 8] = std::array::from_fn(|_| (rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0)));
+            for (got, (x, y)) in args8(&z).into_iter().zip(z) {
+                worst = worst.max((got - y.atan2(x)).abs());
+            }
+        }
+        assert!(worst < 1e-15, "largest difference from libm: {worst} rad");
     }
 }
