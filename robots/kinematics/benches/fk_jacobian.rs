@@ -6,7 +6,8 @@ use braco_kinematics::{ik, Chain};
 use braco_robot::Robot;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Matrix6xX;
-use std::hint::black_box;
+use rand::{rngs::StdRng, Rng, SeedableRng};
+use std::{f64::consts::PI, hint::black_box};
 
 fn k_chain(robot: &Robot, tip: &str) -> k::SerialChain<f64> {
     let dir = std::env::temp_dir().join("braco-bench-urdf");
@@ -22,7 +23,10 @@ fn bench(c: &mut Criterion) {
     for name in ["ur5", "panda"] {
         let robot = Robot::builtin(name).unwrap();
         let chain = Chain::new(&robot, None).unwrap();
-        let q = chain.mid_limits();
+        // A configuration away from zero: libm's sin_cos takes a short path near 0, and the
+        // UR5's mid-limit configuration is all zeros.
+        let mut rng = StdRng::seed_from_u64(11);
+        let q: Vec<f64> = chain.joints().iter().map(|j| rng.random_range(j.lower.max(-PI)..j.upper.min(PI))).collect();
         let kc = k_chain(&robot, chain.tip_name());
         let mut jac = Matrix6xX::zeros(chain.dof());
         let mut g = c.benchmark_group(format!("{name}_{}dof", chain.dof()));
