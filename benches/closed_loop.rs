@@ -87,11 +87,12 @@ fn main() {
             last_sim = c.clock;
         }
         let wall = t0.elapsed().as_secs_f64();
-        // Lag of simulated time behind the wall clock, sampled at every message.
+        // Lag of simulated time behind the wall clock, sampled at every message, from the
+        // message that came soonest (the first one may itself have come late).
         let mut lag: Vec<f64> = arrivals.iter().map(|(w, s)| (w - (s - first.clock)) * 1e3).collect();
+        lag.sort_by(f64::total_cmp);
         let base = lag[0];
         lag.iter_mut().for_each(|l| *l -= base);
-        lag.sort_by(f64::total_cmp);
         let mut gaps: Vec<f64> = arrivals.windows(2).map(|w| (w[1].0 - w[0].0) * 1e3).collect();
         gaps.sort_by(f64::total_cmp);
         let pct = |v: &[f64], p: f64| v[((v.len() - 1) as f64 * p) as usize];
