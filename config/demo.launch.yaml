@@ -1,5 +1,5 @@
 # The built-in demo, what `braco launch` runs with no file.
-# robot: a built-in robot (arm_model, ur5, panda) or a .urdf/.xacro path.
+# robot: a built-in robot (arm_model, ur5, panda) or a .urdf/.xacro path (relative to this file).
 # namespace: prefix of every key; default: the URDF's gazebo robotNamespace, else the robot's name.
 robot: arm_model
 nodes:

@@ -4,6 +4,7 @@ use std::{path::PathBuf, sync::Arc};
 
 use braco_msgs::Format;
 use braco_robot::Robot;
+use braco_control::config::ControllerConfig;
 use braco_runtime::{Namespace, Node, NodeOptions};
 use serde::Deserialize;
 
@@ -19,10 +20,77 @@ const BUILTIN_CONTROL: &[(&str, &str, &str)] = &[
     ("panda", "config/panda_control.yaml", include_str!("../../config/panda_control.yaml")),
 ];
 
-/// The built-in controllers for a robot (by its URDF name), or arm_model's demo ones.
-fn builtin_controllers(robot: &str) -> anyhow::Result<braco_control::config::ControllerConfig> {
-    let (_, file, text) = BUILTIN_CONTROL.iter().find(|(r, _, _)| *r == robot).unwrap_or(&BUILTIN_CONTROL[0]);
-    Ok(braco_control::config::ControllerConfig::from_str(text, &format!("{file} (built in)"))?)
+/// The built-in controllers of a built-in robot (by its URDF name); none for any other robot.
+fn builtin_controllers(robot: &str) -> anyhow::Result<Option<ControllerConfig>> {
+    match BUILTIN_CONTROL.iter().find(|(r, _, _)| *r == robot) {
+        Some((_, file, text)) => Ok(Some(ControllerConfig::from_str(text, &format!("{file} (built in)"))?)),
+        None => Ok(None),
+    }
+}
+
+/// The controllers of this launch: those of its (first) controller manager, else the
+/// robot's built-in ones. Read before any node starts, so that the kinematics node knows
+/// which controllers to command wherever it is listed.
+fn launch_controllers(nodes: &[(String, String, Option<serde_yaml_ng::Value>)], robot: &Robot, origin: &str, base: &std::path::Path) -> anyhow::Result<Option<ControllerConfig>> {
+    match nodes.iter().find(|(_, kind, _)| kind == "controller_manager") {
+        Some((name, _, params)) => manager_controllers(name, params.as_ref(), robot, origin, base).map(Some),
+        None => builtin_controllers(&robot.name),
+    }
+}
+
+/// A controller manager's controllers: its `controllers` file, else the robot's built-in ones.
+fn manager_controllers(name: &str, params: Option<&serde_yaml_ng::Value>, robot: &Robot, origin: &str, base: &std::path::Path) -> anyhow::Result<ControllerConfig> {
+    let p: ControlParams = match params {
+        Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (controller_manager) params: {e}"))?,
+        None => ControlParams::default(),
+    };
+    if let Some(path) = &p.controllers {
+        let path = if path.is_relative() { base.join(path) } else { path.clone() };
+        return Ok(ControllerConfig::from_file(&path)?);
+    }
+    builtin_controllers(&robot.name)?.ok_or_else(|| {
+        anyhow::anyhow!(
+            "{origin}: node `{name}` (controller_manager): robot `{}` has no built-in controllers; give it a ROS controller YAML, \
+             `params: {{controllers: {}_control.yaml}}` (config/demo_control.yaml shows the layout)",
+            robot.name,
+            robot.name
+        )
+    })
+}
+
+/// Joint values to show in the hints: a few tenths of a radian, inside each joint's limits.
+fn hint_joints(chain: &braco_kinematics::Chain) -> Vec<f64> {
+    const SAMPLE: [f64; 7] = [0.5, 0.3, -0.6, 0.4, 0.2, -0.3, 0.1];
+    chain.joints().iter().zip(SAMPLE.iter().cycle()).map(|(j, v)| v.clamp(j.lower, j.upper)).collect()
+}
+
+/// What to try next, for this robot and these controllers: every value in it is valid here
+/// (the IK target is the FK of the FK example, so it is reachable).
+fn print_hints(ns: &Namespace, robot: &Robot, controllers: Option<&ControllerConfig>, kinds: &[&str], with_viewer: bool) {
+    let fmt = |v: &[f64]| v.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>();
+    println!("  braco node list");
+    println!("  braco topic echo {ns}/joint_states");
+    // The position controller of the joint nearest the root (the map is sorted by name).
+    let position_controller = controllers.and_then(|c| {
+        let rank = |joint: Option<&str>| joint.and_then(|j| robot.joint_id(j)).map_or(usize::MAX, |j| robot.path_to(robot.joints[j].child).len());
+        c.controllers.iter().filter(|(_, c)| c.kind.ends_with("/JointPositionController")).min_by_key(|(_, c)| rank(c.joint.as_deref()))
+    });
+    if let (Some((name, spec)), true) = (position_controller, kinds.contains(&"controller_manager")) {
+        let value = spec.joint.as_deref().and_then(|j| robot.joint_id(j)).map_or(0.3, |j| 0.3f64.clamp(robot.joints[j].limits.lower, robot.joints[j].limits.upper));
+        println!("  braco topic pub {ns}/{name}/command {value}");
+    }
+    if let (true, Ok(chain)) = (kinds.contains(&"kinematics"), braco_kinematics::Chain::new(robot, None)) {
+        let q = hint_joints(&chain);
+        let p = chain.fk_unchecked(&q).translation.vector;
+        let (q, p) = (fmt(&q), fmt(p.as_slice()));
+        println!("  braco service call {ns}/fk/compute '{{\"position\": [{}]}}'", q.join(", "));
+        println!("  braco service call {ns}/ik/solve '{{\"position\": [{}]}}'", p.join(", "));
+        println!("  python examples/python/move_joints.py {} --namespace {ns}   # FK goal (pip install eclipse-zenoh==1.10.2)", q.join(" "));
+        println!("  python examples/python/move_to.py {} --namespace {ns}       # IK goal", p.join(" "));
+    }
+    if !with_viewer {
+        println!("  (next time, `braco launch --spawn` shows the arm and its plots in rerun: pip install rerun-sdk==0.36.3)");
+    }
 }
 
 /// The controller manager's parameters in a launch file.
@@ -173,7 +241,19 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
     if wants_viewer && !nodes.iter().any(|(_, kind, _)| kind == "logger") {
         nodes.push(("logger".into(), "logger".into(), None));
     }
-    start(&args.connect, &args.viewer, &file.robot, file.namespace.as_deref(), args.prefix.as_deref(), format, &nodes, &origin, &base).await
+    let robot = robot_path(&file.robot, &base);
+    start(&args.connect, &args.viewer, &robot, file.namespace.as_deref(), args.prefix.as_deref(), format, &nodes, &origin, &base).await
+}
+
+/// A launch file's robot: a relative path is taken from the file's folder, as its controller
+/// files are (then from the working folder, as before); a built-in name stays as it is.
+fn robot_path(robot: &str, base: &std::path::Path) -> String {
+    let from_file = base.join(robot);
+    if std::path::Path::new(robot).is_relative() && from_file.is_file() {
+        from_file.display().to_string()
+    } else {
+        robot.to_string()
+    }
 }
 
 pub async fn run(args: RunArgs) -> anyhow::Result<()> {
@@ -220,7 +300,7 @@ async fn start(
     let mut keep = Vec::new();
     let mut loggers = Vec::new();
     // The controllers in use, so that the kinematics node can command them.
-    let mut controllers = builtin_controllers(&robot.name)?;
+    let controllers = launch_controllers(nodes, &robot, origin, base)?;
     for (name, kind, params) in nodes {
         let node = Node::new(&session, &ns, name, NodeOptions { format }).await?;
         match kind.as_str() {
@@ -232,8 +312,8 @@ async fn start(
                     .iter()
                     .map(|j| {
                         controllers
-                            .controllers
                             .iter()
+                            .flat_map(|c| &c.controllers)
                             .find(|(_, c)| c.kind.ends_with("/JointPositionController") && c.joint.as_deref() == Some(j.as_str()))
                             .map(|(n, _)| n.clone())
                     })
@@ -247,22 +327,11 @@ async fn start(
                 }
             }
             "controller_manager" => {
-                let p: ControlParams = match params {
-                    Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (controller_manager) params: {e}"))?,
-                    None => ControlParams::default(),
-                };
-                let config = match &p.controllers {
-                    Some(path) => {
-                        let path = if path.is_relative() { base.join(path) } else { path.clone() };
-                        braco_control::config::ControllerConfig::from_file(&path)?
-                    }
-                    None => builtin_controllers(&robot.name)?,
-                };
+                let config = manager_controllers(name, params.as_ref(), &robot, origin, base)?;
                 if config.namespace != ns.as_str().rsplit('/').next().unwrap_or("") {
                     println!("  note: the controller file's namespace `{}` differs from the node's namespace `{ns}`; using `{ns}`", config.namespace);
                 }
                 println!("  controller_manager: {} controller(s) from {}", config.controllers.len(), config.source);
-                controllers = config.clone();
                 tasks.push(braco_control::node::spawn(node.clone(), robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await?);
             }
             "sim" => {
@@ -303,17 +372,8 @@ async fn start(
         keep.push(node);
     }
     println!("\nrunning {} node(s) in namespace {ns}; try, in another terminal:", nodes.len());
-    println!("  braco node list");
-    println!("  braco service call {ns}/fk/compute '{{\"position\": [0.5, 0.3, -0.6]}}'");
-    println!("  braco service call {ns}/ik/solve '{{\"position\": [1.0, 0.5, 2.0]}}'");
-    println!("  braco topic pub {ns}/joint2_position_controller/command 0.8");
-    println!("  braco topic echo {ns}/joint_states");
-    println!("  python examples/python/move_joints.py 0.3 0.5 0.2 --namespace {ns}   # FK goal (pip install eclipse-zenoh==1.10.2)");
-    println!("  python examples/python/move_to.py 1.0 0.5 2.0 --namespace {ns}       # IK goal");
-    println!("  python examples/python/draw_circle.py --namespace {ns}");
-    if loggers.is_empty() {
-        println!("  (next time, `braco launch --spawn` shows the arm and its plots in rerun: pip install rerun-sdk==0.36.3)");
-    }
+    let kinds: Vec<&str> = nodes.iter().map(|(_, kind, _)| kind.as_str()).collect();
+    print_hints(&ns, &robot, controllers.as_ref(), &kinds, !loggers.is_empty());
     println!("Ctrl-C stops.");
     braco_runtime::shutdown_signal().await;
     println!("stopping");

@@ -196,9 +196,28 @@ impl ControllerConfig {
 
     /// An error about one controller, with the line where it is written.
     pub fn error(&self, controller: &str, problem: String) -> ConfigError {
-        let key = format!("{controller}:");
-        let line = self.text.lines().position(|l| l.trim_start().starts_with(&key)).map_or(0, |i| i + 1);
+        let line = self.controller_line(controller).map_or(0, |i| i + 1);
         ConfigError::Controller { file: self.source.clone(), line, controller: controller.into(), problem }
+    }
+
+    /// Like [`ControllerConfig::error`], at the line of the controller's `field` (`joint`):
+    /// the line a student has to fix. The controller's own line when the field is not on a
+    /// line of its own (flow style, `{joint: j}`).
+    pub fn error_at(&self, controller: &str, field: &str, problem: String) -> ConfigError {
+        let lines: Vec<&str> = self.text.lines().collect();
+        let indent = |l: &str| l.len() - l.trim_start().len();
+        let key = format!("{field}:");
+        let line = self.controller_line(controller).map_or(0, |start| {
+            let block = lines[start + 1..].iter().take_while(|l| l.trim().is_empty() || indent(l) > indent(lines[start]));
+            block.clone().position(|l| l.trim_start().starts_with(&key)).map_or(start + 1, |k| start + 2 + k)
+        });
+        ConfigError::Controller { file: self.source.clone(), line, controller: controller.into(), problem }
+    }
+
+    /// The index of the line that opens `controller`'s block.
+    fn controller_line(&self, controller: &str) -> Option<usize> {
+        let key = format!("{controller}:");
+        self.text.lines().position(|l| l.trim_start().starts_with(&key))
     }
 }
 

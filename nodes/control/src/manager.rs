@@ -153,7 +153,7 @@ impl ControllerManager {
             };
             let joint_name = spec.joint.clone().unwrap_or_default();
             let joint = joints.iter().position(|j| *j == joint_name).ok_or_else(|| {
-                config.error(name, format!("joint `{joint_name}` is not a movable joint of robot `{}`; its joints are: {}", robot.name, joints.join(", ")))
+                config.error_at(name, "joint", format!("joint `{joint_name}` is not a movable joint of robot `{}`; its joints are: {}", robot.name, joints.join(", ")))
             })?;
             let urdf = robot.joint(&joint_name).map_err(|e| config.error(name, e))?;
             controllers.push(JointController {

@@ -35,7 +35,7 @@ pub fn estop_key(namespace: &braco_runtime::Namespace) -> String {
 
 /// Starts the controller manager; it runs until the returned task is aborted.
 pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, gravity: [f64; 3]) -> Result<tokio::task::JoinHandle<()>, Error> {
-    let mut manager = ControllerManager::new(&robot, &config, gravity.into()).map_err(|e| Error::Config(e.to_string()))?;
+    let mut manager = ControllerManager::new(&robot, &config, gravity.into()).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
     let mut states = node.subscriber(&topics::HARDWARE_STATE, Queue::Fifo(1024)).await?;
     let efforts = node.publisher(&topics::HARDWARE_EFFORT).await?;
     // Only when a position_controllers/* controller runs.

@@ -99,7 +99,8 @@ fn a_joint_not_in_the_urdf_is_named_with_its_controller_and_line() {
     let robot = Robot::builtin("arm_model").unwrap();
     let yaml = DEMO.replace("joint: 01_to_02", "joint: 01_to_03");
     let e = ControllerManager::new(&robot, &ControllerConfig::from_str(&yaml, "demo.yaml").unwrap(), g()).err().unwrap().to_string();
-    assert!(e.contains("demo.yaml:21: controller `joint3_position_controller`: joint `01_to_03` is not a movable joint of robot `arm_model`"), "{e}");
+    // The line of the `joint:` key, the one to fix.
+    assert!(e.contains("demo.yaml:23: controller `joint3_position_controller`: joint `01_to_03` is not a movable joint of robot `arm_model`"), "{e}");
 }
 
 #[test]

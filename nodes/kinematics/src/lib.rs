@@ -54,7 +54,7 @@ pub fn chain_order(chain: &Chain, names: &[String], values: &[f64]) -> Result<Ve
 
 /// Runs the kinematics node until the returned handles are dropped.
 pub async fn spawn(node: Node, robot: Arc<Robot>) -> Result<Vec<tokio::task::JoinHandle<()>>, Error> {
-    let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Config(e.to_string()))?);
+    let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?);
     let current = Arc::new(Mutex::new(chain.mid_limits()));
 
     let c = chain.clone();

@@ -49,12 +49,15 @@ struct Active {
 /// Starts the goal handling; it runs until the task is aborted.
 pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Result<tokio::task::JoinHandle<()>, Error> {
     if config.controllers.len() != chain.dof() {
-        return Err(Error::Config(format!(
-            "motion goals need a position controller for each of {} joints ({}); found {}",
-            chain.dof(),
-            chain.joint_names().join(", "),
-            config.controllers.len()
-        )));
+        return Err(Error::Setup {
+            node: node.name().into(),
+            reason: format!(
+                "motion goals need a position controller for each of {} joints ({}); found {}",
+                chain.dof(),
+                chain.joint_names().join(", "),
+                config.controllers.len()
+            ),
+        });
     }
     let mut commands = Vec::new();
     for c in &config.controllers {

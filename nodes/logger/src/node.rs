@@ -64,15 +64,15 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
     }
     for ns in &config.namespaces {
         let ns = ns.trim_matches('/').to_string();
-        braco_msgs::validate_name(&ns).map_err(|e| Error::Config(format!("logger namespace `{ns}`: {e}")))?;
+        braco_msgs::validate_name(&ns).map_err(|e| Error::Setup { node: node.name().into(), reason: format!("namespace `{ns}`: {e}") })?;
         if !namespaces.contains(&ns) {
             namespaces.push(ns);
         }
     }
     let name = namespaces.join(", ");
-    let recording = Recording::open(&config.sinks, &name).map_err(|e| Error::Config(e.to_string()))?;
+    let recording = Recording::open(&config.sinks, &name).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
     let rec = recording.rec.clone();
-    let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Config(e.to_string()))?);
+    let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?);
     let statics: Vec<Scene> = namespaces.iter().map(|ns| Scene::new(ns, robot.clone())).collect();
     let layout = |rec: &RecordingStream| {
         if let Err(e) = crate::blueprint::layout(&namespaces).send(rec, rerun::blueprint::BlueprintActivation::default()) {

@@ -14,6 +14,14 @@ pub enum Error {
     /// The Zenoh configuration is invalid.
     #[error("invalid Zenoh configuration: {0}")]
     Config(String),
+    /// A node cannot start with what it was given: its robot, parameters or files.
+    #[error("node `{node}` cannot start: {reason}")]
+    Setup {
+        /// The node's name.
+        node: String,
+        /// What is wrong, and where (file, line, element).
+        reason: String,
+    },
     /// A namespace, node or topic name is not a valid key.
     #[error(transparent)]
     Name(#[from] NameError),

@@ -86,7 +86,7 @@ enum Request {
 
 /// Starts the simulator node; it runs until the returned task is aborted.
 pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Result<tokio::task::JoinHandle<()>, Error> {
-    let sim = Sim::with_positions(&robot, config.physics.clone(), &config.initial).map_err(|e| Error::Config(e.to_string()))?;
+    let sim = Sim::with_positions(&robot, config.physics.clone(), &config.initial).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
     let mut efforts = node.subscriber(&topics::HARDWARE_EFFORT, Queue::Fifo(1024)).await?;
     let mut positions = node.subscriber(&topics::HARDWARE_POSITION, Queue::Fifo(1024)).await?;
     let state_pub = node.publisher(&topics::HARDWARE_STATE).await?;
