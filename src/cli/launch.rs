@@ -235,7 +235,12 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
     };
     let file: LaunchFile = serde_yaml_ng::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
     let base = args.file.as_ref().and_then(|p| p.parent().map(|d| d.to_path_buf())).unwrap_or_else(|| PathBuf::from("."));
-    let format = if args.json { Format::Json } else { file.format.unwrap_or_default() };
+    // --json, then BRACO_FORMAT, then the file's `format`.
+    let format = match (args.json, std::env::var_os("BRACO_FORMAT")) {
+        (true, _) => Format::Json,
+        (false, Some(_)) => NodeOptions::from_env()?.format,
+        (false, None) => file.format.unwrap_or_default(),
+    };
     let mut nodes: Vec<(String, String, Option<serde_yaml_ng::Value>)> = file.nodes.into_iter().map(|n| (n.name, n.node, n.params)).collect();
     let wants_viewer = args.viewer.save.is_some() || args.viewer.spawn || !args.connect.viewer_urls().is_empty();
     if wants_viewer && !nodes.iter().any(|(_, kind, _)| kind == "logger") {

@@ -83,3 +83,28 @@ def test_python_postcard_is_read_by_braco_and_garbage_is_reported():
     assert "warning" in err and "arm_model/fk/goal" in err, err
     line = json.loads(out.splitlines()[0])
     assert line["msg"] == {"id": "py", "name": [], "position": [0.5, 0.2, -0.3], "duration": None}
+
+
+def test_braco_format_json_makes_launch_publish_json_and_a_bad_value_is_named():
+    import os
+
+    port = free_port()
+    env = dict(os.environ, BRACO_FORMAT="json")
+    proc = subprocess.Popen([BRACO, "launch"] + flags(port, listen=True), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        with zenoh.open(client_config(f"tcp/127.0.0.1:{port}")) as session:
+            sub = session.declare_subscriber("arm_model/joint_states")
+            deadline = time.time() + 30
+            sample = None
+            while sample is None and time.time() < deadline:
+                sample = sub.try_recv()
+                time.sleep(0.05)
+            assert sample is not None, "no joint_states within 30 s"
+            assert "json" in str(sample.encoding), sample.encoding
+            assert json.loads(sample.payload.to_bytes())["name"] == ["base_to_00", "00_to_01", "01_to_02"]
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
+    bad = subprocess.run([BRACO, "launch", "--no-multicast"], capture_output=True, text=True, timeout=30, env=dict(os.environ, BRACO_FORMAT="xml"))
+    assert bad.returncode != 0
+    assert "environment variable BRACO_FORMAT: unknown format `xml`: use `postcard` or `json`" in bad.stderr, bad.stderr

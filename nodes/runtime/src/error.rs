@@ -14,6 +14,14 @@ pub enum Error {
     /// The Zenoh configuration is invalid.
     #[error("invalid Zenoh configuration: {0}")]
     Config(String),
+    /// An environment variable braco reads has a value it cannot use.
+    #[error("environment variable {var}: {reason}")]
+    Env {
+        /// The variable.
+        var: &'static str,
+        /// What is wrong with its value, and what it may be.
+        reason: String,
+    },
     /// A node cannot start with what it was given: its robot, parameters or files.
     #[error("node `{node}` cannot start: {reason}")]
     Setup {

@@ -57,7 +57,7 @@ impl NodeOptions {
     /// Options from the environment: `BRACO_FORMAT=json` makes publishers send JSON.
     pub fn from_env() -> Result<Self, Error> {
         let format = match std::env::var("BRACO_FORMAT") {
-            Ok(v) => v.parse().map_err(|e| Error::Config(format!("BRACO_FORMAT: {e}")))?,
+            Ok(v) => v.parse().map_err(|e| Error::Env { var: "BRACO_FORMAT", reason: e })?,
             Err(_) => Format::Postcard,
         };
         Ok(NodeOptions { format })
