@@ -10,6 +10,9 @@ use serde::Deserialize;
 
 use super::ConnectArgs;
 
+/// Where `braco run`'s single node comes from, in error messages.
+const COMMAND_LINE: &str = "the command line";
+
 /// The built-in demo launch file.
 const DEMO: &str = include_str!("../../config/demo.launch.yaml");
 
@@ -49,10 +52,11 @@ fn manager_controllers(name: &str, params: Option<&serde_yaml_ng::Value>, robot:
         return Ok(ControllerConfig::from_file(&path)?);
     }
     builtin_controllers(&robot.name)?.ok_or_else(|| {
+        let file = format!("{}_control.yaml", robot.name);
+        let how = if origin == COMMAND_LINE { format!("--params '{{\"controllers\": \"{file}\"}}'") } else { format!("`params: {{controllers: {file}}}`") };
         anyhow::anyhow!(
             "{origin}: node `{name}` (controller_manager): robot `{}` has no built-in controllers; give it a ROS controller YAML, \
-             `params: {{controllers: {}_control.yaml}}` (config/demo_control.yaml shows the layout)",
-            robot.name,
+             {how} (config/demo_control.yaml shows the layout)",
             robot.name
         )
     })
@@ -268,7 +272,7 @@ pub async fn run(args: RunArgs) -> anyhow::Result<()> {
         None => None,
     };
     let nodes = vec![(args.node.clone(), args.node.clone(), params)];
-    start(&args.connect, &args.viewer, &args.robot, args.namespace.as_deref(), None, format, &nodes, "the command line", &PathBuf::from(".")).await
+    start(&args.connect, &args.viewer, &args.robot, args.namespace.as_deref(), None, format, &nodes, COMMAND_LINE, &PathBuf::from(".")).await
 }
 
 #[allow(clippy::too_many_arguments)]

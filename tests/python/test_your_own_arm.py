@@ -245,3 +245,20 @@ def test_a_controller_manager_without_a_yaml_says_how_to_give_one(package, tmp_p
     r = braco("launch", "bare.launch.yaml", "--no-multicast", env=env, cwd=tmp_path, ok=False)
     assert "robot `student_arm` has no built-in controllers" in r.stderr, r.stderr
     assert "params: {controllers: student_arm_control.yaml}" in r.stderr, r.stderr
+
+
+def test_braco_run_says_how_to_give_controllers_on_the_command_line(package):
+    root, env, _ = package
+    r = braco("run", "controller_manager", "--robot", "robots/student_arm/urdf/student_arm.urdf.xacro", "--no-multicast", env=env, cwd=root, ok=False)
+    assert "robot `student_arm` has no built-in controllers" in r.stderr, r.stderr
+    assert """--params '{"controllers": "student_arm_control.yaml"}'""" in r.stderr, r.stderr
+    ok = subprocess.Popen([BRACO, "run", "controller_manager", "--robot", "robots/student_arm/urdf/student_arm.urdf.xacro", "--no-multicast",
+                           "--params", '{"controllers": "student_arm_control.yaml"}'], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, cwd=root)
+    try:
+        out = ""
+        while "Ctrl-C stops." not in out and ok.poll() is None:
+            out += ok.stdout.readline()
+        assert "controller_manager: 4 controller(s) from student_arm_control.yaml" in out, out
+    finally:
+        ok.send_signal(signal.SIGINT)
+        ok.wait(timeout=20)
