@@ -258,7 +258,7 @@ def test_braco_run_says_how_to_give_controllers_on_the_command_line(package):
         out = ""
         while "Ctrl-C stops." not in out and ok.poll() is None:
             out += ok.stdout.readline()
-        assert "controller_manager: 4 controller(s) from student_arm_control.yaml" in out, out
+        assert re.search(r"controller_manager: 4 controller\(s\) from \S*student_arm_control\.yaml", out), out
     finally:
         ok.send_signal(signal.SIGINT)
         ok.wait(timeout=20)
