@@ -89,8 +89,12 @@ fn print_hints(ns: &Namespace, robot: &Robot, controllers: Option<&ControllerCon
         let (q, p) = (fmt(&q), fmt(p.as_slice()));
         println!("  braco service call {ns}/fk/compute '{{\"position\": [{}]}}'", q.join(", "));
         println!("  braco service call {ns}/ik/solve '{{\"position\": [{}]}}'", p.join(", "));
-        println!("  python examples/python/move_joints.py {} --namespace {ns}   # FK goal (pip install eclipse-zenoh==1.10.2)", q.join(" "));
-        println!("  python examples/python/move_to.py {} --namespace {ns}       # IK goal", p.join(" "));
+        // fk/goal and ik/goal move the arm through a position controller on every joint.
+        let driven = |j: &str| controllers.is_some_and(|c| c.controllers.values().any(|c| c.kind.ends_with("/JointPositionController") && c.joint.as_deref() == Some(j)));
+        if kinds.contains(&"controller_manager") && chain.joints().iter().all(|j| driven(&j.name)) {
+            println!("  python examples/python/move_joints.py {} --namespace {ns}   # FK goal (pip install eclipse-zenoh==1.10.2)", q.join(" "));
+            println!("  python examples/python/move_to.py {} --namespace {ns}       # IK goal", p.join(" "));
+        }
     }
     if !with_viewer {
         println!("  (next time, `braco launch --spawn` shows the arm and its plots in rerun: pip install rerun-sdk==0.36.3)");
