@@ -7,6 +7,9 @@
 //! MuJoCo runs from `$BRACO_PYTHON` (default `.venv/bin/python`, then `python3`); without
 //! it, only braco's numbers are printed. MuJoCo's time is its own C loop (`mujoco.rollout`),
 //! no Python in it. `ratio` is the median of five rounds' braco / MuJoCo Euler.
+//!
+//! `BRACO_SWING_CSV=DIR` also writes each arm's three swings (braco, MuJoCo RK4, MuJoCo
+//! Euler) to `DIR/<arm>_swing.csv`; `benches/plot_swing.py` draws them.
 
 use std::{process::Command, time::Instant};
 
@@ -85,6 +88,9 @@ fn main() {
                 dev_half = max_dev(&traj, &theirs, steps / 2 + 1);
                 // How far MuJoCo's own Euler is from its RK4: what a first-order step costs.
                 dev_euler = max_dev(&euler_traj, &theirs, steps + 1);
+                if let Ok(dir) = std::env::var("BRACO_SWING_CSV") {
+                    write_swing(&format!("{dir}/{name}_swing.csv"), dt, &[("braco", &traj), ("mujoco_rk4", &theirs), ("mujoco_euler", &euler_traj)]);
+                }
             }
         }
         let median = |v: &mut Vec<f64>| {
@@ -97,5 +103,31 @@ fn main() {
     }
     if py.is_none() {
         println!("(MuJoCo not found: `pip install mujoco` in .venv, or set BRACO_PYTHON)");
+    }
+}
+
+/// The three swings side by side, one row per step: `time,braco_q1,…,mujoco_rk4_q1,…`
+/// (rad; `nodes/sim/benches/plot_swing.py` draws them).
+fn write_swing(path: &str, dt: f64, runs: &[(&str, &Vec<Vec<f64>>)]) {
+    let dof = runs[0].1[0].len();
+    let mut out = String::from("time");
+    for (run, _) in runs {
+        for k in 1..=dof {
+            out += &format!(",{run}_q{k}");
+        }
+    }
+    out.push('\n');
+    for i in 0..runs.iter().map(|(_, t)| t.len()).min().unwrap_or(0) {
+        out += &format!("{}", i as f64 * dt);
+        for (_, t) in runs {
+            for v in t[i].iter().take(dof) {
+                out += &format!(",{v}");
+            }
+        }
+        out.push('\n');
+    }
+    match std::fs::write(path, out) {
+        Ok(()) => println!("  wrote {path}"),
+        Err(e) => eprintln!("cannot write {path}: {e}"),
     }
 }
