@@ -38,8 +38,10 @@ fn main() {
     // (1.7628 rad) within the second from any start, and the two simulators stop a joint at a
     // limit differently. Measured (2026-12): at 50 ms braco and MuJoCo agree within 2e-4 rad
     // on the UR5; at 1 s rapier with dt 1e-3 and 1 solver iteration is 0.07 rad from its own
-    // dt → 0 limit (4 iterations: 0.017; dt 1e-4: 6.6e-3), and the violent UR5 swing (a wrist
-    // turns ~6 rad) amplifies that: the deviation from MuJoCo is integration error, not model.
+    // dt → 0 limit (4 iterations: 0.017; dt 1e-4: 6.6e-3). Up to 0.78 s the UR5 deviates from
+    // MuJoCo's RK4 less than MuJoCo's own Euler does (7.1e-2 against 9.2e-2 rad); then its wrist
+    // reaches the 2π limit, which rapier holds and MuJoCo's soft limit (solref 0.02 s) lets it
+    // pass by 0.33 rad, and the runs part (docs/benchmarks.md, with a plot).
     for (name, q0) in [("arm_model", vec![0.0, 0.15, 0.1]), ("ur5", vec![0.0, -1.2, 0.8, -0.5, 0.3, 0.0]), ("panda", vec![0.0, 0.3, 0.0, -1.8, 0.0, 1.9, 0.7])] {
         let robot = Robot::builtin(name).unwrap();
         let config = SimConfig { dt, ground: false, solver_iterations: 1, ..SimConfig::default() };
