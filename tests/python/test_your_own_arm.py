@@ -262,3 +262,21 @@ def test_braco_run_says_how_to_give_controllers_on_the_command_line(package):
     finally:
         ok.send_signal(signal.SIGINT)
         ok.wait(timeout=20)
+
+
+def test_without_position_controllers_launch_does_not_suggest_goals_nothing_would_carry_out(package, tmp_path):
+    root, env, _ = package
+    (tmp_path / "kinematics_only.launch.yaml").write_text(
+        f"robot: {root / 'robots/student_arm/urdf/student_arm.urdf.xacro'}\nnodes:\n  - name: sim\n    node: sim\n  - name: kinematics\n    node: kinematics\n")
+    proc = subprocess.Popen([BRACO, "launch", "kinematics_only.launch.yaml", "--listen", f"tcp/127.0.0.1:{free_port()}", "--no-multicast"],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, cwd=tmp_path)
+    try:
+        out = ""
+        while "Ctrl-C stops." not in out and proc.poll() is None:
+            out += proc.stdout.readline()
+        assert "kinematics: no position controller for every joint, so fk/goal and ik/goal are off" in out, out
+        assert "student_arm/fk/compute" in out, out
+        assert "move_to.py" not in out and "move_joints.py" not in out and "/command" not in out, out
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=20)
