@@ -163,9 +163,9 @@ fn conj(a: C) -> C {
     (a.0, -a.1)
 }
 
-/// The arguments of eight complex numbers, rad in (−π, π]: `wide`'s `f64x8::atan2`
-/// (Agner Fog's vector class library, within 2 ulp of libm here) costs about what two
-/// scalar libm calls do.
+/// The arguments of eight complex numbers, rad in (−π, π], with `wide`'s `f64x8::atan2`
+/// (Agner Fog's vector class library; within 1e-15 rad of libm, see the test). Eight of them
+/// took 53–66 ns here, eight libm calls 138–144 ns.
 #[inline]
 fn args8(z: &[C; 8]) -> [f64; 8] {
     let (re, im) = (z.map(|z| z.0), z.map(|z| z.1));
