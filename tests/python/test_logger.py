@@ -84,6 +84,11 @@ def recording():
     r = subprocess.run([sys.executable, str(EXAMPLES / "move_joints.py"), "0.4", "0.6", "0.3", *flags],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stdout + r.stderr
+    # IK goals, one along a straight line: their results come from the kinematics node,
+    # stamped with its own latest joint state.
+    for goal in (["1.0", "-0.3", "2.0"], ["1.0", "0.3", "2.0", "--cartesian"]):
+        r = subprocess.run([sys.executable, str(EXAMPLES / "move_to.py"), *goal, *flags], capture_output=True, text=True, timeout=60)
+        assert r.returncode == 0, r.stdout + r.stderr
     # Garbage on a topic the logger reads: it must report it and go on.
     with zenoh.open(client_config(endpoint)) as s:
         s.put(f"{NS}/tf", b"\x00\xffnot a message", encoding="application/postcard;LinkPoses")
@@ -177,6 +182,14 @@ def test_the_end_effector_path_the_goal_and_the_result_are_drawn(recording):
     texts = [t for r in rrd[f"/{NS}/log"] for t in (r.get("TextLog:text") or [])]
     assert any("FK result" in t and "Succeeded" in t for t in texts), texts
     assert any("step response of joint2_position_controller" in t for t in texts), texts
+
+
+def test_the_log_is_in_order_on_the_timeline_and_rerun_does_not_warn(recording):
+    rrd, _, out, _ = recording
+    times = [r["sim_time"] for r in rrd[f"/{NS}/log"] if r.get("TextLog:text") and r.get("sim_time") is not None]
+    assert len(times) >= 3, times
+    assert times == sorted(times), times
+    assert "out-of-order" not in out, out
 
 
 def test_garbage_on_a_topic_is_reported_in_the_log_and_the_logger_goes_on(recording):

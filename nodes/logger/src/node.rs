@@ -143,6 +143,8 @@ struct Watched {
     now: f64,
     /// The stamp of the latest `P/tf`.
     last_tf: Option<f64>,
+    /// The time of the latest log entry, s of sim time.
+    last_text: f64,
     /// Bad messages per key, so that a flood is reported once in a while, not each time.
     bad: HashMap<String, u64>,
     /// Each movable joint's index in the robot's movable-joint order.
@@ -160,6 +162,7 @@ impl Watched {
             node,
             now: 0.0,
             last_tf: None,
+            last_text: 0.0,
             bad: HashMap::new(),
             movable,
         }
@@ -182,8 +185,16 @@ impl Watched {
         }
     }
 
-    fn text(&self, level: &str, text: String) {
+    /// One entry of `P/log`. Its entries come from several nodes, whose stamps can be a few
+    /// steps apart (a result is stamped with the kinematics node's latest joint state, older
+    /// than the logger's); an entry is never put before the previous one, so the log stays in
+    /// order on the timeline, as rerun wants each entity's timeline.
+    fn text(&mut self, level: &str, text: String) {
+        let t = self.now.max(self.last_text);
+        self.last_text = t;
+        self.rec.set_duration_secs(TIMELINE, t);
         warn_on(self.rec.log(self.path("log"), &rerun::TextLog::new(text).with_level(TextLogLevel::from(level))));
+        self.rec.set_duration_secs(TIMELINE, self.now);
     }
 
     /// Logs one message; `Err` says what was wrong with it.
