@@ -258,16 +258,3 @@ impl JointMove {
         }
     }
 }
-
-#[inline]
-pub(crate) fn motion(j: &ChainJoint, v: f64) -> Isometry3<f64> {
-    match j.kind {
-        ChainJointKind::Revolute => {
-            // The axis is a unit vector: the quaternion is (axis sin(v/2), cos(v/2)), no normalising.
-            let (s, c) = (0.5 * v).sin_cos();
-            let q = nalgebra::Quaternion::new(c, j.axis.x * s, j.axis.y * s, j.axis.z * s);
-            Isometry3::from_parts(Translation3::identity(), UnitQuaternion::new_unchecked(q))
-        }
-        ChainJointKind::Prismatic => Isometry3::from_parts(Translation3::from(j.axis * v), UnitQuaternion::identity()),
-    }
-}

@@ -214,14 +214,15 @@ impl Geometric3Dof {
         // Frame of joint 1 (at q1 = 0) in the root frame; everything else in that frame.
         let base = js[0].origin;
         let z1 = js[0].axis;
-        let zero = [0.0; 3];
+        // Each joint's frame at q = 0, where every motion is the identity: the origins' product.
         let mut t = Isometry3::identity();
-        let mut frames = Vec::new();
-        for (j, v) in js.iter().zip(zero) {
-            t *= j.origin;
-            frames.push(t);
-            t *= crate::chain::motion(j, v);
-        }
+        let frames: Vec<Isometry3<f64>> = js
+            .iter()
+            .map(|j| {
+                t *= j.origin;
+                t
+            })
+            .collect();
         let tip = t * *chain.tip_offset();
         let inv = base.inverse();
         let a2 = (inv.rotation * frames[1].rotation) * js[1].axis;
