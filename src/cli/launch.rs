@@ -31,16 +31,6 @@ fn builtin_controllers(robot: &str) -> anyhow::Result<Option<ControllerConfig>> 
     }
 }
 
-/// The controllers of this launch: those of its (first) controller manager, else the
-/// robot's built-in ones. Read before any node starts, so that the kinematics node knows
-/// which controllers to command wherever it is listed.
-fn launch_controllers(nodes: &[(String, String, Option<serde_yaml_ng::Value>)], robot: &Robot, origin: &str, base: &std::path::Path) -> anyhow::Result<Option<ControllerConfig>> {
-    match nodes.iter().find(|(_, kind, _)| kind == "controller_manager") {
-        Some((name, _, params)) => manager_controllers(name, params.as_ref(), robot, origin, base).map(Some),
-        None => builtin_controllers(&robot.name),
-    }
-}
-
 /// A controller manager's controllers: its `controllers` file, else the robot's built-in ones.
 fn manager_controllers(name: &str, params: Option<&serde_yaml_ng::Value>, robot: &Robot, origin: &str, base: &std::path::Path) -> anyhow::Result<ControllerConfig> {
     let p: ControlParams = match params {
@@ -69,8 +59,9 @@ fn hint_joints(chain: &braco_kinematics::Chain) -> Vec<f64> {
 }
 
 /// What to try next, for this robot and these controllers: every value in it is valid here
-/// (the IK target is the FK of the FK example, so it is reachable).
-fn print_hints(ns: &Namespace, robot: &Robot, controllers: Option<&ControllerConfig>, kinds: &[&str], with_viewer: bool) {
+/// (the IK target is the FK of the FK example, so it is reachable). `motion`: the kinematics
+/// node takes fk/goal and ik/goal (a position controller drives every joint).
+fn print_hints(ns: &Namespace, robot: &Robot, controllers: Option<&ControllerConfig>, kinds: &[&str], motion: bool, with_viewer: bool) {
     let fmt = |v: &[f64]| v.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>();
     println!("  braco node list");
     println!("  braco topic echo {ns}/joint_states");
@@ -89,9 +80,7 @@ fn print_hints(ns: &Namespace, robot: &Robot, controllers: Option<&ControllerCon
         let (q, p) = (fmt(&q), fmt(p.as_slice()));
         println!("  braco service call {ns}/fk/compute '{{\"position\": [{}]}}'", q.join(", "));
         println!("  braco service call {ns}/ik/solve '{{\"position\": [{}]}}'", p.join(", "));
-        // fk/goal and ik/goal move the arm through a position controller on every joint.
-        let driven = |j: &str| controllers.is_some_and(|c| c.controllers.values().any(|c| c.kind.ends_with("/JointPositionController") && c.joint.as_deref() == Some(j)));
-        if kinds.contains(&"controller_manager") && chain.joints().iter().all(|j| driven(&j.name)) {
+        if motion && kinds.contains(&"controller_manager") {
             println!("  python examples/python/move_joints.py {} --namespace {ns}   # FK goal (pip install eclipse-zenoh==1.10.2)", q.join(" "));
             println!("  python examples/python/move_to.py {} --namespace {ns}       # IK goal", p.join(" "));
         }
@@ -312,12 +301,26 @@ async fn start(
     let mut tasks = Vec::new();
     let mut keep = Vec::new();
     let mut loggers = Vec::new();
-    // The controllers in use, so that the kinematics node can command them.
-    let controllers = launch_controllers(nodes, &robot, origin, base)?;
-    for (name, kind, params) in nodes {
+    // Every controller manager's file, read before any node starts; the first one's
+    // controllers (else the robot's built-in ones) are those the kinematics node commands,
+    // wherever it is listed.
+    let configs = nodes
+        .iter()
+        .map(|(name, kind, params)| match kind.as_str() {
+            "controller_manager" => manager_controllers(name, params.as_ref(), &robot, origin, base).map(Some),
+            _ => Ok(None),
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let controllers = match configs.iter().flatten().next() {
+        Some(c) => Some(c.clone()),
+        None => builtin_controllers(&robot.name)?,
+    };
+    // Whether the kinematics node takes fk/goal and ik/goal.
+    let mut motion = false;
+    for ((name, kind, params), config) in nodes.iter().zip(configs) {
         let node = Node::new(&session, &ns, name, NodeOptions { format }).await?;
-        match kind.as_str() {
-            "kinematics" => {
+        match (kind.as_str(), config) {
+            ("kinematics", _) => {
                 tasks.extend(braco_kinematics_nodes::spawn(node.clone(), robot.clone()).await?);
                 let chain = std::sync::Arc::new(braco_kinematics::Chain::new(&robot, None)?);
                 let per_joint: Option<Vec<String>> = chain
@@ -335,19 +338,19 @@ async fn start(
                     Some(controllers) => {
                         let config = braco_kinematics_nodes::motion::MotionConfig { controllers, tolerance: 2e-4, settle_velocity: 5e-3, timeout: 10.0 };
                         tasks.push(braco_kinematics_nodes::motion::spawn(node.clone(), chain, config).await?);
+                        motion = true;
                     }
                     None => println!("  kinematics: no position controller for every joint, so fk/goal and ik/goal are off"),
                 }
             }
-            "controller_manager" => {
-                let config = manager_controllers(name, params.as_ref(), &robot, origin, base)?;
+            ("controller_manager", Some(config)) => {
                 if config.namespace != ns.as_str().rsplit('/').next().unwrap_or("") {
                     println!("  note: the controller file's namespace `{}` differs from the node's namespace `{ns}`; using `{ns}`", config.namespace);
                 }
                 println!("  controller_manager: {} controller(s) from {}", config.controllers.len(), config.source);
                 tasks.push(braco_control::node::spawn(node.clone(), robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await?);
             }
-            "sim" => {
+            ("sim", _) => {
                 let p: SimParams = match params {
                     Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (sim) params: {e}"))?,
                     None => SimParams::default(),
@@ -362,7 +365,7 @@ async fn start(
                 println!("  sim: {:?} mode, dt {} s", c.mode, c.physics.dt);
                 tasks.push(braco_sim::node::spawn(node.clone(), robot.clone(), c).await?);
             }
-            "logger" => {
+            ("logger", _) => {
                 let mut p: LoggerParams = match params {
                     Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (logger) params: {e}"))?,
                     None => LoggerParams::default(),
@@ -386,7 +389,7 @@ async fn start(
     }
     println!("\nrunning {} node(s) in namespace {ns}; try, in another terminal:", nodes.len());
     let kinds: Vec<&str> = nodes.iter().map(|(_, kind, _)| kind.as_str()).collect();
-    print_hints(&ns, &robot, controllers.as_ref(), &kinds, !loggers.is_empty());
+    print_hints(&ns, &robot, controllers.as_ref(), &kinds, motion, !loggers.is_empty());
     println!("Ctrl-C stops.");
     braco_runtime::shutdown_signal().await;
     println!("stopping");
