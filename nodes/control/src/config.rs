@@ -208,8 +208,8 @@ impl ControllerConfig {
         let indent = |l: &str| l.len() - l.trim_start().len();
         let key = format!("{field}:");
         let line = self.controller_line(controller).map_or(0, |start| {
-            let block = lines[start + 1..].iter().take_while(|l| l.trim().is_empty() || indent(l) > indent(lines[start]));
-            block.clone().position(|l| l.trim_start().starts_with(&key)).map_or(start + 1, |k| start + 2 + k)
+            let mut block = lines[start + 1..].iter().take_while(|l| l.trim().is_empty() || indent(l) > indent(lines[start]));
+            block.position(|l| l.trim_start().starts_with(&key)).map_or(start + 1, |k| start + 2 + k)
         });
         ConfigError::Controller { file: self.source.clone(), line, controller: controller.into(), problem }
     }
