@@ -13,6 +13,29 @@ VENV=${BRACO_VENV:-$ROOT/.venv}
 
 step() { printf '\n==> %s\n' "$*"; }
 
+# Every process the suite starts inherits this mark; one still alive at the end was left behind.
+export BRACO_TEST_RUN="braco-test-$$-$(date +%s)"
+left_behind() {
+    local p cmd
+    for p in /proc/[0-9]*; do
+        [ "${p#/proc/}" = "$$" ] && continue
+        { tr '\0' '\n' < "$p/environ"; } 2>/dev/null | grep -qx "BRACO_TEST_RUN=$BRACO_TEST_RUN" || continue
+        cmd=$({ tr '\0' ' ' < "$p/cmdline"; } 2>/dev/null)
+        case "$(cat "$p/comm" 2>/dev/null) $cmd" in
+            braco\ *|rerun\ *|*"-m rerun"*|*bin/rerun\ *) printf '%s %s\n' "${p#/proc/}" "$cmd" ;;
+        esac
+    done
+}
+check_left_behind() {
+    local left
+    left=$(left_behind || true)
+    if [ -n "$left" ]; then
+        printf '\nFAILED: the tests left these processes running (now killed):\n%s\n' "$left" >&2
+        printf '%s\n' "$left" | awk '{print $1}' | xargs -r kill -9 2>/dev/null || true
+        return 1
+    fi
+}
+
 step "Python venv at $VENV (eclipse-zenoh, pytest, rerun-sdk)"
 if [ ! -x "$VENV/bin/python" ]; then
     python3 -m venv "$VENV"
@@ -26,6 +49,11 @@ step "cargo test (Rust unit, integration and doc tests)"
 cargo test --workspace
 
 step "pytest (Python codec and clients against real braco processes)"
-BRACO_BIN="$TARGET/debug/braco" "$VENV/bin/python" -m pytest -q msgs/python tests/python
+status=0
+BRACO_BIN="$TARGET/debug/braco" "$VENV/bin/python" -m pytest -q msgs/python tests/python || status=$?
+
+step "no process left behind"
+check_left_behind || status=1
+[ "$status" = 0 ] || exit "$status"
 
 step "all tests passed"

@@ -31,7 +31,8 @@ fn builtin_controllers(robot: &str) -> anyhow::Result<Option<ControllerConfig>> 
     }
 }
 
-/// A controller manager's controllers: its `controllers` file, else the robot's built-in ones.
+/// A controller manager's controllers: its `controllers` file, else the robot's built-in
+/// ones, else the file its description's `gazebo_ros2_control` plugin names in `<parameters>`.
 fn manager_controllers(name: &str, params: Option<&serde_yaml_ng::Value>, robot: &Robot, origin: &str, base: &std::path::Path) -> anyhow::Result<ControllerConfig> {
     let p: ControlParams = match params {
         Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (controller_manager) params: {e}"))?,
@@ -41,7 +42,14 @@ fn manager_controllers(name: &str, params: Option<&serde_yaml_ng::Value>, robot:
         let path = if path.is_relative() { base.join(path) } else { path.clone() };
         return Ok(ControllerConfig::from_file(&path)?);
     }
-    builtin_controllers(&robot.name)?.ok_or_else(|| {
+    if let Some(c) = builtin_controllers(&robot.name)? {
+        return Ok(c);
+    }
+    if let Some(file) = robot.gazebo_ros_control.as_ref().and_then(|g| g.parameters.as_deref()).map(std::path::Path::new).filter(|f| f.is_file()) {
+        println!("  controller_manager: the controllers the description names (gazebo_ros2_control <parameters>): {}", file.display());
+        return Ok(ControllerConfig::from_file(file)?);
+    }
+    None.ok_or_else(|| {
         let file = format!("{}_control.yaml", robot.name);
         let how = if origin == COMMAND_LINE { format!("--params '{{\"controllers\": \"{file}\"}}'") } else { format!("`params: {{controllers: {file}}}`") };
         anyhow::anyhow!(
@@ -50,6 +58,17 @@ fn manager_controllers(name: &str, params: Option<&serde_yaml_ng::Value>, robot:
             robot.name
         )
     })
+}
+
+/// Each movable joint's `<ros2_control>` `initial_value` (0 where none is given); empty
+/// when the description gives none.
+fn ros2_initial_positions(robot: &Robot) -> Vec<f64> {
+    let given = |name: &str| robot.ros2_control.iter().flat_map(|b| &b.joints).find(|j| j.name == name).and_then(|j| j.initial_position);
+    let names = robot.movable_joint_names();
+    if names.iter().all(|n| given(n).is_none()) {
+        return Vec::new();
+    }
+    names.iter().map(|n| given(n).unwrap_or(0.0)).collect()
 }
 
 /// Joint values to show in the hints: a few tenths of a radian, inside each joint's limits.
@@ -143,6 +162,9 @@ const NODE_KINDS: &[(&str, &str)] = &[
 struct LaunchFile {
     /// A built-in robot or a path.
     robot: String,
+    /// xacro arguments (`hand: "false"`), as `NAME:=VALUE` on a ROS command line.
+    #[serde(default)]
+    robot_args: std::collections::BTreeMap<String, serde_yaml_ng::Value>,
     /// Key prefix; default from the URDF.
     #[serde(default)]
     namespace: Option<String>,
@@ -219,6 +241,8 @@ pub struct RunArgs {
     /// The node's parameters as JSON, as in a launch file: `'{"mode": "fast"}'`.
     #[arg(long)]
     pub params: Option<String>,
+    /// xacro arguments for the robot, `NAME:=VALUE`.
+    pub robot_args: Vec<String>,
     #[command(flatten)]
     pub viewer: ViewerArgs,
     #[command(flatten)]
@@ -244,7 +268,16 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
         nodes.push(("logger".into(), "logger".into(), None));
     }
     let robot = robot_path(&file.robot, &base);
-    start(&args.connect, &args.viewer, &robot, file.namespace.as_deref(), args.prefix.as_deref(), format, &nodes, &origin, &base).await
+    let robot_args: Vec<(String, String)> = file
+        .robot_args
+        .iter()
+        .map(|(k, v)| match v {
+            serde_yaml_ng::Value::String(s) => (k.clone(), s.clone()),
+            other => (k.clone(), serde_yaml_ng::to_string(other).unwrap_or_default().trim().to_string()),
+        })
+        .collect();
+    let robot = RobotArg { robot: &robot, args: &robot_args };
+    start(&args.connect, &args.viewer, robot, file.namespace.as_deref(), args.prefix.as_deref(), format, &nodes, &origin, &base).await
 }
 
 /// A launch file's robot: a relative path is taken from the file's folder, as its controller
@@ -265,14 +298,23 @@ pub async fn run(args: RunArgs) -> anyhow::Result<()> {
         None => None,
     };
     let nodes = vec![(args.node.clone(), args.node.clone(), params)];
-    start(&args.connect, &args.viewer, &args.robot, args.namespace.as_deref(), None, format, &nodes, COMMAND_LINE, &PathBuf::from(".")).await
+    let (rest, robot_args) = super::robot::split_xacro_args(&args.robot_args)?;
+    anyhow::ensure!(rest.is_empty(), "`{}`: give xacro arguments as NAME:=VALUE", rest.join(" "));
+    let robot = RobotArg { robot: &args.robot, args: &robot_args };
+    start(&args.connect, &args.viewer, robot, args.namespace.as_deref(), None, format, &nodes, COMMAND_LINE, &PathBuf::from(".")).await
+}
+
+/// The robot to start: a built-in name or a file, and its xacro arguments.
+struct RobotArg<'a> {
+    robot: &'a str,
+    args: &'a [(String, String)],
 }
 
 #[allow(clippy::too_many_arguments)]
 async fn start(
     connect: &ConnectArgs,
     viewer: &ViewerArgs,
-    robot: &str,
+    robot: RobotArg<'_>,
     namespace: Option<&str>,
     prefix: Option<&str>,
     format: Format,
@@ -286,8 +328,8 @@ async fn start(
             anyhow::bail!("{origin}: node `{name}` has unknown kind `{kind}`; braco has: {}", known.join(", "));
         }
     }
-    println!("loading robot {robot}");
-    let robot = Arc::new(Robot::load(robot)?);
+    println!("loading robot {}", robot.robot);
+    let robot = Arc::new(Robot::load_with_args(robot.robot, robot.args)?);
     for w in &robot.warnings {
         println!("  warning: {}: {w}", robot.source.display());
     }
@@ -344,7 +386,7 @@ async fn start(
                 }
             }
             ("controller_manager", Some(config)) => {
-                if config.namespace != ns.as_str().rsplit('/').next().unwrap_or("") {
+                if !config.namespace.is_empty() && config.namespace != ns.as_str().rsplit('/').next().unwrap_or("") {
                     println!("  note: the controller file's namespace `{}` differs from the node's namespace `{ns}`; using `{ns}`", config.namespace);
                 }
                 println!("  controller_manager: {} controller(s) from {}", config.controllers.len(), config.source);
@@ -360,7 +402,11 @@ async fn start(
                 if let Some(r) = p.real_time_factor { anyhow::ensure!(r > 0.0, "{origin}: node `{name}`: real_time_factor must be positive"); c.real_time_factor = r; }
                 if let Some(r) = p.tf_rate { anyhow::ensure!(r > 0.0, "{origin}: node `{name}`: tf_rate must be positive (Hz)"); c.tf_rate = r; }
                 if let Some(dt) = p.dt { anyhow::ensure!(dt > 0.0 && dt <= 0.1, "{origin}: node `{name}`: dt must be in (0, 0.1] s"); c.physics.dt = dt; }
-                if let Some(q) = p.initial { c.initial = q; }
+                // The launch file's, else the description's ros2_control initial_value.
+                match p.initial {
+                    Some(q) => c.initial = q,
+                    None => c.initial = ros2_initial_positions(&robot),
+                }
                 if let Some(pz) = p.paused { c.paused = pz; }
                 println!("  sim: {:?} mode, dt {} s", c.mode, c.physics.dt);
                 tasks.push(braco_sim::node::spawn(node.clone(), robot.clone(), c).await?);

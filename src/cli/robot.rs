@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use braco_kinematics::{dh, ik, Chain};
-use braco_robot::{mesh::TriMesh, Robot, SearchPath};
+use braco_robot::{mesh::TriMesh, Geometry, Robot, SearchPath, Stops};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use serde_json::json;
 
@@ -13,12 +13,21 @@ pub enum RobotCommand {
     ///
     /// Example: `braco robot info arm_model`
     Info(InfoArgs),
-    /// Load and validate a URDF or xacro file; print every problem with its line and fix.
+    /// Load and check a URDF or xacro file: every problem with its line and fix, then a
+    /// summary (joints, chain and tip, meshes, whether the simulator accepts it).
     ///
-    /// Example: `braco robot check my_arm.urdf.xacro`
+    /// Warnings (an open mesh, an identified inertia that needs balancing) do not fail the
+    /// check; `--strict` makes them errors (a teacher checking a student's URDF).
+    ///
+    /// Example: `braco robot check my_arm.urdf.xacro hand:=false --strict`
     Check {
         /// The .urdf or .xacro file.
         file: PathBuf,
+        /// xacro arguments, `NAME:=VALUE`, as ROS takes them.
+        args: Vec<String>,
+        /// Warnings and what stops the simulator are errors too.
+        #[arg(long)]
+        strict: bool,
     },
     /// Print the robot's URDF, xacro expanded (what `xacro FILE` prints in ROS).
     ///
@@ -26,12 +35,14 @@ pub enum RobotCommand {
     Urdf {
         /// A built-in robot or a .urdf/.xacro file.
         robot: String,
+        /// xacro arguments, `NAME:=VALUE`.
+        args: Vec<String>,
     },
-    /// Mass, centre of mass and inertia of a closed STL mesh at a density.
+    /// Mass, centre of mass and inertia of a closed mesh (STL, COLLADA or OBJ) at a density.
     ///
     /// Example: `braco robot inertia link.stl --density 2700 --scale 0.001`
     Inertia {
-        /// The STL file.
+        /// The mesh file.
         mesh: PathBuf,
         /// kg/m³ (aluminium 2700, steel 7850, PLA 1240).
         #[arg(long)]
@@ -46,6 +57,8 @@ pub enum RobotCommand {
 pub struct InfoArgs {
     /// A built-in robot (arm_model, ur5, panda) or a .urdf/.xacro file.
     pub robot: String,
+    /// xacro arguments, `NAME:=VALUE`.
+    pub args: Vec<String>,
     /// The tip link of the chain (default: the end effector).
     #[arg(long)]
     pub tip: Option<String>,
@@ -56,9 +69,10 @@ pub struct InfoArgs {
 pub struct FkArgs {
     /// A built-in robot or a .urdf/.xacro file.
     pub robot: String,
-    /// Joint values (rad or m), chain order (see `braco robot info`).
+    /// Joint values (rad or m), chain order (see `braco robot info`), and any xacro
+    /// arguments as `NAME:=VALUE`.
     #[arg(allow_negative_numbers = true)]
-    pub q: Vec<f64>,
+    pub q: Vec<String>,
     /// The tip link (default: the end effector).
     #[arg(long)]
     pub tip: Option<String>,
@@ -72,9 +86,10 @@ pub struct FkArgs {
 pub struct IkArgs {
     /// A built-in robot or a .urdf/.xacro file.
     pub robot: String,
-    /// Position x y z (m), then optionally orientation qx qy qz qw.
-    #[arg(allow_negative_numbers = true, num_args = 3..=7)]
-    pub target: Vec<f64>,
+    /// Position x y z (m), then optionally orientation qx qy qz qw; xacro arguments as
+    /// `NAME:=VALUE`.
+    #[arg(allow_negative_numbers = true, num_args = 3..)]
+    pub target: Vec<String>,
     /// The tip link (default: the end effector).
     #[arg(long)]
     pub tip: Option<String>,
@@ -83,31 +98,45 @@ pub struct IkArgs {
     pub json: bool,
 }
 
+/// Splits `NAME:=VALUE` xacro arguments (as ROS's command lines take them) from the other
+/// words; a `:=` with no name is an error.
+pub fn split_xacro_args(words: &[String]) -> anyhow::Result<(Vec<String>, Vec<(String, String)>)> {
+    let mut rest = Vec::new();
+    let mut args = Vec::new();
+    for w in words {
+        match w.split_once(":=") {
+            Some(("", _)) => anyhow::bail!("`{w}`: a xacro argument is NAME:=VALUE"),
+            Some((k, v)) => args.push((k.to_string(), v.to_string())),
+            None => rest.push(w.clone()),
+        }
+    }
+    Ok((rest, args))
+}
+
+/// Numbers from the command line, each named in the error when it is not one.
+fn numbers(words: &[String], what: &str) -> anyhow::Result<Vec<f64>> {
+    words.iter().map(|w| w.parse::<f64>().map_err(|_| anyhow::anyhow!("{what}: `{w}` is not a number (xacro arguments are NAME:=VALUE)"))).collect()
+}
+
+/// A robot from the command line: a name or path, and xacro arguments.
+fn load(robot: &str, args: &[(String, String)]) -> anyhow::Result<Robot> {
+    Ok(Robot::load_with_args(robot, args)?)
+}
+
 pub fn run(command: RobotCommand) -> anyhow::Result<()> {
     match command {
         RobotCommand::Info(a) => info(a),
-        RobotCommand::Check { file } => {
-            let robot = Robot::from_file(&file, &SearchPath::from_env())?.strict()?;
-            println!(
-                "{}: robot `{}` is valid: {} links, {} joints ({} movable), {:.3} kg",
-                file.display(),
-                robot.name,
-                robot.links.len(),
-                robot.joints.len(),
-                robot.movable_joints().len(),
-                robot.total_mass()
-            );
-            Ok(())
-        }
-        RobotCommand::Urdf { robot } => {
-            print!("{}", Robot::load(&robot)?.urdf);
+        RobotCommand::Check { file, args, strict } => check(&file, &args, strict),
+        RobotCommand::Urdf { robot, args } => {
+            let (_, args) = split_xacro_args(&args)?;
+            print!("{}", load(&robot, &args)?.urdf);
             Ok(())
         }
         RobotCommand::Inertia { mesh, density, scale } => {
             anyhow::ensure!(density > 0.0 && density.is_finite(), "--density must be positive (kg/m³)");
-            let m = TriMesh::read_stl(&mesh, [scale; 3]).map_err(|e| anyhow::anyhow!("{}: {e}", mesh.display()))?;
+            let m = TriMesh::read(&mesh, [scale; 3]).map_err(|e| anyhow::anyhow!("{}: {e}", mesh.display()))?.mesh;
             if let Err(e) = m.check_closed() {
-                eprintln!("warning: {}: {e}; the mass properties are not meaningful", mesh.display());
+                anyhow::bail!("{}: {e}: a mesh with holes bounds no solid, so it has no mass properties; close it in your CAD tool (no holes)", mesh.display());
             }
             let p = m.mass_properties(density);
             let i = p.inertia;
@@ -125,8 +154,73 @@ pub fn run(command: RobotCommand) -> anyhow::Result<()> {
     }
 }
 
+/// `braco robot check`: the problems, then the summary.
+fn check(file: &std::path::Path, words: &[String], strict: bool) -> anyhow::Result<()> {
+    let (rest, args) = split_xacro_args(words)?;
+    anyhow::ensure!(rest.is_empty(), "`{}`: give xacro arguments as NAME:=VALUE", rest.join(" "));
+    let started = std::time::Instant::now();
+    let robot = Robot::from_file_with_args(file, &SearchPath::from_env(), &args)?;
+    let elapsed = started.elapsed();
+    for w in &robot.warnings {
+        let kind = if w.stops == Stops::Simulation { "error (simulator)" } else { "warning" };
+        println!("{kind}: {}: {w}", file.display());
+    }
+    let movable = robot.movable_joints();
+    let mimics = robot.mimic_joints();
+    println!(
+        "{}: robot `{}`: {} links, {} joints ({} movable, {} mimic), {:.3} kg, loaded in {:.0} ms",
+        file.display(),
+        robot.name,
+        robot.links.len(),
+        robot.joints.len(),
+        movable.len(),
+        mimics.len(),
+        robot.total_mass(),
+        elapsed.as_secs_f64() * 1e3
+    );
+    match Chain::new(&robot, None) {
+        Ok(chain) => println!("  chain: {} → {} ({} joints: {})", chain.root_name(), chain.tip_name(), chain.dof(), chain.joint_names().join(", ")),
+        Err(e) => println!("  chain: none to the default tip ({e})"),
+    }
+    let others: Vec<String> = robot.tip_candidates().iter().skip(1).map(|(l, dof)| format!("{} ({dof})", robot.links[*l].name)).collect();
+    if !others.is_empty() {
+        println!("  other tips (--tip): {}", others.join(", "));
+    }
+    let mut formats = std::collections::BTreeMap::new();
+    let mut files = std::collections::BTreeSet::new();
+    for shape in robot.links.iter().flat_map(|l| l.visuals.iter().chain(&l.collisions)) {
+        if let Geometry::Mesh { path, format, .. } = &shape.geometry {
+            if files.insert(path.clone()) {
+                *formats.entry(format.as_str()).or_insert(0) += 1;
+            }
+        }
+    }
+    let bytes: u64 = files.iter().filter_map(|p| std::fs::metadata(p).ok()).map(|m| m.len()).sum();
+    let formats: Vec<String> = formats.iter().map(|(f, n)| format!("{n} {f}")).collect();
+    println!("  meshes: {} ({:.1} MB)", if formats.is_empty() { "none".to_string() } else { formats.join(", ") }, bytes as f64 / 1e6);
+    if !robot.ros2_control.is_empty() {
+        for b in &robot.ros2_control {
+            let joints: Vec<String> = b.joints.iter().map(|j| format!("{} [{}]", j.name, j.command_interfaces.join(","))).collect();
+            println!("  ros2_control `{}` ({}): {}", b.name, b.plugin.as_deref().unwrap_or("no plugin"), joints.join(", "));
+        }
+    }
+    let warnings = robot.warnings.iter().filter(|w| w.stops == Stops::Nothing).count();
+    println!("  warnings: {warnings}");
+    let sim = braco_sim::Sim::new(&robot, braco_sim::SimConfig::default());
+    match &sim {
+        Ok(_) => println!("  simulator: accepts it"),
+        Err(e) => println!("  simulator: refuses it: {e}"),
+    }
+    if strict {
+        let n = robot.warnings.len() + usize::from(sim.is_err());
+        anyhow::ensure!(n == 0, "{}: {n} problem(s) with --strict (listed above)", file.display());
+    }
+    Ok(())
+}
+
 fn info(args: InfoArgs) -> anyhow::Result<()> {
-    let robot = Robot::load(&args.robot)?;
+    let (_, xargs) = split_xacro_args(&args.args)?;
+    let robot = load(&args.robot, &xargs)?;
     println!("robot {} ({}), {:.3} kg", robot.name, robot.source.display(), robot.total_mass());
     println!("\nlink tree:");
     fn walk(robot: &Robot, link: usize, depth: usize) {
@@ -141,6 +235,12 @@ fn info(args: InfoArgs) -> anyhow::Result<()> {
     }
     walk(&robot, robot.root, 0);
     let chain = Chain::new(&robot, args.tip.as_deref())?;
+    let tips: Vec<String> = robot.tip_candidates().iter().map(|(l, dof)| format!("{} ({dof} joints)", robot.links[*l].name)).collect();
+    println!("\ntip candidates (the first is the default; --tip LINK picks another): {}", tips.join(", "));
+    for j in robot.mimic_joints() {
+        let (leader, m, o) = robot.mimic_leader(j);
+        println!("mimic: {} = {m} · {} + {o}", robot.joints[j].name, robot.joints[leader].name);
+    }
     println!("\njoints, chain order (root → {}):", chain.tip_name());
     println!("  {:<22} {:>10} {:>10} {:>10} {:>10}", "name", "lower", "upper", "effort", "velocity");
     for j in chain.joints() {
@@ -177,9 +277,11 @@ fn pose_json(link: &str, iso: &nalgebra::Isometry3<f64>) -> serde_json::Value {
 }
 
 pub fn fk(args: FkArgs) -> anyhow::Result<()> {
-    let robot = Robot::load(&args.robot)?;
+    let (q, xargs) = split_xacro_args(&args.q)?;
+    let q = numbers(&q, "joint values")?;
+    let robot = load(&args.robot, &xargs)?;
     let chain = Chain::new(&robot, args.tip.as_deref())?;
-    let pose = chain.fk(&args.q)?;
+    let pose = chain.fk(&q)?;
     let out = pose_json(chain.tip_name(), &pose);
     if args.json {
         println!("{out}");
@@ -194,10 +296,11 @@ pub fn fk(args: FkArgs) -> anyhow::Result<()> {
 }
 
 pub fn ik(args: IkArgs) -> anyhow::Result<()> {
-    anyhow::ensure!(args.target.len() == 3 || args.target.len() == 7, "give x y z, or x y z qx qy qz qw ({} numbers given)", args.target.len());
-    let robot = Robot::load(&args.robot)?;
+    let (target, xargs) = split_xacro_args(&args.target)?;
+    let t = &numbers(&target, "target")?;
+    anyhow::ensure!(t.len() == 3 || t.len() == 7, "give x y z, or x y z qx qy qz qw ({} numbers given)", t.len());
+    let robot = load(&args.robot, &xargs)?;
     let chain = Chain::new(&robot, args.tip.as_deref())?;
-    let t = &args.target;
     let orientation = (t.len() == 7).then(|| UnitQuaternion::from_quaternion(Quaternion::new(t[6], t[3], t[4], t[5])));
     let target = ik::Target { position: Vector3::new(t[0], t[1], t[2]), orientation };
     let seed = chain.mid_limits();

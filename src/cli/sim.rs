@@ -20,6 +20,8 @@ pub enum SimCommand {
 pub struct RunArgs {
     /// A built-in robot or a .urdf/.xacro file.
     pub robot: String,
+    /// xacro arguments, `NAME:=VALUE`.
+    pub args: Vec<String>,
     /// Simulated seconds.
     #[arg(long, default_value_t = 1.0)]
     pub duration: f64,
@@ -44,7 +46,9 @@ pub fn run(command: SimCommand) -> anyhow::Result<()> {
     let SimCommand::Run(a) = command;
     anyhow::ensure!(a.dt > 0.0 && a.dt.is_finite() && a.dt <= 0.1, "--dt must be in (0, 0.1] s, got {}", a.dt);
     anyhow::ensure!(a.duration >= 0.0 && a.duration.is_finite(), "--duration must be a non-negative number of seconds");
-    let robot = Robot::load(&a.robot)?;
+    let (rest, xargs) = super::robot::split_xacro_args(&a.args)?;
+    anyhow::ensure!(rest.is_empty(), "`{}`: give xacro arguments as NAME:=VALUE", rest.join(" "));
+    let robot = Robot::load_with_args(&a.robot, &xargs)?;
     let n = robot.movable_joints().len();
     let names = robot.movable_joint_names().join(", ");
     anyhow::ensure!(a.init.len() <= n, "--init has {} values; {} has {n} joints ({names})", a.init.len(), robot.name);

@@ -3,8 +3,12 @@
 import json
 import os
 import pathlib
+import signal
 import socket
+import subprocess
 import sys
+import threading
+import time
 
 import zenoh
 
@@ -26,3 +30,81 @@ def client_config(endpoint):
     conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
     conf.insert_json5("scouting/multicast/enabled", "false")
     return conf
+
+
+class Process:
+    """A process a test started, in its own process group, ended whatever happens.
+
+    `wait_for(text)` reads its output until a line contains `text` (or the ceiling passes,
+    and the failure says which line never came); `stop()` asks it to stop with SIGINT, then
+    escalates to SIGTERM and SIGKILL of the whole group, each after a generous wait, and
+    says if it had to. Use it as a context manager, or call `stop()` in a fixture's teardown.
+    """
+
+    def __init__(self, args, env=None, cwd=None, name=None):
+        self.name = name or pathlib.Path(str(args[0])).name
+        self.lines = []
+        self._eof = False
+        self._new = threading.Condition()
+        self.proc = subprocess.Popen([str(a) for a in args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                     env=env, cwd=cwd, start_new_session=True)
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self):
+        for line in self.proc.stdout:
+            with self._new:
+                self.lines.append(line)
+                self._new.notify_all()
+        with self._new:
+            self._eof = True
+            self._new.notify_all()
+
+    @property
+    def output(self):
+        return "".join(self.lines)
+
+    def wait_for(self, text, timeout=120.0, start=0):
+        """The first line from index `start` on that contains `text`."""
+        deadline = time.monotonic() + timeout
+        with self._new:
+            while True:
+                for line in self.lines[start:]:
+                    if text in line:
+                        return line
+                if self._eof:
+                    self.proc.wait()
+                    raise AssertionError(f"{self.name} exited ({self.proc.returncode}) before printing {text!r}:\n{self.output}")
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise AssertionError(f"{self.name} did not print {text!r} within {timeout:.0f} s:\n{self.output}")
+                self._new.wait(min(left, 0.5))
+
+    def stop(self, grace=30.0):
+        """Ends the process group: SIGINT, then SIGTERM, then SIGKILL. Returns the exit code."""
+        if self.proc.poll() is None:
+            for sig, wait in ((signal.SIGINT, grace), (signal.SIGTERM, 10.0), (signal.SIGKILL, 10.0)):
+                try:
+                    if sig == signal.SIGINT:
+                        self.proc.send_signal(sig)  # the process itself: it ends its children
+                    else:
+                        os.killpg(self.proc.pid, sig)
+                except ProcessLookupError:
+                    break
+                try:
+                    self.proc.wait(timeout=wait)
+                    break
+                except subprocess.TimeoutExpired:
+                    print(f"{self.name} did not stop within {wait:.0f} s of {sig.name}; escalating", file=sys.stderr)
+        # Whatever else is left in its group (a viewer it spawned) goes too.
+        try:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+        return self.proc.returncode
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.stop()
+        return False

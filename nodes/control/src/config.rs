@@ -4,6 +4,10 @@
 //!
 //! braco adds one optional key per effort controller, `gravity_compensation: true`, which
 //! adds the static gravity load of the current pose to the PID's effort.
+//!
+//! The ROS 2 form (`controller_manager: ros__parameters: {update_rate, <name>: {type}}`, and
+//! each controller's `<name>: ros__parameters: {joints, ...}`) is read too, and becomes the
+//! same controllers ([`ControllerConfig::from_str`] says which type becomes which).
 
 use std::{collections::BTreeMap, path::Path};
 
@@ -19,6 +23,9 @@ pub const CONTROLLER_TYPES: &[&str] = &[
     "effort_controllers/JointEffortController",
     "effort_controllers/JointTrajectoryController",
     "position_controllers/JointPositionController",
+    "position_controllers/JointTrajectoryController",
+    "position_controllers/GripperActionController",
+    "effort_controllers/GripperActionController",
 ];
 
 /// The tolerances of a trajectory controller (ros_controllers' `constraints`); 0 means "not
@@ -89,6 +96,41 @@ pub struct ControllerSpec {
     /// s; accepted as ros_controllers do.
     #[serde(default)]
     pub stop_trajectory_duration: Option<f64>,
+    /// A gripper's goal tolerance, m or rad (`GripperActionController`; default 0.01).
+    #[serde(default)]
+    pub goal_tolerance: Option<f64>,
+    /// A gripper's largest effort, N or N·m (`GripperActionController`; 0 or none: the URDF's).
+    #[serde(default)]
+    pub max_effort: Option<f64>,
+    /// s a gripper may be stopped short of its goal before it reports (`GripperActionController`; default 1).
+    #[serde(default)]
+    pub stall_timeout: Option<f64>,
+    /// rad/s or m/s below which a gripper counts as stopped (`GripperActionController`; default 0.001).
+    #[serde(default)]
+    pub stall_velocity_threshold: Option<f64>,
+}
+
+impl ControllerSpec {
+    /// A spec of `kind` with nothing else set.
+    fn of(kind: &str) -> ControllerSpec {
+        ControllerSpec {
+            kind: kind.into(),
+            joint: None,
+            publish_rate: None,
+            pid: None,
+            gravity_compensation: false,
+            joints: None,
+            gains: None,
+            constraints: None,
+            state_publish_rate: None,
+            action_monitor_rate: None,
+            stop_trajectory_duration: None,
+            goal_tolerance: None,
+            max_effort: None,
+            stall_timeout: None,
+            stall_velocity_threshold: None,
+        }
+    }
 }
 
 /// A controller YAML file: a namespace and its controllers.
@@ -145,14 +187,32 @@ impl ControllerConfig {
         Self::from_str(&text, &path.display().to_string())
     }
 
-    /// Parses controller YAML text; `source` names it in errors.
+    /// Parses controller YAML text, ROS 1 or ROS 2 form; `source` names it in errors.
+    ///
+    /// The ROS 2 types become braco's:
+    /// - `joint_state_broadcaster/JointStateBroadcaster`: `joint_state_controller`, at the
+    ///   broadcaster's `update_rate`, else the controller manager's, else 50 Hz;
+    /// - `joint_trajectory_controller/JointTrajectoryController`: with an `effort` command
+    ///   interface, `effort_controllers/JointTrajectoryController` (its `gains`); otherwise
+    ///   `position_controllers/JointTrajectoryController`;
+    /// - `forward_command_controller/ForwardCommandController` (`interface_name`) and the
+    ///   `*_controllers/JointGroup*Controller`s: one controller per joint (position or effort
+    ///   interface), named `<controller>/<joint>` when there are several joints;
+    /// - `position_controllers/GripperActionController` and
+    ///   `parallel_gripper_action_controller/GripperActionController`: the gripper controller.
     pub fn from_str(text: &str, source: &str) -> Result<Self, ConfigError> {
-        let top: BTreeMap<String, BTreeMap<String, ControllerSpec>> =
-            serde_yaml_ng::from_str(text).map_err(|e| ConfigError::Yaml { file: source.into(), message: e.to_string() })?;
-        if top.len() != 1 {
-            return Err(ConfigError::Namespace { file: source.into(), found: format!("{} keys ({})", top.len(), top.keys().cloned().collect::<Vec<_>>().join(", ")) });
-        }
-        let (namespace, controllers) = top.into_iter().next().unwrap_or_default();
+        let yaml_err = |e: serde_yaml_ng::Error| ConfigError::Yaml { file: source.into(), message: e.to_string() };
+        let value: serde_yaml_ng::Value = serde_yaml_ng::from_str(text).map_err(yaml_err)?;
+        let is_ros2 = value.as_mapping().is_some_and(|m| m.values().any(|v| v.get("ros__parameters").is_some()));
+        let (namespace, controllers) = if is_ros2 {
+            (String::new(), ros2_controllers(&value, text, source)?)
+        } else {
+            let top: BTreeMap<String, BTreeMap<String, ControllerSpec>> = serde_yaml_ng::from_str(text).map_err(yaml_err)?;
+            if top.len() != 1 {
+                return Err(ConfigError::Namespace { file: source.into(), found: format!("{} keys ({})", top.len(), top.keys().cloned().collect::<Vec<_>>().join(", ")) });
+            }
+            top.into_iter().next().unwrap_or_default()
+        };
         let config = ControllerConfig { namespace, controllers, text: text.to_string(), source: source.into() };
         for (name, spec) in &config.controllers {
             let bad = |problem: String| config.error(name, problem);
@@ -165,11 +225,17 @@ impl ControllerConfig {
                     Some(r) if !(r > 0.0 && r.is_finite()) => return Err(bad(format!("publish_rate {r} must be a positive number of Hz"))),
                     _ => {}
                 }
-            } else if spec.kind == "effort_controllers/JointTrajectoryController" {
+            } else if spec.kind.ends_with("/JointTrajectoryController") {
                 let Some(joints) = spec.joints.as_ref().filter(|j| !j.is_empty()) else {
                     return Err(bad("no `joints`: list the URDF joints it drives, e.g. `joints: [base_to_00, 00_to_01, 01_to_02]`".into()));
                 };
                 let gains = spec.gains.clone().unwrap_or_default();
+                if spec.kind.starts_with("position_controllers") {
+                    if let Some(j) = gains.keys().find(|g| !joints.contains(g)) {
+                        return Err(bad(format!("gains for `{j}`, which is not in `joints`")));
+                    }
+                    continue;
+                }
                 if let Some(j) = joints.iter().find(|j| !gains.contains_key(*j)) {
                     return Err(bad(format!("no gains for joint `{j}`: add `gains: {{{j}: {{p: 100.0, i: 0.01, d: 10.0}}}}`")));
                 }
@@ -185,7 +251,7 @@ impl ControllerConfig {
                 if spec.joint.is_none() {
                     return Err(bad("no `joint`: name the URDF joint it drives".into()));
                 }
-                let needs_pid = !matches!(spec.kind.as_str(), "effort_controllers/JointEffortController" | "position_controllers/JointPositionController");
+                let needs_pid = matches!(spec.kind.as_str(), "effort_controllers/JointPositionController" | "effort_controllers/JointVelocityController" | "effort_controllers/GripperActionController");
                 if needs_pid && spec.pid.is_none() {
                     return Err(bad("no `pid`: add `pid: {p: 100.0, i: 0.01, d: 10.0}`".into()));
                 }
@@ -219,6 +285,113 @@ impl ControllerConfig {
         let key = format!("{controller}:");
         self.text.lines().position(|l| l.trim_start().starts_with(&key))
     }
+}
+
+/// The controllers of a ROS 2 controller file, as braco's specs (see
+/// [`ControllerConfig::from_str`] for the mapping).
+fn ros2_controllers(value: &serde_yaml_ng::Value, text: &str, source: &str) -> Result<BTreeMap<String, ControllerSpec>, ConfigError> {
+    use serde_yaml_ng::Value;
+    let line_of = |key: &str| text.lines().position(|l| l.trim_start().starts_with(&format!("{key}:"))).map_or(0, |i| i + 1);
+    let bad = |controller: &str, problem: String| ConfigError::Controller { file: source.into(), line: line_of(controller), controller: controller.into(), problem };
+    let top = value.as_mapping().cloned().unwrap_or_default();
+    // Keys as ROS 2 writes them: `name`, `/name`, `ns/name` or `/**/name`.
+    let short = |k: &Value| k.as_str().map(|s| s.rsplit('/').next().unwrap_or(s).to_string());
+    let params = |name: &str| top.iter().find(|(k, _)| short(k).as_deref() == Some(name)).and_then(|(_, v)| v.get("ros__parameters")).cloned();
+    let manager = params("controller_manager").ok_or_else(|| ConfigError::Namespace {
+        file: source.into(),
+        found: "a ROS 2 file without `controller_manager: ros__parameters:` (it lists the controllers and their types)".into(),
+    })?;
+    let update_rate = manager.get("update_rate").and_then(Value::as_f64);
+    let strings = |v: Option<&Value>| -> Vec<String> { v.and_then(Value::as_sequence).map(|s| s.iter().filter_map(|x| x.as_str().map(str::to_string)).collect()).unwrap_or_default() };
+    let mut out = BTreeMap::new();
+    for (key, entry) in manager.as_mapping().into_iter().flatten() {
+        let (Some(name), Some(kind)) = (key.as_str(), entry.get("type").and_then(Value::as_str)) else { continue };
+        let own = params(name).unwrap_or(Value::Null);
+        let joints = strings(own.get("joints"));
+        let joint = own.get("joint").and_then(Value::as_str).map(str::to_string).or_else(|| (joints.len() == 1).then(|| joints[0].clone()));
+        let gains: Option<BTreeMap<String, Gains>> = own.get("gains").map(|g| serde_yaml_ng::from_value(g.clone())).transpose().map_err(|e| bad(name, format!("gains: {e}")))?;
+        let command_interfaces = strings(own.get("command_interfaces"));
+        let mut spec = ControllerSpec::of("");
+        match kind {
+            "joint_state_broadcaster/JointStateBroadcaster" => {
+                spec.kind = "joint_state_controller/JointStateController".into();
+                spec.publish_rate = Some(own.get("update_rate").and_then(Value::as_f64).or(update_rate).unwrap_or(50.0));
+            }
+            "joint_trajectory_controller/JointTrajectoryController" => {
+                let effort = command_interfaces.iter().any(|i| i == "effort");
+                spec.kind = if effort { "effort_controllers/JointTrajectoryController" } else { "position_controllers/JointTrajectoryController" }.into();
+                spec.joints = Some(joints.clone());
+                spec.gains = gains;
+                let c = own.get("constraints");
+                spec.constraints = Some(Constraints {
+                    goal_time: c.and_then(|c| c.get("goal_time")).and_then(Value::as_f64).unwrap_or(0.0),
+                    stopped_velocity_tolerance: c.and_then(|c| c.get("stopped_velocity_tolerance")).and_then(Value::as_f64).unwrap_or_else(default_stopped_velocity),
+                    joints: joints
+                        .iter()
+                        .filter_map(|j| {
+                            let t = c?.get(j.as_str())?;
+                            let f = |k: &str| t.get(k).and_then(Value::as_f64).unwrap_or(0.0);
+                            Some((j.clone(), JointTolerance { trajectory: f("trajectory"), goal: f("goal") }))
+                        })
+                        .collect(),
+                });
+            }
+            "forward_command_controller/ForwardCommandController"
+            | "position_controllers/JointGroupPositionController"
+            | "effort_controllers/JointGroupEffortController"
+            | "velocity_controllers/JointGroupVelocityController" => {
+                let interface = own.get("interface_name").and_then(Value::as_str).map(str::to_string).unwrap_or_else(|| kind.split('_').next().unwrap_or("").to_string());
+                let per_joint = match interface.as_str() {
+                    "position" => "position_controllers/JointPositionController",
+                    "effort" => "effort_controllers/JointEffortController",
+                    other => {
+                        return Err(bad(
+                            name,
+                            format!("`{kind}` on the `{other}` interface: braco's simulator has position and effort interfaces; use `interface_name: position` or `effort`, or effort_controllers/JointVelocityController with a pid"),
+                        ))
+                    }
+                };
+                if joints.is_empty() {
+                    return Err(bad(name, "no `joints`: list the URDF joints it drives".into()));
+                }
+                for j in &joints {
+                    let mut one = ControllerSpec::of(per_joint);
+                    one.joint = Some(j.clone());
+                    out.insert(if joints.len() == 1 { name.to_string() } else { format!("{name}/{j}") }, one);
+                }
+                continue;
+            }
+            "position_controllers/GripperActionController" | "parallel_gripper_action_controller/GripperActionController" | "effort_controllers/GripperActionController" => {
+                spec.kind = if kind.starts_with("effort") { "effort_controllers/GripperActionController" } else { "position_controllers/GripperActionController" }.into();
+                spec.joint = joint;
+                spec.pid = own.get("gains").and_then(|g| g.get(spec.joint.as_deref().unwrap_or(""))).and_then(|g| serde_yaml_ng::from_value(g.clone()).ok());
+                spec.goal_tolerance = own.get("goal_tolerance").and_then(Value::as_f64);
+                spec.max_effort = own.get("max_effort").and_then(Value::as_f64);
+                spec.stall_timeout = own.get("stall_timeout").and_then(Value::as_f64);
+                spec.stall_velocity_threshold = own.get("stall_velocity_threshold").and_then(Value::as_f64);
+            }
+            other if other.starts_with("effort_controllers/") || other.starts_with("position_controllers/") => {
+                // The ROS 1 names under ROS 2 parameters: taken as they are.
+                let parsed: Result<ControllerSpec, _> = serde_yaml_ng::from_value({
+                    let mut m = own.as_mapping().cloned().unwrap_or_default();
+                    m.insert("type".into(), other.into());
+                    Value::Mapping(m)
+                });
+                spec = parsed.map_err(|e| bad(name, e.to_string()))?;
+            }
+            other => {
+                return Err(bad(
+                    name,
+                    format!(
+                        "unknown type `{other}`; braco runs, from ROS 2: joint_state_broadcaster/JointStateBroadcaster, joint_trajectory_controller/JointTrajectoryController, forward_command_controller/ForwardCommandController, position_controllers/JointGroupPositionController, effort_controllers/JointGroupEffortController, position_controllers/GripperActionController; and {}",
+                        CONTROLLER_TYPES.join(", ")
+                    ),
+                ))
+            }
+        }
+        out.insert(name.to_string(), spec);
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -33,6 +33,25 @@ struct TrajectoryController {
     /// A trajectory received since the last update.
     pending: Option<JointTrajectory>,
     updates: u64,
+    /// `position_controllers/JointTrajectoryController`: the spline's positions go to the
+    /// position interface, no PID.
+    position_interface: bool,
+}
+
+/// A gripper's goal under way (`GripperActionController`): the result comes when the
+/// finger is within `tolerance` and stopped, or when it has stalled short of it.
+#[derive(Debug, Clone, Copy)]
+struct GripperGoal {
+    /// m or rad.
+    tolerance: f64,
+    /// s stopped short of the goal before the result says so.
+    stall_timeout: f64,
+    /// rad/s or m/s.
+    stall_velocity: f64,
+    /// Simulated time since which the finger has been stopped.
+    stopped_since: Option<f64>,
+    /// Whether a goal is under way.
+    active: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -43,6 +62,12 @@ enum Kind {
     /// position_controllers/JointPositionController: the command goes to the joint's
     /// position interface as it is (the simulator's drive servo holds it there).
     PositionInterface,
+}
+
+impl Kind {
+    fn positional(self) -> bool {
+        matches!(self, Kind::Position | Kind::PositionInterface)
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -58,6 +83,8 @@ struct JointController {
     gravity: bool,
     updates: u64,
     step: Option<StepRecorder>,
+    /// Set for a gripper controller: its goal, and a result for each command.
+    gripper: Option<GripperGoal>,
 }
 
 /// What one update produced, besides the efforts.
@@ -71,8 +98,8 @@ pub struct Output {
     pub states: Vec<(String, JointControllerState)>,
     /// Step-response reports that finished now.
     pub step_responses: Vec<braco_msgs::StepResponse>,
-    /// `(trajectory controller, result)` for trajectories that ended now.
-    pub trajectory_results: Vec<(String, MotionResult)>,
+    /// `(controller, result)` for trajectories and gripper commands that ended now.
+    pub results: Vec<(String, MotionResult)>,
     /// Positions for the position interface (`position_controllers/*`), `joint_states` order
     /// indices; empty when no such controller runs.
     pub positions: Vec<(usize, f64)>,
@@ -92,6 +119,9 @@ pub struct ControllerManager {
     gravity: Vector3<f64>,
     estop: bool,
     trajectories: Vec<TrajectoryController>,
+    /// Mimic joints, appended to `joint_states` as robot_state_publisher computes them:
+    /// `(name, leader's index in joint_states, multiplier, offset)`.
+    mimics: Vec<(String, usize, f64, f64)>,
 }
 
 /// ros_controllers publish a controller's state every this many updates.
@@ -118,7 +148,7 @@ impl ControllerManager {
                     state_rate = spec.publish_rate;
                     continue;
                 }
-                "effort_controllers/JointTrajectoryController" => {
+                "effort_controllers/JointTrajectoryController" | "position_controllers/JointTrajectoryController" => {
                     let names = spec.joints.clone().unwrap_or_default();
                     let gains = spec.gains.clone().unwrap_or_default();
                     let constraints = spec.constraints.clone().unwrap_or_default();
@@ -143,10 +173,12 @@ impl ControllerManager {
                         desired: None,
                         pending: None,
                         updates: 0,
+                        position_interface: spec.kind.starts_with("position_controllers"),
                     });
                     continue;
                 }
-                "effort_controllers/JointPositionController" => Kind::Position,
+                "effort_controllers/JointPositionController" | "effort_controllers/GripperActionController" => Kind::Position,
+                "position_controllers/GripperActionController" => Kind::PositionInterface,
                 "effort_controllers/JointVelocityController" => Kind::Velocity,
                 "position_controllers/JointPositionController" => Kind::PositionInterface,
                 _ => Kind::Effort,
@@ -168,9 +200,39 @@ impl ControllerManager {
                 gravity: spec.gravity_compensation,
                 updates: 0,
                 step: None,
+                gripper: spec.kind.ends_with("/GripperActionController").then(|| GripperGoal {
+                    tolerance: spec.goal_tolerance.unwrap_or(0.01),
+                    stall_timeout: spec.stall_timeout.unwrap_or(1.0),
+                    stall_velocity: spec.stall_velocity_threshold.unwrap_or(0.001),
+                    stopped_since: None,
+                    active: false,
+                }),
             });
         }
-        Ok(ControllerManager { robot: robot.clone(), joints, controllers, state_rate, last_state_pub: None, last_stamp: None, last_positions: vec![], last_efforts: vec![], pending: vec![], gravity, estop: false, trajectories })
+        let mimics = robot
+            .mimic_joints()
+            .into_iter()
+            .filter_map(|j| {
+                let (leader, multiplier, offset) = robot.mimic_leader(j);
+                let k = joints.iter().position(|n| *n == robot.joints[leader].name)?;
+                Some((robot.joints[j].name.clone(), k, multiplier, offset))
+            })
+            .collect();
+        Ok(ControllerManager {
+            robot: robot.clone(),
+            joints,
+            controllers,
+            state_rate,
+            last_state_pub: None,
+            last_stamp: None,
+            last_positions: vec![],
+            last_efforts: vec![],
+            pending: vec![],
+            gravity,
+            estop: false,
+            trajectories,
+            mimics,
+        })
     }
 
     /// Names of the controllers that take a `command`.
@@ -192,7 +254,12 @@ impl ControllerManager {
 
     /// Whether a controller writes to the position interface (`position_controllers/*`).
     pub fn uses_position_interface(&self) -> bool {
-        self.controllers.iter().any(|c| c.kind == Kind::PositionInterface)
+        self.controllers.iter().any(|c| c.kind == Kind::PositionInterface) || self.trajectories.iter().any(|c| c.position_interface)
+    }
+
+    /// Names of the gripper controllers (a `command` each, and a `result` for it).
+    pub fn grippers(&self) -> Vec<String> {
+        self.controllers.iter().filter(|c| c.gripper.is_some()).map(|c| c.name.clone()).collect()
     }
 
     /// Names of the trajectory controllers (they take a `JointTrajectory` as `command`).
@@ -266,9 +333,13 @@ impl ControllerManager {
         if !value.is_finite() {
             return Err(format!("controller `{controller}`: the command {value} is not a finite number"));
         }
-        let positional = matches!(c.kind, Kind::Position | Kind::PositionInterface);
+        let positional = c.kind.positional();
         let v = if positional && !c.continuous { value.clamp(c.lower, c.upper) } else { value };
         c.command = Some(v);
+        if let Some(g) = &mut c.gripper {
+            g.active = true;
+            g.stopped_since = None;
+        }
         if positional {
             if let Some(old) = c.step.take() {
                 self.pending.push(old.report(false));
@@ -331,6 +402,28 @@ impl ControllerManager {
                     c.step = None;
                 }
             }
+            if let Some(g) = c.gripper.as_mut().filter(|g| g.active) {
+                let stopped = vel.abs() <= g.stall_velocity;
+                let since = if stopped { *g.stopped_since.get_or_insert(state.stamp) } else { g.stopped_since.take().map_or(state.stamp, |_| state.stamp) };
+                let off = (command - pos).abs();
+                let result = |status, message: String| MotionResult {
+                    stamp: state.stamp,
+                    status,
+                    message,
+                    name: vec![self.joints[c.joint].clone()],
+                    commanded: vec![command],
+                    measured: vec![pos],
+                    ..Default::default()
+                };
+                if stopped && off <= g.tolerance {
+                    out.results.push((c.name.clone(), result(MotionStatus::Succeeded, format!("reached {command:.4}, {off:.1e} from it"))));
+                    g.active = false;
+                } else if stopped && state.stamp - since >= g.stall_timeout {
+                    let msg = format!("stalled at {pos:.4}, {off:.4} short of {command:.4} (something holds the fingers, or the effort is too small)");
+                    out.results.push((c.name.clone(), result(MotionStatus::Aborted, msg)));
+                    g.active = false;
+                }
+            }
             out.efforts[c.joint] += effort;
             c.updates += 1;
             if c.updates % STATE_EVERY == 0 {
@@ -358,7 +451,13 @@ impl ControllerManager {
         for c in &mut self.trajectories {
             let (efforts, result) = c.update(state, dt, &gravity);
             for (k, &j) in c.joints.iter().enumerate() {
-                out.efforts[j] += efforts[k];
+                if c.position_interface {
+                    if let Some((pos, _)) = &c.desired {
+                        out.positions.push((j, pos[k]));
+                    }
+                } else {
+                    out.efforts[j] += efforts[k];
+                }
             }
             // Each joint's desired and actual position, as per-joint controllers report them.
             c.updates += 1;
@@ -389,7 +488,7 @@ impl ControllerManager {
                 }
             }
             if let Some(r) = result {
-                out.trajectory_results.push((c.name.clone(), r));
+                out.results.push((c.name.clone(), r));
             }
         }
         self.last_positions.clone_from(q);
@@ -398,7 +497,20 @@ impl ControllerManager {
             let due = self.last_state_pub.is_none_or(|t| state.stamp - t >= 1.0 / rate - 1e-9);
             if due {
                 self.last_state_pub = Some(state.stamp);
-                out.joint_states = Some(state.clone());
+                let mut js = state.clone();
+                // After the driven joints, so that their indices stay those of every joint
+                // vector braco exchanges.
+                for (name, k, multiplier, offset) in &self.mimics {
+                    js.name.push(name.clone());
+                    js.position.push(multiplier * state.position[*k] + offset);
+                    if js.velocity.len() > *k {
+                        js.velocity.push(multiplier * state.velocity[*k]);
+                    }
+                    if js.effort.len() > *k {
+                        js.effort.push(0.0);
+                    }
+                }
+                out.joint_states = Some(js);
             }
         }
         out

@@ -82,6 +82,10 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
         result_pubs.push((name.clone(), node.publisher(&topics::trajectory_result(&name)?).await?));
         state_pubs.push((name.clone(), node.publisher(&topics::controller_state(&name)?).await?));
     }
+    // A gripper takes a Float64 command (above) and answers each with a result.
+    for name in manager.grippers() {
+        result_pubs.push((name.clone(), node.publisher(&topics::trajectory_result(&name)?).await?));
+    }
     // The emergency stop, outside the node's namespace: a plain subscription to one key.
     let (estop_tx, estop_rx) = tokio::sync::watch::channel(false);
     let key = estop_key(node.namespace());
@@ -148,7 +152,7 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
                     let _ = p.put(&r).await;
                 }
             }
-            for (name, r) in out.trajectory_results {
+            for (name, r) in out.results {
                 if let Some((_, p)) = result_pubs.iter().find(|(n, _)| *n == name) {
                     let _ = p.put(&r).await;
                 }

@@ -194,7 +194,7 @@ fn follow(sim: &mut Sim, cm: &mut ControllerManager, seconds: f64) -> Vec<braco_
     let mut results = Vec::new();
     while sim.time() < seconds && results.is_empty() {
         let out = cm.update(&state(sim));
-        results.extend(out.trajectory_results.into_iter().map(|(_, r)| r));
+        results.extend(out.results.into_iter().map(|(_, r)| r));
         sim.set_all_efforts(&out.efforts).unwrap();
         sim.step();
     }

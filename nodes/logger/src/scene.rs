@@ -212,15 +212,28 @@ fn log_shape(rec: &RecordingStream, path: &EntityPath, shape: &Shape) -> Recordi
             path.clone(),
             &rerun::Ellipsoids3D::from_radii([*radius as f32]).with_colors([color]).with_fill_mode(rerun::FillMode::Solid),
         ),
-        Geometry::Mesh { mesh, .. } => {
+        Geometry::Mesh { mesh, parts, .. } => {
             let vertices: Vec<[f32; 3]> = mesh.vertices.iter().map(|v| [v.x as f32, v.y as f32, v.z as f32]).collect();
-            rec.log_static(
-                path.clone(),
-                &rerun::Mesh3D::new(vertices)
-                    .with_triangle_indices(mesh.triangles.iter().map(|t| rerun::TriangleIndices::from(*t)))
-                    .with_vertex_normals(vertex_normals(mesh))
-                    .with_albedo_factor(color.0),
-            )
+            let mut m = rerun::Mesh3D::new(vertices)
+                .with_triangle_indices(mesh.triangles.iter().map(|t| rerun::TriangleIndices::from(*t)))
+                .with_vertex_normals(vertex_normals(mesh));
+            // As RViz draws them: a part's own material wins, the URDF <material> colours the
+            // parts without one.
+            if parts.iter().any(|p| p.color.is_some()) {
+                let mut colors = vec![color; mesh.vertices.len()];
+                for part in parts {
+                    let c = part.color.map_or(color, |[r, g, b, a]| rgba([r as f64, g as f64, b as f64, a as f64]));
+                    for t in &mesh.triangles[part.triangles.clone()] {
+                        for &v in t {
+                            colors[v as usize] = c;
+                        }
+                    }
+                }
+                m = m.with_vertex_colors(colors);
+            } else {
+                m = m.with_albedo_factor(color.0);
+            }
+            rec.log_static(path.clone(), &m)
         }
     }
 }

@@ -71,6 +71,9 @@ pub enum SimError {
         /// The value.
         value: f64,
     },
+    /// The description has problems that stop the simulator (listed, with their fixes).
+    #[error("{0}")]
+    Robot(String),
     /// rapier refused the model (should not happen for a valid tree).
     #[error("rapier could not build joint `{0}`")]
     Build(String),
@@ -92,6 +95,20 @@ struct SimJoint {
     friction: f64,
 }
 
+/// A mimic joint, held to its leader by a joint motor.
+struct SimMimic {
+    handle: MultibodyJointHandle,
+    prismatic: bool,
+    /// Index of the leader in `Sim::joints`.
+    leader: usize,
+    multiplier: f64,
+    offset: f64,
+    /// N·m/rad or N/m.
+    stiffness: f64,
+    /// N·m or N.
+    max_force: f64,
+}
+
 /// A simulated robot: rapier's world, the joints' efforts, and the clock.
 pub struct Sim {
     robot_name: String,
@@ -108,6 +125,7 @@ pub struct Sim {
     soft_bodies: SoftBodySet,
     ccd: CCDSolver,
     joints: Vec<SimJoint>,
+    mimics: Vec<SimMimic>,
     /// Every link: its name, the body it is part of, and its pose in that body's frame.
     links: Vec<(String, RigidBodyHandle, Isometry3<f64>)>,
     index: HashMap<String, usize>,
@@ -147,6 +165,7 @@ impl Sim {
     /// Builds the simulation with initial joint positions (`robot.movable_joints()` order;
     /// missing trailing values are zero).
     pub fn with_positions(robot: &Robot, config: SimConfig, q0: &[f64]) -> Result<Sim, SimError> {
+        robot.fit_for_simulation().map_err(|e| SimError::Robot(e.to_string()))?;
         let mut params = IntegrationParameters { dt: config.dt, ..IntegrationParameters::default() };
         params.num_solver_iterations = config.solver_iterations.max(1);
         // No continuous collision detection: at 1 kHz an arm's link moves millimetres per
@@ -179,8 +198,13 @@ impl Sim {
         for i in (0..robot.links.len()).filter(|&i| owner[i] == i) {
             let builder = if i == robot.root { RigidBodyBuilder::fixed() } else { RigidBodyBuilder::dynamic() };
             let mut builder = builder.pose(pose(&poses[i])).can_sleep(false).linear_damping(0.0).angular_damping(0.0);
-            let parts: Vec<(Isometry3<f64>, &braco_robot::Inertial)> =
-                (0..robot.links.len()).filter(|&l| owner[l] == i).filter_map(|l| robot.links[l].inertial.as_ref().map(|a| (offset[l], a))).collect();
+            // Identified inertias that break the triangle inequality are balanced (the
+            // loader's warning says so); the rest go in as published.
+            let balanced: Vec<(Isometry3<f64>, braco_robot::Inertial)> = (0..robot.links.len())
+                .filter(|&l| owner[l] == i)
+                .filter_map(|l| robot.links[l].inertial.as_ref().map(|a| (offset[l], braco_robot::Inertial { inertia: a.balanced(), ..a.clone() })))
+                .collect();
+            let parts: Vec<(Isometry3<f64>, &braco_robot::Inertial)> = balanced.iter().map(|(o, a)| (*o, a)).collect();
             if let Some((com, mass, inertia)) = lumped_inertia(&parts) {
                 // nalgebra stores column-major, as glam's from_cols_slice reads.
                 let mat = rapier3d_f64::math::Matrix::from_cols_slice(inertia.as_slice());
@@ -208,6 +232,7 @@ impl Sim {
         }
 
         let mut joints = Vec::new();
+        let mut mimic_handles = Vec::new();
         let movable = robot.movable_joints();
         for (j, joint) in robot.joints.iter().enumerate() {
             let frame = x_to(&joint.axis);
@@ -235,6 +260,9 @@ impl Sim {
             let handle = multibody_joints
                 .insert(handles[joint.parent], handles[joint.child], b.build(), true)
                 .ok_or_else(|| SimError::Build(joint.name.clone()))?;
+            if free.is_some() && joint.mimic.is_some() {
+                mimic_handles.push((j, handle, prismatic));
+            }
             if free.is_some() && joint.mimic.is_none() && movable.contains(&j) {
                 joints.push((
                     movable.iter().position(|&m| m == j).unwrap_or(0),
@@ -257,6 +285,19 @@ impl Sim {
         }
         joints.sort_by_key(|(i, _)| *i);
         let joints: Vec<SimJoint> = joints.into_iter().map(|(_, j)| j).collect();
+        // Mimic joints (a gripper's second finger) are joints of their own in the multibody,
+        // held to `multiplier · leader + offset` by a force-based motor: full URDF effort at
+        // 1 mrad (1 mm) of error, as the position interface's drive servo.
+        let mimics = mimic_handles
+            .into_iter()
+            .filter_map(|(j, handle, prismatic)| {
+                let (leader, multiplier, offset) = robot.mimic_leader(j);
+                let leader = joints.iter().position(|s| s.name == robot.joints[leader].name)?;
+                let effort = robot.joints[j].limits.effort;
+                let max_force = if effort > 0.0 { effort } else { joints[leader].effort_limit.min(1e6) };
+                Some(SimMimic { handle, prismatic, leader, multiplier, offset, stiffness: (max_force / 1e-3).clamp(1e2, 1e7), max_force })
+            })
+            .collect();
 
         // Put the generalized coordinates at q0 (the bodies were placed there already).
         let mut sim = Sim {
@@ -278,6 +319,7 @@ impl Sim {
             position_target: vec![None; joints.len()],
             applied: vec![0.0; joints.len()],
             joints,
+            mimics,
             links: robot.links.iter().zip(&handles).zip(&offset).map(|((l, h), o)| (l.name.clone(), *h, *o)).collect(),
             multibodies: Vec::new(),
             time: 0.0,
@@ -297,12 +339,14 @@ impl Sim {
     }
 
     fn displace_to(&mut self, q0: &[f64]) {
-        for (k, j) in self.joints.iter().enumerate() {
-            let target = q0.get(k).copied().unwrap_or(0.0);
-            if let Some((mb, link_id)) = self.multibody_joints.get_mut(j.handle) {
+        let q = |k: usize| q0.get(k).copied().unwrap_or(0.0);
+        let mut targets: Vec<(MultibodyJointHandle, bool, f64)> = self.joints.iter().enumerate().map(|(k, j)| (j.handle, j.prismatic, q(k))).collect();
+        targets.extend(self.mimics.iter().map(|m| (m.handle, m.prismatic, m.multiplier * q(m.leader) + m.offset)));
+        for (handle, prismatic, target) in targets {
+            if let Some((mb, link_id)) = self.multibody_joints.get_mut(handle) {
                 let Some(link) = mb.link(link_id) else { continue };
                 let dof = link.assembly_id();
-                let current = link.joint().coords()[if j.prismatic { 0 } else { 3 }];
+                let current = link.joint().coords()[if prismatic { 0 } else { 3 }];
                 let mut disp = vec![0.0; mb.ndofs()];
                 if dof < disp.len() {
                     disp[dof] = target - current;
@@ -495,6 +539,18 @@ impl Sim {
                     } else {
                         b.add_torque(axis * (s * tau), true);
                     }
+                }
+            }
+        }
+        for m in &self.mimics {
+            let leader = &self.joints[m.leader];
+            let (q, v) = (self.coord(leader), self.rate(leader));
+            let axis = if m.prismatic { JointAxis::LinX } else { JointAxis::AngX };
+            if let Some((mb, link)) = self.multibody_joints.get_mut(m.handle) {
+                if let Some(l) = mb.link_mut(link) {
+                    l.joint.data.set_motor_model(axis, MotorModel::ForceBased);
+                    l.joint.data.set_motor(axis, m.multiplier * q + m.offset, m.multiplier * v, m.stiffness, 0.02 * m.stiffness);
+                    l.joint.data.set_motor_max_force(axis, m.max_force);
                 }
             }
         }

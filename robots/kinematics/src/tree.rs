@@ -18,12 +18,9 @@ pub fn link_poses(robot: &Robot, q: &[f64]) -> Result<Vec<Isometry3<f64>>, Kinem
         }
         value[j] = v;
     }
-    for (j, joint) in robot.joints.iter().enumerate() {
-        if let Some(m) = &joint.mimic {
-            if let Some(leader) = robot.joint_id(&m.joint) {
-                value[j] = m.multiplier * value[leader] + m.offset;
-            }
-        }
+    for j in robot.mimic_joints() {
+        let (leader, multiplier, offset) = robot.mimic_leader(j);
+        value[j] = multiplier * value[leader] + offset;
     }
     let mut poses = vec![Isometry3::identity(); robot.links.len()];
     let mut stack = vec![robot.root];

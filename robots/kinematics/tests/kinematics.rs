@@ -243,3 +243,58 @@ fn panda_fk_matches_frankas_modified_dh_table() {
         assert!(got.rotation.angle_to(&t.rotation) < 1e-9);
     }
 }
+
+/// The example gripper arm (examples/descriptions/gripper_arm), as published: xacro with
+/// load_yaml, COLLADA/OBJ/STL meshes, a mimic finger.
+fn gripper_arm() -> Robot {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/descriptions/gripper_arm/urdf/gripper_arm.urdf.xacro");
+    Robot::from_file(&path, &braco_robot::SearchPath::default()).unwrap()
+}
+
+#[test]
+fn the_gripper_arms_fk_to_its_tool_frame_matches_the_closed_form() {
+    let robot = gripper_arm();
+    let c = Chain::new(&robot, None).unwrap();
+    assert_eq!((c.tip_name(), c.joint_names()), ("tool0", vec!["joint1".to_string(), "joint2".into(), "joint3".into()]));
+    // Yaw, then two pitches about y: the shoulder 0.1 + 0.3 m up, the upper arm 0.25 m, the
+    // forearm 0.2 m and the tool 0.08 m (config/arm.yaml). A z vector of length L pitched by q
+    // about y is (L sin q, 0, L cos q).
+    let (h, l2, l3) = (0.4, 0.25, 0.2 + 0.08);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(13);
+    for _ in 0..500 {
+        let q = random_q(&c, &mut rng);
+        let r = l2 * q[1].sin() + l3 * (q[1] + q[2]).sin();
+        let expected = Vector3::new(r * q[0].cos(), r * q[0].sin(), h + l2 * q[1].cos() + l3 * (q[1] + q[2]).cos());
+        let got = c.fk(&q).unwrap();
+        assert!((got.translation.vector - expected).norm() < 1e-12, "{q:?}: {} vs {expected}", got.translation.vector);
+        let rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[0]) * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), q[1] + q[2]);
+        assert!(got.rotation.angle_to(&rot) < 1e-12);
+    }
+}
+
+#[test]
+fn the_gripper_arm_has_every_geometric_ik_branch_each_reaching_the_target() {
+    let robot = gripper_arm();
+    let c = Chain::new(&robot, None).unwrap();
+    let solver = ik::Geometric3Dof::new(&c).expect("a yaw-pitch-pitch arm: the geometric solver applies");
+    let mut rng = rand::rngs::StdRng::seed_from_u64(14);
+    for _ in 0..200 {
+        let q = random_q(&c, &mut rng);
+        let target = ik::Target { position: c.fk(&q).unwrap().translation.vector, orientation: None };
+        let all = solver.solve_all(&target, &q, &ik::Tolerance::default()).unwrap();
+        assert!(!all.is_empty());
+        for s in &all {
+            assert!((c.fk(&s.q).unwrap().translation.vector - target.position).norm() < 1e-6, "{s:?}");
+        }
+        assert!(all.iter().any(|s| s.q.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-6)), "the configuration it came from is a branch: {q:?} {all:?}");
+    }
+}
+
+#[test]
+fn the_mimic_finger_moves_opposite_its_leader_in_link_poses() {
+    let robot = gripper_arm();
+    let poses = link_poses(&robot, &[0.0, 0.0, 0.0, 0.02]).unwrap();
+    let (left, right) = (poses[robot.link_id("finger_left").unwrap()], poses[robot.link_id("finger_right").unwrap()]);
+    // Each starts 0.01 m off the centre and slides 0.02 m outward along its own axis (±y).
+    assert!((left.translation.vector.y - 0.03).abs() < 1e-12 && (right.translation.vector.y + 0.03).abs() < 1e-12, "{left} {right}");
+}

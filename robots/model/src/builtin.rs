@@ -72,9 +72,11 @@ pub(crate) fn extracted_dir() -> Result<PathBuf, RobotError> {
         let path = path.to_path_buf();
         move |source| RobotError::Io { path, source }
     };
-    // Write into a fresh folder and rename it into place, so that two processes starting
-    // at once never see a half-written robot.
-    let tmp = dir.with_extension(format!("tmp{}", std::process::id()));
+    // Write into a fresh folder and rename it into place, so that two processes (or two
+    // threads of one) starting at once never see a half-written robot.
+    static WRITERS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let writer = WRITERS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = dir.with_extension(format!("tmp{}-{writer}", std::process::id()));
     for (name, bytes) in FILES {
         let path = tmp.join(name);
         if let Some(parent) = path.parent() {

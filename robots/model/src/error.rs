@@ -1,8 +1,25 @@
 use std::{fmt, path::PathBuf};
 
+/// What a [`Problem`] stops: the operations that cannot go on with it.
+///
+/// Kinematics needs the tree, the joints, their axes and limits; the simulator needs masses
+/// and inertias too; drawing needs the visual meshes. A problem stops only what needs the
+/// part that is wrong, and is a warning for everything else.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Stops {
+    /// Nothing: a warning (the fix says what braco does instead).
+    Nothing,
+    /// The simulator (and the controllers' gravity compensation): masses, inertias, dynamics.
+    Simulation,
+    /// Everything: the robot does not load (its tree, joints, axes or limits are wrong).
+    Loading,
+}
+
 /// One thing wrong with a robot description: where, what, and how to fix it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
+    /// What it stops.
+    pub stops: Stops,
     /// The element, as written: `<joint name="00_to_01">`.
     pub element: String,
     /// Line in the file (URDF files; for xacro, the line in the expanded output is not shown).
@@ -18,7 +35,8 @@ impl fmt::Display for Problem {
         if let Some(line) = self.line {
             write!(f, "line {line}: ")?;
         }
-        write!(f, "{}: {}; {}", self.element, self.what, self.fix)
+        let stops = if self.stops == Stops::Simulation { " (this stops the simulator)" } else { "" };
+        write!(f, "{}: {}{stops}; {}", self.element, self.what, self.fix)
     }
 }
 
@@ -62,6 +80,17 @@ pub enum RobotError {
     UnknownRobot {
         /// The name given.
         name: String,
+    },
+    /// The description loads, but has problems that stop the operation asked for
+    /// (`braco sim run` with a massless moving link; `robot check --strict` with warnings).
+    #[error("{path}: {what}; {} problem(s):\n{}", problems.len(), problems.iter().map(|p| format!("  {p}")).collect::<Vec<_>>().join("\n"))]
+    Unfit {
+        /// The file.
+        path: PathBuf,
+        /// The operation: "the simulator cannot use it".
+        what: String,
+        /// What stops it.
+        problems: Vec<Problem>,
     },
     /// A mesh could not be used.
     #[error("mesh {path}: {reason}")]

@@ -5,12 +5,13 @@
 //!   `$(arg)` and `$(find pkg)`.
 //! - `package://pkg/...` and `$(find pkg)` resolve through a [`SearchPath`]: the folders in
 //!   `$BRACO_ROBOT_PATH` (like `ROS_PACKAGE_PATH`) plus the built-in robots.
-//! - What urdf-rs drops is read here too: `<transmission>` and the `gazebo_ros_control`
-//!   plugin's `robotNamespace`.
-//! - STL meshes are read, checked closed, scaled, and their mass properties computed.
-//! - [`Robot::validate`] runs on every load: one root, a tree, parents exist, positive
-//!   masses, physical inertias, `lower ≤ upper`, non-zero axes, meshes present. Each
-//!   [`Problem`] names the file, the line, the element and the fix.
+//! - What urdf-rs drops is read here too: `<transmission>`, `<ros2_control>` and the
+//!   `gazebo_ros_control` plugin's namespace and parameters.
+//! - Meshes (STL, COLLADA, OBJ, through `mesh-loader`) are read, scaled, checked closed, and
+//!   keep their materials' colours.
+//! - Checks run on every load; each [`Problem`] names the file, the line, the element, the
+//!   fix, and what it [`Stops`]: a broken tree stops everything, a massless moving link
+//!   only the simulator, an open mesh nothing (a warning in [`Robot::warnings`]).
 //!
 //! This crate knows nothing of Zenoh or physics: kinematics is `braco-kinematics`, physics
 //! is `braco-sim`.
@@ -29,8 +30,8 @@ mod model;
 mod validate;
 
 pub use builtin::{builtin_names, BUILTIN_ROBOTS};
-pub use error::{Problem, RobotError};
-pub use extras::{GazeboRosControl, Transmission};
+pub use error::{Problem, RobotError, Stops};
+pub use extras::{GazeboRosControl, Ros2Control, Ros2ControlJoint, Transmission};
 pub use load::{expand_xacro, SearchPath};
-pub use mesh::TriMesh;
+pub use mesh::{MeshFile, MeshFormat, MeshPart, TriMesh};
 pub use model::*;

@@ -7,7 +7,7 @@ use std::{
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::{builtin, extras, Geometry, Inertial, Joint, JointKind, Limits, Link, Mimic, Problem, Robot, RobotError, Shape, TriMesh};
+use crate::{builtin, extras, Geometry, Inertial, Joint, JointKind, Limits, Link, Mimic, Problem, Robot, RobotError, Shape, Stops, TriMesh};
 
 /// Where `package://NAME/...` and `$(find NAME)` look: each folder is searched for a
 /// subfolder `NAME` (a ROS package: a `package.xml` is recommended, as for ROS).
@@ -33,16 +33,30 @@ impl SearchPath {
         SearchPath { folders }
     }
 
-    /// The folder of package `name`, if found.
+    /// The folder of package `name`, found as ROS finds it: a folder on the search path
+    /// named `name`, or one whose `package.xml` names it (the folder itself, or one level
+    /// below).
     pub fn find(&self, name: &str) -> Option<PathBuf> {
-        self.folders.iter().map(|f| f.join(name)).find(|p| p.is_dir())
+        if let Some(dir) = self.folders.iter().map(|f| f.join(name)).find(|p| p.is_dir()) {
+            return Some(dir);
+        }
+        self.folders.iter().find_map(|f| {
+            let below = std::fs::read_dir(f).ok()?.flatten().map(|e| e.path()).filter(|p| p.is_dir());
+            std::iter::once(f.clone()).chain(below).find(|dir| package_name(dir).as_deref() == Some(name))
+        })
+    }
+
+    /// [`SearchPath::find`], then the folders above `base` (a description inside its own
+    /// package finds that package without any search path, as colcon's install does).
+    pub fn find_from(&self, name: &str, base: &Path) -> Option<PathBuf> {
+        self.find(name).or_else(|| base.ancestors().find(|dir| package_name(dir).as_deref() == Some(name)).map(Path::to_path_buf))
     }
 
     /// Resolves a mesh URI: `package://pkg/rest`, `file:///abs`, or a path relative to `base`.
     pub fn resolve(&self, uri: &str, base: &Path) -> Result<PathBuf, String> {
         if let Some(rest) = uri.strip_prefix("package://") {
             let (pkg, rel) = rest.split_once('/').unwrap_or((rest, ""));
-            let dir = self.find(pkg).ok_or_else(|| {
+            let dir = self.find_from(pkg, base).ok_or_else(|| {
                 format!(
                     "package `{pkg}` not found in {}; add its parent folder to BRACO_ROBOT_PATH",
                     self.folders.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(":")
@@ -57,21 +71,35 @@ impl SearchPath {
     }
 }
 
+/// The `<name>` in a folder's `package.xml`.
+fn package_name(dir: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(dir.join("package.xml")).ok()?;
+    let start = text.find("<name>")? + "<name>".len();
+    let end = text[start..].find("</name>")?;
+    Some(text[start..start + end].trim().to_string())
+}
+
 impl Robot {
     /// A built-in robot by name, or a `.urdf` / `.xacro` file by path.
     pub fn load(name_or_path: &str) -> Result<Robot, RobotError> {
+        Robot::load_with_args(name_or_path, &[])
+    }
+
+    /// [`Robot::load`] with xacro arguments (`hand:=false` on a ROS command line is
+    /// `("hand", "false")`); a plain URDF ignores them.
+    pub fn load_with_args(name_or_path: &str, args: &[(String, String)]) -> Result<Robot, RobotError> {
         if builtin::BUILTIN_ROBOTS.iter().any(|b| b.name == name_or_path) {
             return Robot::builtin(name_or_path);
         }
         let path = Path::new(name_or_path);
         if path.exists() {
-            return Robot::from_file(path, &SearchPath::from_env());
+            return Robot::from_file_with_args(path, &SearchPath::from_env(), args);
         }
         Err(RobotError::UnknownRobot { name: name_or_path.to_string() })
     }
 
     /// This robot if it has no warnings; otherwise its warnings as problems (for
-    /// `braco robot check`, where a missing visual mesh must be reported, not drawn around).
+    /// `braco robot check --strict`: a teacher checking a student's URDF).
     pub fn strict(self) -> Result<Robot, RobotError> {
         if self.warnings.is_empty() {
             Ok(self)
@@ -80,16 +108,51 @@ impl Robot {
         }
     }
 
+    /// The problems that stop the simulator (a moving link without mass, a negative mass,
+    /// an inertia that is not positive definite), if any.
+    pub fn simulation_problems(&self) -> Vec<&Problem> {
+        self.warnings.iter().filter(|p| p.stops == Stops::Simulation).collect()
+    }
+
+    /// This robot, or an error listing what stops the simulator from using it.
+    pub fn fit_for_simulation(&self) -> Result<(), RobotError> {
+        let problems: Vec<Problem> = self.simulation_problems().into_iter().cloned().collect();
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(RobotError::Unfit { path: self.source.clone(), what: "the simulator cannot use it".into(), problems })
+        }
+    }
+
     /// Loads a URDF file, or a xacro file (by its `.xacro` extension) after expanding it.
     pub fn from_file(path: &Path, search: &SearchPath) -> Result<Robot, RobotError> {
+        Robot::from_file_with_args(path, search, &[])
+    }
+
+    /// [`Robot::from_file`] with xacro arguments (`name:=value` on a ROS command line).
+    pub fn from_file_with_args(path: &Path, search: &SearchPath, args: &[(String, String)]) -> Result<Robot, RobotError> {
         let is_xacro = path.extension().is_some_and(|e| e == "xacro");
-        let text = if is_xacro {
-            expand_xacro(path, search, &[])?
+        let (text, missing) = if is_xacro {
+            let args: Vec<(&str, &str)> = args.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+            expand_xacro_noting(path, search, &args)?
         } else {
-            std::fs::read_to_string(path).map_err(|source| RobotError::Io { path: path.to_path_buf(), source })?
+            (std::fs::read_to_string(path).map_err(|source| RobotError::Io { path: path.to_path_buf(), source })?, Vec::new())
         };
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-        Robot::from_urdf_str(&text, path, &base, search, !is_xacro)
+        let mut robot = Robot::from_urdf_str(&text, path, &base, search, !is_xacro)?;
+        for pkg in missing {
+            robot.warnings.insert(
+                0,
+                Problem {
+                    stops: Stops::Nothing,
+                    element: format!("$(find {pkg})"),
+                    line: None,
+                    what: format!("package `{pkg}` is not on the search path, so nothing under it loads (meshes, controller files)"),
+                    fix: "add the folder that holds it to BRACO_ROBOT_PATH (a ROS package: a folder with a package.xml naming it)".into(),
+                },
+            );
+        }
+        Ok(robot)
     }
 
     /// Builds a robot from URDF text. `path` names it in errors; meshes with relative
@@ -114,19 +177,23 @@ impl Robot {
                 .find(|n| n.has_tag_name("link") && n.attribute("name") == Some(name))
                 .is_some_and(|n| n.children().any(|c| c.has_tag_name("inertial")))
         };
-        let (transmissions, gazebo_ros_control) = extras::parse(&doc).map_err(urdf_err)?;
+        let extras = extras::parse(&doc).map_err(urdf_err)?;
         let parsed = urdf_rs::read_from_string(text).map_err(|e| urdf_err(e.to_string()))?;
 
         let mut problems = Vec::new();
         let mut warnings = Vec::new();
         let mut links: Vec<Link> = Vec::with_capacity(parsed.links.len());
+        let mut meshes = MeshCache::default();
         for l in &parsed.links {
             let element = format!("<link name=\"{}\">", l.name);
-            let shape = |origin: &urdf_rs::Pose, geometry: &urdf_rs::Geometry, material: Option<&urdf_rs::Material>, problems: &mut Vec<Problem>| {
-                let geometry = convert_geometry(geometry, base, search).map_err(|(what, fix)| {
-                    problems.push(Problem { element: element.clone(), line: line_of("link", &l.name), what, fix });
-                })?;
-                Ok::<_, ()>(Shape {
+            let line = line_of("link", &l.name);
+            let warn = |what: String, fix: String| Problem { stops: Stops::Nothing, element: element.clone(), line, what, fix };
+            let mut shape = |origin: &urdf_rs::Pose, geometry: &urdf_rs::Geometry, material: Option<&urdf_rs::Material>, warnings: &mut Vec<Problem>| {
+                let (geometry, open) = meshes.geometry(geometry, base, search).map_err(|(what, fix)| warn(what, fix))?;
+                if let Some(w) = open {
+                    warnings.push(warn(w, "close the mesh in your CAD tool; braco draws and collides it as it is, and `braco robot inertia` of it is not meaningful".into()));
+                }
+                Ok::<_, Problem>(Shape {
                     origin: pose(origin),
                     geometry,
                     // An inline colour, else the robot-level <material name> it refers to.
@@ -136,29 +203,40 @@ impl Robot {
                 })
             };
             let i = &l.inertial.inertia;
-            let inertial = has_inertial(&l.name).then(|| Inertial {
-                origin: pose(&l.inertial.origin),
-                mass: l.inertial.mass.value,
-                inertia: Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz),
-            });
+            let inertia = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+            // A zero mass is a massless frame (a tool tip, a sensor mount), as KDL and Gazebo
+            // take it; a negative or non-finite one is wrong.
+            let inertial = (has_inertial(&l.name) && l.inertial.mass.value != 0.0).then(|| Inertial { origin: pose(&l.inertial.origin), mass: l.inertial.mass.value, inertia });
+            if has_inertial(&l.name) && l.inertial.mass.value == 0.0 && inertia.iter().any(|v| *v != 0.0) {
+                warnings.push(warn("its mass is 0 but its inertia is not".into(), "braco takes it as a massless frame and ignores the inertia; give it a mass, or zero the inertia".into()));
+            }
             // Visuals only draw the arm: a mesh that cannot be read is a warning, and a
             // placeholder box is drawn instead (simulation and kinematics never use visuals).
-            let mut visual_problems = Vec::new();
             let visuals = l
                 .visual
                 .iter()
                 .map(|v| {
-                    shape(&v.origin, &v.geometry, v.material.as_ref(), &mut visual_problems).unwrap_or_else(|()| {
+                    shape(&v.origin, &v.geometry, v.material.as_ref(), &mut warnings).unwrap_or_else(|mut p| {
                         let (origin, size) = placeholder_box(inertial.as_ref());
-                        if let Some(p) = visual_problems.last_mut() {
-                            p.fix = format!("{}; until then a {:.3} x {:.3} x {:.3} m box is drawn in its place", p.fix, size[0], size[1], size[2]);
-                        }
+                        p.fix = format!("{}; until then a {:.3} x {:.3} x {:.3} m box is drawn in its place", p.fix, size[0], size[1], size[2]);
+                        warnings.push(p);
                         Shape { origin, geometry: Geometry::Box { size }, color: Some([1.0, 0.0, 1.0, 0.6]) }
                     })
                 })
                 .collect();
-            warnings.extend(visual_problems);
-            let collisions = l.collision.iter().filter_map(|c| shape(&c.origin, &c.geometry, None, &mut problems).ok()).collect();
+            // Collisions only meet the ground plane: one that cannot be read is left out.
+            let collisions = l
+                .collision
+                .iter()
+                .filter_map(|c| {
+                    shape(&c.origin, &c.geometry, None, &mut warnings)
+                        .map_err(|mut p| {
+                            p.fix = format!("{}; until then this collision shape is left out", p.fix);
+                            warnings.push(p);
+                        })
+                        .ok()
+                })
+                .collect();
             links.push(Link {
                 name: l.name.clone(),
                 inertial,
@@ -177,6 +255,7 @@ impl Robot {
                 let id = links.iter().position(|l| l.name == link);
                 if id.is_none() {
                     problems.push(Problem {
+                        stops: Stops::Loading,
                         element: element.clone(),
                         line,
                         what: format!("its {role} link `{link}` does not exist"),
@@ -196,14 +275,14 @@ impl Robot {
                 urdf_rs::JointType::Floating => JointKind::Floating,
                 urdf_rs::JointType::Planar => JointKind::Planar,
                 urdf_rs::JointType::Spherical => {
-                    problems.push(Problem { element: element.clone(), line, what: "spherical joints are not URDF 1.0".into(), fix: "use three revolute joints".into() });
+                    problems.push(Problem { stops: Stops::Loading, element: element.clone(), line, what: "spherical joints are not URDF 1.0".into(), fix: "use three revolute joints".into() });
                     continue;
                 }
             };
             let axis = Vector3::from(j.axis.xyz.0);
             let axis = Unit::try_new(axis, 1e-9).unwrap_or_else(|| {
                 if kind.is_movable() {
-                    problems.push(Problem { element: element.clone(), line, what: "its axis is zero".into(), fix: "give <axis xyz=\"...\"> a non-zero direction".into() });
+                    problems.push(Problem { stops: Stops::Loading, element: element.clone(), line, what: "its axis is zero".into(), fix: "give <axis xyz=\"...\"> a non-zero direction".into() });
                 }
                 Vector3::x_axis()
             });
@@ -232,29 +311,94 @@ impl Robot {
             links,
             joints,
             root: 0,
-            transmissions,
-            gazebo_ros_control,
+            transmissions: extras.transmissions,
+            gazebo_ros_control: extras.gazebo_ros_control,
+            ros2_control: extras.ros2_control,
             urdf: text.to_string(),
             warnings,
         };
         problems.extend(crate::validate::link_tree(&mut robot, &line_of));
         problems.extend(crate::validate::physics(&robot, &line_of));
-        if problems.is_empty() {
+        problems.extend(crate::validate::ros2_control(&robot, lines));
+        let (fatal, rest): (Vec<Problem>, Vec<Problem>) = problems.into_iter().partition(|p| p.stops == Stops::Loading);
+        robot.warnings.extend(rest);
+        if fatal.is_empty() {
             Ok(robot)
         } else {
-            Err(RobotError::Invalid { path: path.to_path_buf(), problems })
+            Err(RobotError::Invalid { path: path.to_path_buf(), problems: fatal })
         }
     }
 }
 
-/// Expands a xacro file with xacro-rs; `$(find pkg)` resolves through `search`.
+/// Expands a xacro file with xacro-rs; `$(find pkg)` resolves through `search`, `$(arg)`
+/// from `args`, then the file's `<xacro:arg default>`.
 pub fn expand_xacro(path: &Path, search: &SearchPath, args: &[(&str, &str)]) -> Result<String, RobotError> {
+    expand_xacro_noting(path, search, args).map(|(text, _)| text)
+}
+
+/// What `$(find pkg)` gives for a package that is not on the search path: a folder that
+/// does not exist, so that whatever is under it (a mesh, a controller file) is reported
+/// where it is used, and the rest of the description still loads.
+const NOT_FOUND: &str = "/braco-package-not-found";
+
+/// [`expand_xacro`], with the packages `$(find)` did not find.
+pub(crate) fn expand_xacro_noting(path: &Path, search: &SearchPath, args: &[(&str, &str)]) -> Result<(String, Vec<String>), RobotError> {
+    let missing = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+    let find = LenientFind { inner: xacro_rs::extensions::FindExtension::with_search_paths(search.folders.clone()), missing: missing.clone() };
     let mut builder = xacro_rs::XacroProcessor::builder()
-        .with_extension(Box::new(xacro_rs::extensions::FindExtension::with_search_paths(search.folders.clone())));
+        .with_extension(Box::new(find))
+        .with_extension(Box::new(xacro_rs::extensions::OptEnvExtension::new()))
+        .with_ros_yaml_units()
+        .with_compat_all();
     for (k, v) in args {
         builder = builder.with_arg(*k, *v);
     }
-    builder.build().run(path).map_err(|e| RobotError::Xacro { path: path.to_path_buf(), message: e.to_string() })
+    let text = builder.build().run(path).map_err(|e| {
+        let mut message = e.to_string();
+        if message.contains("argument") {
+            message.push_str(" (give it on the command line as NAME:=VALUE, or in a launch file's robot_args)");
+        }
+        if let Some(pkg) = missing.borrow().first() {
+            message.push_str(&format!(
+                " (package `{pkg}` was not found by $(find): add the folder that holds it to BRACO_ROBOT_PATH; searched: {})",
+                search.folders.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(":")
+            ));
+        }
+        RobotError::Xacro { path: path.to_path_buf(), message }
+    })?;
+    let missing = missing.borrow().clone();
+    Ok((text, missing))
+}
+
+/// `$(find pkg)` as ROS resolves it (a folder with a `package.xml` naming `pkg`, on the
+/// search path or above the file), that gives [`NOT_FOUND`]`/pkg` instead of failing.
+struct LenientFind {
+    inner: xacro_rs::extensions::FindExtension,
+    missing: std::rc::Rc<std::cell::RefCell<Vec<String>>>,
+}
+
+impl xacro_rs::extensions::ExtensionHandler for LenientFind {
+    fn resolve(&self, command: &str, args_raw: &str) -> Result<Option<String>, Box<dyn std::error::Error>> {
+        match self.inner.resolve(command, args_raw) {
+            Err(_) if command == "find" => {
+                let pkg = args_raw.trim().to_string();
+                let mut missing = self.missing.borrow_mut();
+                if !missing.contains(&pkg) {
+                    missing.push(pkg.clone());
+                }
+                Ok(Some(format!("{NOT_FOUND}/{pkg}")))
+            }
+            other => other,
+        }
+    }
+
+    fn on_file_change(&self, current_file: Option<&Path>) {
+        self.inner.on_file_change(current_file);
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
 }
 
 /// Where to draw a link whose visual mesh is missing: the box with the link's mass and
@@ -275,25 +419,38 @@ fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_euler_angles(r, pi, ya))
 }
 
-fn convert_geometry(g: &urdf_rs::Geometry, base: &Path, search: &SearchPath) -> Result<Geometry, (String, String)> {
-    Ok(match g {
-        urdf_rs::Geometry::Box { size } => Geometry::Box { size: size.0 },
-        urdf_rs::Geometry::Cylinder { radius, length } => Geometry::Cylinder { radius: *radius, length: *length },
-        urdf_rs::Geometry::Capsule { radius, length } => Geometry::Cylinder { radius: *radius, length: *length },
-        urdf_rs::Geometry::Sphere { radius } => Geometry::Sphere { radius: *radius },
-        urdf_rs::Geometry::Mesh { filename, scale } => {
-            let scale = scale.map_or([1.0; 3], |s| s.0);
-            let path = search.resolve(filename, base).map_err(|e| (format!("mesh `{filename}`: {e}"), "fix the path or BRACO_ROBOT_PATH".to_string()))?;
-            if !path.exists() {
-                return Err((format!("mesh `{filename}` not found at {}", path.display()), "fix the filename, or put the mesh there".into()));
+/// Meshes read once per file and scale: a description names the same mesh for a link's
+/// visual and collision, and a hand's fingers share theirs.
+#[derive(Default)]
+struct MeshCache {
+    read: std::collections::HashMap<(PathBuf, [u64; 3]), (Arc<TriMesh>, Vec<crate::mesh::MeshPart>, crate::mesh::MeshFormat, usize)>,
+}
+
+impl MeshCache {
+    /// The geometry, and a warning when it is an open mesh; or what is wrong and its fix.
+    fn geometry(&mut self, g: &urdf_rs::Geometry, base: &Path, search: &SearchPath) -> Result<(Geometry, Option<String>), (String, String)> {
+        Ok(match g {
+            urdf_rs::Geometry::Box { size } => (Geometry::Box { size: size.0 }, None),
+            urdf_rs::Geometry::Cylinder { radius, length } => (Geometry::Cylinder { radius: *radius, length: *length }, None),
+            urdf_rs::Geometry::Capsule { radius, length } => (Geometry::Cylinder { radius: *radius, length: *length }, None),
+            urdf_rs::Geometry::Sphere { radius } => (Geometry::Sphere { radius: *radius }, None),
+            urdf_rs::Geometry::Mesh { filename, scale } => {
+                let scale = scale.map_or([1.0; 3], |s| s.0);
+                let path = search.resolve(filename, base).map_err(|e| (format!("mesh `{filename}`: {e}"), "fix the path or BRACO_ROBOT_PATH".to_string()))?;
+                if !path.is_file() {
+                    return Err((format!("mesh `{filename}` not found at {}", path.display()), "fix the filename, or put the mesh there".into()));
+                }
+                let key = (path.clone(), scale.map(f64::to_bits));
+                if !self.read.contains_key(&key) {
+                    let file = TriMesh::read(&path, scale)
+                        .map_err(|e| (format!("mesh `{filename}` ({}): {e}", path.display()), "re-export it as STL, COLLADA (.dae) or OBJ".into()))?;
+                    let open = file.mesh.open_edges();
+                    self.read.insert(key.clone(), (Arc::new(file.mesh), file.parts, file.format, open));
+                }
+                let (mesh, parts, format, open) = &self.read[&key];
+                let warning = (*open > 0).then(|| format!("mesh `{filename}` is not closed: {open} edge(s) are not shared by exactly two triangles"));
+                (Geometry::Mesh { uri: filename.clone(), path, scale, mesh: mesh.clone(), parts: parts.clone(), format: *format }, warning)
             }
-            let is_stl = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("stl"));
-            if !is_stl {
-                return Err((format!("mesh `{filename}` is not an STL file"), "export the mesh as STL".into()));
-            }
-            let mesh = TriMesh::read_stl(&path, scale).map_err(|e| (format!("mesh `{filename}`: {e}"), "re-export the mesh as STL".into()))?;
-            mesh.check_closed().map_err(|e| (format!("mesh `{filename}`: {e}"), "close the mesh in your CAD tool (no holes)".into()))?;
-            Geometry::Mesh { uri: filename.clone(), path, scale, mesh: Arc::new(mesh) }
-        }
-    })
+        })
+    }
 }

@@ -1,11 +1,17 @@
-//! Triangle meshes: STL reading and writing, closedness, and mass properties.
+//! Triangle meshes: reading STL, COLLADA and OBJ, closedness, and mass properties.
+//!
+//! Files are read by `mesh-loader` (openrr's, the reader urdf-viz uses), which applies a
+//! COLLADA file's `<unit meter>` and its node transforms. `<up_axis>` is read and reported
+//! but does not rotate the mesh: RViz, Gazebo and MoveIt all ignore it (RViz drops the
+//! rotation Assimp adds for it, rviz PR #1689), and published descriptions are drawn
+//! right only that way. A file's materials are kept per part, for the viewer.
 //!
 //! Mass properties use the divergence-theorem integrals of D. Eberly, "Polyhedral Mass
 //! Properties (Revisited)", Geometric Tools, 2002. Written here (30 lines) rather than
 //! pulling in parry, which would put a physics crate under every user of robot models;
 //! `braco-sim` checks it against rapier's `MassProperties::from_trimesh`.
 
-use std::{collections::HashMap, path::Path};
+use std::{collections::HashMap, ops::Range, path::Path};
 
 use nalgebra::{Matrix3, Point3, Vector3};
 
@@ -31,31 +37,181 @@ pub struct MassProperties {
     pub inertia: Matrix3<f64>,
 }
 
+/// The file formats braco reads meshes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum MeshFormat {
+    /// STL, ASCII or binary (no units: the URDF `scale` says them).
+    Stl,
+    /// COLLADA `.dae` (units in `<unit meter>`).
+    Collada,
+    /// Wavefront `.obj` (with its `.mtl` materials).
+    Obj,
+}
+
+impl MeshFormat {
+    /// The format a file name says: by its extension, any case.
+    pub fn from_path(path: &Path) -> Option<MeshFormat> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "stl" => Some(MeshFormat::Stl),
+            "dae" => Some(MeshFormat::Collada),
+            "obj" => Some(MeshFormat::Obj),
+            _ => None,
+        }
+    }
+
+    /// The format the bytes look like, when they say it clearly.
+    fn sniff(bytes: &[u8]) -> Option<MeshFormat> {
+        let head = &bytes[..bytes.len().min(4096)];
+        let text = String::from_utf8_lossy(head);
+        let start = text.trim_start_matches('\u{feff}').trim_start();
+        if start.starts_with("<?xml") || start.starts_with("<COLLADA") {
+            return text.contains("<COLLADA").then_some(MeshFormat::Collada);
+        }
+        // A binary STL is an 80-byte header, a triangle count and 50 bytes a triangle.
+        if bytes.len() >= 84 && (bytes.len() - 84) % 50 == 0 && u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize == (bytes.len() - 84) / 50 {
+            return Some(MeshFormat::Stl);
+        }
+        if start.starts_with("solid") {
+            return Some(MeshFormat::Stl);
+        }
+        let obj_line = |l: &str| ["v ", "vn ", "vt ", "f ", "o ", "g ", "mtllib ", "usemtl "].iter().any(|p| l.starts_with(p));
+        if text.lines().map(str::trim_start).filter(|l| !l.is_empty() && !l.starts_with('#')).take(3).any(obj_line) {
+            return Some(MeshFormat::Obj);
+        }
+        None
+    }
+
+    /// Its usual name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MeshFormat::Stl => "STL",
+            MeshFormat::Collada => "COLLADA",
+            MeshFormat::Obj => "OBJ",
+        }
+    }
+}
+
+/// Triangles of a mesh that share one material.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshPart {
+    /// Indices into [`TriMesh::triangles`].
+    pub triangles: Range<usize>,
+    /// The material's diffuse RGBA in [0, 1], if the file gives one.
+    pub color: Option<[f32; 4]>,
+}
+
+/// A mesh file as read: the geometry, its parts by material, and what the file said.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshFile {
+    /// Every part in one mesh, vertices shared where they coincide, in metres.
+    pub mesh: TriMesh,
+    /// The parts, in file order (one for an STL).
+    pub parts: Vec<MeshPart>,
+    /// The format read.
+    pub format: MeshFormat,
+    /// A COLLADA file's `<up_axis>` (`Z_UP`, `Y_UP`), read but not applied (see the module
+    /// docs).
+    pub up_axis: Option<String>,
+}
+
 impl TriMesh {
+    /// Reads an STL, COLLADA or OBJ file (by its extension, checked against its content)
+    /// and applies `scale` (the URDF `scale` attribute).
+    pub fn read(path: &Path, scale: [f64; 3]) -> Result<MeshFile, String> {
+        let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
+        Self::from_bytes(&bytes, path, scale)
+    }
+
+    /// Reads a mesh from bytes; `path` gives the format (its extension) and the folder of
+    /// an OBJ's `.mtl` file.
+    pub fn from_bytes(bytes: &[u8], path: &Path, scale: [f64; 3]) -> Result<MeshFile, String> {
+        let named = MeshFormat::from_path(path);
+        let looks = MeshFormat::sniff(bytes);
+        let format = match (named, looks) {
+            (Some(n), Some(l)) if n != l => {
+                return Err(format!("it is named as {} but its content is {}", n.as_str(), l.as_str()));
+            }
+            (Some(n), _) => n,
+            (None, Some(l)) => l,
+            (None, None) => return Err("braco reads STL, COLLADA (.dae) and OBJ meshes, and this is none of them".into()),
+        };
+        if bytes.is_empty() {
+            return Err("the file is empty".into());
+        }
+        if format == MeshFormat::Stl && !bytes.trim_ascii_start().starts_with(b"solid") && bytes.len() >= 84 {
+            // mesh-loader counts the triangles by the size (some writers leave the count
+            // wrong); a file shorter than its count says was cut off.
+            let count = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+            let held = (bytes.len() - 84) / 50;
+            if held < count {
+                return Err(format!("it is truncated: its header says {count} triangles, the file holds {held}"));
+            }
+        }
+        if format == MeshFormat::Obj && std::str::from_utf8(bytes).is_err() {
+            return Err("not a readable OBJ file: an OBJ is text, and this is not".into());
+        }
+        // mesh-loader 0.1.13 scales a COLLADA file's vertices by its <unit meter> but not its
+        // node translations (the spec scales every distance): it reads the file as if in
+        // metres here, and the whole scene is scaled by the unit below.
+        let (bytes, scale) = match format {
+            MeshFormat::Collada => {
+                let (metres, unit) = collada_unit(bytes);
+                (std::borrow::Cow::Owned(metres), scale.map(|s| s * unit))
+            }
+            _ => (std::borrow::Cow::Borrowed(bytes), scale),
+        };
+        let loader = mesh_loader::Loader::default();
+        let scene = match format {
+            MeshFormat::Stl => loader.load_stl_from_slice(&bytes, path),
+            MeshFormat::Collada => loader.load_collada_from_slice(&bytes, path),
+            MeshFormat::Obj => loader.load_obj_from_slice(&bytes, path),
+        }
+        .map_err(|e| format!("not a readable {} file: {e}", format.as_str()))?;
+        let flip = scale[0] * scale[1] * scale[2] < 0.0;
+        let mut welded: HashMap<[u64; 3], u32> = HashMap::new();
+        let mut mesh = TriMesh::default();
+        let mut parts = Vec::with_capacity(scene.meshes.len());
+        for (k, m) in scene.meshes.iter().enumerate() {
+            let first = mesh.triangles.len();
+            let ids: Vec<u32> = m
+                .vertices
+                .iter()
+                .map(|v| {
+                    let p = Point3::new(v[0] as f64 * scale[0], v[1] as f64 * scale[1], v[2] as f64 * scale[2]);
+                    *welded.entry([p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).or_insert_with(|| {
+                        mesh.vertices.push(p);
+                        (mesh.vertices.len() - 1) as u32
+                    })
+                })
+                .collect();
+            for f in &m.faces {
+                let Some(t) = f.iter().map(|&i| ids.get(i as usize).copied()).collect::<Option<Vec<u32>>>() else {
+                    return Err(format!("mesh `{}` has a face with a vertex index past its {} vertices", m.name, ids.len()));
+                };
+                // A mirroring scale turns the triangles inside out: keep them counter-clockwise.
+                mesh.triangles.push(if flip { [t[0], t[2], t[1]] } else { [t[0], t[1], t[2]] });
+            }
+            let color = scene.materials.get(k).and_then(|mat| mat.color.diffuse);
+            parts.push(MeshPart { triangles: first..mesh.triangles.len(), color });
+        }
+        if mesh.triangles.is_empty() {
+            return Err(format!("it has no triangles{}", if format == MeshFormat::Collada { " (no <geometry> with a <mesh> of triangles or polygons)" } else { "" }));
+        }
+        parts.retain(|p| !p.triangles.is_empty());
+        let up_axis = (format == MeshFormat::Collada).then(|| collada_up_axis(&bytes)).flatten();
+        Ok(MeshFile { mesh, parts, format, up_axis })
+    }
+
     /// Reads an ASCII or binary STL file and applies `scale` (the URDF `scale` attribute).
     pub fn read_stl(path: &Path, scale: [f64; 3]) -> Result<TriMesh, String> {
-        let mut file = std::fs::File::open(path).map_err(|e| format!("cannot open: {e}"))?;
-        Self::from_stl_reader(&mut file, scale)
+        let bytes = std::fs::read(path).map_err(|e| format!("cannot open: {e}"))?;
+        Self::from_stl_bytes(&bytes, scale)
     }
 
     /// Reads STL from bytes.
     pub fn from_stl_bytes(bytes: &[u8], scale: [f64; 3]) -> Result<TriMesh, String> {
-        Self::from_stl_reader(&mut std::io::Cursor::new(bytes), scale)
-    }
-
-    fn from_stl_reader<R: std::io::Read + std::io::Seek>(reader: &mut R, scale: [f64; 3]) -> Result<TriMesh, String> {
-        let indexed = stl_io::read_stl(reader).map_err(|e| format!("not a readable STL file: {e}"))?;
-        if indexed.faces.is_empty() {
-            return Err("it has no triangles".into());
-        }
-        Ok(TriMesh {
-            vertices: indexed
-                .vertices
-                .iter()
-                .map(|v| Point3::new(v[0] as f64 * scale[0], v[1] as f64 * scale[1], v[2] as f64 * scale[2]))
-                .collect(),
-            triangles: indexed.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect(),
-        })
+        Self::from_bytes(bytes, Path::new("mesh.stl"), scale).map(|f| f.mesh)
     }
 
     /// Writes a binary STL, vertices divided by `unit` (0.001 writes millimetres).
@@ -84,14 +240,7 @@ impl TriMesh {
                 *edges.entry((a.min(b), a.max(b))).or_default() += if a < b { 1 } else { -1 };
             }
         }
-        let mut counts: HashMap<(u32, u32), usize> = HashMap::new();
-        for t in &self.triangles {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                *counts.entry((a.min(b), a.max(b))).or_default() += 1;
-            }
-        }
-        let open = counts.values().filter(|&&c| c != 2).count();
+        let open = self.open_edges();
         if open > 0 {
             return Err(format!("it is not closed: {open} edge(s) are not shared by exactly two triangles"));
         }
@@ -100,6 +249,18 @@ impl TriMesh {
             return Err(format!("its triangles are not consistently oriented ({flipped} edge(s))"));
         }
         Ok(())
+    }
+
+    /// How many edges are not shared by exactly two triangles (0 for a closed mesh).
+    pub fn open_edges(&self) -> usize {
+        let mut counts: HashMap<(u32, u32), usize> = HashMap::new();
+        for t in &self.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *counts.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+        counts.values().filter(|&&c| c != 2).count()
     }
 
     /// Mass properties of the solid the mesh bounds, at uniform `density` (kg/m³).
@@ -176,6 +337,35 @@ impl TriMesh {
         }
         TriMesh { vertices, triangles }
     }
+}
+
+/// A COLLADA file with its `<unit meter>` set to 1, and the unit it had (1 without one).
+fn collada_unit(bytes: &[u8]) -> (Vec<u8>, f64) {
+    let find = |hay: &[u8], needle: &[u8]| hay.windows(needle.len()).position(|w| w == needle);
+    let value = (|| {
+        let unit = find(bytes, b"<unit")?;
+        let end = unit + find(&bytes[unit..], b">")?;
+        let attr = unit + find(&bytes[unit..end], b"meter=")? + b"meter=".len();
+        let quote = *bytes.get(attr)?;
+        let len = bytes[attr + 1..end].iter().position(|&b| b == quote)?;
+        Some((attr + 1..attr + 1 + len, std::str::from_utf8(&bytes[attr + 1..attr + 1 + len]).ok()?.trim().parse::<f64>().ok()?))
+    })();
+    match value {
+        Some((range, unit)) if unit > 0.0 && unit.is_finite() => {
+            let mut out = bytes.to_vec();
+            out.splice(range, *b"1");
+            (out, unit)
+        }
+        _ => (bytes.to_vec(), 1.0),
+    }
+}
+
+/// The `<up_axis>` of a COLLADA file (in its `<asset>`, at the top).
+fn collada_up_axis(bytes: &[u8]) -> Option<String> {
+    let head = String::from_utf8_lossy(&bytes[..bytes.len().min(1 << 16)]);
+    let start = head.find("<up_axis>")? + "<up_axis>".len();
+    let end = head[start..].find('<')?;
+    Some(head[start..start + end].trim().to_string())
 }
 
 #[cfg(test)]

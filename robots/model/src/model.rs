@@ -4,7 +4,10 @@ use std::{path::PathBuf, sync::Arc};
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::{GazeboRosControl, Transmission, TriMesh};
+use crate::{
+    mesh::{MeshFormat, MeshPart},
+    GazeboRosControl, Ros2Control, Transmission, TriMesh,
+};
 
 /// Index of a link in [`Robot::links`].
 pub type LinkId = usize;
@@ -28,10 +31,13 @@ pub struct Robot {
     pub transmissions: Vec<Transmission>,
     /// The `gazebo_ros_control` plugin, if the file has one.
     pub gazebo_ros_control: Option<GazeboRosControl>,
+    /// `<ros2_control>` blocks (ROS 2's hardware interface declaration), in file order.
+    pub ros2_control: Vec<Ros2Control>,
     /// The expanded URDF text (after xacro).
     pub urdf: String,
-    /// What is wrong but does not stop the robot from loading: visual meshes that cannot be
-    /// read (drawn as boxes instead). `braco robot check` reports them as problems.
+    /// What is wrong but does not stop the robot from loading, each with what it stops
+    /// ([`crate::Stops`]): meshes that cannot be read (drawn as boxes), open meshes,
+    /// inertias that need a correction, and what stops only the simulator.
     pub warnings: Vec<crate::Problem>,
 }
 
@@ -61,6 +67,27 @@ pub struct Inertial {
     pub mass: f64,
     /// kg·m², about the centre of mass, in the `origin` frame.
     pub inertia: Matrix3<f64>,
+}
+
+impl Inertial {
+    /// How much the principal moments break the triangle inequality (each at most the sum
+    /// of the other two), as a fraction of that sum: 0.08 for 8 %. None when they hold it.
+    pub fn triangle_excess(&self) -> Option<f64> {
+        let e = nalgebra::SymmetricEigen::new(self.inertia).eigenvalues;
+        let (a, b, c) = (e[0], e[1], e[2]);
+        let excess = [(c, a + b), (a, b + c), (b, a + c)].iter().map(|(big, sum)| (big - sum) / sum).fold(f64::NEG_INFINITY, f64::max);
+        (excess > 1e-9).then_some(excess)
+    }
+
+    /// The inertia the simulator uses: as given where it is physical; where its principal
+    /// moments break the triangle inequality, all three set to their mean, as MuJoCo's
+    /// `balanceinertia` does (MuJoCo XML reference, `compiler/@balanceinertia`).
+    pub fn balanced(&self) -> Matrix3<f64> {
+        if self.triangle_excess().is_none() {
+            return self.inertia;
+        }
+        Matrix3::identity() * (self.inertia.trace() / 3.0)
+    }
 }
 
 /// A visual or collision shape.
@@ -94,7 +121,7 @@ pub enum Geometry {
         /// m.
         radius: f64,
     },
-    /// A triangle mesh, read from an STL file.
+    /// A triangle mesh, read from an STL, COLLADA or OBJ file.
     Mesh {
         /// The file as the URDF names it (`package://arm_model/meshes/link_00.stl`).
         uri: String,
@@ -104,6 +131,10 @@ pub enum Geometry {
         scale: [f64; 3],
         /// Vertices in metres (scale applied), shared by every user.
         mesh: Arc<TriMesh>,
+        /// Its triangles by material, with the file's colours (for the viewer).
+        parts: Vec<MeshPart>,
+        /// The file's format.
+        format: MeshFormat,
     },
 }
 
@@ -241,6 +272,18 @@ impl Robot {
         out
     }
 
+    /// The joint that joint `j` follows in the end, with the relation: `q_j = multiplier ·
+    /// q_leader + offset` as `(leader, multiplier, offset)`; `(j, 1, 0)` for a joint that
+    /// mimics nothing. Mimics of mimics are resolved (a loaded robot has no mimic cycle).
+    pub fn mimic_leader(&self, j: JointId) -> (JointId, f64, f64) {
+        crate::validate::leader_of(self, &self.joints[j].name).unwrap_or((j, 1.0, 0.0))
+    }
+
+    /// Joints that mimic another, in file order.
+    pub fn mimic_joints(&self) -> Vec<JointId> {
+        (0..self.joints.len()).filter(|&j| self.joints[j].mimic.is_some() && self.joints[j].kind.is_movable()).collect()
+    }
+
     /// Names of [`Robot::movable_joints`].
     pub fn movable_joint_names(&self) -> Vec<String> {
         self.movable_joints().into_iter().map(|j| self.joints[j].name.clone()).collect()
@@ -258,13 +301,59 @@ impl Robot {
         path
     }
 
-    /// The default end effector: the deepest leaf link (the last one in file order among
-    /// the deepest, so a tool frame written last wins).
+    /// The default end effector: the end of the arm, not a finger.
+    ///
+    /// From the root, go down while exactly one child branch holds movable joints (mimic
+    /// ones counted); stop at the link where they branch (a hand, whose fingers are two
+    /// branches) or end. From there take the deepest link reached through fixed joints only
+    /// (a tool frame such as `tool0` or `hand_tcp` is preferred), the last in file order
+    /// among the deepest.
     pub fn end_effector(&self) -> LinkId {
-        (0..self.links.len())
-            .filter(|&l| self.links[l].child_joints.is_empty())
-            .max_by_key(|&l| (self.path_to(l).len(), l))
-            .unwrap_or(self.root)
+        let mut at = self.arm_end();
+        // The deepest link under `at` through fixed joints only.
+        let mut best = (0, at);
+        let mut stack = vec![(at, 0usize)];
+        while let Some((link, depth)) = stack.pop() {
+            if (depth, link) > best {
+                best = (depth, link);
+            }
+            for &j in &self.links[link].child_joints {
+                if self.joints[j].kind == JointKind::Fixed {
+                    stack.push((self.joints[j].child, depth + 1));
+                }
+            }
+        }
+        at = best.1;
+        at
+    }
+
+    /// The link where the movable joints stop being one serial chain: the last link of the
+    /// arm before a branch (a hand's fingers), or before the tree holds no more movable joints.
+    pub fn arm_end(&self) -> LinkId {
+        let mut at = self.root;
+        loop {
+            let moving: Vec<JointId> = self.links[at].child_joints.iter().copied().filter(|&j| self.moves_below(j)).collect();
+            match moving.as_slice() {
+                [j] => at = self.joints[*j].child,
+                _ => return at,
+            }
+        }
+    }
+
+    /// Whether joint `j` or any joint below it moves.
+    fn moves_below(&self, j: JointId) -> bool {
+        let joint = &self.joints[j];
+        joint.kind.is_movable() || self.links[joint.child].child_joints.iter().any(|&c| self.moves_below(c))
+    }
+
+    /// Links that can end a kinematic chain: the default [`Robot::end_effector`] first, then
+    /// every other leaf link, each with the number of movable (non-mimic) joints from the root.
+    pub fn tip_candidates(&self) -> Vec<(LinkId, usize)> {
+        let dof = |l: LinkId| self.path_to(l).iter().filter(|&&j| self.joints[j].kind.is_movable() && self.joints[j].mimic.is_none()).count();
+        let tip = self.end_effector();
+        let mut out = vec![(tip, dof(tip))];
+        out.extend((0..self.links.len()).filter(|&l| l != tip && self.links[l].child_joints.is_empty()).map(|l| (l, dof(l))));
+        out
     }
 
     /// Total mass, kg.

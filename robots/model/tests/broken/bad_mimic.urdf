@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- expect: line 6: <joint name="j">: it mimics `ghost`, which is not a movable joint of this robot -->
+<!-- expect: line 6: <joint name="j">: it mimics `ghost`, which is not a joint of this robot -->
 <robot name="r">
   <link name="a"/>
   <link name="b"/>
