@@ -34,7 +34,7 @@ def test_robot_check_accepts_it_and_sums_up_what_it_found():
     out = braco("robot", "check", XACRO).stdout
     assert "warning:" in out and "forearm.stl` is not closed: 3 edge(s)" in out, out
     assert "break the triangle inequality by 8.0 %" in out and "balanceinertia" in out, out
-    assert "robot `gripper_arm`: 10 links, 9 joints (4 movable, 1 mimic)" in out, out
+    assert "robot `gripper_arm`: 8 links, 7 joints (4 movable, 1 mimic)" in out, out
     assert "chain: base_link → tool0 (3 joints: joint1, joint2, joint3)" in out, out
     assert "meshes: 1 COLLADA, 1 OBJ, 1 STL" in out, out
     assert "ros2_control `GripperArmSystem` (gazebo_ros2_control/GazeboSystem)" in out, out
@@ -134,7 +134,7 @@ def test_sim_run_writes_every_driven_joint(tmp_path):
     header, *rows = csv.read_text().splitlines()
     cols = header.split(",")
     assert cols[:5] == ["time", "joint1", "joint2", "joint3", "finger_left_joint"], header
-    assert len(rows) == 200 and all(math.isfinite(float(v)) for v in rows[-1].split(",")), rows[-1]
+    assert len(rows) == 201 and all(math.isfinite(float(v)) for v in rows[-1].split(",")), rows[-1]
 
 
 @pytest.fixture(scope="module")

@@ -52,6 +52,23 @@ pub fn chain_order(chain: &Chain, names: &[String], values: &[f64]) -> Result<Ve
     Ok(q)
 }
 
+/// The chain's joint values from a joint state (`joint_states`, `hardware/state`), by name:
+/// joints outside the chain (a gripper's fingers, mimic joints) are skipped; a chain joint
+/// missing is an error. Without names, the values are taken in chain order.
+pub fn chain_state(chain: &Chain, names: &[String], values: &[f64]) -> Result<Vec<f64>, String> {
+    if names.is_empty() {
+        return chain_order(chain, names, values);
+    }
+    if names.len() != values.len() {
+        return Err(format!("{} names but {} values", names.len(), values.len()));
+    }
+    chain
+        .joints()
+        .iter()
+        .map(|j| names.iter().position(|n| *n == j.name).map(|i| values[i]).ok_or_else(|| format!("joint `{}` is missing from the joint state", j.name)))
+        .collect()
+}
+
 /// Runs the kinematics node until the returned handles are dropped.
 pub async fn spawn(node: Node, robot: Arc<Robot>) -> Result<Vec<tokio::task::JoinHandle<()>>, Error> {
     let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?);
@@ -84,7 +101,7 @@ pub async fn spawn(node: Node, robot: Arc<Robot>) -> Result<Vec<tokio::task::Joi
         let _keep = (fk, ik_handle);
         while let Ok(js) = states.recv().await {
             let JointState { stamp, name, position, .. } = js;
-            match chain_order(&c, &name, &position).and_then(|q| c.fk(&q).map(|t| (q, t)).map_err(|e| e.to_string())) {
+            match chain_state(&c, &name, &position).and_then(|q| c.fk(&q).map(|t| (q, t)).map_err(|e| e.to_string())) {
                 Ok((q, tip)) => {
                     if let Ok(mut cur) = current.lock() {
                         *cur = q;

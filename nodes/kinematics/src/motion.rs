@@ -16,7 +16,7 @@ use braco_msgs::{topics, Float64, JointGoal, JointState, MotionResult, MotionSta
 use braco_runtime::{Error, Node, Publisher, Queue, Received};
 use nalgebra::Vector3;
 
-use crate::{chain_order, pose_msg, solve};
+use crate::{chain_order, chain_state, pose_msg, solve};
 
 /// How goals are carried out.
 #[derive(Debug, Clone)]
@@ -101,7 +101,7 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                         None => return,
                     };
                     preempt(&mut active, &chain, &last, &fk_result, &ik_result).await;
-                    let current = last.as_ref().and_then(|s| chain_order(&chain, &s.name, &s.position).ok()).unwrap_or_else(|| chain.mid_limits());
+                    let current = last.as_ref().and_then(|s| chain_state(&chain, &s.name, &s.position).ok()).unwrap_or_else(|| chain.mid_limits());
                     let mut r = solve(&chain, &g, &current);
                     let mut waypoints = std::collections::VecDeque::new();
                     if g.cartesian && r.status != MotionStatus::Rejected {
@@ -113,7 +113,7 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                     if r.status == MotionStatus::Rejected {
                         let mut r = r;
                         r.stamp = last.as_ref().map_or(0.0, |s| s.stamp);
-                        if let Some(s) = &last { r.measured = chain_order(&chain, &s.name, &s.position).unwrap_or_default(); }
+                        if let Some(s) = &last { r.measured = chain_state(&chain, &s.name, &s.position).unwrap_or_default(); }
                         let _ = ik_result.put(&r).await;
                     } else {
                         let first = waypoints.pop_front().unwrap_or_else(|| r.commanded.clone());
@@ -127,7 +127,7 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                 s = states.recv() => {
                     let Ok(s) = s else { return };
                     if let Some(a) = &mut active {
-                        if let Ok(q) = chain_order(&chain, &s.name, &s.position) {
+                        if let Ok(q) = chain_state(&chain, &s.name, &s.position) {
                             // A timed move: the setpoint follows a cubic from start to goal.
                             if let Some((from, duration)) = &a.timed {
                                 let tau = ((s.stamp - a.started) / duration).clamp(0.0, 1.0);
@@ -149,7 +149,7 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                                 last = Some(s);
                                 continue;
                             }
-                            let v = chain_order(&chain, &s.name, &s.velocity).unwrap_or_else(|_| vec![0.0; q.len()]);
+                            let v = chain_state(&chain, &s.name, &s.velocity).unwrap_or_else(|_| vec![0.0; q.len()]);
                             let there = q.iter().zip(&a.commanded).all(|(x, c)| (x - c).abs() <= config.tolerance)
                                 && v.iter().all(|w| w.abs() <= config.settle_velocity);
                             let late = s.stamp - a.started > config.timeout + a.duration;
@@ -199,7 +199,7 @@ async fn accept<T>(got: Result<Received<T>, Error>, chain: &Chain, last: &Option
 fn timed_move(duration: &Option<f64>, last: &Option<JointState>, chain: &Chain) -> Option<(Vec<f64>, f64)> {
     let d = duration.filter(|d| d.is_finite() && *d > 0.0)?;
     let s = last.as_ref()?;
-    Some((chain_order(chain, &s.name, &s.position).ok()?, d))
+    Some((chain_state(chain, &s.name, &s.position).ok()?, d))
 }
 
 /// The `id` of a goal that did not decode, if its JSON has one.
@@ -259,7 +259,7 @@ async fn preempt(active: &mut Option<Active>, chain: &Chain, last: &Option<Joint
 
 /// A result with FK of the commanded and the measured joints.
 fn result(chain: &Chain, id: &str, status: MotionStatus, message: String, commanded: &[f64], state: Option<&JointState>) -> MotionResult {
-    let measured = state.and_then(|s| chain_order(chain, &s.name, &s.position).ok()).unwrap_or_default();
+    let measured = state.and_then(|s| chain_state(chain, &s.name, &s.position).ok()).unwrap_or_default();
     let predicted = chain.fk(commanded).ok();
     let reached = chain.fk(&measured).ok();
     MotionResult {
