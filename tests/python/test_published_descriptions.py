@@ -112,6 +112,28 @@ def test_braco_expands_the_xacro_as_pypi_xacro_does(tmp_path, args):
     same_tree(ET.fromstring(ours), ET.fromstring(theirs.stdout))
 
 
+BEYOND_XACRO_RS = """<?xml version="1.0"?>
+<robot name="s" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <xacro:arg name="prefix" default=""/>
+  <xacro:property name="p" value="${'' if '$(arg prefix)' == '' else '$(arg prefix)' + '_'}"/>
+  <link name="${p}base"/>
+  <xacro:element xacro:name="link" name="${p}tool"/>
+  <joint name="${p}fix" type="fixed"><parent link="${p}base"/><child link="${p}tool"/></joint>
+</robot>
+"""
+
+
+def test_what_xacro_rs_cannot_expand_pypi_xacro_does_and_without_it_the_error_says_so(tmp_path):
+    f = tmp_path / "prefixed.urdf.xacro"
+    f.write_text(BEYOND_XACRO_RS)  # string arithmetic in an expression, and xacro:element
+    with_xacro = dict(os.environ, PATH=f"{pathlib.Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+    out = braco("robot", "check", f, "prefix:=left", env=with_xacro).stdout
+    assert "expanded by PyPI xacro" in out and "chain: left_base → left_tool" in out, out
+    without = dict(os.environ, PATH="/usr/bin:/bin", BRACO_XACRO=str(tmp_path / "no-such-xacro"))
+    r = braco("robot", "check", f, "prefix:=left", env=without, ok=False)
+    assert "prefixed.urdf.xacro" in r.stderr and "pip install xacro==2.1.1" in r.stderr, r.stderr
+
+
 def test_fk_on_the_command_line_matches_the_closed_form():
     q = [0.4, -0.3, 0.9]
     out = json.loads(braco("fk", XACRO, *q, "--json").stdout)

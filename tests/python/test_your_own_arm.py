@@ -158,7 +158,9 @@ def test_the_mesh_inertia_is_that_of_a_40_by_40_by_300_mm_aluminium_bar(package)
 def test_robot_check_accepts_the_package_and_info_lists_its_joints_in_chain_order(package):
     root, env, _ = package
     r = braco("robot", "check", "robots/student_arm/urdf/student_arm.urdf.xacro", env=env, cwd=root)
-    assert "robot `student_arm` is valid: 5 links, 4 joints (3 movable)" in r.stdout, r.stdout
+    assert "robot `student_arm`: 5 links, 4 joints (3 movable, 0 mimic)" in r.stdout, r.stdout
+    assert "chain: base_link → tool (3 joints: waist, shoulder, elbow)" in r.stdout, r.stdout
+    assert "warnings: 0" in r.stdout and "simulator: accepts it" in r.stdout, r.stdout
     info = braco("robot", "info", "robots/student_arm/urdf/student_arm.urdf.xacro", env=env, cwd=root).stdout
     order = [info.index(f"\n  {j} ") for j in ("waist", "shoulder", "elbow")]
     assert order == sorted(order), info

@@ -132,14 +132,28 @@ impl Robot {
     /// [`Robot::from_file`] with xacro arguments (`name:=value` on a ROS command line).
     pub fn from_file_with_args(path: &Path, search: &SearchPath, args: &[(String, String)]) -> Result<Robot, RobotError> {
         let is_xacro = path.extension().is_some_and(|e| e == "xacro");
-        let (text, missing) = if is_xacro {
+        let expanded = if is_xacro {
             let args: Vec<(&str, &str)> = args.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
             expand_xacro_noting(path, search, &args)?
         } else {
-            (std::fs::read_to_string(path).map_err(|source| RobotError::Io { path: path.to_path_buf(), source })?, Vec::new())
+            let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io { path: path.to_path_buf(), source })?;
+            Expanded { text, missing: Vec::new(), by_python: None }
         };
+        let (text, missing) = (expanded.text, expanded.missing);
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         let mut robot = Robot::from_urdf_str(&text, path, &base, search, !is_xacro)?;
+        if let Some(why) = expanded.by_python {
+            robot.warnings.insert(
+                0,
+                Problem {
+                    stops: Stops::Nothing,
+                    element: "<robot>".into(),
+                    line: None,
+                    what: format!("expanded by PyPI xacro: xacro-rs could not ({})", why.lines().next().unwrap_or(&why)),
+                    fix: "nothing to do; braco needs PyPI xacro installed for this file".into(),
+                },
+            );
+        }
         for pkg in missing {
             robot.warnings.insert(
                 0,
@@ -191,7 +205,11 @@ impl Robot {
             let mut shape = |origin: &urdf_rs::Pose, geometry: &urdf_rs::Geometry, material: Option<&urdf_rs::Material>, warnings: &mut Vec<Problem>| {
                 let (geometry, open) = meshes.geometry(geometry, base, search).map_err(|(what, fix)| warn(what, fix))?;
                 if let Some(w) = open {
-                    warnings.push(warn(w, "close the mesh in your CAD tool; braco draws and collides it as it is, and `braco robot inertia` of it is not meaningful".into()));
+                    let w = warn(w, "braco draws and collides it as it is; close it in your CAD tool if you want `braco robot inertia` of it".into());
+                    // A visual and a collision often share one mesh: say it once.
+                    if !warnings.contains(&w) {
+                        warnings.push(w);
+                    }
                 }
                 Ok::<_, Problem>(Shape {
                     origin: pose(origin),
@@ -333,7 +351,17 @@ impl Robot {
 /// Expands a xacro file with xacro-rs; `$(find pkg)` resolves through `search`, `$(arg)`
 /// from `args`, then the file's `<xacro:arg default>`.
 pub fn expand_xacro(path: &Path, search: &SearchPath, args: &[(&str, &str)]) -> Result<String, RobotError> {
-    expand_xacro_noting(path, search, args).map(|(text, _)| text)
+    expand_xacro_noting(path, search, args).map(|e| e.text)
+}
+
+/// A xacro file's expansion, and what to warn about.
+pub(crate) struct Expanded {
+    /// The URDF.
+    pub text: String,
+    /// Packages `$(find)` did not find.
+    pub missing: Vec<String>,
+    /// Why xacro-rs could not expand it, when PyPI xacro did.
+    pub by_python: Option<String>,
 }
 
 /// What `$(find pkg)` gives for a package that is not on the search path: a folder that
@@ -342,7 +370,7 @@ pub fn expand_xacro(path: &Path, search: &SearchPath, args: &[(&str, &str)]) -> 
 const NOT_FOUND: &str = "/braco-package-not-found";
 
 /// [`expand_xacro`], with the packages `$(find)` did not find.
-pub(crate) fn expand_xacro_noting(path: &Path, search: &SearchPath, args: &[(&str, &str)]) -> Result<(String, Vec<String>), RobotError> {
+pub(crate) fn expand_xacro_noting(path: &Path, search: &SearchPath, args: &[(&str, &str)]) -> Result<Expanded, RobotError> {
     let missing = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
     let find = LenientFind { inner: xacro_rs::extensions::FindExtension::with_search_paths(search.folders.clone()), missing: missing.clone() };
     let mut builder = xacro_rs::XacroProcessor::builder()
@@ -353,8 +381,19 @@ pub(crate) fn expand_xacro_noting(path: &Path, search: &SearchPath, args: &[(&st
     for (k, v) in args {
         builder = builder.with_arg(*k, *v);
     }
-    let text = builder.build().run(path).map_err(|e| {
-        let mut message = e.to_string();
+    let mut by_python = None;
+    let text = builder.build().run(path).or_else(|e| match python_xacro(path, search, args) {
+        // What xacro-rs cannot expand (string arithmetic in expressions, xacro:element and
+        // xacro:attribute), ROS's own xacro can, where it is installed.
+        Some(Ok(text)) => {
+            by_python = Some(e.to_string());
+            Ok(text)
+        }
+        Some(Err(python)) => Err(format!("{e}\n(PyPI xacro could not either: {python})")),
+        None => Err(format!("{e}\n(xacro-rs cannot expand this; with PyPI xacro installed, `pip install xacro==2.1.1`, braco uses it instead)")),
+    });
+    let text = text.map_err(|e| {
+        let mut message = e;
         if message.contains("argument") {
             message.push_str(" (give it on the command line as NAME:=VALUE, or in a launch file's robot_args)");
         }
@@ -367,8 +406,61 @@ pub(crate) fn expand_xacro_noting(path: &Path, search: &SearchPath, args: &[(&st
         RobotError::Xacro { path: path.to_path_buf(), message }
     })?;
     let missing = missing.borrow().clone();
-    Ok((text, missing))
+    Ok(Expanded { text, missing, by_python })
 }
+
+/// Expands with PyPI `xacro` (`$BRACO_XACRO`, else `xacro` on the PATH), its `$(find)`
+/// answered from `search` and the folders above the file by a stand-in for ROS's package
+/// index. None when no such program runs.
+fn python_xacro(path: &Path, search: &SearchPath, args: &[(&str, &str)]) -> Option<Result<String, String>> {
+    let program = std::env::var_os("BRACO_XACRO").unwrap_or_else(|| "xacro".into());
+    let dir = std::env::temp_dir().join(format!("braco-ament-{}", std::process::id()));
+    let index = dir.join("ament_index_python");
+    std::fs::create_dir_all(&index).ok()?;
+    std::fs::write(index.join("__init__.py"), "").ok()?;
+    std::fs::write(index.join("packages.py"), AMENT_STAND_IN).ok()?;
+    let mut folders: Vec<PathBuf> = search.folders.clone();
+    folders.extend(path.parent().into_iter().flat_map(Path::ancestors).map(Path::to_path_buf));
+    let python_path = std::env::join_paths(std::iter::once(dir.clone()).chain(std::env::var_os("PYTHONPATH").into_iter().flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>()))).ok()?;
+    let out = std::process::Command::new(program)
+        .arg(path)
+        .args(args.iter().map(|(k, v)| format!("{k}:={v}")))
+        .env("PYTHONPATH", python_path)
+        .env("BRACO_PACKAGE_FOLDERS", std::env::join_paths(&folders).ok()?)
+        .output()
+        .ok()?;
+    let _ = std::fs::remove_dir_all(&dir);
+    Some(if out.status.success() {
+        String::from_utf8(out.stdout).map_err(|e| e.to_string())
+    } else {
+        Err(String::from_utf8_lossy(&out.stderr).trim().to_string())
+    })
+}
+
+/// `ament_index_python.packages` for PyPI xacro without ROS: a package is a folder with a
+/// `package.xml` naming it, in or one level below a folder of `$BRACO_PACKAGE_FOLDERS`.
+const AMENT_STAND_IN: &str = r#"import os, pathlib, re
+
+class PackageNotFoundError(KeyError):
+    pass
+
+def _name(folder):
+    try:
+        m = re.search(r"<name>\s*([^<\s]+)\s*</name>", (folder / "package.xml").read_text())
+        return m.group(1) if m else None
+    except OSError:
+        return None
+
+def get_package_share_directory(name):
+    for root in os.environ.get("BRACO_PACKAGE_FOLDERS", "").split(os.pathsep):
+        root = pathlib.Path(root)
+        if (root / name).is_dir():
+            return str(root / name)
+        for folder in [root] + ([p for p in root.iterdir() if p.is_dir()] if root.is_dir() else []):
+            if _name(folder) == name:
+                return str(folder)
+    raise PackageNotFoundError(name)
+"#;
 
 /// `$(find pkg)` as ROS resolves it (a folder with a `package.xml` naming `pkg`, on the
 /// search path or above the file), that gives [`NOT_FOUND`]`/pkg` instead of failing.

@@ -358,6 +358,7 @@ impl Robot {
 
     /// Total mass, kg.
     pub fn total_mass(&self) -> f64 {
-        self.links.iter().filter_map(|l| l.inertial.as_ref()).map(|i| i.mass).sum()
+        // + 0.0: an empty sum of f64 is -0.0, which prints as "-0.000 kg".
+        self.links.iter().filter_map(|l| l.inertial.as_ref()).map(|i| i.mass).sum::<f64>() + 0.0
     }
 }
