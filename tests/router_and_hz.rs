@@ -39,7 +39,7 @@ fn clients_talk_through_the_router_and_hz_measures_the_rate() {
     assert_eq!(line["msg"]["data"], 1.5);
     let rate = wait_with_timeout(hz, Duration::from_secs(30));
     let text = stdout(&rate);
-    let last = text.lines().filter(|l| l.contains("average rate")).last().unwrap_or_else(|| panic!("no rate in {text}"));
+    let last = text.lines().rfind(|l| l.contains("average rate")).unwrap_or_else(|| panic!("no rate in {text}"));
     let hz: f64 = last.split("average rate ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
     assert!((10.0..=30.0).contains(&hz), "measured {hz} Hz for a 20 Hz publisher: {last}");
     router.kill().ok();

@@ -53,7 +53,7 @@ pub fn schema_of(encoding: &str) -> Option<&str> {
 pub fn to_json(type_name: &str, payload: &[u8], encoding: Option<&str>) -> Result<Value, RegistryError> {
     dispatch!(type_name, T => {
         let msg = T::decode(payload, encoding)?;
-        Ok(serde_json::to_value(&msg).unwrap_or(Value::Null))
+        Ok(serde_json::to_value(msg).unwrap_or(Value::Null))
     })
 }
 

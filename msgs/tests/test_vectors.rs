@@ -4,6 +4,10 @@
 //! and fails when the checked-in file differs (the wire format drifted): run it with
 //! `BRACO_BLESS=1` to accept a deliberate change, then update the Python codec.
 
+// Test vectors are literal values the Python codec must decode to the bit (0.7071…, 3.14):
+// written out, not as the std constants they resemble.
+#![allow(clippy::approx_constant)]
+
 use braco_msgs::*;
 use serde_json::{json, Value};
 

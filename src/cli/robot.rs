@@ -98,9 +98,12 @@ pub struct IkArgs {
     pub json: bool,
 }
 
+/// xacro arguments: `(NAME, VALUE)` pairs.
+pub type XacroArgs = Vec<(String, String)>;
+
 /// Splits `NAME:=VALUE` xacro arguments (as ROS's command lines take them) from the other
 /// words; a `:=` with no name is an error.
-pub fn split_xacro_args(words: &[String]) -> anyhow::Result<(Vec<String>, Vec<(String, String)>)> {
+pub fn split_xacro_args(words: &[String]) -> anyhow::Result<(Vec<String>, XacroArgs)> {
     let mut rest = Vec::new();
     let mut args = Vec::new();
     for w in words {

@@ -94,7 +94,7 @@ impl Pid {
     /// The command for `error` after `dt` seconds (control_toolbox
     /// `computeCommand(error, dt)`). Returns 0 when `dt ≤ 0` or a value is not finite.
     pub fn update(&mut self, error: f64, dt: f64) -> f64 {
-        if !(dt > 0.0) || !error.is_finite() || !dt.is_finite() {
+        if dt <= 0.0 || !dt.is_finite() || !error.is_finite() {
             return 0.0;
         }
         let error_dot = (error - self.p_error_last) / dt;
@@ -104,7 +104,7 @@ impl Pid {
     /// The command when the error's rate is known (control_toolbox `computeCommand(error,
     /// error_dot, dt)`), as when a velocity is commanded too.
     pub fn update_with_rate(&mut self, error: f64, error_dot: f64, dt: f64) -> f64 {
-        if !(dt > 0.0) || !error.is_finite() || !error_dot.is_finite() {
+        if dt.is_nan() || dt <= 0.0 || !error.is_finite() || !error_dot.is_finite() {
             return 0.0;
         }
         let g = self.gains;

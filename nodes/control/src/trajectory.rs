@@ -104,7 +104,7 @@ impl Trajectory {
                 return Err(format!("point {i} has a value that is not a finite number ({bad})"));
             }
             let dt = p.time - prev.time;
-            if !(dt > 0.0) {
+            if dt.is_nan() || dt <= 0.0 {
                 return Err(format!("point {i}: time_from_start must increase from point to point (and the first be > 0); it goes from {:.4} to {:.4} s", prev.time - start.time, p.time - start.time));
             }
             // Only a point that gives velocities has them; the start always has its own.

@@ -322,7 +322,7 @@ impl Watched {
     async fn bad_input(&mut self, key: &str, problem: &str) {
         let n = self.bad.entry(key.to_string()).or_insert(0);
         *n += 1;
-        if *n == 1 || *n % 100 == 0 {
+        if *n == 1 || n.is_multiple_of(100) {
             let count = *n;
             tracing::warn!("logger: dropped a message on `{key}` ({count} so far): {problem}");
             self.text(TextLogLevel::WARN, format!("dropped a message on `{key}` ({count} so far): {problem}"));

@@ -127,6 +127,12 @@ pub async fn snapshot(session: &Session, namespace: Option<&str>, timeout: Durat
     Ok(out)
 }
 
+/// Checks a full key typed by a user (no wildcards where one key is needed).
+pub fn validate_full_key(key: &str) -> Result<(), Error> {
+    braco_msgs::validate_name(key)?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -148,10 +154,4 @@ mod tests {
         }
         assert_eq!(parse("arm_model/joint_states"), None);
     }
-}
-
-/// Checks a full key typed by a user (no wildcards where one key is needed).
-pub fn validate_full_key(key: &str) -> Result<(), Error> {
-    braco_msgs::validate_name(key)?;
-    Ok(())
 }

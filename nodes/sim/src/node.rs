@@ -133,7 +133,7 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                 effort: sim.applied_efforts().to_vec(),
             };
             let clock = Clock { clock: sim.time(), step: sim.steps() };
-            let tf = (sim.steps() % tf_every == 0).then(|| {
+            let tf = sim.steps().is_multiple_of(tf_every).then(|| {
                 let poses = sim.link_poses();
                 LinkPoses { stamp: sim.time(), name: poses.iter().map(|(n, _)| n.clone()).collect(), pose: poses.iter().map(|(_, p)| p.into()).collect() }
             });

@@ -427,7 +427,7 @@ pub struct NumericalOptions {
 
 impl Default for NumericalOptions {
     fn default() -> Self {
-        NumericalOptions { tolerance: Tolerance::default(), max_iterations: 20, max_restarts: 200, timeout: Some(Duration::from_millis(5)), seed: 0x6272_6163_6f }
+        NumericalOptions { tolerance: Tolerance::default(), max_iterations: 20, max_restarts: 200, timeout: Some(Duration::from_millis(5)), seed: 0x62_72_61_63_6f }
     }
 }
 

@@ -515,7 +515,16 @@ fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
 /// visual and collision, and a hand's fingers share theirs.
 #[derive(Default)]
 struct MeshCache {
-    read: std::collections::HashMap<(PathBuf, [u64; 3]), (Arc<TriMesh>, Vec<crate::mesh::MeshPart>, crate::mesh::MeshFormat, usize)>,
+    /// By file and scale (as bits).
+    read: std::collections::HashMap<(PathBuf, [u64; 3]), CachedMesh>,
+}
+
+/// A mesh file as read, and how many of its edges are open.
+struct CachedMesh {
+    mesh: Arc<TriMesh>,
+    parts: Vec<crate::mesh::MeshPart>,
+    format: crate::mesh::MeshFormat,
+    open_edges: usize,
 }
 
 impl MeshCache {
@@ -536,12 +545,13 @@ impl MeshCache {
                 if !self.read.contains_key(&key) {
                     let file = TriMesh::read(&path, scale)
                         .map_err(|e| (format!("mesh `{filename}` ({}): {e}", path.display()), "re-export it as STL, COLLADA (.dae) or OBJ".into()))?;
-                    let open = file.mesh.open_edges();
-                    self.read.insert(key.clone(), (Arc::new(file.mesh), file.parts, file.format, open));
+                    let open_edges = file.mesh.open_edges();
+                    self.read.insert(key.clone(), CachedMesh { mesh: Arc::new(file.mesh), parts: file.parts, format: file.format, open_edges });
                 }
-                let (mesh, parts, format, open) = &self.read[&key];
-                let warning = (*open > 0).then(|| format!("mesh `{filename}` is not closed: {open} edge(s) are not shared by exactly two triangles"));
-                (Geometry::Mesh { uri: filename.clone(), path, scale, mesh: mesh.clone(), parts: parts.clone(), format: *format }, warning)
+                let m = &self.read[&key];
+                let open = m.open_edges;
+                let warning = (open > 0).then(|| format!("mesh `{filename}` is not closed: {open} edge(s) are not shared by exactly two triangles"));
+                (Geometry::Mesh { uri: filename.clone(), path, scale, mesh: m.mesh.clone(), parts: m.parts.clone(), format: m.format }, warning)
             }
         })
     }

@@ -69,7 +69,7 @@ impl MeshFormat {
             return text.contains("<COLLADA").then_some(MeshFormat::Collada);
         }
         // A binary STL is an 80-byte header, a triangle count and 50 bytes a triangle.
-        if bytes.len() >= 84 && (bytes.len() - 84) % 50 == 0 && u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize == (bytes.len() - 84) / 50 {
+        if bytes.len() >= 84 && (bytes.len() - 84).is_multiple_of(50) && u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize == (bytes.len() - 84) / 50 {
             return Some(MeshFormat::Stl);
         }
         if start.starts_with("solid") {

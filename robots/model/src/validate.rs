@@ -105,7 +105,7 @@ pub(crate) fn physics(robot: &Robot, line_of: LineOf) -> Vec<Problem> {
             continue;
         }
         let eig = SymmetricEigen::new(inertial.inertia).eigenvalues;
-        if eig.iter().any(|&e| !(e > 0.0) || !e.is_finite()) {
+        if eig.iter().any(|&e| e <= 0.0 || !e.is_finite()) {
             bad(
                 Stops::Simulation,
                 format!("its inertia is not positive definite (principal moments {:.4}, {:.4}, {:.4} kg·m²)", eig[0], eig[1], eig[2]),

@@ -36,7 +36,10 @@ fn arm_model_is_the_papers_arm() {
     assert_eq!(j.kind, JointKind::Revolute);
     assert_eq!(j.axis.into_inner(), nalgebra::Vector3::z());
     assert_eq!(j.origin.translation.vector.z, 0.5);
-    assert_eq!((j.limits.lower, j.limits.upper, j.limits.effort, j.limits.velocity), (-3.14, 3.14, 1000.0, 0.5));
+    // The paper's URDF writes its limits as ±3.14, not π.
+    #[allow(clippy::approx_constant)]
+    let paper = (-3.14, 3.14, 1000.0, 0.5);
+    assert_eq!((j.limits.lower, j.limits.upper, j.limits.effort, j.limits.velocity), paper);
     let link_00 = &robot.links[robot.link_id("link_00").unwrap()];
     assert_eq!(link_00.inertial.as_ref().unwrap().mass, 157.633);
     assert_eq!(robot.transmissions.len(), 3);
