@@ -37,7 +37,14 @@ async fn rtf(node: &Node, wall: f64) -> f64 {
 }
 
 fn spawn(file: &std::path::Path, flags: &[String]) -> std::process::Child {
-    Command::new(env!("CARGO_BIN_EXE_braco")).arg("launch").arg(file).args(flags).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_braco"))
+        .arg("launch")
+        .arg(file)
+        .args(flags)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap()
 }
 
 fn main() {

@@ -9,7 +9,17 @@ use common::*;
 
 fn init(dir: &std::path::Path, extra: &[&str]) -> std::process::Output {
     let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_braco"));
-    c.args(["classroom", "init", "--roster", dir.join("roster.txt").to_str().unwrap(), "--out", dir.join("lab").to_str().unwrap(), "--router-host", "10.0.0.1"]).args(extra);
+    c.args([
+        "classroom",
+        "init",
+        "--roster",
+        dir.join("roster.txt").to_str().unwrap(),
+        "--out",
+        dir.join("lab").to_str().unwrap(),
+        "--router-host",
+        "10.0.0.1",
+    ])
+    .args(extra);
     run_with_timeout(c, Duration::from_secs(20))
 }
 
@@ -44,7 +54,10 @@ fn a_malformed_roster_names_each_bad_line() {
     let out = init(&dir, &[]);
     assert!(!out.status.success());
     let e = stderr(&out);
-    assert!(e.contains("roster.txt:2: `Alice Smith` is not a valid student name") && e.contains("roster.txt:3: `alice` is on the roster twice"), "{e}");
+    assert!(
+        e.contains("roster.txt:2: `Alice Smith` is not a valid student name") && e.contains("roster.txt:3: `alice` is on the roster twice"),
+        "{e}"
+    );
     assert!(!dir.join("lab").exists(), "nothing is written for a bad roster");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -26,7 +26,14 @@ async fn run_arm(robot: &str, ns: &str, yaml: &str, initial: &[f64], targets: &[
     let config = ControllerConfig::from_str(yaml, "test.yaml").unwrap();
     let user = node(&session, ns, "user").await;
     let mut states = user.subscriber(&topics::HARDWARE_STATE, Queue::Fifo(100_000)).await.unwrap();
-    let cm = braco_control::node::spawn(node(&session, ns, "controller_manager").await, robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await.unwrap();
+    let cm = braco_control::node::spawn(
+        node(&session, ns, "controller_manager").await,
+        robot.clone(),
+        config,
+        [0.0, 0.0, -braco_sim::STANDARD_GRAVITY],
+    )
+    .await
+    .unwrap();
     let mut commands = Vec::new();
     for k in 1..=targets.len() {
         commands.push(user.publisher(&topics::controller_command(&format!("joint{k}_position_controller")).unwrap()).await.unwrap());
@@ -87,7 +94,11 @@ async fn every_joint_of_the_ur5_and_the_panda_settles_a_step_in_lockstep_over_ze
         let states = run_arm(robot, &format!("steps/{robot}"), yaml, &q0, &targets, 1.5).await;
         let t = settle_time(&states, &targets, 1e-3);
         eprintln!("{robot}: settled within 1 mrad at {t:?} s");
-        assert!(t.is_some_and(|t| t < 1.0), "{robot}: did not settle within 1 mrad in 1 s: {t:?}, final {:?}", states.last().map(|s| &s.position));
+        assert!(
+            t.is_some_and(|t| t < 1.0),
+            "{robot}: did not settle within 1 mrad in 1 s: {t:?}, final {:?}",
+            states.last().map(|s| &s.position)
+        );
     }
 }
 
@@ -113,21 +124,34 @@ async fn gains_change_live_and_a_nan_command_is_reported() {
     let user = node(&session, ns, "user").await;
     let mut rosout = user.subscriber(&topics::ROSOUT, Queue::Fifo(64)).await.unwrap();
     let mut state = user.subscriber(&topics::controller_state("joint2_position_controller").unwrap(), Queue::KeepLast(1)).await.unwrap();
-    let cm = braco_control::node::spawn(node(&session, ns, "controller_manager").await, robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await.unwrap();
-    let sim = braco_sim::node::spawn(node(&session, ns, "sim").await, robot, SimNodeConfig { initial: vec![0.0, 0.3, 0.6], ..Default::default() }).await.unwrap();
+    let cm = braco_control::node::spawn(
+        node(&session, ns, "controller_manager").await,
+        robot.clone(),
+        config,
+        [0.0, 0.0, -braco_sim::STANDARD_GRAVITY],
+    )
+    .await
+    .unwrap();
+    let sim = braco_sim::node::spawn(
+        node(&session, ns, "sim").await,
+        robot,
+        SimNodeConfig { initial: vec![0.0, 0.3, 0.6], ..Default::default() },
+    )
+    .await
+    .unwrap();
     let s = within(10.0, "a controller state", state.recv()).await.unwrap();
     assert_eq!((s.p, s.d, s.joint.as_str()), (3000.0, 700.0, "00_to_01"));
 
     let out = tokio::task::spawn_blocking(move || {
-        run_with_timeout(braco(port, &["param", "set", "live/arm_model/controller_manager", "joint2_position_controller/pid/p", "1500"]), Duration::from_secs(20))
+        run_with_timeout(
+            braco(port, &["param", "set", "live/arm_model/controller_manager", "joint2_position_controller/pid/p", "1500"]),
+            Duration::from_secs(20),
+        )
     })
     .await
     .unwrap();
     assert!(out.status.success(), "{}", stderr(&out));
-    within(10.0, "the new gain in the controller state", async {
-        while state.recv().await.unwrap().p != 1500.0 {}
-    })
-    .await;
+    within(10.0, "the new gain in the controller state", async { while state.recv().await.unwrap().p != 1500.0 {} }).await;
 
     let cmd = user.publisher(&topics::controller_command("joint2_position_controller").unwrap()).await.unwrap();
     cmd.put(&Float64 { data: f64::NAN }).await.unwrap();

@@ -41,7 +41,8 @@ async fn the_demo_launch_answers_fk_and_ik_and_stops_on_sigterm() {
 
     let ik = n.client(&IK_SOLVE).unwrap();
     let p = pose.pose.position;
-    let result = ik.call(&PoseGoal { id: "t".into(), position: [p.x, p.y, p.z], ..Default::default() }, Duration::from_secs(5)).await.unwrap();
+    let result =
+        ik.call(&PoseGoal { id: "t".into(), position: [p.x, p.y, p.z], ..Default::default() }, Duration::from_secs(5)).await.unwrap();
     assert_eq!(result.status, MotionStatus::Succeeded, "{}", result.message);
     assert!(result.solutions.iter().any(|q| (q[0] - 0.5).abs() < 1e-6 && (q[1] - 0.3).abs() < 1e-6 && (q[2] + 0.6).abs() < 1e-6));
     let far = ik.call(&PoseGoal { position: [9.0, 0.0, 1.0], ..Default::default() }, Duration::from_secs(5)).await.unwrap();
@@ -52,7 +53,12 @@ async fn the_demo_launch_answers_fk_and_ik_and_stops_on_sigterm() {
 
     let mut ee = n.subscriber(&topics::EE_POSE, Queue::KeepLast(1)).await.unwrap();
     let js = n.publisher(&topics::JOINT_STATES).await.unwrap();
-    let state = JointState { stamp: 7.0, name: vec!["base_to_00".into(), "00_to_01".into(), "01_to_02".into()], position: vec![0.5, 0.3, -0.6], ..Default::default() };
+    let state = JointState {
+        stamp: 7.0,
+        name: vec!["base_to_00".into(), "00_to_01".into(), "01_to_02".into()],
+        position: vec![0.5, 0.3, -0.6],
+        ..Default::default()
+    };
     let got = within(15.0, "ee_pose", async {
         loop {
             js.put(&state).await.unwrap();
@@ -70,9 +76,11 @@ async fn the_demo_launch_answers_fk_and_ik_and_stops_on_sigterm() {
 
     // The simulated arm follows a command typed at the command line, in real time.
     let mut joint_states = n.subscriber(&topics::JOINT_STATES, Queue::KeepLast(1)).await.unwrap();
-    let out = tokio::task::spawn_blocking(move || run_with_timeout(braco(port, &["topic", "pub", "arm_model/joint2_position_controller/command", "0.5"]), Duration::from_secs(20)))
-        .await
-        .unwrap();
+    let out = tokio::task::spawn_blocking(move || {
+        run_with_timeout(braco(port, &["topic", "pub", "arm_model/joint2_position_controller/command", "0.5"]), Duration::from_secs(20))
+    })
+    .await
+    .unwrap();
     assert!(out.status.success(), "{}", stderr(&out));
     let reached = within(20.0, "the shoulder to reach 0.5 rad", async {
         loop {

@@ -10,7 +10,13 @@ use braco_runtime::Queue;
 use common::*;
 
 fn state(i: usize) -> JointState {
-    JointState { stamp: i as f64 * 0.01, name: vec!["a".into(), "b".into()], position: vec![i as f64, -(i as f64)], velocity: vec![0.5; 2], effort: vec![] }
+    JointState {
+        stamp: i as f64 * 0.01,
+        name: vec!["a".into(), "b".into()],
+        position: vec![i as f64, -(i as f64)],
+        velocity: vec![0.5; 2],
+        effort: vec![],
+    }
 }
 
 #[tokio::test(flavor = "multi_thread")]
@@ -21,7 +27,11 @@ async fn a_recording_replays_the_same_messages_in_order_under_a_new_namespace() 
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("run.mcap");
 
-    let recorder = braco(port, &["record", "bagtest", "-o", file.to_str().unwrap(), "--duration", "3"]).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let recorder = braco(port, &["record", "bagtest", "-o", file.to_str().unwrap(), "--duration", "3"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
     let talker = node(&session, "bagtest", "talker").await;
     let publisher = talker.publisher(&topics::JOINT_STATES).await.unwrap();
     // Give the recorder time to connect and subscribe, then publish 100 states at 100 Hz.
@@ -36,7 +46,10 @@ async fn a_recording_replays_the_same_messages_in_order_under_a_new_namespace() 
 
     let listener = node(&session, "bagcopy", "listener").await;
     let mut sub = listener.subscriber(&topics::JOINT_STATES, Queue::Fifo(1000)).await.unwrap();
-    let replay = run_with_timeout(braco(port, &["replay", file.to_str().unwrap(), "--namespace", "bagcopy", "--rate", "4"]), Duration::from_secs(30));
+    let replay = run_with_timeout(
+        braco(port, &["replay", file.to_str().unwrap(), "--namespace", "bagcopy", "--rate", "4"]),
+        Duration::from_secs(30),
+    );
     assert!(replay.status.success(), "{}", stderr(&replay));
     let mut got = Vec::new();
     while let Ok(Ok(m)) = tokio::time::timeout(Duration::from_millis(500), sub.recv()).await {

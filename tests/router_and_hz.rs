@@ -29,9 +29,16 @@ fn clients_talk_through_the_router_and_hz_measures_the_rate() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let hz = client(port, &["topic", "hz", "lab/alice/arm_model/x", "--duration", "4"]).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let hz = client(port, &["topic", "hz", "lab/alice/arm_model/x", "--duration", "4"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
     std::thread::sleep(Duration::from_millis(800));
-    let publisher = run_with_timeout(client(port, &["topic", "pub", "lab/alice/arm_model/x", "1.5", "--type", "Float64", "--rate", "20", "--count", "50"]), Duration::from_secs(30));
+    let publisher = run_with_timeout(
+        client(port, &["topic", "pub", "lab/alice/arm_model/x", "1.5", "--type", "Float64", "--rate", "20", "--count", "50"]),
+        Duration::from_secs(30),
+    );
     assert!(publisher.status.success(), "{}", stderr(&publisher));
     let out = wait_with_timeout(echo, Duration::from_secs(30));
     assert!(out.status.success(), "{}", stderr(&out));

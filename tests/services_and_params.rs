@@ -16,7 +16,11 @@ async fn a_service_answers_a_typed_client_and_the_cli() {
     let service: Service<Float64, Float64> = Service::fixed("doubler/double");
     let _h = n
         .serve(&service, |x: Float64| async move {
-            if x.data.is_finite() { Ok(Float64 { data: 2.0 * x.data }) } else { Err(format!("{} is not a finite number", x.data)) }
+            if x.data.is_finite() {
+                Ok(Float64 { data: 2.0 * x.data })
+            } else {
+                Err(format!("{} is not a finite number", x.data))
+            }
         })
         .await
         .unwrap();
@@ -26,17 +30,21 @@ async fn a_service_answers_a_typed_client_and_the_cli() {
     let answer = within(10.0, "the answer", client.call(&Float64 { data: 1.5 }, Duration::from_secs(5))).await.unwrap();
     assert_eq!(answer.data, 3.0);
 
-    let out = tokio::task::spawn_blocking(move || run_with_timeout(braco(port, &["service", "call", "arm_model/doubler/double", "21"]), Duration::from_secs(20)))
-        .await
-        .unwrap();
+    let out = tokio::task::spawn_blocking(move || {
+        run_with_timeout(braco(port, &["service", "call", "arm_model/doubler/double", "21"]), Duration::from_secs(20))
+    })
+    .await
+    .unwrap();
     assert!(out.status.success(), "{}", stderr(&out));
     let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     assert_eq!(v["data"], 42.0);
 
     // A request of the wrong type is refused with the reason; the service goes on.
-    let out = tokio::task::spawn_blocking(move || run_with_timeout(braco(port, &["service", "call", "arm_model/doubler/double", r#"{"clock": 1}"#]), Duration::from_secs(20)))
-        .await
-        .unwrap();
+    let out = tokio::task::spawn_blocking(move || {
+        run_with_timeout(braco(port, &["service", "call", "arm_model/doubler/double", r#"{"clock": 1}"#]), Duration::from_secs(20))
+    })
+    .await
+    .unwrap();
     assert!(!out.status.success());
     assert!(stderr(&out).contains("expected a Float64"), "{}", stderr(&out));
     let again = client.call(&Float64 { data: 2.0 }, Duration::from_secs(5)).await.unwrap();
@@ -57,7 +65,10 @@ async fn param_set_changes_a_live_value_and_refuses_bad_ones() {
     let p = n.declare_param("joint1_position_controller/pid/p", 100.0, "proportional gain, N·m/rad", in_range(0.0, 1e6)).unwrap();
 
     let get = tokio::task::spawn_blocking(move || {
-        run_with_timeout(braco(port, &["param", "get", "arm_model/controller_manager", "joint1_position_controller/pid/p"]), Duration::from_secs(20))
+        run_with_timeout(
+            braco(port, &["param", "get", "arm_model/controller_manager", "joint1_position_controller/pid/p"]),
+            Duration::from_secs(20),
+        )
     })
     .await
     .unwrap();
@@ -65,7 +76,10 @@ async fn param_set_changes_a_live_value_and_refuses_bad_ones() {
     assert_eq!(serde_json::from_str::<serde_json::Value>(&stdout(&get)).unwrap()["value"], 100.0);
 
     let set = tokio::task::spawn_blocking(move || {
-        run_with_timeout(braco(port, &["param", "set", "/arm_model/controller_manager", "joint1_position_controller/pid/p", "150"]), Duration::from_secs(20))
+        run_with_timeout(
+            braco(port, &["param", "set", "/arm_model/controller_manager", "joint1_position_controller/pid/p", "150"]),
+            Duration::from_secs(20),
+        )
     })
     .await
     .unwrap();
@@ -74,7 +88,10 @@ async fn param_set_changes_a_live_value_and_refuses_bad_ones() {
 
     for (value, reason) in [("-5", "outside"), ("\"fast\"", "wrong type")] {
         let bad = tokio::task::spawn_blocking(move || {
-            run_with_timeout(braco(port, &["param", "set", "arm_model/controller_manager", "joint1_position_controller/pid/p", value]), Duration::from_secs(20))
+            run_with_timeout(
+                braco(port, &["param", "set", "arm_model/controller_manager", "joint1_position_controller/pid/p", value]),
+                Duration::from_secs(20),
+            )
         })
         .await
         .unwrap();
@@ -83,8 +100,10 @@ async fn param_set_changes_a_live_value_and_refuses_bad_ones() {
         assert_eq!(p.get(), 150.0, "a refused value must leave the old one");
     }
 
-    let list = tokio::task::spawn_blocking(move || run_with_timeout(braco(port, &["param", "list", "arm_model/controller_manager"]), Duration::from_secs(20)))
-        .await
-        .unwrap();
+    let list = tokio::task::spawn_blocking(move || {
+        run_with_timeout(braco(port, &["param", "list", "arm_model/controller_manager"]), Duration::from_secs(20))
+    })
+    .await
+    .unwrap();
     assert!(stdout(&list).contains("proportional gain"), "{}", stdout(&list));
 }

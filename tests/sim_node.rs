@@ -36,7 +36,8 @@ async fn lockstep_run(ns: &str) -> Vec<Vec<f64>> {
             }
             // An open-loop effort that depends only on the step: the run must repeat exactly.
             let k = c.step as f64;
-            let msg = JointEfforts { stamp: c.clock, step: c.step, name: names.clone(), effort: vec![50.0 * (k * 0.01).sin(), 200.0, -80.0] };
+            let msg =
+                JointEfforts { stamp: c.clock, step: c.step, name: names.clone(), effort: vec![50.0 * (k * 0.01).sin(), 200.0, -80.0] };
             efforts.put(&msg).await.unwrap();
         }
     })
@@ -71,13 +72,18 @@ async fn reset_pause_and_step_services_drive_the_clock() {
     assert_eq!(c.step, 0);
     let s = within(10.0, "the state after reset", states.recv()).await.unwrap();
     assert!(s.position.iter().zip([0.1, 0.2, 0.3]).all(|(a, b)| (a - b).abs() < 1e-9), "{:?}", s.position);
-    let bad = reset.call(&JointGoal { name: vec!["elbow".into()], position: vec![0.1], ..Default::default() }, Duration::from_secs(5)).await.unwrap_err();
+    let bad = reset
+        .call(&JointGoal { name: vec!["elbow".into()], position: vec![0.1], ..Default::default() }, Duration::from_secs(5))
+        .await
+        .unwrap_err();
     assert!(bad.to_string().contains("joint_states order"), "{bad}");
 
     // From the command line, as a student would: unpause, and time runs.
-    let out = tokio::task::spawn_blocking(move || run_with_timeout(braco(port, &["service", "call", "arm_model/sim/pause", r#"{"data": false}"#]), Duration::from_secs(20)))
-        .await
-        .unwrap();
+    let out = tokio::task::spawn_blocking(move || {
+        run_with_timeout(braco(port, &["service", "call", "arm_model/sim/pause", r#"{"data": false}"#]), Duration::from_secs(20))
+    })
+    .await
+    .unwrap();
     assert!(out.status.success(), "{}", stderr(&out));
     let mut clock = user.subscriber(&topics::CLOCK, Queue::KeepLast(1)).await.unwrap();
     let later = within(10.0, "the clock to run", async {

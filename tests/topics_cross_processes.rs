@@ -88,9 +88,11 @@ async fn topic_list_and_node_list_find_nodes_through_liveliness() {
     let n = node(&session, "lab/alice/arm_model", "sim").await;
     let _p = n.publisher(&topics::JOINT_STATES).await.unwrap();
     let _s = n.subscriber(&Topic::<Float64>::new("joint1_position_controller/command").unwrap(), Queue::Fifo(4)).await.unwrap();
-    let nodes = tokio::task::spawn_blocking(move || run_with_timeout(braco(port, &["node", "list"]), Duration::from_secs(20))).await.unwrap();
+    let nodes =
+        tokio::task::spawn_blocking(move || run_with_timeout(braco(port, &["node", "list"]), Duration::from_secs(20))).await.unwrap();
     assert!(stdout(&nodes).lines().any(|l| l == "/lab/alice/arm_model/sim"), "{}{}", stdout(&nodes), stderr(&nodes));
-    let topics = tokio::task::spawn_blocking(move || run_with_timeout(braco(port, &["topic", "list"]), Duration::from_secs(20))).await.unwrap();
+    let topics =
+        tokio::task::spawn_blocking(move || run_with_timeout(braco(port, &["topic", "list"]), Duration::from_secs(20))).await.unwrap();
     let text = stdout(&topics);
     assert!(text.contains("/lab/alice/arm_model/joint_states [JointState] 1 publisher(s), 0 subscriber(s)"), "{text}");
     assert!(text.contains("/lab/alice/arm_model/joint1_position_controller/command [Float64] 0 publisher(s), 1 subscriber(s)"), "{text}");
@@ -117,6 +119,7 @@ fn an_invalid_key_is_named_in_the_error() {
     assert!(!out.status.success());
     let err = stderr(&out);
     assert!(err.contains("unknown message type `Float32`; known types: Float64,") && err.contains("JointState"), "{err}");
-    let out = run_with_timeout(braco(free_port(), &["topic", "pub", "arm_model/x", "[1, 2]", "--type", "Float64"]), Duration::from_secs(20));
+    let out =
+        run_with_timeout(braco(free_port(), &["topic", "pub", "arm_model/x", "[1, 2]", "--type", "Float64"]), Duration::from_secs(20));
     assert!(stderr(&out).contains("expected a Float64") && stderr(&out).contains("wrong JSON shape"), "{}", stderr(&out));
 }

@@ -104,18 +104,14 @@ pub trait Message: Serialize + DeserializeOwned + Send + Sync + 'static {
                 decode_postcard(payload).map_err(err)
             }
             JSON_ENCODING | "text/json" | "text/plain" => decode_json(payload).map_err(err),
-            "" | "zenoh/bytes" | "zenoh/string" | "application/octet-stream" => {
-                match decode_json::<Self>(payload) {
-                    Ok(m) => Ok(m),
-                    Err(json_err) => match decode_postcard::<Self>(payload) {
-                        Ok(m) if std::str::from_utf8(payload).is_err() => Ok(m),
-                        _ => Err(err(json_err)),
-                    },
-                }
-            }
-            other => Err(err(format!(
-                "unsupported encoding `{other}`: send {JSON_ENCODING} or {POSTCARD_ENCODING}"
-            ))),
+            "" | "zenoh/bytes" | "zenoh/string" | "application/octet-stream" => match decode_json::<Self>(payload) {
+                Ok(m) => Ok(m),
+                Err(json_err) => match decode_postcard::<Self>(payload) {
+                    Ok(m) if std::str::from_utf8(payload).is_err() => Ok(m),
+                    _ => Err(err(json_err)),
+                },
+            },
+            other => Err(err(format!("unsupported encoding `{other}`: send {JSON_ENCODING} or {POSTCARD_ENCODING}"))),
         }
     }
 }
@@ -123,19 +119,14 @@ pub trait Message: Serialize + DeserializeOwned + Send + Sync + 'static {
 fn decode_postcard<T: Message>(payload: &[u8]) -> Result<T, String> {
     match postcard::take_from_bytes::<T>(payload) {
         Ok((msg, [])) => Ok(msg),
-        Ok((_, rest)) => Err(format!(
-            "{} trailing bytes after the message: is it another type?",
-            rest.len()
-        )),
+        Ok((_, rest)) => Err(format!("{} trailing bytes after the message: is it another type?", rest.len())),
         Err(e) => Err(format!("not valid postcard: {e}")),
     }
 }
 
 fn decode_json<T: Message>(payload: &[u8]) -> Result<T, String> {
-    let text = std::str::from_utf8(payload)
-        .map_err(|_| format!("not text ({} bytes of binary): send JSON", payload.len()))?;
-    let value: serde_json::Value =
-        serde_json::from_str(text).map_err(|e| format!("not JSON ({e}): {}", preview(text)))?;
+    let text = std::str::from_utf8(payload).map_err(|_| format!("not text ({} bytes of binary): send JSON", payload.len()))?;
+    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("not JSON ({e}): {}", preview(text)))?;
     T::from_json(value).map_err(|e| format!("wrong JSON shape: {e}"))
 }
 

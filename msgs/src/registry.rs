@@ -19,26 +19,86 @@ pub enum RegistryError {
 macro_rules! dispatch {
     ($name:expr, $t:ident => $body:expr) => {
         match $name {
-            "Float64" => { type $t = Float64; $body }
-            "Bool" => { type $t = Bool; $body }
-            "StepResponse" => { type $t = StepResponse; $body }
-            "UInt64" => { type $t = UInt64; $body }
-            "JointState" => { type $t = JointState; $body }
-            "JointEfforts" => { type $t = JointEfforts; $body }
-            "JointPositions" => { type $t = JointPositions; $body }
-            "JointControllerState" => { type $t = JointControllerState; $body }
-            "Point" => { type $t = Point; $body }
-            "Quaternion" => { type $t = Quaternion; $body }
-            "Pose" => { type $t = Pose; $body }
-            "PoseStamped" => { type $t = PoseStamped; $body }
-            "LinkPoses" => { type $t = LinkPoses; $body }
-            "Clock" => { type $t = Clock; $body }
-            "JointGoal" => { type $t = JointGoal; $body }
-            "PoseGoal" => { type $t = PoseGoal; $body }
-            "MotionResult" => { type $t = MotionResult; $body }
-            "JointTrajectoryPoint" => { type $t = JointTrajectoryPoint; $body }
-            "JointTrajectory" => { type $t = JointTrajectory; $body }
-            "Log" => { type $t = Log; $body }
+            "Float64" => {
+                type $t = Float64;
+                $body
+            }
+            "Bool" => {
+                type $t = Bool;
+                $body
+            }
+            "StepResponse" => {
+                type $t = StepResponse;
+                $body
+            }
+            "UInt64" => {
+                type $t = UInt64;
+                $body
+            }
+            "JointState" => {
+                type $t = JointState;
+                $body
+            }
+            "JointEfforts" => {
+                type $t = JointEfforts;
+                $body
+            }
+            "JointPositions" => {
+                type $t = JointPositions;
+                $body
+            }
+            "JointControllerState" => {
+                type $t = JointControllerState;
+                $body
+            }
+            "Point" => {
+                type $t = Point;
+                $body
+            }
+            "Quaternion" => {
+                type $t = Quaternion;
+                $body
+            }
+            "Pose" => {
+                type $t = Pose;
+                $body
+            }
+            "PoseStamped" => {
+                type $t = PoseStamped;
+                $body
+            }
+            "LinkPoses" => {
+                type $t = LinkPoses;
+                $body
+            }
+            "Clock" => {
+                type $t = Clock;
+                $body
+            }
+            "JointGoal" => {
+                type $t = JointGoal;
+                $body
+            }
+            "PoseGoal" => {
+                type $t = PoseGoal;
+                $body
+            }
+            "MotionResult" => {
+                type $t = MotionResult;
+                $body
+            }
+            "JointTrajectoryPoint" => {
+                type $t = JointTrajectoryPoint;
+                $body
+            }
+            "JointTrajectory" => {
+                type $t = JointTrajectory;
+                $body
+            }
+            "Log" => {
+                type $t = Log;
+                $body
+            }
             other => Err(RegistryError::UnknownType(other.to_string())),
         }
     };
@@ -63,8 +123,8 @@ pub fn any_to_json(payload: &[u8], encoding: &str) -> Result<Value, String> {
     if let Some(schema) = schema_of(encoding) {
         return to_json(schema, payload, Some(encoding)).map_err(|e| e.to_string());
     }
-    let text = std::str::from_utf8(payload)
-        .map_err(|_| format!("{} bytes of binary with encoding `{encoding}` and no schema", payload.len()))?;
+    let text =
+        std::str::from_utf8(payload).map_err(|_| format!("{} bytes of binary with encoding `{encoding}` and no schema", payload.len()))?;
     Ok(serde_json::from_str(text).unwrap_or_else(|_| Value::String(text.to_string())))
 }
 

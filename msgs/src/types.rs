@@ -13,7 +13,6 @@ macro_rules! message {
     };
 }
 
-
 /// `std_msgs/Float64`: one number; the command of a position, velocity or effort controller.
 ///
 /// As JSON it is `{"data": 0.5}` or the bare number `0.5`.

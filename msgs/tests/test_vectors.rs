@@ -82,7 +82,15 @@ fn vectors() -> Vec<Value> {
         vector(&Clock { clock: 12.345, step: 12345 }),
         vector(&JointGoal { id: "g1".into(), name: vec![], position: vec![0.5, 0.2, -0.3], duration: None }),
         vector(&JointGoal { id: String::new(), name: vec!["a".into()], position: vec![1.0], duration: Some(2.0) }),
-        vector(&PoseGoal { id: "ik-1".into(), position: [1.0, 0.5, 1.2], orientation: None, tip: None, branch: None, cartesian: false, duration: None }),
+        vector(&PoseGoal {
+            id: "ik-1".into(),
+            position: [1.0, 0.5, 1.2],
+            orientation: None,
+            tip: None,
+            branch: None,
+            cartesian: false,
+            duration: None,
+        }),
         vector(&PoseGoal {
             id: "ik-2".into(),
             position: [0.4, 0.0, 0.6],
@@ -106,16 +114,40 @@ fn vectors() -> Vec<Value> {
             time_to_settle: 1.75,
             solutions: vec![vec![0.5, 0.2], vec![-0.5, 2.9]],
         }),
-        vector(&JointTrajectoryPoint { positions: vec![0.1, 0.2], velocities: vec![], accelerations: vec![], effort: vec![], time_from_start: 0.5 }),
+        vector(&JointTrajectoryPoint {
+            positions: vec![0.1, 0.2],
+            velocities: vec![],
+            accelerations: vec![],
+            effort: vec![],
+            time_from_start: 0.5,
+        }),
         vector(&JointTrajectory {
             stamp: 0.0,
             joint_names: vec!["a".into()],
             points: vec![
-                JointTrajectoryPoint { positions: vec![0.0], velocities: vec![], accelerations: vec![], effort: vec![], time_from_start: 0.0 },
-                JointTrajectoryPoint { positions: vec![1.0], velocities: vec![0.0], accelerations: vec![0.0], effort: vec![], time_from_start: 2.0 },
+                JointTrajectoryPoint {
+                    positions: vec![0.0],
+                    velocities: vec![],
+                    accelerations: vec![],
+                    effort: vec![],
+                    time_from_start: 0.0,
+                },
+                JointTrajectoryPoint {
+                    positions: vec![1.0],
+                    velocities: vec![0.0],
+                    accelerations: vec![0.0],
+                    effort: vec![],
+                    time_from_start: 2.0,
+                },
             ],
         }),
-        vector(&Log { stamp: 0.0, level: LogLevel::Warn, node: "sim".into(), key: "arm_model/hardware/effort".into(), msg: "ünïcode ok".into() }),
+        vector(&Log {
+            stamp: 0.0,
+            level: LogLevel::Warn,
+            node: "sim".into(),
+            key: "arm_model/hardware/effort".into(),
+            msg: "ünïcode ok".into(),
+        }),
     ]
 }
 

@@ -81,7 +81,8 @@ pub async fn record(args: RecordArgs) -> anyhow::Result<()> {
     })?;
     let session = args.connect.open().await?;
     let key = format!("{ns}/**");
-    let sub = session.declare_subscriber(&key).with(FifoChannel::new(65536)).await.map_err(|e| anyhow::anyhow!("subscribing to {key}: {e}"))?;
+    let sub =
+        session.declare_subscriber(&key).with(FifoChannel::new(65536)).await.map_err(|e| anyhow::anyhow!("subscribing to {key}: {e}"))?;
     eprintln!("recording {key} to {} (Ctrl-C stops)", args.output.display());
     let mut channels: HashMap<(String, String), u16> = HashMap::new();
     let mut count: u64 = 0;
@@ -136,7 +137,12 @@ pub async fn record(args: RecordArgs) -> anyhow::Result<()> {
         count += 1;
     }
     writer.finish()?;
-    eprintln!("recorded {count} messages on {} keys in {:.1} s to {}", channels.len(), start.elapsed().as_secs_f64(), args.output.display());
+    eprintln!(
+        "recorded {count} messages on {} keys in {:.1} s to {}",
+        channels.len(),
+        start.elapsed().as_secs_f64(),
+        args.output.display()
+    );
     let _ = session.close().await;
     Ok(())
 }
@@ -144,7 +150,11 @@ pub async fn record(args: RecordArgs) -> anyhow::Result<()> {
 pub async fn replay(args: ReplayArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.rate > 0.0 && args.rate.is_finite(), "--rate must be positive");
     let bytes = std::fs::read(&args.file).with_context(|| format!("cannot read {}", args.file.display()))?;
-    anyhow::ensure!(bytes.starts_with(mcap::MAGIC), "{} is not an MCAP file (it does not start with MCAP's magic bytes); `braco record` writes them", args.file.display());
+    anyhow::ensure!(
+        bytes.starts_with(mcap::MAGIC),
+        "{} is not an MCAP file (it does not start with MCAP's magic bytes); `braco record` writes them",
+        args.file.display()
+    );
     let recorded_ns = recorded_namespace(&bytes);
     let only = match &args.only {
         Some(k) => Some(zenoh::key_expr::KeyExpr::try_from(k.as_str()).map_err(|e| anyhow::anyhow!("--only `{k}`: {e}"))?),

@@ -98,7 +98,9 @@ pub fn parse_roster(text: &str, origin: &str) -> anyhow::Result<Vec<Student>> {
         }
         let password = match password {
             Some("") => {
-                problems.push(format!("{at}: `{name}` has an empty password; give one after the comma, or leave the comma out to have one made"));
+                problems.push(format!(
+                    "{at}: `{name}` has an empty password; give one after the comma, or leave the comma out to have one made"
+                ));
                 continue;
             }
             Some(p) if p.contains(':') || p.contains(char::is_whitespace) => {
@@ -129,7 +131,17 @@ fn rule(id: &str, messages: &[&str], flows: &[&str], keys: &[String]) -> Value {
 }
 
 /// Every kind of message Zenoh's access control knows.
-const ALL: &[&str] = &["put", "delete", "declare_subscriber", "query", "declare_queryable", "reply", "liveliness_token", "declare_liveliness_subscriber", "liveliness_query"];
+const ALL: &[&str] = &[
+    "put",
+    "delete",
+    "declare_subscriber",
+    "query",
+    "declare_queryable",
+    "reply",
+    "liveliness_token",
+    "declare_liveliness_subscriber",
+    "liveliness_query",
+];
 /// What a reader sends (ingress) or receives (egress).
 const READ_IN: &[&str] = &["declare_subscriber", "query", "declare_liveliness_subscriber", "liveliness_query"];
 const READ_OUT: &[&str] = &["put", "delete", "reply", "liveliness_token"];
@@ -150,7 +162,9 @@ pub fn router_config(students: &[Student], listen: &str, passwords_file: &Path) 
         rule("teacher-read-out", READ_OUT, &["egress"], &[format!("{LAB}/**")]),
     ];
     let mut subjects = vec![json!({ "id": "teacher", "usernames": ["teacher"] })];
-    let mut policies = vec![json!({ "id": "teacher", "rules": ["shared-read-in", "shared-read-out", "estop-listen", "estop-hear", "estop-send", "estop-subscribers", "teacher-own", "teacher-read-in", "teacher-read-out"], "subjects": ["teacher"] })];
+    let mut policies = vec![
+        json!({ "id": "teacher", "rules": ["shared-read-in", "shared-read-out", "estop-listen", "estop-hear", "estop-send", "estop-subscribers", "teacher-own", "teacher-read-in", "teacher-read-out"], "subjects": ["teacher"] }),
+    ];
     for s in students {
         let own = format!("own-{}", s.name);
         rules.push(rule(&own, ALL, &["ingress", "egress"], &[format!("{LAB}/{}/**", s.name)]));
@@ -197,7 +211,12 @@ pub fn run(command: ClassroomCommand) -> anyhow::Result<()> {
     let ClassroomCommand::Init(a) = command;
     let text = std::fs::read_to_string(&a.roster).with_context(|| format!("cannot read the roster {}", a.roster.display()))?;
     let students = parse_roster(&text, &a.roster.display().to_string())?;
-    let port = a.listen.rsplit(':').next().filter(|p| p.parse::<u16>().is_ok()).with_context(|| format!("--listen `{}` has no port; write it as tcp/0.0.0.0:7447", a.listen))?;
+    let port = a
+        .listen
+        .rsplit(':')
+        .next()
+        .filter(|p| p.parse::<u16>().is_ok())
+        .with_context(|| format!("--listen `{}` has no port; write it as tcp/0.0.0.0:7447", a.listen))?;
     let router = format!("tcp/{}:{port}", a.router_host);
     if a.out.join("passwords.txt").exists() && !a.force {
         anyhow::bail!(
@@ -227,7 +246,10 @@ pub fn run(command: ClassroomCommand) -> anyhow::Result<()> {
     for s in students.iter().chain(std::iter::once(&teacher)) {
         write_json5(
             &out.join(format!("{}.json5", s.name)),
-            &format!("{}'s lab PC: `braco launch --config {}.json5 --prefix {LAB}/{}`. Keep it private: it holds the password.", s.name, s.name, s.name),
+            &format!(
+                "{}'s lab PC: `braco launch --config {}.json5 --prefix {LAB}/{}`. Keep it private: it holds the password.",
+                s.name, s.name, s.name
+            ),
             &client_config(&s.name, &s.password, &router),
         )?;
     }
@@ -235,7 +257,13 @@ pub fn run(command: ClassroomCommand) -> anyhow::Result<()> {
     println!("  router.json5, passwords.txt   on the router:   braco router --config {}", out.join("router.json5").display());
     println!("  teacher.json5                 the teacher:     braco topic echo '{LAB}/**' --config teacher.json5");
     for s in &students {
-        println!("  {:<29} {}'s PC:  braco launch --config {}.json5 --prefix {LAB}/{}", format!("{}.json5", s.name), s.name, s.name, s.name);
+        println!(
+            "  {:<29} {}'s PC:  braco launch --config {}.json5 --prefix {LAB}/{}",
+            format!("{}.json5", s.name),
+            s.name,
+            s.name,
+            s.name
+        );
     }
     println!("the global stop: braco topic pub {LAB}/estop true --type Bool --config teacher.json5");
     Ok(())

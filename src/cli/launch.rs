@@ -2,9 +2,9 @@
 
 use std::{path::PathBuf, sync::Arc};
 
+use braco_control::config::ControllerConfig;
 use braco_msgs::Format;
 use braco_robot::Robot;
-use braco_control::config::ControllerConfig;
 use braco_runtime::{Namespace, Node, NodeOptions};
 use serde::Deserialize;
 
@@ -33,9 +33,17 @@ fn builtin_controllers(robot: &str) -> anyhow::Result<Option<ControllerConfig>> 
 
 /// A controller manager's controllers: its `controllers` file, else the robot's built-in
 /// ones, else the file its description's `gazebo_ros2_control` plugin names in `<parameters>`.
-fn manager_controllers(name: &str, params: Option<&serde_yaml_ng::Value>, robot: &Robot, origin: &str, base: &std::path::Path) -> anyhow::Result<ControllerConfig> {
+fn manager_controllers(
+    name: &str,
+    params: Option<&serde_yaml_ng::Value>,
+    robot: &Robot,
+    origin: &str,
+    base: &std::path::Path,
+) -> anyhow::Result<ControllerConfig> {
     let p: ControlParams = match params {
-        Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (controller_manager) params: {e}"))?,
+        Some(v) => {
+            serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (controller_manager) params: {e}"))?
+        }
         None => ControlParams::default(),
     };
     if let Some(path) = &p.controllers {
@@ -45,13 +53,19 @@ fn manager_controllers(name: &str, params: Option<&serde_yaml_ng::Value>, robot:
     if let Some(c) = builtin_controllers(&robot.name)? {
         return Ok(c);
     }
-    if let Some(file) = robot.gazebo_ros_control.as_ref().and_then(|g| g.parameters.as_deref()).map(std::path::Path::new).filter(|f| f.is_file()) {
+    if let Some(file) =
+        robot.gazebo_ros_control.as_ref().and_then(|g| g.parameters.as_deref()).map(std::path::Path::new).filter(|f| f.is_file())
+    {
         println!("  controller_manager: the controllers the description names (gazebo_ros2_control <parameters>): {}", file.display());
         return Ok(ControllerConfig::from_file(file)?);
     }
     None.ok_or_else(|| {
         let file = format!("{}_control.yaml", robot.name);
-        let how = if origin == COMMAND_LINE { format!("--params '{{\"controllers\": \"{file}\"}}'") } else { format!("`params: {{controllers: {file}}}`") };
+        let how = if origin == COMMAND_LINE {
+            format!("--params '{{\"controllers\": \"{file}\"}}'")
+        } else {
+            format!("`params: {{controllers: {file}}}`")
+        };
         anyhow::anyhow!(
             "{origin}: node `{name}` (controller_manager): robot `{}` has no built-in controllers; give it a ROS controller YAML, \
              {how} (config/demo_control.yaml shows the layout)",
@@ -86,11 +100,16 @@ fn print_hints(ns: &Namespace, robot: &Robot, controllers: Option<&ControllerCon
     println!("  braco topic echo {ns}/joint_states");
     // The position controller of the joint nearest the root (the map is sorted by name).
     let position_controller = controllers.and_then(|c| {
-        let rank = |joint: Option<&str>| joint.and_then(|j| robot.joint_id(j)).map_or(usize::MAX, |j| robot.path_to(robot.joints[j].child).len());
+        let rank =
+            |joint: Option<&str>| joint.and_then(|j| robot.joint_id(j)).map_or(usize::MAX, |j| robot.path_to(robot.joints[j].child).len());
         c.controllers.iter().filter(|(_, c)| c.kind.ends_with("/JointPositionController")).min_by_key(|(_, c)| rank(c.joint.as_deref()))
     });
     if let (Some((name, spec)), true) = (position_controller, kinds.contains(&"controller_manager")) {
-        let value = spec.joint.as_deref().and_then(|j| robot.joint_id(j)).map_or(0.3, |j| 0.3f64.clamp(robot.joints[j].limits.lower, robot.joints[j].limits.upper));
+        let value = spec
+            .joint
+            .as_deref()
+            .and_then(|j| robot.joint_id(j))
+            .map_or(0.3, |j| 0.3f64.clamp(robot.joints[j].limits.lower, robot.joints[j].limits.upper));
         println!("  braco topic pub {ns}/{name}/command {value}");
     }
     if let (true, Ok(chain)) = (kinds.contains(&"kinematics"), braco_kinematics::Chain::new(robot, None)) {
@@ -100,7 +119,10 @@ fn print_hints(ns: &Namespace, robot: &Robot, controllers: Option<&ControllerCon
         println!("  braco service call {ns}/fk/compute '{{\"position\": [{}]}}'", q.join(", "));
         println!("  braco service call {ns}/ik/solve '{{\"position\": [{}]}}'", p.join(", "));
         if motion && kinds.contains(&"controller_manager") {
-            println!("  python examples/python/move_joints.py {} --namespace {ns}   # FK goal (pip install eclipse-zenoh==1.10.2)", q.join(" "));
+            println!(
+                "  python examples/python/move_joints.py {} --namespace {ns}   # FK goal (pip install eclipse-zenoh==1.10.2)",
+                q.join(" ")
+            );
             println!("  python examples/python/move_to.py {} --namespace {ns}       # IK goal", p.join(" "));
         }
     }
@@ -150,7 +172,10 @@ pub struct ViewerArgs {
 }
 
 const NODE_KINDS: &[(&str, &str)] = &[
-    ("logger", "rerun: the arm, its path and its plots, live (--spawn, --connect rerun+http://HOST:9876/proxy) or to a file (--save FILE.rrd)"),
+    (
+        "logger",
+        "rerun: the arm, its path and its plots, live (--spawn, --connect rerun+http://HOST:9876/proxy) or to a file (--save FILE.rrd)",
+    ),
     ("controller_manager", "ros_control controllers from the ROS controller YAML: joint_states, <controller>/command|state"),
     ("sim", "rapier physics: hardware/state, hardware/effort, tf, clock, sim/reset|pause|step"),
     ("kinematics", "FK/IK services and ee_pose"),
@@ -262,7 +287,8 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
         (false, Some(_)) => NodeOptions::from_env()?.format,
         (false, None) => file.format.unwrap_or_default(),
     };
-    let mut nodes: Vec<(String, String, Option<serde_yaml_ng::Value>)> = file.nodes.into_iter().map(|n| (n.name, n.node, n.params)).collect();
+    let mut nodes: Vec<(String, String, Option<serde_yaml_ng::Value>)> =
+        file.nodes.into_iter().map(|n| (n.name, n.node, n.params)).collect();
     let wants_viewer = args.viewer.save.is_some() || args.viewer.spawn || !args.connect.viewer_urls().is_empty();
     if wants_viewer && !nodes.iter().any(|(_, kind, _)| kind == "logger") {
         nodes.push(("logger".into(), "logger".into(), None));
@@ -378,7 +404,12 @@ async fn start(
                     .collect();
                 match per_joint {
                     Some(controllers) => {
-                        let config = braco_kinematics_nodes::motion::MotionConfig { controllers, tolerance: 2e-4, settle_velocity: 5e-3, timeout: 10.0 };
+                        let config = braco_kinematics_nodes::motion::MotionConfig {
+                            controllers,
+                            tolerance: 2e-4,
+                            settle_velocity: 5e-3,
+                            timeout: 10.0,
+                        };
                         tasks.push(braco_kinematics_nodes::motion::spawn(node.clone(), chain, config).await?);
                         motion = true;
                     }
@@ -387,33 +418,54 @@ async fn start(
             }
             ("controller_manager", Some(config)) => {
                 if !config.namespace.is_empty() && config.namespace != ns.as_str().rsplit('/').next().unwrap_or("") {
-                    println!("  note: the controller file's namespace `{}` differs from the node's namespace `{ns}`; using `{ns}`", config.namespace);
+                    println!(
+                        "  note: the controller file's namespace `{}` differs from the node's namespace `{ns}`; using `{ns}`",
+                        config.namespace
+                    );
                 }
                 println!("  controller_manager: {} controller(s) from {}", config.controllers.len(), config.source);
-                tasks.push(braco_control::node::spawn(node.clone(), robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await?);
+                tasks
+                    .push(braco_control::node::spawn(node.clone(), robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await?);
             }
             ("sim", _) => {
                 let p: SimParams = match params {
-                    Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (sim) params: {e}"))?,
+                    Some(v) => {
+                        serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (sim) params: {e}"))?
+                    }
                     None => SimParams::default(),
                 };
                 let mut c = braco_sim::node::SimNodeConfig::default();
-                if let Some(m) = p.mode { c.mode = m; }
-                if let Some(r) = p.real_time_factor { anyhow::ensure!(r > 0.0, "{origin}: node `{name}`: real_time_factor must be positive"); c.real_time_factor = r; }
-                if let Some(r) = p.tf_rate { anyhow::ensure!(r > 0.0, "{origin}: node `{name}`: tf_rate must be positive (Hz)"); c.tf_rate = r; }
-                if let Some(dt) = p.dt { anyhow::ensure!(dt > 0.0 && dt <= 0.1, "{origin}: node `{name}`: dt must be in (0, 0.1] s"); c.physics.dt = dt; }
+                if let Some(m) = p.mode {
+                    c.mode = m;
+                }
+                if let Some(r) = p.real_time_factor {
+                    anyhow::ensure!(r > 0.0, "{origin}: node `{name}`: real_time_factor must be positive");
+                    c.real_time_factor = r;
+                }
+                if let Some(r) = p.tf_rate {
+                    anyhow::ensure!(r > 0.0, "{origin}: node `{name}`: tf_rate must be positive (Hz)");
+                    c.tf_rate = r;
+                }
+                if let Some(dt) = p.dt {
+                    anyhow::ensure!(dt > 0.0 && dt <= 0.1, "{origin}: node `{name}`: dt must be in (0, 0.1] s");
+                    c.physics.dt = dt;
+                }
                 // The launch file's, else the description's ros2_control initial_value.
                 match p.initial {
                     Some(q) => c.initial = q,
                     None => c.initial = ros2_initial_positions(&robot),
                 }
-                if let Some(pz) = p.paused { c.paused = pz; }
+                if let Some(pz) = p.paused {
+                    c.paused = pz;
+                }
                 println!("  sim: {:?} mode, dt {} s", c.mode, c.physics.dt);
                 tasks.push(braco_sim::node::spawn(node.clone(), robot.clone(), c).await?);
             }
             ("logger", _) => {
                 let mut p: LoggerParams = match params {
-                    Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (logger) params: {e}"))?,
+                    Some(v) => {
+                        serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (logger) params: {e}"))?
+                    }
                     None => LoggerParams::default(),
                 };
                 if viewer.save.is_some() {
@@ -456,10 +508,17 @@ type LoggerHandle = braco_logger::node::Logger;
 type LoggerHandle = ();
 
 #[cfg(feature = "logger")]
-async fn start_logger(node: Node, robot: Arc<Robot>, p: LoggerParams, origin: &str, name: &str) -> anyhow::Result<(LoggerHandle, Vec<tokio::task::JoinHandle<()>>)> {
+async fn start_logger(
+    node: Node,
+    robot: Arc<Robot>,
+    p: LoggerParams,
+    origin: &str,
+    name: &str,
+) -> anyhow::Result<(LoggerHandle, Vec<tokio::task::JoinHandle<()>>)> {
     let sinks = braco_logger::Sinks { spawn: p.spawn, connect: p.connect, save: p.save };
     let config = braco_logger::LoggerConfig { sinks: sinks.clone(), namespaces: p.namespaces };
-    let (logger, tasks) = braco_logger::spawn(node, robot, config).await.map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (logger): {e}"))?;
+    let (logger, tasks) =
+        braco_logger::spawn(node, robot, config).await.map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (logger): {e}"))?;
     let mut to = Vec::new();
     if let Some(f) = &sinks.save {
         to.push(format!("file {}", f.display()));
@@ -484,8 +543,16 @@ fn finish_logger(logger: &LoggerHandle) {
 fn finish_logger(_: &LoggerHandle) {}
 
 #[cfg(not(feature = "logger"))]
-async fn start_logger(_: Node, _: Arc<Robot>, _: LoggerParams, origin: &str, name: &str) -> anyhow::Result<(LoggerHandle, Vec<tokio::task::JoinHandle<()>>)> {
-    anyhow::bail!("{origin}: node `{name}` (logger): this braco was built without the logger; build it with `cargo build --features logger`")
+async fn start_logger(
+    _: Node,
+    _: Arc<Robot>,
+    _: LoggerParams,
+    origin: &str,
+    name: &str,
+) -> anyhow::Result<(LoggerHandle, Vec<tokio::task::JoinHandle<()>>)> {
+    anyhow::bail!(
+        "{origin}: node `{name}` (logger): this braco was built without the logger; build it with `cargo build --features logger`"
+    )
 }
 
 fn unreachable_kind(kind: &str) -> anyhow::Result<()> {

@@ -56,8 +56,8 @@ pub async fn run(command: ParamCommand) -> anyhow::Result<()> {
         ParamCommand::List(a) => (a.connect, a.node, json!("list")),
         ParamCommand::Get(a) => (a.connect, a.node, json!({ "get": a.name })),
         ParamCommand::Set(a) => {
-            let value: serde_json::Value = serde_json::from_str(&a.value)
-                .or_else(|_| Ok::<_, anyhow::Error>(serde_json::Value::String(a.value.clone())))?;
+            let value: serde_json::Value =
+                serde_json::from_str(&a.value).or_else(|_| Ok::<_, anyhow::Error>(serde_json::Value::String(a.value.clone())))?;
             (a.connect, a.node, json!({ "set": { "name": a.name, "value": value } }))
         }
     };

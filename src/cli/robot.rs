@@ -118,7 +118,10 @@ pub fn split_xacro_args(words: &[String]) -> anyhow::Result<(Vec<String>, XacroA
 
 /// Numbers from the command line, each named in the error when it is not one.
 fn numbers(words: &[String], what: &str) -> anyhow::Result<Vec<f64>> {
-    words.iter().map(|w| w.parse::<f64>().map_err(|_| anyhow::anyhow!("{what}: `{w}` is not a number (xacro arguments are NAME:=VALUE)"))).collect()
+    words
+        .iter()
+        .map(|w| w.parse::<f64>().map_err(|_| anyhow::anyhow!("{what}: `{w}` is not a number (xacro arguments are NAME:=VALUE)")))
+        .collect()
 }
 
 /// A robot from the command line: a name or path, and xacro arguments.
@@ -139,7 +142,10 @@ pub fn run(command: RobotCommand) -> anyhow::Result<()> {
             anyhow::ensure!(density > 0.0 && density.is_finite(), "--density must be positive (kg/m³)");
             let m = TriMesh::read(&mesh, [scale; 3]).map_err(|e| anyhow::anyhow!("{}: {e}", mesh.display()))?.mesh;
             if let Err(e) = m.check_closed() {
-                anyhow::bail!("{}: {e}: a mesh with holes bounds no solid, so it has no mass properties; close it in your CAD tool (no holes)", mesh.display());
+                anyhow::bail!(
+                    "{}: {e}: a mesh with holes bounds no solid, so it has no mass properties; close it in your CAD tool (no holes)",
+                    mesh.display()
+                );
             }
             let p = m.mass_properties(density);
             let i = p.inertia;
@@ -149,7 +155,12 @@ pub fn run(command: RobotCommand) -> anyhow::Result<()> {
             println!("  <mass value=\"{:.6}\"/>", p.mass);
             println!(
                 "  <inertia ixx=\"{:.6e}\" ixy=\"{:.6e}\" ixz=\"{:.6e}\" iyy=\"{:.6e}\" iyz=\"{:.6e}\" izz=\"{:.6e}\"/>",
-                i[(0, 0)], i[(0, 1)], i[(0, 2)], i[(1, 1)], i[(1, 2)], i[(2, 2)]
+                i[(0, 0)],
+                i[(0, 1)],
+                i[(0, 2)],
+                i[(1, 1)],
+                i[(1, 2)],
+                i[(2, 2)]
             );
             println!("</inertial>");
             Ok(())
@@ -182,7 +193,9 @@ fn check(file: &std::path::Path, words: &[String], strict: bool) -> anyhow::Resu
         elapsed.as_secs_f64() * 1e3
     );
     match Chain::new(&robot, None) {
-        Ok(chain) => println!("  chain: {} → {} ({} joints: {})", chain.root_name(), chain.tip_name(), chain.dof(), chain.joint_names().join(", ")),
+        Ok(chain) => {
+            println!("  chain: {} → {} ({} joints: {})", chain.root_name(), chain.tip_name(), chain.dof(), chain.joint_names().join(", "))
+        }
         Err(e) => println!("  chain: none to the default tip ({e})"),
     }
     let others: Vec<String> = robot.tip_candidates().iter().skip(1).map(|(l, dof)| format!("{} ({dof})", robot.links[*l].name)).collect();

@@ -15,7 +15,8 @@ pub async fn run(mut args: RouterArgs) -> anyhow::Result<()> {
         args.connect.listen = vec!["tcp/0.0.0.0:7447".into()];
     }
     let session = args.connect.open().await?;
-    let listen = if args.connect.listen.is_empty() { "the endpoints of the config file".to_string() } else { args.connect.listen.join(", ") };
+    let listen =
+        if args.connect.listen.is_empty() { "the endpoints of the config file".to_string() } else { args.connect.listen.join(", ") };
     println!("braco router {} listening on {listen}", session.zid());
     println!("nodes join with: --mode client --connect tcp/<this machine's address>:7447");
     braco_runtime::shutdown_signal().await;

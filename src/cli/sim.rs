@@ -52,18 +52,26 @@ pub fn run(command: SimCommand) -> anyhow::Result<()> {
     let n = robot.movable_joints().len();
     let names = robot.movable_joint_names().join(", ");
     anyhow::ensure!(a.init.len() <= n, "--init has {} values; {} has {n} joints ({names})", a.init.len(), robot.name);
-    anyhow::ensure!(a.effort.is_empty() || a.effort.len() == n, "--effort has {} values; {} has {n} joints ({names})", a.effort.len(), robot.name);
+    anyhow::ensure!(
+        a.effort.is_empty() || a.effort.len() == n,
+        "--effort has {} values; {} has {n} joints ({names})",
+        a.effort.len(),
+        robot.name
+    );
     let config = SimConfig { dt: a.dt, ground: !a.no_ground, ..SimConfig::default() };
     let mut sim = Sim::with_positions(&robot, config, &a.init)?;
     if !a.effort.is_empty() {
         sim.set_all_efforts(&a.effort)?;
     }
     let mut out: Box<dyn Write> = match &a.csv {
-        Some(p) => Box::new(std::io::BufWriter::new(std::fs::File::create(p).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p.display()))?)),
+        Some(p) => {
+            Box::new(std::io::BufWriter::new(std::fs::File::create(p).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p.display()))?))
+        }
         None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
     };
     let joints = sim.joint_names();
-    let header: Vec<String> = std::iter::once("time".to_string()).chain(joints.iter().cloned()).chain(joints.iter().map(|j| format!("{j}.vel"))).collect();
+    let header: Vec<String> =
+        std::iter::once("time".to_string()).chain(joints.iter().cloned()).chain(joints.iter().map(|j| format!("{j}.vel"))).collect();
     writeln!(out, "{}", header.join(","))?;
     let steps = (a.duration / a.dt).round() as u64;
     let row = |sim: &Sim, out: &mut Box<dyn Write>| -> std::io::Result<()> {
@@ -82,7 +90,12 @@ pub fn run(command: SimCommand) -> anyhow::Result<()> {
     out.flush()?;
     if let Some(p) = &a.csv {
         let wall = started.elapsed().as_secs_f64();
-        eprintln!("{steps} steps ({} s simulated) in {wall:.3} s: {:.0}× real time; wrote {}", a.duration, a.duration / wall.max(1e-9), p.display());
+        eprintln!(
+            "{steps} steps ({} s simulated) in {wall:.3} s: {:.0}× real time; wrote {}",
+            a.duration,
+            a.duration / wall.max(1e-9),
+            p.display()
+        );
     }
     Ok(())
 }

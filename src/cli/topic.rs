@@ -1,6 +1,9 @@
 //! `braco topic list|echo|pub|hz`.
 
-use std::{collections::BTreeMap, time::{Duration, Instant}};
+use std::{
+    collections::BTreeMap,
+    time::{Duration, Instant},
+};
 
 use braco_msgs::{registry, Format};
 use braco_runtime::graph::Entity;
@@ -100,7 +103,11 @@ async fn list(args: graph::ListArgs) -> anyhow::Result<()> {
         let Some(key) = e.full_key() else { continue };
         let entry = topics.entry(key).or_insert_with(|| (type_name.clone(), vec![], vec![]));
         let who = format!("{}/{}", e.namespace, e.node);
-        if is_pub { entry.1.push(who) } else { entry.2.push(who) }
+        if is_pub {
+            entry.1.push(who)
+        } else {
+            entry.2.push(who)
+        }
     }
     if topics.is_empty() && !args.json {
         eprintln!("no topics found (is `braco launch` running?)");
@@ -118,10 +125,7 @@ async fn list(args: graph::ListArgs) -> anyhow::Result<()> {
 async fn echo(args: EchoArgs) -> anyhow::Result<()> {
     let session = args.connect.open().await?;
     let key = ros_key(&args.key);
-    let sub = session
-        .declare_subscriber(key.clone())
-        .await
-        .map_err(|e| anyhow::anyhow!("cannot subscribe to `{key}`: {e}"))?;
+    let sub = session.declare_subscriber(key.clone()).await.map_err(|e| anyhow::anyhow!("cannot subscribe to `{key}`: {e}"))?;
     let deadline = args.timeout.map(|t| Instant::now() + Duration::from_secs_f64(t));
     let mut seen = 0;
     while args.count.is_none_or(|n| seen < n) {
@@ -162,8 +166,8 @@ async fn echo(args: EchoArgs) -> anyhow::Result<()> {
 async fn publish(args: PubArgs) -> anyhow::Result<()> {
     let key = ros_key(&args.key);
     braco_runtime::graph::validate_full_key(&key)?;
-    let value: serde_json::Value = serde_json::from_str(&args.json)
-        .map_err(|e| anyhow::anyhow!("the message is not JSON ({e}): {}", args.json))?;
+    let value: serde_json::Value =
+        serde_json::from_str(&args.json).map_err(|e| anyhow::anyhow!("the message is not JSON ({e}): {}", args.json))?;
     let (payload, encoding) = match &args.type_name {
         Some(t) => (registry::encode_json(t, value, args.format)?, args.format.encoding(t)),
         None => (serde_json::to_vec(&value)?, braco_msgs::JSON_ENCODING.to_string()),

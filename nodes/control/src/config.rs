@@ -209,7 +209,10 @@ impl ControllerConfig {
         } else {
             let top: BTreeMap<String, BTreeMap<String, ControllerSpec>> = serde_yaml_ng::from_str(text).map_err(yaml_err)?;
             if top.len() != 1 {
-                return Err(ConfigError::Namespace { file: source.into(), found: format!("{} keys ({})", top.len(), top.keys().cloned().collect::<Vec<_>>().join(", ")) });
+                return Err(ConfigError::Namespace {
+                    file: source.into(),
+                    found: format!("{} keys ({})", top.len(), top.keys().cloned().collect::<Vec<_>>().join(", ")),
+                });
             }
             top.into_iter().next().unwrap_or_default()
         };
@@ -251,7 +254,12 @@ impl ControllerConfig {
                 if spec.joint.is_none() {
                     return Err(bad("no `joint`: name the URDF joint it drives".into()));
                 }
-                let needs_pid = matches!(spec.kind.as_str(), "effort_controllers/JointPositionController" | "effort_controllers/JointVelocityController" | "effort_controllers/GripperActionController");
+                let needs_pid = matches!(
+                    spec.kind.as_str(),
+                    "effort_controllers/JointPositionController"
+                        | "effort_controllers/JointVelocityController"
+                        | "effort_controllers/GripperActionController"
+                );
                 if needs_pid && spec.pid.is_none() {
                     return Err(bad("no `pid`: add `pid: {p: 100.0, i: 0.01, d: 10.0}`".into()));
                 }
@@ -292,24 +300,33 @@ impl ControllerConfig {
 fn ros2_controllers(value: &serde_yaml_ng::Value, text: &str, source: &str) -> Result<BTreeMap<String, ControllerSpec>, ConfigError> {
     use serde_yaml_ng::Value;
     let line_of = |key: &str| text.lines().position(|l| l.trim_start().starts_with(&format!("{key}:"))).map_or(0, |i| i + 1);
-    let bad = |controller: &str, problem: String| ConfigError::Controller { file: source.into(), line: line_of(controller), controller: controller.into(), problem };
+    let bad = |controller: &str, problem: String| ConfigError::Controller {
+        file: source.into(),
+        line: line_of(controller),
+        controller: controller.into(),
+        problem,
+    };
     let top = value.as_mapping().cloned().unwrap_or_default();
     // Keys as ROS 2 writes them: `name`, `/name`, `ns/name` or `/**/name`.
     let short = |k: &Value| k.as_str().map(|s| s.rsplit('/').next().unwrap_or(s).to_string());
-    let params = |name: &str| top.iter().find(|(k, _)| short(k).as_deref() == Some(name)).and_then(|(_, v)| v.get("ros__parameters")).cloned();
+    let params =
+        |name: &str| top.iter().find(|(k, _)| short(k).as_deref() == Some(name)).and_then(|(_, v)| v.get("ros__parameters")).cloned();
     let manager = params("controller_manager").ok_or_else(|| ConfigError::Namespace {
         file: source.into(),
         found: "a ROS 2 file without `controller_manager: ros__parameters:` (it lists the controllers and their types)".into(),
     })?;
     let update_rate = manager.get("update_rate").and_then(Value::as_f64);
-    let strings = |v: Option<&Value>| -> Vec<String> { v.and_then(Value::as_sequence).map(|s| s.iter().filter_map(|x| x.as_str().map(str::to_string)).collect()).unwrap_or_default() };
+    let strings = |v: Option<&Value>| -> Vec<String> {
+        v.and_then(Value::as_sequence).map(|s| s.iter().filter_map(|x| x.as_str().map(str::to_string)).collect()).unwrap_or_default()
+    };
     let mut out = BTreeMap::new();
     for (key, entry) in manager.as_mapping().into_iter().flatten() {
         let (Some(name), Some(kind)) = (key.as_str(), entry.get("type").and_then(Value::as_str)) else { continue };
         let own = params(name).unwrap_or(Value::Null);
         let joints = strings(own.get("joints"));
         let joint = own.get("joint").and_then(Value::as_str).map(str::to_string).or_else(|| (joints.len() == 1).then(|| joints[0].clone()));
-        let gains: Option<BTreeMap<String, Gains>> = own.get("gains").map(|g| serde_yaml_ng::from_value(g.clone())).transpose().map_err(|e| bad(name, format!("gains: {e}")))?;
+        let gains: Option<BTreeMap<String, Gains>> =
+            own.get("gains").map(|g| serde_yaml_ng::from_value(g.clone())).transpose().map_err(|e| bad(name, format!("gains: {e}")))?;
         let command_interfaces = strings(own.get("command_interfaces"));
         let mut spec = ControllerSpec::of("");
         match kind {
@@ -417,9 +434,15 @@ mod tests {
         let typo = PAPER.replace("publish_rate: 50", "publish_rat: 50");
         let e = ControllerConfig::from_str(&typo, "c.yaml").unwrap_err().to_string();
         assert!(e.contains("unknown field `publish_rat`") && e.contains("line 5"), "{e}");
-        let kind = PAPER.replace("effort_controllers/JointPositionController\n    joint: 00_to_01", "effort_controllers/JointPositionControler\n    joint: 00_to_01");
+        let kind = PAPER.replace(
+            "effort_controllers/JointPositionController\n    joint: 00_to_01",
+            "effort_controllers/JointPositionControler\n    joint: 00_to_01",
+        );
         let e = ControllerConfig::from_str(&kind, "c.yaml").unwrap_err().to_string();
-        assert!(e.contains("c.yaml:12: controller `joint2_position_controller`: unknown type `effort_controllers/JointPositionControler`"), "{e}");
+        assert!(
+            e.contains("c.yaml:12: controller `joint2_position_controller`: unknown type `effort_controllers/JointPositionControler`"),
+            "{e}"
+        );
         let no_rate = PAPER.replace("    publish_rate: 50\n", "");
         let e = ControllerConfig::from_str(&no_rate, "c.yaml").unwrap_err().to_string();
         assert!(e.contains("c.yaml:3: controller `joint_state_controller`: no `publish_rate`"), "{e}");

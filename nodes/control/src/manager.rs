@@ -131,7 +131,11 @@ const STATE_EVERY: u64 = 10;
 fn normalize(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
     let r = (a + std::f64::consts::PI).rem_euclid(t) - std::f64::consts::PI;
-    if r <= -std::f64::consts::PI { r + t } else { r }
+    if r <= -std::f64::consts::PI {
+        r + t
+    } else {
+        r
+    }
 }
 
 impl ControllerManager {
@@ -155,7 +159,14 @@ impl ControllerManager {
                     let mut idx = Vec::new();
                     for j in &names {
                         let i = joints.iter().position(|n| n == j).ok_or_else(|| {
-                            config.error(name, format!("joint `{j}` is not a movable joint of robot `{}`; its joints are: {}", robot.name, joints.join(", ")))
+                            config.error(
+                                name,
+                                format!(
+                                    "joint `{j}` is not a movable joint of robot `{}`; its joints are: {}",
+                                    robot.name,
+                                    joints.join(", ")
+                                ),
+                            )
                         })?;
                         idx.push(i);
                     }
@@ -163,7 +174,10 @@ impl ControllerManager {
                         name: name.clone(),
                         joints: idx,
                         pids: names.iter().map(|j| Pid::new(gains.get(j).copied().unwrap_or_default())).collect(),
-                        tolerances: names.iter().map(|j| constraints.joints.get(j).map_or((0.0, 0.0), |t| (t.trajectory, t.goal))).collect(),
+                        tolerances: names
+                            .iter()
+                            .map(|j| constraints.joints.get(j).map_or((0.0, 0.0), |t| (t.trajectory, t.goal)))
+                            .collect(),
                         names,
                         gravity: spec.gravity_compensation,
                         goal_time: constraints.goal_time,
@@ -185,7 +199,11 @@ impl ControllerManager {
             };
             let joint_name = spec.joint.clone().unwrap_or_default();
             let joint = joints.iter().position(|j| *j == joint_name).ok_or_else(|| {
-                config.error_at(name, "joint", format!("joint `{joint_name}` is not a movable joint of robot `{}`; its joints are: {}", robot.name, joints.join(", ")))
+                config.error_at(
+                    name,
+                    "joint",
+                    format!("joint `{joint_name}` is not a movable joint of robot `{}`; its joints are: {}", robot.name, joints.join(", ")),
+                )
             })?;
             let urdf = robot.joint(&joint_name).map_err(|e| config.error(name, e))?;
             controllers.push(JointController {
@@ -274,7 +292,11 @@ impl ControllerManager {
     pub fn set_trajectory(&mut self, controller: &str, trajectory: JointTrajectory) -> Result<(), String> {
         let known = self.trajectory_controllers().join(", ");
         let estop = self.estop;
-        let c = self.trajectories.iter_mut().find(|c| c.name == controller).ok_or_else(|| format!("no trajectory controller `{controller}`; there are: {known}"))?;
+        let c = self
+            .trajectories
+            .iter_mut()
+            .find(|c| c.name == controller)
+            .ok_or_else(|| format!("no trajectory controller `{controller}`; there are: {known}"))?;
         if estop {
             return Err(format!("controller `{controller}`: the emergency stop is on; the trajectory is refused until it is released"));
         }
@@ -326,9 +348,15 @@ impl ControllerManager {
     pub fn set_command(&mut self, controller: &str, value: f64) -> Result<f64, String> {
         let known = self.commandable().join(", ");
         let estop = self.estop;
-        let c = self.controllers.iter_mut().find(|c| c.name == controller).ok_or_else(|| format!("no controller `{controller}`; there are: {known}"))?;
+        let c = self
+            .controllers
+            .iter_mut()
+            .find(|c| c.name == controller)
+            .ok_or_else(|| format!("no controller `{controller}`; there are: {known}"))?;
         if estop {
-            return Err(format!("controller `{controller}`: the emergency stop is on; the command {value} is refused until it is released"));
+            return Err(format!(
+                "controller `{controller}`: the emergency stop is on; the command {value} is refused until it is released"
+            ));
         }
         if !value.is_finite() {
             return Err(format!("controller `{controller}`: the command {value} is not a finite number"));
@@ -404,7 +432,11 @@ impl ControllerManager {
             }
             if let Some(g) = c.gripper.as_mut().filter(|g| g.active) {
                 let stopped = vel.abs() <= g.stall_velocity;
-                let since = if stopped { *g.stopped_since.get_or_insert(state.stamp) } else { g.stopped_since.take().map_or(state.stamp, |_| state.stamp) };
+                let since = if stopped {
+                    *g.stopped_since.get_or_insert(state.stamp)
+                } else {
+                    g.stopped_since.take().map_or(state.stamp, |_| state.stamp)
+                };
                 let off = (command - pos).abs();
                 let result = |status, message: String| MotionResult {
                     stamp: state.stamp,
@@ -419,7 +451,9 @@ impl ControllerManager {
                     out.results.push((c.name.clone(), result(MotionStatus::Succeeded, format!("reached {command:.4}, {off:.1e} from it"))));
                     g.active = false;
                 } else if stopped && state.stamp - since >= g.stall_timeout {
-                    let msg = format!("stalled at {pos:.4}, {off:.4} short of {command:.4} (something holds the fingers, or the effort is too small)");
+                    let msg = format!(
+                        "stalled at {pos:.4}, {off:.4} short of {command:.4} (something holds the fingers, or the effort is too small)"
+                    );
                     out.results.push((c.name.clone(), result(MotionStatus::Aborted, msg)));
                     g.active = false;
                 }
@@ -541,14 +575,21 @@ impl TrajectoryController {
             let (p0, v0) = self.desired.clone().unwrap_or_else(|| (q.clone(), vec![0.0; q.len()]));
             let start_time = if msg.stamp > t { msg.stamp } else { t };
             let order: Vec<usize> = self.names.iter().map(|n| msg.joint_names.iter().position(|m| m == n).unwrap_or(0)).collect();
-            let pick = |v: &[f64]| -> Option<Vec<f64>> { (v.len() == msg.joint_names.len()).then(|| order.iter().map(|&i| v[i]).collect()) };
+            let pick =
+                |v: &[f64]| -> Option<Vec<f64>> { (v.len() == msg.joint_names.len()).then(|| order.iter().map(|&i| v[i]).collect()) };
             let points: Result<Vec<Waypoint>, String> = msg
                 .points
                 .iter()
                 .enumerate()
                 .map(|(i, p)| {
-                    let position = pick(&p.positions).ok_or_else(|| format!("point {i} has {} positions for {} joints", p.positions.len(), msg.joint_names.len()))?;
-                    Ok(Waypoint { time: start_time + p.time_from_start, position, velocity: pick(&p.velocities), acceleration: pick(&p.accelerations) })
+                    let position = pick(&p.positions)
+                        .ok_or_else(|| format!("point {i} has {} positions for {} joints", p.positions.len(), msg.joint_names.len()))?;
+                    Ok(Waypoint {
+                        time: start_time + p.time_from_start,
+                        position,
+                        velocity: pick(&p.velocities),
+                        acceleration: pick(&p.accelerations),
+                    })
                 })
                 .collect();
             let start = Waypoint { time: start_time, position: p0, velocity: Some(v0), acceleration: None };
@@ -580,7 +621,10 @@ impl TrajectoryController {
             let errors: Vec<f64> = (0..q.len()).map(|k| (pos[k] - q[k]).abs()).collect();
             if t < end {
                 if let Some(k) = (0..q.len()).find(|&k| self.tolerances[k].0 > 0.0 && errors[k] > self.tolerances[k].0) {
-                    let msg = format!("joint `{}` is {:.4} from its path, beyond its trajectory tolerance {}; holding where it is", self.names[k], errors[k], self.tolerances[k].0);
+                    let msg = format!(
+                        "joint `{}` is {:.4} from its path, beyond its trajectory tolerance {}; holding where it is",
+                        self.names[k], errors[k], self.tolerances[k].0
+                    );
                     result = Some(self.result(state, MotionStatus::Aborted, msg));
                     self.hold = Some(q.clone());
                     self.active = None;
@@ -590,12 +634,21 @@ impl TrajectoryController {
                 let within = (0..q.len()).all(|k| self.tolerances[k].1 == 0.0 || (goal[k] - q[k]).abs() <= self.tolerances[k].1);
                 let stopped = v.iter().all(|x| x.abs() <= self.stopped_velocity);
                 if within && stopped {
-                    result = Some(self.result(state, MotionStatus::Succeeded, format!("reached within tolerance {:.3} s after the last point's time", t - end)));
+                    result = Some(self.result(
+                        state,
+                        MotionStatus::Succeeded,
+                        format!("reached within tolerance {:.3} s after the last point's time", t - end),
+                    ));
                     self.hold = Some(goal.to_vec());
                     self.active = None;
                 } else if self.goal_time > 0.0 && t > end + self.goal_time {
                     let worst = (0..q.len()).max_by(|&a, &b| (goal[a] - q[a]).abs().total_cmp(&(goal[b] - q[b]).abs())).unwrap_or(0);
-                    let msg = format!("not at the goal {} s after the last point's time (goal_time): joint `{}` is {:.4} away", self.goal_time, self.names[worst], (goal[worst] - q[worst]).abs());
+                    let msg = format!(
+                        "not at the goal {} s after the last point's time (goal_time): joint `{}` is {:.4} away",
+                        self.goal_time,
+                        self.names[worst],
+                        (goal[worst] - q[worst]).abs()
+                    );
                     result = Some(self.result(state, MotionStatus::TimedOut, msg));
                     self.hold = Some(goal.to_vec());
                     self.active = None;

@@ -34,8 +34,14 @@ pub fn estop_key(namespace: &braco_runtime::Namespace) -> String {
 }
 
 /// Starts the controller manager; it runs until the returned task is aborted.
-pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, gravity: [f64; 3]) -> Result<tokio::task::JoinHandle<()>, Error> {
-    let mut manager = ControllerManager::new(&robot, &config, gravity.into()).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
+pub async fn spawn(
+    node: Node,
+    robot: Arc<Robot>,
+    config: ControllerConfig,
+    gravity: [f64; 3],
+) -> Result<tokio::task::JoinHandle<()>, Error> {
+    let mut manager = ControllerManager::new(&robot, &config, gravity.into())
+        .map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
     let mut states = node.subscriber(&topics::HARDWARE_STATE, Queue::Fifo(1024)).await?;
     let efforts = node.publisher(&topics::HARDWARE_EFFORT).await?;
     // Only when a position_controllers/* controller runs.
@@ -108,7 +114,11 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
             let stop = *estop_rx.borrow();
             if stop != manager.estop() {
                 manager.set_estop(stop);
-                let what = if stop { "emergency stop: every joint holds where it is; commands are refused" } else { "emergency stop released: commands are taken again" };
+                let what = if stop {
+                    "emergency stop: every joint holds where it is; commands are refused"
+                } else {
+                    "emergency stop released: commands are taken again"
+                };
                 node.log(if stop { braco_msgs::LogLevel::Warn } else { braco_msgs::LogLevel::Info }, "estop", what).await;
             }
             while let Ok((name, value)) = commands.try_recv() {
@@ -120,7 +130,12 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: ControllerConfig, grav
                 if let Err(e) = manager.set_trajectory(&name, t) {
                     node.report_bad_input(&node.namespace().key(&format!("{name}/command")), &e).await;
                     if let Some((_, p)) = result_pubs.iter().find(|(n, _)| *n == name) {
-                        let r = braco_msgs::MotionResult { stamp: state.stamp, status: braco_msgs::MotionStatus::Rejected, message: e, ..Default::default() };
+                        let r = braco_msgs::MotionResult {
+                            stamp: state.stamp,
+                            status: braco_msgs::MotionStatus::Rejected,
+                            message: e,
+                            ..Default::default()
+                        };
                         let _ = p.put(&r).await;
                     }
                 }

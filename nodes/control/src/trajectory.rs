@@ -105,7 +105,11 @@ impl Trajectory {
             }
             let dt = p.time - prev.time;
             if dt.is_nan() || dt <= 0.0 {
-                return Err(format!("point {i}: time_from_start must increase from point to point (and the first be > 0); it goes from {:.4} to {:.4} s", prev.time - start.time, p.time - start.time));
+                return Err(format!(
+                    "point {i}: time_from_start must increase from point to point (and the first be > 0); it goes from {:.4} to {:.4} s",
+                    prev.time - start.time,
+                    p.time - start.time
+                ));
             }
             // Only a point that gives velocities has them; the start always has its own.
             let coefs = (0..n)
@@ -194,6 +198,8 @@ mod tests {
         assert!(e.contains("point 1") && e.contains("must increase"), "{e}");
         let bad = Waypoint { time: 1.0, position: vec![1.0, 2.0], velocity: None, acceleration: None };
         assert!(Trajectory::new(wp(0.0, 0.0, None, None), vec![bad]).unwrap_err().contains("2 positions for 1 joints"));
-        assert!(Trajectory::new(wp(0.0, 0.0, None, None), vec![wp(1.0, f64::NAN, None, None)]).unwrap_err().contains("not a finite number"));
+        assert!(Trajectory::new(wp(0.0, 0.0, None, None), vec![wp(1.0, f64::NAN, None, None)])
+            .unwrap_err()
+            .contains("not a finite number"));
     }
 }

@@ -100,7 +100,10 @@ fn a_joint_not_in_the_urdf_is_named_with_its_controller_and_line() {
     let yaml = DEMO.replace("joint: 01_to_02", "joint: 01_to_03");
     let e = ControllerManager::new(&robot, &ControllerConfig::from_str(&yaml, "demo.yaml").unwrap(), g()).err().unwrap().to_string();
     // The line of the `joint:` key, the one to fix.
-    assert!(e.contains("demo.yaml:23: controller `joint3_position_controller`: joint `01_to_03` is not a movable joint of robot `arm_model`"), "{e}");
+    assert!(
+        e.contains("demo.yaml:23: controller `joint3_position_controller`: joint `01_to_03` is not a movable joint of robot `arm_model`"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -185,7 +188,12 @@ const TRAJECTORY: &str = "arm_model:
 ";
 
 fn point(positions: &[f64], velocities: &[f64], t: f64) -> braco_msgs::JointTrajectoryPoint {
-    braco_msgs::JointTrajectoryPoint { positions: positions.to_vec(), velocities: velocities.to_vec(), time_from_start: t, ..Default::default() }
+    braco_msgs::JointTrajectoryPoint {
+        positions: positions.to_vec(),
+        velocities: velocities.to_vec(),
+        time_from_start: t,
+        ..Default::default()
+    }
 }
 
 /// Runs until a trajectory result comes (or `seconds`); the results and the largest error to
@@ -233,7 +241,11 @@ fn a_trajectory_the_arm_cannot_follow_is_aborted_by_its_path_tolerance() {
     let (mut sim, mut cm) = arm(TRAJECTORY, &[0.0, 0.3, 0.6]);
     run(&mut sim, &mut cm, 0.1);
     // Half a turn of the base in 50 ms: far beyond what 3000 N·m/rad can follow.
-    let t = braco_msgs::JointTrajectory { stamp: 0.0, joint_names: vec!["base_to_00".into(), "00_to_01".into(), "01_to_02".into()], points: vec![point(&[3.0, 0.3, 0.6], &[], 0.05)] };
+    let t = braco_msgs::JointTrajectory {
+        stamp: 0.0,
+        joint_names: vec!["base_to_00".into(), "00_to_01".into(), "01_to_02".into()],
+        points: vec![point(&[3.0, 0.3, 0.6], &[], 0.05)],
+    };
     cm.set_trajectory("arm_controller", t).unwrap();
     let results = follow(&mut sim, &mut cm, 3.0);
     assert_eq!(results[0].status, braco_msgs::MotionStatus::Aborted, "{:?}", results);

@@ -43,7 +43,10 @@ pub fn chain_order(chain: &Chain, names: &[String], values: &[f64]) -> Result<Ve
     }
     let mut q = vec![f64::NAN; expected.len()];
     for (n, v) in names.iter().zip(values) {
-        let i = expected.iter().position(|e| e == n).ok_or_else(|| format!("no joint `{n}` in the chain; its joints are: {}", expected.join(", ")))?;
+        let i = expected
+            .iter()
+            .position(|e| e == n)
+            .ok_or_else(|| format!("no joint `{n}` in the chain; its joints are: {}", expected.join(", ")))?;
         q[i] = *v;
     }
     if let Some(i) = q.iter().position(|v| v.is_nan()) {
@@ -65,7 +68,13 @@ pub fn chain_state(chain: &Chain, names: &[String], values: &[f64]) -> Result<Ve
     chain
         .joints()
         .iter()
-        .map(|j| names.iter().position(|n| *n == j.name).map(|i| values[i]).ok_or_else(|| format!("joint `{}` is missing from the joint state", j.name)))
+        .map(|j| {
+            names
+                .iter()
+                .position(|n| *n == j.name)
+                .map(|i| values[i])
+                .ok_or_else(|| format!("joint `{}` is missing from the joint state", j.name))
+        })
         .collect()
 }
 
@@ -106,7 +115,8 @@ pub async fn spawn(node: Node, robot: Arc<Robot>) -> Result<Vec<tokio::task::Joi
                     if let Ok(mut cur) = current.lock() {
                         *cur = q;
                     }
-                    let msg = PoseStamped { stamp, frame_id: c.root_name().into(), child_frame_id: c.tip_name().into(), pose: pose_msg(&tip) };
+                    let msg =
+                        PoseStamped { stamp, frame_id: c.root_name().into(), child_frame_id: c.tip_name().into(), pose: pose_msg(&tip) };
                     if let Err(e) = ee.put(&msg).await {
                         tracing::warn!("ee_pose: {e}");
                     }
@@ -127,7 +137,10 @@ pub fn solve(chain: &Chain, goal: &PoseGoal, current: &[f64]) -> MotionResult {
         r
     };
     if goal.tip.as_deref().is_some_and(|t| t != chain.tip_name()) {
-        return reject(result, format!("tip `{}` is not served; this node solves for `{}`", goal.tip.as_deref().unwrap_or(""), chain.tip_name()));
+        return reject(
+            result,
+            format!("tip `{}` is not served; this node solves for `{}`", goal.tip.as_deref().unwrap_or(""), chain.tip_name()),
+        );
     }
     if !goal.position.iter().all(|v| v.is_finite()) {
         return reject(result, format!("the target position {:?} is not finite", goal.position));

@@ -183,7 +183,12 @@ const WAYPOINT_STEP: f64 = 0.01;
 
 /// A goal as received: `Some(Some(goal))` to carry out, `Some(None)` when it did not decode
 /// (answered with a rejected result here), `None` when the subscription closed.
-async fn accept<T>(got: Result<Received<T>, Error>, chain: &Chain, last: &Option<JointState>, results: &Publisher<MotionResult>) -> Option<Option<T>> {
+async fn accept<T>(
+    got: Result<Received<T>, Error>,
+    chain: &Chain,
+    last: &Option<JointState>,
+    results: &Publisher<MotionResult>,
+) -> Option<Option<T>> {
     match got {
         Ok(Received::Message(g)) => Some(Some(g)),
         Ok(Received::Invalid { reason, payload }) => {
@@ -225,7 +230,10 @@ fn straight_line(chain: &Chain, g: &PoseGoal, current: &[f64]) -> Result<std::co
         let wp = PoseGoal { position: [p.x, p.y, p.z], cartesian: false, ..g.clone() };
         let r = solve(chain, &wp, &q);
         if r.status == MotionStatus::Rejected {
-            return Err(format!("the straight line leaves the reachable space at waypoint {k} of {n} ({:.3}, {:.3}, {:.3}): {}", p.x, p.y, p.z, r.message));
+            return Err(format!(
+                "the straight line leaves the reachable space at waypoint {k} of {n} ({:.3}, {:.3}, {:.3}): {}",
+                p.x, p.y, p.z, r.message
+            ));
         }
         q = r.commanded;
         out.push_back(q.clone());
@@ -250,7 +258,13 @@ async fn command(commands: &[Publisher<Float64>], q: &[f64]) {
     }
 }
 
-async fn preempt(active: &mut Option<Active>, chain: &Chain, last: &Option<JointState>, fk: &Publisher<MotionResult>, ik: &Publisher<MotionResult>) {
+async fn preempt(
+    active: &mut Option<Active>,
+    chain: &Chain,
+    last: &Option<JointState>,
+    fk: &Publisher<MotionResult>,
+    ik: &Publisher<MotionResult>,
+) {
     if let Some(a) = active.take() {
         let r = result(chain, &a.id, MotionStatus::Preempted, "replaced by a newer goal".into(), &a.commanded, last.as_ref());
         let _ = if a.ik { ik.put(&r).await } else { fk.put(&r).await };

@@ -13,7 +13,8 @@ fn queries(namespaces: &[String], what: &[&str]) -> Vec<String> {
 /// The default layout for these namespaces.
 pub fn layout(namespaces: &[String]) -> Blueprint {
     let arm = Spatial3DView::new("arm").with_origin("/").with_contents(queries(namespaces, &["robot", "ee"]));
-    let positions = TimeSeriesView::new("joint positions and setpoints (rad, m)").with_contents(queries(namespaces, &["joints/position", "joints/setpoint"]));
+    let positions = TimeSeriesView::new("joint positions and setpoints (rad, m)")
+        .with_contents(queries(namespaces, &["joints/position", "joints/setpoint"]));
     let efforts = TimeSeriesView::new("joint efforts (N·m, N)").with_contents(queries(namespaces, &["joints/effort"]));
     let velocities = TimeSeriesView::new("joint velocities (rad/s, m/s)").with_contents(queries(namespaces, &["joints/velocity"]));
     let steps = TimeSeriesView::new("step responses (s, %, rad)").with_contents(queries(namespaces, &["step_response"]));

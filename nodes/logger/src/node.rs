@@ -7,7 +7,9 @@
 use std::{collections::HashMap, sync::Arc, time::Duration};
 
 use braco_kinematics::Chain;
-use braco_msgs::{JointControllerState, JointGoal, JointState, LinkPoses, Log, LogLevel, Message, MotionResult, MotionStatus, PoseGoal, StepResponse};
+use braco_msgs::{
+    JointControllerState, JointGoal, JointState, LinkPoses, Log, LogLevel, Message, MotionResult, MotionStatus, PoseGoal, StepResponse,
+};
 use braco_robot::Robot;
 use braco_runtime::{Error, Node};
 use nalgebra::{Isometry3, Point3};
@@ -221,7 +223,10 @@ impl Watched {
                 self.at(self.now);
                 let [x, y, z] = g.position;
                 warn_on(self.scene.log_goal(&self.rec, Point3::new(x, y, z), &format!("IK goal {}", g.id)));
-                self.text(TextLogLevel::INFO, format!("IK goal `{}`: position [{x:.3}, {y:.3}, {z:.3}] m{}", g.id, if g.cartesian { ", cartesian" } else { "" }));
+                self.text(
+                    TextLogLevel::INFO,
+                    format!("IK goal `{}`: position [{x:.3}, {y:.3}, {z:.3}] m{}", g.id, if g.cartesian { ", cartesian" } else { "" }),
+                );
             }
             "fk/goal" => {
                 let g: JointGoal = decode(payload, encoding)?;
@@ -244,9 +249,19 @@ impl Watched {
                 let level = if r.status == MotionStatus::Succeeded { TextLogLevel::INFO } else { TextLogLevel::WARN };
                 let p = r.reached.position;
                 if r.status != MotionStatus::Rejected {
-                    warn_on(self.scene.log_reached(&self.rec, Point3::new(p.x, p.y, p.z), &format!("{what} {:?}", r.status).to_lowercase()));
+                    warn_on(self.scene.log_reached(
+                        &self.rec,
+                        Point3::new(p.x, p.y, p.z),
+                        &format!("{what} {:?}", r.status).to_lowercase(),
+                    ));
                 }
-                self.text(level, format!("{what} result `{}`: {:?}, error {:.2e} m, {:.2} s: {}", r.id, r.status, r.position_error, r.time_to_settle, r.message));
+                self.text(
+                    level,
+                    format!(
+                        "{what} result `{}`: {:?}, error {:.2e} m, {:.2} s: {}",
+                        r.id, r.status, r.position_error, r.time_to_settle, r.message
+                    ),
+                );
             }
             _ if IGNORED.contains(&topic) => {}
             _ => {
@@ -264,7 +279,12 @@ impl Watched {
                 } else if let Some(controller) = topic.strip_suffix("/step_response") {
                     let r: StepResponse = decode(payload, encoding)?;
                     self.at(r.stamp);
-                    for (name, v) in [("rise_time", r.rise_time), ("overshoot", r.overshoot), ("settling_time", r.settling_time), ("steady_state_error", r.steady_state_error)] {
+                    for (name, v) in [
+                        ("rise_time", r.rise_time),
+                        ("overshoot", r.overshoot),
+                        ("settling_time", r.settling_time),
+                        ("steady_state_error", r.steady_state_error),
+                    ] {
                         self.scalar(&format!("step_response/{controller}/{name}"), v);
                     }
                     self.text(
@@ -313,7 +333,10 @@ impl Watched {
         self.last_tf = Some(m.stamp);
         let (poses, unknown) = self.scene.poses_from_tf(m);
         if !unknown.is_empty() && self.bad.insert(format!("tf:{}", unknown.join(",")), 1).is_none() {
-            self.text(TextLogLevel::WARN, format!("tf names links this robot does not have, or gives them bad poses: {}", unknown.join(", ")));
+            self.text(
+                TextLogLevel::WARN,
+                format!("tf names links this robot does not have, or gives them bad poses: {}", unknown.join(", ")),
+            );
         }
         warn_on(self.scene.log_link_poses(&self.rec, self.now, &poses));
     }

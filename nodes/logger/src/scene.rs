@@ -186,9 +186,20 @@ impl Scene {
         self.log_marker(rec, "ee/reached", position, 0.015, rerun::Color::from_rgb(60, 120, 255), label)
     }
 
-    fn log_marker(&self, rec: &RecordingStream, entity: &str, p: Point3<f64>, radius: f32, color: rerun::Color, label: &str) -> RecordingStreamResult<()> {
+    fn log_marker(
+        &self,
+        rec: &RecordingStream,
+        entity: &str,
+        p: Point3<f64>,
+        radius: f32,
+        color: rerun::Color,
+        label: &str,
+    ) -> RecordingStreamResult<()> {
         let point = [p.x as f32, p.y as f32, p.z as f32];
-        rec.log(child(&self.root, entity), &rerun::Points3D::new([point]).with_radii([radius]).with_colors([color]).with_labels([label.to_string()]))
+        rec.log(
+            child(&self.root, entity),
+            &rerun::Points3D::new([point]).with_radii([radius]).with_colors([color]).with_labels([label.to_string()]),
+        )
     }
 }
 

@@ -30,7 +30,8 @@ use rerun::{
 pub const DEFAULT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
 
 /// How to install the viewer that matches this SDK.
-pub const INSTALL_HINT: &str = "install the viewer with `pip install rerun-sdk==0.36.3` (it puts `rerun` on PATH), then start it with `rerun`";
+pub const INSTALL_HINT: &str =
+    "install the viewer with `pip install rerun-sdk==0.36.3` (it puts `rerun` on PATH), then start it with `rerun`";
 
 /// Where the recording goes; at least one must be set.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -98,7 +99,8 @@ impl Recording {
                     return Err(ViewerError::Save { path: path.clone(), reason: format!("the folder {} does not exist", dir.display()) });
                 }
             }
-            let file = rerun::sink::FileSink::new(path.clone()).map_err(|e| ViewerError::Save { path: path.clone(), reason: e.to_string() })?;
+            let file =
+                rerun::sink::FileSink::new(path.clone()).map_err(|e| ViewerError::Save { path: path.clone(), reason: e.to_string() })?;
             out.push(Box::new(file));
         }
         if let Some(url) = &sinks.connect {
@@ -167,7 +169,8 @@ const RESPAWN_INTERVAL: Duration = Duration::from_secs(10);
 
 impl ViewerSink {
     fn new(url: &str, spawn: bool) -> Result<ViewerSink, ViewerError> {
-        let uri: rerun::external::re_uri::ProxyUri = url.parse().map_err(|e: rerun::external::re_uri::Error| ViewerError::BadUrl { url: url.to_string(), reason: e.to_string() })?;
+        let uri: rerun::external::re_uri::ProxyUri =
+            url.parse().map_err(|e: rerun::external::re_uri::Error| ViewerError::BadUrl { url: url.to_string(), reason: e.to_string() })?;
         let sink = ViewerSink {
             url: url.to_string(),
             uri,
@@ -191,7 +194,10 @@ impl ViewerSink {
         let status = inner.as_ref().map(|s| s.status());
         if let Some(GrpcSinkConnectionState::Connecting { started }) = status {
             if started.elapsed() > NOT_THERE_AFTER && !self.said_missing.swap(true, Ordering::AcqRel) {
-                tracing::warn!("logger: no rerun viewer at {} yet; going on, and connecting as soon as one listens ({INSTALL_HINT})", self.url);
+                tracing::warn!(
+                    "logger: no rerun viewer at {} yet; going on, and connecting as soon as one listens ({INSTALL_HINT})",
+                    self.url
+                );
             }
         }
         let alive = status.is_some_and(|s| !matches!(s, GrpcSinkConnectionState::Disconnected(_)));
@@ -209,7 +215,10 @@ impl ViewerSink {
                 if !self.said_missing.swap(true, Ordering::AcqRel) {
                     let first = e.to_string();
                     let first = first.lines().next().unwrap_or("").trim();
-                    tracing::warn!("logger: cannot start the rerun viewer ({first}); {INSTALL_HINT}. Going on; retrying every {} s", RESPAWN_INTERVAL.as_secs());
+                    tracing::warn!(
+                        "logger: cannot start the rerun viewer ({first}); {INSTALL_HINT}. Going on; retrying every {} s",
+                        RESPAWN_INTERVAL.as_secs()
+                    );
                 }
                 return;
             }

@@ -58,7 +58,8 @@ fn bench(c: &mut Criterion) {
     let (na, nb) = rt.block_on(async {
         (Node::new(&a, &ns, "a", NodeOptions::default()).await.unwrap(), Node::new(&b, &ns, "b", NodeOptions::default()).await.unwrap())
     });
-    let (pub_ping, mut sub_pong) = rt.block_on(async { (na.publisher(&ping).await.unwrap(), na.subscriber(&pong, Queue::Fifo(1024)).await.unwrap()) });
+    let (pub_ping, mut sub_pong) =
+        rt.block_on(async { (na.publisher(&ping).await.unwrap(), na.subscriber(&pong, Queue::Fifo(1024)).await.unwrap()) });
     let (mut s, p) = rt.block_on(async { (nb.subscriber(&ping, Queue::Fifo(1024)).await.unwrap(), nb.publisher(&pong).await.unwrap()) });
     let echo = rt.spawn(async move {
         while let Ok(m) = s.recv().await {
@@ -81,50 +82,62 @@ fn bench(c: &mut Criterion) {
     };
     let (mut r_raw, mut r_pc, mut b_raw, mut b_pc) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for _ in 0..30 {
-        let braco_rt = time(&mut || rt.block_on(async {
-            for _ in 0..50 {
-                pub_ping.put(&msg).await.unwrap();
-                sub_pong.recv().await.unwrap();
-            }
-        }));
-        let raw_rt = time(&mut || rt.block_on(async {
-            for _ in 0..50 {
-                raw_pub.put(bytes.clone()).await.unwrap();
-                raw_sub.recv_async().await.unwrap();
-            }
-        }));
-        let pc_rt = time(&mut || rt.block_on(async {
-            for _ in 0..50 {
-                pc_pub.put(postcard::to_stdvec(&msg).unwrap()).await.unwrap();
-                let s = pc_sub.recv_async().await.unwrap();
-                let _: JointState = postcard::from_bytes(&s.payload().to_bytes()).unwrap();
-            }
-        }));
-        let braco_burst = time(&mut || rt.block_on(async {
-            for _ in 0..200 {
-                pub_ping.put(&msg).await.unwrap();
-            }
-            for _ in 0..200 {
-                sub_pong.recv().await.unwrap();
-            }
-        }));
-        let raw_burst = time(&mut || rt.block_on(async {
-            for _ in 0..200 {
-                raw_pub.put(bytes.clone()).await.unwrap();
-            }
-            for _ in 0..200 {
-                raw_sub.recv_async().await.unwrap();
-            }
-        }));
-        let pc_burst = time(&mut || rt.block_on(async {
-            for _ in 0..200 {
-                pc_pub.put(postcard::to_stdvec(&msg).unwrap()).await.unwrap();
-            }
-            for _ in 0..200 {
-                let s = pc_sub.recv_async().await.unwrap();
-                let _: JointState = postcard::from_bytes(&s.payload().to_bytes()).unwrap();
-            }
-        }));
+        let braco_rt = time(&mut || {
+            rt.block_on(async {
+                for _ in 0..50 {
+                    pub_ping.put(&msg).await.unwrap();
+                    sub_pong.recv().await.unwrap();
+                }
+            })
+        });
+        let raw_rt = time(&mut || {
+            rt.block_on(async {
+                for _ in 0..50 {
+                    raw_pub.put(bytes.clone()).await.unwrap();
+                    raw_sub.recv_async().await.unwrap();
+                }
+            })
+        });
+        let pc_rt = time(&mut || {
+            rt.block_on(async {
+                for _ in 0..50 {
+                    pc_pub.put(postcard::to_stdvec(&msg).unwrap()).await.unwrap();
+                    let s = pc_sub.recv_async().await.unwrap();
+                    let _: JointState = postcard::from_bytes(&s.payload().to_bytes()).unwrap();
+                }
+            })
+        });
+        let braco_burst = time(&mut || {
+            rt.block_on(async {
+                for _ in 0..200 {
+                    pub_ping.put(&msg).await.unwrap();
+                }
+                for _ in 0..200 {
+                    sub_pong.recv().await.unwrap();
+                }
+            })
+        });
+        let raw_burst = time(&mut || {
+            rt.block_on(async {
+                for _ in 0..200 {
+                    raw_pub.put(bytes.clone()).await.unwrap();
+                }
+                for _ in 0..200 {
+                    raw_sub.recv_async().await.unwrap();
+                }
+            })
+        });
+        let pc_burst = time(&mut || {
+            rt.block_on(async {
+                for _ in 0..200 {
+                    pc_pub.put(postcard::to_stdvec(&msg).unwrap()).await.unwrap();
+                }
+                for _ in 0..200 {
+                    let s = pc_sub.recv_async().await.unwrap();
+                    let _: JointState = postcard::from_bytes(&s.payload().to_bytes()).unwrap();
+                }
+            })
+        });
         r_raw.push(braco_rt / raw_rt);
         r_pc.push(braco_rt / pc_rt);
         b_raw.push(raw_burst / braco_burst);

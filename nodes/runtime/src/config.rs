@@ -69,17 +69,14 @@ impl SessionConfig {
     /// Builds the Zenoh configuration.
     pub fn to_zenoh(&self) -> Result<zenoh::Config, Error> {
         let mut config = match &self.config_file {
-            Some(path) => zenoh::Config::from_file(path)
-                .map_err(|e| Error::Config(format!("{}: {e}", path.display())))?,
+            Some(path) => zenoh::Config::from_file(path).map_err(|e| Error::Config(format!("{}: {e}", path.display())))?,
             None if std::env::var_os("ZENOH_CONFIG").is_some() => {
                 zenoh::Config::from_env().map_err(|e| Error::Config(format!("$ZENOH_CONFIG: {e}")))?
             }
             None => zenoh::Config::default(),
         };
         let set = |config: &mut zenoh::Config, key: &str, value: String| {
-            config
-                .insert_json5(key, &value)
-                .map_err(|e| Error::Config(format!("{key} = {value}: {e}")))
+            config.insert_json5(key, &value).map_err(|e| Error::Config(format!("{key} = {value}: {e}")))
         };
         if let Some(mode) = self.mode {
             set(&mut config, "mode", format!("\"{}\"", mode.as_str()))?;

@@ -108,12 +108,7 @@ pub async fn snapshot(session: &Session, namespace: Option<&str>, timeout: Durat
         Some(ns) => format!("{}/**/{RESERVED_CHUNK}/**", ns.trim_matches('/')),
         None => format!("**/{RESERVED_CHUNK}/**"),
     };
-    let replies = session
-        .liveliness()
-        .get(selector.clone())
-        .timeout(timeout)
-        .await
-        .map_err(|e| Error::zenoh(&selector, e))?;
+    let replies = session.liveliness().get(selector.clone()).timeout(timeout).await.map_err(|e| Error::zenoh(&selector, e))?;
     let mut out = Vec::new();
     while let Ok(reply) = replies.recv_async().await {
         if let Ok(sample) = reply.result() {

@@ -96,11 +96,7 @@ impl Node {
             return Err(NameError { name: name.into(), reason: "a node name is a single chunk (no `/`)" }.into());
         }
         let token_key = graph::token_key(namespace, name, &graph::Entity::Node);
-        let token = session
-            .liveliness()
-            .declare_token(token_key.clone())
-            .await
-            .map_err(|e| Error::zenoh(&token_key, e))?;
+        let token = session.liveliness().declare_token(token_key.clone()).await.map_err(|e| Error::zenoh(&token_key, e))?;
         let rosout_key = namespace.key(topics::ROSOUT.name());
         let rosout = session
             .declare_publisher(rosout_key.clone())
@@ -183,4 +179,3 @@ impl Node {
 pub(crate) fn key_expr(key: String) -> Result<KeyExpr<'static>, Error> {
     KeyExpr::try_from(key.clone()).map_err(|e| Error::zenoh(key, e))
 }
-

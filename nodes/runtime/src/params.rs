@@ -137,7 +137,11 @@ pub fn in_range(lo: f64, hi: f64) -> impl Fn(&f64) -> Result<(), String> + Send 
     }
 }
 
-pub(crate) async fn serve(session: &zenoh::Session, key: &str, params: std::sync::Arc<Params>) -> Result<tokio::task::JoinHandle<()>, Error> {
+pub(crate) async fn serve(
+    session: &zenoh::Session,
+    key: &str,
+    params: std::sync::Arc<Params>,
+) -> Result<tokio::task::JoinHandle<()>, Error> {
     let queryable = session.declare_queryable(key.to_string()).await.map_err(|e| Error::zenoh(key, e))?;
     Ok(tokio::spawn(async move {
         while let Ok(query) = queryable.recv_async().await {
@@ -152,10 +156,12 @@ pub(crate) async fn serve(session: &zenoh::Session, key: &str, params: std::sync
                 })
             };
             let sent = match request.and_then(|r| params.handle(r)) {
-                Ok(value) => query
-                    .reply(query.key_expr().clone(), serde_json::to_vec(&value).unwrap_or_default())
-                    .encoding(braco_msgs::JSON_ENCODING)
-                    .await,
+                Ok(value) => {
+                    query
+                        .reply(query.key_expr().clone(), serde_json::to_vec(&value).unwrap_or_default())
+                        .encoding(braco_msgs::JSON_ENCODING)
+                        .await
+                }
                 Err(message) => query.reply_err(message).await,
             };
             if let Err(e) = sent {

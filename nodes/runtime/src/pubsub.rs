@@ -147,8 +147,7 @@ pub enum Received<T> {
 /// Decodes a sample as `T`, naming its key in the error.
 pub(crate) fn decode_sample<T: Message>(sample: &Sample) -> Result<T, Error> {
     let encoding = sample.encoding().to_string();
-    T::decode(&sample.payload().to_bytes(), Some(&encoding))
-        .map_err(|source| Error::Decode { key: sample.key_expr().to_string(), source })
+    T::decode(&sample.payload().to_bytes(), Some(&encoding)).map_err(|source| Error::Decode { key: sample.key_expr().to_string(), source })
 }
 
 impl Node {
@@ -191,4 +190,3 @@ impl Node {
         self.session().liveliness().declare_token(key.clone()).await.map_err(|e| Error::zenoh(key, e))
     }
 }
-

@@ -115,16 +115,12 @@ impl<Req: Message, Resp: Message> Client<Req, Resp> {
             .timeout(timeout)
             .await
             .map_err(|e| Error::zenoh(&self.key, e))?;
-        let reply = replies
-            .recv_async()
-            .await
-            .map_err(|_| Error::Timeout { key: self.key.clone(), seconds: timeout.as_secs_f64() })?;
+        let reply = replies.recv_async().await.map_err(|_| Error::Timeout { key: self.key.clone(), seconds: timeout.as_secs_f64() })?;
         match reply.result() {
             Ok(sample) => crate::pubsub::decode_sample(sample),
-            Err(err) => Err(Error::Service {
-                key: self.key.clone(),
-                message: String::from_utf8_lossy(&err.payload().to_bytes()).into_owned(),
-            }),
+            Err(err) => {
+                Err(Error::Service { key: self.key.clone(), message: String::from_utf8_lossy(&err.payload().to_bytes()).into_owned() })
+            }
         }
     }
 }

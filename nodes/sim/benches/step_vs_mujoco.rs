@@ -42,7 +42,11 @@ fn main() {
     // MuJoCo's RK4 less than MuJoCo's own Euler does (7.1e-2 against 9.2e-2 rad); then its wrist
     // reaches the 2π limit, which rapier holds and MuJoCo's soft limit (solref 0.02 s) lets it
     // pass by 0.33 rad, and the runs part (docs/benchmarks.md, with a plot).
-    for (name, q0) in [("arm_model", vec![0.0, 0.15, 0.1]), ("ur5", vec![0.0, -1.2, 0.8, -0.5, 0.3, 0.0]), ("panda", vec![0.0, 0.3, 0.0, -1.8, 0.0, 1.9, 0.7])] {
+    for (name, q0) in [
+        ("arm_model", vec![0.0, 0.15, 0.1]),
+        ("ur5", vec![0.0, -1.2, 0.8, -0.5, 0.3, 0.0]),
+        ("panda", vec![0.0, 0.3, 0.0, -1.8, 0.0, 1.9, 0.7]),
+    ] {
         let robot = Robot::builtin(name).unwrap();
         let config = SimConfig { dt, ground: false, solver_iterations: 1, ..SimConfig::default() };
         let urdf = std::env::temp_dir().join(format!("braco-bench-{name}.urdf"));
@@ -72,7 +76,10 @@ fn main() {
                 }
             }
             let Some(py) = &py else { continue };
-            let out = Command::new(py).args([script, urdf.to_str().unwrap(), &dt.to_string(), &steps.to_string(), &q.join(",")]).output().unwrap();
+            let out = Command::new(py)
+                .args([script, urdf.to_str().unwrap(), &dt.to_string(), &steps.to_string(), &q.join(",")])
+                .output()
+                .unwrap();
             if !out.status.success() {
                 eprintln!("mujoco failed on {name}: {}", String::from_utf8_lossy(&out.stderr));
                 continue;
@@ -85,13 +92,19 @@ fn main() {
             if round == 0 {
                 let theirs: Vec<Vec<f64>> = serde_json::from_value(v["trajectory"].clone()).unwrap();
                 let euler_traj: Vec<Vec<f64>> = serde_json::from_value(v["trajectory_euler"].clone()).unwrap();
-                let max_dev = |a: &[Vec<f64>], b: &[Vec<f64>], n: usize| a.iter().zip(b).take(n).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max);
+                let max_dev = |a: &[Vec<f64>], b: &[Vec<f64>], n: usize| {
+                    a.iter().zip(b).take(n).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max)
+                };
                 dev = max_dev(&traj, &theirs, steps + 1);
                 dev_half = max_dev(&traj, &theirs, steps / 2 + 1);
                 // How far MuJoCo's own Euler is from its RK4: what a first-order step costs.
                 dev_euler = max_dev(&euler_traj, &theirs, steps + 1);
                 if let Ok(dir) = std::env::var("BRACO_SWING_CSV") {
-                    write_swing(&format!("{dir}/{name}_swing.csv"), dt, &[("braco", &traj), ("mujoco_rk4", &theirs), ("mujoco_euler", &euler_traj)]);
+                    write_swing(
+                        &format!("{dir}/{name}_swing.csv"),
+                        dt,
+                        &[("braco", &traj), ("mujoco_rk4", &theirs), ("mujoco_euler", &euler_traj)],
+                    );
                 }
             }
         }
@@ -101,7 +114,9 @@ fn main() {
         };
         let (ours, euler, rk4, ratio) = (median(&mut ours), median(&mut euler), median(&mut rk4), median(&mut ratio));
         let rtf = dt * 1e6 / ours;
-        println!("{name:<10} {ours:>10.2} {rtf:>7.0}× {euler:>16.2} {rk4:>14.2} {ratio:>7.2}× {dev_half:>14.2e} {dev:>14.2e} {dev_euler:>16.2e}");
+        println!(
+            "{name:<10} {ours:>10.2} {rtf:>7.0}× {euler:>16.2} {rk4:>14.2} {ratio:>7.2}× {dev_half:>14.2e} {dev:>14.2e} {dev_euler:>16.2e}"
+        );
     }
     if py.is_none() {
         println!("(MuJoCo not found: `pip install mujoco` in .venv, or set BRACO_PYTHON)");

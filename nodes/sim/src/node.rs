@@ -74,7 +74,14 @@ pub struct SimNodeConfig {
 
 impl Default for SimNodeConfig {
     fn default() -> Self {
-        SimNodeConfig { physics: SimConfig::default(), mode: Mode::Realtime, real_time_factor: 1.0, tf_rate: 50.0, initial: vec![], paused: false }
+        SimNodeConfig {
+            physics: SimConfig::default(),
+            mode: Mode::Realtime,
+            real_time_factor: 1.0,
+            tf_rate: 50.0,
+            initial: vec![],
+            paused: false,
+        }
     }
 }
 
@@ -86,7 +93,8 @@ enum Request {
 
 /// Starts the simulator node; it runs until the returned task is aborted.
 pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Result<tokio::task::JoinHandle<()>, Error> {
-    let sim = Sim::with_positions(&robot, config.physics.clone(), &config.initial).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
+    let sim = Sim::with_positions(&robot, config.physics.clone(), &config.initial)
+        .map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
     let mut efforts = node.subscriber(&topics::HARDWARE_EFFORT, Queue::Fifo(1024)).await?;
     let mut positions = node.subscriber(&topics::HARDWARE_POSITION, Queue::Fifo(1024)).await?;
     let state_pub = node.publisher(&topics::HARDWARE_STATE).await?;
@@ -135,7 +143,11 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
             let clock = Clock { clock: sim.time(), step: sim.steps() };
             let tf = sim.steps().is_multiple_of(tf_every).then(|| {
                 let poses = sim.link_poses();
-                LinkPoses { stamp: sim.time(), name: poses.iter().map(|(n, _)| n.clone()).collect(), pose: poses.iter().map(|(_, p)| p.into()).collect() }
+                LinkPoses {
+                    stamp: sim.time(),
+                    name: poses.iter().map(|(n, _)| n.clone()).collect(),
+                    pose: poses.iter().map(|(_, p)| p.into()).collect(),
+                }
             });
             (state, clock, tf)
         };
@@ -157,7 +169,10 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                     Request::Reset(goal, reply) => {
                         let q = if goal.position.is_empty() { config.initial.clone() } else { goal.position.clone() };
                         let r = if !goal.name.is_empty() && goal.name != names {
-                            Err(format!("reset takes positions in joint_states order ({}) with no names, or exactly those names", names.join(", ")))
+                            Err(format!(
+                                "reset takes positions in joint_states order ({}) with no names, or exactly those names",
+                                names.join(", ")
+                            ))
                         } else {
                             Sim::with_positions(&robot, config.physics.clone(), &q).map_err(|e| e.to_string())
                         };
@@ -265,7 +280,11 @@ async fn ask(tx: &mpsc::Sender<Request>, make: impl FnOnce(oneshot::Sender<Resul
 
 /// Applies every waiting position command; bad ones are reported and dropped. `Err` when
 /// the subscription is gone.
-async fn apply_positions(node: &Node, sim: &mut Sim, positions: &mut braco_runtime::Subscriber<braco_msgs::JointPositions>) -> Result<(), ()> {
+async fn apply_positions(
+    node: &Node,
+    sim: &mut Sim,
+    positions: &mut braco_runtime::Subscriber<braco_msgs::JointPositions>,
+) -> Result<(), ()> {
     while let Some(p) = positions.try_recv().await.map_err(|_| ())? {
         if let Err(err) = sim.set_positions(&p.name, &p.position) {
             node.report_bad_input(&node.namespace().key(topics::HARDWARE_POSITION.name()), &err).await;

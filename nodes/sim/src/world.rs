@@ -153,7 +153,8 @@ fn vec(v: Vector3<f64>) -> Vector {
 
 /// A rotation taking the x axis onto `axis`: rapier's free joint axis is the frame's x.
 fn x_to(axis: &Unit<Vector3<f64>>) -> UnitQuaternion<f64> {
-    UnitQuaternion::rotation_between(&Vector3::x(), axis).unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI))
+    UnitQuaternion::rotation_between(&Vector3::x(), axis)
+        .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI))
 }
 
 impl Sim {
@@ -202,7 +203,9 @@ impl Sim {
             // loader's warning says so); the rest go in as published.
             let balanced: Vec<(Isometry3<f64>, braco_robot::Inertial)> = (0..robot.links.len())
                 .filter(|&l| owner[l] == i)
-                .filter_map(|l| robot.links[l].inertial.as_ref().map(|a| (offset[l], braco_robot::Inertial { inertia: a.balanced(), ..a.clone() })))
+                .filter_map(|l| {
+                    robot.links[l].inertial.as_ref().map(|a| (offset[l], braco_robot::Inertial { inertia: a.balanced(), ..a.clone() }))
+                })
                 .collect();
             let parts: Vec<(Isometry3<f64>, &braco_robot::Inertial)> = balanced.iter().map(|(o, a)| (*o, a)).collect();
             if let Some((com, mass, inertia)) = lumped_inertia(&parts) {
@@ -340,7 +343,8 @@ impl Sim {
 
     fn displace_to(&mut self, q0: &[f64]) {
         let q = |k: usize| q0.get(k).copied().unwrap_or(0.0);
-        let mut targets: Vec<(MultibodyJointHandle, bool, f64)> = self.joints.iter().enumerate().map(|(k, j)| (j.handle, j.prismatic, q(k))).collect();
+        let mut targets: Vec<(MultibodyJointHandle, bool, f64)> =
+            self.joints.iter().enumerate().map(|(k, j)| (j.handle, j.prismatic, q(k))).collect();
         targets.extend(self.mimics.iter().map(|m| (m.handle, m.prismatic, m.multiplier * q(m.leader) + m.offset)));
         for (handle, prismatic, target) in targets {
             if let Some((mb, link_id)) = self.multibody_joints.get_mut(handle) {
@@ -354,7 +358,8 @@ impl Sim {
                 }
             }
         }
-        let roots: Vec<_> = self.joints.iter().filter_map(|j| self.multibody_joints.get(j.handle).map(|(mb, _)| mb.root().rigid_body_handle())).collect();
+        let roots: Vec<_> =
+            self.joints.iter().filter_map(|j| self.multibody_joints.get(j.handle).map(|(mb, _)| mb.root().rigid_body_handle())).collect();
         for root in roots {
             if let Some(link) = self.multibody_joints.rigid_body_link(root).copied() {
                 if let Some(mb) = self.multibody_joints.get_multibody_mut(link.multibody) {
@@ -400,7 +405,11 @@ impl Sim {
             .iter()
             .zip(values)
             .map(|(n, v)| {
-                let i = *self.index.get(n).ok_or_else(|| SimError::UnknownJoint { joint: n.clone(), robot: self.robot_name.clone(), known: self.joint_names().join(", ") })?;
+                let i = *self.index.get(n).ok_or_else(|| SimError::UnknownJoint {
+                    joint: n.clone(),
+                    robot: self.robot_name.clone(),
+                    known: self.joint_names().join(", "),
+                })?;
                 if !v.is_finite() {
                     return Err(SimError::NotFinite { joint: n.clone(), value: *v });
                 }
@@ -432,7 +441,8 @@ impl Sim {
             self.position_target[i] = Some(target);
             // Full effort at 1 mrad (or 1 mm) of error; critically damped or more.
             let stiffness = if j.effort_limit.is_finite() { (j.effort_limit / 1e-3).clamp(1e3, 1e7) } else { 1e6 };
-            let (axis, max_force, handle) = (if j.prismatic { JointAxis::LinX } else { JointAxis::AngX }, j.effort_limit.min(1e12), j.handle);
+            let (axis, max_force, handle) =
+                (if j.prismatic { JointAxis::LinX } else { JointAxis::AngX }, j.effort_limit.min(1e12), j.handle);
             if let Some((mb, link)) = self.multibody_joints.get_mut(handle) {
                 if let Some(l) = mb.link_mut(link) {
                     l.joint.data.set_motor_model(axis, MotorModel::ForceBased);
@@ -653,7 +663,9 @@ fn collider(g: &Geometry) -> Option<ColliderBuilder> {
     Some(match g {
         Geometry::Box { size } => ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
         // rapier's cylinders stand along y; URDF's along z.
-        Geometry::Cylinder { radius, length } => ColliderBuilder::cylinder(length / 2.0, *radius).rotation(Vector::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0)),
+        Geometry::Cylinder { radius, length } => {
+            ColliderBuilder::cylinder(length / 2.0, *radius).rotation(Vector::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0))
+        }
         Geometry::Sphere { radius } => ColliderBuilder::ball(*radius),
         Geometry::Mesh { mesh, .. } => {
             let pts: Vec<Vector> = mesh.vertices.iter().map(|p| Vector::new(p.x, p.y, p.z)).collect();

@@ -51,8 +51,12 @@ fn bench(c: &mut Criterion) {
     let solver = ik::Geometric3Dof::new(&arm).unwrap();
     let target = ik::Target { position: arm.fk_unchecked(&[0.5, 0.3, -0.6]).translation.vector, orientation: None };
     let tol = ik::Tolerance::default();
-    c.bench_function("arm_model_3dof/geometric_ik_nearest", |b| b.iter(|| black_box(solver.solve_nearest(black_box(&target), &[0.0; 3], &tol))));
-    c.bench_function("arm_model_3dof/geometric_ik_all_branches", |b| b.iter(|| black_box(solver.solve_all(black_box(&target), &[0.0; 3], &tol))));
+    c.bench_function("arm_model_3dof/geometric_ik_nearest", |b| {
+        b.iter(|| black_box(solver.solve_nearest(black_box(&target), &[0.0; 3], &tol)))
+    });
+    c.bench_function("arm_model_3dof/geometric_ik_all_branches", |b| {
+        b.iter(|| black_box(solver.solve_all(black_box(&target), &[0.0; 3], &tol)))
+    });
 }
 
 criterion_group!(benches, bench);

@@ -35,7 +35,8 @@ fn main() {
         let robot = Robot::builtin(name).unwrap();
         let chain = Chain::new(&robot, None).unwrap();
         let mut rng = rand::rngs::StdRng::seed_from_u64(42);
-        let sample = |rng: &mut rand::rngs::StdRng| -> Vec<f64> { chain.joints().iter().map(|j| rng.random_range(j.lower..=j.upper)).collect() };
+        let sample =
+            |rng: &mut rand::rngs::StdRng| -> Vec<f64> { chain.joints().iter().map(|j| rng.random_range(j.lower..=j.upper)).collect() };
         let targets: Vec<Vec<f64>> = (0..n).map(|_| sample(&mut rng)).collect();
         let randoms: Vec<Vec<f64>> = (0..n).map(|_| sample(&mut rng)).collect();
         let mut solver = ik::Numerical::new(&chain);

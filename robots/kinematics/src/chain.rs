@@ -91,7 +91,13 @@ impl Chain {
             pending = Isometry3::identity();
         }
         let moves = joints.iter().map(JointMove::new).collect();
-        Ok(Chain { joints, moves, tip: pending, tip_name: robot.links[tip_id].name.clone(), root_name: robot.links[robot.root].name.clone() })
+        Ok(Chain {
+            joints,
+            moves,
+            tip: pending,
+            tip_name: robot.links[tip_id].name.clone(),
+            root_name: robot.links[robot.root].name.clone(),
+        })
     }
 
     /// Number of joints (degrees of freedom).
@@ -254,7 +260,9 @@ impl JointMove {
                 let q = self.origin.rotation.quaternion() * c + self.turn * s;
                 Isometry3::from_parts(self.origin.translation, UnitQuaternion::new_unchecked(q))
             }
-            ChainJointKind::Prismatic => Isometry3::from_parts(Translation3::from(self.origin.translation.vector + self.slide * v), self.origin.rotation),
+            ChainJointKind::Prismatic => {
+                Isometry3::from_parts(Translation3::from(self.origin.translation.vector + self.slide * v), self.origin.rotation)
+            }
         }
     }
 }

@@ -127,7 +127,13 @@ pub fn standard(chain: &Chain) -> DhTable {
             o[i] = pb;
             let gap = pb - o[i - 1];
             let gap = gap - za * gap.dot(&za);
-            x[i] = if gap.norm() > EPS { gap.normalize() } else if i > 1 { x[i - 1] } else { any_perpendicular(&za) };
+            x[i] = if gap.norm() > EPS {
+                gap.normalize()
+            } else if i > 1 {
+                x[i - 1]
+            } else {
+                any_perpendicular(&za)
+            };
         } else if cross.norm() > EPS {
             // Closest points of two non-parallel lines.
             let w = pa - pb;
@@ -145,7 +151,13 @@ pub fn standard(chain: &Chain) -> DhTable {
             o[i] = foot;
             let gap = foot - o[i - 1];
             let gap = gap - za * gap.dot(&za);
-            x[i] = if gap.norm() > EPS { gap.normalize() } else if i > 1 { x[i - 1] } else { any_perpendicular(&za) };
+            x[i] = if gap.norm() > EPS {
+                gap.normalize()
+            } else if i > 1 {
+                x[i - 1]
+            } else {
+                any_perpendicular(&za)
+            };
         }
     }
     x[0] = if x[1].dot(&z(0)).abs() < EPS { x[1] } else { any_perpendicular(&z(0)) };

@@ -114,7 +114,14 @@ pub fn confirm(chain: &Chain, q: Vec<f64>, target: &Target, tol: &Tolerance, bra
     let pose = chain.fk_unchecked(&q);
     let position_error = (pose.translation.vector - target.position).norm();
     let rotation_error = target.orientation.map_or(0.0, |r| pose.rotation.angle_to(&r));
-    (position_error <= tol.position && rotation_error <= tol.rotation).then_some(Solution { q, position_error, rotation_error, branch, restarts: 0, iterations: 0 })
+    (position_error <= tol.position && rotation_error <= tol.rotation).then_some(Solution {
+        q,
+        position_error,
+        rotation_error,
+        branch,
+        restarts: 0,
+        iterations: 0,
+    })
 }
 
 /// Sorts solutions nearest first to `current` (Euclidean distance in joint space).
@@ -171,7 +178,6 @@ fn args8(z: &[C; 8]) -> [f64; 8] {
     let (re, im) = (z.map(|z| z.0), z.map(|z| z.1));
     wide::f64x8::from(im).atan2(wide::f64x8::from(re)).to_array()
 }
-
 
 /// Closed-form IK for yaw–pitch–pitch arms: joint 1 about the base's vertical, joints 2
 /// and 3 parallel to each other and perpendicular to it (`arm_model`, and many teaching
@@ -340,7 +346,11 @@ impl Geometric3Dof {
                     (false, false) => "back_down",
                 };
                 out[n] = (
-                    [fit_turns(q1, js[0].lower, js[0].upper), fit_turns(th2, js[1].lower, js[1].upper), fit_turns(self.s3 * th3, js[2].lower, js[2].upper)],
+                    [
+                        fit_turns(q1, js[0].lower, js[0].upper),
+                        fit_turns(th2, js[1].lower, js[1].upper),
+                        fit_turns(self.s3 * th3, js[2].lower, js[2].upper),
+                    ],
                     branch,
                 );
                 n += 1;
@@ -427,7 +437,13 @@ pub struct NumericalOptions {
 
 impl Default for NumericalOptions {
     fn default() -> Self {
-        NumericalOptions { tolerance: Tolerance::default(), max_iterations: 20, max_restarts: 200, timeout: Some(Duration::from_millis(5)), seed: 0x62_72_61_63_6f }
+        NumericalOptions {
+            tolerance: Tolerance::default(),
+            max_iterations: 20,
+            max_restarts: 200,
+            timeout: Some(Duration::from_millis(5)),
+            seed: 0x62_72_61_63_6f,
+        }
     }
 }
 
@@ -511,7 +527,11 @@ impl Numerical {
             .joints()
             .iter()
             .map(|j| {
-                let (lo, hi) = if j.lower.is_finite() && j.upper.is_finite() { (j.lower, j.upper) } else { (-std::f64::consts::PI, std::f64::consts::PI) };
+                let (lo, hi) = if j.lower.is_finite() && j.upper.is_finite() {
+                    (j.lower, j.upper)
+                } else {
+                    (-std::f64::consts::PI, std::f64::consts::PI)
+                };
                 rng.random_range(lo..=hi)
             })
             .collect()

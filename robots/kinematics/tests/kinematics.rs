@@ -36,7 +36,8 @@ fn dh_product(rows: &[(f64, f64, f64)], q: &[f64]) -> Isometry3<f64> {
         let (ct, st, ca, sa) = (theta.cos(), theta.sin(), alpha.cos(), alpha.sin());
         let m = nalgebra::Matrix4::new(ct, -st * ca, st * sa, a * ct, st, ct * ca, -ct * sa, a * st, 0.0, sa, ca, d, 0.0, 0.0, 0.0, 1.0);
         let rot = nalgebra::Rotation3::from_matrix_unchecked(m.fixed_view::<3, 3>(0, 0).into_owned());
-        t *= Isometry3::from_parts(nalgebra::Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]), UnitQuaternion::from_rotation_matrix(&rot));
+        t *=
+            Isometry3::from_parts(nalgebra::Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]), UnitQuaternion::from_rotation_matrix(&rot));
     }
     t
 }
@@ -45,7 +46,14 @@ fn dh_product(rows: &[(f64, f64, f64)], q: &[f64]) -> Isometry3<f64> {
 fn ur5_fk_matches_its_published_dh_table() {
     use std::f64::consts::FRAC_PI_2;
     // Universal Robots' UR5 table (d, a, alpha).
-    let rows = [(0.089159, 0.0, FRAC_PI_2), (0.0, -0.425, 0.0), (0.0, -0.39225, 0.0), (0.10915, 0.0, FRAC_PI_2), (0.09465, 0.0, -FRAC_PI_2), (0.0823, 0.0, 0.0)];
+    let rows = [
+        (0.089159, 0.0, FRAC_PI_2),
+        (0.0, -0.425, 0.0),
+        (0.0, -0.39225, 0.0),
+        (0.10915, 0.0, FRAC_PI_2),
+        (0.09465, 0.0, -FRAC_PI_2),
+        (0.0823, 0.0, 0.0),
+    ];
     let c = chain("ur5");
     let mut rng = rand::rngs::StdRng::seed_from_u64(2);
     for _ in 0..200 {
@@ -228,14 +236,25 @@ fn the_nearest_geometric_solution_is_the_first_of_all_branches() {
 fn panda_fk_matches_frankas_modified_dh_table() {
     use std::f64::consts::FRAC_PI_2;
     // Franka's table (a_{i-1}, d_i, alpha_{i-1}), Craig's convention, and the flange d = 0.107 m.
-    let rows = [(0.0, 0.333, 0.0), (0.0, 0.0, -FRAC_PI_2), (0.0, 0.316, FRAC_PI_2), (0.0825, 0.0, FRAC_PI_2), (-0.0825, 0.384, -FRAC_PI_2), (0.0, 0.0, FRAC_PI_2), (0.088, 0.0, FRAC_PI_2)];
+    let rows = [
+        (0.0, 0.333, 0.0),
+        (0.0, 0.0, -FRAC_PI_2),
+        (0.0, 0.316, FRAC_PI_2),
+        (0.0825, 0.0, FRAC_PI_2),
+        (-0.0825, 0.384, -FRAC_PI_2),
+        (0.0, 0.0, FRAC_PI_2),
+        (0.088, 0.0, FRAC_PI_2),
+    ];
     let c = chain("panda");
     let mut rng = rand::rngs::StdRng::seed_from_u64(8);
     for _ in 0..200 {
         let q = random_q(&c, &mut rng);
         let mut t = Isometry3::identity();
         for (&(a, d, alpha), &theta) in rows.iter().zip(&q) {
-            t *= Isometry3::rotation(Vector3::x() * alpha) * Isometry3::translation(a, 0.0, 0.0) * Isometry3::rotation(Vector3::z() * theta) * Isometry3::translation(0.0, 0.0, d);
+            t *= Isometry3::rotation(Vector3::x() * alpha)
+                * Isometry3::translation(a, 0.0, 0.0)
+                * Isometry3::rotation(Vector3::z() * theta)
+                * Isometry3::translation(0.0, 0.0, d);
         }
         t *= Isometry3::translation(0.0, 0.0, 0.107);
         let got = c.fk(&q).unwrap();
@@ -267,7 +286,8 @@ fn the_gripper_arms_fk_to_its_tool_frame_matches_the_closed_form() {
         let expected = Vector3::new(r * q[0].cos(), r * q[0].sin(), h + l2 * q[1].cos() + l3 * (q[1] + q[2]).cos());
         let got = c.fk(&q).unwrap();
         assert!((got.translation.vector - expected).norm() < 1e-12, "{q:?}: {} vs {expected}", got.translation.vector);
-        let rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[0]) * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), q[1] + q[2]);
+        let rot =
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[0]) * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), q[1] + q[2]);
         assert!(got.rotation.angle_to(&rot) < 1e-12);
     }
 }
@@ -286,7 +306,10 @@ fn the_gripper_arm_has_every_geometric_ik_branch_each_reaching_the_target() {
         for s in &all {
             assert!((c.fk(&s.q).unwrap().translation.vector - target.position).norm() < 1e-6, "{s:?}");
         }
-        assert!(all.iter().any(|s| s.q.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-6)), "the configuration it came from is a branch: {q:?} {all:?}");
+        assert!(
+            all.iter().any(|s| s.q.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-6)),
+            "the configuration it came from is a branch: {q:?} {all:?}"
+        );
     }
 }
 

@@ -20,7 +20,8 @@ fn sphere_dae(radius: f64, rings: usize, segments: usize) -> String {
         let theta = std::f64::consts::PI * i as f64 / rings as f64;
         for j in 0..segments {
             let phi = 2.0 * std::f64::consts::PI * j as f64 / segments as f64;
-            let _ = write!(pos, "{:.6} {:.6} {:.6} ", radius * theta.sin() * phi.cos(), radius * theta.sin() * phi.sin(), radius * theta.cos());
+            let _ =
+                write!(pos, "{:.6} {:.6} {:.6} ", radius * theta.sin() * phi.cos(), radius * theta.sin() * phi.sin(), radius * theta.cos());
             n += 1;
         }
     }
@@ -55,7 +56,8 @@ fn bench(c: &mut Criterion) {
     for k in 1..=3 {
         let file = dir.join(format!("sphere{k}.dae"));
         std::fs::write(&file, sphere_dae(50.0 * k as f64, 100, 200)).unwrap();
-        let collision = if k == 1 { format!(r#"<collision><geometry><mesh filename="sphere{k}.dae"/></geometry></collision>"#) } else { String::new() };
+        let collision =
+            if k == 1 { format!(r#"<collision><geometry><mesh filename="sphere{k}.dae"/></geometry></collision>"#) } else { String::new() };
         let _ = write!(
             urdf,
             r#"<link name="l{k}"><visual><geometry><mesh filename="sphere{k}.dae"/></geometry></visual>{collision}
@@ -73,7 +75,9 @@ fn bench(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("load_meshes");
     g.sample_size(10);
-    g.bench_function("braco Robot::from_file (3 links, 7 MB COLLADA)", |b| b.iter(|| black_box(Robot::from_file(&path, &SearchPath::default()).unwrap())));
+    g.bench_function("braco Robot::from_file (3 links, 7 MB COLLADA)", |b| {
+        b.iter(|| black_box(Robot::from_file(&path, &SearchPath::default()).unwrap()))
+    });
     g.bench_function("mesh-loader alone, the same 3 files", |b| {
         b.iter(|| {
             for f in &files {

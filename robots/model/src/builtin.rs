@@ -21,9 +21,21 @@ pub struct BuiltinRobot {
 
 /// Every built-in robot.
 pub const BUILTIN_ROBOTS: &[BuiltinRobot] = &[
-    BuiltinRobot { name: "arm_model", description: "the paper's 3-DOF arm (yaw, pitch, pitch), xacro with STL meshes", entry: "arm_model/urdf/arm_model.urdf.xacro" },
-    BuiltinRobot { name: "ur5", description: "Universal Robots UR5, 6-DOF industrial arm (published DH, masses)", entry: "ur5/urdf/ur5.urdf" },
-    BuiltinRobot { name: "panda", description: "Franka Emika Panda, 7-DOF redundant arm (Franka DH, Gaz et al. 2019 inertials)", entry: "panda/urdf/panda.urdf" },
+    BuiltinRobot {
+        name: "arm_model",
+        description: "the paper's 3-DOF arm (yaw, pitch, pitch), xacro with STL meshes",
+        entry: "arm_model/urdf/arm_model.urdf.xacro",
+    },
+    BuiltinRobot {
+        name: "ur5",
+        description: "Universal Robots UR5, 6-DOF industrial arm (published DH, masses)",
+        entry: "ur5/urdf/ur5.urdf",
+    },
+    BuiltinRobot {
+        name: "panda",
+        description: "Franka Emika Panda, 7-DOF redundant arm (Franka DH, Gaz et al. 2019 inertials)",
+        entry: "panda/urdf/panda.urdf",
+    },
 ];
 
 macro_rules! files {

@@ -89,7 +89,10 @@ pub(crate) fn parse(doc: &roxmltree::Document) -> Result<Extras, String> {
             .children()
             .find(|c| c.has_tag_name("actuator"))
             .and_then(|a| child_text(a, "mechanicalReduction"))
-            .map(|s| s.parse::<f64>().map_err(|_| format!("line {line}: <transmission name=\"{name}\">: mechanicalReduction `{s}` is not a number")))
+            .map(|s| {
+                s.parse::<f64>()
+                    .map_err(|_| format!("line {line}: <transmission name=\"{name}\">: mechanicalReduction `{s}` is not a number"))
+            })
             .transpose()?
             .unwrap_or(1.0);
         transmissions.push(Transmission {
@@ -108,7 +111,10 @@ pub(crate) fn parse(doc: &roxmltree::Document) -> Result<Extras, String> {
     let gazebo_ros_control = plugin.map(|p| {
         let ros2_namespace = p.children().find(|c| c.has_tag_name("ros")).and_then(|r| child_text(r, "namespace"));
         GazeboRosControl {
-            robot_namespace: child_text(p, "robotNamespace").or(ros2_namespace).map(|s| s.trim_matches('/').to_string()).filter(|s| !s.is_empty()),
+            robot_namespace: child_text(p, "robotNamespace")
+                .or(ros2_namespace)
+                .map(|s| s.trim_matches('/').to_string())
+                .filter(|s| !s.is_empty()),
             parameters: child_text(p, "parameters").map(str::to_string),
         }
     });
@@ -124,7 +130,13 @@ pub(crate) fn parse(doc: &roxmltree::Document) -> Result<Extras, String> {
                 .children()
                 .filter(|c| c.has_tag_name("joint"))
                 .map(|j| {
-                    let names = |tag: &str| j.children().filter(|c| c.has_tag_name(tag)).filter_map(|c| c.attribute("name")).map(str::to_string).collect::<Vec<_>>();
+                    let names = |tag: &str| {
+                        j.children()
+                            .filter(|c| c.has_tag_name(tag))
+                            .filter_map(|c| c.attribute("name"))
+                            .map(str::to_string)
+                            .collect::<Vec<_>>()
+                    };
                     let initial_position = j
                         .children()
                         .filter(|c| c.has_tag_name("state_interface") && c.attribute("name") == Some("position"))

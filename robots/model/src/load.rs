@@ -7,7 +7,9 @@ use std::{
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::{builtin, extras, Geometry, Inertial, Joint, JointKind, Limits, Link, Mimic, Problem, Robot, RobotError, Shape, Stops, TriMesh};
+use crate::{
+    builtin, extras, Geometry, Inertial, Joint, JointKind, Limits, Link, Mimic, Problem, Robot, RobotError, Shape, Stops, TriMesh,
+};
 
 /// Where `package://NAME/...` and `$(find NAME)` look: each folder is searched for a
 /// subfolder `NAME` (a ROS package: a `package.xml` is recommended, as for ROS).
@@ -202,10 +204,16 @@ impl Robot {
             let element = format!("<link name=\"{}\">", l.name);
             let line = line_of("link", &l.name);
             let warn = |what: String, fix: String| Problem { stops: Stops::Nothing, element: element.clone(), line, what, fix };
-            let mut shape = |origin: &urdf_rs::Pose, geometry: &urdf_rs::Geometry, material: Option<&urdf_rs::Material>, warnings: &mut Vec<Problem>| {
+            let mut shape = |origin: &urdf_rs::Pose,
+                             geometry: &urdf_rs::Geometry,
+                             material: Option<&urdf_rs::Material>,
+                             warnings: &mut Vec<Problem>| {
                 let (geometry, open) = meshes.geometry(geometry, base, search).map_err(|(what, fix)| warn(what, fix))?;
                 if let Some(w) = open {
-                    let w = warn(w, "braco draws and collides it as it is; close it in your CAD tool if you want `braco robot inertia` of it".into());
+                    let w = warn(
+                        w,
+                        "braco draws and collides it as it is; close it in your CAD tool if you want `braco robot inertia` of it".into(),
+                    );
                     // A visual and a collision often share one mesh: say it once.
                     if !warnings.contains(&w) {
                         warnings.push(w);
@@ -215,18 +223,27 @@ impl Robot {
                     origin: pose(origin),
                     geometry,
                     // An inline colour, else the robot-level <material name> it refers to.
-                    color: material.and_then(|m| {
-                        m.color.as_ref().or_else(|| parsed.materials.iter().find(|g| g.name == m.name).and_then(|g| g.color.as_ref()))
-                    }).map(|c| c.rgba.0),
+                    color: material
+                        .and_then(|m| {
+                            m.color.as_ref().or_else(|| parsed.materials.iter().find(|g| g.name == m.name).and_then(|g| g.color.as_ref()))
+                        })
+                        .map(|c| c.rgba.0),
                 })
             };
             let i = &l.inertial.inertia;
             let inertia = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
             // A zero mass is a massless frame (a tool tip, a sensor mount), as KDL and Gazebo
             // take it; a negative or non-finite one is wrong.
-            let inertial = (has_inertial(&l.name) && l.inertial.mass.value != 0.0).then(|| Inertial { origin: pose(&l.inertial.origin), mass: l.inertial.mass.value, inertia });
+            let inertial = (has_inertial(&l.name) && l.inertial.mass.value != 0.0).then(|| Inertial {
+                origin: pose(&l.inertial.origin),
+                mass: l.inertial.mass.value,
+                inertia,
+            });
             if has_inertial(&l.name) && l.inertial.mass.value == 0.0 && inertia.iter().any(|v| *v != 0.0) {
-                warnings.push(warn("its mass is 0 but its inertia is not".into(), "braco takes it as a massless frame and ignores the inertia; give it a mass, or zero the inertia".into()));
+                warnings.push(warn(
+                    "its mass is 0 but its inertia is not".into(),
+                    "braco takes it as a massless frame and ignores the inertia; give it a mass, or zero the inertia".into(),
+                ));
             }
             // Visuals only draw the arm: a mesh that cannot be read is a warning, and a
             // placeholder box is drawn instead (simulation and kinematics never use visuals).
@@ -236,7 +253,8 @@ impl Robot {
                 .map(|v| {
                     shape(&v.origin, &v.geometry, v.material.as_ref(), &mut warnings).unwrap_or_else(|mut p| {
                         let (origin, size) = placeholder_box(inertial.as_ref());
-                        p.fix = format!("{}; until then a {:.3} x {:.3} x {:.3} m box is drawn in its place", p.fix, size[0], size[1], size[2]);
+                        p.fix =
+                            format!("{}; until then a {:.3} x {:.3} x {:.3} m box is drawn in its place", p.fix, size[0], size[1], size[2]);
                         warnings.push(p);
                         Shape { origin, geometry: Geometry::Box { size }, color: Some([1.0, 0.0, 1.0, 0.6]) }
                     })
@@ -255,14 +273,7 @@ impl Robot {
                         .ok()
                 })
                 .collect();
-            links.push(Link {
-                name: l.name.clone(),
-                inertial,
-                visuals,
-                collisions,
-                parent_joint: None,
-                child_joints: Vec::new(),
-            });
+            links.push(Link { name: l.name.clone(), inertial, visuals, collisions, parent_joint: None, child_joints: Vec::new() });
         }
 
         let mut joints = Vec::with_capacity(parsed.joints.len());
@@ -282,7 +293,8 @@ impl Robot {
                 }
                 id
             };
-            let (Some(parent), Some(child)) = (find(&j.parent.link, "parent", &mut problems), find(&j.child.link, "child", &mut problems)) else {
+            let (Some(parent), Some(child)) = (find(&j.parent.link, "parent", &mut problems), find(&j.child.link, "child", &mut problems))
+            else {
                 continue;
             };
             let kind = match j.joint_type {
@@ -293,14 +305,26 @@ impl Robot {
                 urdf_rs::JointType::Floating => JointKind::Floating,
                 urdf_rs::JointType::Planar => JointKind::Planar,
                 urdf_rs::JointType::Spherical => {
-                    problems.push(Problem { stops: Stops::Loading, element: element.clone(), line, what: "spherical joints are not URDF 1.0".into(), fix: "use three revolute joints".into() });
+                    problems.push(Problem {
+                        stops: Stops::Loading,
+                        element: element.clone(),
+                        line,
+                        what: "spherical joints are not URDF 1.0".into(),
+                        fix: "use three revolute joints".into(),
+                    });
                     continue;
                 }
             };
             let axis = Vector3::from(j.axis.xyz.0);
             let axis = Unit::try_new(axis, 1e-9).unwrap_or_else(|| {
                 if kind.is_movable() {
-                    problems.push(Problem { stops: Stops::Loading, element: element.clone(), line, what: "its axis is zero".into(), fix: "give <axis xyz=\"...\"> a non-zero direction".into() });
+                    problems.push(Problem {
+                        stops: Stops::Loading,
+                        element: element.clone(),
+                        line,
+                        what: "its axis is zero".into(),
+                        fix: "give <axis xyz=\"...\"> a non-zero direction".into(),
+                    });
                 }
                 Vector3::x_axis()
             });
@@ -319,7 +343,11 @@ impl Robot {
                 limits,
                 damping: j.dynamics.as_ref().map_or(0.0, |d| d.damping),
                 friction: j.dynamics.as_ref().map_or(0.0, |d| d.friction),
-                mimic: j.mimic.as_ref().map(|m| Mimic { joint: m.joint.clone(), multiplier: m.multiplier.unwrap_or(1.0), offset: m.offset.unwrap_or(0.0) }),
+                mimic: j.mimic.as_ref().map(|m| Mimic {
+                    joint: m.joint.clone(),
+                    multiplier: m.multiplier.unwrap_or(1.0),
+                    offset: m.offset.unwrap_or(0.0),
+                }),
             });
         }
 
@@ -372,7 +400,8 @@ const NOT_FOUND: &str = "/braco-package-not-found";
 /// [`expand_xacro`], with the packages `$(find)` did not find.
 pub(crate) fn expand_xacro_noting(path: &Path, search: &SearchPath, args: &[(&str, &str)]) -> Result<Expanded, RobotError> {
     let missing = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
-    let find = LenientFind { inner: xacro_rs::extensions::FindExtension::with_search_paths(search.folders.clone()), missing: missing.clone() };
+    let find =
+        LenientFind { inner: xacro_rs::extensions::FindExtension::with_search_paths(search.folders.clone()), missing: missing.clone() };
     let mut builder = xacro_rs::XacroProcessor::builder()
         .with_extension(Box::new(find))
         .with_extension(Box::new(xacro_rs::extensions::OptEnvExtension::new()))
@@ -390,7 +419,9 @@ pub(crate) fn expand_xacro_noting(path: &Path, search: &SearchPath, args: &[(&st
             Ok(text)
         }
         Some(Err(python)) => Err(format!("{e}\n(PyPI xacro could not either: {python})")),
-        None => Err(format!("{e}\n(xacro-rs cannot expand this; with PyPI xacro installed, `pip install xacro==2.1.1`, braco uses it instead)")),
+        None => {
+            Err(format!("{e}\n(xacro-rs cannot expand this; with PyPI xacro installed, `pip install xacro==2.1.1`, braco uses it instead)"))
+        }
     });
     let text = text.map_err(|e| {
         let mut message = e;
@@ -421,7 +452,11 @@ fn python_xacro(path: &Path, search: &SearchPath, args: &[(&str, &str)]) -> Opti
     std::fs::write(index.join("packages.py"), AMENT_STAND_IN).ok()?;
     let mut folders: Vec<PathBuf> = search.folders.clone();
     folders.extend(path.parent().into_iter().flat_map(Path::ancestors).map(Path::to_path_buf));
-    let python_path = std::env::join_paths(std::iter::once(dir.clone()).chain(std::env::var_os("PYTHONPATH").into_iter().flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>()))).ok()?;
+    let python_path = std::env::join_paths(
+        std::iter::once(dir.clone())
+            .chain(std::env::var_os("PYTHONPATH").into_iter().flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>())),
+    )
+    .ok()?;
     let out = std::process::Command::new(program)
         .arg(path)
         .args(args.iter().map(|(k, v)| format!("{k}:={v}")))
@@ -529,7 +564,12 @@ struct CachedMesh {
 
 impl MeshCache {
     /// The geometry, and a warning when it is an open mesh; or what is wrong and its fix.
-    fn geometry(&mut self, g: &urdf_rs::Geometry, base: &Path, search: &SearchPath) -> Result<(Geometry, Option<String>), (String, String)> {
+    fn geometry(
+        &mut self,
+        g: &urdf_rs::Geometry,
+        base: &Path,
+        search: &SearchPath,
+    ) -> Result<(Geometry, Option<String>), (String, String)> {
         Ok(match g {
             urdf_rs::Geometry::Box { size } => (Geometry::Box { size: size.0 }, None),
             urdf_rs::Geometry::Cylinder { radius, length } => (Geometry::Cylinder { radius: *radius, length: *length }, None),
@@ -537,21 +577,32 @@ impl MeshCache {
             urdf_rs::Geometry::Sphere { radius } => (Geometry::Sphere { radius: *radius }, None),
             urdf_rs::Geometry::Mesh { filename, scale } => {
                 let scale = scale.map_or([1.0; 3], |s| s.0);
-                let path = search.resolve(filename, base).map_err(|e| (format!("mesh `{filename}`: {e}"), "fix the path or BRACO_ROBOT_PATH".to_string()))?;
+                let path = search
+                    .resolve(filename, base)
+                    .map_err(|e| (format!("mesh `{filename}`: {e}"), "fix the path or BRACO_ROBOT_PATH".to_string()))?;
                 if !path.is_file() {
-                    return Err((format!("mesh `{filename}` not found at {}", path.display()), "fix the filename, or put the mesh there".into()));
+                    return Err((
+                        format!("mesh `{filename}` not found at {}", path.display()),
+                        "fix the filename, or put the mesh there".into(),
+                    ));
                 }
                 let key = (path.clone(), scale.map(f64::to_bits));
                 if !self.read.contains_key(&key) {
-                    let file = TriMesh::read(&path, scale)
-                        .map_err(|e| (format!("mesh `{filename}` ({}): {e}", path.display()), "re-export it as STL, COLLADA (.dae) or OBJ".into()))?;
+                    let file = TriMesh::read(&path, scale).map_err(|e| {
+                        (format!("mesh `{filename}` ({}): {e}", path.display()), "re-export it as STL, COLLADA (.dae) or OBJ".into())
+                    })?;
                     let open_edges = file.mesh.open_edges();
-                    self.read.insert(key.clone(), CachedMesh { mesh: Arc::new(file.mesh), parts: file.parts, format: file.format, open_edges });
+                    self.read
+                        .insert(key.clone(), CachedMesh { mesh: Arc::new(file.mesh), parts: file.parts, format: file.format, open_edges });
                 }
                 let m = &self.read[&key];
                 let open = m.open_edges;
-                let warning = (open > 0).then(|| format!("mesh `{filename}` is not closed: {open} edge(s) are not shared by exactly two triangles"));
-                (Geometry::Mesh { uri: filename.clone(), path, scale, mesh: m.mesh.clone(), parts: m.parts.clone(), format: m.format }, warning)
+                let warning =
+                    (open > 0).then(|| format!("mesh `{filename}` is not closed: {open} edge(s) are not shared by exactly two triangles"));
+                (
+                    Geometry::Mesh { uri: filename.clone(), path, scale, mesh: m.mesh.clone(), parts: m.parts.clone(), format: m.format },
+                    warning,
+                )
             }
         })
     }

@@ -69,7 +69,10 @@ impl MeshFormat {
             return text.contains("<COLLADA").then_some(MeshFormat::Collada);
         }
         // A binary STL is an 80-byte header, a triangle count and 50 bytes a triangle.
-        if bytes.len() >= 84 && (bytes.len() - 84).is_multiple_of(50) && u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize == (bytes.len() - 84) / 50 {
+        if bytes.len() >= 84
+            && (bytes.len() - 84).is_multiple_of(50)
+            && u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize == (bytes.len() - 84) / 50
+        {
             return Some(MeshFormat::Stl);
         }
         if start.starts_with("solid") {
@@ -196,7 +199,10 @@ impl TriMesh {
             parts.push(MeshPart { triangles: first..mesh.triangles.len(), color });
         }
         if mesh.triangles.is_empty() {
-            return Err(format!("it has no triangles{}", if format == MeshFormat::Collada { " (no <geometry> with a <mesh> of triangles or polygons)" } else { "" }));
+            return Err(format!(
+                "it has no triangles{}",
+                if format == MeshFormat::Collada { " (no <geometry> with a <mesh> of triangles or polygons)" } else { "" }
+            ));
         }
         parts.retain(|p| !p.triangles.is_empty());
         let up_axis = (format == MeshFormat::Collada).then(|| collada_up_axis(&bytes)).flatten();
@@ -293,7 +299,8 @@ impl TriMesh {
             s[8] += d.y * (p0.z * g0y + p1.z * g1y + p2.z * g2y);
             s[9] += d.z * (p0.x * g0z + p1.x * g1z + p2.x * g2z);
         }
-        let mult = [1.0 / 6.0, 1.0 / 24.0, 1.0 / 24.0, 1.0 / 24.0, 1.0 / 60.0, 1.0 / 60.0, 1.0 / 60.0, 1.0 / 120.0, 1.0 / 120.0, 1.0 / 120.0];
+        let mult =
+            [1.0 / 6.0, 1.0 / 24.0, 1.0 / 24.0, 1.0 / 24.0, 1.0 / 60.0, 1.0 / 60.0, 1.0 / 60.0, 1.0 / 120.0, 1.0 / 120.0, 1.0 / 120.0];
         let sign = if s[0] < 0.0 { -1.0 } else { 1.0 };
         let s: Vec<f64> = s.iter().zip(mult).map(|(v, m)| v * m * sign).collect();
         let volume = s[0];
@@ -375,10 +382,29 @@ mod tests {
     fn cube() -> TriMesh {
         let v = |x, y, z| Point3::new(x, y, z);
         TriMesh {
-            vertices: vec![v(0., 0., 0.), v(1., 0., 0.), v(1., 1., 0.), v(0., 1., 0.), v(0., 0., 1.), v(1., 0., 1.), v(1., 1., 1.), v(0., 1., 1.)],
+            vertices: vec![
+                v(0., 0., 0.),
+                v(1., 0., 0.),
+                v(1., 1., 0.),
+                v(0., 1., 0.),
+                v(0., 0., 1.),
+                v(1., 0., 1.),
+                v(1., 1., 1.),
+                v(0., 1., 1.),
+            ],
             triangles: vec![
-                [0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4],
-                [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7],
+                [0, 2, 1],
+                [0, 3, 2],
+                [4, 5, 6],
+                [4, 6, 7],
+                [0, 1, 5],
+                [0, 5, 4],
+                [1, 2, 6],
+                [1, 6, 5],
+                [2, 3, 7],
+                [2, 7, 6],
+                [3, 0, 4],
+                [3, 4, 7],
             ],
         }
     }

@@ -227,9 +227,7 @@ impl Joint {
     /// The child frame in the parent frame at joint position `q` (rad or m).
     pub fn transform(&self, q: f64) -> Isometry3<f64> {
         match self.kind {
-            JointKind::Revolute | JointKind::Continuous => {
-                self.origin * UnitQuaternion::from_axis_angle(&self.axis, q)
-            }
+            JointKind::Revolute | JointKind::Continuous => self.origin * UnitQuaternion::from_axis_angle(&self.axis, q),
             JointKind::Prismatic => self.origin * Translation3::from(self.axis.into_inner() * q),
             _ => self.origin,
         }
@@ -249,9 +247,9 @@ impl Robot {
 
     /// A joint by name, or an error that lists the joints there are.
     pub fn joint(&self, name: &str) -> Result<&Joint, String> {
-        self.joint_id(name).map(|i| &self.joints[i]).ok_or_else(|| {
-            format!("no joint `{name}` in robot `{}`; its joints are: {}", self.name, self.movable_joint_names().join(", "))
-        })
+        self.joint_id(name)
+            .map(|i| &self.joints[i])
+            .ok_or_else(|| format!("no joint `{name}` in robot `{}`; its joints are: {}", self.name, self.movable_joint_names().join(", ")))
     }
 
     /// Movable, non-mimic joints in tree order (depth first from the root): the joint
@@ -349,7 +347,8 @@ impl Robot {
     /// Links that can end a kinematic chain: the default [`Robot::end_effector`] first, then
     /// every other leaf link, each with the number of movable (non-mimic) joints from the root.
     pub fn tip_candidates(&self) -> Vec<(LinkId, usize)> {
-        let dof = |l: LinkId| self.path_to(l).iter().filter(|&&j| self.joints[j].kind.is_movable() && self.joints[j].mimic.is_none()).count();
+        let dof =
+            |l: LinkId| self.path_to(l).iter().filter(|&&j| self.joints[j].kind.is_movable() && self.joints[j].mimic.is_none()).count();
         let tip = self.end_effector();
         let mut out = vec![(tip, dof(tip))];
         out.extend((0..self.links.len()).filter(|&l| l != tip && self.links[l].child_joints.is_empty()).map(|l| (l, dof(l))));

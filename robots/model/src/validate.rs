@@ -33,7 +33,10 @@ pub(crate) fn link_tree(robot: &mut Robot, line_of: LineOf) -> Vec<Problem> {
                 stops: Stops::Loading,
                 element: format!("<joint name=\"{}\">", j.name),
                 line: line_of("joint", &j.name),
-                what: format!("link `{}` is already the child of joint `{}`: a link has one parent (URDF is a tree)", child.name, robot.joints[other].name),
+                what: format!(
+                    "link `{}` is already the child of joint `{}`: a link has one parent (URDF is a tree)",
+                    child.name, robot.joints[other].name
+                ),
                 fix: "remove one of the two joints (closed chains are not URDF)".into(),
             });
         } else {
@@ -99,9 +102,15 @@ pub(crate) fn physics(robot: &Robot, line_of: LineOf) -> Vec<Problem> {
     for l in &robot.links {
         let Some(inertial) = &l.inertial else { continue };
         let element = format!("<link name=\"{}\">", l.name);
-        let mut bad = |stops: Stops, what: String, fix: &str| problems.push(Problem { stops, element: element.clone(), line: line_of("link", &l.name), what, fix: fix.into() });
+        let mut bad = |stops: Stops, what: String, fix: &str| {
+            problems.push(Problem { stops, element: element.clone(), line: line_of("link", &l.name), what, fix: fix.into() })
+        };
         if !(inertial.mass > 0.0 && inertial.mass.is_finite()) {
-            bad(Stops::Simulation, format!("its mass is {} kg", inertial.mass), "give <mass value=\"...\"> a positive value in kg (or 0, or no <inertial>, for a massless frame)");
+            bad(
+                Stops::Simulation,
+                format!("its mass is {} kg", inertial.mass),
+                "give <mass value=\"...\"> a positive value in kg (or 0, or no <inertial>, for a massless frame)",
+            );
             continue;
         }
         let eig = SymmetricEigen::new(inertial.inertia).eigenvalues;
@@ -130,17 +139,33 @@ pub(crate) fn physics(robot: &Robot, line_of: LineOf) -> Vec<Problem> {
     }
     for j in &robot.joints {
         let element = format!("<joint name=\"{}\">", j.name);
-        let mut bad = |stops: Stops, what: String, fix: &str| problems.push(Problem { stops, element: element.clone(), line: line_of("joint", &j.name), what, fix: fix.into() });
+        let mut bad = |stops: Stops, what: String, fix: &str| {
+            problems.push(Problem { stops, element: element.clone(), line: line_of("joint", &j.name), what, fix: fix.into() })
+        };
         if matches!(j.kind, JointKind::Revolute | JointKind::Prismatic) && j.limits.lower > j.limits.upper {
-            bad(Stops::Loading, format!("lower limit {} > upper limit {}", j.limits.lower, j.limits.upper), "swap them in <limit lower=\"...\" upper=\"...\">");
+            bad(
+                Stops::Loading,
+                format!("lower limit {} > upper limit {}", j.limits.lower, j.limits.upper),
+                "swap them in <limit lower=\"...\" upper=\"...\">",
+            );
         }
         if j.kind.is_movable() && (j.limits.effort < 0.0 || j.limits.velocity < 0.0) {
-            bad(Stops::Simulation, format!("effort {} or velocity {} limit is negative", j.limits.effort, j.limits.velocity), "limits are magnitudes: make them positive");
+            bad(
+                Stops::Simulation,
+                format!("effort {} or velocity {} limit is negative", j.limits.effort, j.limits.velocity),
+                "limits are magnitudes: make them positive",
+            );
         }
         if let Some(m) = &j.mimic {
             match robot.joints.iter().find(|o| o.name == m.joint) {
-                None => bad(Stops::Loading, format!("it mimics `{}`, which is not a joint of this robot", m.joint), "fix <mimic joint=\"...\">"),
-                Some(o) if !o.kind.is_movable() => bad(Stops::Loading, format!("it mimics `{}`, which is {}, not movable", m.joint, o.kind.as_str()), "mimic a revolute, continuous or prismatic joint"),
+                None => {
+                    bad(Stops::Loading, format!("it mimics `{}`, which is not a joint of this robot", m.joint), "fix <mimic joint=\"...\">")
+                }
+                Some(o) if !o.kind.is_movable() => bad(
+                    Stops::Loading,
+                    format!("it mimics `{}`, which is {}, not movable", m.joint, o.kind.as_str()),
+                    "mimic a revolute, continuous or prismatic joint",
+                ),
                 Some(_) if leader_of(robot, &j.name).is_none() => bad(
                     Stops::Loading,
                     format!("its <mimic> chain comes back to itself (`{}` → `{}` → …)", j.name, m.joint),
@@ -149,11 +174,19 @@ pub(crate) fn physics(robot: &Robot, line_of: LineOf) -> Vec<Problem> {
                 Some(_) => {}
             }
             if !(m.multiplier.is_finite() && m.offset.is_finite()) {
-                bad(Stops::Loading, format!("its mimic multiplier {} or offset {} is not a number", m.multiplier, m.offset), "give <mimic multiplier offset> finite values");
+                bad(
+                    Stops::Loading,
+                    format!("its mimic multiplier {} or offset {} is not a number", m.multiplier, m.offset),
+                    "give <mimic multiplier offset> finite values",
+                );
             }
         }
         if j.damping < 0.0 || j.friction < 0.0 {
-            bad(Stops::Simulation, format!("damping {} or friction {} is negative", j.damping, j.friction), "make <dynamics damping friction> non-negative");
+            bad(
+                Stops::Simulation,
+                format!("damping {} or friction {} is negative", j.damping, j.friction),
+                "make <dynamics damping friction> non-negative",
+            );
         }
     }
     problems
@@ -201,7 +234,10 @@ pub(crate) fn ros2_control(robot: &Robot, lines: bool) -> Vec<Problem> {
                     element,
                     line,
                     what: format!("robot `{}` has no joint `{}`", robot.name, j.name),
-                    fix: format!("fix the name (the movable joints are {}); braco ignores this entry until then", robot.movable_joint_names().join(", ")),
+                    fix: format!(
+                        "fix the name (the movable joints are {}); braco ignores this entry until then",
+                        robot.movable_joint_names().join(", ")
+                    ),
                 }),
                 Some(id) if !robot.joints[id].kind.is_movable() => problems.push(Problem {
                     stops: Stops::Nothing,

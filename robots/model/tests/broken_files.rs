@@ -14,7 +14,11 @@ fn every_broken_file_gives_its_expected_error() {
             continue;
         }
         let text = std::fs::read_to_string(&path).unwrap();
-        let expect = text.split("<!-- expect: ").nth(1).and_then(|s| s.split(" -->").next()).unwrap_or_else(|| panic!("{name} has no expect comment"));
+        let expect = text
+            .split("<!-- expect: ")
+            .nth(1)
+            .and_then(|s| s.split(" -->").next())
+            .unwrap_or_else(|| panic!("{name} has no expect comment"));
         let err = match Robot::from_file(&path, &SearchPath::default()).and_then(Robot::strict) {
             Ok(_) => panic!("{name} loaded, but should fail with: {expect}"),
             Err(e) => e.to_string(),

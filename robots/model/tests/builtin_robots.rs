@@ -60,7 +60,12 @@ fn arm_model_mesh_mass_properties_match_its_urdf_within_one_percent() {
         let rel = |a: f64, b: f64| (a / b - 1.0).abs();
         assert!(rel(m.mass, inertial.mass) < 0.01, "{name}: mesh mass {} vs URDF {}", m.mass, inertial.mass);
         for k in 0..3 {
-            assert!(rel(m.inertia[(k, k)], inertial.inertia[(k, k)]) < 0.01, "{name}: I[{k}{k}] {} vs {}", m.inertia[(k, k)], inertial.inertia[(k, k)]);
+            assert!(
+                rel(m.inertia[(k, k)], inertial.inertia[(k, k)]) < 0.01,
+                "{name}: I[{k}{k}] {} vs {}",
+                m.inertia[(k, k)],
+                inertial.inertia[(k, k)]
+            );
         }
         assert!((m.center_of_mass - nalgebra::Point3::from(inertial.origin.translation.vector)).norm() < 1e-3);
     }

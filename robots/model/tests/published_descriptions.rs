@@ -15,7 +15,8 @@ fn package() -> PathBuf {
 fn gripper_arm(args: &[(&str, &str)]) -> Robot {
     let args: Vec<(String, String)> = args.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
     // No search path: $(find) and package:// find the package above the file, by package.xml.
-    Robot::from_file_with_args(&package().join("urdf/gripper_arm.urdf.xacro"), &SearchPath::default(), &args).unwrap_or_else(|e| panic!("{e}"))
+    Robot::from_file_with_args(&package().join("urdf/gripper_arm.urdf.xacro"), &SearchPath::default(), &args)
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn mesh_of(robot: &Robot, link: &str) -> (std::sync::Arc<TriMesh>, Vec<braco_robot::MeshPart>, MeshFormat) {
@@ -231,7 +232,13 @@ fn mimic_mistakes_and_a_missing_xacro_arg_name_the_element_and_the_fix() {
     };
     let load = |text: String| Robot::from_urdf_str(&text, Path::new("r.urdf"), Path::new("."), &SearchPath::default(), true);
     let cycle = load(mimic(r#"<mimic joint="j2"/>"#)).unwrap_err().to_string();
-    assert!(cycle.contains("line 2") && cycle.contains("<joint name=\"j1\">") && cycle.contains("comes back to itself") && cycle.contains("remove its <mimic>"), "{cycle}");
+    assert!(
+        cycle.contains("line 2")
+            && cycle.contains("<joint name=\"j1\">")
+            && cycle.contains("comes back to itself")
+            && cycle.contains("remove its <mimic>"),
+        "{cycle}"
+    );
     let missing = load(mimic(r#"<mimic joint="nothere"/>"#)).unwrap_err().to_string();
     assert!(missing.contains("it mimics `nothere`, which is not a joint of this robot; fix <mimic joint"), "{missing}");
 
@@ -265,7 +272,8 @@ fn a_package_that_find_does_not_find_is_a_warning_and_the_rest_loads() {
 fn a_massless_moving_link_stops_only_the_simulator_naming_the_link() {
     let text = r#"<robot name="r"><link name="a"/><link name="b"><inertial><mass value="-1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
   <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#;
-    let robot = Robot::from_urdf_str(text, Path::new("r.urdf"), Path::new("."), &SearchPath::default(), true).expect("kinematics needs no mass");
+    let robot =
+        Robot::from_urdf_str(text, Path::new("r.urdf"), Path::new("."), &SearchPath::default(), true).expect("kinematics needs no mass");
     let e = robot.fit_for_simulation().unwrap_err().to_string();
     assert!(e.contains("the simulator cannot use it") && e.contains("<link name=\"b\">") && e.contains("mass is -1 kg"), "{e}");
 }
