@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs every test of braco: builds, runs the Rust tests, then the Python tests with the real
-# eclipse-zenoh client in a venv this script creates (.venv, or $BRACO_VENV).
+# Runs every test of braco: formatting and lint, builds, runs the Rust tests, then the Python
+# tests with the real eclipse-zenoh client in a venv this script creates (.venv, or
+# $BRACO_VENV); fails if any braco or rerun process the tests started is still running.
 #
 #   bash tests/run.sh
 #
@@ -41,6 +42,12 @@ if [ ! -x "$VENV/bin/python" ]; then
     python3 -m venv "$VENV"
 fi
 "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
+
+step "cargo fmt --check (rustfmt.toml: the house style)"
+cargo fmt --all -- --check
+
+step "cargo clippy (every target, warnings are errors)"
+cargo clippy --workspace --all-targets -- -D warnings
 
 step "cargo build (workspace, tests)"
 cargo build --workspace --tests --bins
