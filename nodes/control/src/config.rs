@@ -429,6 +429,84 @@ mod tests {
         assert_eq!((pid.p, pid.i, pid.d, pid.clamps()), (100.0, 0.01, 10.0, (0.0, 0.0)));
     }
 
+    const ROS2: &str = "controller_manager:
+  ros__parameters:
+    update_rate: 500
+    joint_state_broadcaster:
+      type: joint_state_broadcaster/JointStateBroadcaster
+    arm_controller:
+      type: joint_trajectory_controller/JointTrajectoryController
+    effort_arm:
+      type: joint_trajectory_controller/JointTrajectoryController
+    forward:
+      type: forward_command_controller/ForwardCommandController
+    gripper:
+      type: position_controllers/GripperActionController
+
+/arm_controller:
+  ros__parameters:
+    joints: [a, b]
+    command_interfaces: [position]
+    state_interfaces: [position, velocity]
+    constraints:
+      goal_time: 0.5
+      a: {trajectory: 0.2, goal: 0.01}
+
+effort_arm:
+  ros__parameters:
+    joints: [a, b]
+    command_interfaces: [effort]
+    gains:
+      a: {p: 100.0, i: 0.0, d: 10.0}
+      b: {p: 50.0, i: 0.0, d: 5.0}
+
+forward:
+  ros__parameters:
+    joints: [a, b]
+    interface_name: effort
+
+gripper:
+  ros__parameters:
+    joint: finger
+    goal_tolerance: 0.002
+";
+
+    #[test]
+    fn a_ros2_controller_file_becomes_the_same_controllers() {
+        let c = ControllerConfig::from_str(ROS2, "ros2.yaml").unwrap();
+        assert_eq!(c.namespace, "");
+        let names: Vec<&str> = c.controllers.keys().map(String::as_str).collect();
+        assert_eq!(names, ["arm_controller", "effort_arm", "forward/a", "forward/b", "gripper", "joint_state_broadcaster"]);
+        // The broadcaster publishes at the controller manager's rate when it has none of its own.
+        assert_eq!(c.controllers["joint_state_broadcaster"].kind, "joint_state_controller/JointStateController");
+        assert_eq!(c.controllers["joint_state_broadcaster"].publish_rate, Some(500.0));
+        let arm = &c.controllers["arm_controller"];
+        assert_eq!(arm.kind, "position_controllers/JointTrajectoryController");
+        let constraints = arm.constraints.as_ref().unwrap();
+        assert_eq!((constraints.goal_time, constraints.joints["a"]), (0.5, JointTolerance { trajectory: 0.2, goal: 0.01 }));
+        let effort = &c.controllers["effort_arm"];
+        assert_eq!(effort.kind, "effort_controllers/JointTrajectoryController");
+        assert_eq!(effort.gains.as_ref().unwrap()["b"].p, 50.0);
+        assert_eq!(c.controllers["forward/b"].kind, "effort_controllers/JointEffortController");
+        assert_eq!(c.controllers["forward/b"].joint.as_deref(), Some("b"));
+        let g = &c.controllers["gripper"];
+        assert_eq!(
+            (g.kind.as_str(), g.joint.as_deref(), g.goal_tolerance),
+            ("position_controllers/GripperActionController", Some("finger"), Some(0.002))
+        );
+    }
+
+    #[test]
+    fn an_unknown_ros2_controller_type_names_the_line_and_what_braco_runs() {
+        let bad = ROS2.replace("forward_command_controller/ForwardCommandController", "diff_drive_controller/DiffDriveController");
+        let e = ControllerConfig::from_str(&bad, "ros2.yaml").unwrap_err().to_string();
+        assert!(e.starts_with("ros2.yaml:10: controller `forward`: unknown type `diff_drive_controller/DiffDriveController`"), "{e}");
+        assert!(e.contains("joint_trajectory_controller/JointTrajectoryController"), "{e}");
+        let velocity = ROS2.replace("interface_name: effort", "interface_name: velocity");
+        let e = ControllerConfig::from_str(&velocity, "ros2.yaml").unwrap_err().to_string();
+        assert!(e.contains("controller `forward`") && e.contains("position and effort interfaces"), "{e}");
+    }
+
     #[test]
     fn bad_files_name_the_controller_and_the_line() {
         let typo = PAPER.replace("publish_rate: 50", "publish_rat: 50");
