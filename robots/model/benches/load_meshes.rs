@@ -4,8 +4,8 @@
 //!
 //!     cargo bench -p braco-robot --bench load_meshes
 //!
-//! The description is made here: three links whose visuals are COLLADA spheres of 40,000
-//! triangles each (about 2.3 MB of text apiece, 7 MB in all), one also its link's collision.
+//! The description is made here: three links whose visuals are COLLADA spheres of 90,000
+//! triangles each (about 3 MB of text apiece, 9 MB in all), one also its link's collision.
 
 use std::{fmt::Write as _, hint::black_box, path::Path};
 
@@ -55,7 +55,7 @@ fn bench(c: &mut Criterion) {
     let mut files = Vec::new();
     for k in 1..=3 {
         let file = dir.join(format!("sphere{k}.dae"));
-        std::fs::write(&file, sphere_dae(50.0 * k as f64, 100, 200)).unwrap();
+        std::fs::write(&file, sphere_dae(50.0 * k as f64, 150, 300)).unwrap();
         let collision =
             if k == 1 { format!(r#"<collision><geometry><mesh filename="sphere{k}.dae"/></geometry></collision>"#) } else { String::new() };
         let _ = write!(
@@ -75,7 +75,7 @@ fn bench(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("load_meshes");
     g.sample_size(10);
-    g.bench_function("braco Robot::from_file (3 links, 7 MB COLLADA)", |b| {
+    g.bench_function("braco Robot::from_file, 3 links", |b| {
         b.iter(|| black_box(Robot::from_file(&path, &SearchPath::default()).unwrap()))
     });
     g.bench_function("mesh-loader alone, the same 3 files", |b| {
