@@ -17,7 +17,7 @@ import pytest
 import zenoh
 from rerun.experimental import RrdReader
 
-from _common import BRACO, EXAMPLES, client_config, free_port  # noqa: E402
+from _common import BRACO, EXAMPLES, Process, client_config, free_port  # noqa: E402
 import braco_msgs  # noqa: E402
 
 NS = "arm_model"
@@ -219,23 +219,28 @@ def test_a_viewer_that_is_not_there_yet_gets_the_robot_and_the_plots_once_it_com
     zport, vport = free_port(), free_port()
     tmp = pathlib.Path(tempfile.mkdtemp())
     url = f"rerun+http://127.0.0.1:{vport}/proxy"
-    demo = subprocess.Popen([BRACO, "launch", "--connect", url, "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    viewer = None
-    try:
-        time.sleep(4.0)
-        assert demo.poll() is None, "the demo stopped without a viewer"
+    endpoint = f"tcp/127.0.0.1:{zport}"
+    with Process([BRACO, "launch", "--connect", url, "--listen", endpoint, "--no-multicast"], name="braco launch") as demo:
+        demo.wait_for("no rerun viewer at")
+        demo.wait_for("Ctrl-C stops.")
         env = {**os.environ, "HOME": str(tmp)}  # the rerun CLI writes analytics under $HOME
-        viewer = subprocess.Popen([sys.executable, "-m", "rerun", "--port", str(vport), "--save", str(tmp / "late.rrd")],
-                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-        time.sleep(5.0)
-    finally:
-        demo.send_signal(signal.SIGINT)
-        out, _ = demo.communicate(timeout=30)
-        if viewer:
-            time.sleep(1.0)
-            viewer.send_signal(signal.SIGINT)
-            viewer.wait(timeout=20)
+        with Process([sys.executable, "-m", "rerun", "--port", vport, "--save", tmp / "late.rrd"], env=env, name="rerun receiver") as viewer:
+            demo.wait_for("connected to the viewer")
+            # A second of live plots after the viewer came: 50 joint_states messages.
+            count, enough = [0], threading.Event()
+
+            def on_state(_sample):
+                count[0] += 1
+                if count[0] >= 50:
+                    enough.set()
+
+            with zenoh.open(client_config(endpoint)) as s:
+                s.declare_subscriber(f"{NS}/joint_states", on_state)
+                assert enough.wait(60), f"only {count[0]} joint_states after the viewer came"
+            demo.stop()  # Ctrl-C: the logger flushes what it has to the viewer
+            # The receiver writes its file as it stops; a loaded machine may take its time.
+            viewer.stop(grace=60)
+        out = demo.output
     assert "no rerun viewer at" in out and "connected to the viewer" in out, out
     rrd = read_rrd(tmp / "late.rrd")
     assert any(any("Mesh3D:vertex_positions" in r for r in rows) for e, rows in rrd.items()), sorted(rrd)
@@ -245,16 +250,19 @@ def test_a_viewer_that_is_not_there_yet_gets_the_robot_and_the_plots_once_it_com
 def test_spawn_without_the_viewer_installed_says_how_to_install_it_and_the_arm_runs_on():
     zport = free_port()
     env = {**os.environ, "PATH": "/nonexistent"}  # no `rerun` program to start
-    demo = subprocess.Popen([BRACO, "launch", "--spawn", "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
-    try:
-        time.sleep(2.0)
-        seen = Recorder(f"tcp/127.0.0.1:{zport}")
-        time.sleep(1.5)
-        seen.close()
-        assert len(seen.joint_states) > 20, "the arm did not run without a viewer"
-    finally:
-        demo.send_signal(signal.SIGINT)
-        out, _ = demo.communicate(timeout=30)
-    assert demo.returncode == 0, out
+    with Process([BRACO, "launch", "--spawn", "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast"], env=env, name="braco launch") as demo:
+        demo.wait_for("Ctrl-C stops.")
+        count, enough = [0], threading.Event()
+
+        def on_state(_sample):
+            count[0] += 1
+            if count[0] > 20:
+                enough.set()
+
+        with zenoh.open(client_config(f"tcp/127.0.0.1:{zport}")) as s:
+            s.declare_subscriber(f"{NS}/joint_states", on_state)
+            assert enough.wait(60), f"the arm did not run without a viewer: {count[0]} joint_states"
+        code = demo.stop()
+    out = demo.output
+    assert code == 0, out
     assert "cannot start the rerun viewer" in out and "pip install rerun-sdk==0.36.3" in out, out

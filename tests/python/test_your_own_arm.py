@@ -15,7 +15,7 @@ import time
 
 import pytest
 
-from _common import BRACO, EXAMPLES, free_port  # noqa: E402
+from _common import BRACO, EXAMPLES, Process, free_port  # noqa: E402
 
 MACROS = """<?xml version="1.0"?>
 <robot xmlns:xacro="http://www.ros.org/wiki/xacro">
@@ -182,22 +182,13 @@ def launched(package):
     assert not (root.parent / "robots").exists()
     port = free_port()
     # From another folder: the launch file's paths are relative to the file.
-    proc = subprocess.Popen([BRACO, "launch", root / "student_arm.launch.yaml", "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, cwd=root.parent)
-    lines = []
-    deadline = time.time() + 60
-    while time.time() < deadline:
-        line = proc.stdout.readline()
-        if not line:
-            break
-        lines.append(line)
-        if line.startswith("Ctrl-C stops."):
-            break
-    # Keep reading what it prints later, so that a full pipe never blocks it.
-    threading.Thread(target=proc.stdout.read, daemon=True).start()
-    yield "".join(lines), ["--connect", f"tcp/127.0.0.1:{port}", "--no-multicast"]
-    proc.send_signal(signal.SIGINT)
-    proc.wait(timeout=20)
+    launch = Process([BRACO, "launch", root / "student_arm.launch.yaml", "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"],
+                     env=env, cwd=root.parent, name="braco launch")
+    try:
+        launch.wait_for("Ctrl-C stops.")
+        yield launch.output, ["--connect", f"tcp/127.0.0.1:{port}", "--no-multicast"]
+    finally:
+        launch.stop()
 
 
 def script(name, *args, flags):
@@ -254,31 +245,20 @@ def test_braco_run_says_how_to_give_controllers_on_the_command_line(package):
     r = braco("run", "controller_manager", "--robot", "robots/student_arm/urdf/student_arm.urdf.xacro", "--no-multicast", env=env, cwd=root, ok=False)
     assert "robot `student_arm` has no built-in controllers" in r.stderr, r.stderr
     assert """--params '{"controllers": "student_arm_control.yaml"}'""" in r.stderr, r.stderr
-    ok = subprocess.Popen([BRACO, "run", "controller_manager", "--robot", "robots/student_arm/urdf/student_arm.urdf.xacro", "--no-multicast",
-                           "--params", '{"controllers": "student_arm_control.yaml"}'], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, cwd=root)
-    try:
-        out = ""
-        while "Ctrl-C stops." not in out and ok.poll() is None:
-            out += ok.stdout.readline()
-        assert re.search(r"controller_manager: 4 controller\(s\) from \S*student_arm_control\.yaml", out), out
-    finally:
-        ok.send_signal(signal.SIGINT)
-        ok.wait(timeout=20)
+    with Process([BRACO, "run", "controller_manager", "--robot", "robots/student_arm/urdf/student_arm.urdf.xacro", "--no-multicast",
+                  "--params", '{"controllers": "student_arm_control.yaml"}'], env=env, cwd=root, name="braco run") as ok:
+        ok.wait_for("Ctrl-C stops.")
+        assert re.search(r"controller_manager: 4 controller\(s\) from \S*student_arm_control\.yaml", ok.output), ok.output
 
 
 def test_without_position_controllers_launch_does_not_suggest_goals_nothing_would_carry_out(package, tmp_path):
     root, env, _ = package
     (tmp_path / "kinematics_only.launch.yaml").write_text(
         f"robot: {root / 'robots/student_arm/urdf/student_arm.urdf.xacro'}\nnodes:\n  - name: sim\n    node: sim\n  - name: kinematics\n    node: kinematics\n")
-    proc = subprocess.Popen([BRACO, "launch", "kinematics_only.launch.yaml", "--listen", f"tcp/127.0.0.1:{free_port()}", "--no-multicast"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, cwd=tmp_path)
-    try:
-        out = ""
-        while "Ctrl-C stops." not in out and proc.poll() is None:
-            out += proc.stdout.readline()
+    with Process([BRACO, "launch", "kinematics_only.launch.yaml", "--listen", f"tcp/127.0.0.1:{free_port()}", "--no-multicast"],
+                 env=env, cwd=tmp_path, name="braco launch") as proc:
+        proc.wait_for("Ctrl-C stops.")
+        out = proc.output
         assert "kinematics: no position controller for every joint, so fk/goal and ik/goal are off" in out, out
         assert "student_arm/fk/compute" in out, out
         assert "move_to.py" not in out and "move_joints.py" not in out and "/command" not in out, out
-    finally:
-        proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=20)

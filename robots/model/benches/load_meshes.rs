@@ -75,9 +75,7 @@ fn bench(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("load_meshes");
     g.sample_size(10);
-    g.bench_function("braco Robot::from_file, 3 links", |b| {
-        b.iter(|| black_box(Robot::from_file(&path, &SearchPath::default()).unwrap()))
-    });
+    g.bench_function("braco Robot::from_file, 3 links", |b| b.iter(|| black_box(Robot::from_file(&path, &SearchPath::default()).unwrap())));
     g.bench_function("mesh-loader alone, the same 3 files", |b| {
         b.iter(|| {
             for f in &files {
