@@ -307,10 +307,10 @@ impl Robot {
     /// (a tool frame such as `tool0` or `hand_tcp` is preferred), the last in file order
     /// among the deepest.
     pub fn end_effector(&self) -> LinkId {
-        let mut at = self.arm_end();
-        // The deepest link under `at` through fixed joints only.
-        let mut best = (0, at);
-        let mut stack = vec![(at, 0usize)];
+        let end = self.arm_end();
+        // The deepest link under the arm's end through fixed joints only.
+        let mut best = (0, end);
+        let mut stack = vec![(end, 0usize)];
         while let Some((link, depth)) = stack.pop() {
             if (depth, link) > best {
                 best = (depth, link);
@@ -321,8 +321,7 @@ impl Robot {
                 }
             }
         }
-        at = best.1;
-        at
+        best.1
     }
 
     /// The link where the movable joints stop being one serial chain: the last link of the
