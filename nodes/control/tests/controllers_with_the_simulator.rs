@@ -352,3 +352,79 @@ fn position_controllers_hold_the_arm_and_move_it_through_the_position_interface(
     }
     assert!(s.velocity.iter().all(|v| v.abs() < 1e-3), "{:?}", s.velocity);
 }
+
+/// One closed-loop step through both interfaces: the positions to the simulator's drive
+/// servos, the efforts to the rest; the results that came.
+fn step_both(sim: &mut Sim, cm: &mut ControllerManager) -> Vec<braco_msgs::MotionResult> {
+    let out = cm.update(&state(sim));
+    if !out.positions.is_empty() {
+        let all = sim.joint_names();
+        let names: Vec<String> = out.positions.iter().map(|(j, _)| all[*j].clone()).collect();
+        let values: Vec<f64> = out.positions.iter().map(|(_, v)| *v).collect();
+        sim.set_positions(&names, &values).unwrap();
+    }
+    sim.set_all_efforts(&out.efforts).unwrap();
+    sim.step();
+    out.results.into_iter().map(|(_, r)| r).collect()
+}
+
+const ROS2_TRAJECTORY: &str = "controller_manager:
+  ros__parameters:
+    update_rate: 1000
+    joint_state_broadcaster:
+      type: joint_state_broadcaster/JointStateBroadcaster
+    arm_controller:
+      type: joint_trajectory_controller/JointTrajectoryController
+arm_controller:
+  ros__parameters:
+    joints: [base_to_00, 00_to_01, 01_to_02]
+    command_interfaces: [position]
+    state_interfaces: [position, velocity]
+";
+
+#[test]
+fn a_ros2_trajectory_controller_on_the_position_interface_takes_the_arm_to_its_goal() {
+    let (mut sim, mut cm) = arm(ROS2_TRAJECTORY, &[0.0, 0.3, 0.6]);
+    assert!(cm.uses_position_interface());
+    let t = braco_msgs::JointTrajectory {
+        stamp: 0.0,
+        joint_names: vec!["base_to_00".into(), "00_to_01".into(), "01_to_02".into()],
+        points: vec![point(&[0.5, 0.6, 0.3], &[0.0, 0.0, 0.0], 2.0)],
+    };
+    cm.set_trajectory("arm_controller", t).unwrap();
+    let mut results = Vec::new();
+    while sim.time() < 6.0 && results.is_empty() {
+        results = step_both(&mut sim, &mut cm);
+    }
+    let [r] = results.as_slice() else { panic!("{results:?}") };
+    assert_eq!(r.status, braco_msgs::MotionStatus::Succeeded, "{r:?}");
+    assert!(sim.time() > 2.0, "not before the last point's time: {}", sim.time());
+    for (q, goal) in sim.positions().iter().zip([0.5, 0.6, 0.3]) {
+        assert!((q - goal).abs() < 2e-3, "{:?}", sim.positions());
+    }
+}
+
+#[test]
+fn the_example_gripper_closes_on_command_and_reports_where_it_stopped() {
+    let pkg = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/descriptions/gripper_arm");
+    let robot = Robot::from_file(&pkg.join("urdf/gripper_arm.urdf.xacro"), &SearchPath::default()).unwrap();
+    let config = ControllerConfig::from_file(&pkg.join("config/controllers.yaml")).unwrap();
+    let mut cm = ControllerManager::new(&robot, &config, g()).unwrap();
+    assert_eq!(cm.grippers(), ["gripper_controller"]);
+    let mut sim = Sim::with_positions(&robot, SimConfig::default(), &[0.0, 0.3, 0.6, 0.0]).unwrap();
+    for target in [0.02, 0.0] {
+        cm.set_command("gripper_controller", target).unwrap();
+        let mut results = Vec::new();
+        while results.is_empty() && sim.time() < 10.0 {
+            results = step_both(&mut sim, &mut cm);
+        }
+        let [r] = results.as_slice() else { panic!("no gripper result by {} s", sim.time()) };
+        assert_eq!(r.status, braco_msgs::MotionStatus::Succeeded, "{r:?}");
+        assert_eq!(r.name, ["finger_left_joint"]);
+        assert!((r.measured[0] - target).abs() <= 0.001, "{r:?}");
+    }
+    // The arm's group controller held it where it started meanwhile.
+    for (q, start) in sim.positions().iter().zip([0.0, 0.3, 0.6]) {
+        assert!((q - start).abs() < 2e-3, "{:?}", sim.positions());
+    }
+}
