@@ -123,3 +123,63 @@ async fn bad_efforts_are_reported_and_the_simulation_goes_on() {
     assert!(after > before, "the simulation stopped");
     sim.abort();
 }
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
+    let session = listening_session(free_port()).await;
+    let config = SimNodeConfig { mode: Mode::Realtime, initial: vec![0.0, 0.3, 0.6], command_timeout: 0.1, ..Default::default() };
+    let sim = start(&session, "braked/arm_model", config).await;
+    let user = node(&session, "braked/arm_model", "controller").await;
+    let mut rosout = user.subscriber(&topics::ROSOUT, Queue::Fifo(64)).await.unwrap();
+    let mut states = user.subscriber(&topics::HARDWARE_STATE, Queue::KeepLast(1)).await.unwrap();
+    let efforts = user.publisher(&topics::HARDWARE_EFFORT).await.unwrap();
+    let names: Vec<String> = ["base_to_00", "00_to_01", "01_to_02"].map(String::from).to_vec();
+    // A controller spinning the base up (an open-loop 600 N·m on the yaw), answering every
+    // state, until it dies mid-motion with the arm turning.
+    within(60.0, "the base turning at 0.2 rad/s", async {
+        loop {
+            let s = states.recv().await.unwrap();
+            if s.velocity[0] > 0.2 {
+                break;
+            }
+            efforts.put(&JointEfforts { stamp: s.stamp, step: 0, name: names.clone(), effort: vec![600.0, 0.0, 0.0] }).await.unwrap();
+        }
+    })
+    .await;
+    let braking = within(30.0, "the brake's report on rosout", async {
+        loop {
+            let log = rosout.recv().await.unwrap();
+            if log.key == "brake" {
+                return log;
+            }
+        }
+    })
+    .await;
+    assert!(braking.msg.contains("braking, every joint held where it is"), "{braking:?}");
+    // Held: half a second of simulated time later the base has stopped where it was braked.
+    let at = within(10.0, "a state", states.recv()).await.unwrap();
+    let later = within(30.0, "half a second of simulated time", async {
+        loop {
+            let s = states.recv().await.unwrap();
+            if s.stamp > at.stamp + 0.5 {
+                return s;
+            }
+        }
+    })
+    .await;
+    assert!(later.velocity[0].abs() < 0.02, "the base still turns at {} rad/s", later.velocity[0]);
+    assert!((later.position[0] - at.position[0]).abs() < 0.05, "{} → {}", at.position[0], later.position[0]);
+    // A command again releases it.
+    efforts.put(&JointEfforts { stamp: later.stamp, step: 0, name: names.clone(), effort: vec![0.0, 0.0, 0.0] }).await.unwrap();
+    let released = within(30.0, "the brake released", async {
+        loop {
+            let log = rosout.recv().await.unwrap();
+            if log.key == "brake" {
+                return log;
+            }
+        }
+    })
+    .await;
+    assert!(released.msg.contains("released"), "{released:?}");
+    sim.abort();
+}

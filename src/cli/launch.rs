@@ -231,6 +231,9 @@ struct SimParams {
     /// Start paused.
     #[serde(default)]
     paused: Option<bool>,
+    /// s without a command before the simulator brakes (0: never).
+    #[serde(default)]
+    command_timeout: Option<f64>,
 }
 
 #[derive(clap::Args)]
@@ -457,6 +460,13 @@ async fn start(
                 }
                 if let Some(pz) = p.paused {
                     c.paused = pz;
+                }
+                if let Some(t) = p.command_timeout {
+                    anyhow::ensure!(
+                        t >= 0.0 && t.is_finite(),
+                        "{origin}: node `{name}`: command_timeout must be 0 (never brake) or a positive number of seconds"
+                    );
+                    c.command_timeout = t;
                 }
                 println!("  sim: {:?} mode, dt {} s", c.mode, c.physics.dt);
                 tasks.push(braco_sim::node::spawn(node.clone(), robot.clone(), c).await?);

@@ -9,6 +9,12 @@
 //!   `P/sim/pause` ([`Bool`]), `P/sim/step` ([`UInt64`] steps; works while paused), each
 //!   answering with the [`Clock`].
 //!
+//! - brakes when its commands stop: once efforts or positions have come, if none comes for
+//!   `command_timeout` seconds of wall-clock time (the controller manager crashed, or its
+//!   machine left the network), every joint is held where it is by its drive servo, and
+//!   `rosout` says so; the next command releases the brake. The last effort is never held
+//!   longer than that, so a controller that dies mid-motion does not fling the arm.
+//!
 //! Time modes ([`Mode`]): `realtime` (scaled by `real_time_factor`), `fast` (as fast as it
 //! can), `lockstep` (a step happens only when efforts for the current step have arrived for
 //! every driven joint — `JointEfforts.step` equal to the clock's step, or `stamp` equal to the
@@ -70,6 +76,45 @@ pub struct SimNodeConfig {
     pub initial: Vec<f64>,
     /// Start paused.
     pub paused: bool,
+    /// s of wall-clock time without a command before the simulator brakes (0: never).
+    pub command_timeout: f64,
+}
+
+/// The brake: when the commands stop, every joint is held where it is.
+struct Brake {
+    timeout: std::time::Duration,
+    /// When the last command came; none before the first.
+    last: Option<std::time::Instant>,
+    on: bool,
+}
+
+impl Brake {
+    /// Lets go of every joint if it was braked; true when it was (the caller logs that).
+    fn release(&mut self, sim: &mut Sim) -> bool {
+        let was = self.on;
+        if was {
+            sim.release_positions();
+            self.on = false;
+        }
+        was
+    }
+
+    /// A command was applied now.
+    fn commanded(&mut self) {
+        self.last = Some(std::time::Instant::now());
+    }
+
+    /// Brakes if the commands stopped; true when it did now.
+    fn check(&mut self, sim: &mut Sim) -> bool {
+        let stale = self.last.is_some_and(|t| !self.timeout.is_zero() && t.elapsed() > self.timeout);
+        if stale && !self.on {
+            let names = sim.joint_names();
+            let held = sim.positions();
+            self.on = sim.set_positions(&names, &held).is_ok();
+            return self.on;
+        }
+        false
+    }
 }
 
 impl Default for SimNodeConfig {
@@ -81,6 +126,7 @@ impl Default for SimNodeConfig {
             tf_rate: 50.0,
             initial: vec![],
             paused: false,
+            command_timeout: 0.25,
         }
     }
 }
@@ -132,6 +178,7 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
         let tf_every = ((1.0 / config.tf_rate.max(1e-3)) / sim.config().dt).round().max(1.0) as u64;
         let wall_start = std::time::Instant::now();
         let mut sim_start = sim.time();
+        let mut brake = Brake { timeout: Duration::from_secs_f64(config.command_timeout.max(0.0)), last: None, on: false };
         let publish = |sim: &Sim| {
             let state = JointState {
                 stamp: sim.time(),
@@ -179,6 +226,7 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                         match r {
                             Ok(s) => {
                                 sim = s;
+                                brake.on = false; // a new world: nothing held
                                 ready.iter_mut().for_each(|r| *r = false);
                                 sim_start = sim.time();
                                 out!(&sim);
@@ -203,15 +251,23 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                 }
             }
             // Positions before efforts: a controller sends them first for the same step.
-            if apply_positions(&node, &mut sim, &mut positions).await.is_err() {
+            if apply_positions(&node, &mut sim, &mut positions, &mut brake).await.is_err() {
                 return;
             }
             loop {
                 match efforts.try_recv().await {
-                    Ok(Some(e)) => apply(&node, &mut sim, &e, &mut ready).await,
+                    Ok(Some(e)) => apply(&node, &mut sim, &e, &mut ready, &mut brake).await,
                     Ok(None) => break,
                     Err(_) => return,
                 }
+            }
+            // Not in lockstep, where no step happens without the controllers' efforts.
+            if config.mode != Mode::Lockstep && brake.check(&mut sim) {
+                let what = format!(
+                    "no command for {:.2} s (is the controller manager gone?): braking, every joint held where it is",
+                    config.command_timeout
+                );
+                node.log(braco_msgs::LogLevel::Warn, "brake", &what).await;
             }
             if paused {
                 tokio::select! {
@@ -240,10 +296,10 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                             e = efforts.recv() => match e {
                                 Ok(e) => {
                                     // Positions for this step came before these efforts.
-                                    if apply_positions(&node, &mut sim, &mut positions).await.is_err() {
+                                    if apply_positions(&node, &mut sim, &mut positions, &mut brake).await.is_err() {
                                         return;
                                     }
-                                    apply(&node, &mut sim, &e, &mut ready).await
+                                    apply(&node, &mut sim, &e, &mut ready, &mut brake).await
                                 }
                                 Err(_) => return,
                             },
@@ -284,20 +340,36 @@ async fn apply_positions(
     node: &Node,
     sim: &mut Sim,
     positions: &mut braco_runtime::Subscriber<braco_msgs::JointPositions>,
+    brake: &mut Brake,
 ) -> Result<(), ()> {
     while let Some(p) = positions.try_recv().await.map_err(|_| ())? {
-        if let Err(err) = sim.set_positions(&p.name, &p.position) {
-            node.report_bad_input(&node.namespace().key(topics::HARDWARE_POSITION.name()), &err).await;
+        // Released first: the brake's hold would otherwise replace these positions.
+        let was_braked = brake.release(sim);
+        match sim.set_positions(&p.name, &p.position) {
+            Ok(()) => {
+                brake.commanded();
+                released(node, was_braked).await;
+            }
+            Err(err) => node.report_bad_input(&node.namespace().key(topics::HARDWARE_POSITION.name()), &err).await,
         }
     }
     Ok(())
 }
 
-async fn apply(node: &Node, sim: &mut Sim, e: &JointEfforts, ready: &mut [bool]) {
+/// Logs a brake released by a command.
+async fn released(node: &Node, was_on: bool) {
+    if was_on {
+        node.log(braco_msgs::LogLevel::Info, "brake", "commands again: the brake is released").await;
+    }
+}
+
+async fn apply(node: &Node, sim: &mut Sim, e: &JointEfforts, ready: &mut [bool], brake: &mut Brake) {
     if let Err(err) = sim.set_efforts(&e.name, &e.effort) {
         node.report_bad_input(&node.namespace().key(topics::HARDWARE_EFFORT.name()), &err).await;
         return;
     }
+    brake.commanded();
+    released(node, brake.release(sim)).await;
     // In lockstep, efforts count for the step they answer, named by its number or by the
     // stamp of its state (stale ones are applied but do not count).
     if (e.step != 0 && e.step == sim.steps()) || e.stamp == sim.time() {
