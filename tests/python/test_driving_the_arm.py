@@ -2,26 +2,22 @@
 
 import json
 import math
-import signal
 import subprocess
 import sys
 import time
 
 import pytest
 
-from _common import BRACO, EXAMPLES, client_config, free_port  # noqa: E402
+from _common import BRACO, EXAMPLES, Process, client_config, free_port  # noqa: E402
 import braco_msgs  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def demo():
     port = free_port()
-    proc = subprocess.Popen([BRACO, "launch", "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(1.5)
-    yield ["--connect", f"tcp/127.0.0.1:{port}", "--no-multicast"]
-    proc.send_signal(signal.SIGINT)
-    proc.wait(timeout=20)
+    with Process([BRACO, "launch", "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"], name="braco launch") as launch:
+        launch.wait_for("Ctrl-C stops.")
+        yield ["--connect", f"tcp/127.0.0.1:{port}", "--no-multicast"]
 
 
 def script(name, *args, flags, ok=True):
@@ -113,7 +109,10 @@ def test_goals_with_missing_fields_nan_or_outside_limits_get_a_clear_result(demo
     with zenoh.open(conf) as session:
         session.declare_subscriber("arm_model/fk/result", lambda s: results.setdefault(braco_msgs.decode(s.payload.to_bytes(), str(s.encoding))["id"], s))
         pub = session.declare_publisher("arm_model/fk/goal", encoding=zenoh.Encoding.APPLICATION_JSON)
-        time.sleep(1.0)
+        deadline = time.time() + 30
+        while not pub.matching_status.matching:  # the kinematics node subscribes
+            assert time.time() < deadline, "nothing subscribes to arm_model/fk/goal"
+            time.sleep(0.05)
         pub.put(json.dumps({"id": "missing"}))
         pub.put('{"id": "nan", "position": [0.1, NaN, 0.2]}')
         pub.put(json.dumps({"id": "limits", "position": [0.0, 2.5, 0.0]}))

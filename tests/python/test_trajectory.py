@@ -11,20 +11,19 @@ import time
 import pytest
 import zenoh
 
-from _common import BRACO, EXAMPLES, ROOT, client_config, free_port  # noqa: E402
+from _common import BRACO, EXAMPLES, ROOT, Process, client_config, free_port  # noqa: E402
 import braco_msgs  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def demo():
     port = free_port()
-    proc = subprocess.Popen([BRACO, "launch", str(ROOT / "config" / "trajectory.launch.yaml"), "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    time.sleep(1.5)
-    yield f"tcp/127.0.0.1:{port}"
-    proc.send_signal(signal.SIGINT)
-    out, _ = proc.communicate(timeout=20)
-    assert proc.returncode == 0, out
+    with Process([BRACO, "launch", ROOT / "config" / "trajectory.launch.yaml", "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"],
+                 name="braco launch") as launch:
+        launch.wait_for("Ctrl-C stops.")
+        yield f"tcp/127.0.0.1:{port}"
+        code = launch.stop()
+    assert code == 0, launch.output
 
 
 def test_the_example_trajectory_ends_at_its_last_point(demo):
