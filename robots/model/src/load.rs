@@ -445,7 +445,10 @@ pub(crate) fn expand_xacro_noting(path: &Path, search: &SearchPath, args: &[(&st
 /// index. None when no such program runs.
 fn python_xacro(path: &Path, search: &SearchPath, args: &[(&str, &str)]) -> Option<Result<String, String>> {
     let program = std::env::var_os("BRACO_XACRO").unwrap_or_else(|| "xacro".into());
-    let dir = std::env::temp_dir().join(format!("braco-ament-{}", std::process::id()));
+    // One folder per call: threads of one process may expand at once.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("braco-ament-{}-{call}", std::process::id()));
     let index = dir.join("ament_index_python");
     std::fs::create_dir_all(&index).ok()?;
     std::fs::write(index.join("__init__.py"), "").ok()?;
@@ -457,14 +460,15 @@ fn python_xacro(path: &Path, search: &SearchPath, args: &[(&str, &str)]) -> Opti
             .chain(std::env::var_os("PYTHONPATH").into_iter().flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>())),
     )
     .ok()?;
+    let folders = std::env::join_paths(&folders).ok()?;
     let out = std::process::Command::new(program)
         .arg(path)
         .args(args.iter().map(|(k, v)| format!("{k}:={v}")))
         .env("PYTHONPATH", python_path)
-        .env("BRACO_PACKAGE_FOLDERS", std::env::join_paths(&folders).ok()?)
-        .output()
-        .ok()?;
+        .env("BRACO_PACKAGE_FOLDERS", folders)
+        .output();
     let _ = std::fs::remove_dir_all(&dir);
+    let out = out.ok()?;
     Some(if out.status.success() {
         String::from_utf8(out.stdout).map_err(|e| e.to_string())
     } else {
