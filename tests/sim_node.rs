@@ -124,6 +124,16 @@ async fn bad_efforts_are_reported_and_the_simulation_goes_on() {
     sim.abort();
 }
 
+/// The next `rosout` entry about the brake.
+async fn brake_log(rosout: &mut braco_runtime::Subscriber<braco_msgs::Log>) -> braco_msgs::Log {
+    loop {
+        let log = rosout.recv().await.unwrap();
+        if log.key == "brake" {
+            return log;
+        }
+    }
+}
+
 #[tokio::test(flavor = "multi_thread")]
 async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
     let session = listening_session(free_port()).await;
@@ -146,15 +156,7 @@ async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
         }
     })
     .await;
-    let braking = within(30.0, "the brake's report on rosout", async {
-        loop {
-            let log = rosout.recv().await.unwrap();
-            if log.key == "brake" {
-                return log;
-            }
-        }
-    })
-    .await;
+    let braking = within(30.0, "the brake's report on rosout", brake_log(&mut rosout)).await;
     assert!(braking.msg.contains("braking, every joint held where it is"), "{braking:?}");
     // Held: half a second of simulated time later the base has stopped where it was braked.
     let at = within(10.0, "a state", states.recv()).await.unwrap();
@@ -171,15 +173,7 @@ async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
     assert!((later.position[0] - at.position[0]).abs() < 0.05, "{} → {}", at.position[0], later.position[0]);
     // A command again releases it.
     efforts.put(&JointEfforts { stamp: later.stamp, step: 0, name: names.clone(), effort: vec![0.0, 0.0, 0.0] }).await.unwrap();
-    let released = within(30.0, "the brake released", async {
-        loop {
-            let log = rosout.recv().await.unwrap();
-            if log.key == "brake" {
-                return log;
-            }
-        }
-    })
-    .await;
+    let released = within(30.0, "the brake released", brake_log(&mut rosout)).await;
     assert!(released.msg.contains("released"), "{released:?}");
     sim.abort();
 }

@@ -4,6 +4,7 @@ import json
 import math
 import subprocess
 import sys
+import threading
 import time
 
 import pytest
@@ -61,7 +62,6 @@ def test_a_goal_with_the_wrong_joint_count_is_rejected(demo):
 
 
 def test_a_cartesian_move_keeps_the_tip_on_the_straight_line(demo):
-    import threading
 
     import zenoh
 
@@ -109,10 +109,12 @@ def test_goals_with_missing_fields_nan_or_outside_limits_get_a_clear_result(demo
     with zenoh.open(conf) as session:
         session.declare_subscriber("arm_model/fk/result", lambda s: results.setdefault(braco_msgs.decode(s.payload.to_bytes(), str(s.encoding))["id"], s))
         pub = session.declare_publisher("arm_model/fk/goal", encoding=zenoh.Encoding.APPLICATION_JSON)
-        deadline = time.time() + 30
-        while not pub.matching_status.matching:  # the kinematics node subscribes
-            assert time.time() < deadline, "nothing subscribes to arm_model/fk/goal"
-            time.sleep(0.05)
+        subscribed = threading.Event()  # the kinematics node's subscription, by Zenoh's matching status
+        listener = pub.declare_matching_listener(lambda status: status.matching and subscribed.set())
+        if pub.matching_status.matching:
+            subscribed.set()
+        assert subscribed.wait(30), "nothing subscribes to arm_model/fk/goal"
+        listener.undeclare()
         pub.put(json.dumps({"id": "missing"}))
         pub.put('{"id": "nan", "position": [0.1, NaN, 0.2]}')
         pub.put(json.dumps({"id": "limits", "position": [0.0, 2.5, 0.0]}))

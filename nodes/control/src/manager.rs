@@ -435,7 +435,8 @@ impl ControllerManager {
                 let since = if stopped {
                     *g.stopped_since.get_or_insert(state.stamp)
                 } else {
-                    g.stopped_since.take().map_or(state.stamp, |_| state.stamp)
+                    g.stopped_since = None;
+                    state.stamp
                 };
                 let off = (command - pos).abs();
                 let result = |status, message: String| MotionResult {

@@ -234,12 +234,13 @@ impl Robot {
             let inertia = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
             // A zero mass is a massless frame (a tool tip, a sensor mount), as KDL and Gazebo
             // take it; a negative or non-finite one is wrong.
-            let inertial = (has_inertial(&l.name) && l.inertial.mass.value != 0.0).then(|| Inertial {
+            let declared = has_inertial(&l.name);
+            let inertial = (declared && l.inertial.mass.value != 0.0).then(|| Inertial {
                 origin: pose(&l.inertial.origin),
                 mass: l.inertial.mass.value,
                 inertia,
             });
-            if has_inertial(&l.name) && l.inertial.mass.value == 0.0 && inertia.iter().any(|v| *v != 0.0) {
+            if declared && l.inertial.mass.value == 0.0 && inertia.iter().any(|v| *v != 0.0) {
                 warnings.push(warn(
                     "its mass is 0 but its inertia is not".into(),
                     "braco takes it as a massless frame and ignores the inertia; give it a mass, or zero the inertia".into(),
