@@ -1,6 +1,8 @@
 # The built-in demo, what `braco launch` runs with no file.
 # robot: a built-in robot (arm_model, ur5, panda) or a .urdf/.xacro path (relative to this file).
 # namespace: prefix of every key; default: the URDF's gazebo robotNamespace, else the robot's name.
+# A node may add `restart: on-failure`: it then runs in a process of its own, started again
+# whenever it dies (see README, "When a node dies"); default `never`, a task of this process.
 robot: arm_model
 nodes:
   # Physics at 1 kHz in real time: hardware/state, hardware/effort, tf, clock, sim/reset|pause|step.

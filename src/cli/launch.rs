@@ -8,7 +8,10 @@ use braco_robot::Robot;
 use braco_runtime::{Namespace, Node, NodeOptions};
 use serde::Deserialize;
 
-use super::ConnectArgs;
+use super::{
+    supervise::{Restart, Supervised},
+    ConnectArgs,
+};
 
 /// Where `braco run`'s single node comes from, in error messages.
 const COMMAND_LINE: &str = "the command line";
@@ -22,6 +25,22 @@ const BUILTIN_CONTROL: &[(&str, &str, &str)] = &[
     ("ur5", "config/ur5_control.yaml", include_str!("../../config/ur5_control.yaml")),
     ("panda", "config/panda_control.yaml", include_str!("../../config/panda_control.yaml")),
 ];
+
+/// The position controller of each joint of `chain`, in chain order: what the kinematics
+/// node's fk/goal and ik/goal command. None if a joint has none.
+fn motion_controllers(chain: &braco_kinematics::Chain, controllers: Option<&ControllerConfig>) -> Option<Vec<String>> {
+    chain
+        .joint_names()
+        .iter()
+        .map(|j| {
+            controllers
+                .iter()
+                .flat_map(|c| &c.controllers)
+                .find(|(_, c)| c.kind.ends_with("/JointPositionController") && c.joint.as_deref() == Some(j.as_str()))
+                .map(|(n, _)| n.clone())
+        })
+        .collect()
+}
 
 /// The built-in controllers of a built-in robot (by its URDF name); none for any other robot.
 fn builtin_controllers(robot: &str) -> anyhow::Result<Option<ControllerConfig>> {
@@ -199,7 +218,7 @@ struct LaunchFile {
     nodes: Vec<NodeEntry>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 struct NodeEntry {
     name: String,
@@ -207,6 +226,10 @@ struct NodeEntry {
     /// The node's parameters (each kind has its own, checked when it starts).
     #[serde(default)]
     params: Option<serde_yaml_ng::Value>,
+    /// `on-failure`: the node runs in a process of its own and is started again when it
+    /// dies (see `supervise`); default `never`: a task of the launch process.
+    #[serde(default)]
+    restart: Restart,
 }
 
 /// The simulator's parameters in a launch file.
@@ -247,6 +270,10 @@ pub struct LaunchArgs {
     /// Publish JSON instead of postcard (for scripts without the codec module).
     #[arg(long)]
     pub json: bool,
+    /// The restart policy of every node whose entry has none: `on-failure` runs each node in
+    /// a process of its own, started again when it dies.
+    #[arg(long, value_enum)]
+    pub restart: Option<Restart>,
     #[command(flatten)]
     pub viewer: ViewerArgs,
     #[command(flatten)]
@@ -271,6 +298,16 @@ pub struct RunArgs {
     pub params: Option<String>,
     /// xacro arguments for the robot, `NAME:=VALUE`.
     pub robot_args: Vec<String>,
+    /// The node's name (default: its kind); set by `braco launch` for a node it supervises,
+    /// which leaves the hints to the launch.
+    #[arg(long, hide = true)]
+    pub name: Option<String>,
+    /// The folder relative paths in --params are taken from (a launch file's).
+    #[arg(long, hide = true)]
+    pub base: Option<PathBuf>,
+    /// The controller file whose position controllers the kinematics node commands.
+    #[arg(long, hide = true)]
+    pub controllers: Option<PathBuf>,
     #[command(flatten)]
     pub viewer: ViewerArgs,
     #[command(flatten)]
@@ -290,11 +327,15 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
         (false, Some(_)) => NodeOptions::from_env()?.format,
         (false, None) => file.format.unwrap_or_default(),
     };
-    let mut nodes: Vec<(String, String, Option<serde_yaml_ng::Value>)> =
-        file.nodes.into_iter().map(|n| (n.name, n.node, n.params)).collect();
+    let mut nodes = file.nodes;
     let wants_viewer = args.viewer.save.is_some() || args.viewer.spawn || !args.connect.viewer_urls().is_empty();
-    if wants_viewer && !nodes.iter().any(|(_, kind, _)| kind == "logger") {
-        nodes.push(("logger".into(), "logger".into(), None));
+    if wants_viewer && !nodes.iter().any(|n| n.node == "logger") {
+        nodes.push(NodeEntry { name: "logger".into(), node: "logger".into(), params: None, restart: Restart::Never });
+    }
+    if let Some(policy) = args.restart {
+        for n in nodes.iter_mut().filter(|n| n.restart == Restart::Never) {
+            n.restart = policy;
+        }
     }
     let robot = robot_path(&file.robot, &base);
     let robot_args: Vec<(String, String)> = file
@@ -305,8 +346,20 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
             other => (k.clone(), serde_yaml_ng::to_string(other).unwrap_or_default().trim().to_string()),
         })
         .collect();
-    let robot = RobotArg { robot: &robot, args: &robot_args };
-    start(&args.connect, &args.viewer, robot, file.namespace.as_deref(), args.prefix.as_deref(), format, &nodes, &origin, &base).await
+    let plan = Plan {
+        connect: &args.connect,
+        viewer: &args.viewer,
+        robot: RobotArg { robot: &robot, args: &robot_args },
+        namespace: file.namespace.as_deref(),
+        prefix: args.prefix.as_deref(),
+        format,
+        nodes: &nodes,
+        origin: &origin,
+        base: &base,
+        controllers: None,
+        hints: true,
+    };
+    start(plan).await
 }
 
 /// A launch file's robot: a relative path is taken from the file's folder, as its controller
@@ -326,11 +379,25 @@ pub async fn run(args: RunArgs) -> anyhow::Result<()> {
         Some(p) => Some(serde_yaml_ng::from_str(p).map_err(|e| anyhow::anyhow!("--params: {e}"))?),
         None => None,
     };
-    let nodes = vec![(args.node.clone(), args.node.clone(), params)];
+    let name = args.name.clone().unwrap_or_else(|| args.node.clone());
+    let nodes = vec![NodeEntry { name, node: args.node.clone(), params, restart: Restart::Never }];
     let (rest, robot_args) = super::robot::split_xacro_args(&args.robot_args)?;
     anyhow::ensure!(rest.is_empty(), "`{}`: give xacro arguments as NAME:=VALUE", rest.join(" "));
-    let robot = RobotArg { robot: &args.robot, args: &robot_args };
-    start(&args.connect, &args.viewer, robot, args.namespace.as_deref(), None, format, &nodes, COMMAND_LINE, &PathBuf::from(".")).await
+    let base = args.base.clone().unwrap_or_else(|| PathBuf::from("."));
+    let plan = Plan {
+        connect: &args.connect,
+        viewer: &args.viewer,
+        robot: RobotArg { robot: &args.robot, args: &robot_args },
+        namespace: args.namespace.as_deref(),
+        prefix: None,
+        format,
+        nodes: &nodes,
+        origin: COMMAND_LINE,
+        base: &base,
+        controllers: args.controllers.as_deref(),
+        hints: args.name.is_none(),
+    };
+    start(plan).await
 }
 
 /// The robot to start: a built-in name or a file, and its xacro arguments.
@@ -339,19 +406,84 @@ struct RobotArg<'a> {
     args: &'a [(String, String)],
 }
 
-#[allow(clippy::too_many_arguments)]
-async fn start(
-    connect: &ConnectArgs,
-    viewer: &ViewerArgs,
-    robot: RobotArg<'_>,
-    namespace: Option<&str>,
-    prefix: Option<&str>,
+/// What `start` runs, from a launch file or the command line.
+struct Plan<'a> {
+    connect: &'a ConnectArgs,
+    viewer: &'a ViewerArgs,
+    robot: RobotArg<'a>,
+    /// The robot's namespace; default from the description.
+    namespace: Option<&'a str>,
+    /// Put before the namespace (a classroom's `lab/alice`).
+    prefix: Option<&'a str>,
     format: Format,
-    nodes: &[(String, String, Option<serde_yaml_ng::Value>)],
-    origin: &str,
-    base: &std::path::Path,
-) -> anyhow::Result<()> {
-    for (name, kind, _) in nodes {
+    nodes: &'a [NodeEntry],
+    /// The launch file, or [`COMMAND_LINE`], for messages.
+    origin: &'a str,
+    /// Relative paths in the nodes' parameters are taken from here.
+    base: &'a std::path::Path,
+    /// The controllers the kinematics node commands when no controller manager is in
+    /// `nodes` (a supervised kinematics node gets its launch's).
+    controllers: Option<&'a std::path::Path>,
+    /// Print what to try next (not for a node `braco launch` supervises).
+    hints: bool,
+}
+
+impl Plan<'_> {
+    /// `braco run …` for one supervised node: the same robot, namespace (already prefixed),
+    /// format, connection, recording and controllers as the launch.
+    /// `hub`: the launch process's loopback endpoint, which peers connect to (None in
+    /// client mode: children go through the router as the launch does).
+    fn child_args(&self, entry: &NodeEntry, ns: &Namespace, controllers: Option<&ControllerConfig>, hub: Option<&str>) -> Vec<String> {
+        let mut a: Vec<String> = vec!["run".into(), entry.node.clone()];
+        a.extend(self.robot.args.iter().map(|(k, v)| format!("{k}:={v}")));
+        a.extend(["--name".into(), entry.name.clone(), "--robot".into(), self.robot.robot.into(), "--namespace".into(), ns.to_string()]);
+        let base = self.base.canonicalize().unwrap_or_else(|_| self.base.to_path_buf());
+        a.extend(["--base".into(), base.display().to_string()]);
+        if let Some(p) = &entry.params {
+            a.extend(["--params".into(), serde_json::to_string(p).unwrap_or_default()]);
+        }
+        if self.format == Format::Json {
+            a.push("--json".into());
+        }
+        if let Some(file) = controllers.map(|c| std::path::Path::new(&c.source)).filter(|f| f.is_file()) {
+            a.extend(["--controllers".into(), file.display().to_string()]);
+        }
+        let c = self.connect;
+        if let Some(m) = c.mode {
+            a.extend(["--mode".into(), m.as_str().into()]);
+        }
+        if let Some(hub) = hub {
+            // Reachable by the other peers, who hear of it from the launch process (gossip).
+            a.extend(["--connect".into(), hub.into(), "--listen".into(), "tcp/[::]:0".into()]);
+        }
+        for e in &c.connect {
+            a.extend(["--connect".into(), e.clone()]);
+        }
+        if let Some(f) = &c.config {
+            a.extend(["--config".into(), f.display().to_string()]);
+        }
+        if c.no_multicast {
+            a.push("--no-multicast".into());
+        }
+        if entry.node == "logger" {
+            if let Some(f) = &self.viewer.save {
+                a.extend(["--save".into(), f.display().to_string()]);
+            }
+            if self.viewer.spawn {
+                a.push("--spawn".into());
+            }
+        }
+        a
+    }
+}
+
+async fn start(plan: Plan<'_>) -> anyhow::Result<()> {
+    let Plan { viewer, namespace, prefix, format, nodes, origin, base, .. } = plan;
+    let robot = &plan.robot;
+    let shutdown = braco_runtime::shutdown_signal();
+    let (connect, hub) = with_hub(plan.connect, nodes)?;
+    let connect = &connect;
+    for NodeEntry { name, node: kind, .. } in nodes {
         if !NODE_KINDS.iter().any(|(k, _)| k == kind) {
             let known: Vec<String> = NODE_KINDS.iter().map(|(k, d)| format!("{k} ({d})")).collect();
             anyhow::bail!("{origin}: node `{name}` has unknown kind `{kind}`; braco has: {}", known.join(", "));
@@ -377,35 +509,37 @@ async fn start(
     // wherever it is listed.
     let configs = nodes
         .iter()
-        .map(|(name, kind, params)| match kind.as_str() {
-            "controller_manager" => manager_controllers(name, params.as_ref(), &robot, origin, base).map(Some),
+        .map(|n| match n.node.as_str() {
+            "controller_manager" => manager_controllers(&n.name, n.params.as_ref(), &robot, origin, base).map(Some),
             _ => Ok(None),
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let controllers = match configs.iter().flatten().next() {
-        Some(c) => Some(c.clone()),
-        None => builtin_controllers(&robot.name)?,
+    let controllers = match (configs.iter().flatten().next(), plan.controllers) {
+        (Some(c), _) => Some(c.clone()),
+        (None, Some(file)) => Some(ControllerConfig::from_file(file)?),
+        (None, None) => builtin_controllers(&robot.name)?,
     };
     // Whether the kinematics node takes fk/goal and ik/goal.
     let mut motion = false;
-    for ((name, kind, params), config) in nodes.iter().zip(configs) {
+    let (stop, stopped) = tokio::sync::watch::channel(false);
+    let mut supervised = Vec::new();
+    for (entry, config) in nodes.iter().zip(configs) {
+        let NodeEntry { name, node: kind, params, restart } = entry;
+        if *restart == Restart::OnFailure {
+            if kind == "kinematics" {
+                motion |= braco_kinematics::Chain::new(&robot, None).is_ok_and(|c| motion_controllers(&c, controllers.as_ref()).is_some());
+            }
+            let args = plan.child_args(entry, &ns, controllers.as_ref(), hub.as_deref());
+            let node = Supervised { label: format!("/{ns}/{name} ({kind})"), args };
+            supervised.push(tokio::spawn(super::supervise::supervise(node, stopped.clone())));
+            continue;
+        }
         let node = Node::new(&session, &ns, name, NodeOptions { format }).await?;
         match (kind.as_str(), config) {
             ("kinematics", _) => {
                 tasks.extend(braco_kinematics_nodes::spawn(node.clone(), robot.clone()).await?);
                 let chain = std::sync::Arc::new(braco_kinematics::Chain::new(&robot, None)?);
-                let per_joint: Option<Vec<String>> = chain
-                    .joint_names()
-                    .iter()
-                    .map(|j| {
-                        controllers
-                            .iter()
-                            .flat_map(|c| &c.controllers)
-                            .find(|(_, c)| c.kind.ends_with("/JointPositionController") && c.joint.as_deref() == Some(j.as_str()))
-                            .map(|(n, _)| n.clone())
-                    })
-                    .collect();
-                match per_joint {
+                match motion_controllers(&chain, controllers.as_ref()) {
                     Some(controllers) => {
                         let config = braco_kinematics_nodes::motion::MotionConfig {
                             controllers,
@@ -495,12 +629,19 @@ async fn start(
         println!("started node /{ns}/{name} ({kind})");
         keep.push(node);
     }
-    println!("\nrunning {} node(s) in namespace {ns}; try, in another terminal:", nodes.len());
-    let kinds: Vec<&str> = nodes.iter().map(|(_, kind, _)| kind.as_str()).collect();
-    print_hints(&ns, &robot, controllers.as_ref(), &kinds, motion, !loggers.is_empty());
-    println!("Ctrl-C stops.");
-    braco_runtime::shutdown_signal().await;
+    if plan.hints {
+        println!("\nrunning {} node(s) in namespace {ns}; try, in another terminal:", nodes.len());
+        let kinds: Vec<&str> = nodes.iter().map(|n| n.node.as_str()).collect();
+        let with_viewer = !loggers.is_empty() || nodes.iter().any(|n| n.node == "logger");
+        print_hints(&ns, &robot, controllers.as_ref(), &kinds, motion, with_viewer);
+        println!("Ctrl-C stops.");
+    }
+    shutdown.await;
     println!("stopping");
+    let _ = stop.send(true);
+    for s in supervised {
+        let _ = s.await;
+    }
     for t in tasks {
         t.abort();
     }
@@ -510,6 +651,30 @@ async fn start(
     drop(keep);
     let _ = session.close().await;
     Ok(())
+}
+
+/// The launch's connection, and the endpoint its supervised nodes connect to. In peer mode
+/// the launch process also listens on a free loopback port for them; in client mode (a
+/// classroom) they connect to the router as the launch does.
+fn with_hub(connect: &ConnectArgs, nodes: &[NodeEntry]) -> anyhow::Result<(ConnectArgs, Option<String>)> {
+    let mut connect = connect.clone();
+    if nodes.iter().all(|n| n.restart == Restart::Never) {
+        return Ok((connect, None));
+    }
+    let config = connect.session_config().to_zenoh()?;
+    let mode = config.get_json("mode").unwrap_or_default();
+    if mode.contains("client") {
+        return Ok((connect, None));
+    }
+    let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
+    let hub = format!("tcp/127.0.0.1:{port}");
+    if connect.listen.is_empty() {
+        // What the file says, else Zenoh's default for a peer (any address, a free port).
+        let listen = config.get_json("listen/endpoints").ok().and_then(|j| serde_json::from_str::<Vec<String>>(&j).ok());
+        connect.listen = listen.filter(|l| !l.is_empty()).unwrap_or_else(|| vec!["tcp/[::]:0".into()]);
+    }
+    connect.listen.push(hub.clone());
+    Ok((connect, Some(hub)))
 }
 
 #[cfg(feature = "logger")]

@@ -10,6 +10,7 @@ mod robot;
 mod router;
 mod service;
 mod sim;
+mod supervise;
 mod topic;
 
 use clap::{Parser, Subcommand};

@@ -14,12 +14,13 @@ pub async fn run(mut args: RouterArgs) -> anyhow::Result<()> {
     if args.connect.listen.is_empty() && args.connect.config.is_none() {
         args.connect.listen = vec!["tcp/0.0.0.0:7447".into()];
     }
+    let shutdown = braco_runtime::shutdown_signal();
     let session = args.connect.open().await?;
     let listen =
         if args.connect.listen.is_empty() { "the endpoints of the config file".to_string() } else { args.connect.listen.join(", ") };
     println!("braco router {} listening on {listen}", session.zid());
     println!("nodes join with: --mode client --connect tcp/<this machine's address>:7447");
-    braco_runtime::shutdown_signal().await;
+    shutdown.await;
     println!("router stopping");
     let _ = session.close().await;
     Ok(())

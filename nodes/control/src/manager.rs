@@ -313,6 +313,20 @@ impl ControllerManager {
         Ok(())
     }
 
+    /// Clears every PID's integral and previous error (control_toolbox `reset()`): what the
+    /// node does while its efforts reach nobody, so that the integrators do not wind up
+    /// against an arm they cannot move.
+    pub fn reset_pids(&mut self) {
+        for c in &mut self.controllers {
+            c.pid.reset();
+        }
+        for t in &mut self.trajectories {
+            for p in &mut t.pids {
+                p.reset();
+            }
+        }
+    }
+
     /// The emergency stop. On: every position controller holds the position its joint has
     /// now (zero velocity, the PID keeps it there against gravity), every velocity controller
     /// commands zero velocity, every effort controller zero effort; commands are refused until

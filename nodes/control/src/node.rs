@@ -110,6 +110,8 @@ pub async fn spawn(
     }));
     Ok(tokio::spawn(async move {
         let _tasks = tasks;
+        // Whether the efforts have a listener; assumed at first, so that only a change is logged.
+        let mut delivering = true;
         while let Ok(state) = states.recv().await {
             let stop = *estop_rx.borrow();
             if stop != manager.estop() {
@@ -148,6 +150,21 @@ pub async fn spawn(
                         let _ = manager.set_gains(name, g);
                     }
                 }
+            }
+            // Efforts that reach nobody (the simulator not yet known through a router, or
+            // gone) must not wind the integrators up: the arm would be thrown once they do.
+            let heard = efforts.has_subscribers().await;
+            if heard != delivering {
+                delivering = heard;
+                let what = if heard {
+                    "hardware/effort has a listener again: the controllers drive the joints"
+                } else {
+                    "nothing listens to hardware/effort (is the simulator running?): the PID integrators are held at zero"
+                };
+                node.log(if heard { braco_msgs::LogLevel::Info } else { braco_msgs::LogLevel::Warn }, "effort_listener", what).await;
+            }
+            if !delivering {
+                manager.reset_pids();
             }
             let out = manager.update(&state);
             // Positions first: the simulator (in lockstep) steps once the efforts are in.

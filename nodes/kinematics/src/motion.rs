@@ -5,6 +5,10 @@
 //! A `duration` makes the setpoint follow a cubic (zero velocity at both ends) from the current
 //! joints to the goal over that many seconds, instead of a step.
 //!
+//! The set-point is sent again with each `P/joint_states` until the goal ends, so a command
+//! lost on the way (a controller manager restarted mid-goal, a subscription not yet known
+//! through a router) does not leave the goal waiting for its timeout.
+//!
 //! One goal at a time: a new goal preempts the one moving. A goal that cannot be met
 //! (wrong joints, NaN, outside the limits, unreachable) gets a `rejected` result with the
 //! reason, and nothing moves.
@@ -149,6 +153,10 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                                 last = Some(s);
                                 continue;
                             }
+                            // The set-point again, with every state: a command lost on the way
+                            // (sent before the controller's subscription was known, or to a
+                            // controller manager that was restarted since) is made good.
+                            command(&commands, &a.commanded).await;
                             let v = chain_state(&chain, &s.name, &s.velocity).unwrap_or_else(|_| vec![0.0; q.len()]);
                             let there = q.iter().zip(&a.commanded).all(|(x, c)| (x - c).abs() <= config.tolerance)
                                 && v.iter().all(|w| w.abs() <= config.settle_velocity);

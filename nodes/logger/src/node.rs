@@ -4,7 +4,11 @@
 //! The logger reads, never writes (but for its own reports on `P/rosout`), so a teacher's
 //! logger can watch every student's robot.
 
-use std::{collections::HashMap, sync::Arc, time::Duration};
+use std::{
+    collections::{BTreeMap, HashMap},
+    sync::Arc,
+    time::Duration,
+};
 
 use braco_kinematics::Chain;
 use braco_msgs::{
@@ -14,7 +18,6 @@ use braco_robot::Robot;
 use braco_runtime::{Error, Node};
 use nalgebra::{Isometry3, Point3};
 use rerun::{RecordingStream, TextLogLevel};
-use zenoh::handlers::FifoChannel;
 
 use crate::{
     scene::{child, Scene},
@@ -27,8 +30,10 @@ use crate::{
 const TF_SILENCE: f64 = 0.5;
 /// High-rate or duplicate topics, not decoded: the picture is made from joint_states and tf.
 const IGNORED: &[&str] = &["hardware/state", "hardware/effort", "hardware/position", "clock", "ee_pose"];
-/// The logger's queue per namespace; beyond it Zenoh waits (no message is lost).
+/// The logger's queue per namespace (samples); beyond it samples are dropped and counted.
 const QUEUE: usize = 4096;
+/// How often the logger says what it dropped, if it dropped anything.
+const DROP_REPORT: Duration = Duration::from_secs(5);
 
 /// What the logger shows and where it sends it.
 #[derive(Debug, Clone, Default)]
@@ -89,14 +94,47 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
     let mut tasks = Vec::new();
     for ns in &namespaces {
         let key = format!("{ns}/**");
-        let sub = node.session().declare_subscriber(key.clone()).with(FifoChannel::new(QUEUE)).await.map_err(|e| Error::zenoh(&key, e))?;
+        // Zenoh's callback only queues; a full queue drops the sample and counts it, so that
+        // a logger that cannot keep up (a slow viewer, a whole classroom) never holds up the
+        // network: its recording is downsampled, and it says so.
+        let (tx, mut rx) = tokio::sync::mpsc::channel::<zenoh::sample::Sample>(QUEUE);
+        let dropped = Arc::new(std::sync::Mutex::new(BTreeMap::<String, u64>::new()));
+        let counter = dropped.clone();
+        let sub = node
+            .session()
+            .declare_subscriber(key.clone())
+            .callback(move |sample| {
+                if let Err(tokio::sync::mpsc::error::TrySendError::Full(sample)) = tx.try_send(sample) {
+                    if let Ok(mut d) = counter.lock() {
+                        *d.entry(sample.key_expr().as_str().to_string()).or_insert(0) += 1;
+                    }
+                }
+            })
+            .await
+            .map_err(|e| Error::zenoh(&key, e))?;
         let mut state = Watched::new(ns, robot.clone(), chain.clone(), rec.clone(), node.clone());
         tasks.push(tokio::spawn(async move {
-            while let Ok(sample) = sub.recv_async().await {
+            let _sub = sub;
+            let mut report = tokio::time::interval(DROP_REPORT);
+            let mut handled = 0u64;
+            loop {
+                let sample = tokio::select! {
+                    s = rx.recv() => match s { Some(s) => s, None => return },
+                    _ = report.tick() => {
+                        let d = std::mem::take(&mut *dropped.lock().unwrap_or_else(|e| e.into_inner()));
+                        state.report_dropped(d, std::mem::take(&mut handled)).await;
+                        continue;
+                    }
+                };
+                handled += 1;
                 let key = sample.key_expr().as_str();
                 let Some(topic) = key.strip_prefix(state.prefix.as_str()) else { continue };
                 if IGNORED.contains(&topic) {
                     continue;
+                }
+                if !state.seen {
+                    state.seen = true;
+                    tracing::info!("logger: {} is here (first message: {topic})", state.prefix.trim_end_matches('/'));
                 }
                 let encoding = sample.encoding().to_string();
                 if let Err(problem) = state.handle(topic, &sample.payload().to_bytes(), &encoding) {
@@ -151,6 +189,8 @@ struct Watched {
     bad: HashMap<String, u64>,
     /// Each movable joint's index in the robot's movable-joint order.
     movable: HashMap<String, usize>,
+    /// Whether a message of this namespace has come yet.
+    seen: bool,
 }
 
 impl Watched {
@@ -167,6 +207,7 @@ impl Watched {
             last_text: 0.0,
             bad: HashMap::new(),
             movable,
+            seen: false,
         }
     }
 
@@ -342,6 +383,25 @@ impl Watched {
     }
 
     /// Reports a message that could not be used: the first one on each key, then every 100th.
+    /// What the queue dropped since the last report (by key), against what was handled.
+    async fn report_dropped(&mut self, dropped: BTreeMap<String, u64>, handled: u64) {
+        let total: u64 = dropped.values().sum();
+        if total == 0 {
+            return;
+        }
+        let by_key: Vec<String> =
+            dropped.iter().map(|(k, n)| format!("{} {n}", k.strip_prefix(self.prefix.as_str()).unwrap_or(k))).collect();
+        let what = format!(
+            "could not keep up: drew {handled} of {} messages in the last {} s; dropped {}; the recording is downsampled",
+            handled + total,
+            DROP_REPORT.as_secs(),
+            by_key.join(", ")
+        );
+        tracing::warn!("logger: {}: {what}", self.prefix.trim_end_matches('/'));
+        self.text(TextLogLevel::WARN, what.clone());
+        self.node.log(LogLevel::Warn, "downsampled", &what).await;
+    }
+
     async fn bad_input(&mut self, key: &str, problem: &str) {
         let n = self.bad.entry(key.to_string()).or_insert(0);
         *n += 1;

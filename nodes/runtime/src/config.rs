@@ -29,7 +29,8 @@ impl std::str::FromStr for Mode {
 }
 
 impl Mode {
-    fn as_str(self) -> &'static str {
+    /// The name Zenoh and the command line use.
+    pub fn as_str(self) -> &'static str {
         match self {
             Mode::Peer => "peer",
             Mode::Client => "client",

@@ -37,6 +37,13 @@ impl<T: Message> Publisher<T> {
     pub fn key(&self) -> &str {
         &self.key
     }
+
+    /// Whether any subscriber on the network matches this key now (Zenoh's matching status):
+    /// false while what it publishes goes nowhere (a node that is not started, or not yet
+    /// known through a router).
+    pub async fn has_subscribers(&self) -> bool {
+        self.publisher.matching_status().await.is_ok_and(|s| s.matching())
+    }
 }
 
 /// What a subscriber keeps when messages come faster than it reads them.

@@ -10,10 +10,14 @@
 //!   answering with the [`Clock`].
 //!
 //! - brakes when its commands stop: once efforts or positions have come, if none comes for
-//!   `command_timeout` seconds of wall-clock time (the controller manager crashed, or its
-//!   machine left the network), every joint is held where it is by its drive servo, and
-//!   `rosout` says so; the next command releases the brake. The last effort is never held
-//!   longer than that, so a controller that dies mid-motion does not fling the arm.
+//!   `command_timeout` seconds (the controller manager crashed, or its machine left the
+//!   network), every joint is held where it is by its drive servo, and `rosout` says so; the
+//!   next command releases the brake. The last effort is never applied longer than that, so
+//!   a controller that dies mid-motion does not fling the arm. The timeout counts both
+//!   simulated and wall-clock time (a command is stale when it is older than the timeout in
+//!   both): simulated time bounds what the stale effort does to the arm, wall-clock time
+//!   keeps a process that was not scheduled for a moment (a busy machine) from braking when
+//!   it resumes.
 //!
 //! Time modes ([`Mode`]): `realtime` (scaled by `real_time_factor`), `fast` (as fast as it
 //! can), `lockstep` (a step happens only when efforts for the current step have arrived for
@@ -76,15 +80,18 @@ pub struct SimNodeConfig {
     pub initial: Vec<f64>,
     /// Start paused.
     pub paused: bool,
-    /// s of wall-clock time without a command before the simulator brakes (0: never).
+    /// s (simulated and wall-clock) without a command before the simulator brakes (0: never).
+    /// 0.05 s: the controllers answer every 1 ms state, so 50 missed answers mean they are
+    /// gone; a step goal that lost its controller mid-motion then ends 0.1 rad beyond where
+    /// it was, where the former 0.25 s let it run 0.8 rad and twice its speed (test_faults.py).
     pub command_timeout: f64,
 }
 
 /// The brake: when the commands stop, every joint is held where it is.
 struct Brake {
     timeout: std::time::Duration,
-    /// When the last command came; none before the first.
-    last: Option<std::time::Instant>,
+    /// When the last command came (wall clock, simulated s); none before the first.
+    last: Option<(std::time::Instant, f64)>,
     on: bool,
 }
 
@@ -99,14 +106,16 @@ impl Brake {
         was
     }
 
-    /// A command was applied now.
-    fn commanded(&mut self) {
-        self.last = Some(std::time::Instant::now());
+    /// A command was applied now, at simulated time `t`.
+    fn commanded(&mut self, t: f64) {
+        self.last = Some((std::time::Instant::now(), t));
     }
 
     /// Brakes if the commands stopped; true when it did now.
     fn check(&mut self, sim: &mut Sim) -> bool {
-        let stale = self.last.is_some_and(|t| !self.timeout.is_zero() && t.elapsed() > self.timeout);
+        let stale = self.last.is_some_and(|(wall, t)| {
+            !self.timeout.is_zero() && wall.elapsed() > self.timeout && sim.time() - t > self.timeout.as_secs_f64()
+        });
         if stale && !self.on {
             let names = sim.joint_names();
             let held = sim.positions();
@@ -126,7 +135,7 @@ impl Default for SimNodeConfig {
             tf_rate: 50.0,
             initial: vec![],
             paused: false,
-            command_timeout: 0.25,
+            command_timeout: 0.05,
         }
     }
 }
@@ -347,7 +356,7 @@ async fn apply_positions(
         let was_braked = brake.release(sim);
         match sim.set_positions(&p.name, &p.position) {
             Ok(()) => {
-                brake.commanded();
+                brake.commanded(sim.time());
                 released(node, was_braked).await;
             }
             Err(err) => node.report_bad_input(&node.namespace().key(topics::HARDWARE_POSITION.name()), &err).await,
@@ -368,7 +377,7 @@ async fn apply(node: &Node, sim: &mut Sim, e: &JointEfforts, ready: &mut [bool],
         node.report_bad_input(&node.namespace().key(topics::HARDWARE_EFFORT.name()), &err).await;
         return;
     }
-    brake.commanded();
+    brake.commanded(sim.time());
     released(node, brake.release(sim)).await;
     // In lockstep, efforts count for the step they answer, named by its number or by the
     // stamp of its state (stale ones are applied but do not count).
