@@ -8,6 +8,8 @@ Takes the same connection flags as braco (--connect, --listen, --mode, --no-mult
 
 import argparse
 import json
+import sys
+import threading
 import time
 
 import zenoh
@@ -39,16 +41,25 @@ def main():
     parser.add_argument("--key", default="arm_model/joint1_position_controller/command")
     parser.add_argument("--value", default="0.5", help="any JSON: a number, or an object")
     parser.add_argument("--count", type=int, default=1)
+    parser.add_argument("--wait", type=float, default=5.0, help="s to wait for a subscriber before publishing anyway")
     connection_flags(parser)
     args = parser.parse_args()
     message = json.loads(args.value)
     with zenoh.open(session_config(args)) as session:
         publisher = session.declare_publisher(args.key, encoding=zenoh.Encoding.APPLICATION_JSON)
-        time.sleep(0.5)  # let discovery find the subscribers
-        for _ in range(args.count):
+        # Zenoh drops what is published before it knows of a subscriber: wait for one.
+        heard = threading.Event()
+        listener = publisher.declare_matching_listener(lambda status: status.matching and heard.set())
+        if publisher.matching_status.matching:
+            heard.set()
+        if not heard.wait(args.wait):
+            print(f"nothing subscribes to {args.key} (yet?); publishing anyway", file=sys.stderr, flush=True)
+        listener.undeclare()
+        for i in range(args.count):
+            if i:
+                time.sleep(0.1)
             publisher.put(json.dumps(message))
             print(f"published {json.dumps(message)} on {args.key}", flush=True)
-            time.sleep(0.1)
 
 
 if __name__ == "__main__":

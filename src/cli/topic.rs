@@ -63,6 +63,9 @@ pub struct PubArgs {
     /// Publish repeatedly at this rate, Hz.
     #[arg(long, short = 'r')]
     pub rate: Option<f64>,
+    /// s to wait for a subscriber before the first message (then it is published anyway).
+    #[arg(long, default_value_t = 5.0)]
+    pub wait: f64,
     /// Number of messages (default 1, or forever with --rate).
     #[arg(long, short = 'n')]
     pub count: Option<usize>,
@@ -163,6 +166,23 @@ async fn echo(args: EchoArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Whether a subscriber matches `publisher` within `wait`.
+async fn wait_for_subscriber(publisher: &zenoh::pubsub::Publisher<'_>, wait: Duration) -> bool {
+    let Ok(listener) = publisher.matching_listener().await else { return false };
+    if publisher.matching_status().await.is_ok_and(|s| s.matching()) {
+        return true;
+    }
+    let matched = async {
+        while let Ok(status) = listener.recv_async().await {
+            if status.matching() {
+                return true;
+            }
+        }
+        false
+    };
+    tokio::time::timeout(wait, matched).await.unwrap_or(false)
+}
+
 async fn publish(args: PubArgs) -> anyhow::Result<()> {
     let key = ros_key(&args.key);
     braco_runtime::graph::validate_full_key(&key)?;
@@ -181,8 +201,11 @@ async fn publish(args: PubArgs) -> anyhow::Result<()> {
         .encoding(encoding.as_str())
         .await
         .map_err(|e| anyhow::anyhow!("cannot publish on `{key}`: {e}"))?;
-    // Let discovery find the subscribers before the first put.
-    tokio::time::sleep(Duration::from_millis(if args.connect.connect.is_empty() { 500 } else { 200 })).await;
+    // Zenoh drops what is published before it knows of a subscriber: wait for one (Zenoh's
+    // matching status), then publish anyway.
+    if !wait_for_subscriber(&publisher, Duration::from_secs_f64(args.wait)).await {
+        eprintln!("nothing subscribes to /{key} (yet?); publishing anyway");
+    }
     let count = args.count.unwrap_or(if args.rate.is_some() { usize::MAX } else { 1 });
     let mut ticker = tokio::time::interval(Duration::from_secs_f64(1.0 / args.rate.unwrap_or(10.0)));
     for i in 0..count {

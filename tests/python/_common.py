@@ -32,6 +32,30 @@ def client_config(endpoint):
     return conf
 
 
+def wait_for_subscriber(publisher, what, timeout=30.0):
+    """Waits until a subscriber matches `publisher` (Zenoh's matching status): what it puts
+    before then is dropped. `what` names the subscriber in the failure."""
+    heard = threading.Event()
+    listener = publisher.declare_matching_listener(lambda status: status.matching and heard.set())
+    try:
+        if publisher.matching_status.matching:
+            heard.set()
+        assert heard.wait(timeout), f"nothing subscribed to {publisher.key_expr} within {timeout:.0f} s ({what})"
+    finally:
+        listener.undeclare()
+
+
+def first_message(session, key, timeout=30.0):
+    """The first sample on `key` from now on."""
+    got, came = [], threading.Event()
+    sub = session.declare_subscriber(key, lambda s: (got.append(s), came.set()))
+    try:
+        assert came.wait(timeout), f"no message on {key} within {timeout:.0f} s"
+        return got[0]
+    finally:
+        sub.undeclare()
+
+
 class Process:
     """A process a test started, in its own process group, ended whatever happens.
 

@@ -58,7 +58,7 @@ def test_alice_cannot_command_bobs_arm_and_it_does_not_move(lab):
     assert "no result" in r.stdout + r.stderr
     # A raw command straight to bob's controller is dropped too: a second of bob's joint
     # states (50 messages) after it shows no move.
-    r = lab.script("alice", "alice", "publish_json.py", "--key", "lab/bob/arm_model/joint2_position_controller/command", "--value", "1.2")
+    r = lab.script("alice", "alice", "publish_json.py", "--key", "lab/bob/arm_model/joint2_position_controller/command", "--value", "1.2", "--wait", "1")
     after = lab.joint_states("bob", "bob", "lab/bob/arm_model", count=50)
     assert all(abs(a - b) < 1e-3 for q in after for a, b in zip(before, q)), (before, after[-1])
 

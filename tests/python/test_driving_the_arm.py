@@ -5,11 +5,10 @@ import math
 import subprocess
 import sys
 import threading
-import time
 
 import pytest
 
-from _common import BRACO, EXAMPLES, Process, client_config, free_port  # noqa: E402
+from _common import BRACO, EXAMPLES, Process, client_config, first_message, free_port, wait_for_subscriber  # noqa: E402
 import braco_msgs  # noqa: E402
 
 
@@ -77,7 +76,7 @@ def test_a_cartesian_move_keeps_the_tip_on_the_straight_line(demo):
     conf = client_config(demo[1])
     with zenoh.open(conf) as session:
         session.declare_subscriber("arm_model/ee_pose", on_pose)
-        time.sleep(0.5)
+        first_message(session, "arm_model/ee_pose")  # the subscription is live
         _, [result] = script("move_to.py", *end, "--cartesian", flags=demo)
     assert result["status"] == "succeeded", result
     assert result["position_error"] < 1e-3
@@ -104,23 +103,23 @@ def test_draw_circle_reaches_every_point(demo):
 def test_goals_with_missing_fields_nan_or_outside_limits_get_a_clear_result(demo):
     import zenoh
 
-    results = {}
+    results, all_three = {}, threading.Condition()
+
+    def on_result(s):
+        with all_three:
+            results.setdefault(braco_msgs.decode(s.payload.to_bytes(), str(s.encoding))["id"], s)
+            all_three.notify_all()
+
     conf = client_config(demo[1])
     with zenoh.open(conf) as session:
-        session.declare_subscriber("arm_model/fk/result", lambda s: results.setdefault(braco_msgs.decode(s.payload.to_bytes(), str(s.encoding))["id"], s))
+        session.declare_subscriber("arm_model/fk/result", on_result)
         pub = session.declare_publisher("arm_model/fk/goal", encoding=zenoh.Encoding.APPLICATION_JSON)
-        subscribed = threading.Event()  # the kinematics node's subscription, by Zenoh's matching status
-        listener = pub.declare_matching_listener(lambda status: status.matching and subscribed.set())
-        if pub.matching_status.matching:
-            subscribed.set()
-        assert subscribed.wait(30), "nothing subscribes to arm_model/fk/goal"
-        listener.undeclare()
+        wait_for_subscriber(pub, "the kinematics node")
         pub.put(json.dumps({"id": "missing"}))
         pub.put('{"id": "nan", "position": [0.1, NaN, 0.2]}')
         pub.put(json.dumps({"id": "limits", "position": [0.0, 2.5, 0.0]}))
-        deadline = time.time() + 15
-        while len(results) < 3 and time.time() < deadline:
-            time.sleep(0.1)
+        with all_three:
+            all_three.wait_for(lambda: len(results) == 3, timeout=15)
     decoded = {k: braco_msgs.decode(v.payload.to_bytes(), str(v.encoding)) for k, v in results.items()}
     assert set(decoded) == {"missing", "nan", "limits"}, decoded.keys()
     assert all(r["status"] == "rejected" for r in decoded.values())

@@ -1,11 +1,9 @@
 """The paper's stage 5: `braco launch --save FILE.rrd` records the arm, its path and its
 plots; the file, read back with rerun-sdk, holds what was published on Zenoh."""
 
-import json
 import math
 import os
 import pathlib
-import signal
 import subprocess
 import sys
 import tempfile
@@ -75,28 +73,30 @@ def recording():
     tmp = pathlib.Path(tempfile.mkdtemp())
     rrd = tmp / "demo.rrd"
     endpoint = f"tcp/127.0.0.1:{port}"
-    proc = subprocess.Popen([BRACO, "launch", "--save", str(rrd), "--listen", endpoint, "--no-multicast"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    flags = ["--connect", endpoint, "--no-multicast"]
-    time.sleep(1.5)
-    seen = Recorder(endpoint)
-    # A motion, so that the path and the plots have something to show.
-    r = subprocess.run([sys.executable, str(EXAMPLES / "move_joints.py"), "0.4", "0.6", "0.3", *flags],
-                       capture_output=True, text=True, timeout=60)
-    assert r.returncode == 0, r.stdout + r.stderr
-    # IK goals, one along a straight line: their results come from the kinematics node,
-    # stamped with its own latest joint state.
-    for goal in (["1.0", "-0.3", "2.0"], ["1.0", "0.3", "2.0", "--cartesian"]):
-        r = subprocess.run([sys.executable, str(EXAMPLES / "move_to.py"), *goal, *flags], capture_output=True, text=True, timeout=60)
+    launch = Process([BRACO, "launch", "--save", rrd, "--listen", endpoint, "--no-multicast"], name="braco launch")
+    try:
+        flags = ["--connect", endpoint, "--no-multicast"]
+        launch.wait_for("Ctrl-C stops.")
+        seen = Recorder(endpoint)
+        # A motion, so that the path and the plots have something to show.
+        r = subprocess.run([sys.executable, str(EXAMPLES / "move_joints.py"), "0.4", "0.6", "0.3", *flags],
+                           capture_output=True, text=True, timeout=60)
         assert r.returncode == 0, r.stdout + r.stderr
-    # Garbage on a topic the logger reads: it must report it and go on.
-    with zenoh.open(client_config(endpoint)) as s:
-        s.put(f"{NS}/tf", b"\x00\xffnot a message", encoding="application/postcard;LinkPoses")
-    time.sleep(0.5)
-    seen.close()
-    proc.send_signal(signal.SIGINT)
-    out, _ = proc.communicate(timeout=30)
-    assert proc.returncode == 0, out
+        # IK goals, one along a straight line: their results come from the kinematics node,
+        # stamped with its own latest joint state.
+        for goal in (["1.0", "-0.3", "2.0"], ["1.0", "0.3", "2.0", "--cartesian"]):
+            r = subprocess.run([sys.executable, str(EXAMPLES / "move_to.py"), *goal, *flags], capture_output=True, text=True, timeout=60)
+            assert r.returncode == 0, r.stdout + r.stderr
+        # Garbage on a topic the logger reads: it must report it and go on.
+        with zenoh.open(client_config(endpoint)) as s:
+            s.put(f"{NS}/tf", b"\x00\xffnot a message", encoding="application/postcard;LinkPoses")
+            launch.wait_for("logger: dropped a message on `arm_model/tf`")
+        seen.close()
+        code = launch.stop()
+        out = launch.output
+        assert code == 0, out
+    finally:
+        launch.stop()
     yield read_rrd(rrd), seen, out, rrd
     os.remove(rrd)
 

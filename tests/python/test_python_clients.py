@@ -3,11 +3,10 @@
 import json
 import subprocess
 import sys
-import time
 
 import zenoh
 
-from _common import BRACO, EXAMPLES, ROOT, client_config, free_port  # noqa: E402
+from _common import BRACO, EXAMPLES, ROOT, client_config, first_message, free_port, wait_for_subscriber  # noqa: E402
 import braco_msgs  # noqa: E402
 
 
@@ -30,7 +29,7 @@ def test_a_plain_json_script_reaches_braco():
         + flags(port, listen=True),
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
-    time.sleep(1.0)
+    # (The publishers below wait for this subscriber: Zenoh's matching status.)
     pub = subprocess.run(
         [sys.executable, str(EXAMPLES / "publish_json.py"), "--value", "0.5", "--count", "3"] + flags(port),
         capture_output=True, text=True, timeout=30,
@@ -49,7 +48,7 @@ def test_python_decodes_postcard_that_braco_publishes():
         + flags(port, listen=True),
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
-    time.sleep(1.0)
+    # (The publishers below wait for this subscriber: Zenoh's matching status.)
     msg = {"stamp": 2.5, "name": ["base_to_00", "00_to_01"], "position": [0.1, -0.2], "velocity": [], "effort": []}
     pub = subprocess.run(
         [BRACO, "topic", "pub", "arm_model/joint_states", json.dumps(msg), "--type", "JointState", "--rate", "10", "--count", "20"] + flags(port),
@@ -69,15 +68,14 @@ def test_python_postcard_is_read_by_braco_and_garbage_is_reported():
         [BRACO, "topic", "echo", "arm_model/fk/goal", "--count", "1", "--json", "--timeout", "20"] + flags(port, listen=True),
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
-    time.sleep(1.0)
+    # (The publishers below wait for this subscriber: Zenoh's matching status.)
     conf = client_config(f"tcp/127.0.0.1:{port}")
     payload, encoding = braco_msgs.encode("JointGoal", {"id": "py", "position": [0.5, 0.2, -0.3]})
     with zenoh.open(conf) as session:
-        time.sleep(0.5)
-        session.put("arm_model/fk/goal", b"\xff\xfe", encoding="application/postcard;JointGoal")
-        for _ in range(10):
-            session.put("arm_model/fk/goal", payload, encoding=encoding)
-            time.sleep(0.1)
+        pub = session.declare_publisher("arm_model/fk/goal")
+        wait_for_subscriber(pub, "braco topic echo")
+        pub.put(b"\xff\xfe", encoding="application/postcard;JointGoal")
+        pub.put(payload, encoding=encoding)
     out, err = echo.communicate(timeout=30)
     assert echo.returncode == 0, err
     assert "warning" in err and "arm_model/fk/goal" in err, err
@@ -93,13 +91,7 @@ def test_braco_format_json_makes_launch_publish_json_and_a_bad_value_is_named():
     proc = subprocess.Popen([BRACO, "launch"] + flags(port, listen=True), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
     try:
         with zenoh.open(client_config(f"tcp/127.0.0.1:{port}")) as session:
-            sub = session.declare_subscriber("arm_model/joint_states")
-            deadline = time.time() + 30
-            sample = None
-            while sample is None and time.time() < deadline:
-                sample = sub.try_recv()
-                time.sleep(0.05)
-            assert sample is not None, "no joint_states within 30 s"
+            sample = first_message(session, "arm_model/joint_states")
             assert "json" in str(sample.encoding), sample.encoding
             assert json.loads(sample.payload.to_bytes())["name"] == ["base_to_00", "00_to_01", "01_to_02"]
     finally:

@@ -2,16 +2,14 @@
 eclipse-zenoh script (examples/python/follow_trajectory.py) and by raw JSON."""
 
 import json
-import signal
 import subprocess
 import sys
 import threading
-import time
 
 import pytest
 import zenoh
 
-from _common import BRACO, EXAMPLES, ROOT, Process, client_config, free_port  # noqa: E402
+from _common import BRACO, EXAMPLES, ROOT, Process, client_config, free_port, wait_for_subscriber  # noqa: E402
 import braco_msgs  # noqa: E402
 
 
@@ -47,7 +45,7 @@ def test_a_trajectory_whose_times_go_back_is_rejected_with_the_point(demo):
     with zenoh.open(client_config(demo)) as s:
         s.declare_subscriber("arm_model/arm_controller/result", on_result)
         p = s.declare_publisher("arm_model/arm_controller/command", encoding=zenoh.Encoding.APPLICATION_JSON)
-        time.sleep(1.0)
+        wait_for_subscriber(p, "the trajectory controller")
         p.put(json.dumps(bad))
         assert done.wait(20), "no result"
     assert got["status"] == "rejected"
@@ -62,16 +60,13 @@ def test_the_logger_shows_the_trajectorys_result_and_the_path():
 
     port = free_port()
     rrd = pathlib.Path(tempfile.mkdtemp()) / "trajectory.rrd"
-    proc = subprocess.Popen([BRACO, "launch", str(ROOT / "config" / "trajectory.launch.yaml"), "--save", str(rrd),
-                             "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        time.sleep(1.5)
+    with Process([BRACO, "launch", ROOT / "config" / "trajectory.launch.yaml", "--save", rrd,
+                  "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"], name="braco launch") as launch:
+        launch.wait_for("Ctrl-C stops.")
         r = subprocess.run([sys.executable, str(EXAMPLES / "follow_trajectory.py"), "--connect", f"tcp/127.0.0.1:{port}", "--no-multicast"],
                            capture_output=True, text=True, timeout=60)
         assert r.returncode == 0, r.stdout + r.stderr
-    finally:
-        proc.send_signal(signal.SIGINT)
-        out, _ = proc.communicate(timeout=30)
+        assert launch.stop() == 0, launch.output
     entities = read_rrd(rrd)
     texts = [t for row in entities["/arm_model/log"] for t in (row.get("TextLog:text") or [])]
     assert any("trajectory of arm_controller: Succeeded" in t for t in texts), texts

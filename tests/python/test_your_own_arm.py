@@ -6,12 +6,9 @@ mistakes a student makes get messages that name the file, the line and the fix."
 import json
 import os
 import re
-import signal
 import struct
 import subprocess
 import sys
-import threading
-import time
 
 import pytest
 
