@@ -30,6 +30,20 @@ use crate::{
 const TF_SILENCE: f64 = 0.5;
 /// High-rate or duplicate topics, not decoded: the picture is made from joint_states and tf.
 const IGNORED: &[&str] = &["hardware/state", "hardware/effort", "hardware/position", "clock", "ee_pose"];
+/// What a logger with `namespaces` (a classroom's) subscribes to in each: what it draws.
+/// Controllers' states match `…controller/state` (ROS names them so); a controller named
+/// otherwise has no set-point plot in the teacher's recording.
+const CLASSROOM_TOPICS: &[&str] = &[
+    "joint_states",
+    "tf",
+    "rosout",
+    "fk/*",
+    "ik/*",
+    "$*controller/state",
+    "$*controller/*/state",
+    "$*controller/result",
+    "$*controller/step_response",
+];
 /// The logger's queue per namespace (samples); beyond it samples are dropped and counted.
 const QUEUE: usize = 4096;
 /// How often the logger says what it dropped, if it dropped anything.
@@ -92,29 +106,38 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
     }
 
     let mut tasks = Vec::new();
+    // A classroom's logger asks only for what it draws: `P/**` would bring every student's
+    // 1 kHz hardware/state, hardware/effort and clock through the router just to drop them.
+    let watch_all = config.namespaces.is_empty();
     for ns in &namespaces {
-        let key = format!("{ns}/**");
+        let keys: Vec<String> =
+            if watch_all { vec![format!("{ns}/**")] } else { CLASSROOM_TOPICS.iter().map(|t| format!("{ns}/{t}")).collect() };
         // Zenoh's callback only queues; a full queue drops the sample and counts it, so that
         // a logger that cannot keep up (a slow viewer, a whole classroom) never holds up the
         // network: its recording is downsampled, and it says so.
         let (tx, mut rx) = tokio::sync::mpsc::channel::<zenoh::sample::Sample>(QUEUE);
         let dropped = Arc::new(std::sync::Mutex::new(BTreeMap::<String, u64>::new()));
-        let counter = dropped.clone();
-        let sub = node
-            .session()
-            .declare_subscriber(key.clone())
-            .callback(move |sample| {
-                if let Err(tokio::sync::mpsc::error::TrySendError::Full(sample)) = tx.try_send(sample) {
-                    if let Ok(mut d) = counter.lock() {
-                        *d.entry(sample.key_expr().as_str().to_string()).or_insert(0) += 1;
+        let mut subs = Vec::new();
+        for key in keys {
+            let (tx, counter) = (tx.clone(), dropped.clone());
+            let sub = node
+                .session()
+                .declare_subscriber(key.clone())
+                .callback(move |sample| {
+                    if let Err(tokio::sync::mpsc::error::TrySendError::Full(sample)) = tx.try_send(sample) {
+                        if let Ok(mut d) = counter.lock() {
+                            *d.entry(sample.key_expr().as_str().to_string()).or_insert(0) += 1;
+                        }
                     }
-                }
-            })
-            .await
-            .map_err(|e| Error::zenoh(&key, e))?;
+                })
+                .await
+                .map_err(|e| Error::zenoh(&key, e))?;
+            subs.push(sub);
+        }
+        drop(tx);
         let mut state = Watched::new(ns, robot.clone(), chain.clone(), rec.clone(), node.clone());
         tasks.push(tokio::spawn(async move {
-            let _sub = sub;
+            let _subs = subs;
             let mut report = tokio::time::interval(DROP_REPORT);
             let mut handled = 0u64;
             loop {
