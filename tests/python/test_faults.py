@@ -189,6 +189,7 @@ def test_the_router_killed_during_motion_comes_back_and_the_arm_is_where_it_was(
             with zenoh.open(client_config(router_at)) as session:
                 joints = Joints(session)
                 joints.wait("the arm", lambda q, v: True)
+                joints.settled("the arm at rest after the start")
                 assert goal(flags, START)["status"] == "succeeded"
                 publish_goal(session, GOAL)
                 t_kill, _, _ = joints.wait("the arm moving", lambda q, v: max(abs(x) for x in v) > 0.2)
