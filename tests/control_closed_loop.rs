@@ -19,6 +19,18 @@ async fn run(ns: &str, yaml: &str, initial: [f64; 3], targets: [f64; 3], seconds
     run_arm("arm_model", ns, yaml, &initial, &targets, seconds).await
 }
 
+/// The controller manager of `ns`, under standard gravity.
+async fn controller_manager(
+    session: &zenoh::Session,
+    ns: &str,
+    robot: Arc<Robot>,
+    config: ControllerConfig,
+) -> tokio::task::JoinHandle<()> {
+    braco_control::node::spawn(node(session, ns, "controller_manager").await, robot, config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY])
+        .await
+        .unwrap()
+}
+
 /// [`run`] for any built-in arm: one position controller per joint, `joint<k>_position_controller`.
 async fn run_arm(robot: &str, ns: &str, yaml: &str, initial: &[f64], targets: &[f64], seconds: f64) -> Vec<JointState> {
     let session = listening_session(free_port()).await;
@@ -26,14 +38,7 @@ async fn run_arm(robot: &str, ns: &str, yaml: &str, initial: &[f64], targets: &[
     let config = ControllerConfig::from_str(yaml, "test.yaml").unwrap();
     let user = node(&session, ns, "user").await;
     let mut states = user.subscriber(&topics::HARDWARE_STATE, Queue::Fifo(100_000)).await.unwrap();
-    let cm = braco_control::node::spawn(
-        node(&session, ns, "controller_manager").await,
-        robot.clone(),
-        config,
-        [0.0, 0.0, -braco_sim::STANDARD_GRAVITY],
-    )
-    .await
-    .unwrap();
+    let cm = controller_manager(&session, ns, robot.clone(), config).await;
     let mut commands = Vec::new();
     for k in 1..=targets.len() {
         commands.push(user.publisher(&topics::controller_command(&format!("joint{k}_position_controller")).unwrap()).await.unwrap());
@@ -124,14 +129,7 @@ async fn gains_change_live_and_a_nan_command_is_reported() {
     let user = node(&session, ns, "user").await;
     let mut rosout = user.subscriber(&topics::ROSOUT, Queue::Fifo(64)).await.unwrap();
     let mut state = user.subscriber(&topics::controller_state("joint2_position_controller").unwrap(), Queue::KeepLast(1)).await.unwrap();
-    let cm = braco_control::node::spawn(
-        node(&session, ns, "controller_manager").await,
-        robot.clone(),
-        config,
-        [0.0, 0.0, -braco_sim::STANDARD_GRAVITY],
-    )
-    .await
-    .unwrap();
+    let cm = controller_manager(&session, ns, robot.clone(), config).await;
     let sim = braco_sim::node::spawn(
         node(&session, ns, "sim").await,
         robot,

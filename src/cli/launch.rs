@@ -218,7 +218,7 @@ struct LaunchFile {
     nodes: Vec<NodeEntry>,
 }
 
-#[derive(Debug, Deserialize, Clone)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct NodeEntry {
     name: String,
@@ -632,8 +632,7 @@ async fn start(plan: Plan<'_>) -> anyhow::Result<()> {
     if plan.hints {
         println!("\nrunning {} node(s) in namespace {ns}; try, in another terminal:", nodes.len());
         let kinds: Vec<&str> = nodes.iter().map(|n| n.node.as_str()).collect();
-        let with_viewer = !loggers.is_empty() || nodes.iter().any(|n| n.node == "logger");
-        print_hints(&ns, &robot, controllers.as_ref(), &kinds, motion, with_viewer);
+        print_hints(&ns, &robot, controllers.as_ref(), &kinds, motion, kinds.contains(&"logger"));
         println!("Ctrl-C stops.");
     }
     shutdown.await;

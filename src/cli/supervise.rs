@@ -83,8 +83,7 @@ pub async fn supervise(node: Supervised, mut stop: watch::Receiver<bool>) {
                 return;
             }
         };
-        let stopping = *stop.borrow();
-        if stopping {
+        if *stop.borrow() {
             return;
         }
         let status = match status {

@@ -44,6 +44,7 @@ pub async fn spawn(
         .map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
     let mut states = node.subscriber(&topics::HARDWARE_STATE, Queue::Fifo(1024)).await?;
     let efforts = node.publisher(&topics::HARDWARE_EFFORT).await?;
+    let effort_listeners = efforts.watch_subscribers().await?;
     // Only when a position_controllers/* controller runs.
     let positions = match manager.uses_position_interface() {
         true => Some(node.publisher(&topics::HARDWARE_POSITION).await?),
@@ -153,7 +154,7 @@ pub async fn spawn(
             }
             // Efforts that reach nobody (the simulator not yet known through a router, or
             // gone) must not wind the integrators up: the arm would be thrown once they do.
-            let heard = efforts.has_subscribers().await;
+            let heard = effort_listeners.present();
             if heard != delivering {
                 delivering = heard;
                 let what = if heard {

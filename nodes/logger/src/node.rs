@@ -405,7 +405,6 @@ impl Watched {
         warn_on(self.scene.log_link_poses(&self.rec, self.now, &poses));
     }
 
-    /// Reports a message that could not be used: the first one on each key, then every 100th.
     /// What the queue dropped since the last report (by key), against what was handled.
     async fn report_dropped(&mut self, dropped: BTreeMap<String, u64>, handled: u64) {
         let total: u64 = dropped.values().sum();
@@ -425,6 +424,7 @@ impl Watched {
         self.node.log(LogLevel::Warn, "downsampled", &what).await;
     }
 
+    /// Reports a message that could not be used: the first one on each key, then every 100th.
     async fn bad_input(&mut self, key: &str, problem: &str) {
         let n = self.bad.entry(key.to_string()).or_insert(0);
         *n += 1;

@@ -82,8 +82,10 @@ pub struct SimNodeConfig {
     pub paused: bool,
     /// s (simulated and wall-clock) without a command before the simulator brakes (0: never).
     /// 0.05 s: the controllers answer every 1 ms state, so 50 missed answers mean they are
-    /// gone; a step goal that lost its controller mid-motion then ends 0.1 rad beyond where
-    /// it was, where the former 0.25 s let it run 0.8 rad and twice its speed (test_faults.py).
+    /// gone. Killing the controller manager mid-way through a step goal, the former 0.25 s let
+    /// the last effort drive joint 3 to 5.1 rad/s and 0.22 rad past its goal (the move peaks
+    /// at 2.3 rad/s without a fault); with 0.05 s, test_faults.py holds every joint under
+    /// 3 rad/s and within 0.15 rad of its path.
     pub command_timeout: f64,
 }
 

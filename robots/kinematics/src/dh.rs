@@ -122,19 +122,7 @@ pub fn standard(chain: &Chain) -> DhTable {
     for i in 1..=n {
         let (pa, za, pb, zb) = (p(i - 1), z(i - 1), p(i), z(i));
         let cross = za.cross(&zb);
-        if i == n {
-            // The last frame sits at the tip, z along the last axis.
-            o[i] = pb;
-            let gap = pb - o[i - 1];
-            let gap = gap - za * gap.dot(&za);
-            x[i] = if gap.norm() > EPS {
-                gap.normalize()
-            } else if i > 1 {
-                x[i - 1]
-            } else {
-                any_perpendicular(&za)
-            };
-        } else if cross.norm() > EPS {
+        if i < n && cross.norm() > EPS {
             // Closest points of two non-parallel lines.
             let w = pa - pb;
             let (a, b, c, d, e) = (za.dot(&za), za.dot(&zb), zb.dot(&zb), za.dot(&w), zb.dot(&w));
@@ -146,10 +134,10 @@ pub fn standard(chain: &Chain) -> DhTable {
             let gap = cb - ca;
             x[i] = if gap.norm() > EPS { gap.normalize() } else { cross.normalize() };
         } else {
-            // Parallel: from the previous origin, straight across to this axis.
-            let foot = pb + zb * (o[i - 1] - pb).dot(&zb);
-            o[i] = foot;
-            let gap = foot - o[i - 1];
+            // The last frame sits at the tip, z along the last axis; a frame on an axis
+            // parallel to the previous one, straight across from the previous origin.
+            o[i] = if i == n { pb } else { pb + zb * (o[i - 1] - pb).dot(&zb) };
+            let gap = o[i] - o[i - 1];
             let gap = gap - za * gap.dot(&za);
             x[i] = if gap.norm() > EPS {
                 gap.normalize()
