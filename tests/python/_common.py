@@ -32,6 +32,13 @@ def client_config(endpoint):
     return conf
 
 
+def run_example(name, *args, timeout=60):
+    """Runs examples/python/NAME with `args`, as a student would: the finished process and
+    the JSON objects it printed, one per line."""
+    r = subprocess.run([sys.executable, str(EXAMPLES / name), *map(str, args)], capture_output=True, text=True, timeout=timeout)
+    return r, [json.loads(line) for line in r.stdout.splitlines() if line.startswith("{")]
+
+
 def wait_for_subscriber(publisher, what, timeout=30.0):
     """Waits until a subscriber matches `publisher` (Zenoh's matching status): what it puts
     before then is dropped. `what` names the subscriber in the failure."""

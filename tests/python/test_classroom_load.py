@@ -13,7 +13,6 @@ import pathlib
 import shutil
 import statistics
 import subprocess
-import sys
 import tempfile
 import threading
 import time
@@ -106,13 +105,14 @@ def test_thirty_students_through_one_router_lose_no_joint_state_and_the_teacher_
                   "--params", json.dumps({"namespaces": namespaces}), "--save", rrd], name="the teacher's logger") as logger:
         real.wait_for("Ctrl-C stops.")
         logger.wait_for("logger: recording to")
-        counts, lock = {ns: [] for ns in namespaces}, threading.Lock()
+        counts, counted = {ns: [] for ns in namespaces}, threading.Condition()
 
         def on_states(sample):
             ns = str(sample.key_expr).rsplit("/joint_states", 1)[0]
             stamp = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding))["stamp"]
-            with lock:
+            with counted:
                 counts[ns].append(stamp)
+                counted.notify_all()
 
         teacher = zenoh.open(zenoh.Config.from_file(str(configs / "teacher.json5")))
         teacher.declare_subscriber("lab/*/arm_model/joint_states", on_states)
@@ -154,13 +154,10 @@ def test_thirty_students_through_one_router_lose_no_joint_state_and_the_teacher_
             s00.close()
         finally:
             replayed.close()
-        # The last messages' way through the router: wait for the teacher to have them all.
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline:
-            with lock:
-                if all(len(counts[ns]) >= replayed.sent for ns in namespaces[1:]):
-                    break
-            time.sleep(0.1)  # polling a counter filled by Zenoh's thread
+        # The last messages' way through the router: wait for the teacher to have them all
+        # (what is still missing after that is counted as lost below).
+        with counted:
+            counted.wait_for(lambda: all(len(counts[ns]) >= replayed.sent for ns in namespaces[1:]), timeout=30)
         teacher.close()
         logger.stop()
     lost = {ns: replayed.sent - len(set(counts[ns])) for ns in namespaces[1:]}

@@ -2,13 +2,11 @@
 
 import json
 import math
-import subprocess
-import sys
 import threading
 
 import pytest
 
-from _common import BRACO, EXAMPLES, Process, client_config, first_message, free_port, wait_for_subscriber  # noqa: E402
+from _common import BRACO, Process, client_config, first_message, free_port, run_example, wait_for_subscriber  # noqa: E402
 import braco_msgs  # noqa: E402
 
 
@@ -21,9 +19,8 @@ def demo():
 
 
 def script(name, *args, flags, ok=True):
-    r = subprocess.run([sys.executable, str(EXAMPLES / name), *map(str, args), *flags], capture_output=True, text=True, timeout=60)
+    r, results = run_example(name, *args, *flags)
     assert (r.returncode == 0) == ok, r.stdout + r.stderr
-    results = [json.loads(line) for line in r.stdout.splitlines() if line.startswith("{")]
     return r, results
 
 

@@ -3,16 +3,17 @@ with SIGKILL while the arm moves. Each comes back, the arm is held (never flung)
 controller is away, and the next goal succeeds."""
 
 import json
+import os
 import re
+import select
 import subprocess
-import sys
 import threading
 import time
 
 import pytest
 import zenoh
 
-from _common import BRACO, EXAMPLES, Process, client_config, free_port  # noqa: E402
+from _common import BRACO, Process, client_config, free_port, run_example  # noqa: E402
 import braco_msgs  # noqa: E402
 
 NS = "arm_model"
@@ -35,13 +36,13 @@ class Joints:
             self._new.notify_all()
 
     def wait(self, what, predicate, timeout=60.0):
-        """The first sample from now on that satisfies `predicate(position, velocity)`."""
+        """The first sample from now on that satisfies `predicate(stamp, position, velocity)`."""
         deadline = time.monotonic() + timeout
         with self._new:
             start = len(self.samples)
             while True:
                 for t, q, v in self.samples[start:]:
-                    if predicate(q, v):
+                    if predicate(t, q, v):
                         return t, q, v
                 start = len(self.samples)
                 left = deadline - time.monotonic()
@@ -54,13 +55,12 @@ class Joints:
         1 kHz loop between the simulator and the controllers."""
         since = [None]
 
-        def rest(q, v):
+        def rest(t, q, v):
             if max(abs(x) for x in v) > 2e-3:
                 since[0] = None
                 return False
-            with_stamp = self.samples[-1][0]
-            since[0] = since[0] if since[0] is not None else with_stamp
-            return with_stamp - since[0] >= still
+            since[0] = t if since[0] is None else since[0]
+            return t - since[0] >= still
 
         self.wait(what, rest, timeout)
 
@@ -71,9 +71,7 @@ class Joints:
 
 def goal(flags, joints):
     """An FK goal sent by examples/python/move_joints.py, as a student would; its result."""
-    r = subprocess.run([sys.executable, str(EXAMPLES / "move_joints.py"), *map(str, joints), *flags, "--timeout", "30"],
-                       capture_output=True, text=True, timeout=60)
-    results = [json.loads(line) for line in r.stdout.splitlines() if line.startswith("{")]
+    r, results = run_example("move_joints.py", *joints, *flags, "--timeout", "30")
     assert results, f"move_joints.py gave no result:\n{r.stdout}{r.stderr}"
     return results[0]
 
@@ -112,7 +110,7 @@ def supervised():
             launch.wait_for(f"started node /{NS}/{node} ({node})\n")
         with zenoh.open(client_config(endpoint)) as session:
             joints = Joints(session)
-            joints.wait("the arm", lambda q, v: True)
+            joints.wait("the arm", lambda t, q, v: True)
             joints.settled("the arm at rest after the start")
             yield launch, joints, ["--connect", endpoint, "--no-multicast"]
 
@@ -124,7 +122,7 @@ def test_a_node_killed_during_motion_is_restarted_and_the_arm_is_held_meanwhile(
     mark = len(launch.lines)
     pid = pid_of(launch, node)
     publish_goal(joints.session, GOAL)
-    t_kill, _, _ = joints.wait("the arm moving", lambda q, v: max(abs(x) for x in v) > 0.2)
+    t_kill, _, _ = joints.wait("the arm moving", lambda t, q, v: max(abs(x) for x in v) > 0.2)
     subprocess.run(["kill", "-9", str(pid)], check=True)
     launch.wait_for(f"node /{NS}/{node} ({node}) (process {pid}) was killed by signal 9 (SIGKILL)", start=mark)
     back = len(launch.lines)
@@ -147,6 +145,29 @@ def test_a_node_killed_during_motion_is_restarted_and_the_arm_is_held_meanwhile(
     assert result["status"] == "succeeded", {k: result[k] for k in ("status", "message", "commanded", "measured", "time_to_settle")}
 
 
+def still_running(pids, timeout=0.0):
+    """The names of `pids` ({name: pid}) whose process has not ended within `timeout` s:
+    each process's pidfd turns readable when it ends."""
+    fds = {}
+    for name, pid in pids.items():
+        try:
+            fds[name] = os.pidfd_open(pid)
+        except ProcessLookupError:
+            pass
+    try:
+        deadline = time.monotonic() + timeout
+        while fds:
+            ended, _, _ = select.select(list(fds.values()), [], [], max(0.0, deadline - time.monotonic()))
+            if not ended:
+                break
+            for name in [n for n, fd in fds.items() if fd in ended]:
+                os.close(fds.pop(name))
+        return sorted(fds)
+    finally:
+        for fd in fds.values():
+            os.close(fd)
+
+
 def test_a_node_that_exits_cleanly_is_not_restarted_and_ctrl_c_ends_every_process():
     port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
@@ -156,7 +177,7 @@ def test_a_node_that_exits_cleanly_is_not_restarted_and_ctrl_c_ends_every_proces
         subprocess.run(["kill", "-INT", str(pids["kinematics"])], check=True)
         launch.wait_for(f"node /{NS}/kinematics (kinematics) (process {pids['kinematics']}) exited normally; not restarted")
         assert launch.stop() == 0
-    alive = [n for n, p in pids.items() if subprocess.run(["kill", "-0", str(p)], capture_output=True).returncode == 0]
+    alive = still_running(pids)
     assert not alive, f"still running after the launch stopped: {alive}"
 
 
@@ -167,12 +188,7 @@ def test_the_launch_killed_with_sigkill_takes_its_nodes_with_it():
         pids = {n: pid_of(launch, n) for n in ("sim", "controller_manager", "kinematics")}
         launch.proc.kill()
         launch.proc.wait()
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline:
-            alive = [n for n, p in pids.items() if subprocess.run(["kill", "-0", str(p)], capture_output=True).returncode == 0]
-            if not alive:
-                break
-            time.sleep(0.1)  # polling for the processes' end; there is no event to wait on
+        alive = still_running(pids, timeout=30)
         assert not alive, f"orphaned: {alive}"
 
 
@@ -188,18 +204,18 @@ def test_the_router_killed_during_motion_comes_back_and_the_arm_is_where_it_was(
             flags = ["--connect", router_at, "--no-multicast"]
             with zenoh.open(client_config(router_at)) as session:
                 joints = Joints(session)
-                joints.wait("the arm", lambda q, v: True)
+                joints.wait("the arm", lambda t, q, v: True)
                 joints.settled("the arm at rest after the start")
                 assert goal(flags, START)["status"] == "succeeded"
                 publish_goal(session, GOAL)
-                t_kill, _, _ = joints.wait("the arm moving", lambda q, v: max(abs(x) for x in v) > 0.2)
+                t_kill, _, _ = joints.wait("the arm moving", lambda t, q, v: max(abs(x) for x in v) > 0.2)
                 router.proc.kill()
                 router.proc.wait()
                 with Process([BRACO, "router", "--listen", router_at], name="braco router (again)") as again:
                     again.wait_for("listening on")
                     # The launch reconnects by itself; meanwhile its nodes went on with the goal.
-                    joints.wait("the arm again, through the new router", lambda q, v: True, timeout=90)
-                    settled = joints.wait("the arm at rest", lambda q, v: max(abs(x) for x in v) < 1e-3)[0]
+                    joints.wait("the arm again, through the new router", lambda t, q, v: True, timeout=90)
+                    settled = joints.wait("the arm at rest", lambda t, q, v: max(abs(x) for x in v) < 1e-3)[0]
                     assert_not_flung(joints.since(t_kill, settled))
                     result = goal(flags, [0.2, 0.4, 0.1])
                     assert result["status"] == "succeeded", {k: result[k] for k in ("status", "message", "commanded", "measured", "time_to_settle")}
