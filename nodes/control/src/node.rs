@@ -44,7 +44,6 @@ pub async fn spawn(
         .map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
     let mut states = node.subscriber(&topics::HARDWARE_STATE, Queue::Fifo(1024)).await?;
     let efforts = node.publisher(&topics::HARDWARE_EFFORT).await?;
-    let effort_listeners = efforts.watch_subscribers().await?;
     // Only when a position_controllers/* controller runs.
     let positions = match manager.uses_position_interface() {
         true => Some(node.publisher(&topics::HARDWARE_POSITION).await?),
@@ -154,7 +153,9 @@ pub async fn spawn(
             }
             // Efforts that reach nobody (the simulator not yet known through a router, or
             // gone) must not wind the integrators up: the arm would be thrown once they do.
-            let heard = effort_listeners.present();
+            // Zenoh's matching status, asked each cycle: its matching listener was seen to miss
+            // a simulator in another process (the integrators then stayed at zero for good).
+            let heard = efforts.has_subscribers().await;
             if heard != delivering {
                 delivering = heard;
                 let what = if heard {

@@ -2,10 +2,7 @@
 
 use std::{
     marker::PhantomData,
-    sync::{
-        atomic::{AtomicBool, AtomicUsize, Ordering},
-        Arc,
-    },
+    sync::atomic::{AtomicUsize, Ordering},
 };
 
 use braco_msgs::{Message, Topic};
@@ -41,33 +38,11 @@ impl<T: Message> Publisher<T> {
         &self.key
     }
 
-    /// Follows whether any subscriber on the network matches this key (Zenoh's matching
-    /// listener): false while what it publishes goes nowhere (a node that is not started, or
-    /// not yet known through a router). Reading it is one atomic load, for loops at 1 kHz.
-    pub async fn watch_subscribers(&self) -> Result<SubscriberWatch, Error> {
-        let present = Arc::new(AtomicBool::new(false));
-        let flag = present.clone();
-        // Zenoh calls back at once if subscribers match already, then at each change.
-        let listener = self
-            .publisher
-            .matching_listener()
-            .callback(move |status| flag.store(status.matching(), Ordering::Relaxed))
-            .await
-            .map_err(|e| Error::zenoh(&self.key, e))?;
-        Ok(SubscriberWatch { present, _listener: listener })
-    }
-}
-
-/// Whether a publisher has subscribers, kept up to date by Zenoh ([`Publisher::watch_subscribers`]).
-pub struct SubscriberWatch {
-    present: Arc<AtomicBool>,
-    _listener: zenoh::matching::MatchingListener<()>,
-}
-
-impl SubscriberWatch {
-    /// Whether a subscriber matches now.
-    pub fn present(&self) -> bool {
-        self.present.load(Ordering::Relaxed)
+    /// Whether any subscriber on the network matches this key now (Zenoh's matching status):
+    /// false while what it publishes goes nowhere (a node that is not started, or not yet
+    /// known through a router).
+    pub async fn has_subscribers(&self) -> bool {
+        self.publisher.matching_status().await.is_ok_and(|s| s.matching())
     }
 }
 
