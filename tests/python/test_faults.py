@@ -142,6 +142,8 @@ def test_a_node_killed_during_motion_is_restarted_and_the_arm_is_held_meanwhile(
     # (A new simulator starts from the initial pose; the controllers hold it there.)
     joints.settled(f"the arm at rest after the new {node} started")
     result = goal(flags, [0.2, 0.4, 0.1])
+    if result["status"] != "succeeded":
+        print(launch.output[-6000:])  # in the report: what the nodes said meanwhile
     assert result["status"] == "succeeded", {k: result[k] for k in ("status", "message", "commanded", "measured", "time_to_settle")}
 
 
@@ -218,4 +220,6 @@ def test_the_router_killed_during_motion_comes_back_and_the_arm_is_where_it_was(
                     settled = joints.wait("the arm at rest", lambda t, q, v: max(abs(x) for x in v) < 1e-3)[0]
                     assert_not_flung(joints.since(t_kill, settled))
                     result = goal(flags, [0.2, 0.4, 0.1])
+                    if result["status"] != "succeeded":
+                        print(launch.output[-6000:])  # in the report: what the nodes said meanwhile
                     assert result["status"] == "succeeded", {k: result[k] for k in ("status", "message", "commanded", "measured", "time_to_settle")}
