@@ -146,6 +146,25 @@ const ALL: &[&str] = &[
 const READ_IN: &[&str] = &["declare_subscriber", "query", "declare_liveliness_subscriber", "liveliness_query"];
 const READ_OUT: &[&str] = &["put", "delete", "reply", "liveliness_token"];
 
+/// The goal keys of every student's FK and IK nodes.
+fn grade_keys() -> Vec<String> {
+    vec![format!("{LAB}/*/**/fk/goal"), format!("{LAB}/*/**/ik/goal")]
+}
+
+/// The students of a classroom folder (`passwords.txt`, as `init` wrote it), in roster order.
+pub fn students_of(dir: &Path) -> anyhow::Result<Vec<String>> {
+    let file = dir.join("passwords.txt");
+    let text = std::fs::read_to_string(&file)
+        .with_context(|| format!("cannot read {}: is {} a folder `braco classroom init` wrote?", file.display(), dir.display()))?;
+    let students: Vec<String> = text
+        .lines()
+        .filter_map(|l| l.split_once(':').map(|(u, _)| u.trim().to_string()))
+        .filter(|u| !u.is_empty() && !RESERVED.contains(&u.as_str()))
+        .collect();
+    anyhow::ensure!(!students.is_empty(), "{} names no student", file.display());
+    Ok(students)
+}
+
 /// The router's configuration: listen, authentication, access control.
 pub fn router_config(students: &[Student], listen: &str, passwords_file: &Path) -> Value {
     let mut rules = vec![
@@ -160,10 +179,14 @@ pub fn router_config(students: &[Student], listen: &str, passwords_file: &Path) 
         rule("teacher-own", ALL, &["ingress", "egress"], &[format!("{LAB}/teacher/**"), format!("{LAB}/shared/**")]),
         rule("teacher-read-in", READ_IN, &["ingress"], &[format!("{LAB}/**")]),
         rule("teacher-read-out", READ_OUT, &["egress"], &[format!("{LAB}/**")]),
+        // `braco grade --class`: the teacher sends goals to every student's FK and IK node,
+        // and must hear of their subscriptions to do so.
+        rule("grade-send", &["put"], &["ingress"], &grade_keys()),
+        rule("grade-subscribers", &["declare_subscriber"], &["egress"], &grade_keys()),
     ];
     let mut subjects = vec![json!({ "id": "teacher", "usernames": ["teacher"] })];
     let mut policies = vec![
-        json!({ "id": "teacher", "rules": ["shared-read-in", "shared-read-out", "estop-listen", "estop-hear", "estop-send", "estop-subscribers", "teacher-own", "teacher-read-in", "teacher-read-out"], "subjects": ["teacher"] }),
+        json!({ "id": "teacher", "rules": ["shared-read-in", "shared-read-out", "estop-listen", "estop-hear", "estop-send", "estop-subscribers", "teacher-own", "teacher-read-in", "teacher-read-out", "grade-send", "grade-subscribers"], "subjects": ["teacher"] }),
     ];
     for s in students {
         let own = format!("own-{}", s.name);

@@ -28,7 +28,7 @@ const BUILTIN_CONTROL: &[(&str, &str, &str)] = &[
 
 /// The position controller of each joint of `chain`, in chain order: what the kinematics
 /// node's fk/goal and ik/goal command. None if a joint has none.
-fn motion_controllers(chain: &braco_kinematics::Chain, controllers: Option<&ControllerConfig>) -> Option<Vec<String>> {
+pub(super) fn motion_controllers(chain: &braco_kinematics::Chain, controllers: Option<&ControllerConfig>) -> Option<Vec<String>> {
     chain
         .joint_names()
         .iter()
@@ -43,7 +43,7 @@ fn motion_controllers(chain: &braco_kinematics::Chain, controllers: Option<&Cont
 }
 
 /// The built-in controllers of a built-in robot (by its URDF name); none for any other robot.
-fn builtin_controllers(robot: &str) -> anyhow::Result<Option<ControllerConfig>> {
+pub(super) fn builtin_controllers(robot: &str) -> anyhow::Result<Option<ControllerConfig>> {
     match BUILTIN_CONTROL.iter().find(|(r, _, _)| *r == robot) {
         Some((_, file, text)) => Ok(Some(ControllerConfig::from_str(text, &format!("{file} (built in)"))?)),
         None => Ok(None),
@@ -148,6 +148,15 @@ fn print_hints(ns: &Namespace, robot: &Robot, controllers: Option<&ControllerCon
     if !with_viewer {
         println!("  (next time, `braco launch --spawn` shows the arm and its plots in rerun: pip install rerun-sdk==0.36.3)");
     }
+}
+
+/// Without braco's kinematics node: how to bring and check your own.
+fn print_own_node_hints(ns: &Namespace, robot: &Robot) {
+    let name = &robot.name;
+    println!("  no kinematics node here: start your own, which takes {ns}/fk/goal and {ns}/ik/goal:");
+    println!("    braco new node my_fk --kind fk --robot {name}   # a skeleton to fill in");
+    println!("    BRACO_NAMESPACE={ns} python my_fk/fk_node.py");
+    println!("    braco grade fk --robot {name} --namespace {ns}   # then check it");
 }
 
 /// The controller manager's parameters in a launch file.
@@ -274,6 +283,10 @@ pub struct LaunchArgs {
     /// a process of its own, started again when it dies.
     #[arg(long, value_enum)]
     pub restart: Option<Restart>,
+    /// Leave out the nodes of this kind (repeatable): `--without kinematics` runs the arm for
+    /// your own FK/IK node (see `braco new node`).
+    #[arg(long, value_name = "KIND")]
+    pub without: Vec<String>,
     #[command(flatten)]
     pub viewer: ViewerArgs,
     #[command(flatten)]
@@ -328,6 +341,14 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
         (false, None) => file.format.unwrap_or_default(),
     };
     let mut nodes = file.nodes;
+    for kind in &args.without {
+        anyhow::ensure!(
+            nodes.iter().any(|n| &n.node == kind),
+            "--without {kind}: {origin} has no `{kind}` node; its nodes are: {}",
+            nodes.iter().map(|n| format!("{} ({})", n.name, n.node)).collect::<Vec<_>>().join(", ")
+        );
+        nodes.retain(|n| &n.node != kind);
+    }
     let wants_viewer = args.viewer.save.is_some() || args.viewer.spawn || !args.connect.viewer_urls().is_empty();
     if wants_viewer && !nodes.iter().any(|n| n.node == "logger") {
         nodes.push(NodeEntry { name: "logger".into(), node: "logger".into(), params: None, restart: Restart::Never });
@@ -359,7 +380,7 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
         controllers: None,
         hints: true,
     };
-    start(plan).await
+    start(plan, braco_runtime::shutdown_signal()).await
 }
 
 /// A launch file's robot: a relative path is taken from the file's folder, as its controller
@@ -397,7 +418,37 @@ pub async fn run(args: RunArgs) -> anyhow::Result<()> {
         controllers: args.controllers.as_deref(),
         hints: args.name.is_none(),
     };
-    start(plan).await
+    start(plan, braco_runtime::shutdown_signal()).await
+}
+
+/// The arm without its kinematics node, for `braco grade`: the simulator in lockstep (as fast
+/// as the controllers answer, the same run for the same goals) and the robot's controllers,
+/// in this process, until `until` completes.
+pub async fn simulate(
+    robot: &str,
+    namespace: &Namespace,
+    connect: &ConnectArgs,
+    until: impl std::future::Future<Output = ()>,
+) -> anyhow::Result<()> {
+    let sim = serde_yaml_ng::from_str("{mode: lockstep, tf_rate: 10}")?;
+    let nodes = [
+        NodeEntry { name: "sim".into(), node: "sim".into(), params: Some(sim), restart: Restart::Never },
+        NodeEntry { name: "controller_manager".into(), node: "controller_manager".into(), params: None, restart: Restart::Never },
+    ];
+    let plan = Plan {
+        connect,
+        viewer: &ViewerArgs::default(),
+        robot: RobotArg { robot, args: &[] },
+        namespace: Some(namespace.as_str()),
+        prefix: None,
+        format: Format::Postcard,
+        nodes: &nodes,
+        origin: COMMAND_LINE,
+        base: std::path::Path::new("."),
+        controllers: None,
+        hints: false,
+    };
+    start(plan, until).await
 }
 
 /// The robot to start: a built-in name or a file, and its xacro arguments.
@@ -477,10 +528,10 @@ impl Plan<'_> {
     }
 }
 
-async fn start(plan: Plan<'_>) -> anyhow::Result<()> {
+/// Runs the plan's nodes until `shutdown` completes.
+async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) -> anyhow::Result<()> {
     let Plan { viewer, namespace, prefix, format, nodes, origin, base, .. } = plan;
     let robot = &plan.robot;
-    let shutdown = braco_runtime::shutdown_signal();
     let (connect, hub) = with_hub(plan.connect, nodes)?;
     let connect = &connect;
     for NodeEntry { name, node: kind, .. } in nodes {
@@ -546,8 +597,11 @@ async fn start(plan: Plan<'_>) -> anyhow::Result<()> {
                             tolerance: 2e-4,
                             settle_velocity: 5e-3,
                             timeout: 10.0,
+                            fk_goals: true,
+                            ik_goals: true,
                         };
-                        tasks.push(braco_kinematics_nodes::motion::spawn(node.clone(), chain, config).await?);
+                        let kinematics = Arc::new(braco_kinematics_nodes::motion::BuiltIn(chain.clone()));
+                        tasks.push(braco_kinematics_nodes::motion::spawn(node.clone(), chain, kinematics, config).await?);
                         motion = true;
                     }
                     None => println!("  kinematics: no position controller for every joint, so fk/goal and ik/goal are off"),
@@ -633,6 +687,9 @@ async fn start(plan: Plan<'_>) -> anyhow::Result<()> {
         println!("\nrunning {} node(s) in namespace {ns}; try, in another terminal:", nodes.len());
         let kinds: Vec<&str> = nodes.iter().map(|n| n.node.as_str()).collect();
         print_hints(&ns, &robot, controllers.as_ref(), &kinds, motion, kinds.contains(&"logger"));
+        if !kinds.contains(&"kinematics") && kinds.contains(&"controller_manager") {
+            print_own_node_hints(&ns, &robot);
+        }
         println!("Ctrl-C stops.");
     }
     shutdown.await;

@@ -3,8 +3,10 @@
 mod bag;
 mod classroom;
 mod connect;
+mod grade;
 mod graph;
 mod launch;
+mod new;
 mod param;
 mod robot;
 mod router;
@@ -77,17 +79,38 @@ enum Command {
     ///
     /// Example: `braco ik arm_model 1.0 0.5 2.0`
     Ik(robot::IkArgs),
+    /// Write a project to start from: `braco new node NAME --kind fk|ik` (the course's assignment).
+    #[command(subcommand)]
+    New(new::NewCommand),
+    /// Grade a student's FK or IK node against braco's kinematics.
+    ///
+    /// Example: `braco grade fk -- python my_fk/fk_node.py`, `braco grade ik --class lab/`
+    Grade(grade::GradeArgs),
 }
 
 /// Parses the command line and runs the verb.
 pub fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
+    if matches!(
+        cli.command,
+        Command::Robot(_) | Command::Fk(_) | Command::Ik(_) | Command::Sim(_) | Command::Classroom(_) | Command::New(_)
+    ) {
+        // What prints and stops: `braco fk … --steps | head` ends quietly when the pipe
+        // closes, as a Unix tool does (not for the networked commands, whose sockets need
+        // SIGPIPE ignored).
+        #[cfg(unix)]
+        // SAFETY: before any thread starts; restores the default action.
+        unsafe {
+            libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+        }
+    }
     match cli.command {
         Command::Robot(c) => return robot::run(c),
         Command::Fk(a) => return robot::fk(a),
         Command::Ik(a) => return robot::ik(a),
         Command::Sim(c) => return sim::run(c),
         Command::Classroom(c) => return classroom::run(c),
+        Command::New(c) => return new::run(c),
         _ => {}
     }
     let rt = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
@@ -102,7 +125,8 @@ pub fn run() -> anyhow::Result<()> {
             Command::Router(c) => router::run(c).await,
             Command::Record(a) => bag::record(a).await,
             Command::Replay(a) => bag::replay(a).await,
-            Command::Robot(_) | Command::Fk(_) | Command::Ik(_) | Command::Sim(_) | Command::Classroom(_) => Ok(()),
+            Command::Grade(a) => grade::run(a).await,
+            Command::Robot(_) | Command::Fk(_) | Command::Ik(_) | Command::Sim(_) | Command::Classroom(_) | Command::New(_) => Ok(()),
         }
     })
 }

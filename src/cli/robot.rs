@@ -76,6 +76,10 @@ pub struct FkArgs {
     /// The tip link (default: the end effector).
     #[arg(long)]
     pub tip: Option<String>,
+    /// Print each joint's DH transform and their running product, standard and modified
+    /// conventions, to compare with a derivation by hand.
+    #[arg(long)]
+    pub steps: bool,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -299,6 +303,9 @@ pub fn fk(args: FkArgs) -> anyhow::Result<()> {
     let chain = Chain::new(&robot, args.tip.as_deref())?;
     let pose = chain.fk(&q)?;
     let out = pose_json(chain.tip_name(), &pose);
+    if args.steps {
+        return print_steps(&chain, &q, args.json);
+    }
     if args.json {
         println!("{out}");
     } else {
@@ -308,6 +315,69 @@ pub fn fk(args: FkArgs) -> anyhow::Result<()> {
         let q = pose.rotation.coords;
         println!("  orientation [x y z w] = [{:.6}, {:.6}, {:.6}, {:.6}], rpy = ({r:.6}, {pi:.6}, {y:.6}) rad", q.x, q.y, q.z, q.w);
     }
+    Ok(())
+}
+
+/// A 4x4 homogeneous matrix, one row per line, indented.
+fn matrix_lines(t: &nalgebra::Isometry3<f64>, indent: &str) -> String {
+    let m = t.to_homogeneous();
+    (0..4)
+        .map(|i| format!("{indent}[{}]", (0..4).map(|j| format!("{:>10.6}", m[(i, j)])).collect::<Vec<_>>().join(" ")))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn matrix_json(t: &nalgebra::Isometry3<f64>) -> serde_json::Value {
+    let m = t.to_homogeneous();
+    json!((0..4).map(|i| (0..4).map(|j| m[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>())
+}
+
+/// `braco fk ROBOT q... --steps`: the DH derivation, both conventions.
+fn print_steps(chain: &Chain, q: &[f64], as_json: bool) -> anyhow::Result<()> {
+    let tables = [dh::standard(chain), dh::modified(chain)];
+    if as_json {
+        let v: Vec<serde_json::Value> = tables
+            .iter()
+            .map(|t| {
+                let steps: Vec<serde_json::Value> = t
+                    .steps(q)
+                    .iter()
+                    .zip(&t.rows)
+                    .zip(q)
+                    .map(|((s, r), v)| json!({ "joint": r.joint, "q": v, "a": r.a, "alpha": r.alpha, "d": r.d, "theta": r.theta, "transform": matrix_json(&s.transform), "running": matrix_json(&s.running) }))
+                    .collect();
+                json!({ "convention": format!("{:?}", t.convention).to_lowercase(), "base": matrix_json(&t.base), "steps": steps, "tool": matrix_json(&t.tool), "tip": matrix_json(&t.fk(q)) })
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    for t in &tables {
+        let (name, formula) = match t.convention {
+            dh::Convention::Standard => ("standard (distal)", "A_i = Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i)"),
+            dh::Convention::Modified => ("modified (Craig)", "A_i = Rx(alpha_(i-1)) Tx(a_(i-1)) Rz(theta_i + q_i) Tz(d_i)"),
+        };
+        println!("DH, {name}: {formula}; m, rad");
+        println!("  base (the root to frame 0):\n{}", matrix_lines(&t.base, "    "));
+        for (i, ((s, r), v)) in t.steps(q).iter().zip(&t.rows).zip(q).enumerate() {
+            println!(
+                "  A_{} `{}`: q = {v:.6}, a = {:.6}, alpha = {:.6}, d = {:.6}, theta = {:.6}",
+                i + 1,
+                r.joint,
+                r.a,
+                r.alpha,
+                r.d,
+                r.theta
+            );
+            println!("{}", matrix_lines(&s.transform, "    "));
+            println!("  base * A_1 ... A_{}:\n{}", i + 1, matrix_lines(&s.running, "    "));
+        }
+        println!("  tool (frame {} to `{}`):\n{}", t.rows.len(), chain.tip_name(), matrix_lines(&t.tool, "    "));
+        let p = t.fk(q).translation.vector;
+        println!("  tip = base * A_1 ... A_{} * tool: position ({:.6}, {:.6}, {:.6}) m\n", t.rows.len(), p.x, p.y, p.z);
+    }
+    let p = chain.fk_unchecked(q).translation.vector;
+    println!("braco's FK (from the URDF): position ({:.6}, {:.6}, {:.6}) m", p.x, p.y, p.z);
     Ok(())
 }
 

@@ -122,7 +122,7 @@ async fn stopped(stop: &mut watch::Receiver<bool>) {
 }
 
 /// "was killed by signal 9 (SIGKILL)" or "failed with exit code 1".
-fn describe(status: ExitStatus) -> String {
+pub(super) fn describe(status: ExitStatus) -> String {
     #[cfg(unix)]
     {
         use std::os::unix::process::ExitStatusExt;
@@ -145,7 +145,7 @@ fn describe(status: ExitStatus) -> String {
 }
 
 /// SIGINT, then SIGKILL after [`STOP_GRACE`].
-async fn stop_child(child: &mut tokio::process::Child, label: &str) {
+pub(super) async fn stop_child(child: &mut tokio::process::Child, label: &str) {
     #[cfg(unix)]
     if let Some(pid) = child.id() {
         // SAFETY: kill(2) with a pid this process started and has not yet reaped.
@@ -160,7 +160,7 @@ async fn stop_child(child: &mut tokio::process::Child, label: &str) {
 }
 
 /// Linux: the child gets SIGTERM when the launch process dies, however it dies.
-fn die_with_parent(cmd: &mut Command) {
+pub(super) fn die_with_parent(cmd: &mut Command) {
     #[cfg(target_os = "linux")]
     // SAFETY: prctl is async-signal-safe; nothing else runs between fork and exec.
     unsafe {

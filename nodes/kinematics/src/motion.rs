@@ -12,15 +12,76 @@
 //! One goal at a time: a new goal preempts the one moving. A goal that cannot be met
 //! (wrong joints, NaN, outside the limits, unreachable) gets a `rejected` result with the
 //! reason, and nothing moves.
+//!
+//! What the goals compute is a [`Kinematics`]: braco's own ([`BuiltIn`]), or a student's
+//! functions (the course's assignment, `braco-assignment`), carried out the same way.
 
 use std::sync::Arc;
 
 use braco_kinematics::Chain;
 use braco_msgs::{topics, Float64, JointGoal, JointState, MotionResult, MotionStatus, PoseGoal};
 use braco_runtime::{Error, Node, Publisher, Queue, Received};
-use nalgebra::Vector3;
+use nalgebra::{Isometry3, Vector3};
 
 use crate::{chain_order, chain_state, pose_msg, solve};
+
+/// The kinematics behind motion goals.
+pub trait Kinematics: Send + Sync + 'static {
+    /// The tip pose (in the chain's root frame) for chain-order joint values, or why there is
+    /// none. An IK-only node says it has no FK: its results carry no predicted pose.
+    fn forward(&self, q: &[f64]) -> Result<Isometry3<f64>, String>;
+    /// Every solution for the goal, chain order, the one to carry out first; or why there is
+    /// none (the goal is refused with that reason). `current`: the joints now.
+    fn inverse(&self, goal: &PoseGoal, current: &[f64]) -> Result<Vec<Vec<f64>>, String>;
+}
+
+/// braco's kinematics: FK of the chain, and IK by [`solve`] (geometric for yaw–pitch–pitch
+/// arms, numerical otherwise), nearest to the current joints first.
+pub struct BuiltIn(pub Arc<Chain>);
+
+impl Kinematics for BuiltIn {
+    fn forward(&self, q: &[f64]) -> Result<Isometry3<f64>, String> {
+        self.0.fk(q).map_err(|e| e.to_string())
+    }
+    fn inverse(&self, goal: &PoseGoal, current: &[f64]) -> Result<Vec<Vec<f64>>, String> {
+        let r = solve(&self.0, goal, current);
+        if r.status == MotionStatus::Rejected {
+            return Err(r.message);
+        }
+        Ok(r.solutions)
+    }
+}
+
+/// The IK answer to a goal as a result (not yet carried out): every solution, the first within
+/// the joint limits commanded, its FK predicted; `rejected` with the reason when there is none.
+pub fn plan(chain: &Chain, kinematics: &dyn Kinematics, goal: &PoseGoal, current: &[f64]) -> MotionResult {
+    let mut r = MotionResult { id: goal.id.clone(), name: chain.joint_names(), ..Default::default() };
+    let reject = |mut r: MotionResult, message: String| {
+        r.status = MotionStatus::Rejected;
+        r.message = message;
+        r
+    };
+    if !goal.position.iter().all(|v| v.is_finite()) {
+        return reject(r, format!("the target position {:?} is not finite", goal.position));
+    }
+    let solutions = match kinematics.inverse(goal, current) {
+        Ok(s) if s.is_empty() => return reject(r, "no solution: the target is out of reach".into()),
+        Ok(s) => s,
+        Err(e) => return reject(r, e),
+    };
+    r.solutions = solutions;
+    let Some(best) = r.solutions.iter().find(|q| q.len() == chain.dof() && chain.within_limits(q, 1e-9)) else {
+        let m = format!("none of the {} solution(s) is within the joint limits of {}", r.solutions.len(), chain.joint_names().join(", "));
+        return reject(r, m);
+    };
+    r.commanded = best.clone();
+    let target = Vector3::from(goal.position);
+    if let Ok(tip) = kinematics.forward(best) {
+        r.predicted = pose_msg(&tip);
+        r.position_error = (tip.translation.vector - target).norm();
+    }
+    r
+}
 
 /// How goals are carried out.
 #[derive(Debug, Clone)]
@@ -33,6 +94,10 @@ pub struct MotionConfig {
     pub settle_velocity: f64,
     /// s of simulated time before a goal times out.
     pub timeout: f64,
+    /// Take `P/fk/goal` (a node with FK).
+    pub fk_goals: bool,
+    /// Take `P/ik/goal` (a node with IK).
+    pub ik_goals: bool,
 }
 
 struct Active {
@@ -51,7 +116,12 @@ struct Active {
 }
 
 /// Starts the goal handling; it runs until the task is aborted.
-pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Result<tokio::task::JoinHandle<()>, Error> {
+pub async fn spawn(
+    node: Node,
+    chain: Arc<Chain>,
+    kinematics: Arc<dyn Kinematics>,
+    config: MotionConfig,
+) -> Result<tokio::task::JoinHandle<()>, Error> {
     if config.controllers.len() != chain.dof() {
         return Err(Error::Setup {
             node: node.name().into(),
@@ -67,8 +137,8 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
     for c in &config.controllers {
         commands.push(node.publisher(&topics::controller_command(c)?).await?);
     }
-    let mut fk_goals = node.subscriber(&topics::FK_GOAL, Queue::Fifo(16)).await?;
-    let mut ik_goals = node.subscriber(&topics::IK_GOAL, Queue::Fifo(16)).await?;
+    let mut fk_goals = if config.fk_goals { Some(node.subscriber(&topics::FK_GOAL, Queue::Fifo(16)).await?) } else { None };
+    let mut ik_goals = if config.ik_goals { Some(node.subscriber(&topics::IK_GOAL, Queue::Fifo(16)).await?) } else { None };
     let mut states = node.subscriber(&topics::JOINT_STATES, Queue::KeepLast(1)).await?;
     let fk_result = node.publisher(&topics::FK_RESULT).await?;
     let ik_result = node.publisher(&topics::IK_RESULT).await?;
@@ -77,14 +147,14 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
         let mut last: Option<JointState> = None;
         loop {
             tokio::select! {
-                g = fk_goals.recv_checked() => {
-                    let g = match accept(g, &chain, &last, &fk_result).await {
+                g = next_goal(&mut fk_goals) => {
+                    let g = match accept(g, &chain, &*kinematics, &last, &fk_result).await {
                         Some(Some(g)) => g,
                         Some(None) => continue,
                         None => return,
                     };
-                    preempt(&mut active, &chain, &last, &fk_result, &ik_result).await;
-                    match check_fk(&chain, &g) {
+                    preempt(&mut active, &chain, &*kinematics, &last, &fk_result, &ik_result).await;
+                    match check_fk(&chain, &g).and_then(|q| kinematics.forward(&q).map(|_| q)) {
                         Ok(q) => {
                             let timed = timed_move(&g.duration, &last, &chain);
                             if timed.is_none() {
@@ -93,23 +163,23 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                             active = Some(Active { id: g.id, ik: false, waypoints: Default::default(), commanded: q, target: None, duration: timed.as_ref().map_or(0.0, |t| t.1), timed, started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: vec![] });
                         }
                         Err(message) => {
-                            let r = result(&chain, &g.id, MotionStatus::Rejected, message, &[], last.as_ref());
+                            let r = result(&chain, &*kinematics, &g.id, MotionStatus::Rejected, message, &[], last.as_ref());
                             let _ = fk_result.put(&r).await;
                         }
                     }
                 }
-                g = ik_goals.recv_checked() => {
-                    let g = match accept(g, &chain, &last, &ik_result).await {
+                g = next_goal(&mut ik_goals) => {
+                    let g = match accept(g, &chain, &*kinematics, &last, &ik_result).await {
                         Some(Some(g)) => g,
                         Some(None) => continue,
                         None => return,
                     };
-                    preempt(&mut active, &chain, &last, &fk_result, &ik_result).await;
+                    preempt(&mut active, &chain, &*kinematics, &last, &fk_result, &ik_result).await;
                     let current = last.as_ref().and_then(|s| chain_state(&chain, &s.name, &s.position).ok()).unwrap_or_else(|| chain.mid_limits());
-                    let mut r = solve(&chain, &g, &current);
+                    let mut r = plan(&chain, &*kinematics, &g, &current);
                     let mut waypoints = std::collections::VecDeque::new();
                     if g.cartesian && r.status != MotionStatus::Rejected {
-                        match straight_line(&chain, &g, &current) {
+                        match straight_line(&chain, &*kinematics, &g, &current) {
                             Ok(w) => waypoints = w,
                             Err(reason) => { r.status = MotionStatus::Rejected; r.message = reason; }
                         }
@@ -165,7 +235,7 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
                                 let (status, message) = if there { (MotionStatus::Succeeded, String::new()) } else {
                                     (MotionStatus::TimedOut, format!("not within {} of the goal after {} s", config.tolerance, config.timeout))
                                 };
-                                let mut r = result(&chain, &a.id, status, message, &a.commanded, Some(&s));
+                                let mut r = result(&chain, &*kinematics, &a.id, status, message, &a.commanded, Some(&s));
                                 r.time_to_settle = s.stamp - a.started;
                                 r.solutions = a.solutions.clone();
                                 if let Some(t) = a.target {
@@ -184,6 +254,14 @@ pub async fn spawn(node: Node, chain: Arc<Chain>, config: MotionConfig) -> Resul
     }))
 }
 
+/// The next goal, or never when the node does not take goals of this kind.
+async fn next_goal<T: braco_msgs::Message>(goals: &mut Option<braco_runtime::Subscriber<T>>) -> Result<Received<T>, Error> {
+    match goals {
+        Some(g) => g.recv_checked().await,
+        None => std::future::pending().await,
+    }
+}
+
 /// rad: how near a waypoint the arm must be before the next one is commanded.
 const WAYPOINT_TOLERANCE: f64 = 0.02;
 /// m: waypoint spacing of a Cartesian move.
@@ -194,13 +272,14 @@ const WAYPOINT_STEP: f64 = 0.01;
 async fn accept<T>(
     got: Result<Received<T>, Error>,
     chain: &Chain,
+    kinematics: &dyn Kinematics,
     last: &Option<JointState>,
     results: &Publisher<MotionResult>,
 ) -> Option<Option<T>> {
     match got {
         Ok(Received::Message(g)) => Some(Some(g)),
         Ok(Received::Invalid { reason, payload }) => {
-            let r = result(chain, &goal_id(&payload), MotionStatus::Rejected, reason, &[], last.as_ref());
+            let r = result(chain, kinematics, &goal_id(&payload), MotionStatus::Rejected, reason, &[], last.as_ref());
             let _ = results.put(&r).await;
             Some(None)
         }
@@ -227,8 +306,13 @@ fn goal_id(payload: &[u8]) -> String {
 
 /// Joint waypoints along the straight line from the current tip position to the goal, each
 /// by IK from the previous one (so the arm stays on one branch).
-fn straight_line(chain: &Chain, g: &PoseGoal, current: &[f64]) -> Result<std::collections::VecDeque<Vec<f64>>, String> {
-    let start = chain.fk(current).map_err(|e| e.to_string())?.translation.vector;
+fn straight_line(
+    chain: &Chain,
+    kinematics: &dyn Kinematics,
+    g: &PoseGoal,
+    current: &[f64],
+) -> Result<std::collections::VecDeque<Vec<f64>>, String> {
+    let start = kinematics.forward(current)?.translation.vector;
     let end = Vector3::from(g.position);
     let n = (((end - start).norm() / WAYPOINT_STEP).ceil() as usize).max(1);
     let mut out = std::collections::VecDeque::with_capacity(n);
@@ -236,7 +320,7 @@ fn straight_line(chain: &Chain, g: &PoseGoal, current: &[f64]) -> Result<std::co
     for k in 1..=n {
         let p = start + (end - start) * (k as f64 / n as f64);
         let wp = PoseGoal { position: [p.x, p.y, p.z], cartesian: false, ..g.clone() };
-        let r = solve(chain, &wp, &q);
+        let r = plan(chain, kinematics, &wp, &q);
         if r.status == MotionStatus::Rejected {
             return Err(format!(
                 "the straight line leaves the reachable space at waypoint {k} of {n} ({:.3}, {:.3}, {:.3}): {}",
@@ -269,21 +353,31 @@ async fn command(commands: &[Publisher<Float64>], q: &[f64]) {
 async fn preempt(
     active: &mut Option<Active>,
     chain: &Chain,
+    kinematics: &dyn Kinematics,
     last: &Option<JointState>,
     fk: &Publisher<MotionResult>,
     ik: &Publisher<MotionResult>,
 ) {
     if let Some(a) = active.take() {
-        let r = result(chain, &a.id, MotionStatus::Preempted, "replaced by a newer goal".into(), &a.commanded, last.as_ref());
+        let r = result(chain, kinematics, &a.id, MotionStatus::Preempted, "replaced by a newer goal".into(), &a.commanded, last.as_ref());
         let _ = if a.ik { ik.put(&r).await } else { fk.put(&r).await };
     }
 }
 
-/// A result with FK of the commanded and the measured joints.
-fn result(chain: &Chain, id: &str, status: MotionStatus, message: String, commanded: &[f64], state: Option<&JointState>) -> MotionResult {
+/// A result with FK of the commanded and the measured joints (none from an IK-only node).
+fn result(
+    chain: &Chain,
+    kinematics: &dyn Kinematics,
+    id: &str,
+    status: MotionStatus,
+    message: String,
+    commanded: &[f64],
+    state: Option<&JointState>,
+) -> MotionResult {
     let measured = state.and_then(|s| chain_state(chain, &s.name, &s.position).ok()).unwrap_or_default();
-    let predicted = chain.fk(commanded).ok();
-    let reached = chain.fk(&measured).ok();
+    let fk = |q: &[f64]| (q.len() == chain.dof()).then(|| kinematics.forward(q).ok()).flatten();
+    let predicted = fk(commanded);
+    let reached = fk(&measured);
     MotionResult {
         stamp: state.map_or(0.0, |s| s.stamp),
         id: id.into(),

@@ -70,19 +70,44 @@ fn tx(a: f64) -> Isometry3<f64> {
 impl DhTable {
     /// The tip pose for joint values `q` (same order and units as the chain).
     pub fn fk(&self, q: &[f64]) -> Isometry3<f64> {
-        let mut t = self.base;
-        for (r, &v) in self.rows.iter().zip(q) {
-            let (theta, d) = match r.kind {
-                ChainJointKind::Revolute => (r.theta + v, r.d),
-                ChainJointKind::Prismatic => (r.theta, r.d + v),
-            };
-            t *= match self.convention {
-                Convention::Standard => rz(theta) * tz(d) * tx(r.a) * rx(r.alpha),
-                Convention::Modified => rx(r.alpha) * tx(r.a) * rz(theta) * tz(d),
-            };
-        }
+        let t = self.steps(q).last().map_or(self.base, |s| s.running);
         t * self.tool
     }
+
+    /// Joint `i`'s transform for its value `v`: `A_i(v)`, from frame `i-1` to frame `i`.
+    pub fn transform(&self, i: usize, v: f64) -> Isometry3<f64> {
+        let r = &self.rows[i];
+        let (theta, d) = match r.kind {
+            ChainJointKind::Revolute => (r.theta + v, r.d),
+            ChainJointKind::Prismatic => (r.theta, r.d + v),
+        };
+        match self.convention {
+            Convention::Standard => rz(theta) * tz(d) * tx(r.a) * rx(r.alpha),
+            Convention::Modified => rx(r.alpha) * tx(r.a) * rz(theta) * tz(d),
+        }
+    }
+
+    /// FK step by step, as a student derives it: each joint's `A_i` and the running product
+    /// `base · A_1 ⋯ A_i`. The tip is the last running product times `tool`.
+    pub fn steps(&self, q: &[f64]) -> Vec<DhStep> {
+        let mut running = self.base;
+        (0..self.rows.len().min(q.len()))
+            .map(|i| {
+                let transform = self.transform(i, q[i]);
+                running *= transform;
+                DhStep { transform, running }
+            })
+            .collect()
+    }
+}
+
+/// One joint's step of [`DhTable::steps`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DhStep {
+    /// `A_i(q_i)`: frame `i-1` to frame `i`.
+    pub transform: Isometry3<f64>,
+    /// `base · A_1 ⋯ A_i`: frame `i` in the chain's root.
+    pub running: Isometry3<f64>,
 }
 
 fn frame(o: Point3<f64>, x: Vector3<f64>, z: Vector3<f64>) -> Isometry3<f64> {

@@ -1,0 +1,55 @@
+//! The course's assignment (the paper's project): students write the FK and IK nodes, braco
+//! grades them.
+//!
+//! - [`skeleton`]: `braco new node NAME --kind fk|ik` writes a runnable project (Python on
+//!   eclipse-zenoh, or a Rust crate on [`student`]) that already speaks the contract and leaves
+//!   one function to write;
+//! - [`student`]: what a Rust student node runs on: braco's motion-goal handling
+//!   (`braco-kinematics-nodes`) around the student's function;
+//! - [`cases`]: seeded test cases by category (random, limits, zero, singular, workspace
+//!   boundary, unreachable, out of limits), plain Rust, no network;
+//! - [`judge`]: one answer judged against braco's kinematics, with what went wrong in words a
+//!   student understands (a sign on one joint, degrees for radians, a missing branch);
+//! - [`report`]: the table by category, the score, JUnit XML and JSON;
+//! - [`grader`]: the cases sent over Zenoh to the node under test, one at a time, each with
+//!   its own timeout.
+//!
+//! The contract a graded node keeps is in ARCHITECTURE.md ("The assignment").
+
+pub mod cases;
+pub mod grader;
+pub mod judge;
+pub mod report;
+pub mod skeleton;
+pub mod student;
+
+/// Which node is graded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    /// Forward kinematics: `P/fk/goal` → `P/fk/result`.
+    Fk,
+    /// Inverse kinematics: `P/ik/goal` → `P/ik/result`.
+    Ik,
+}
+
+impl Kind {
+    /// `fk` or `ik`, as in the keys.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Kind::Fk => "fk",
+            Kind::Ik => "ik",
+        }
+    }
+}
+
+impl std::str::FromStr for Kind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "fk" => Ok(Kind::Fk),
+            "ik" => Ok(Kind::Ik),
+            other => Err(format!("`{other}`: the kinds are fk (forward kinematics) and ik (inverse kinematics)")),
+        }
+    }
+}

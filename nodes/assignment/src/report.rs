@@ -1,0 +1,175 @@
+//! A grading run's report: the table by category, the score, JUnit XML and JSON.
+
+use std::{collections::BTreeMap, fmt::Write};
+
+use serde::Serialize;
+
+use crate::{
+    cases::{Case, Category},
+    judge::{Finding, Problem},
+    Kind,
+};
+
+/// One case's verdict.
+#[derive(Debug, Clone, Serialize)]
+pub struct Graded {
+    #[serde(flatten)]
+    pub case: Case,
+    pub passed: bool,
+    pub findings: Vec<Finding>,
+    /// s of wall-clock time from the goal to its result (or the timeout).
+    pub time: f64,
+}
+
+/// A whole run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    pub kind: Kind,
+    pub robot: String,
+    pub namespace: String,
+    pub seed: u64,
+    /// %, the passing score.
+    pub passing: f64,
+    pub cases: Vec<Graded>,
+    /// s of wall-clock time for the run.
+    pub time: f64,
+}
+
+impl Report {
+    /// %, cases passed.
+    pub fn score(&self) -> f64 {
+        if self.cases.is_empty() {
+            return 0.0;
+        }
+        100.0 * self.cases.iter().filter(|c| c.passed).count() as f64 / self.cases.len() as f64
+    }
+
+    pub fn passed(&self) -> bool {
+        self.score() + 1e-9 >= self.passing
+    }
+
+    /// Failures by problem, in the report's order.
+    pub fn problems(&self) -> BTreeMap<Problem, usize> {
+        let mut m = BTreeMap::new();
+        for c in &self.cases {
+            let mut seen: Vec<Problem> = c.findings.iter().map(|f| f.problem).collect();
+            seen.dedup();
+            for p in seen {
+                *m.entry(p).or_insert(0) += 1;
+            }
+        }
+        m
+    }
+
+    /// The table by category, then each failed case, then the score.
+    pub fn table(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "braco grade {}: {} at {}, {} cases (seed {})",
+            self.kind.as_str(),
+            self.robot,
+            self.namespace,
+            self.cases.len(),
+            self.seed
+        );
+        let _ = writeln!(s, "  {:<14} {:>5} {:>6}  what went wrong", "category", "cases", "passed");
+        let mut by: BTreeMap<Category, Vec<&Graded>> = BTreeMap::new();
+        for c in &self.cases {
+            by.entry(c.case.category).or_default().push(c);
+        }
+        for (category, cs) in &by {
+            let passed = cs.iter().filter(|c| c.passed).count();
+            let mut problems: BTreeMap<Problem, usize> = BTreeMap::new();
+            for c in cs {
+                for f in &c.findings {
+                    *problems.entry(f.problem).or_insert(0) += 1;
+                }
+            }
+            let what: Vec<String> = problems.iter().map(|(p, n)| format!("{} ({n})", p.label())).collect();
+            let _ = writeln!(s, "  {:<14} {:>5} {:>6}  {}", category.as_str(), cs.len(), passed, what.join(", "));
+        }
+        let failed: Vec<&Graded> = self.cases.iter().filter(|c| !c.passed).collect();
+        if !failed.is_empty() {
+            let _ = writeln!(s, "\nfailed cases:");
+            for c in failed {
+                let _ = writeln!(s, "  {} ({}): {}", c.case.id, c.case.description, goal_words(&c.case));
+                for f in &c.findings {
+                    let _ = writeln!(s, "    - {}: {}", f.problem.label(), f.text);
+                }
+            }
+        }
+        let n = self.cases.iter().filter(|c| c.passed).count();
+        let verdict = if self.passed() { "pass" } else { "below the passing score" };
+        let _ = writeln!(
+            s,
+            "\nscore {:.0} % ({n} of {} cases) in {:.1} s; passing is {:.0} %: {verdict}",
+            self.score(),
+            self.cases.len(),
+            self.time,
+            self.passing
+        );
+        s
+    }
+
+    /// JUnit XML, one test suite per category (what classroom autograders read).
+    pub fn junit(&self) -> String {
+        let mut by: BTreeMap<Category, Vec<&Graded>> = BTreeMap::new();
+        for c in &self.cases {
+            by.entry(c.case.category).or_default().push(c);
+        }
+        let failures = self.cases.iter().filter(|c| !c.passed).count();
+        let kind = self.kind.as_str();
+        let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+        let _ = writeln!(
+            s,
+            "<testsuites name=\"braco grade {kind} {}\" tests=\"{}\" failures=\"{failures}\" time=\"{:.3}\">",
+            xml(&self.namespace),
+            self.cases.len(),
+            self.time
+        );
+        for (category, cs) in by {
+            let f = cs.iter().filter(|c| !c.passed).count();
+            let t: f64 = cs.iter().map(|c| c.time).sum();
+            let _ =
+                writeln!(s, "  <testsuite name=\"{kind}.{}\" tests=\"{}\" failures=\"{f}\" time=\"{t:.3}\">", category.as_str(), cs.len());
+            for c in cs {
+                let _ = write!(
+                    s,
+                    "    <testcase classname=\"{kind}.{}\" name=\"{}\" time=\"{:.3}\"",
+                    category.as_str(),
+                    xml(&c.case.id),
+                    c.time
+                );
+                if c.passed {
+                    s.push_str("/>\n");
+                } else {
+                    let first = c.findings.first().map(|f| f.problem.label()).unwrap_or("failed");
+                    let text: Vec<String> = c.findings.iter().map(|f| format!("{}: {}", f.problem.label(), f.text)).collect();
+                    let _ = writeln!(
+                        s,
+                        ">\n      <failure message=\"{}\">{}\n{}</failure>\n    </testcase>",
+                        xml(first),
+                        xml(&format!("{}: {}", c.case.description, goal_words(&c.case))),
+                        xml(&text.join("\n"))
+                    );
+                }
+            }
+            s.push_str("  </testsuite>\n");
+        }
+        s.push_str("</testsuites>\n");
+        s
+    }
+}
+
+fn goal_words(c: &Case) -> String {
+    let f = |v: &[f64]| v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ");
+    match &c.goal {
+        crate::cases::Goal::Joints(q) => format!("joints [{}] rad", f(q)),
+        crate::cases::Goal::Position(p) => format!("target ({}) m", f(p)),
+    }
+}
+
+fn xml(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}

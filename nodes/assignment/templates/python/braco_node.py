@@ -1,0 +1,308 @@
+"""The contract between your node and braco. You do not need to edit this file.
+
+Your function is in fk_node.py (`forward_kinematics`) or ik_node.py (`inverse_kinematics`);
+this file does the rest, as braco's own kinematics node does:
+
+    P/fk/goal  JointGoal (joint angles, rad)  -> forward_kinematics(q)  -> the tip's pose
+    P/ik/goal  PoseGoal  (a tip position, m)  -> inverse_kinematics(p)  -> every solution
+
+then sends the angles to the position controllers (P/<controller>/command), waits until the
+arm has settled (P/joint_states), and answers on P/fk/result or P/ik/result with a
+MotionResult that carries the joints measured. A goal it cannot carry out (wrong number of
+joints, outside the limits, your function said no or raised) gets a `rejected` result with
+the reason, and nothing moves.
+
+P, the robot's namespace: --namespace, else $BRACO_NAMESPACE, else the one in robot.json.
+The network: --connect ENDPOINT, --mode, --no-multicast, --config FILE (a Zenoh JSON5 file,
+such as a classroom's), else $BRACO_CONNECT, $BRACO_MODE, $BRACO_NO_MULTICAST and
+$BRACO_ZENOH_CONFIG: the variables `braco grade` sets when it starts your node.
+
+Needs only `pip install eclipse-zenoh==1.10.2`; braco_msgs.py (next to this file) decodes
+what braco's nodes send.
+"""
+
+import argparse
+import json
+import math
+import os
+import pathlib
+import queue
+import sys
+import threading
+import time
+import traceback
+
+import zenoh
+
+import braco_msgs
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROBOT = json.loads((HERE / "robot.json").read_text())
+JOINTS = [j["name"] for j in ROBOT["joints"]]
+LOWER = [j["lower"] for j in ROBOT["joints"]]
+UPPER = [j["upper"] for j in ROBOT["joints"]]
+CONTROLLERS = [j["controller"] for j in ROBOT["joints"]]
+
+# rad: every joint within this of its command counts as there ...
+TOLERANCE = 1e-3
+# rad/s: ... and slower than this.
+SETTLE_VELOCITY = 5e-3
+# s of simulated time before a goal times out (braco's own node waits as long).
+TIMEOUT = 10.0
+# s of wall-clock time without joint_states before a goal gives up (no simulator?).
+SILENCE = 10.0
+JSON = zenoh.Encoding.APPLICATION_JSON
+
+
+class Refused(Exception):
+    """Raise it from your function to refuse a goal; its text is the result's message."""
+
+
+def serve_fk(forward_kinematics):
+    """Runs an FK node: goals on P/fk/goal, `forward_kinematics(q)` for each."""
+    _Node("fk", "JointGoal", lambda goal, current: _plan_fk(forward_kinematics, goal), forward_kinematics).run()
+
+
+def serve_ik(inverse_kinematics):
+    """Runs an IK node: goals on P/ik/goal, `inverse_kinematics(position)` for each."""
+    _Node("ik", "PoseGoal", lambda goal, current: _plan_ik(inverse_kinematics, goal, current), None).run()
+
+
+def pose_from_matrix(t):
+    """A geometry_msgs/Pose dict from a 4x4 homogeneous transform (nested lists or numpy)."""
+    try:
+        m = [[float(t[i][j]) for j in range(4)] for i in range(4)]
+    except (TypeError, IndexError, ValueError) as e:
+        raise Refused(f"forward_kinematics returned {t!r}: expected a 4x4 matrix ({e})") from None
+    if not all(math.isfinite(v) for row in m for v in row):
+        raise Refused(f"forward_kinematics returned a matrix with NaN or infinity: {m}")
+    (r00, r01, r02, x), (r10, r11, r12, y), (r20, r21, r22, z), _ = m
+    # The quaternion of a rotation matrix, from its largest component (Shepperd's method).
+    trace = r00 + r11 + r22
+    if trace > 0:
+        s = 2.0 * math.sqrt(trace + 1.0)
+        q = ((r21 - r12) / s, (r02 - r20) / s, (r10 - r01) / s, 0.25 * s)
+    elif r00 > r11 and r00 > r22:
+        s = 2.0 * math.sqrt(max(1.0 + r00 - r11 - r22, 1e-300))
+        q = (0.25 * s, (r01 + r10) / s, (r02 + r20) / s, (r21 - r12) / s)
+    elif r11 > r22:
+        s = 2.0 * math.sqrt(max(1.0 + r11 - r00 - r22, 1e-300))
+        q = ((r01 + r10) / s, 0.25 * s, (r12 + r21) / s, (r02 - r20) / s)
+    else:
+        s = 2.0 * math.sqrt(max(1.0 + r22 - r00 - r11, 1e-300))
+        q = ((r02 + r20) / s, (r12 + r21) / s, 0.25 * s, (r10 - r01) / s)
+    n = math.sqrt(sum(c * c for c in q)) or 1.0
+    qx, qy, qz, qw = (c / n for c in q)
+    return {"position": {"x": x, "y": y, "z": z}, "orientation": {"x": qx, "y": qy, "z": qz, "w": qw}}
+
+
+ZERO_POSE = {"position": {"x": 0.0, "y": 0.0, "z": 0.0}, "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}
+
+
+def _call(function, *args):
+    """Your function's answer; NotImplementedError and any other error become a refusal."""
+    name = function.__name__
+    try:
+        return function(*args)
+    except Refused:
+        raise
+    except NotImplementedError:
+        file = pathlib.Path(sys.modules[function.__module__].__file__ or "").name
+        raise Refused(f"not implemented yet: write {name} in {file}") from None
+    except Exception as e:  # a student's bug: say where, keep serving
+        where = traceback.extract_tb(e.__traceback__)[-1]
+        raise Refused(f"{name} raised {type(e).__name__}: {e} ({pathlib.Path(where.filename).name}, line {where.lineno})") from None
+
+
+def _order(goal):
+    """The goal's joint values in chain order (by name if it names them)."""
+    names, values = goal.get("name") or [], [float(v) for v in goal.get("position", [])]
+    if not names:
+        if len(values) != len(JOINTS):
+            raise Refused(f"expected {len(JOINTS)} positions ({', '.join(JOINTS)}), got {len(values)}")
+        return values
+    if len(names) != len(values):
+        raise Refused(f"{len(names)} names but {len(values)} positions")
+    by_name = dict(zip(names, values))
+    for n in names:
+        if n not in JOINTS:
+            raise Refused(f"no joint `{n}` in the chain; its joints are: {', '.join(JOINTS)}")
+    missing = [j for j in JOINTS if j not in by_name]
+    if missing:
+        raise Refused(f"joint `{missing[0]}` is missing from the goal")
+    return [by_name[j] for j in JOINTS]
+
+
+def _outside_limits(q):
+    for name, v, lo, hi in zip(JOINTS, q, LOWER, UPPER):
+        if not (lo <= v <= hi):
+            return f"joint `{name}` = {v} is outside its limits [{lo}, {hi}]"
+    return None
+
+
+def _plan_fk(forward_kinematics, goal):
+    q = _order(goal)
+    if not all(math.isfinite(v) for v in q):
+        raise Refused(f"the joint values {q} are not all finite")
+    bad = _outside_limits(q)
+    if bad:
+        raise Refused(bad)
+    return q, [], pose_from_matrix(_call(forward_kinematics, list(q)))
+
+
+def _plan_ik(inverse_kinematics, goal, current):
+    p = [float(v) for v in goal.get("position", [])]
+    if len(p) != 3 or not all(math.isfinite(v) for v in p):
+        raise Refused(f"the target position {p} is not three finite numbers")
+    if goal.get("orientation") is not None:
+        raise Refused("this node solves for a position only: leave `orientation` out")
+    answer = _call(inverse_kinematics, list(p))
+    solutions = []
+    for k, s in enumerate(answer if answer is not None else []):
+        try:
+            s = [float(v) for v in s]
+        except (TypeError, ValueError):
+            raise Refused(f"inverse_kinematics: solution {k} is {s!r}, not a list of {len(JOINTS)} angles") from None
+        if len(s) != len(JOINTS) or not all(math.isfinite(v) for v in s):
+            raise Refused(f"inverse_kinematics: solution {k} = {s} is not {len(JOINTS)} finite angles")
+        solutions.append(s)
+    if not solutions:
+        raise Refused("no solution: the target is out of reach")
+    # Nearest to where the arm is first; the first within the limits is carried out.
+    solutions.sort(key=lambda s: sum((a - b) ** 2 for a, b in zip(s, current)))
+    inside = [s for s in solutions if _outside_limits(s) is None]
+    if not inside:
+        raise Refused(f"none of the {len(solutions)} solution(s) is within the joint limits: {_outside_limits(solutions[0])}")
+    predicted = {"position": dict(zip("xyz", p)), "orientation": dict(ZERO_POSE["orientation"])}
+    return inside[0], solutions, predicted
+
+
+class _Joints:
+    """The latest P/joint_states, in chain order, and a way to wait for the next one."""
+
+    def __init__(self):
+        self.cond = threading.Condition()
+        self.stamp, self.q, self.v, self.count = None, None, None, 0
+
+    def on_sample(self, sample):
+        try:
+            m = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding), "JointState")
+            idx = [m["name"].index(j) for j in JOINTS] if m.get("name") else list(range(len(JOINTS)))
+            q = [m["position"][i] for i in idx]
+            v = [m["velocity"][i] for i in idx] if len(m.get("velocity") or []) == len(m.get("position")) else [0.0] * len(q)
+        except (braco_msgs.DecodeError, ValueError, KeyError, IndexError) as e:
+            print(f"joint_states: dropped a message that did not decode: {e}", file=sys.stderr, flush=True)
+            return
+        with self.cond:
+            self.stamp, self.q, self.v = m["stamp"], q, v
+            self.count += 1
+            self.cond.notify_all()
+
+    def wait_next(self, seen, timeout):
+        with self.cond:
+            self.cond.wait_for(lambda: self.count > seen, timeout)
+            return self.count, self.stamp, self.q, self.v
+
+
+def _args():
+    env = os.environ.get
+    p = argparse.ArgumentParser(description="a braco FK/IK node")
+    p.add_argument("--namespace", default=env("BRACO_NAMESPACE") or ROBOT["namespace"])
+    p.add_argument("--connect", "-e", action="append", default=[e for e in (env("BRACO_CONNECT") or "").split(",") if e])
+    p.add_argument("--mode", choices=["peer", "client"], default=env("BRACO_MODE"))
+    p.add_argument("--no-multicast", action="store_true", default=bool(env("BRACO_NO_MULTICAST")))
+    p.add_argument("--config", "-c", default=env("BRACO_ZENOH_CONFIG"), help="a Zenoh JSON5 file")
+    return p.parse_args()
+
+
+def _session_config(args):
+    conf = zenoh.Config.from_file(args.config) if args.config else zenoh.Config()
+    if args.mode:
+        conf.insert_json5("mode", json.dumps(args.mode))
+    if args.connect:
+        conf.insert_json5("connect/endpoints", json.dumps(args.connect))
+    if args.no_multicast:
+        conf.insert_json5("scouting/multicast/enabled", "false")
+    return conf
+
+
+class _Node:
+    def __init__(self, kind, goal_type, plan, forward):
+        self.kind, self.goal_type, self.plan, self.forward = kind, goal_type, plan, forward
+        self.goals = queue.Queue(maxsize=16)
+        self.joints = _Joints()
+
+    def on_goal(self, sample):
+        try:
+            self.goals.put_nowait(sample)
+        except queue.Full:
+            print(f"{self.kind}/goal: 16 goals waiting; dropped one", file=sys.stderr, flush=True)
+
+    def run(self):
+        args = _args()
+        ns = args.namespace.strip("/")
+        with zenoh.open(_session_config(args)) as session:
+            self.results = session.declare_publisher(f"{ns}/{self.kind}/result", encoding=JSON)
+            self.commands = [session.declare_publisher(f"{ns}/{c}/command", encoding=JSON) for c in CONTROLLERS]
+            session.declare_subscriber(f"{ns}/joint_states", self.joints.on_sample)
+            session.declare_subscriber(f"{ns}/{self.kind}/goal", self.on_goal)
+            print(f"{self.kind} node ready: goals on {ns}/{self.kind}/goal, results on {ns}/{self.kind}/result", flush=True)
+            try:
+                while True:
+                    self.handle(self.goals.get())
+            except KeyboardInterrupt:
+                pass
+
+    def reply(self, goal_id, status, message="", commanded=(), solutions=(), predicted=None, stamp=None, time_to_settle=0.0, q=None):
+        measured = list(q) if q is not None else []
+        reached, error = ZERO_POSE, 0.0
+        if self.forward is not None and measured:
+            try:
+                reached = pose_from_matrix(self.forward(list(measured)))
+            except Exception:  # the measured pose is extra; the result goes out without it
+                reached = ZERO_POSE
+            if predicted is not None:
+                a, b = predicted["position"], reached["position"]
+                error = math.dist((a["x"], a["y"], a["z"]), (b["x"], b["y"], b["z"]))
+        result = {
+            "stamp": stamp if stamp is not None else (self.joints.stamp or 0.0),
+            "id": goal_id, "status": status, "message": message, "name": JOINTS,
+            "commanded": list(commanded), "measured": measured,
+            "predicted": predicted or ZERO_POSE, "reached": reached, "position_error": error,
+            "time_to_settle": time_to_settle, "solutions": [list(s) for s in solutions],
+        }
+        self.results.put(json.dumps(result))
+        line = f"{self.kind} goal {goal_id!r}: {status}" + (f" ({message})" if message else "")
+        print(line, flush=True)
+
+    def handle(self, sample):
+        try:
+            goal = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding), self.goal_type)
+            if not isinstance(goal, dict):
+                raise braco_msgs.DecodeError(f"expected a {self.goal_type} object, got {goal!r}")
+        except braco_msgs.DecodeError as e:
+            return self.reply("", "rejected", f"the goal did not decode as a {self.goal_type}: {e}")
+        gid = str(goal.get("id", ""))
+        seen, stamp, current, _ = self.joints.wait_next(-1, 0)
+        try:
+            commanded, solutions, predicted = self.plan(goal, current or [0.0] * len(JOINTS))
+        except Refused as e:
+            return self.reply(gid, "rejected", str(e), q=current)
+        started = stamp
+        while True:
+            for pub, v in zip(self.commands, commanded):  # again with every state: a lost command is made good
+                pub.put(json.dumps({"data": v}))
+            n, stamp, q, v = self.joints.wait_next(seen, SILENCE)
+            if n == seen:
+                return self.reply(gid, "timed_out", f"no joint_states for {SILENCE} s: is the simulator running?",
+                                  commanded, solutions, predicted, q=q)
+            seen = n
+            started = stamp if started is None else started
+            if not self.goals.empty():
+                return self.reply(gid, "preempted", "replaced by a newer goal", commanded, solutions, predicted, stamp, q=q)
+            there = all(abs(a - c) <= TOLERANCE for a, c in zip(q, commanded)) and all(abs(w) <= SETTLE_VELOCITY for w in v)
+            if there:
+                return self.reply(gid, "succeeded", "", commanded, solutions, predicted, stamp, stamp - started, q)
+            if stamp - started > TIMEOUT:
+                return self.reply(gid, "timed_out", f"not within {TOLERANCE} rad of the goal after {TIMEOUT} s",
+                                  commanded, solutions, predicted, stamp, stamp - started, q)

@@ -1,0 +1,294 @@
+//! `braco grade fk|ik`: checks a student's FK or IK node against braco's kinematics.
+//!
+//! With a command after `--`, the grader runs the arm itself (simulator in lockstep and the
+//! robot's controllers, in this process, on a loopback-only Zenoh network) and the command
+//! as the node under test; without one, it grades the node and arm already running at
+//! `--namespace`. With `--class DIR` it grades every student of a classroom in turn.
+
+use std::{
+    path::PathBuf,
+    sync::{Arc, Mutex},
+};
+
+use braco_assignment::{
+    grader::{self, Options},
+    judge::Tolerance,
+    report::{Graded, Report},
+    Kind,
+};
+use braco_kinematics::Chain;
+use braco_robot::Robot;
+use braco_runtime::Namespace;
+use tokio::io::AsyncBufReadExt;
+
+use super::ConnectArgs;
+
+#[derive(clap::Args)]
+pub struct GradeArgs {
+    /// `fk` or `ik`: which node is graded.
+    pub kind: Kind,
+    /// The node under test, to start (after `--`): `-- python my_fk/fk_node.py`. The grader
+    /// then runs the arm itself, faster than real time.
+    #[arg(last = true)]
+    pub command: Vec<String>,
+    /// A built-in robot or a .urdf/.xacro file: the arm the node drives.
+    #[arg(long, default_value = "arm_model")]
+    pub robot: String,
+    /// The robot's namespace (default: its name).
+    #[arg(long)]
+    pub namespace: Option<String>,
+    /// How many cases.
+    #[arg(long, default_value_t = 20)]
+    pub cases: usize,
+    /// The same seed gives the same cases.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// s each case may take (wall-clock).
+    #[arg(long, default_value_t = 15.0)]
+    pub timeout: f64,
+    /// %: below this score the exit code is 1.
+    #[arg(long, default_value_t = 80.0)]
+    pub passing: f64,
+    /// Write JUnit XML here (classroom autograders read it).
+    #[arg(long, value_name = "FILE.xml")]
+    pub junit: Option<PathBuf>,
+    /// Print the report as JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// A classroom folder (`braco classroom init --out DIR`): grade every student's
+    /// `lab/<student>/<robot>` through the router with the teacher's credentials, and print
+    /// a gradebook (also written to DIR/grades-<kind>.csv).
+    #[arg(long, value_name = "DIR")]
+    pub class: Option<PathBuf>,
+    #[command(flatten)]
+    pub connect: ConnectArgs,
+}
+
+/// The grader's own part of a run: how the node under test is doing.
+type Exited = Arc<Mutex<Option<String>>>;
+
+pub async fn run(a: GradeArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(a.cases > 0, "--cases must be at least 1");
+    anyhow::ensure!(a.timeout > 0.0, "--timeout must be positive (s)");
+    let robot = Robot::load(&a.robot)?;
+    let chain = Chain::new(&robot, None)?;
+    let namespace = a.namespace.clone().unwrap_or_else(|| robot.name.clone());
+    if let Some(dir) = &a.class {
+        return class(&a, &chain, &robot.name, dir).await;
+    }
+    let options = options(&a, &namespace, &robot.name);
+    let report = if a.command.is_empty() {
+        let session = a.connect.open().await?;
+        let r = grader::grade(&session, &chain, &options, &|| None, &|g| progress(&a, g)).await;
+        let _ = session.close().await;
+        r?
+    } else {
+        with_own_arm(&a, &chain, &options).await?
+    };
+    finish(&a, &report)
+}
+
+fn options(a: &GradeArgs, namespace: &str, robot: &str) -> Options {
+    Options {
+        kind: a.kind,
+        namespace: namespace.to_string(),
+        robot: robot.to_string(),
+        cases: a.cases,
+        seed: a.seed,
+        timeout: a.timeout,
+        startup: if a.command.is_empty() { 10.0 } else { 60.0 },
+        passing: a.passing,
+        give_up_after: 3,
+        tolerance: Tolerance::default(),
+    }
+}
+
+fn progress(a: &GradeArgs, g: &Graded) {
+    if a.json {
+        return;
+    }
+    let mark = if g.passed { "ok  " } else { "FAIL" };
+    let first = g.findings.first().map(|f| format!(": {}", f.problem.label())).unwrap_or_default();
+    eprintln!("  {mark} {:<16} {:>5.2} s{first}", g.case.id, g.time);
+}
+
+fn finish(a: &GradeArgs, report: &Report) -> anyhow::Result<()> {
+    if let Some(f) = &a.junit {
+        std::fs::write(f, report.junit()).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", f.display()))?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(report)?);
+    } else {
+        print!("{}", report.table());
+        if let Some(f) = &a.junit {
+            println!("JUnit XML: {}", f.display());
+        }
+    }
+    if !report.passed() {
+        std::process::exit(1);
+    }
+    Ok(())
+}
+
+/// The arm in this process, the node under test as a child on a loopback-only network.
+async fn with_own_arm(a: &GradeArgs, chain: &Chain, options: &Options) -> anyhow::Result<Report> {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let arm_net = ConnectArgs { listen: vec![endpoint.clone()], no_multicast: true, ..Default::default() };
+    let grader_net = ConnectArgs { connect: vec![endpoint.clone()], no_multicast: true, ..Default::default() };
+    let ns = Namespace::new(&options.namespace)?;
+    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+    let robot = a.robot.clone();
+    let arm = tokio::spawn(async move {
+        let until = async move {
+            let _ = stopped.await;
+        };
+        super::launch::simulate(&robot, &ns, &arm_net, until).await
+    });
+    let session = grader_net.open().await?;
+
+    let mut cmd = tokio::process::Command::new(&a.command[0]);
+    cmd.args(&a.command[1..])
+        .env("BRACO_NAMESPACE", &options.namespace)
+        .env("BRACO_CONNECT", &endpoint)
+        .env("BRACO_MODE", "peer")
+        .env("BRACO_NO_MULTICAST", "1")
+        .env_remove("BRACO_ZENOH_CONFIG")
+        .env_remove("ZENOH_CONFIG")
+        .env_remove("BRACO_LISTEN")
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .kill_on_drop(true);
+    super::supervise::die_with_parent(&mut cmd);
+    let mut child = cmd.spawn().map_err(|e| anyhow::anyhow!("cannot start `{}`: {e}", a.command.join(" ")))?;
+    if !a.json {
+        eprintln!("grading `{}` (pid {}) on {}", a.command.join(" "), child.id().unwrap_or(0), options.namespace);
+    }
+    // The node's output, prefixed, on stderr: the table stays readable on stdout.
+    for pipe in [
+        child.stdout.take().map(|o| Box::new(o) as Box<dyn tokio::io::AsyncRead + Unpin + Send>),
+        child.stderr.take().map(|e| Box::new(e) as _),
+    ]
+    .into_iter()
+    .flatten()
+    {
+        tokio::spawn(async move {
+            let mut lines = tokio::io::BufReader::new(pipe).lines();
+            while let Ok(Some(l)) = lines.next_line().await {
+                eprintln!("  [node] {l}");
+            }
+        });
+    }
+    let child = Arc::new(Mutex::new(child));
+    let exited: Exited = Arc::default();
+    let (c, e) = (child.clone(), exited.clone());
+    let check = move || -> Option<String> {
+        let mut e = e.lock().ok()?;
+        if e.is_none() {
+            if let Ok(Some(status)) = c.lock().ok()?.try_wait() {
+                *e = Some(format!("it {}", super::supervise::describe(status)));
+            }
+        }
+        e.clone()
+    };
+    let result = grader::grade(&session, chain, options, &check, &|g| progress(a, g)).await;
+
+    let running = child.lock().map(|mut c| c.try_wait().ok().flatten().is_none()).unwrap_or(false);
+    if running {
+        let mut c = std::mem::replace(&mut *child.lock().map_err(|_| anyhow::anyhow!("poisoned"))?, placeholder()?);
+        super::supervise::stop_child(&mut c, "the node under test").await;
+    }
+    let _ = session.close().await;
+    let _ = stop.send(());
+    let _ = arm.await;
+    Ok(result?)
+}
+
+/// A finished child to leave in the lock once the real one is taken out to be stopped.
+fn placeholder() -> anyhow::Result<tokio::process::Child> {
+    Ok(tokio::process::Command::new("true").kill_on_drop(true).spawn()?)
+}
+
+/// One student's line of the gradebook.
+struct Row {
+    student: String,
+    report: Result<Report, String>,
+    time: f64,
+}
+
+async fn class(a: &GradeArgs, chain: &Chain, robot: &str, dir: &std::path::Path) -> anyhow::Result<()> {
+    let students = super::classroom::students_of(dir)?;
+    let mut connect = a.connect.clone();
+    if connect.config.is_none() {
+        connect.config = Some(dir.join("teacher.json5"));
+    }
+    let session = connect.open().await?;
+    let ns_tail = a.namespace.clone().unwrap_or_else(|| robot.to_string());
+    let mut rows = Vec::new();
+    for s in &students {
+        let ns = format!("{}/{s}/{ns_tail}", super::classroom::LAB);
+        let options = options(a, &ns, robot);
+        eprintln!("grading {s} ({ns})");
+        let began = std::time::Instant::now();
+        let r = grader::grade(&session, chain, &options, &|| None, &|g| progress(a, g)).await.map_err(|e| e.to_string());
+        if let Err(e) = &r {
+            eprintln!("  {s}: {e}");
+        }
+        rows.push(Row { student: s.clone(), report: r, time: began.elapsed().as_secs_f64() });
+    }
+    let _ = session.close().await;
+    let csv = gradebook_csv(&rows);
+    let file = dir.join(format!("grades-{}.csv", a.kind.as_str()));
+    std::fs::write(&file, &csv).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", file.display()))?;
+    if a.json {
+        let v: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|r| match &r.report {
+                Ok(rep) => serde_json::json!({ "student": r.student, "score": rep.score(), "report": rep, "time": r.time }),
+                Err(e) => serde_json::json!({ "student": r.student, "score": 0.0, "error": e, "time": r.time }),
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!("gradebook: braco grade {} on {robot}, {} cases each (seed {})", a.kind.as_str(), a.cases, a.seed);
+        println!("  {:<16} {:>6}  {:>7}  failures by category", "student", "score", "time");
+        for r in &rows {
+            let (score, failures) = match &r.report {
+                Ok(rep) => (format!("{:.0} %", rep.score()), failures_by_category(rep)),
+                Err(e) => ("0 %".to_string(), e.clone()),
+            };
+            println!("  {:<16} {score:>6}  {:>5.1} s  {failures}", r.student, r.time);
+        }
+        println!("CSV: {}", file.display());
+    }
+    Ok(())
+}
+
+fn failures_by_category(r: &Report) -> String {
+    let mut by: std::collections::BTreeMap<&str, usize> = Default::default();
+    for c in r.cases.iter().filter(|c| !c.passed) {
+        *by.entry(c.case.category.as_str()).or_insert(0) += 1;
+    }
+    by.iter().map(|(c, n)| format!("{c} {n}")).collect::<Vec<_>>().join(", ")
+}
+
+fn gradebook_csv(rows: &[Row]) -> String {
+    let mut s = String::from("student,score,cases,passed,failures,time_s,error\n");
+    let q = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+    for r in rows {
+        match &r.report {
+            Ok(rep) => s.push_str(&format!(
+                "{},{:.1},{},{},{},{:.1},\n",
+                r.student,
+                rep.score(),
+                rep.cases.len(),
+                rep.cases.iter().filter(|c| c.passed).count(),
+                q(&failures_by_category(rep)),
+                r.time
+            )),
+            Err(e) => s.push_str(&format!("{},0.0,0,0,,{:.1},{}\n", r.student, r.time, q(e))),
+        }
+    }
+    s
+}

@@ -1,0 +1,114 @@
+//! `braco new node NAME --kind fk|ik`: the skeleton of a student's FK or IK node.
+
+use std::path::PathBuf;
+
+use braco_assignment::{
+    skeleton::{self, Joint, Lang, Spec},
+    Kind,
+};
+use braco_control::config::ControllerConfig;
+use braco_kinematics::Chain;
+use braco_robot::Robot;
+
+#[derive(clap::Subcommand)]
+pub enum NewCommand {
+    /// A node of your own (the course's FK or IK node): a runnable project with one function to write.
+    ///
+    /// Example: `braco new node my_fk --kind fk` then `python my_fk/fk_node.py`
+    Node(NodeArgs),
+}
+
+#[derive(clap::Args)]
+pub struct NodeArgs {
+    /// The project's name (and folder): letters, digits and `_`.
+    pub name: String,
+    /// `fk` (angles in, pose out) or `ik` (a position in, every solution out).
+    #[arg(long)]
+    pub kind: Kind,
+    /// A built-in robot or a .urdf/.xacro file.
+    #[arg(long, default_value = "arm_model")]
+    pub robot: String,
+    /// `python` (eclipse-zenoh only) or `rust` (a crate on braco-assignment).
+    #[arg(long, default_value = "python", value_parser = ["python", "rust"])]
+    pub lang: String,
+    /// The folder to create the project in.
+    #[arg(long, default_value = ".")]
+    pub dir: PathBuf,
+    /// The robot's namespace (default: its name).
+    #[arg(long)]
+    pub namespace: Option<String>,
+    /// A ROS controller YAML naming each joint's position controller (default: the robot's
+    /// built-in controllers).
+    #[arg(long)]
+    pub controllers: Option<PathBuf>,
+    /// braco's source folder, which a Rust node depends on (default: the one this braco was
+    /// built from).
+    #[arg(long)]
+    pub braco: Option<PathBuf>,
+}
+
+pub fn run(command: NewCommand) -> anyhow::Result<()> {
+    let NewCommand::Node(a) = command;
+    let robot = Robot::load(&a.robot)?;
+    let chain = Chain::new(&robot, None)?;
+    let controllers = match &a.controllers {
+        Some(f) => Some(ControllerConfig::from_file(f)?),
+        None => super::launch::builtin_controllers(&robot.name)?,
+    };
+    let names = super::launch::motion_controllers(&chain, controllers.as_ref()).ok_or_else(|| {
+        anyhow::anyhow!(
+            "robot `{}` has no position controller for each of its joints ({}); give a controller file with --controllers",
+            robot.name,
+            chain.joint_names().join(", ")
+        )
+    })?;
+    let joints = chain
+        .joints()
+        .iter()
+        .zip(names)
+        .map(|(j, controller)| Joint { name: j.name.clone(), lower: j.lower, upper: j.upper, controller })
+        .collect();
+    // A file is named by its absolute path, so that the node finds it from its own folder.
+    let robot_path = match std::path::Path::new(&a.robot) {
+        p if p.is_file() => p.canonicalize()?.display().to_string(),
+        _ => a.robot.clone(),
+    };
+    let braco = a.braco.clone().or_else(|| {
+        let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+        here.join("nodes/assignment/Cargo.toml").is_file().then_some(here)
+    });
+    let lang = if a.lang == "rust" { Lang::Rust } else { Lang::Python };
+    let spec = Spec {
+        name: a.name.clone(),
+        kind: a.kind,
+        lang,
+        robot: a.robot.clone(),
+        robot_path,
+        namespace: a.namespace.clone().unwrap_or_else(|| robot.name.clone()),
+        root: chain.root_name().to_string(),
+        tip: chain.tip_name().to_string(),
+        joints,
+        braco: braco.map(|b| b.canonicalize().unwrap_or(b)),
+    };
+    let dir = a.dir.join(&a.name);
+    let files = skeleton::write(&dir, &spec)?;
+    println!("wrote {} ({} node of {}, {}):", dir.display(), a.kind.as_str(), a.robot, a.lang);
+    for f in &files {
+        println!("  {}", f.display());
+    }
+    let function = if a.kind == Kind::Fk { "forward_kinematics" } else { "inverse_kinematics" };
+    let (file, run) = match lang {
+        Lang::Python => {
+            let f = if a.kind == Kind::Fk { "fk_node.py" } else { "ik_node.py" };
+            (dir.join(f), format!("python {}", dir.join(f).display()))
+        }
+        Lang::Rust => {
+            (dir.join("src/main.rs"), format!("cargo build --manifest-path {0}/Cargo.toml && {0}/target/debug/{1}", dir.display(), a.name))
+        }
+    };
+    println!("\nnext: write {function} in {}, then", file.display());
+    println!("  braco launch --without kinematics    # the arm, for your node");
+    println!("  {run}");
+    println!("  braco grade {} --robot {} -- {run}   # check it", a.kind.as_str(), a.robot);
+    Ok(())
+}
