@@ -379,6 +379,7 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
         base: &base,
         controllers: None,
         hints: true,
+        quiet: false,
     };
     start(plan, braco_runtime::shutdown_signal()).await
 }
@@ -417,6 +418,7 @@ pub async fn run(args: RunArgs) -> anyhow::Result<()> {
         base: &base,
         controllers: args.controllers.as_deref(),
         hints: args.name.is_none(),
+        quiet: false,
     };
     start(plan, braco_runtime::shutdown_signal()).await
 }
@@ -447,6 +449,7 @@ pub async fn simulate(
         base: std::path::Path::new("."),
         controllers: None,
         hints: false,
+        quiet: true,
     };
     start(plan, until).await
 }
@@ -477,6 +480,8 @@ struct Plan<'a> {
     controllers: Option<&'a std::path::Path>,
     /// Print what to try next (not for a node `braco launch` supervises).
     hints: bool,
+    /// Print nothing (the arm `braco grade` runs for itself).
+    quiet: bool,
 }
 
 impl Plan<'_> {
@@ -528,9 +533,18 @@ impl Plan<'_> {
     }
 }
 
+/// `println!` unless the plan is quiet (the arm `braco grade` runs, whose stdout is the report).
+macro_rules! say {
+    ($quiet:expr, $($t:tt)*) => {
+        if !$quiet {
+            println!($($t)*);
+        }
+    };
+}
+
 /// Runs the plan's nodes until `shutdown` completes.
 async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) -> anyhow::Result<()> {
-    let Plan { viewer, namespace, prefix, format, nodes, origin, base, .. } = plan;
+    let Plan { viewer, namespace, prefix, format, nodes, origin, base, quiet, .. } = plan;
     let robot = &plan.robot;
     let (connect, hub) = with_hub(plan.connect, nodes)?;
     let connect = &connect;
@@ -540,17 +554,17 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
             anyhow::bail!("{origin}: node `{name}` has unknown kind `{kind}`; braco has: {}", known.join(", "));
         }
     }
-    println!("loading robot {}", robot.robot);
+    say!(quiet, "loading robot {}", robot.robot);
     let robot = Arc::new(Robot::load_with_args(robot.robot, robot.args)?);
     for w in &robot.warnings {
-        println!("  warning: {}: {w}", robot.source.display());
+        say!(quiet, "  warning: {}: {w}", robot.source.display());
     }
     let ns_name = namespace
         .map(str::to_string)
         .or_else(|| robot.gazebo_ros_control.as_ref().and_then(|g| g.robot_namespace.clone()))
         .unwrap_or_else(|| robot.name.clone());
     let ns = Namespace::new(&ns_name)?.prefixed(prefix.unwrap_or(""))?;
-    println!("opening the Zenoh session");
+    say!(quiet, "opening the Zenoh session");
     let session = connect.open().await?;
     let mut tasks = Vec::new();
     let mut keep = Vec::new();
@@ -604,17 +618,18 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
                         tasks.push(braco_kinematics_nodes::motion::spawn(node.clone(), chain, kinematics, config).await?);
                         motion = true;
                     }
-                    None => println!("  kinematics: no position controller for every joint, so fk/goal and ik/goal are off"),
+                    None => say!(quiet, "  kinematics: no position controller for every joint, so fk/goal and ik/goal are off"),
                 }
             }
             ("controller_manager", Some(config)) => {
                 if !config.namespace.is_empty() && config.namespace != ns.as_str().rsplit('/').next().unwrap_or("") {
-                    println!(
+                    say!(
+                        quiet,
                         "  note: the controller file's namespace `{}` differs from the node's namespace `{ns}`; using `{ns}`",
                         config.namespace
                     );
                 }
-                println!("  controller_manager: {} controller(s) from {}", config.controllers.len(), config.source);
+                say!(quiet, "  controller_manager: {} controller(s) from {}", config.controllers.len(), config.source);
                 tasks
                     .push(braco_control::node::spawn(node.clone(), robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await?);
             }
@@ -656,7 +671,7 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
                     );
                     c.command_timeout = t;
                 }
-                println!("  sim: {:?} mode, dt {} s", c.mode, c.physics.dt);
+                say!(quiet, "  sim: {:?} mode, dt {} s", c.mode, c.physics.dt);
                 tasks.push(braco_sim::node::spawn(node.clone(), robot.clone(), c).await?);
             }
             ("logger", _) => {
@@ -680,20 +695,20 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
             }
             _ => unreachable_kind(kind)?,
         }
-        println!("started node /{ns}/{name} ({kind})");
+        say!(quiet, "started node /{ns}/{name} ({kind})");
         keep.push(node);
     }
     if plan.hints {
-        println!("\nrunning {} node(s) in namespace {ns}; try, in another terminal:", nodes.len());
+        say!(quiet, "\nrunning {} node(s) in namespace {ns}; try, in another terminal:", nodes.len());
         let kinds: Vec<&str> = nodes.iter().map(|n| n.node.as_str()).collect();
         print_hints(&ns, &robot, controllers.as_ref(), &kinds, motion, kinds.contains(&"logger"));
         if !kinds.contains(&"kinematics") && kinds.contains(&"controller_manager") {
             print_own_node_hints(&ns, &robot);
         }
-        println!("Ctrl-C stops.");
+        say!(quiet, "Ctrl-C stops.");
     }
     shutdown.await;
-    println!("stopping");
+    say!(quiet, "stopping");
     let _ = stop.send(true);
     for s in supervised {
         let _ = s.await;
