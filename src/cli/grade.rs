@@ -99,6 +99,7 @@ fn options(a: &GradeArgs, namespace: &str, robot: &str) -> Options {
         startup: if a.command.is_empty() { 10.0 } else { 60.0 },
         passing: a.passing,
         give_up_after: 3,
+        results_anywhere: format!("**/{}/result", a.kind.as_str()),
         tolerance: Tolerance::default(),
     }
 }
@@ -228,7 +229,10 @@ async fn class(a: &GradeArgs, chain: &Chain, robot: &str, dir: &std::path::Path)
     let mut rows = Vec::new();
     for s in &students {
         let ns = format!("{}/{s}/{ns_tail}", super::classroom::LAB);
-        let options = options(a, &ns, robot);
+        // Results anywhere in the student's own space: the router lets a student's node
+        // hear only of subscribers inside it, so a wider key would hear nothing at all.
+        let options =
+            Options { results_anywhere: format!("{}/{s}/**/{}/result", super::classroom::LAB, a.kind.as_str()), ..options(a, &ns, robot) };
         eprintln!("grading {s} ({ns})");
         let began = std::time::Instant::now();
         let r = grader::grade(&session, chain, &options, &|| None, &|g| progress(a, g)).await.map_err(|e| e.to_string());

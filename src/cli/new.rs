@@ -102,11 +102,12 @@ pub fn run(command: NewCommand) -> anyhow::Result<()> {
             let f = if a.kind == Kind::Fk { "fk_node.py" } else { "ik_node.py" };
             (dir.join(f), format!("python {}", dir.join(f).display()))
         }
-        Lang::Rust => {
-            (dir.join("src/main.rs"), format!("cargo build --manifest-path {0}/Cargo.toml && {0}/target/debug/{1}", dir.display(), a.name))
-        }
+        Lang::Rust => (dir.join("src/main.rs"), format!("{}/target/debug/{}", dir.display(), a.name)),
     };
     println!("\nnext: write {function} in {}, then", file.display());
+    if lang == Lang::Rust {
+        println!("  cargo build --manifest-path {}/Cargo.toml   # the first build takes a few minutes", dir.display());
+    }
     println!("  braco launch --without kinematics    # the arm, for your node");
     println!("  {run}");
     println!("  braco grade {} --robot {} -- {run}   # check it", a.kind.as_str(), a.robot);

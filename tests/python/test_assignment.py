@@ -170,7 +170,7 @@ def test_a_missing_elbow_branch_is_named(tmp_path):
 
 def test_an_unreachable_target_answered_is_named(tmp_path):
     folder = new_node(tmp_path, "ik", ik_solution(clamp=True))
-    rc, report, _ = grade("ik", [PYTHON, str(folder / "ik_node.py")], cases=10)
+    rc, report, _ = grade("ik", [PYTHON, str(folder / "ik_node.py")], "--passing", "100", cases=10)
     assert rc == 1
     assert failed_categories(report) == {"unreachable"}, report
     assert problems(report, "unreachable") == {"answered_unreachable"}
@@ -249,7 +249,7 @@ def test_the_examples_drive_a_students_node_as_they_drive_braco_s(tmp_path):
     env = dict(os.environ, BRACO_CONNECT=f"tcp/127.0.0.1:{port}", BRACO_NO_MULTICAST="1", BRACO_NAMESPACE="course/arm_model")
     with Process([BRACO, "launch", "--without", "kinematics", "--prefix", "course", *net], name="launch") as launch:
         launch.wait_for("Ctrl-C stops")
-        assert "no kinematics node here: start your own" in launch.output()
+        assert "no kinematics node here: start your own" in launch.output
         with Process([PYTHON, str(folder / "fk_node.py")], env=env, name="student") as node:
             node.wait_for("fk node ready")
             out = subprocess.run([PYTHON, str(EXAMPLES / "move_joints.py"), "0.3", "0.5", "0.2", "--namespace", "course/arm_model",
@@ -263,3 +263,31 @@ def test_launch_without_a_kind_it_does_not_have_says_which_it_has():
     out = subprocess.run([BRACO, "launch", "--without", "kinematic"], capture_output=True, text=True, timeout=60)
     assert out.returncode != 0
     assert "--without kinematic" in out.stderr and "kinematics (kinematics)" in out.stderr, out.stderr
+
+
+RUST_FK = '''
+    let dh = |theta: f64, d: f64, a: f64, alpha: f64| {
+        let (st, ct, sa, ca) = (theta.sin(), theta.cos(), alpha.sin(), alpha.cos());
+        Matrix4::new(ct, -st * ca, st * sa, a * ct, st, ct * ca, -ct * sa, a * st, 0.0, sa, ca, d, 0.0, 0.0, 0.0, 1.0)
+    };
+    let base = Matrix4::new(-1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+    let tool = Matrix4::new(0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    Ok(base * dh(q[0], 1.4, 0.0, half_pi) * dh(q[1] + half_pi, 0.0, 1.0, 0.0) * dh(q[2], 0.0, 0.8, 0.0) * tool)
+'''
+
+
+def test_a_rust_skeleton_builds_and_passes_when_filled_in(tmp_path):
+    folder = new_node(tmp_path, "fk", name="rust_fk", lang="rust")
+    main = folder / "src" / "main.rs"
+    stub = '    let _ = q;\n    Err("not implemented yet: write forward_kinematics in src/main.rs".into())\n'
+    assert stub in main.read_text()
+    main.write_text(main.read_text().replace(stub, RUST_FK))
+    # The braco build's target folder: braco's compiled dependencies are reused where
+    # their features match (the first build still compiles a few minutes' worth).
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or pathlib.Path(BRACO).resolve().parents[1])
+    build = subprocess.run(["cargo", "build", "--manifest-path", str(folder / "Cargo.toml")], capture_output=True, text=True,
+                           timeout=2400, env=dict(os.environ, CARGO_TARGET_DIR=str(target)))
+    assert build.returncode == 0, build.stderr[-4000:]
+    rc, report, stderr = grade("fk", [str(target / "debug" / "rust_fk")], cases=6)
+    assert rc == 0 and all(c["passed"] for c in report["cases"]), stderr[-3000:]

@@ -39,6 +39,9 @@ pub struct Options {
     pub passing: f64,
     /// After this many cases in a row with no answer, the rest are not sent.
     pub give_up_after: usize,
+    /// Where results are listened for besides `P/<kind>/result` (`**/fk/result`; a
+    /// classroom's `lab/**/fk/result`): one there is a node that ignores its namespace.
+    pub results_anywhere: String,
     pub tolerance: Tolerance,
 }
 
@@ -93,10 +96,7 @@ pub async fn grade(
         })
         .await
         .map_err(zerr)?;
-    // Results anywhere under the namespace's first chunk: one on another namespace's key is
-    // a node that ignores the namespace it was given.
-    let first = ns.split('/').next().unwrap_or(ns);
-    let everywhere = if ns.contains('/') { format!("{first}/**/{kind}/result") } else { format!("**/{kind}/result") };
+    let everywhere = options.results_anywhere.clone();
     let (tx, mut heard) = mpsc::channel::<Heard>(256);
     let expected = result_key.clone();
     let _results = session

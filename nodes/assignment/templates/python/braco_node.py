@@ -29,7 +29,6 @@ import pathlib
 import queue
 import sys
 import threading
-import time
 import traceback
 
 import zenoh
@@ -133,9 +132,14 @@ def _order(goal):
     return [by_name[j] for j in JOINTS]
 
 
+# rad or m: how far past a limit still counts as at it (an IK answer exactly at a limit
+# comes out a rounding error past it).
+LIMIT_SLACK = 1e-6
+
+
 def _outside_limits(q):
     for name, v, lo, hi in zip(JOINTS, q, LOWER, UPPER):
-        if not (lo <= v <= hi):
+        if not (lo - LIMIT_SLACK <= v <= hi + LIMIT_SLACK):
             return f"joint `{name}` = {v} is outside its limits [{lo}, {hi}]"
     return None
 
