@@ -121,16 +121,11 @@ fn make(chain: &Chain, kind: Kind, category: Category, rng: &mut StdRng) -> Opti
             let how = if inside == 0.0 { "at" } else { "0.01 inside" };
             (format!("{} {how} its {side} limit", names[i]), q)
         }
-        Category::Singular | Category::Boundary => {
-            let boundary = category == Category::Boundary || rng.random_bool(0.5);
-            match if boundary { stretched(chain, rng) } else { None }
-                .or_else(|| on_first_axis(chain, rng))
-                .or_else(|| stretched(chain, rng))
-            {
-                Some(found) => found,
-                None => return None,
-            }
-        }
+        // The workspace's boundary is the arm stretched; a singular pose is that, or the tip
+        // on the first joint's axis.
+        Category::Boundary => stretched(chain, rng)?,
+        Category::Singular if rng.random_bool(0.5) => stretched(chain, rng).or_else(|| on_first_axis(chain, rng))?,
+        Category::Singular => on_first_axis(chain, rng).or_else(|| stretched(chain, rng))?,
         Category::Unreachable => {
             let reach = reach(chain);
             let dir = loop {
@@ -234,23 +229,22 @@ fn on_first_axis(chain: &Chain, rng: &mut StdRng) -> Option<(String, Vec<f64>)> 
     let first = &chain.joints()[0];
     let axis_point = first.origin.translation.vector;
     let axis = first.origin.rotation * first.axis;
-    let off_axis = |q: &[f64]| {
+    let radial = |q: &[f64]| {
         let p = chain.fk_unchecked(q).translation.vector - axis_point;
-        let radial = p - axis * axis.dot(&p);
-        // Signed: which side of the axis, in the plane the second joint moves the tip in.
-        let q0 = {
-            let mut z = q.to_vec();
-            z[0] = 0.0;
-            z
-        };
-        let reference = chain.fk_unchecked(&q0).translation.vector - axis_point;
-        radial.norm() * radial.dot(&(reference - axis * axis.dot(&reference))).signum()
+        p - axis * axis.dot(&p)
     };
     let j1 = &chain.joints()[1];
     for _ in 0..16 {
         let mut q = random_q(chain, rng);
         let (lo, hi) = (j1.lower.max(-std::f64::consts::PI), j1.upper.min(std::f64::consts::PI));
         let steps = 64;
+        // Signed: which side of the axis, against the side the scan starts on.
+        q[1] = lo;
+        let reference = radial(&q);
+        let off_axis = |q: &[f64]| {
+            let r = radial(q);
+            r.norm() * r.dot(&reference).signum()
+        };
         let at = |v: f64, q: &mut Vec<f64>| {
             q[1] = v;
             off_axis(q)
@@ -270,7 +264,7 @@ fn on_first_axis(chain: &Chain, rng: &mut StdRng) -> Option<(String, Vec<f64>)> 
                     }
                 }
                 q[1] = 0.5 * (a + b);
-                if off_axis(&q).abs() < 1e-9 && chain.within_limits(&q, 0.0) {
+                if radial(&q).norm() < 1e-9 && chain.within_limits(&q, 0.0) {
                     return Some((format!("the tip on {}'s axis", first.name), q));
                 }
                 break;
@@ -302,5 +296,51 @@ pub fn braco_solutions(chain: &Chain, p: [f64; 3], current: &[f64]) -> Vec<ik::S
     match ik::Geometric3Dof::new(chain) {
         Ok(g) => g.solve_all(&target, current, &ik::Tolerance::default()).unwrap_or_default(),
         Err(_) => ik::Numerical::new(chain).solve(&target, current, &ik::NumericalOptions::default()).map(|s| vec![s]).unwrap_or_default(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn arm() -> Chain {
+        Chain::new(&braco_robot::Robot::load("arm_model").unwrap(), None).unwrap()
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_cases_and_every_category_gets_one() {
+        let chain = arm();
+        let a = generate(&chain, Kind::Ik, 12, 5);
+        assert_eq!(a, generate(&chain, Kind::Ik, 12, 5));
+        assert_ne!(a, generate(&chain, Kind::Ik, 12, 6));
+        assert_eq!(a.len(), 12);
+        for c in [Category::Zero, Category::Random, Category::Limits, Category::Singular, Category::Boundary, Category::Unreachable] {
+            assert!(a.iter().any(|x| x.category == c), "no {c:?} case in {a:#?}");
+        }
+    }
+
+    #[test]
+    fn fk_cases_are_inside_the_limits_except_the_out_of_limit_ones() {
+        let chain = arm();
+        for c in generate(&chain, Kind::Fk, 40, 2) {
+            let Goal::Joints(q) = &c.goal else { panic!("an FK case with a position") };
+            assert_eq!(chain.within_limits(q, 0.0), c.category != Category::OutOfLimits, "{c:?}");
+        }
+    }
+
+    #[test]
+    fn singular_and_boundary_targets_are_singular_and_unreachable_ones_are_out_of_reach() {
+        let chain = arm();
+        let typical = typical_manipulability(&chain);
+        let mut rng = StdRng::seed_from_u64(9);
+        let (_, q) = stretched(&chain, &mut rng).unwrap();
+        assert!(singular(&chain, &q, typical));
+        let (_, q) = on_first_axis(&chain, &mut rng).unwrap();
+        let p = chain.fk_unchecked(&q).translation.vector;
+        assert!(p.x.hypot(p.y) < 1e-6, "{p}");
+        for c in generate(&chain, Kind::Ik, 30, 4).iter().filter(|c| c.category == Category::Unreachable) {
+            let Goal::Position(p) = c.goal else { panic!() };
+            assert!(braco_solutions(&chain, p, &chain.mid_limits()).is_empty(), "{c:?}");
+        }
     }
 }

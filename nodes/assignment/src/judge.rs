@@ -347,3 +347,54 @@ fn judge_ik(chain: &Chain, category: Category, p: &[f64; 3], start: &[f64], r: &
         out.push(finding(Problem::NotThere, format!("the result's measured joints {} are not {} values", fmt_v(&r.measured), chain.dof())));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn arm() -> Chain {
+        Chain::new(&braco_robot::Robot::load("arm_model").unwrap(), None).unwrap()
+    }
+
+    fn answered(r: MotionResult) -> Outcome {
+        Outcome::Answered { result: Box::new(r), key: "arm_model/fk/result".into() }
+    }
+
+    fn fk_case(q: &[f64]) -> Case {
+        Case { id: "random-1".into(), category: Category::Random, description: String::new(), goal: Goal::Joints(q.to_vec()) }
+    }
+
+    #[test]
+    fn a_pose_with_one_joint_s_sign_flipped_is_named_with_that_joint() {
+        let chain = arm();
+        let q = [0.4, 0.7, -0.5];
+        let flipped = [0.4, -0.7, -0.5];
+        let r = MotionResult { predicted: (&chain.fk_unchecked(&flipped)).into(), measured: q.to_vec(), ..Default::default() };
+        let f = judge(&chain, &fk_case(&q), &q, &answered(r), "arm_model/fk/result", &Tolerance::default());
+        assert_eq!(f.len(), 1, "{f:?}");
+        assert_eq!(f[0].problem, Problem::WrongSign);
+        assert!(f[0].text.contains("`00_to_01`"), "{}", f[0].text);
+    }
+
+    #[test]
+    fn the_right_pose_with_the_arm_there_passes_and_degrees_are_named() {
+        let chain = arm();
+        let q = [0.4, 0.7, -0.5];
+        let right = MotionResult { predicted: (&chain.fk_unchecked(&q)).into(), measured: q.to_vec(), ..Default::default() };
+        assert!(judge(&chain, &fk_case(&q), &q, &answered(right), "arm_model/fk/result", &Tolerance::default()).is_empty());
+        let deg: Vec<f64> = q.iter().map(|v| v.to_radians()).collect();
+        let wrong = MotionResult { predicted: (&chain.fk_unchecked(&deg)).into(), measured: q.to_vec(), ..Default::default() };
+        let f = judge(&chain, &fk_case(&q), &q, &answered(wrong), "arm_model/fk/result", &Tolerance::default());
+        assert_eq!(f.iter().map(|f| f.problem).collect::<Vec<_>>(), [Problem::Degrees]);
+    }
+
+    #[test]
+    fn an_answer_on_another_key_is_the_wrong_namespace() {
+        let chain = arm();
+        let q = [0.1, 0.2, 0.3];
+        let r = MotionResult { predicted: (&chain.fk_unchecked(&q)).into(), measured: q.to_vec(), ..Default::default() };
+        let outcome = Outcome::Answered { result: Box::new(r), key: "other/fk/result".into() };
+        let f = judge(&chain, &fk_case(&q), &q, &outcome, "arm_model/fk/result", &Tolerance::default());
+        assert_eq!(f.iter().map(|f| f.problem).collect::<Vec<_>>(), [Problem::WrongNamespace]);
+    }
+}
