@@ -291,3 +291,24 @@ def test_a_rust_skeleton_builds_and_passes_when_filled_in(tmp_path):
     assert build.returncode == 0, build.stderr[-4000:]
     rc, report, stderr = grade("fk", [str(target / "debug" / "rust_fk")], cases=6)
     assert rc == 0 and all(c["passed"] for c in report["cases"]), stderr[-3000:]
+
+
+def test_fk_steps_show_each_dh_transform_and_their_product_ends_at_braco_s_fk():
+    q = [0.5, 0.3, -0.6]
+    out = subprocess.run([BRACO, "fk", "arm_model", *map(str, q), "--steps", "--json"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    fk = subprocess.run([BRACO, "fk", "arm_model", *map(str, q), "--json"], capture_output=True, text=True, timeout=60)
+    tip = json.loads(fk.stdout)["position"]
+    mul = lambda a, b: [[sum(a[i][k] * b[k][j] for k in range(4)) for j in range(4)] for i in range(4)]
+    tables = json.loads(out.stdout)
+    assert [t["convention"] for t in tables] == ["standard", "modified"]
+    for t in tables:
+        running = t["base"]
+        for step, v in zip(t["steps"], q):
+            assert step["q"] == v
+            running = mul(running, step["transform"])
+            assert max(abs(a - b) for ra, rb in zip(running, step["running"]) for a, b in zip(ra, rb)) < 1e-12
+        end = mul(running, t["tool"])
+        assert max(abs(end[i][3] - tip[i]) for i in range(3)) < 1e-9, (end, tip)
+    text = subprocess.run([BRACO, "fk", "arm_model", *map(str, q), "--steps"], capture_output=True, text=True, timeout=60).stdout
+    assert "A_2 `00_to_01`" in text and "base * A_1 ... A_3" in text and "modified (Craig)" in text
