@@ -59,3 +59,10 @@ impl ConnectArgs {
 pub fn is_viewer_url(endpoint: &str) -> bool {
     endpoint.starts_with("rerun://") || endpoint.starts_with("rerun+http://") || endpoint.starts_with("rerun+https://")
 }
+
+/// A Zenoh endpoint on a loopback port that is free now (`tcp/127.0.0.1:PORT`): for the
+/// processes of one machine only (a launch's supervised nodes, a grading run).
+pub fn free_loopback_endpoint() -> std::io::Result<String> {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
+    Ok(format!("tcp/127.0.0.1:{port}"))
+}

@@ -5,10 +5,7 @@
 //! as the node under test; without one, it grades the node and arm already running at
 //! `--namespace`. With `--class DIR` it grades every student of a classroom in turn.
 
-use std::{
-    path::PathBuf,
-    sync::{Arc, Mutex},
-};
+use std::{path::PathBuf, sync::Mutex};
 
 use braco_assignment::{
     grader::{self, Options},
@@ -63,9 +60,6 @@ pub struct GradeArgs {
     #[command(flatten)]
     pub connect: ConnectArgs,
 }
-
-/// The grader's own part of a run: how the node under test is doing.
-type Exited = Arc<Mutex<Option<String>>>;
 
 pub async fn run(a: GradeArgs) -> anyhow::Result<()> {
     anyhow::ensure!(a.cases > 0, "--cases must be at least 1");
@@ -133,8 +127,7 @@ fn finish(a: &GradeArgs, report: &Report) -> anyhow::Result<()> {
 
 /// The arm in this process, the node under test as a child on a loopback-only network.
 async fn with_own_arm(a: &GradeArgs, chain: &Chain, options: &Options) -> anyhow::Result<Report> {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
-    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let endpoint = super::connect::free_loopback_endpoint()?;
     let arm_net = ConnectArgs { listen: vec![endpoint.clone()], no_multicast: true, ..Default::default() };
     let grader_net = ConnectArgs { connect: vec![endpoint.clone()], no_multicast: true, ..Default::default() };
     let ns = Namespace::new(&options.namespace)?;
@@ -181,34 +174,28 @@ async fn with_own_arm(a: &GradeArgs, chain: &Chain, options: &Options) -> anyhow
             }
         });
     }
-    let child = Arc::new(Mutex::new(child));
-    let exited: Exited = Arc::default();
-    let (c, e) = (child.clone(), exited.clone());
-    let check = move || -> Option<String> {
-        let mut e = e.lock().ok()?;
-        if e.is_none() {
-            if let Ok(Some(status)) = c.lock().ok()?.try_wait() {
-                *e = Some(format!("it {}", super::supervise::describe(status)));
+    // The child and, once it has ended, how: the grader asks between cases.
+    let state = Mutex::new((child, None::<String>));
+    let check = || -> Option<String> {
+        let mut s = state.lock().ok()?;
+        let (child, exited) = &mut *s;
+        if exited.is_none() {
+            if let Ok(Some(status)) = child.try_wait() {
+                *exited = Some(format!("it {}", super::supervise::describe(status)));
             }
         }
-        e.clone()
+        exited.clone()
     };
     let result = grader::grade(&session, chain, options, &check, &|g| progress(a, g)).await;
 
-    let running = child.lock().map(|mut c| c.try_wait().ok().flatten().is_none()).unwrap_or(false);
-    if running {
-        let mut c = std::mem::replace(&mut *child.lock().map_err(|_| anyhow::anyhow!("poisoned"))?, placeholder()?);
-        super::supervise::stop_child(&mut c, "the node under test").await;
+    let (mut child, _) = state.into_inner().map_err(|_| anyhow::anyhow!("the node's state was poisoned by a panic"))?;
+    if matches!(child.try_wait(), Ok(None)) {
+        super::supervise::stop_child(&mut child, "the node under test").await;
     }
     let _ = session.close().await;
     let _ = stop.send(());
     let _ = arm.await;
     Ok(result?)
-}
-
-/// A finished child to leave in the lock once the real one is taken out to be stopped.
-fn placeholder() -> anyhow::Result<tokio::process::Child> {
-    Ok(tokio::process::Command::new("true").kill_on_drop(true).spawn()?)
 }
 
 /// One student's line of the gradebook.
@@ -270,11 +257,8 @@ async fn class(a: &GradeArgs, chain: &Chain, robot: &str, dir: &std::path::Path)
 }
 
 fn failures_by_category(r: &Report) -> String {
-    let mut by: std::collections::BTreeMap<&str, usize> = Default::default();
-    for c in r.cases.iter().filter(|c| !c.passed) {
-        *by.entry(c.case.category.as_str()).or_insert(0) += 1;
-    }
-    by.iter().map(|(c, n)| format!("{c} {n}")).collect::<Vec<_>>().join(", ")
+    let failed = r.by_category().into_iter().map(|(c, cs)| (c, cs.iter().filter(|g| !g.passed).count()));
+    failed.filter(|(_, n)| *n > 0).map(|(c, n)| format!("{} {n}", c.as_str())).collect::<Vec<_>>().join(", ")
 }
 
 fn gradebook_csv(rows: &[Row]) -> String {

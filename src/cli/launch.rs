@@ -737,8 +737,7 @@ fn with_hub(connect: &ConnectArgs, nodes: &[NodeEntry]) -> anyhow::Result<(Conne
     if mode.contains("client") {
         return Ok((connect, None));
     }
-    let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
-    let hub = format!("tcp/127.0.0.1:{port}");
+    let hub = super::connect::free_loopback_endpoint()?;
     if connect.listen.is_empty() {
         // What the file says, else Zenoh's default for a peer (any address, a free port).
         let listen = config.get_json("listen/endpoints").ok().and_then(|j| serde_json::from_str::<Vec<String>>(&j).ok());

@@ -96,14 +96,12 @@ pub fn run(command: NewCommand) -> anyhow::Result<()> {
     for f in &files {
         println!("  {}", f.display());
     }
-    let function = if a.kind == Kind::Fk { "forward_kinematics" } else { "inverse_kinematics" };
-    let (file, run) = match lang {
-        Lang::Python => {
-            let f = if a.kind == Kind::Fk { "fk_node.py" } else { "ik_node.py" };
-            (dir.join(f), format!("python {}", dir.join(f).display()))
-        }
-        Lang::Rust => (dir.join("src/main.rs"), format!("{}/target/debug/{}", dir.display(), a.name)),
+    let file = dir.join(spec.file());
+    let run = match lang {
+        Lang::Python => format!("python {}", file.display()),
+        Lang::Rust => format!("{}/target/debug/{}", dir.display(), a.name),
     };
+    let function = spec.function();
     println!("\nnext: write {function} in {}, then", file.display());
     if lang == Lang::Rust {
         println!("  cargo build --manifest-path {}/Cargo.toml   # the first build takes a few minutes", dir.display());

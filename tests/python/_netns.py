@@ -3,15 +3,18 @@ processes as a lab PC would. Needs root and iproute2 (`ip netns`); CI runs as ro
 
 `Network` makes the namespaces and removes them whatever happens; `Lab` starts braco
 processes in them (as `_common.Process`, so each waits for what it prints and ends its
-process group) and runs the example scripts with a user's configuration.
+process group) and runs the example scripts with a user's configuration; `classroom` is
+both, with the configurations of `braco classroom init` and the router running.
 """
 
+import contextlib
 import json
 import os
 import pathlib
 import shutil
 import subprocess
 import sys
+import tempfile
 
 import pytest
 
@@ -107,3 +110,26 @@ class Lab:
 
     def log(self, name):
         return self.procs[name].output
+
+
+@contextlib.contextmanager
+def classroom(tag, hosts, roster):
+    """A `Lab` on `hosts` (one of them `router`) with the configurations `braco classroom init`
+    writes for `roster` (in `lab.configs`) and the router started; everything is stopped and
+    removed afterwards."""
+    need_root()
+    configs = pathlib.Path(tempfile.mkdtemp())
+    try:
+        (configs / "roster.txt").write_text(roster)
+        r = subprocess.run([BRACO, "classroom", "init", "--roster", str(configs / "roster.txt"), "--out", str(configs),
+                            "--router-host", hosts["router"]], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        with Network(f"{tag}{os.getpid() % 10000}", hosts) as net:
+            lab = Lab(net, configs)
+            try:
+                lab.start("router", "router", "router", "--config", configs / "router.json5").wait_for("listening on")
+                yield lab
+            finally:
+                lab.stop_all()
+    finally:
+        shutil.rmtree(configs, ignore_errors=True)

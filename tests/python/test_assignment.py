@@ -13,7 +13,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from _common import BRACO, EXAMPLES, Process
+from _common import BRACO, EXAMPLES, Process, free_port
 
 PYTHON = sys.executable
 
@@ -177,7 +177,7 @@ def test_an_unreachable_target_answered_is_named(tmp_path):
 
 
 def test_a_node_that_hangs_is_timed_out_case_by_case_and_the_rest_not_run(tmp_path):
-    folder = new_node(tmp_path, "fk", "    import time\n    time.sleep(3600)\n")
+    folder = new_node(tmp_path, "fk", "    import threading\n    threading.Event().wait()  # a student's node that never returns\n")
     rc, report, _ = grade("fk", [PYTHON, str(folder / "fk_node.py")], "--timeout", "2", cases=6)
     assert rc == 1
     answered = [c for c in report["cases"] if c["category"] != "out_of_limits"]
@@ -243,7 +243,6 @@ def test_the_same_seed_gives_the_same_cases(tmp_path):
 
 def test_the_examples_drive_a_students_node_as_they_drive_braco_s(tmp_path):
     folder = new_node(tmp_path, "fk", fk_solution())
-    from _common import free_port
     port = free_port()
     net = ["--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"]
     env = dict(os.environ, BRACO_CONNECT=f"tcp/127.0.0.1:{port}", BRACO_NO_MULTICAST="1", BRACO_NAMESPACE="course/arm_model")

@@ -5,16 +5,12 @@ come from `braco classroom init`, the access rules are Zenoh's.
 Needs root (CI runs as root) and iproute2; the namespaces are made and removed here.
 """
 
-import os
 import pathlib
-import shutil
-import subprocess
 import sys
-import tempfile
 
 import pytest
 
-from _netns import Lab, Network, need_root  # noqa: E402
+from _netns import classroom  # noqa: E402
 from _common import BRACO  # noqa: E402
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 
@@ -23,26 +19,12 @@ HOSTS = {"router": "10.77.0.1", "alice": "10.77.0.2", "bob": "10.77.0.3"}
 
 @pytest.fixture(scope="module")
 def lab():
-    need_root()
-    configs = pathlib.Path(tempfile.mkdtemp())
-    (configs / "roster.txt").write_text("# robotics lab 3, Tuesday\nalice\nbob\ncarol,her-own-password\n")
-    r = subprocess.run([BRACO, "classroom", "init", "--roster", str(configs / "roster.txt"), "--out", str(configs),
-                        "--router-host", HOSTS["router"]], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-    try:
-        with Network(f"b{os.getpid() % 10000}", HOSTS) as net:
-            lab = Lab(net, configs)
-            try:
-                lab.start("router", "router", "router", "--config", configs / "router.json5").wait_for("listening on")
-                for s in ("alice", "bob"):
-                    lab.start(s, s, "launch", "--config", configs / f"{s}.json5", "--prefix", f"lab/{s}")
-                for s in ("alice", "bob"):
-                    lab.procs[s].wait_for("Ctrl-C stops.")
-                yield lab
-            finally:
-                lab.stop_all()
-    finally:
-        shutil.rmtree(configs, ignore_errors=True)
+    with classroom("b", HOSTS, "# robotics lab 3, Tuesday\nalice\nbob\ncarol,her-own-password\n") as lab:
+        for s in ("alice", "bob"):
+            lab.start(s, s, "launch", "--config", lab.configs / f"{s}.json5", "--prefix", f"lab/{s}")
+        for s in ("alice", "bob"):
+            lab.procs[s].wait_for("Ctrl-C stops.")
+        yield lab
 
 
 def test_a_python_goal_from_alice_moves_alices_arm(lab):

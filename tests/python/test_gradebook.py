@@ -8,17 +8,13 @@ Needs root (CI runs as root) and iproute2; the namespaces are made and removed h
 
 import csv
 import json
-import os
-import pathlib
-import shutil
 import subprocess
 import sys
-import tempfile
 
 import pytest
 
 from _common import BRACO, Process
-from _netns import Lab, Network, need_root
+from _netns import classroom
 from test_assignment import fk_solution, new_node
 
 HOSTS = {"router": "10.78.0.1", "alice": "10.78.0.2", "bob": "10.78.0.3"}
@@ -26,33 +22,20 @@ HOSTS = {"router": "10.78.0.1", "alice": "10.78.0.2", "bob": "10.78.0.3"}
 
 @pytest.fixture(scope="module")
 def lab():
-    need_root()
-    configs = pathlib.Path(tempfile.mkdtemp())
-    (configs / "roster.txt").write_text("alice\nbob\ncarol\n")
-    r = subprocess.run([BRACO, "classroom", "init", "--roster", str(configs / "roster.txt"), "--out", str(configs),
-                        "--router-host", HOSTS["router"]], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-    # alice's FK is right; bob's has the sign of his second joint flipped; carol has no PC.
-    nodes = {"alice": new_node(configs, "fk", fk_solution(), name="alice_fk"),
-             "bob": new_node(configs, "fk", fk_solution(sign=-1), name="bob_fk")}
-    try:
-        with Network(f"g{os.getpid() % 10000}", HOSTS) as net:
-            lab = Lab(net, configs)
-            try:
-                lab.start("router", "router", "router", "--config", configs / "router.json5").wait_for("listening on")
-                for s in nodes:
-                    lab.start(s, s, "launch", "--without", "kinematics", "--config", configs / f"{s}.json5", "--prefix", f"lab/{s}")
-                for s, folder in nodes.items():
-                    lab.procs[s].wait_for("Ctrl-C stops.")
-                    cmd = net.run_in(s, sys.executable, str(folder / "fk_node.py"), "--config", str(configs / f"{s}.json5"),
-                                     "--namespace", f"lab/{s}/arm_model")
-                    lab.procs[f"{s}_fk"] = Process(cmd, name=f"{s}_fk")
-                    lab.procs[f"{s}_fk"].wait_for("fk node ready")
-                yield lab
-            finally:
-                lab.stop_all()
-    finally:
-        shutil.rmtree(configs, ignore_errors=True)
+    with classroom("g", HOSTS, "alice\nbob\ncarol\n") as lab:
+        configs = lab.configs
+        # alice's FK is right; bob's has the sign of his second joint flipped; carol has no PC.
+        nodes = {"alice": new_node(configs, "fk", fk_solution(), name="alice_fk"),
+                 "bob": new_node(configs, "fk", fk_solution(sign=-1), name="bob_fk")}
+        for s in nodes:
+            lab.start(s, s, "launch", "--without", "kinematics", "--config", configs / f"{s}.json5", "--prefix", f"lab/{s}")
+        for s, folder in nodes.items():
+            lab.procs[s].wait_for("Ctrl-C stops.")
+            cmd = lab.net.run_in(s, sys.executable, str(folder / "fk_node.py"), "--config", str(configs / f"{s}.json5"),
+                                 "--namespace", f"lab/{s}/arm_model")
+            lab.procs[f"{s}_fk"] = Process(cmd, name=f"{s}_fk")
+            lab.procs[f"{s}_fk"].wait_for("fk node ready")
+        yield lab
 
 
 def test_the_teacher_grades_the_whole_class_through_the_router(lab):

@@ -113,7 +113,7 @@ fn make(chain: &Chain, kind: Kind, category: Category, rng: &mut StdRng) -> Opti
         Category::Limits => {
             let mut q = random_q(chain, rng);
             let limited: Vec<usize> = (0..chain.dof()).filter(|&i| bounded(chain, i)).collect();
-            let i = limited[rng.random_range(0..limited.len().max(1))];
+            let i = *limited.get(rng.random_range(0..limited.len().max(1)))?;
             let j = &chain.joints()[i];
             let (at, side) = if rng.random_bool(0.5) { (j.upper, "upper") } else { (j.lower, "lower") };
             let inside = if rng.random_bool(0.5) { 0.0 } else { 0.01 };

@@ -48,17 +48,13 @@ impl Report {
         self.score() + 1e-9 >= self.passing
     }
 
-    /// Failures by problem, in the report's order.
-    pub fn problems(&self) -> BTreeMap<Problem, usize> {
-        let mut m = BTreeMap::new();
+    /// The cases by category, in the report's order.
+    pub fn by_category(&self) -> BTreeMap<Category, Vec<&Graded>> {
+        let mut by: BTreeMap<Category, Vec<&Graded>> = BTreeMap::new();
         for c in &self.cases {
-            let mut seen: Vec<Problem> = c.findings.iter().map(|f| f.problem).collect();
-            seen.dedup();
-            for p in seen {
-                *m.entry(p).or_insert(0) += 1;
-            }
+            by.entry(c.case.category).or_default().push(c);
         }
-        m
+        by
     }
 
     /// The table by category, then each failed case, then the score.
@@ -74,10 +70,7 @@ impl Report {
             self.seed
         );
         let _ = writeln!(s, "  {:<14} {:>5} {:>6}  what went wrong", "category", "cases", "passed");
-        let mut by: BTreeMap<Category, Vec<&Graded>> = BTreeMap::new();
-        for c in &self.cases {
-            by.entry(c.case.category).or_default().push(c);
-        }
+        let by = self.by_category();
         for (category, cs) in &by {
             let passed = cs.iter().filter(|c| c.passed).count();
             let mut problems: BTreeMap<Problem, usize> = BTreeMap::new();
@@ -114,10 +107,7 @@ impl Report {
 
     /// JUnit XML, one test suite per category (what classroom autograders read).
     pub fn junit(&self) -> String {
-        let mut by: BTreeMap<Category, Vec<&Graded>> = BTreeMap::new();
-        for c in &self.cases {
-            by.entry(c.case.category).or_default().push(c);
-        }
+        let by = self.by_category();
         let failures = self.cases.iter().filter(|c| !c.passed).count();
         let kind = self.kind.as_str();
         let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");

@@ -51,6 +51,25 @@ pub struct Spec {
     pub braco: Option<PathBuf>,
 }
 
+impl Spec {
+    /// The function the student writes.
+    pub fn function(&self) -> &'static str {
+        match self.kind {
+            Kind::Fk => "forward_kinematics",
+            Kind::Ik => "inverse_kinematics",
+        }
+    }
+
+    /// The file it is in, relative to the project.
+    pub fn file(&self) -> &'static str {
+        match (self.kind, self.lang) {
+            (Kind::Fk, Lang::Python) => "fk_node.py",
+            (Kind::Ik, Lang::Python) => "ik_node.py",
+            (_, Lang::Rust) => "src/main.rs",
+        }
+    }
+}
+
 /// Why the project was not written.
 #[derive(Debug, thiserror::Error)]
 pub enum SkeletonError {
@@ -87,26 +106,20 @@ pub fn write(dir: &Path, spec: &Spec) -> Result<Vec<PathBuf>, SkeletonError> {
         return Err(SkeletonError::Exists(dir.to_path_buf()));
     }
     let fill = |t: &str| fill(t, spec);
-    let (function, file) = match (spec.kind, spec.lang) {
-        (Kind::Fk, Lang::Python) => ("forward_kinematics", "fk_node.py"),
-        (Kind::Ik, Lang::Python) => ("inverse_kinematics", "ik_node.py"),
-        (Kind::Fk, Lang::Rust) => ("forward_kinematics", "src/main.rs"),
-        (Kind::Ik, Lang::Rust) => ("inverse_kinematics", "src/main.rs"),
-    };
     let files: Vec<(&str, String)> = match spec.lang {
         Lang::Python => vec![
-            (file, fill(if spec.kind == Kind::Fk { PY_FK } else { PY_IK })),
+            (spec.file(), fill(if spec.kind == Kind::Fk { PY_FK } else { PY_IK })),
             ("braco_node.py", PY_HARNESS.to_string()),
             ("braco_msgs.py", PY_CODEC.to_string()),
             ("robot.json", robot_json(spec)),
-            ("README.md", fill(PY_README).replace("{{FUNCTION}}", function).replace("{{FILE}}", file)),
+            ("README.md", fill(PY_README)),
         ],
         Lang::Rust => {
             let braco = spec.braco.as_ref().ok_or(SkeletonError::NoBracoSource)?;
             vec![
                 ("Cargo.toml", fill(RS_CARGO).replace("{{BRACO}}", &braco.display().to_string())),
-                (file, fill(if spec.kind == Kind::Fk { RS_FK } else { RS_IK })),
-                ("README.md", fill(RS_README).replace("{{FUNCTION}}", function)),
+                (spec.file(), fill(if spec.kind == Kind::Fk { RS_FK } else { RS_IK })),
+                ("README.md", fill(RS_README)),
             ]
         }
     };
@@ -175,4 +188,6 @@ fn fill(template: &str, spec: &Spec) -> String {
         .replace("{{JOINT_COMMENTS_RS}}", &comments("//"))
         .replace("{{JOINT_TABLE}}", &table)
         .replace("{{CONTROLLERS}}", &controllers)
+        .replace("{{FUNCTION}}", spec.function())
+        .replace("{{FILE}}", spec.file())
 }

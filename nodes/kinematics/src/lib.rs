@@ -128,28 +128,30 @@ pub async fn spawn(node: Node, robot: Arc<Robot>) -> Result<Vec<tokio::task::Joi
     Ok(vec![state_task])
 }
 
+/// `r`, refused for `message`.
+pub(crate) fn rejected(mut r: MotionResult, message: String) -> MotionResult {
+    r.status = MotionStatus::Rejected;
+    r.message = message;
+    r
+}
+
 /// Solves an IK goal; the result says why when there is no solution.
 pub fn solve(chain: &Chain, goal: &PoseGoal, current: &[f64]) -> MotionResult {
     let mut result = MotionResult { id: goal.id.clone(), name: chain.joint_names(), ..Default::default() };
-    let reject = |mut r: MotionResult, message: String| {
-        r.status = MotionStatus::Rejected;
-        r.message = message;
-        r
-    };
     if goal.tip.as_deref().is_some_and(|t| t != chain.tip_name()) {
-        return reject(
+        return rejected(
             result,
             format!("tip `{}` is not served; this node solves for `{}`", goal.tip.as_deref().unwrap_or(""), chain.tip_name()),
         );
     }
     if !goal.position.iter().all(|v| v.is_finite()) {
-        return reject(result, format!("the target position {:?} is not finite", goal.position));
+        return rejected(result, format!("the target position {:?} is not finite", goal.position));
     }
     let orientation = match goal.orientation {
         Some([x, y, z, w]) => {
             let n = (x * x + y * y + z * z + w * w).sqrt();
             if !(n > 1e-9 && n.is_finite()) {
-                return reject(result, format!("the orientation [{x}, {y}, {z}, {w}] is not a rotation"));
+                return rejected(result, format!("the orientation [{x}, {y}, {z}, {w}] is not a rotation"));
             }
             Some(UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z)))
         }
@@ -173,6 +175,6 @@ pub fn solve(chain: &Chain, goal: &PoseGoal, current: &[f64]) -> MotionResult {
             result.solutions = s.iter().map(|x| x.q.clone()).collect();
             result
         }
-        Err(e) => reject(result, e.to_string()),
+        Err(e) => rejected(result, e.to_string()),
     }
 }

@@ -23,7 +23,7 @@ use braco_msgs::{topics, Float64, JointGoal, JointState, MotionResult, MotionSta
 use braco_runtime::{Error, Node, Publisher, Queue, Received};
 use nalgebra::{Isometry3, Vector3};
 
-use crate::{chain_order, chain_state, pose_msg, solve};
+use crate::{chain_order, chain_state, pose_msg, rejected, solve};
 
 /// The kinematics behind motion goals.
 pub trait Kinematics: Send + Sync + 'static {
@@ -56,23 +56,18 @@ impl Kinematics for BuiltIn {
 /// the joint limits commanded, its FK predicted; `rejected` with the reason when there is none.
 pub fn plan(chain: &Chain, kinematics: &dyn Kinematics, goal: &PoseGoal, current: &[f64]) -> MotionResult {
     let mut r = MotionResult { id: goal.id.clone(), name: chain.joint_names(), ..Default::default() };
-    let reject = |mut r: MotionResult, message: String| {
-        r.status = MotionStatus::Rejected;
-        r.message = message;
-        r
-    };
     if !goal.position.iter().all(|v| v.is_finite()) {
-        return reject(r, format!("the target position {:?} is not finite", goal.position));
+        return rejected(r, format!("the target position {:?} is not finite", goal.position));
     }
     let solutions = match kinematics.inverse(goal, current) {
-        Ok(s) if s.is_empty() => return reject(r, "no solution: the target is out of reach".into()),
+        Ok(s) if s.is_empty() => return rejected(r, "no solution: the target is out of reach".into()),
         Ok(s) => s,
-        Err(e) => return reject(r, e),
+        Err(e) => return rejected(r, e),
     };
     r.solutions = solutions;
     let Some(best) = r.solutions.iter().find(|q| q.len() == chain.dof() && chain.within_limits(q, LIMIT_SLACK)) else {
         let m = format!("none of the {} solution(s) is within the joint limits of {}", r.solutions.len(), chain.joint_names().join(", "));
-        return reject(r, m);
+        return rejected(r, m);
     };
     r.commanded = best.clone();
     let target = Vector3::from(goal.position);
