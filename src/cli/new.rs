@@ -66,7 +66,7 @@ pub fn run(command: NewCommand) -> anyhow::Result<()> {
         .joints()
         .iter()
         .zip(names)
-        .map(|(j, controller)| Joint { name: j.name.clone(), lower: j.lower, upper: j.upper, controller })
+        .map(|(j, controller)| Joint { name: j.name.clone(), lower: j.lower, upper: j.upper, velocity: j.velocity, controller })
         .collect();
     // A file is named by its absolute path, so that the node finds it from its own folder.
     let robot_path = match std::path::Path::new(&a.robot) {

@@ -143,6 +143,16 @@ def test_a_correct_ik_node_scores_100(tmp_path):
     assert {c["category"] for c in report["cases"]} >= {"zero", "random", "limits", "singular", "boundary", "unreachable"}
 
 
+def test_a_move_longer_than_the_timeout_at_the_velocity_limit_is_not_timed_out(tmp_path):
+    # Seed 3's third case turns the base 5.1 rad from the second's: 10.2 s at arm_model's
+    # 0.5 rad/s, more than the 10 s a goal may take to settle.
+    folder = new_node(tmp_path, "fk", fk_solution())
+    rc, report, stderr = grade("fk", [PYTHON, str(folder / "fk_node.py")], cases=6, seed=3)
+    (_, a), (_, b) = [(c["id"], c["goal"]["joints"]) for c in report["cases"][1:3]]
+    assert abs(b[0] - a[0]) / 0.5 > 10.0, (a, b)
+    assert rc == 0 and all(c["passed"] for c in report["cases"]), [c for c in report["cases"] if not c["passed"]]
+
+
 def test_a_flipped_sign_on_one_joint_is_named(tmp_path):
     folder = new_node(tmp_path, "fk", fk_solution(sign=-1))
     rc, report, _ = grade("fk", [PYTHON, str(folder / "fk_node.py")], cases=8)

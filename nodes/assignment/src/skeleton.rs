@@ -27,6 +27,8 @@ pub struct Joint {
     pub lower: f64,
     /// rad or m.
     pub upper: f64,
+    /// rad/s or m/s, the URDF's velocity limit (+∞ where it gives none).
+    pub velocity: f64,
     /// Its position controller (`P/<controller>/command`).
     pub controller: String,
 }
@@ -140,7 +142,7 @@ fn robot_json(spec: &Spec) -> String {
     let joints: Vec<serde_json::Value> = spec
         .joints
         .iter()
-        .map(|j| serde_json::json!({ "name": j.name, "lower": j.lower, "upper": j.upper, "controller": j.controller }))
+        .map(|j| serde_json::json!({ "name": j.name, "lower": j.lower, "upper": j.upper, "velocity": j.velocity.is_finite().then_some(j.velocity), "controller": j.controller }))
         .collect();
     let v = serde_json::json!({
         "robot": spec.robot, "namespace": spec.namespace, "root": spec.root, "tip": spec.tip, "kind": spec.kind.as_str(), "joints": joints,

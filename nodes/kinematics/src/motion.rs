@@ -87,7 +87,8 @@ pub struct MotionConfig {
     pub tolerance: f64,
     /// rad/s or m/s: and slower than this.
     pub settle_velocity: f64,
-    /// s of simulated time before a goal times out.
+    /// s of simulated time a goal may take to settle once the move itself is done (a timed
+    /// move's duration, or a step's travel at the joints' velocity limits).
     pub timeout: f64,
     /// Take `P/fk/goal` (a node with FK).
     pub fk_goals: bool,
@@ -105,7 +106,8 @@ struct Active {
     started: f64,
     /// A timed move: from these joints to `commanded` over `duration` s (a cubic in time).
     timed: Option<(Vec<f64>, f64)>,
-    /// s, the timed move's duration (0 for a step): the timeout counts after it.
+    /// s the move itself takes: a timed move's duration, or for a step the slowest joint's
+    /// travel at its velocity limit. The timeout counts after it.
     duration: f64,
     solutions: Vec<Vec<f64>>,
 }
@@ -155,7 +157,8 @@ pub async fn spawn(
                             if timed.is_none() {
                                 command(&commands, &q).await;
                             }
-                            active = Some(Active { id: g.id, ik: false, waypoints: Default::default(), commanded: q, target: None, duration: timed.as_ref().map_or(0.0, |t| t.1), timed, started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: vec![] });
+                            let duration = timed.as_ref().map_or_else(|| travel_time(&chain, &last, &q), |t| t.1);
+                            active = Some(Active { id: g.id, ik: false, waypoints: Default::default(), commanded: q, target: None, duration, timed, started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: vec![] });
                         }
                         Err(message) => {
                             let r = result(&chain, &*kinematics, &g.id, MotionStatus::Rejected, message, &[], last.as_ref());
@@ -190,7 +193,8 @@ pub async fn spawn(
                         if timed.is_none() {
                             command(&commands, &first).await;
                         }
-                        active = Some(Active { id: g.id, ik: true, waypoints, duration: timed.as_ref().map_or(0.0, |t| t.1), timed, commanded: if g.cartesian { first } else { r.commanded.clone() }, target: Some(Vector3::from(g.position)), started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: r.solutions });
+                        let duration = timed.as_ref().map_or_else(|| travel_time(&chain, &last, &r.commanded), |t| t.1);
+                        active = Some(Active { id: g.id, ik: true, waypoints, duration, timed, commanded: if g.cartesian { first } else { r.commanded.clone() }, target: Some(Vector3::from(g.position)), started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: r.solutions });
                     }
                 }
                 s = states.recv() => {
@@ -228,7 +232,7 @@ pub async fn spawn(
                             let late = s.stamp - a.started > config.timeout + a.duration;
                             if there || late {
                                 let (status, message) = if there { (MotionStatus::Succeeded, String::new()) } else {
-                                    (MotionStatus::TimedOut, format!("not within {} of the goal after {} s", config.tolerance, config.timeout))
+                                    (MotionStatus::TimedOut, format!("not within {} of the goal after {:.1} s", config.tolerance, config.timeout + a.duration))
                                 };
                                 let mut r = result(&chain, &*kinematics, &a.id, status, message, &a.commanded, Some(&s));
                                 r.time_to_settle = s.stamp - a.started;
@@ -284,6 +288,19 @@ async fn accept<T>(
         }
         Err(_) => None,
     }
+}
+
+/// s the slowest joint takes from the last state to `goal` at its velocity limit (0 when the
+/// joints are not known yet, or nothing limits them): a step move is not late before it.
+fn travel_time(chain: &Chain, last: &Option<JointState>, goal: &[f64]) -> f64 {
+    let Some(now) = last.as_ref().and_then(|s| chain_state(chain, &s.name, &s.position).ok()) else { return 0.0 };
+    chain
+        .joints()
+        .iter()
+        .zip(now.iter().zip(goal))
+        .map(|(j, (a, b))| (b - a).abs() / j.velocity)
+        .filter(|t| t.is_finite())
+        .fold(0.0, f64::max)
 }
 
 /// The start of a timed move, when the goal asks for a positive `duration` and the joints are known.

@@ -34,6 +34,8 @@ pub struct ChainJoint {
     pub upper: f64,
     /// Whether the joint is continuous (no limits; angles wrap).
     pub continuous: bool,
+    /// rad/s or m/s, the URDF's `<limit velocity>`; +∞ where it gives none (0 or missing).
+    pub velocity: f64,
 }
 
 /// The movable joints from a robot's root to a tip link: a serial chain.
@@ -87,6 +89,7 @@ impl Chain {
                 lower: joint.limits.lower,
                 upper: joint.limits.upper,
                 continuous: joint.kind == JointKind::Continuous,
+                velocity: if joint.limits.velocity > 0.0 { joint.limits.velocity } else { f64::INFINITY },
             });
             pending = Isometry3::identity();
         }

@@ -41,12 +41,15 @@ JOINTS = [j["name"] for j in ROBOT["joints"]]
 LOWER = [j["lower"] for j in ROBOT["joints"]]
 UPPER = [j["upper"] for j in ROBOT["joints"]]
 CONTROLLERS = [j["controller"] for j in ROBOT["joints"]]
+# rad/s: the URDF's velocity limits (None: none given).
+VELOCITY = [j.get("velocity") for j in ROBOT["joints"]]
 
 # rad: every joint within this of its command counts as there ...
 TOLERANCE = 1e-3
 # rad/s: ... and slower than this.
 SETTLE_VELOCITY = 5e-3
-# s of simulated time before a goal times out (braco's own node waits as long).
+# s of simulated time a goal may take to settle after the move itself (the slowest joint's
+# travel at its velocity limit), before it times out; braco's own node waits as long.
 TIMEOUT = 10.0
 # s of wall-clock time without joint_states before a goal gives up (no simulator?).
 SILENCE = 10.0
@@ -181,6 +184,13 @@ def _plan_ik(inverse_kinematics, goal, current):
     return inside[0], solutions, predicted
 
 
+def _travel_time(current, goal):
+    """s the slowest joint takes from `current` to `goal` at its velocity limit (0 if unknown)."""
+    if not current:
+        return 0.0
+    return max((abs(b - a) / v for a, b, v in zip(current, goal, VELOCITY) if v), default=0.0)
+
+
 class _Joints:
     """The latest P/joint_states, in chain order, and a way to wait for the next one."""
 
@@ -293,6 +303,7 @@ class _Node:
         except Refused as e:
             return self.reply(gid, "rejected", str(e), q=current)
         started = stamp
+        allowed = TIMEOUT + _travel_time(current, commanded)
         while True:
             for pub, v in zip(self.commands, commanded):  # again with every state: a lost command is made good
                 pub.put(json.dumps({"data": v}))
@@ -307,6 +318,6 @@ class _Node:
             there = all(abs(a - c) <= TOLERANCE for a, c in zip(q, commanded)) and all(abs(w) <= SETTLE_VELOCITY for w in v)
             if there:
                 return self.reply(gid, "succeeded", "", commanded, solutions, predicted, stamp, stamp - started, q)
-            if stamp - started > TIMEOUT:
-                return self.reply(gid, "timed_out", f"not within {TOLERANCE} rad of the goal after {TIMEOUT} s",
+            if stamp - started > allowed:
+                return self.reply(gid, "timed_out", f"not within {TOLERANCE} rad of the goal after {allowed:.1} s",
                                   commanded, solutions, predicted, stamp, stamp - started, q)
