@@ -6,7 +6,7 @@ import time
 
 import zenoh
 
-from publish_json import session_config
+from publish_json import session_config, wait_for_subscriber
 
 
 def send_goal(args, goal_key, result_key, goal, timeout):
@@ -30,9 +30,11 @@ def send_goal(args, goal_key, result_key, goal, timeout):
     with zenoh.open(session_config(args)) as session:
         session.declare_subscriber(result_key, on_result)
         publisher = session.declare_publisher(goal_key, encoding=zenoh.Encoding.APPLICATION_JSON)
-        time.sleep(1.0)  # let discovery find the node
+        started = time.monotonic()
+        if not wait_for_subscriber(publisher, timeout):
+            raise SystemExit(f"nothing subscribes to {goal_key} within {timeout} s: is `braco launch` running?")
         publisher.put(json.dumps(goal))
         print(f"sent {json.dumps(goal)} on {goal_key}", flush=True)
-        if not done.wait(timeout):
+        if not done.wait(max(0.0, timeout - (time.monotonic() - started))):
             raise SystemExit(f"no result on {result_key} within {timeout} s: is `braco launch` running?")
     return found

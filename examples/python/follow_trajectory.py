@@ -11,11 +11,10 @@ tolerance), timed_out or rejected, with the reason.
 import argparse
 import json
 import threading
-import time
 
 import zenoh
 
-from publish_json import connection_flags, session_config
+from publish_json import connection_flags, session_config, wait_for_subscriber
 
 
 def main():
@@ -46,7 +45,8 @@ def main():
     with zenoh.open(session_config(args)) as session:
         session.declare_subscriber(f"{base}/result", on_result)
         publisher = session.declare_publisher(f"{base}/command", encoding=zenoh.Encoding.APPLICATION_JSON)
-        time.sleep(1.0)  # let discovery find the controller
+        if not wait_for_subscriber(publisher, args.timeout):
+            raise SystemExit(f"nothing subscribes to {base}/command: is `braco launch config/trajectory.launch.yaml` running?")
         publisher.put(json.dumps(trajectory))
         print(f"sent a {len(trajectory['points'])}-point trajectory on {base}/command", flush=True)
         if not done.wait(args.timeout):

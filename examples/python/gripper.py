@@ -17,7 +17,7 @@ import time
 
 import zenoh
 
-from publish_json import connection_flags, session_config
+from publish_json import connection_flags, session_config, wait_for_subscriber
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "msgs" / "python"))
 import braco_msgs  # noqa: E402  (the codec, standard library only)
@@ -41,12 +41,9 @@ def main():
     with zenoh.open(session_config(args)) as session:
         session.declare_subscriber(f"{base}/result", on_result)
         publisher = session.declare_publisher(f"{base}/command", encoding=zenoh.Encoding.APPLICATION_JSON)
-        # Wait until the controller manager subscribes (Zenoh's matching status), not a guess.
         deadline = time.monotonic() + args.timeout
-        while not publisher.matching_status.matching:
-            if time.monotonic() > deadline:
-                raise SystemExit(f"nothing subscribes to {base}/command: is `braco launch` running with a gripper controller?")
-            time.sleep(0.05)
+        if not wait_for_subscriber(publisher, args.timeout):
+            raise SystemExit(f"nothing subscribes to {base}/command: is `braco launch` running with a gripper controller?")
         publisher.put(json.dumps({"data": args.position}))
         print(f"sent {args.position} on {base}/command", flush=True)
         if not done.wait(max(0.0, deadline - time.monotonic())):

@@ -28,6 +28,21 @@ def session_config(args):
     return conf
 
 
+def wait_for_subscriber(publisher, timeout):
+    """Waits until something subscribes to the publisher's key (Zenoh's matching status).
+
+    Zenoh drops what is published before it knows of a subscriber, so a script that
+    publishes once waits for this event, not for a guessed time. True when one came.
+    """
+    heard = threading.Event()
+    listener = publisher.declare_matching_listener(lambda status: status.matching and heard.set())
+    if publisher.matching_status.matching:
+        heard.set()
+    found = heard.wait(timeout)
+    listener.undeclare()
+    return found
+
+
 def connection_flags(parser):
     parser.add_argument("--connect", "-e", action="append", default=[], help="endpoint, e.g. tcp/192.168.0.10:7447")
     parser.add_argument("--listen", "-l", action="append", default=[])
@@ -47,14 +62,8 @@ def main():
     message = json.loads(args.value)
     with zenoh.open(session_config(args)) as session:
         publisher = session.declare_publisher(args.key, encoding=zenoh.Encoding.APPLICATION_JSON)
-        # Zenoh drops what is published before it knows of a subscriber: wait for one.
-        heard = threading.Event()
-        listener = publisher.declare_matching_listener(lambda status: status.matching and heard.set())
-        if publisher.matching_status.matching:
-            heard.set()
-        if not heard.wait(args.wait):
+        if not wait_for_subscriber(publisher, args.wait):
             print(f"nothing subscribes to {args.key} (yet?); publishing anyway", file=sys.stderr, flush=True)
-        listener.undeclare()
         for i in range(args.count):
             if i:
                 time.sleep(0.1)
