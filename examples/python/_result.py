@@ -32,7 +32,8 @@ def send_goal(args, goal_key, result_key, goal, timeout):
         publisher = session.declare_publisher(goal_key, encoding=zenoh.Encoding.APPLICATION_JSON)
         started = time.monotonic()
         if not wait_for_subscriber(publisher, timeout):
-            raise SystemExit(f"nothing subscribes to {goal_key} within {timeout} s: is `braco launch` running?")
+            raise SystemExit(f"nothing subscribes to {goal_key} within {timeout} s: is `braco launch` running, "
+                             "and is the namespace yours? (a classroom's router hides the other students' nodes)")
         publisher.put(json.dumps(goal))
         print(f"sent {json.dumps(goal)} on {goal_key}", flush=True)
         if not done.wait(max(0.0, timeout - (time.monotonic() - started))):

@@ -46,11 +46,30 @@ impl ConnectArgs {
         self.connect.iter().filter(|e| is_viewer_url(e)).cloned().collect()
     }
 
-    /// Opens the session, printing where it connects.
+    /// Opens the session. When it cannot connect, one try of its own says why where it can
+    /// ([`super::probe`]: a TLS router behind a plain configuration, another classroom's
+    /// certificates, an expired one).
     pub async fn open(&self) -> anyhow::Result<zenoh::Session> {
-        let session = self.session_config().open().await?;
-        tracing::debug!("zenoh session {} open", session.zid());
-        Ok(session)
+        let config = self.session_config();
+        match config.open().await {
+            Ok(session) => {
+                tracing::debug!("zenoh session {} open", session.zid());
+                Ok(session)
+            }
+            Err(braco_runtime::Error::Open { reason, hint }) => {
+                let file = self.config.clone().or_else(|| std::env::var_os("ZENOH_CONFIG").map(PathBuf::from));
+                let json = file.and_then(|f| std::fs::read_to_string(f).ok()).and_then(|t| json5::from_str::<serde_json::Value>(&t).ok());
+                let endpoints: Vec<String> = config
+                    .to_zenoh()
+                    .ok()
+                    .and_then(|c| c.get_json("connect/endpoints").ok())
+                    .and_then(|e| serde_json::from_str(&e).ok())
+                    .unwrap_or_default();
+                let hint = super::probe::explain(&endpoints, json.as_ref()).await.unwrap_or(hint);
+                Err(braco_runtime::Error::Open { reason, hint }.into())
+            }
+            Err(e) => Err(e.into()),
+        }
     }
 }
 

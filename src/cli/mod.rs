@@ -8,6 +8,7 @@ mod graph;
 mod launch;
 mod new;
 mod param;
+mod probe;
 mod robot;
 mod router;
 mod service;

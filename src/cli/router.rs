@@ -19,7 +19,11 @@ pub async fn run(mut args: RouterArgs) -> anyhow::Result<()> {
     let listen =
         if args.connect.listen.is_empty() { "the endpoints of the config file".to_string() } else { args.connect.listen.join(", ") };
     println!("braco router {} listening on {listen}", session.zid());
-    println!("nodes join with: --mode client --connect tcp/<this machine's address>:7447");
+    if args.connect.config.is_some() {
+        println!("nodes join with their own configuration file: --config <name>.json5");
+    } else {
+        println!("nodes join with: --mode client --connect tcp/<this machine's address>:7447");
+    }
     shutdown.await;
     println!("router stopping");
     let _ = session.close().await;

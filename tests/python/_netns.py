@@ -92,9 +92,16 @@ class Lab:
         for name in list(self.procs):
             self.stop(name)
 
-    def script(self, host, user, name, *args, timeout=60):
-        cmd = self.net.run_in(host, sys.executable, str(EXAMPLES / name), *map(str, args), "--config", str(self.configs / f"{user}.json5"))
+    def script(self, host, user, name, *args, timeout=60, config=None):
+        """An example script on `host` with `user`'s configuration (or the file `config`)."""
+        config = config or self.configs / f"{user}.json5"
+        cmd = self.net.run_in(host, sys.executable, str(EXAMPLES / name), *map(str, args), "--config", str(config))
         return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+
+    def python(self, host, *args, name=None):
+        """A Python script in `host`'s namespace, as a `Process`."""
+        self.procs[name] = Process(self.net.run_in(host, sys.executable, *map(str, args)), name=name)
+        return self.procs[name]
 
     def braco(self, host, *args):
         return subprocess.run(self.net.run_in(host, BRACO, *map(str, args)), capture_output=True, text=True, timeout=60)
@@ -113,16 +120,16 @@ class Lab:
 
 
 @contextlib.contextmanager
-def classroom(tag, hosts, roster):
+def classroom(tag, hosts, roster, *init_flags):
     """A `Lab` on `hosts` (one of them `router`) with the configurations `braco classroom init`
-    writes for `roster` (in `lab.configs`) and the router started; everything is stopped and
-    removed afterwards."""
+    writes for `roster` (in `lab.configs`; `init_flags` such as `--plain`) and the router
+    started; everything is stopped and removed afterwards."""
     need_root()
     configs = pathlib.Path(tempfile.mkdtemp())
     try:
         (configs / "roster.txt").write_text(roster)
         r = subprocess.run([BRACO, "classroom", "init", "--roster", str(configs / "roster.txt"), "--out", str(configs),
-                            "--router-host", hosts["router"]], capture_output=True, text=True)
+                            "--router-host", hosts["router"], *init_flags], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
         with Network(f"{tag}{os.getpid() % 10000}", hosts) as net:
             lab = Lab(net, configs)

@@ -37,7 +37,8 @@ def test_alice_cannot_command_bobs_arm_and_it_does_not_move(lab):
     before = lab.joints("bob", "bob", "lab/bob/arm_model")
     r = lab.script("alice", "alice", "move_joints.py", 0.9, 0.9, 0.9, "--namespace", "lab/bob/arm_model", "--timeout", "4")
     assert r.returncode != 0, "alice got a result from bob's arm"
-    assert "no result" in r.stdout + r.stderr
+    # The router hides bob's subscriptions from alice: her goal finds nobody to go to.
+    assert "nothing subscribes to lab/bob/arm_model/fk/goal" in r.stdout + r.stderr, r.stdout + r.stderr
     # A raw command straight to bob's controller is dropped too: a second of bob's joint
     # states (50 messages) after it shows no move.
     r = lab.script("alice", "alice", "publish_json.py", "--key", "lab/bob/arm_model/joint2_position_controller/command", "--value", "1.2", "--wait", "1")

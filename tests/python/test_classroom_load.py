@@ -86,7 +86,7 @@ def classroom():
     (configs / "roster.txt").write_text("\n".join(students) + "\n")
     port = free_port()
     r = subprocess.run([BRACO, "classroom", "init", "--roster", configs / "roster.txt", "--out", configs,
-                        "--listen", f"tcp/127.0.0.1:{port}", "--router-host", "127.0.0.1"], capture_output=True, text=True)
+                        "--listen", f"tls/127.0.0.1:{port}", "--router-host", "127.0.0.1"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     try:
         with Process([BRACO, "router", "--config", configs / "router.json5"], name="braco router") as router:
