@@ -3,6 +3,7 @@ room, linked; alice sits in room a, bob in room b, the teacher at room a's route
 Linux network namespaces, as test_classroom.py.
 """
 
+import json
 import os
 import pathlib
 import shutil
@@ -74,6 +75,15 @@ def test_the_teachers_estop_reaches_the_other_room(lab):
     r = lab.braco("room_a", "topic", "pub", "lab/estop", "false", "--type", "Bool", "--config", lab.configs / "teacher.json5")
     assert r.returncode == 0, r.stderr
     lab.procs["bob"].wait_for("emergency stop released", start=mark)
+
+
+def test_the_teacher_in_room_a_grades_both_rooms(lab):
+    # Both run braco's own kinematics node, which must score 100 % wherever it sits.
+    r = subprocess.run(lab.net.run_in("room_a", BRACO, "grade", "fk", "--class", str(lab.configs), "--cases", "3", "--json",
+                                      "--timeout", "30"), capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-4000:]
+    rows = {row["student"]: row for row in json.loads(r.stdout)}
+    assert rows["alice"]["score"] == 100.0 and rows["bob"]["score"] == 100.0, rows
 
 
 def test_a_student_whose_room_router_is_down_goes_through_the_other_room(lab):
