@@ -45,8 +45,21 @@ fn full_pose_ik_on_the_six_dof_arm() {
     let out = braco(&["ik", "ur5", "0.3", "0.2", "0.4", "0", "1", "0", "0", "--json"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
-    assert_eq!(v["solver"], "numerical");
-    assert!(v["position_error"][0].as_f64().unwrap() < 1e-5);
+    assert_eq!(v["solver"], "closed_form");
+    assert!(v["family"].as_str().unwrap().contains("three parallel axes"), "{v}");
+    let sols = v["solutions"].as_array().unwrap();
+    assert_eq!(sols.len(), 8, "{v}");
+    assert!(v["position_error"].as_array().unwrap().iter().all(|e| e.as_f64().unwrap() < 1e-9));
+    // Nearest motion from --from first, and --all lists every branch in text.
+    let out = braco(&["ik", "ur5", "0.3", "0.2", "0.4", "0", "1", "0", "0", "--from", "0,-1,1,0,1,0", "--all"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert_eq!(text.lines().filter(|l| l.starts_with("  [")).count(), 8, "{text}");
+    let motions: Vec<f64> = text
+        .lines()
+        .filter_map(|l| l.split("motion ").nth(1).and_then(|m| m.split_whitespace().next()).and_then(|m| m.parse().ok()))
+        .collect();
+    assert!(motions.windows(2).all(|w| w[0] <= w[1]), "{motions:?}");
 }
 
 #[test]

@@ -97,7 +97,14 @@ pub struct IkArgs {
     /// The tip link (default: the end effector).
     #[arg(long)]
     pub tip: Option<String>,
-    /// Print JSON.
+    /// Where the arm is now, rad (comma-separated, chain order): solutions are wrapped to
+    /// the angles nearest it and ordered by the motion from it (default: mid-range).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub from: Option<Vec<f64>>,
+    /// Print every branch with its motion from --from (default: the nearest one).
+    #[arg(long)]
+    pub all: bool,
+    /// Print JSON (every branch).
     #[arg(long)]
     pub json: bool,
 }
@@ -267,6 +274,7 @@ fn info(args: InfoArgs) -> anyhow::Result<()> {
         let jj = robot.joint(&j.name).map_err(anyhow::Error::msg)?;
         println!("  {:<22} {:>10.4} {:>10.4} {:>10.2} {:>10.3}", j.name, j.lower, j.upper, jj.limits.effort, jj.limits.velocity);
     }
+    println!("\ninverse kinematics: {}", ik::Solver::for_chain(&chain).describe());
     for table in [dh::standard(&chain), dh::modified(&chain)] {
         println!("\nDH table ({:?}; m, rad):", table.convention);
         let (a, al) = if table.convention == dh::Convention::Standard { ("a", "alpha") } else { ("a(i-1)", "alpha(i-1)") };
@@ -389,31 +397,55 @@ pub fn ik(args: IkArgs) -> anyhow::Result<()> {
     let chain = Chain::new(&robot, args.tip.as_deref())?;
     let orientation = (t.len() == 7).then(|| UnitQuaternion::from_quaternion(Quaternion::new(t[6], t[3], t[4], t[5])));
     let target = ik::Target { position: Vector3::new(t[0], t[1], t[2]), orientation };
-    let seed = chain.mid_limits();
-    let (solver, solutions) = match ik::Geometric3Dof::new(&chain) {
-        Ok(g) if orientation.is_none() => ("geometric", g.solve_all(&target, &seed, &ik::Tolerance::default())?),
-        _ => {
-            let mut n = ik::Numerical::new(&chain);
-            ("numerical", vec![n.solve(&target, &seed, &ik::NumericalOptions { timeout: None, ..Default::default() })?])
+    let from = match args.from {
+        Some(q) => {
+            chain.check(&q).map_err(|e| anyhow::anyhow!("--from: {e}"))?;
+            q
         }
+        None => chain.mid_limits(),
     };
+    let mut solver = ik::Solver::for_chain(&chain);
+    let solutions = solver.solve_all(&target, &from, &ik::NumericalOptions { timeout: None, ..Default::default() })?;
+    let motion = |s: &ik::Solution| ik::motion(&chain, &from, &s.q);
     if args.json {
         println!(
             "{}",
             json!({
-                "solver": solver,
+                "solver": solver.name(),
+                "family": solver.describe(),
                 "joints": chain.joint_names(),
+                "from": from,
                 "solutions": solutions.iter().map(|s| s.q.clone()).collect::<Vec<_>>(),
                 "branches": solutions.iter().map(|s| s.branch).collect::<Vec<_>>(),
+                "motion": solutions.iter().map(motion).collect::<Vec<_>>(),
+                "singular": solutions.iter().map(|s| s.singular).collect::<Vec<_>>(),
                 "position_error": solutions.iter().map(|s| s.position_error).collect::<Vec<_>>(),
             })
         );
-    } else {
-        println!("{} solution(s) ({solver}), joints {}; each checked by FK:", solutions.len(), chain.joint_names().join(", "));
-        for s in &solutions {
-            let q: Vec<String> = s.q.iter().map(|v| format!("{v:.6}")).collect();
-            println!("  [{}]  {}  error {:.1e} m", q.join(", "), s.branch.unwrap_or(""), s.position_error);
-        }
+        return Ok(());
+    }
+    let fmt = |q: &[f64]| q.iter().map(|v| format!("{v:.6}")).collect::<Vec<_>>().join(", ");
+    let shown = if args.all { &solutions[..] } else { &solutions[..1] };
+    println!(
+        "{} solution(s), {}; joints {}; each checked by FK, nearest motion from [{}] first:",
+        solutions.len(),
+        solver.describe(),
+        chain.joint_names().join(", "),
+        fmt(&from)
+    );
+    for s in shown {
+        let largest = s.q.iter().zip(&from).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        println!(
+            "  [{}]  {}  motion {:.3} (largest joint move {largest:.3} rad)  error {:.1e} m{}",
+            fmt(&s.q),
+            s.branch.unwrap_or(""),
+            motion(s),
+            s.position_error,
+            s.singular.map(|w| format!("  singular: {w}")).unwrap_or_default()
+        );
+    }
+    if !args.all && solutions.len() > 1 {
+        println!("  … and {} more: --all lists every branch", solutions.len() - 1);
     }
     Ok(())
 }

@@ -293,10 +293,7 @@ fn reach(chain: &Chain) -> (Vector3<f64>, f64) {
 /// student's node is compared with).
 pub fn braco_solutions(chain: &Chain, p: [f64; 3], current: &[f64]) -> Vec<ik::Solution> {
     let target = ik::Target { position: Vector3::from(p), orientation: None };
-    match ik::Geometric3Dof::new(chain) {
-        Ok(g) => g.solve_all(&target, current, &ik::Tolerance::default()).unwrap_or_default(),
-        Err(_) => ik::Numerical::new(chain).solve(&target, current, &ik::NumericalOptions::default()).map(|s| vec![s]).unwrap_or_default(),
-    }
+    ik::Solver::for_chain(chain).solve_all(&target, current, &ik::NumericalOptions::default()).unwrap_or_default()
 }
 
 #[cfg(test)]

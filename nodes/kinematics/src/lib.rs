@@ -158,16 +158,22 @@ pub fn solve(chain: &Chain, goal: &PoseGoal, current: &[f64]) -> MotionResult {
         None => None,
     };
     let target = ik::Target { position: Vector3::from(goal.position), orientation };
-    let solutions = match ik::Geometric3Dof::new(chain) {
-        Ok(g) if orientation.is_none() => g.solve_all(&target, current, &ik::Tolerance::default()),
-        _ => ik::Numerical::new(chain).solve(&target, current, &ik::NumericalOptions::default()).map(|s| vec![s]),
-    };
-    match solutions {
+    // The current joints, if they are the chain's, else its mid-range (a first goal).
+    let from = if current.len() == chain.dof() { current.to_vec() } else { chain.mid_limits() };
+    let mut solver = ik::Solver::for_chain(chain);
+    match solver.solve_all(&target, &from, &ik::NumericalOptions::default()) {
         Ok(mut s) => {
             if let Some(b) = &goal.branch {
                 s.sort_by_key(|x| x.branch != Some(b.as_str()));
             }
             let best = &s[0];
+            result.message = format!(
+                "{}: {} solution(s), the nearest motion first{}{}",
+                solver.describe(),
+                s.len(),
+                best.branch.map(|b| format!("; executing {b}")).unwrap_or_default(),
+                best.singular.map(|w| format!(" (singular: {w})")).unwrap_or_default()
+            );
             let tip = chain.fk_unchecked(&best.q);
             result.commanded = best.q.clone();
             result.predicted = pose_msg(&tip);

@@ -57,6 +57,23 @@ fn bench(c: &mut Criterion) {
     c.bench_function("arm_model_3dof/geometric_ik_all_branches", |b| {
         b.iter(|| black_box(solver.solve_all(black_box(&target), &[0.0; 3], &tol)))
     });
+    // The UR5's closed form: the eight candidates alone, and every branch wrapped, checked by
+    // FK and ordered (what the IK node runs), against the numerical solver on the same pose.
+    let ur5 = Chain::new(&Robot::builtin("ur5").unwrap(), None).unwrap();
+    let closed = braco_kinematics::ik6::Closed6::new(&ur5).unwrap();
+    let q = [0.3, -1.1, 1.2, -0.4, 0.9, 0.2];
+    let pose = ur5.fk_unchecked(&q);
+    let from = [0.0, -1.0, 1.0, 0.0, 1.0, 0.0];
+    c.bench_function("ur5_6dof/closed_form_candidates", |b| b.iter(|| black_box(closed.candidates(black_box(&pose), &from))));
+    let mut all = ik::Solver::Closed6(closed.clone());
+    let opts = ik::NumericalOptions::default();
+    c.bench_function("ur5_6dof/closed_form_all_branches_fk_checked", |b| {
+        b.iter(|| black_box(all.solve_all(black_box(&ik::Target::pose(&pose)), &from, &opts)))
+    });
+    let mut numerical = ik::Numerical::new(&ur5);
+    c.bench_function("ur5_6dof/numerical_one_solution", |b| {
+        b.iter(|| black_box(numerical.solve(black_box(&ik::Target::pose(&pose)), &from, &opts)))
+    });
 }
 
 criterion_group!(benches, bench);

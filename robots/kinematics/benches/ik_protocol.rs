@@ -54,6 +54,39 @@ fn main() {
             }
             stats(&format!("braco DLS+restarts, {label}"), &mut times, ok, n);
         }
+        if let Ok(closed) = braco_kinematics::ik6::Closed6::new(&chain) {
+            // The closed form: success when a branch holds the pose, every branch checked by FK.
+            let mut all = ik::Solver::Closed6(closed);
+            let (mut times, mut ok) = (Vec::with_capacity(n), 0);
+            // The motion each way takes from random current joints, against the smallest any
+            // branch needs (wrapped): the closed form executes the first of its ordered list,
+            // the numerical solver what its descent from the current joints found.
+            let (mut ratio_closed, mut ratio_numerical, mut counted) = (0.0, 0.0, 0);
+            for (i, q) in targets.iter().enumerate() {
+                let target = ik::Target::pose(&chain.fk_unchecked(q));
+                let t = Instant::now();
+                let r = all.solve_all(&target, &randoms[i], &opts);
+                times.push(t.elapsed().as_secs_f64() * 1e6);
+                ok += r.is_ok() as usize;
+                if let (Ok(s), true) = (&r, i < 1000) {
+                    let least = ik::motion(&chain, &randoms[i], &s[0].q);
+                    if let Ok(numerical) = solver.solve(&target, &randoms[i], &opts) {
+                        let wrapped: Vec<f64> = numerical.q.clone();
+                        if least > 1e-9 {
+                            ratio_closed += 1.0;
+                            ratio_numerical += ik::motion(&chain, &randoms[i], &wrapped) / least;
+                            counted += 1;
+                        }
+                    }
+                }
+            }
+            stats("braco closed form, every branch", &mut times, ok, n);
+            println!(
+                "motion from random current joints over {counted} targets, against the least any branch needs: closed form {:.3}×, numerical from the current joints {:.3}× (mean ratio)",
+                ratio_closed / counted.max(1) as f64,
+                ratio_numerical / counted.max(1) as f64
+            );
+        }
         // k's JacobianIkSolver on the first targets (it has no restarts: one descent each).
         let dir = std::env::temp_dir().join("braco-bench-urdf");
         std::fs::create_dir_all(&dir).unwrap();

@@ -50,6 +50,9 @@ pub struct Solution {
     pub restarts: usize,
     /// Numerical solver: iterations in all, over every attempt.
     pub iterations: usize,
+    /// Closed form: the singularity the solution sits on, in words (a joint it leaves free
+    /// was kept where it was).
+    pub singular: Option<&'static str>,
 }
 
 /// Why IK gave no solution.
@@ -121,6 +124,7 @@ pub fn confirm(chain: &Chain, q: Vec<f64>, target: &Target, tol: &Tolerance, bra
         branch,
         restarts: 0,
         iterations: 0,
+        singular: None,
     })
 }
 
@@ -537,6 +541,33 @@ impl Numerical {
             .collect()
     }
 
+    /// The solution from `current` (as [`Numerical::solve`]) and, for a redundant arm or a
+    /// position-only target, the distinct ones that random restarts find: up to 8, all
+    /// confirmed by FK, in the order found. Restarts share `opts`' budget.
+    pub fn solve_many(&mut self, target: &Target, current: &[f64], opts: &NumericalOptions) -> Result<Vec<Solution>, IkError> {
+        let first = self.solve(target, current, opts)?;
+        let redundant = self.chain.dof() > if target.orientation.is_some() { 6 } else { 3 };
+        let mut out = vec![first];
+        if !redundant {
+            return Ok(out);
+        }
+        let start = Instant::now();
+        let mut iterations = 0;
+        for attempt in 0..opts.max_restarts.min(32) {
+            if out.len() >= 8 || opts.timeout.is_some_and(|t| start.elapsed() >= t) {
+                break;
+            }
+            let q0 = self.random_q();
+            let (q, _, _) = self.descend(q0, target, opts, &mut iterations);
+            if let Some(s) = confirm(&self.chain, q, target, &opts.tolerance, None) {
+                if out.iter().all(|o| o.q.iter().zip(&s.q).any(|(a, b)| (a - b).abs() > 0.1)) {
+                    out.push(Solution { restarts: attempt + 1, iterations, ..s });
+                }
+            }
+        }
+        Ok(out)
+    }
+
     /// Solves from `seed` (usually the current joints), then from random seeds. The
     /// solution is confirmed by FK and inside the limits.
     pub fn solve(&mut self, target: &Target, seed: &[f64], opts: &NumericalOptions) -> Result<Solution, IkError> {
@@ -571,6 +602,199 @@ impl Numerical {
             attempt += 1;
         }
     }
+}
+
+/// The angle equal to `v` by whole turns that is nearest to `current` within the limits
+/// (`v` itself, wrapped into (−π, π], when no turn fits them): a joint never turns a full
+/// revolution more than the target needs.
+pub fn wrap_nearest(v: f64, current: f64, lower: f64, upper: f64) -> f64 {
+    use std::f64::consts::TAU;
+    let mut best: Option<f64> = None;
+    let base = v + ((current - v) / TAU).round() * TAU;
+    for k in -1..=1 {
+        let a = base + f64::from(k) * TAU;
+        if a >= lower - 1e-12 && a <= upper + 1e-12 && best.is_none_or(|b| (a - current).abs() < (b - current).abs()) {
+            best = Some(a.clamp(lower, upper));
+        }
+    }
+    best.unwrap_or_else(|| fit_turns(v, lower, upper))
+}
+
+/// The motion from `current` to `q`, as [`Solver::solve_all`] orders solutions: the time a
+/// move takes when every joint runs at its URDF velocity limit `vᵢ` (rad/s; 1 where there is
+/// none), `max |Δqᵢ| / vᵢ`, plus 1e-3 of `Σ |Δqᵢ| / vᵢ` to break ties. The weights are the
+/// `1/vᵢ`: a slow base turn counts for more than a quick wrist turn, and one joint swinging a
+/// full half turn is never "near" because the others stay still.
+pub fn motion(chain: &Chain, current: &[f64], q: &[f64]) -> f64 {
+    let times = chain.joints().iter().zip(q.iter().zip(current)).map(|(j, (a, b))| {
+        let v = if j.velocity.is_finite() && j.velocity > 0.0 { j.velocity } else { 1.0 };
+        ((a - b) / v).abs()
+    });
+    // The slowest joint sets the move's time; the sum (1e-3 of it) breaks ties.
+    let (longest, sum) = times.fold((0.0f64, 0.0), |(m, s), t| (m.max(t), s + t));
+    longest + 1e-3 * sum
+}
+
+/// The IK solver a chain takes, chosen from its geometry: the geometric 3-DOF solver, the
+/// 6-DOF closed form ([`crate::ik6`]), or the numerical one for anything else.
+pub enum Solver {
+    /// Yaw–pitch–pitch 3-DOF arms.
+    Geometric3Dof(Geometric3Dof),
+    /// 6-DOF arms with a spherical wrist or three parallel axes.
+    Closed6(crate::ik6::Closed6),
+    /// Any chain.
+    Numerical(Box<Numerical>),
+}
+
+impl Solver {
+    /// The closed form that fits, else the numerical solver.
+    pub fn for_chain(chain: &Chain) -> Solver {
+        if let Ok(g) = Geometric3Dof::new(chain) {
+            return Solver::Geometric3Dof(g);
+        }
+        if let Ok(c) = crate::ik6::Closed6::new(chain) {
+            return Solver::Closed6(c);
+        }
+        Solver::Numerical(Box::new(Numerical::new(chain)))
+    }
+
+    /// In words: which solver, and for a closed form which family.
+    pub fn describe(&self) -> String {
+        match self {
+            Solver::Geometric3Dof(_) => "geometric (yaw-pitch-pitch, every branch)".into(),
+            Solver::Closed6(c) => format!("closed form, {}: every branch", c.family().describe()),
+            Solver::Numerical(_) => "numerical (damped least squares from the current joints, random restarts)".into(),
+        }
+    }
+
+    /// A short name: `geometric`, `closed_form` or `numerical`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Solver::Geometric3Dof(_) => "geometric",
+            Solver::Closed6(_) => "closed_form",
+            Solver::Numerical(_) => "numerical",
+        }
+    }
+
+    /// The chain it solves.
+    pub fn chain(&self) -> &Chain {
+        match self {
+            Solver::Geometric3Dof(g) => g.chain(),
+            Solver::Closed6(c) => c.chain(),
+            Solver::Numerical(n) => n.chain(),
+        }
+    }
+
+    /// Every solution it finds, each wrapped to the equivalent angles nearest `current`
+    /// ([`wrap_nearest`]), confirmed by FK, and ordered by the [`motion`] from `current`:
+    /// the first is the one to execute.
+    ///
+    /// - 3 DOF: every branch (orientation ignored).
+    /// - 6 DOF closed form: every branch of the pose; for a position only, every branch
+    ///   that keeps the current orientation, and the numerical solver's descent from the
+    ///   current joints (the orientation changing as little as the descent needs); when no
+    ///   branch keeps it, the numerical solver with restarts.
+    /// - Numerical: the solution from the current joints, and for redundant arms the
+    ///   distinct ones other restarts find (up to `opts`' budget).
+    pub fn solve_all(&mut self, target: &Target, current: &[f64], opts: &NumericalOptions) -> Result<Vec<Solution>, IkError> {
+        self.chain().check(current)?;
+        let mut out = match self {
+            Solver::Geometric3Dof(g) => g.solve_all(target, current, &opts.tolerance)?,
+            Solver::Closed6(c) => {
+                // A position only leaves the orientation free: the current one, and the current
+                // one turned about the root's z by the change of bearing to the target (what a
+                // turn of the base alone would do), are tried.
+                let orientations = match target.orientation {
+                    Some(r) => vec![r],
+                    None => {
+                        let now = c.chain().fk_unchecked(current);
+                        let bearing = |p: &Vector3<f64>| p.y.atan2(p.x);
+                        let turn = bearing(&target.position) - bearing(&now.translation.vector);
+                        vec![now.rotation, UnitQuaternion::from_axis_angle(&Vector3::z_axis(), turn) * now.rotation]
+                    }
+                };
+                let mut found = Vec::new();
+                let mut first_error = None;
+                for rotation in orientations {
+                    let pose = Target { position: target.position, orientation: Some(rotation) };
+                    match c.candidates_for(&pose, current) {
+                        Ok(cands) => {
+                            let before = found.len();
+                            for cand in &cands {
+                                let q = wrapped(c.chain(), &cand.q, current);
+                                if let Some(s) = confirm(c.chain(), q, &pose, &opts.tolerance, Some(cand.branch)) {
+                                    found.push(Solution { singular: cand.singular, ..s });
+                                }
+                            }
+                            if found.len() == before && first_error.is_none() {
+                                first_error =
+                                    Some(limit_error(c.chain(), cands.iter().map(|k| (wrapped(c.chain(), &k.q, current), k.branch))));
+                            }
+                        }
+                        Err(e) => first_error = first_error.or(Some(e)),
+                    }
+                }
+                let closed = match (found.is_empty(), first_error) {
+                    (true, Some(e)) => Err(e),
+                    _ => Ok(found),
+                };
+                // A position only: the orientation is free, and the descent from the current
+                // joints (no restart) often needs less motion than keeping the orientation.
+                let local = || {
+                    let once = NumericalOptions { max_restarts: 0, ..*opts };
+                    Numerical::new(c.chain()).solve(target, current, &once)
+                };
+                match (closed, target.orientation) {
+                    (Ok(mut s), None) => {
+                        s.extend(local());
+                        s
+                    }
+                    (Ok(s), Some(_)) => s,
+                    (Err(e), Some(_)) => return Err(e),
+                    (Err(_), None) => vec![local().or_else(|_| Numerical::new(c.chain()).solve(target, current, opts))?],
+                }
+            }
+            Solver::Numerical(n) => n.solve_many(target, current, opts)?,
+        };
+        for s in &mut out {
+            s.q = wrapped(self.chain(), &s.q, current);
+        }
+        dedup(&mut out);
+        let chain = self.chain();
+        out.sort_by(|a, b| motion(chain, current, &a.q).total_cmp(&motion(chain, current, &b.q)));
+        Ok(out)
+    }
+}
+
+/// Each revolute joint wrapped nearest `current` ([`wrap_nearest`]).
+fn wrapped(chain: &Chain, q: &[f64], current: &[f64]) -> Vec<f64> {
+    chain
+        .joints()
+        .iter()
+        .zip(q.iter().zip(current))
+        .map(|(j, (&v, &c))| if j.kind == crate::ChainJointKind::Revolute { wrap_nearest(v, c, j.lower, j.upper) } else { v })
+        .collect()
+}
+
+/// Removes solutions within 1e-6 rad of an earlier one.
+fn dedup(out: &mut Vec<Solution>) {
+    let mut kept: Vec<Solution> = Vec::with_capacity(out.len());
+    for s in out.drain(..) {
+        if !kept.iter().any(|k| k.q.iter().zip(&s.q).all(|(a, b)| (a - b).abs() < 1e-6)) {
+            kept.push(s);
+        }
+    }
+    *out = kept;
+}
+
+/// Why no candidate passed: the first limit one breaks, or the FK check.
+fn limit_error<'a>(chain: &Chain, cands: impl Iterator<Item = (Vec<f64>, &'a str)>) -> IkError {
+    for (q, branch) in cands {
+        if let Some((j, v)) = chain.joints().iter().zip(&q).find(|(j, v)| **v < j.lower || **v > j.upper) {
+            return IkError::JointLimits { detail: format!("{branch} needs {} = {v:.4}, outside [{}, {}]", j.name, j.lower, j.upper) };
+        }
+    }
+    IkError::Singular("no branch passed the FK check".into())
 }
 
 #[cfg(test)]

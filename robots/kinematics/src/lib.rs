@@ -6,8 +6,10 @@
 //! - [`dh`]: the chain's Denavit–Hartenberg table, standard and modified, extracted from the
 //!   joint axes.
 //! - [`ik`]: a geometric solver for yaw–pitch–pitch arms like `arm_model` (every branch),
-//!   and a numerical damped-least-squares solver for any chain, with restarts. Every answer
-//!   is checked by FK before it is returned.
+//!   and a numerical damped-least-squares solver for any chain, with restarts; [`ik6`]: the
+//!   closed form of 6-DOF arms with a spherical wrist or three parallel axes (UR), every
+//!   branch. [`ik::Solver`] picks the one a chain takes and orders the answers by the motion
+//!   from the current joints. Every answer is checked by FK before it is returned.
 //!
 //! ```
 //! use braco_kinematics::Chain;
@@ -22,6 +24,7 @@ pub mod dh;
 mod error;
 mod gravity;
 pub mod ik;
+pub mod ik6;
 mod tree;
 
 pub use chain::{Chain, ChainJoint, ChainJointKind};

@@ -1,0 +1,186 @@
+//! The 6-DOF closed form on the UR5 (three parallel axes) and on a spherical-wrist arm
+//! written here: every branch confirmed by FK, the set the numerical solver finds from many
+//! seeds contained in it, angles wrapped nearest the current joints and the nearest motion
+//! first, singular and unreachable targets named.
+
+use std::f64::consts::TAU;
+
+use braco_kinematics::{
+    ik::{self, Solver, Target},
+    ik6::{Closed6, Family},
+    Chain,
+};
+use braco_robot::{Robot, SearchPath};
+use nalgebra::Isometry3;
+use rand::{Rng, SeedableRng};
+
+/// A PUMA-like arm: base yaw, shoulder and elbow pitch (with lateral and forward offsets),
+/// then a roll–pitch–roll wrist whose axes meet 0.2 m past the elbow.
+fn spherical_wrist_urdf(lower: f64, upper: f64) -> String {
+    let link = |n: &str| {
+        format!(
+            r#"<link name="{n}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>"#
+        )
+    };
+    let joint = |n: usize, parent: &str, child: &str, xyz: &str, axis: &str| {
+        format!(
+            r#"<joint name="j{n}" type="revolute"><parent link="{parent}"/><child link="{child}"/><origin xyz="{xyz}"/><axis xyz="{axis}"/><limit lower="{lower}" upper="{upper}" effort="100" velocity="2"/></joint>"#
+        )
+    };
+    let links: String = ["base", "l1", "l2", "l3", "l4", "l5", "l6", "tool"].iter().map(|n| link(n)).collect();
+    format!(
+        r#"<robot name="wrist6">{links}{}{}{}{}{}{}<joint name="flange" type="fixed"><parent link="l6"/><child link="tool"/><origin xyz="0 0 0.1"/></joint></robot>"#,
+        joint(1, "base", "l1", "0 0 0.5", "0 0 1"),
+        joint(2, "l1", "l2", "0 0.15 0.2", "0 1 0"),
+        joint(3, "l2", "l3", "0 -0.05 0.45", "0 1 0"),
+        joint(4, "l3", "l4", "0.05 0 0.2", "0 0 1"),
+        joint(5, "l4", "l5", "0 0 0.2", "0 1 0"),
+        joint(6, "l5", "l6", "0 0 0", "0 0 1"),
+    )
+}
+
+fn wrist_arm(lower: f64, upper: f64) -> Chain {
+    let robot =
+        Robot::from_urdf_str(&spherical_wrist_urdf(lower, upper), "wrist6.urdf".as_ref(), ".".as_ref(), &SearchPath::default(), true)
+            .unwrap();
+    Chain::new(&robot, Some("tool")).unwrap()
+}
+
+fn ur5() -> Chain {
+    Chain::new(&Robot::builtin("ur5").unwrap(), None).unwrap()
+}
+
+fn random_q(chain: &Chain, rng: &mut impl Rng) -> Vec<f64> {
+    chain.joints().iter().map(|j| rng.random_range(j.lower.max(-3.1)..=j.upper.min(3.1))).collect()
+}
+
+/// Whether `a` and `b` are the same joint angles up to whole turns.
+fn same_turns(a: &[f64], b: &[f64], tol: f64) -> bool {
+    a.iter().zip(b).all(|(x, y)| {
+        let d = (x - y).rem_euclid(TAU);
+        d.min(TAU - d) < tol
+    })
+}
+
+#[test]
+fn the_ur5_and_a_spherical_wrist_arm_are_read_as_their_families_and_other_arms_are_not() {
+    assert_eq!(Closed6::new(&ur5()).unwrap().family(), Family::ThreeParallel);
+    assert_eq!(Closed6::new(&wrist_arm(-6.0, 6.0)).unwrap().family(), Family::SphericalWrist);
+    for name in ["arm_model", "panda"] {
+        let e = Closed6::new(&Chain::new(&Robot::builtin(name).unwrap(), None).unwrap()).unwrap_err().to_string();
+        assert!(e.contains("exactly 6 joints"), "{name}: {e}");
+    }
+    assert_eq!(Solver::for_chain(&ur5()).name(), "closed_form");
+    assert_eq!(Solver::for_chain(&Chain::new(&Robot::builtin("panda").unwrap(), None).unwrap()).name(), "numerical");
+}
+
+#[test]
+fn every_branch_of_random_poses_is_confirmed_by_fk_and_holds_the_pose_it_came_from() {
+    for (name, chain) in [("ur5", ur5()), ("wrist6", wrist_arm(-6.0, 6.0))] {
+        let mut solver = Solver::for_chain(&chain);
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let mut eight = 0;
+        for _ in 0..300 {
+            let q = random_q(&chain, &mut rng);
+            let pose = chain.fk(&q).unwrap();
+            let current = random_q(&chain, &mut rng);
+            let found = solver.solve_all(&Target::pose(&pose), &current, &ik::NumericalOptions::default()).unwrap();
+            assert!(found.iter().any(|s| same_turns(&s.q, &q, 1e-6)), "{name}: the pose of {q:?} was not solved back to it");
+            for s in &found {
+                let p = chain.fk(&s.q).unwrap();
+                assert!((p.translation.vector - pose.translation.vector).norm() < 1e-9 && p.rotation.angle_to(&pose.rotation) < 1e-9);
+                // No equivalent angle within the limits is nearer where the arm is.
+                let nearest =
+                    s.q.iter().zip(&current).zip(chain.joints()).all(|((a, c), j)| {
+                        [a - TAU, a + TAU].iter().all(|b| *b < j.lower || *b > j.upper || (b - c).abs() >= (a - c).abs())
+                    });
+                assert!(nearest, "{name}: not wrapped near: {:?} from {current:?}", s.q);
+            }
+            eight += usize::from(found.len() == 8);
+        }
+        // Limits of ±6 rad hold every branch: eight wherever the pose is not near a boundary.
+        assert!(eight > 200, "{name}: only {eight} of 300 random poses had 8 branches");
+    }
+}
+
+#[test]
+fn the_numerical_solver_from_many_seeds_finds_nothing_the_closed_form_missed() {
+    for (name, chain) in [("ur5", ur5()), ("wrist6", wrist_arm(-6.0, 6.0))] {
+        let closed = Closed6::new(&chain).unwrap();
+        let mut numerical = ik::Numerical::new(&chain);
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        for _ in 0..30 {
+            let q = random_q(&chain, &mut rng);
+            let pose = chain.fk(&q).unwrap();
+            let cands = closed.candidates(&pose, &q).unwrap();
+            // Within 0.01 rad: near a stretched elbow the numerical answer (1e-5 m) lies a few
+            // 1e-4 rad from the exact one; distinct branches are far more apart.
+            for seed in 0..20 {
+                let start = random_q(&chain, &mut rng);
+                let opts = ik::NumericalOptions { max_restarts: 0, seed, ..Default::default() };
+                if let Ok(s) = numerical.solve(&Target::pose(&pose), &start, &opts) {
+                    assert!(
+                        cands.iter().any(|c| same_turns(&c.q, &s.q, 1e-2)),
+                        "{name}: the numerical solver found {:?}, which is none of the closed form's {} branches: {:?} (pose of {q:?})",
+                        s.q,
+                        cands.len(),
+                        cands.iter().map(|c| c.q).collect::<Vec<_>>()
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn on_the_ur5_a_position_goal_moves_no_joint_more_than_it_must() {
+    // The case of the issue: move_to.py 0.4 0.2 0.3 from the UR5's rest; the former answer
+    // swung the base 3.17 rad and two wrist joints nearly a full turn.
+    let chain = ur5();
+    let mut solver = Solver::for_chain(&chain);
+    let current = vec![0.0; 6];
+    let found = solver.solve_all(&Target::position(0.4, 0.2, 0.3), &current, &ik::NumericalOptions::default()).unwrap();
+    let best = &found[0];
+    let moves: Vec<f64> = best.q.iter().zip(&current).map(|(a, b)| (a - b).abs()).collect();
+    assert!(moves.iter().all(|m| *m <= std::f64::consts::PI), "{moves:?}");
+    for s in &found[1..] {
+        assert!(ik::motion(&chain, &current, &best.q) <= ik::motion(&chain, &current, &s.q));
+    }
+    let tip = chain.fk(&best.q).unwrap().translation.vector;
+    assert!((tip - nalgebra::Vector3::new(0.4, 0.2, 0.3)).norm() < 1e-5);
+    // The orientation stays what it was: a position goal does not turn the tool.
+    let before = chain.fk(&current).unwrap().rotation;
+    assert!(chain.fk(&best.q).unwrap().rotation.angle_to(&before) < 1e-6, "the tool turned");
+}
+
+#[test]
+fn a_singular_wrist_is_solved_with_the_free_joint_kept_and_named() {
+    let chain = ur5();
+    let mut solver = Solver::for_chain(&chain);
+    // q5 = 0: axes 4 and 6 on one line, only q4 + q6 counts.
+    let q = [0.3, -1.0, 1.2, -0.4, 0.0, 0.7];
+    let pose = chain.fk(&q).unwrap();
+    let current = [0.25, -1.0, 1.2, -0.1, 0.05, 0.2];
+    let found = solver.solve_all(&Target::pose(&pose), &current, &ik::NumericalOptions::default()).unwrap();
+    assert!(found.iter().any(|s| s.singular.is_some_and(|w| w.contains("wrist aligned"))), "{found:?}");
+    for s in &found {
+        let p = chain.fk(&s.q).unwrap();
+        assert!((p.translation.vector - pose.translation.vector).norm() < 1e-9 && p.rotation.angle_to(&pose.rotation) < 1e-9);
+    }
+}
+
+#[test]
+fn out_of_reach_and_limits_that_exclude_every_branch_are_refused_with_the_reason() {
+    let mut solver = Solver::for_chain(&ur5());
+    let far = Target::pose(&Isometry3::translation(3.0, 0.0, 0.5));
+    let e = solver.solve_all(&far, &[0.0; 6], &ik::NumericalOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("outside the workspace") && e.contains("reaches from"), "{e}");
+    // Joint 1 held to [0, 0.1] rad: a pose straight behind needs it near π.
+    let narrow = wrist_arm(-6.0, 6.0);
+    let behind = narrow.fk(&[3.0, 0.3, 0.4, 0.2, 0.5, 0.1]).unwrap();
+    let text = spherical_wrist_urdf(-6.0, 6.0).replacen(r#"lower="-6" upper="6""#, r#"lower="0" upper="0.1""#, 1);
+    let robot = Robot::from_urdf_str(&text, "w.urdf".as_ref(), ".".as_ref(), &SearchPath::default(), true).unwrap();
+    let held = Chain::new(&robot, Some("tool")).unwrap();
+    let e = Solver::for_chain(&held).solve_all(&Target::pose(&behind), &[0.05; 6], &ik::NumericalOptions::default()).unwrap_err();
+    assert!(matches!(e, ik::IkError::JointLimits { .. }) && e.to_string().contains("j1"), "{e}");
+}
