@@ -70,11 +70,11 @@ fn main() {
                 ok += r.is_ok() as usize;
                 if let (Ok(s), true) = (&r, i < 1000) {
                     let least = ik::motion(&chain, &randoms[i], &s[0].q);
+                    // The numerical answer as the IK node used to carry it out: not wrapped.
                     if let Ok(numerical) = solver.solve(&target, &randoms[i], &opts) {
-                        let wrapped: Vec<f64> = numerical.q.clone();
                         if least > 1e-9 {
                             ratio_closed += 1.0;
-                            ratio_numerical += ik::motion(&chain, &randoms[i], &wrapped) / least;
+                            ratio_numerical += ik::motion(&chain, &randoms[i], &numerical.q) / least;
                             counted += 1;
                         }
                     }
