@@ -184,3 +184,29 @@ fn out_of_reach_and_limits_that_exclude_every_branch_are_refused_with_the_reason
     let e = Solver::for_chain(&held).solve_all(&Target::pose(&behind), &[0.05; 6], &ik::NumericalOptions::default()).unwrap_err();
     assert!(matches!(e, ik::IkError::JointLimits { .. }) && e.to_string().contains("j1"), "{e}");
 }
+
+#[test]
+fn a_redundant_arm_gets_the_nearest_solution_and_others_that_restarts_find_each_wrapped() {
+    let chain = Chain::new(&Robot::builtin("panda").unwrap(), None).unwrap();
+    let mut solver = Solver::for_chain(&chain);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let opts = ik::NumericalOptions { timeout: Some(std::time::Duration::from_millis(200)), ..Default::default() };
+    let mut several = 0;
+    for _ in 0..10 {
+        let q = random_q(&chain, &mut rng);
+        let pose = chain.fk(&q).unwrap();
+        let current = random_q(&chain, &mut rng);
+        let found = solver.solve_all(&Target::pose(&pose), &current, &opts).unwrap();
+        for (k, s) in found.iter().enumerate() {
+            let p = chain.fk(&s.q).unwrap();
+            assert!((p.translation.vector - pose.translation.vector).norm() < 1e-5 && p.rotation.angle_to(&pose.rotation) < 1e-5);
+            assert!(chain.within_limits(&s.q, 1e-9));
+            for o in &found[..k] {
+                assert!(o.q.iter().zip(&s.q).any(|(a, b)| (a - b).abs() > 0.1), "two solutions are the same: {:?}", s.q);
+                assert!(ik::motion(&chain, &current, &o.q) <= ik::motion(&chain, &current, &s.q), "not nearest first");
+            }
+        }
+        several += usize::from(found.len() > 1);
+    }
+    assert!(several >= 5, "restarts found other solutions for only {several} of 10 poses");
+}
