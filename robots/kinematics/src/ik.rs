@@ -608,7 +608,11 @@ impl Numerical {
 /// (`v` itself, wrapped into (−π, π], when no turn fits them): a joint never turns a full
 /// revolution more than the target needs.
 pub fn wrap_nearest(v: f64, current: f64, lower: f64, upper: f64) -> f64 {
-    use std::f64::consts::TAU;
+    use std::f64::consts::{PI, TAU};
+    // Already the nearest (within half a turn) and inside the limits: most answers.
+    if (v - current).abs() <= PI && v >= lower && v <= upper {
+        return v;
+    }
     let mut best: Option<f64> = None;
     let base = v + ((current - v) / TAU).round() * TAU;
     for k in -1..=1 {
@@ -756,13 +760,17 @@ impl Solver {
             }
             Solver::Numerical(n) => n.solve_many(target, current, opts)?,
         };
-        for s in &mut out {
-            s.q = wrapped(self.chain(), &s.q, current);
+        if !matches!(self, Solver::Closed6(_)) {
+            // The closed form's candidates were wrapped before their FK check.
+            for s in &mut out {
+                s.q = wrapped(self.chain(), &s.q, current);
+            }
         }
         dedup(&mut out);
         let chain = self.chain();
-        out.sort_by(|a, b| motion(chain, current, &a.q).total_cmp(&motion(chain, current, &b.q)));
-        Ok(out)
+        let mut keyed: Vec<(f64, Solution)> = out.into_iter().map(|s| (motion(chain, current, &s.q), s)).collect();
+        keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Ok(keyed.into_iter().map(|(_, s)| s).collect())
     }
 }
 

@@ -102,9 +102,8 @@ fn turn(w: &Vector3<f64>, r: &Vector3<f64>, angle: f64, p: &Vector3<f64>) -> Vec
     r + rot(w, angle) * (p - r)
 }
 
-/// The screw motion of a revolute joint: rotation by `angle` about the line (`w`, `r`).
-fn screw(w: &Vector3<f64>, r: &Vector3<f64>, angle: f64) -> Isometry3<f64> {
-    let q = UnitQuaternion::from_rotation_matrix(&rot(w, angle));
+/// The screw motion of a revolute joint, rotation `q` about the line through `r`.
+fn screw(q: UnitQuaternion<f64>, r: &Vector3<f64>) -> Isometry3<f64> {
     Isometry3::from_parts((r - q * r).into(), q)
 }
 
@@ -257,13 +256,14 @@ impl Closed6 {
         let mut out = Vec::with_capacity(8);
         let mut reach = None;
         for q1 in q1s {
-            let e1 = screw(&w[0], &r[0], q1);
-            let back = self.forward.norm() > EPS && (rot(&w[0], q1) * self.forward).dot(&(p - r[0])) < 0.0;
+            let r1 = rot(&w[0], q1);
+            let e1 = screw(UnitQuaternion::from_rotation_matrix(&r1), &r[0]);
+            let back = self.forward.norm() > EPS && (r1 * self.forward).dot(&(p - r[0])) < 0.0;
             match self.family {
                 Family::SphericalWrist => {
                     let p1 = e1.inverse() * nalgebra::Point3::from(p);
                     for (q2, q3, down, stretched) in self.elbow(&self.center, &p1.coords, &mut reach) {
-                        let r03 = rot(&w[0], q1) * rot(&w[1], q2) * rot(&w[2], q3);
+                        let r03 = r1 * rot(&w[1], q2) * rot(&w[2], q3);
                         let a = r03.inverse() * g.rotation.to_rotation_matrix();
                         for (q4, q5, q6, flip, aligned) in self.wrist(&a, current) {
                             out.push(self.candidate([q1, q2, q3, q4, q5, q6], back, down, flip, [shoulder_singular, stretched, aligned]));
@@ -272,7 +272,7 @@ impl Closed6 {
                 }
                 Family::ThreeParallel => {
                     // Joint 5: n·(axis 6's direction) changes only with q5.
-                    let a1 = rot(&w[0], q1).inverse() * g.rotation.to_rotation_matrix();
+                    let a1 = r1.inverse() * g.rotation.to_rotation_matrix();
                     let d = a1 * w[5];
                     let (ca, cb, cc) = coefficients(&n, &w[4], &w[5]);
                     let q5s: Vec<f64> = match trig(ca, cb, n.dot(&d) - cc) {
@@ -288,13 +288,15 @@ impl Closed6 {
                             None => (current[5], true),
                         };
                         let r6 = rot(&w[5], q6);
+                        let q5r = UnitQuaternion::from_rotation_matrix(&r5);
+                        let q6r = UnitQuaternion::from_rotation_matrix(&r6);
                         // Joints 2–4 turn about n by their sum (each by its own axis's sign).
                         let rest = a1 * r6.inverse() * r5.inverse();
                         let side = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
                         let v = (side - n * n.dot(&side)).normalize();
                         let Some(sum) = sp1(&n, &v, &(rest * v)) else { continue };
                         // The point of axis 4 fixed in link 4 lands where joints 1–3 put it.
-                        let e56 = screw(&w[4], &r[4], q5) * screw(&w[5], &r[5], q6);
+                        let e56 = screw(q5r, &r[4]) * screw(q6r, &r[5]);
                         let p4 = g * e56.inverse() * nalgebra::Point3::from(r[3]);
                         let p41 = e1.inverse() * p4;
                         for (q2, q3, down, stretched) in self.elbow(&r[3], &p41.coords, &mut reach) {
