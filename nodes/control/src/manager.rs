@@ -127,17 +127,6 @@ pub struct ControllerManager {
 /// ros_controllers publish a controller's state every this many updates.
 const STATE_EVERY: u64 = 10;
 
-/// Wraps an angle to (−π, π] (angles::normalize_angle).
-fn normalize(a: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    let r = (a + std::f64::consts::PI).rem_euclid(t) - std::f64::consts::PI;
-    if r <= -std::f64::consts::PI {
-        r + t
-    } else {
-        r
-    }
-}
-
 impl ControllerManager {
     /// The controllers `config` names for `robot`; a joint not in the URDF is an error naming
     /// the controller and its line.
@@ -424,7 +413,7 @@ impl ControllerManager {
             });
             let (set_point, process, error, effort) = match c.kind {
                 Kind::Position => {
-                    let error = if c.continuous { normalize(command - pos) } else { command - pos };
+                    let error = if c.continuous { braco_kinematics::normalize_angle(command - pos) } else { command - pos };
                     (command, pos, error, c.pid.update(error, dt))
                 }
                 Kind::Velocity => {

@@ -372,15 +372,6 @@ impl Geometric3Dof {
         Ok((out, n))
     }
 
-    fn limit_error(&self, cands: &[([f64; 3], &'static str)]) -> IkError {
-        for (q, branch) in cands {
-            if let Some((j, v)) = self.chain.joints().iter().zip(q).find(|(j, v)| **v < j.lower || **v > j.upper) {
-                return IkError::JointLimits { detail: format!("{branch} needs {} = {v:.4}, outside [{}, {}]", j.name, j.lower, j.upper) };
-            }
-        }
-        IkError::Singular("no branch passed the FK check".into())
-    }
-
     /// Every branch that reaches the target within limits, each confirmed by FK, nearest
     /// first to `current`. Orientation is ignored (3 DOF place the tip only).
     pub fn solve_all(&self, target: &Target, current: &[f64], tol: &Tolerance) -> Result<Vec<Solution>, IkError> {
@@ -396,7 +387,7 @@ impl Geometric3Dof {
             }
         }
         if out.is_empty() {
-            return Err(self.limit_error(&cands[..n]));
+            return Err(limit_error(&self.chain, cands[..n].iter().map(|(q, b)| (q, *b))));
         }
         sort_nearest(&mut out, current);
         Ok(out)
@@ -420,7 +411,7 @@ impl Geometric3Dof {
                 return Ok(s);
             }
         }
-        Err(self.limit_error(&cands[..n]))
+        Err(limit_error(&self.chain, cands[..n].iter().map(|(q, b)| (q, *b))))
     }
 }
 
@@ -704,60 +695,7 @@ impl Solver {
         self.chain().check(current)?;
         let mut out = match self {
             Solver::Geometric3Dof(g) => g.solve_all(target, current, &opts.tolerance)?,
-            Solver::Closed6(c) => {
-                // A position only leaves the orientation free: the current one, and the current
-                // one turned about the root's z by the change of bearing to the target (what a
-                // turn of the base alone would do), are tried.
-                let orientations = match target.orientation {
-                    Some(r) => vec![r],
-                    None => {
-                        let now = c.chain().fk_unchecked(current);
-                        let bearing = |p: &Vector3<f64>| p.y.atan2(p.x);
-                        let turn = bearing(&target.position) - bearing(&now.translation.vector);
-                        vec![now.rotation, UnitQuaternion::from_axis_angle(&Vector3::z_axis(), turn) * now.rotation]
-                    }
-                };
-                let mut found = Vec::new();
-                let mut first_error = None;
-                for rotation in orientations {
-                    let pose = Target { position: target.position, orientation: Some(rotation) };
-                    match c.candidates_for(&pose, current) {
-                        Ok(cands) => {
-                            let before = found.len();
-                            for cand in &cands {
-                                let q = wrapped(c.chain(), &cand.q, current);
-                                if let Some(s) = confirm(c.chain(), q, &pose, &opts.tolerance, Some(cand.branch)) {
-                                    found.push(Solution { singular: cand.singular, ..s });
-                                }
-                            }
-                            if found.len() == before && first_error.is_none() {
-                                first_error =
-                                    Some(limit_error(c.chain(), cands.iter().map(|k| (wrapped(c.chain(), &k.q, current), k.branch))));
-                            }
-                        }
-                        Err(e) => first_error = first_error.or(Some(e)),
-                    }
-                }
-                let closed = match (found.is_empty(), first_error) {
-                    (true, Some(e)) => Err(e),
-                    _ => Ok(found),
-                };
-                // A position only: the orientation is free, and the descent from the current
-                // joints (no restart) often needs less motion than keeping the orientation.
-                let local = || {
-                    let once = NumericalOptions { max_restarts: 0, ..*opts };
-                    Numerical::new(c.chain()).solve(target, current, &once)
-                };
-                match (closed, target.orientation) {
-                    (Ok(mut s), None) => {
-                        s.extend(local());
-                        s
-                    }
-                    (Ok(s), Some(_)) => s,
-                    (Err(e), Some(_)) => return Err(e),
-                    (Err(_), None) => vec![local().or_else(|_| Numerical::new(c.chain()).solve(target, current, opts))?],
-                }
-            }
+            Solver::Closed6(c) => closed_form(c, target, current, opts)?,
             Solver::Numerical(n) => n.solve_many(target, current, opts)?,
         };
         if !matches!(self, Solver::Closed6(_)) {
@@ -771,6 +709,62 @@ impl Solver {
         let mut keyed: Vec<(f64, Solution)> = out.into_iter().map(|s| (motion(chain, current, &s.q), s)).collect();
         keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
         Ok(keyed.into_iter().map(|(_, s)| s).collect())
+    }
+}
+
+/// [`Solver::solve_all`] for the 6-DOF closed form: every branch of the pose, each wrapped
+/// before its FK check; for a position only, see there.
+fn closed_form(c: &crate::ik6::Closed6, target: &Target, current: &[f64], opts: &NumericalOptions) -> Result<Vec<Solution>, IkError> {
+    // A position only leaves the orientation free: the current one, and the current
+    // one turned about the root's z by the change of bearing to the target (what a
+    // turn of the base alone would do), are tried.
+    let orientations = match target.orientation {
+        Some(r) => vec![r],
+        None => {
+            let now = c.chain().fk_unchecked(current);
+            let bearing = |p: &Vector3<f64>| p.y.atan2(p.x);
+            let turn = bearing(&target.position) - bearing(&now.translation.vector);
+            vec![now.rotation, UnitQuaternion::from_axis_angle(&Vector3::z_axis(), turn) * now.rotation]
+        }
+    };
+    let mut found = Vec::new();
+    let mut first_error = None;
+    for rotation in orientations {
+        let pose = Target { position: target.position, orientation: Some(rotation) };
+        match c.candidates_for(&pose, current) {
+            Ok(cands) => {
+                let before = found.len();
+                for cand in &cands {
+                    let q = wrapped(c.chain(), &cand.q, current);
+                    if let Some(s) = confirm(c.chain(), q, &pose, &opts.tolerance, Some(cand.branch)) {
+                        found.push(Solution { singular: cand.singular, ..s });
+                    }
+                }
+                if found.len() == before && first_error.is_none() {
+                    first_error = Some(limit_error(c.chain(), cands.iter().map(|k| (wrapped(c.chain(), &k.q, current), k.branch))));
+                }
+            }
+            Err(e) => first_error = first_error.or(Some(e)),
+        }
+    }
+    let closed = match (found.is_empty(), first_error) {
+        (true, Some(e)) => Err(e),
+        _ => Ok(found),
+    };
+    // A position only: the orientation is free, and the descent from the current
+    // joints (no restart) often needs less motion than keeping the orientation.
+    let local = || {
+        let once = NumericalOptions { max_restarts: 0, ..*opts };
+        Numerical::new(c.chain()).solve(target, current, &once)
+    };
+    match (closed, target.orientation) {
+        (Ok(mut s), None) => {
+            s.extend(local());
+            Ok(s)
+        }
+        (Ok(s), Some(_)) => Ok(s),
+        (Err(e), Some(_)) => Err(e),
+        (Err(_), None) => Ok(vec![local().or_else(|_| Numerical::new(c.chain()).solve(target, current, opts))?]),
     }
 }
 
@@ -796,9 +790,9 @@ fn dedup(out: &mut Vec<Solution>) {
 }
 
 /// Why no candidate passed: the first limit one breaks, or the FK check.
-fn limit_error<'a>(chain: &Chain, cands: impl Iterator<Item = (Vec<f64>, &'a str)>) -> IkError {
+fn limit_error<'a, Q: AsRef<[f64]>>(chain: &Chain, cands: impl IntoIterator<Item = (Q, &'a str)>) -> IkError {
     for (q, branch) in cands {
-        if let Some((j, v)) = chain.joints().iter().zip(&q).find(|(j, v)| **v < j.lower || **v > j.upper) {
+        if let Some((j, v)) = chain.joints().iter().zip(q.as_ref()).find(|(j, v)| **v < j.lower || **v > j.upper) {
             return IkError::JointLimits { detail: format!("{branch} needs {} = {v:.4}, outside [{}, {}]", j.name, j.lower, j.upper) };
         }
     }

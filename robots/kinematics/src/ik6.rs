@@ -302,7 +302,7 @@ impl Closed6 {
                         for (q2, q3, down, stretched) in self.elbow(&r[3], &p41.coords, &mut reach) {
                             let (s3, s4) = (w[2].dot(&n).signum(), w[3].dot(&n).signum());
                             let q4 = s4 * (sum - q2 * w[1].dot(&n).signum() - s3 * q3);
-                            let flip = rem(q5) < 0.0;
+                            let flip = crate::normalize_angle(q5) < 0.0;
                             out.push(self.candidate([q1, q2, q3, q4, q5, q6], back, down, flip, [shoulder_singular, stretched, aligned]));
                         }
                     }
@@ -405,7 +405,7 @@ impl Closed6 {
             let v = (side - w6 * w6.dot(&side)).normalize();
             let left = rot(&w5, q5).inverse() * rot(&w4, q4).inverse() * a * v;
             let Some(q6) = sp1(&w6, &v, &left) else { continue };
-            out.push((q4, q5, q6, rem(q5) < 0.0, aligned || g < 1e-9));
+            out.push((q4, q5, q6, crate::normalize_angle(q5) < 0.0, aligned || g < 1e-9));
         }
         out
     }
@@ -414,16 +414,5 @@ impl Closed6 {
     pub fn candidates_for(&self, target: &Target, current: &[f64]) -> Result<Vec<Candidate>, IkError> {
         let rotation = target.orientation.unwrap_or_else(|| self.chain.fk_unchecked(current).rotation);
         self.candidates(&Isometry3::from_parts(target.position.into(), rotation), current)
-    }
-}
-
-/// An angle in (−π, π].
-fn rem(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let r = (a + PI).rem_euclid(TAU) - PI;
-    if r <= -PI {
-        r + TAU
-    } else {
-        r
     }
 }

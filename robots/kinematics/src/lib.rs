@@ -36,3 +36,14 @@ pub use tree::link_poses;
 pub fn rotation_error(a: &nalgebra::UnitQuaternion<f64>, b: &nalgebra::UnitQuaternion<f64>) -> f64 {
     a.angle_to(b)
 }
+
+/// Wraps an angle to (−π, π], rad (ROS's `angles::normalize_angle`).
+pub fn normalize_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let r = (a + PI).rem_euclid(TAU) - PI;
+    if r <= -PI {
+        r + TAU
+    } else {
+        r
+    }
+}
