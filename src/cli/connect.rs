@@ -58,7 +58,7 @@ impl ConnectArgs {
             }
             Err(braco_runtime::Error::Open { reason, hint }) => {
                 let file = self.config.clone().or_else(|| std::env::var_os("ZENOH_CONFIG").map(PathBuf::from));
-                let json = file.and_then(|f| std::fs::read_to_string(f).ok()).and_then(|t| json5::from_str::<serde_json::Value>(&t).ok());
+                let json = file.and_then(|f| super::classroom::read_config(&f).ok());
                 let endpoints: Vec<String> = config
                     .to_zenoh()
                     .ok()

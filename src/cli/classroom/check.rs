@@ -6,11 +6,10 @@
 
 use std::path::Path;
 
-use anyhow::Context;
 use serde_json::Value;
 use x509_parser::prelude::*;
 
-use super::{pki, CheckArgs, Manifest, MANIFEST};
+use super::{pki, read_config, CheckArgs, Manifest, MANIFEST};
 
 /// What the check found: problems fail it, warnings do not.
 #[derive(Default)]
@@ -37,12 +36,6 @@ pub fn run(a: &CheckArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     anyhow::bail!("{} has {} problem(s):\n  {}", a.dir.display(), f.problems.len(), f.problems.join("\n  "))
-}
-
-/// Reads a configuration file (JSON5, as Zenoh reads it).
-fn read_config(path: &Path) -> anyhow::Result<Value> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    json5::from_str(&text).with_context(|| format!("{} is not JSON5", path.display()))
 }
 
 /// A certificate from a `…_base64` setting, or from PEM text.

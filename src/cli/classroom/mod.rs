@@ -284,10 +284,21 @@ impl Manifest {
     }
 }
 
+/// Reads a Zenoh configuration file (JSON5, as Zenoh reads it) as JSON.
+pub fn read_config(path: &Path) -> anyhow::Result<Value> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    json5::from_str(&text).with_context(|| format!("{} is not JSON5", path.display()))
+}
+
 /// The TLS files of one configuration.
 struct Tls<'a> {
     ca: &'a str,
     own: &'a pki::Identity,
+}
+
+/// A configuration's TLS files: the classroom's CA and its own certificate (none without TLS).
+fn tls_of<'a>(authority: &'a Option<pki::Authority>, own: &'a Option<pki::Identity>) -> Option<Tls<'a>> {
+    authority.as_ref().zip(own.as_ref()).map(|(ca, own)| Tls { ca: &ca.cert_pem, own })
 }
 
 /// The router's configuration: listen, authentication, access control. `me`: the login it
@@ -509,16 +520,16 @@ fn init(a: InitArgs) -> anyhow::Result<()> {
     let mut manifest = Manifest {
         tls,
         port,
-        authority: authority.as_ref().map(|_| format!("{} {id}", pki::CA_NAME)).unwrap_or_default(),
+        authority: authority.as_ref().map(|ca| ca.name.clone()).unwrap_or_default(),
         valid_from: String::new(),
         valid_until: String::new(),
         rooms: Vec::new(),
         people: Vec::new(),
     };
-    if authority.is_some() {
+    if let Some(ca) = &authority {
         let rfc = &time::format_description::well_known::Rfc3339;
-        manifest.valid_from = start.format(rfc)?;
-        manifest.valid_until = (start + time::Duration::days(i64::from(a.days))).format(rfc)?;
+        manifest.valid_from = ca.not_before.format(rfc)?;
+        manifest.valid_until = ca.not_after.format(rfc)?;
     }
     for (i, room) in rooms.iter().enumerate() {
         let file = if several { format!("router-{}.json5", room.name) } else { "router.json5".to_string() };
@@ -536,10 +547,7 @@ fn init(a: InitArgs) -> anyhow::Result<()> {
             me,
             peers: &peers,
             routers: &router_names,
-            tls: match (&authority, &own) {
-                (Some(ca), Some(own)) => Some(Tls { ca: &ca.cert_pem, own }),
-                _ => None,
-            },
+            tls: tls_of(&authority, &own),
         };
         write_json5(
             &path,
@@ -551,10 +559,7 @@ fn init(a: InitArgs) -> anyhow::Result<()> {
     }
     for s in students.iter().chain(std::iter::once(&teacher)) {
         let own = authority.as_ref().map(|ca| ca.person(&s.name)).transpose()?;
-        let tls = match (&authority, &own) {
-            (Some(ca), Some(own)) => Some(Tls { ca: &ca.cert_pem, own }),
-            _ => None,
-        };
+        let tls = tls_of(&authority, &own);
         let file = format!("{}.json5", s.name);
         write_json5(
             &out.join(&file),

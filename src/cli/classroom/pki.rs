@@ -30,8 +30,11 @@ pub struct Authority {
     issuer: Issuer<'static, KeyPair>,
     /// The CA certificate, PEM: what every configuration trusts.
     pub cert_pem: String,
-    not_before: time::OffsetDateTime,
-    not_after: time::OffsetDateTime,
+    /// Its common name, `braco classroom <id>`.
+    pub name: String,
+    /// The validity of every certificate it signs, its own included.
+    pub not_before: time::OffsetDateTime,
+    pub not_after: time::OffsetDateTime,
 }
 
 /// Common name of the CA: `braco classroom <id>`, where the id tells classrooms apart.
@@ -41,15 +44,16 @@ impl Authority {
     /// A new CA whose certificates are valid from `not_before` for `days` days.
     pub fn new(classroom_id: &str, not_before: time::OffsetDateTime, days: u32) -> anyhow::Result<Self> {
         let not_after = not_before + time::Duration::days(i64::from(days));
+        let name = format!("{CA_NAME} {classroom_id}");
         let mut params = CertificateParams::new(Vec::<String>::new())?;
-        params.distinguished_name.push(DnType::CommonName, format!("{CA_NAME} {classroom_id}"));
+        params.distinguished_name.push(DnType::CommonName, name.clone());
         params.is_ca = IsCa::Ca(BasicConstraints::Constrained(0));
         params.key_usages = vec![KeyUsagePurpose::KeyCertSign, KeyUsagePurpose::CrlSign, KeyUsagePurpose::DigitalSignature];
         params.not_before = not_before;
         params.not_after = not_after;
         let key = KeyPair::generate()?;
         let cert = params.self_signed(&key)?;
-        Ok(Authority { issuer: Issuer::new(params, key), cert_pem: cert.pem(), not_before, not_after })
+        Ok(Authority { issuer: Issuer::new(params, key), cert_pem: cert.pem(), name, not_before, not_after })
     }
 
     /// A router's certificate: `names` are its addresses (IP or DNS), `common_name` its
