@@ -47,6 +47,25 @@ def main():
         publisher = session.declare_publisher(f"{base}/command", encoding=zenoh.Encoding.APPLICATION_JSON)
         if not wait_for_subscriber(publisher, args.timeout):
             raise SystemExit(f"nothing subscribes to {base}/command: is `braco launch config/trajectory.launch.yaml` running?")
+        # The trajectory starts from where the arm was asked to be: wait until it is at rest
+        # there (a launch that just started is still settling), as the joint states show.
+        import pathlib
+        import sys
+        sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "msgs" / "python"))
+        import braco_msgs
+        still, resting = threading.Event(), [0]
+
+        def on_state(sample):
+            # Half a second of joint states (25 at 50 Hz) without motion.
+            js = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding), "JointState")
+            resting[0] = resting[0] + 1 if all(abs(v) < 0.01 for v in js["velocity"]) else 0
+            if resting[0] >= 25:
+                still.set()
+
+        states = session.declare_subscriber(f"{args.namespace}/joint_states", on_state)
+        if not still.wait(args.timeout):
+            raise SystemExit(f"the arm did not come to rest within {args.timeout} s ({args.namespace}/joint_states)")
+        states.undeclare()
         publisher.put(json.dumps(trajectory))
         print(f"sent a {len(trajectory['points'])}-point trajectory on {base}/command", flush=True)
         if not done.wait(args.timeout):
