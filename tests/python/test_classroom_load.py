@@ -149,15 +149,16 @@ def test_thirty_students_through_one_router_lose_no_joint_state_and_the_teacher_
                 latencies.append(results[gid][0] - sent)
             feeder.join()
             assert replayed.error is None, f"the replay failed: {replayed.error!r}"
+            # The last messages' way through the router: wait for the teacher to have them all
+            # before the replaying sessions close (a session that closes drops what it has not
+            # sent yet; what is still missing after that is counted as lost below).
+            with counted:
+                counted.wait_for(lambda: all(len(set(counts[ns])) >= replayed.sent for ns in namespaces[1:]), timeout=30)
             elapsed = time.monotonic() - t0
             cpu1, rss = proc_usage(router.proc.pid)
             s00.close()
         finally:
             replayed.close()
-        # The last messages' way through the router: wait for the teacher to have them all
-        # (what is still missing after that is counted as lost below).
-        with counted:
-            counted.wait_for(lambda: all(len(counts[ns]) >= replayed.sent for ns in namespaces[1:]), timeout=30)
         teacher.close()
         logger.stop()
     lost = {ns: replayed.sent - len(set(counts[ns])) for ns in namespaces[1:]}
@@ -169,6 +170,7 @@ def test_thirty_students_through_one_router_lose_no_joint_state_and_the_teacher_
           f"of a core, {rss:.0f} MB resident; teacher lost {sum(lost.values())} of {(STUDENTS - 1) * replayed.sent} joint_states; "
           f"goal → result p50 {1000 * p50:.0f} ms, p99 {1000 * p99:.0f} ms over {len(latencies)} goals; "
           f"logger downsampled: {'yes, ' + down[0].strip() if down else 'no'}")
-    assert not any(lost.values()), f"the teacher missed joint_states: {lost}"
+    missing = {ns: sorted({k * (1.0 / RATE) for k in range(replayed.sent)} - set(counts[ns])) for ns, n in lost.items() if n}
+    assert not any(lost.values()), f"the teacher missed joint_states (stamps missing, in s): {missing}"
     assert len(ok) == len(latencies), [r for _, r in results.values() if r["status"] != "succeeded"][:3]
     assert replayed.sent >= 0.9 * SECONDS * RATE, f"the replay could only send {replayed.sent} rounds in {SECONDS} s"
