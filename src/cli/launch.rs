@@ -197,6 +197,13 @@ pub struct ViewerArgs {
     /// Show the arm in the rerun viewer, started on this machine (adds a logger node).
     #[arg(long)]
     pub spawn: bool,
+    /// Serve the recording over gRPC at this address (the teach page's 3D view), for a
+    /// logger that `braco launch --web` supervises.
+    #[arg(long, hide = true, value_name = "ADDR")]
+    pub serve: Option<std::net::SocketAddr>,
+    /// The web page origins allowed to read `--serve` (`http://*:8080`).
+    #[arg(long, hide = true)]
+    pub serve_origin: Vec<String>,
 }
 
 const NODE_KINDS: &[(&str, &str)] = &[
@@ -287,6 +294,12 @@ pub struct LaunchArgs {
     /// your own FK/IK node (see `braco new node`).
     #[arg(long, value_name = "KIND")]
     pub without: Vec<String>,
+    /// Serve the teach page too: drive and watch the arm from a browser (`braco teach` is the
+    /// same with the robot as its argument).
+    #[arg(long)]
+    pub web: bool,
+    #[command(flatten)]
+    pub web_args: super::teach::WebArgs,
     #[command(flatten)]
     pub viewer: ViewerArgs,
     #[command(flatten)]
@@ -328,11 +341,27 @@ pub struct RunArgs {
 }
 
 pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
+    launch_robot(args, None).await
+}
+
+/// `launch`, with the demo's nodes on `robot` instead of arm_model when it is given (`braco
+/// teach ur5`): the simulator then starts from the robot's own initial positions.
+pub async fn launch_robot(args: LaunchArgs, robot: Option<String>) -> anyhow::Result<()> {
     let (text, origin) = match &args.file {
         Some(p) => (std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", p.display()))?, p.display().to_string()),
         None => (DEMO.to_string(), "the built-in demo (config/demo.launch.yaml)".to_string()),
     };
-    let file: LaunchFile = serde_yaml_ng::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+    let mut file: LaunchFile = serde_yaml_ng::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+    if let Some(robot) = robot {
+        if robot != file.robot {
+            for n in file.nodes.iter_mut().filter(|n| n.node == "sim") {
+                if let Some(serde_yaml_ng::Value::Mapping(m)) = &mut n.params {
+                    m.remove("initial");
+                }
+            }
+        }
+        file.robot = robot;
+    }
     let base = args.file.as_ref().and_then(|p| p.parent().map(|d| d.to_path_buf())).unwrap_or_else(|| PathBuf::from("."));
     // --json, then BRACO_FORMAT, then the file's `format`.
     let format = match (args.json, std::env::var_os("BRACO_FORMAT")) {
@@ -349,7 +378,8 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
         );
         nodes.retain(|n| &n.node != kind);
     }
-    let wants_viewer = args.viewer.save.is_some() || args.viewer.spawn || !args.connect.viewer_urls().is_empty();
+    let wants_viewer =
+        args.viewer.save.is_some() || args.viewer.spawn || !args.connect.viewer_urls().is_empty() || (args.web && cfg!(feature = "logger"));
     if wants_viewer && !nodes.iter().any(|n| n.node == "logger") {
         nodes.push(NodeEntry { name: "logger".into(), node: "logger".into(), params: None, restart: Restart::Never });
     }
@@ -380,6 +410,7 @@ pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
         controllers: None,
         hints: true,
         quiet: false,
+        web: args.web.then_some(&args.web_args),
     };
     start(plan, braco_runtime::shutdown_signal()).await
 }
@@ -419,6 +450,7 @@ pub async fn run(args: RunArgs) -> anyhow::Result<()> {
         controllers: args.controllers.as_deref(),
         hints: args.name.is_none(),
         quiet: false,
+        web: None,
     };
     start(plan, braco_runtime::shutdown_signal()).await
 }
@@ -450,6 +482,7 @@ pub async fn simulate(
         controllers: None,
         hints: false,
         quiet: true,
+        web: None,
     };
     start(plan, until).await
 }
@@ -482,6 +515,8 @@ struct Plan<'a> {
     hints: bool,
     /// Print nothing (the arm `braco grade` runs for itself).
     quiet: bool,
+    /// Serve the teach page (`--web`).
+    web: Option<&'a super::teach::WebArgs>,
 }
 
 impl Plan<'_> {
@@ -528,6 +563,12 @@ impl Plan<'_> {
             if self.viewer.spawn {
                 a.push("--spawn".into());
             }
+            if let Some(serve) = &self.viewer.serve {
+                a.extend(["--serve".into(), serve.to_string()]);
+            }
+            for o in &self.viewer.serve_origin {
+                a.extend(["--serve-origin".into(), o.clone()]);
+            }
         }
         a
     }
@@ -544,6 +585,14 @@ macro_rules! say {
 
 /// Runs the plan's nodes until `shutdown` completes.
 async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) -> anyhow::Result<()> {
+    // The teach page's 3D view reads the logger's recording from its gRPC server.
+    let with_page_viewer = plan.web.is_some() && cfg!(feature = "logger") && plan.nodes.iter().any(|n| n.node == "logger");
+    let mut viewer = plan.viewer.clone();
+    if let (true, Some(web)) = (with_page_viewer, plan.web) {
+        viewer.serve = Some(web.recording()?);
+        viewer.serve_origin = vec![format!("http://*:{}", web.port)];
+    }
+    let plan = Plan { viewer: &viewer, ..plan };
     let Plan { viewer, namespace, prefix, format, nodes, origin, base, quiet, .. } = plan;
     let robot = &plan.robot;
     let (connect, hub) = with_hub(plan.connect, nodes)?;
@@ -685,10 +734,11 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
                     p.save = viewer.save.clone();
                 }
                 p.spawn |= viewer.spawn;
+                let serve = viewer.serve.map(|addr| (addr, viewer.serve_origin.clone()));
                 if let Some(url) = connect.viewer_urls().into_iter().next() {
                     p.connect = Some(url);
                 }
-                loggers.push(start_logger(node.clone(), robot.clone(), p, origin, name).await?);
+                loggers.push(start_logger(node.clone(), robot.clone(), p, serve, origin, name).await?);
                 if let Some((_, t)) = loggers.last_mut() {
                     tasks.append(t);
                 }
@@ -705,9 +755,16 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
         if !kinds.contains(&"kinematics") && kinds.contains(&"controller_manager") {
             print_own_node_hints(&ns, &robot);
         }
+    }
+    let page = match plan.web {
+        Some(web) => Some(super::teach::serve(&session, &ns, &robot, controllers.as_ref(), web, with_page_viewer).await?),
+        None => None,
+    };
+    if plan.hints {
         say!(quiet, "Ctrl-C stops.");
     }
     shutdown.await;
+    drop(page);
     say!(quiet, "stopping");
     let _ = stop.send(true);
     for s in supervised {
@@ -757,10 +814,12 @@ async fn start_logger(
     node: Node,
     robot: Arc<Robot>,
     p: LoggerParams,
+    serve: Option<(std::net::SocketAddr, Vec<String>)>,
     origin: &str,
     name: &str,
 ) -> anyhow::Result<(LoggerHandle, Vec<tokio::task::JoinHandle<()>>)> {
-    let sinks = braco_logger::Sinks { spawn: p.spawn, connect: p.connect, save: p.save };
+    let serve = serve.map(|(addr, allowed_origins)| braco_logger::Serve { addr, allowed_origins });
+    let sinks = braco_logger::Sinks { spawn: p.spawn, connect: p.connect, save: p.save, serve };
     let config = braco_logger::LoggerConfig { sinks: sinks.clone(), namespaces: p.namespaces };
     let (logger, tasks) =
         braco_logger::spawn(node, robot, config).await.map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (logger): {e}"))?;
@@ -773,6 +832,9 @@ async fn start_logger(
     }
     if sinks.spawn {
         to.push("a viewer started here".to_string());
+    }
+    if let Some(s) = &sinks.serve {
+        to.push(format!("viewers that connect to rerun+http://{}/proxy", s.addr));
     }
     println!("  logger: recording to {}", to.join(", "));
     Ok((logger, tasks))
@@ -792,6 +854,7 @@ async fn start_logger(
     _: Node,
     _: Arc<Robot>,
     _: LoggerParams,
+    _: Option<(std::net::SocketAddr, Vec<String>)>,
     origin: &str,
     name: &str,
 ) -> anyhow::Result<(LoggerHandle, Vec<tokio::task::JoinHandle<()>>)> {

@@ -14,6 +14,7 @@ mod router;
 mod service;
 mod sim;
 mod supervise;
+mod teach;
 mod topic;
 
 use clap::{Parser, Subcommand};
@@ -37,6 +38,11 @@ enum Command {
     ///
     /// Example: `braco launch` or `braco launch config/demo.launch.yaml --prefix lab/alice`
     Launch(launch::LaunchArgs),
+    /// The teach panel: the robot, and a web page that drives and watches it (sliders, a
+    /// Cartesian target with every IK branch, the e-stop, the 3D view), in any browser.
+    ///
+    /// Example: `braco teach`, `braco teach ur5 --port 8080`, `braco teach --classroom class/`
+    Teach(teach::TeachArgs),
     /// Run one node.
     ///
     /// Example: `braco run kinematics --robot ur5`, `braco run logger --spawn`
@@ -118,6 +124,7 @@ pub fn run() -> anyhow::Result<()> {
     rt.block_on(async move {
         match cli.command {
             Command::Launch(a) => launch::launch(a).await,
+            Command::Teach(a) => teach::run(a).await,
             Command::Run(a) => launch::run(a).await,
             Command::Topic(c) => topic::run(c).await,
             Command::Node(c) => graph::run_node(c).await,

@@ -13,8 +13,9 @@
 //! - a trajectory controller subscribes `P/<controller>/command` (JointTrajectory),
 //!   publishes how each ended on `P/<controller>/result` (MotionResult), and every 10
 //!   updates one `P/<controller>/state` per joint (desired and actual position);
-//! - obeys the emergency stop [`estop_key`] (Bool, `true` stops, `false` releases): see
-//!   [`ControllerManager::set_estop`].
+//! - obeys the emergency stops [`estop_keys`]: the classroom's (or the run's) and the arm's
+//!   own `P/estop` (Bool, `true` stops, `false` releases; stopped while either is `true`):
+//!   see [`ControllerManager::set_estop`].
 
 use std::sync::Arc;
 
@@ -31,6 +32,18 @@ use crate::{config::ControllerConfig, ControllerManager};
 pub fn estop_key(namespace: &braco_runtime::Namespace) -> String {
     let first = namespace.as_str().split('/').next().unwrap_or("");
     format!("{first}/estop")
+}
+
+/// Every emergency-stop key an arm obeys: [`estop_key`], and its own `P/estop` (the one a
+/// student may write in a classroom, where `lab/estop` is the teacher's), once when they are
+/// the same key.
+pub fn estop_keys(namespace: &braco_runtime::Namespace) -> Vec<String> {
+    let mut keys = vec![estop_key(namespace)];
+    let own = namespace.key("estop");
+    if !keys.contains(&own) {
+        keys.push(own);
+    }
+    keys
 }
 
 /// Starts the controller manager; it runs until the returned task is aborted.
@@ -92,28 +105,32 @@ pub async fn spawn(
     for name in manager.grippers() {
         result_pubs.push((name.clone(), node.publisher(&topics::trajectory_result(&name)?).await?));
     }
-    // The emergency stop, outside the node's namespace: a plain subscription to one key.
-    let (estop_tx, estop_rx) = tokio::sync::watch::channel(false);
-    let key = estop_key(node.namespace());
-    let estop_sub = node.session().declare_subscriber(key.clone()).await.map_err(|e| Error::zenoh(&key, e))?;
-    let n = node.clone();
-    tasks.push(tokio::spawn(async move {
-        while let Ok(sample) = estop_sub.recv_async().await {
-            let encoding = sample.encoding().to_string();
-            match <braco_msgs::Bool as braco_msgs::Message>::decode(&sample.payload().to_bytes(), Some(&encoding)) {
-                Ok(b) => {
-                    let _ = estop_tx.send(b.data);
+    // The emergency stops, one outside the node's namespace: plain subscriptions to their
+    // keys; the arm is stopped while either says so.
+    let keys = estop_keys(node.namespace());
+    let (estop_tx, estop_rx) = tokio::sync::watch::channel(vec![false; keys.len()]);
+    let estop_tx = Arc::new(estop_tx);
+    for (i, key) in keys.into_iter().enumerate() {
+        let estop_sub = node.session().declare_subscriber(key.clone()).await.map_err(|e| Error::zenoh(&key, e))?;
+        let (n, tx) = (node.clone(), estop_tx.clone());
+        tasks.push(tokio::spawn(async move {
+            while let Ok(sample) = estop_sub.recv_async().await {
+                let encoding = sample.encoding().to_string();
+                match <braco_msgs::Bool as braco_msgs::Message>::decode(&sample.payload().to_bytes(), Some(&encoding)) {
+                    Ok(b) => {
+                        tx.send_modify(|v| v[i] = b.data);
+                    }
+                    Err(e) => n.report_bad_input(&key, &e).await,
                 }
-                Err(e) => n.report_bad_input(&key, &e).await,
             }
-        }
-    }));
+        }));
+    }
     Ok(tokio::spawn(async move {
         let _tasks = tasks;
         // Whether the efforts have a listener; assumed at first, so that only a change is logged.
         let mut delivering = true;
         while let Ok(state) = states.recv().await {
-            let stop = *estop_rx.borrow();
+            let stop = estop_rx.borrow().iter().any(|s| *s);
             if stop != manager.estop() {
                 manager.set_estop(stop);
                 let what = if stop {

@@ -27,7 +27,9 @@
 //!   [`braco_robot::Robot`]);
 //! - [`viewer`]: where the recording goes (`--spawn`, `--connect URL`, `--save FILE`), with
 //!   retries when a viewer is not there;
-//! - [`node`]: the Zenoh side, a thin loop that decodes and hands messages to [`scene`].
+//! - [`node`]: the Zenoh side, a thin loop that decodes and hands messages to [`scene`];
+//! - [`web`]: rerun's web viewer (the same version, prebuilt, in the binary), for a page
+//!   served by braco itself (`braco teach`).
 //!
 //! The `rerun` crate is large (a cold build takes minutes): only this crate depends on it.
 
@@ -35,9 +37,10 @@ pub mod blueprint;
 pub mod node;
 pub mod scene;
 pub mod viewer;
+pub mod web;
 
 pub use node::{spawn, LoggerConfig};
-pub use viewer::{Sinks, ViewerError};
+pub use viewer::{Serve, Sinks, ViewerError};
 
 /// The timeline every message is logged on: simulated seconds, from the messages' stamps.
 pub const TIMELINE: &str = "sim_time";

@@ -96,7 +96,9 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
     let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?);
     let statics: Vec<Scene> = namespaces.iter().map(|ns| Scene::new(ns, robot.clone())).collect();
     let layout = |rec: &RecordingStream| {
-        if let Err(e) = crate::blueprint::layout(&namespaces).send(rec, rerun::blueprint::BlueprintActivation::default()) {
+        if let Err(e) =
+            crate::blueprint::layout(&namespaces, config.sinks.serve.is_some()).send(rec, rerun::blueprint::BlueprintActivation::default())
+        {
             tracing::warn!("logger: the layout could not be sent: {e}");
         }
     };
@@ -170,13 +172,15 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
     // Viewers that come late or come back get the robot and the layout again.
     let watch = recording.clone();
     let names = namespaces.clone();
+    let in_page = config.sinks.serve.is_some();
     tasks.push(tokio::spawn(async move {
         let mut tick = tokio::time::interval(Duration::from_secs(1));
         loop {
             tick.tick().await;
             watch.poll();
             if watch.take_reconnected() {
-                if let Err(e) = crate::blueprint::layout(&names).send(&watch.rec, rerun::blueprint::BlueprintActivation::default()) {
+                if let Err(e) = crate::blueprint::layout(&names, in_page).send(&watch.rec, rerun::blueprint::BlueprintActivation::default())
+                {
                     tracing::warn!("logger: the layout could not be sent: {e}");
                 }
                 for s in &statics {

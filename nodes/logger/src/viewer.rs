@@ -42,7 +42,25 @@ pub struct Sinks {
     pub connect: Option<String>,
     /// An .rrd file, complete once the node stops.
     pub save: Option<PathBuf>,
+    /// Serve the recording over gRPC here, for viewers that connect to it (the web viewer of
+    /// `braco teach`): `rerun+http://ADDR/proxy`. The server keeps the history (up to
+    /// [`SERVE_HISTORY`]), so a viewer that connects late, or reloads, gets the whole run.
+    pub serve: Option<Serve>,
 }
+
+/// A gRPC server of the recording (rerun's own proxy server).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Serve {
+    /// Where it listens.
+    pub addr: std::net::SocketAddr,
+    /// Web pages (origins, `*` a wildcard) allowed to read it besides `localhost` and
+    /// `127.0.0.1`: a page served to a lab PC is read from this machine's LAN address.
+    pub allowed_origins: Vec<String>,
+}
+
+/// How much of the recording a [`Serve`] server keeps for viewers that connect later; beyond
+/// it, the oldest data goes first (the robot's meshes, logged once, are kept longest).
+pub const SERVE_HISTORY: u64 = 256 * 1024 * 1024;
 
 /// Why a recording could not start.
 #[derive(Debug, thiserror::Error)]
@@ -82,7 +100,7 @@ pub struct Recording {
 impl Recording {
     /// Opens a recording named `name` that goes to every sink in `sinks`.
     pub fn open(sinks: &Sinks, name: &str) -> Result<Recording, ViewerError> {
-        if !sinks.spawn && sinks.connect.is_none() && sinks.save.is_none() {
+        if !sinks.spawn && sinks.connect.is_none() && sinks.save.is_none() && sinks.serve.is_none() {
             return Err(ViewerError::NoSink);
         }
         // No batcher setting here: rerun picks it from the sinks (small batches for a viewer,
@@ -107,6 +125,16 @@ impl Recording {
             let v = Arc::new(ViewerSink::new(url, false)?);
             viewers.push(v.clone());
             out.push(Box::new(SharedSink(v)));
+        }
+        if let Some(serve) = &sinks.serve {
+            let options = rerun::ServerOptions {
+                playback_behavior: rerun::PlaybackBehavior::OldestFirst,
+                memory_limit: rerun::MemoryLimit::from_bytes(SERVE_HISTORY),
+                cors_allowed_origins: serve.allowed_origins.clone(),
+            };
+            let server = rerun::grpc_server::GrpcServerSink::new(&serve.addr.ip().to_string(), serve.addr.port(), options)
+                .map_err(|e| ViewerError::Rerun(format!("serving the recording on {}: {e}", serve.addr)))?;
+            out.push(Box::new(server));
         }
         if sinks.spawn {
             let v = Arc::new(ViewerSink::new(DEFAULT_URL, true)?);

@@ -1,0 +1,133 @@
+//! The teach panel: a web page, served by braco itself, that drives and watches an arm.
+//!
+//! What the teach panels of the Robotics Toolbox and of MATLAB's interactive rigid-body tree
+//! are to a course, in any browser of the lab, with no GPU and nothing to install: a slider
+//! and a field per joint, "home", a Cartesian target whose IK branches are listed with their
+//! FK check, the gripper, the emergency stop, and live numbers (joints in rad and degrees,
+//! the tip pose, the DH table, the manipulability, the last result). The 3D view is rerun's
+//! web viewer, of the SDK's version, reading the logger's recording over gRPC.
+//!
+//! Everything the page does goes through the Zenoh keys a Python script uses
+//! ([`panel`] lists them), so a script and the page drive the same arm side by side.
+//!
+//! - [`arm`]: what the page may ask, checked against the robot model (plain functions);
+//! - [`panel`]: one arm's Zenoh side: what it hears, what it sends;
+//! - [`http`]: the page's files, the viewer's, and the JSON API.
+//!
+//! The page is plain HTML, CSS and JavaScript in this crate's `assets/` (no build step, no
+//! CDN: lab networks are often offline). The HTTP server is `tiny_http`, already in the
+//! build under rerun; the page polls its state (see [`http`] for why).
+
+pub mod arm;
+pub mod http;
+pub mod panel;
+
+use std::{collections::BTreeMap, net::SocketAddr, sync::Arc};
+
+pub use arm::{Arm, Refused};
+pub use http::StaticFile;
+pub use panel::{Panel, PanelError, Snapshot};
+
+/// The default port of the page (`braco teach --port`).
+pub const DEFAULT_PORT: u16 = 8080;
+
+/// How many requests are answered at once (a solve may wait up to 10 s for its service).
+const WORKERS: usize = 8;
+
+/// What the server serves.
+pub struct TeachConfig {
+    /// Where the page listens.
+    pub bind: SocketAddr,
+    /// The arms, by namespace; the first is the page's own.
+    pub panels: Vec<Arc<Panel>>,
+    /// rerun's web viewer, served under `/viewer/` (empty: the page shows no 3D view).
+    pub viewer_files: Vec<StaticFile>,
+    /// The port of the recording's gRPC server the viewer reads.
+    pub viewer_grpc_port: Option<u16>,
+    /// A teacher's server: its index lists the arms, each opened read-only.
+    pub teacher: bool,
+}
+
+/// Why the page cannot be served.
+#[derive(Debug, thiserror::Error)]
+pub enum TeachError {
+    /// The port is taken, or the address is not this machine's.
+    #[error("cannot serve the teach page on {addr}: {reason} (another program on that port? try --port {alt})")]
+    Bind {
+        /// As asked.
+        addr: SocketAddr,
+        /// The OS's words.
+        reason: String,
+        /// A port to try instead.
+        alt: u16,
+    },
+    /// No arm to serve.
+    #[error("the teach page has no arm to show")]
+    NoArm,
+}
+
+/// The running server; dropping it stops it.
+pub struct TeachServer {
+    server: Arc<tiny_http::Server>,
+    workers: Vec<std::thread::JoinHandle<()>>,
+    addr: SocketAddr,
+}
+
+impl TeachServer {
+    /// Starts serving; requests are answered on threads of their own, actions run on `runtime`.
+    pub fn start(config: TeachConfig, runtime: tokio::runtime::Handle) -> Result<TeachServer, TeachError> {
+        let default = config.panels.first().ok_or(TeachError::NoArm)?.namespace().to_string();
+        let server = tiny_http::Server::http(config.bind).map_err(|e| TeachError::Bind {
+            addr: config.bind,
+            reason: e.to_string(),
+            alt: config.bind.port().wrapping_add(10),
+        })?;
+        let addr = server.server_addr().to_ip().unwrap_or(config.bind);
+        let mut files: BTreeMap<String, StaticFile> = http::Site::page_files().into_iter().map(|f| (f.path.clone(), f)).collect();
+        for f in config.viewer_files {
+            files.insert(format!("viewer/{}", f.path), f);
+        }
+        let boot = format!("{:x}", std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos()));
+        let site = Arc::new(http::Site {
+            panels: config.panels.iter().map(|p| (p.namespace().to_string(), p.clone())).collect(),
+            default,
+            files,
+            viewer_grpc_port: config.viewer_grpc_port,
+            boot,
+            runtime,
+            teacher: config.teacher,
+        });
+        let server = Arc::new(server);
+        let workers = (0..WORKERS)
+            .map(|i| {
+                let (server, site) = (server.clone(), site.clone());
+                std::thread::Builder::new()
+                    .name(format!("teach-http-{i}"))
+                    .spawn(move || {
+                        while let Ok(request) = server.recv() {
+                            site.handle(request);
+                        }
+                    })
+                    .expect("a thread for the teach page")
+            })
+            .collect();
+        Ok(TeachServer { server, workers, addr })
+    }
+
+    /// Where it listens.
+    pub fn addr(&self) -> SocketAddr {
+        self.addr
+    }
+}
+
+impl Drop for TeachServer {
+    fn drop(&mut self) {
+        // `recv` returns an error once unblocked, and each worker ends.
+        for _ in &self.workers {
+            self.server.unblock();
+        }
+        for w in self.workers.drain(..) {
+            let _ = w.join();
+        }
+    }
+}

@@ -1,0 +1,463 @@
+//! The Zenoh side of one arm's panel: what it hears (joint states, goals and results from
+//! anyone, the emergency stop, rosout, which nodes are alive) kept as one [`Snapshot`], and
+//! what the page asks for, sent on the same keys a Python script uses.
+//!
+//! | the page | key | message |
+//! |---|---|---|
+//! | a joint's slider | `P/<controller>/command` | `Float64` |
+//! | typed joints, "home", an IK branch | `P/fk/goal` | `JointGoal` |
+//! | "solve" | `P/ik/solve` (service) | `PoseGoal` → `MotionResult` |
+//! | "move (ik/goal)" | `P/ik/goal` | `PoseGoal` |
+//! | the gripper | `P/<gripper>/command` | `Float64` |
+//! | the emergency stop | `P/estop` | `Bool` |
+
+use std::{
+    collections::{BTreeMap, BTreeSet, HashMap, VecDeque},
+    sync::Arc,
+    time::{Duration, Instant},
+};
+
+use braco_msgs::{topics, Bool, Float64, JointGoal, JointState, Log, Message, MotionResult, MotionStatus, PoseGoal, Topic};
+use braco_runtime::{Namespace, Node, Publisher};
+use parking_lot::Mutex;
+use serde::Serialize;
+use serde_json::{json, Value};
+
+use crate::arm::{Arm, Refused, TipPose};
+
+/// The arm's own emergency stop, `P/estop` (the controller manager also hears the classroom's).
+pub const ESTOP: Topic<Bool> = Topic::fixed("estop");
+
+/// How many rosout lines the page shows.
+const LOG_LINES: usize = 12;
+
+/// A page that has not asked for the state for this long has been closed.
+const PAGE_GONE: Duration = Duration::from_secs(3);
+
+/// A motion result, as the page shows it.
+#[derive(Debug, Clone, Serialize)]
+pub struct ResultInfo {
+    /// `fk` or `ik`.
+    pub kind: &'static str,
+    /// The goal's id.
+    pub id: String,
+    /// `succeeded`, `rejected`, `timed_out`, `preempted`, `aborted`.
+    pub status: String,
+    /// Why, in words.
+    pub message: String,
+    /// m, the distance between the tip predicted (or the target) and the tip reached.
+    pub position_error: f64,
+    /// s, simulated time from the goal to settling.
+    pub time_to_settle: f64,
+}
+
+/// One line of rosout.
+#[derive(Debug, Clone, Serialize)]
+pub struct LogLine {
+    /// s, simulated.
+    pub stamp: f64,
+    /// `debug`, `info`, `warn`, `error`.
+    pub level: String,
+    /// The node that wrote it.
+    pub node: String,
+    /// What it said.
+    pub msg: String,
+}
+
+/// Everything the page shows that changes.
+#[derive(Debug, Clone, Serialize, Default)]
+pub struct Snapshot {
+    /// s, simulated time of the last joint state.
+    pub stamp: Option<f64>,
+    /// rad or m, the chain's joints, root to tip.
+    pub position: Option<Vec<f64>>,
+    /// rad/s or m/s, the same joints.
+    pub velocity: Option<Vec<f64>>,
+    /// rad or m, each gripper's finger, by controller.
+    pub grippers: BTreeMap<String, f64>,
+    /// The tip's pose (FK of `position`).
+    pub tip: Option<TipPose>,
+    /// Yoshikawa's manipulability at `position`.
+    pub manipulability: Option<f64>,
+    /// Whether joint states came within the last second (wall time).
+    pub moving_data: bool,
+    /// The last goal anyone sent (the page, a script): `{kind, id, position, …}`.
+    pub last_goal: Option<Value>,
+    /// The last result.
+    pub last_result: Option<ResultInfo>,
+    /// The emergency stop is engaged (the arm's own or the classroom's).
+    pub estop: bool,
+    /// The last lines of rosout, oldest first.
+    pub log: Vec<LogLine>,
+    /// The nodes alive under the namespace (their liveliness tokens).
+    pub nodes: Vec<String>,
+    /// Pages open on this arm (that asked for the state within the last 3 s).
+    pub pages: usize,
+}
+
+#[derive(Default)]
+struct Heard {
+    snapshot: Snapshot,
+    log: VecDeque<LogLine>,
+    nodes: BTreeSet<String>,
+    last_states: Option<Instant>,
+    estop_own: bool,
+    estop_class: bool,
+    pages: HashMap<String, Instant>,
+}
+
+/// The page's ways to move the arm (none for a read-only panel).
+struct Drive {
+    node: Node,
+    commands: HashMap<String, Publisher<Float64>>,
+    fk_goal: Publisher<JointGoal>,
+    ik_goal: Publisher<PoseGoal>,
+    estop: Publisher<Bool>,
+    solve: braco_runtime::Client<PoseGoal, MotionResult>,
+}
+
+/// One arm's panel.
+pub struct Panel {
+    arm: Arc<Arm>,
+    namespace: Namespace,
+    heard: Arc<Mutex<Heard>>,
+    drive: Option<Drive>,
+    goals: std::sync::atomic::AtomicU64,
+    _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+    _liveliness: zenoh::pubsub::Subscriber<()>,
+}
+
+/// A failure the page shows: refused before sending, or the network's answer.
+#[derive(Debug, thiserror::Error)]
+pub enum PanelError {
+    /// Refused before anything was sent.
+    #[error(transparent)]
+    Refused(#[from] Refused),
+    /// Zenoh, or a service that did not answer.
+    #[error("{0}")]
+    Network(String),
+}
+
+impl From<braco_runtime::Error> for PanelError {
+    fn from(e: braco_runtime::Error) -> Self {
+        PanelError::Network(e.to_string())
+    }
+}
+
+fn decode<T: Message>(sample: &zenoh::sample::Sample) -> Option<T> {
+    let encoding = sample.encoding().to_string();
+    T::decode(&sample.payload().to_bytes(), Some(&encoding)).ok()
+}
+
+fn result_info(kind: &'static str, r: MotionResult) -> ResultInfo {
+    let status = serde_json::to_value(r.status).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+    ResultInfo { kind, id: r.id, status, message: r.message, position_error: r.position_error, time_to_settle: r.time_to_settle }
+}
+
+impl Panel {
+    /// A panel of the arm under `namespace`. `drive`: the page may move it (a node named
+    /// `teach` joins the namespace); else it only watches (the teacher's view of a student).
+    pub async fn new(session: &zenoh::Session, namespace: Namespace, arm: Arc<Arm>, drive: bool) -> Result<Panel, PanelError> {
+        let heard = Arc::new(Mutex::new(Heard::default()));
+        let ns = namespace.clone();
+        let mut subscribers = Vec::new();
+        let net = |e: zenoh::Error| PanelError::Network(e.to_string());
+
+        let (h, a) = (heard.clone(), arm.clone());
+        subscribers.push(
+            session
+                .declare_subscriber(ns.key(topics::JOINT_STATES.name()))
+                .callback(move |s| {
+                    let Some(js) = decode::<JointState>(&s) else { return };
+                    let mut h = h.lock();
+                    h.last_states = Some(Instant::now());
+                    let snap = &mut h.snapshot;
+                    snap.stamp = Some(js.stamp);
+                    if let Some(q) = a.chain_positions(&js.name, &js.position) {
+                        snap.tip = Some(a.tip(&q));
+                        snap.manipulability = Some(a.manipulability(&q));
+                        snap.position = Some(q);
+                    }
+                    snap.velocity = a.chain_positions(&js.name, &js.velocity);
+                    for g in a.grippers() {
+                        if let Some(v) = js.name.iter().position(|n| *n == g.joint).and_then(|i| js.position.get(i)) {
+                            snap.grippers.insert(g.controller.clone(), *v);
+                        }
+                    }
+                })
+                .await
+                .map_err(net)?,
+        );
+        for (kind, key) in [("fk", topics::FK_RESULT.name()), ("ik", topics::IK_RESULT.name())] {
+            let h = heard.clone();
+            subscribers.push(
+                session
+                    .declare_subscriber(ns.key(key))
+                    .callback(move |s| {
+                        if let Some(r) = decode::<MotionResult>(&s) {
+                            h.lock().snapshot.last_result = Some(result_info(kind, r));
+                        }
+                    })
+                    .await
+                    .map_err(net)?,
+            );
+        }
+        let h = heard.clone();
+        subscribers.push(
+            session
+                .declare_subscriber(ns.key(topics::FK_GOAL.name()))
+                .callback(move |s| {
+                    if let Some(g) = decode::<JointGoal>(&s) {
+                        h.lock().snapshot.last_goal = Some(json!({"kind": "fk", "id": g.id, "position": g.position}));
+                    }
+                })
+                .await
+                .map_err(net)?,
+        );
+        let h = heard.clone();
+        subscribers.push(
+            session
+                .declare_subscriber(ns.key(topics::IK_GOAL.name()))
+                .callback(move |s| {
+                    if let Some(g) = decode::<PoseGoal>(&s) {
+                        h.lock().snapshot.last_goal =
+                            Some(json!({"kind": "ik", "id": g.id, "position": g.position, "orientation": g.orientation}));
+                    }
+                })
+                .await
+                .map_err(net)?,
+        );
+        let h = heard.clone();
+        subscribers.push(
+            session
+                .declare_subscriber(ns.key(topics::ROSOUT.name()))
+                .callback(move |s| {
+                    if let Some(l) = decode::<Log>(&s) {
+                        let level = serde_json::to_value(l.level).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+                        let mut h = h.lock();
+                        h.log.push_back(LogLine { stamp: l.stamp, level, node: l.node, msg: l.msg });
+                        while h.log.len() > LOG_LINES {
+                            h.log.pop_front();
+                        }
+                    }
+                })
+                .await
+                .map_err(net)?,
+        );
+        // The arm's own emergency stop and the classroom's (the controller manager obeys both).
+        let class_key = braco_control::node::estop_key(&ns);
+        let own_key = ns.key(ESTOP.name());
+        for (own, key) in [(true, own_key.clone()), (false, class_key.clone())] {
+            if !own && key == own_key {
+                continue;
+            }
+            let h = heard.clone();
+            subscribers.push(
+                session
+                    .declare_subscriber(key)
+                    .callback(move |s| {
+                        if let Some(b) = decode::<Bool>(&s) {
+                            let mut h = h.lock();
+                            if own {
+                                h.estop_own = b.data;
+                            } else {
+                                h.estop_class = b.data;
+                            }
+                        }
+                    })
+                    .await
+                    .map_err(net)?,
+            );
+        }
+        // Which nodes are alive: their liveliness tokens `P/_braco/<node>/node`.
+        let h = heard.clone();
+        let prefix = format!("{}/_braco/", ns.as_str());
+        let liveliness = session
+            .liveliness()
+            .declare_subscriber(format!("{prefix}*/node"))
+            .history(true)
+            .callback(move |s| {
+                let key = s.key_expr().as_str();
+                let Some(name) = key.strip_prefix(&prefix).and_then(|k| k.strip_suffix("/node")) else { return };
+                let mut h = h.lock();
+                match s.kind() {
+                    zenoh::sample::SampleKind::Put => h.nodes.insert(name.to_string()),
+                    zenoh::sample::SampleKind::Delete => h.nodes.remove(name),
+                };
+            })
+            .await
+            .map_err(net)?;
+
+        let drive = if drive {
+            let node = Node::new(session, &namespace, "teach", braco_runtime::NodeOptions::default()).await?;
+            let mut commands = HashMap::new();
+            let controllers =
+                arm.joints().iter().filter_map(|j| j.controller.clone()).chain(arm.grippers().iter().map(|g| g.controller.clone()));
+            for c in controllers {
+                let topic = topics::controller_command(&c).map_err(|e| PanelError::Network(e.to_string()))?;
+                commands.insert(c, node.publisher(&topic).await?);
+            }
+            Some(Drive {
+                fk_goal: node.publisher(&topics::FK_GOAL).await?,
+                ik_goal: node.publisher(&topics::IK_GOAL).await?,
+                estop: node.publisher(&ESTOP).await?,
+                solve: node.client(&braco_kinematics_nodes::IK_SOLVE)?,
+                commands,
+                node,
+            })
+        } else {
+            None
+        };
+        Ok(Panel { arm, namespace, heard, drive, goals: Default::default(), _subscribers: subscribers, _liveliness: liveliness })
+    }
+
+    /// The arm.
+    pub fn arm(&self) -> &Arm {
+        &self.arm
+    }
+
+    /// Its namespace.
+    pub fn namespace(&self) -> &Namespace {
+        &self.namespace
+    }
+
+    /// Whether the page may move the arm.
+    pub fn drives(&self) -> bool {
+        self.drive.is_some()
+    }
+
+    /// What the page shows now; `page` names the asking page (one id per tab).
+    pub fn snapshot(&self, page: &str) -> Snapshot {
+        let mut h = self.heard.lock();
+        let now = Instant::now();
+        h.pages.insert(page.to_string(), now);
+        h.pages.retain(|_, t| now.duration_since(*t) < PAGE_GONE);
+        let mut s = h.snapshot.clone();
+        s.moving_data = h.last_states.is_some_and(|t| t.elapsed() < Duration::from_secs(1));
+        s.estop = h.estop_own || h.estop_class;
+        s.log = h.log.iter().cloned().collect();
+        s.nodes = h.nodes.iter().filter(|n| *n != "teach").cloned().collect();
+        s.pages = h.pages.len();
+        s
+    }
+
+    fn drive(&self) -> Result<&Drive, Refused> {
+        self.drive.as_ref().ok_or_else(|| Refused::ReadOnly { namespace: self.namespace.to_string() })
+    }
+
+    fn next_id(&self, what: &str) -> String {
+        format!("teach-{what}-{}", self.goals.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1)
+    }
+
+    /// The emergency stop engaged refuses commands (the controller manager would too, on
+    /// rosout; the page says it at once).
+    fn not_stopped(&self) -> Result<(), PanelError> {
+        let h = self.heard.lock();
+        if h.estop_own || h.estop_class {
+            return Err(PanelError::Network(
+                "the emergency stop is engaged: the arm holds where it is and takes no command until it is released".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// One joint's slider: `P/<controller>/command`.
+    pub async fn set_joint(&self, joint: &str, value: f64) -> Result<Value, PanelError> {
+        let drive = self.drive()?;
+        let (_, j) = self.arm.joint(joint)?;
+        self.arm.check_value(j, value)?;
+        let controller = j.controller.clone().ok_or_else(|| Refused::NoController { joint: joint.to_string() })?;
+        self.not_stopped()?;
+        let p = &drive.commands[&controller];
+        p.put(&Float64 { data: value }).await?;
+        Ok(json!({"sent": p.key(), "data": value}))
+    }
+
+    /// Typed joints, "home" or an IK branch: `P/fk/goal`.
+    pub async fn move_joints(&self, q: &[f64], what: &str) -> Result<Value, PanelError> {
+        let drive = self.drive()?;
+        self.arm.check_joints(q)?;
+        self.not_stopped()?;
+        let id = self.next_id(what);
+        let goal = JointGoal { id: id.clone(), name: Vec::new(), position: q.to_vec(), duration: None };
+        drive.fk_goal.put(&goal).await?;
+        Ok(json!({"sent": drive.fk_goal.key(), "id": id, "position": q}))
+    }
+
+    /// "home": every joint at 0 (or its limit nearest 0).
+    pub async fn home(&self) -> Result<Value, PanelError> {
+        let q = self.arm.home();
+        self.move_joints(&q, "home").await
+    }
+
+    /// "solve": every IK branch from `P/ik/solve`, each with its FK check (braco's FK of the
+    /// branch's joints, and its distance to the target).
+    pub async fn solve(&self, position: [f64; 3], orientation: Option<[f64; 4]>) -> Result<Value, PanelError> {
+        let drive = self.drive()?;
+        check_target(&position)?;
+        let goal = PoseGoal { id: self.next_id("solve"), position, orientation, ..Default::default() };
+        let r = drive.solve.call(&goal, Duration::from_secs(10)).await.map_err(|e| match e {
+            braco_runtime::Error::Timeout { .. } => PanelError::Network(format!(
+                "no answer from {} within 10 s: is the kinematics node running (`braco node list`)?",
+                self.namespace.key("ik/solve")
+            )),
+            e => e.into(),
+        })?;
+        if r.status != MotionStatus::Succeeded && r.solutions.is_empty() {
+            return Err(PanelError::Network(format!("no IK solution: {}", r.message)));
+        }
+        let solutions: Vec<Value> = r
+            .solutions
+            .iter()
+            .map(|q| {
+                let tip = self.arm.tip(q);
+                json!({"position": q, "fk": tip.position, "fk_error": self.arm.fk_distance(q, &position), "within_limits": self.arm.check_joints(q).is_ok()})
+            })
+            .collect();
+        Ok(json!({"solutions": solutions, "message": r.message, "solver": self.arm.solver()}))
+    }
+
+    /// "move (ik/goal)": the target to whatever IK node listens (braco's, or a student's).
+    pub async fn move_to(&self, position: [f64; 3], orientation: Option<[f64; 4]>) -> Result<Value, PanelError> {
+        let drive = self.drive()?;
+        check_target(&position)?;
+        self.not_stopped()?;
+        let id = self.next_id("ik");
+        drive.ik_goal.put(&PoseGoal { id: id.clone(), position, orientation, ..Default::default() }).await?;
+        Ok(json!({"sent": drive.ik_goal.key(), "id": id}))
+    }
+
+    /// The gripper: `P/<gripper>/command`.
+    pub async fn gripper(&self, controller: &str, value: f64) -> Result<Value, PanelError> {
+        let drive = self.drive()?;
+        self.arm.check_gripper(controller, value)?;
+        self.not_stopped()?;
+        let p = &drive.commands[controller];
+        p.put(&Float64 { data: value }).await?;
+        Ok(json!({"sent": p.key(), "data": value}))
+    }
+
+    /// The emergency stop: `P/estop`.
+    pub async fn estop(&self, engaged: bool) -> Result<Value, PanelError> {
+        let drive = self.drive()?;
+        drive.estop.put(&Bool { data: engaged }).await?;
+        drive
+            .node
+            .log(
+                if engaged { braco_msgs::LogLevel::Warn } else { braco_msgs::LogLevel::Info },
+                &self.namespace.key(ESTOP.name()),
+                if engaged { "the teach page engaged the emergency stop" } else { "the teach page released the emergency stop" },
+            )
+            .await;
+        Ok(json!({"sent": drive.estop.key(), "data": engaged}))
+    }
+}
+
+fn check_target(p: &[f64; 3]) -> Result<(), Refused> {
+    for (axis, v) in ["x", "y", "z"].iter().zip(p) {
+        if !v.is_finite() {
+            return Err(Refused::NotANumber { what: format!("target {axis}"), value: v.to_string() });
+        }
+    }
+    Ok(())
+}
