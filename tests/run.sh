@@ -37,11 +37,23 @@ check_left_behind() {
     fi
 }
 
-step "Python venv at $VENV (eclipse-zenoh, pytest, rerun-sdk)"
+step "Python venv at $VENV (eclipse-zenoh, pytest, rerun-sdk, playwright)"
 if [ ! -x "$VENV/bin/python" ]; then
     python3 -m venv "$VENV"
 fi
 "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
+
+step "Chromium for the teach page's tests (Debian's package)"
+if command -v chromium >/dev/null 2>&1; then
+    chromium --version
+elif [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium >/dev/null || {
+        apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium >/dev/null
+    } || echo "could not install chromium: the teach page's tests will skip, saying so"
+    command -v chromium >/dev/null 2>&1 && chromium --version
+else
+    echo "no chromium, and no root to install it (apt-get install chromium): the teach page's tests will skip, saying so"
+fi
 
 step "cargo fmt --check (rustfmt.toml: the house style)"
 cargo fmt --all -- --check

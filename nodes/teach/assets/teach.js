@@ -20,7 +20,6 @@ function say(text, error = false) {
   const m = $("message");
   m.textContent = text;
   m.classList.toggle("error", error);
-  m.classList.remove("hidden");
 }
 
 async function post(action, body) {

@@ -1,0 +1,302 @@
+"""The teach page of `braco teach`, driven in a real headless Chromium (Debian's package) by
+Playwright, while a plain eclipse-zenoh session watches the arm's keys: what the page does
+must show on `P/joint_states`, as a script's would.
+
+tests/run.sh installs Chromium and Playwright; without them these tests skip, saying which
+is missing.
+"""
+
+import io
+import json
+import pathlib
+import shutil
+import socket
+import threading
+import time
+
+import pytest
+import zenoh
+from PIL import Image  # a dependency of rerun-sdk
+
+from _common import BRACO, ROOT, Process, client_config, free_port, wait_for_subscriber  # noqa: E402
+import braco_msgs  # noqa: E402
+
+try:
+    from playwright.sync_api import sync_playwright
+except ImportError:  # reported by the skip below
+    sync_playwright = None
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+pytestmark = [
+    pytest.mark.skipif(sync_playwright is None, reason="Playwright for Python is not installed (pip install playwright; tests/run.sh does)"),
+    pytest.mark.skipif(not pathlib.Path(CHROMIUM).exists(), reason="Debian's chromium is not installed (apt-get install chromium; tests/run.sh does as root)"),
+]
+# Headless, software-rendered (no GPU), and nothing that reaches for Google's servers.
+CHROMIUM_ARGS = ["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic"]
+NAMES = ["base_to_00", "00_to_01", "01_to_02"]
+SHOTS = ROOT / "docs" / "img"
+
+
+def page_ports():
+    """A free port whose next port is free too (the page, and the 3D view's recording)."""
+    for _ in range(50):
+        port = free_port()
+        try:
+            with socket.socket() as s:
+                s.bind(("127.0.0.1", port + 1))
+            return port
+        except OSError:
+            continue
+    raise AssertionError("no two free consecutive ports")
+
+
+class Arm:
+    """The arm's keys, as a script sees them: the latest joint states, goals and results."""
+
+    def __init__(self, session, ns="arm_model"):
+        self.ns, self.session = ns, session
+        self.latest, self.goals, self.results = None, [], []
+        self.came = threading.Condition()
+        session.declare_subscriber(f"{ns}/joint_states", self._on(lambda m: setattr(self, "latest", m), "JointState"))
+        session.declare_subscriber(f"{ns}/fk/goal", self._on(self.goals.append, "JointGoal"))
+        session.declare_subscriber(f"{ns}/fk/result", self._on(self.results.append, "MotionResult"))
+
+    def _on(self, keep, kind):
+        def on(sample):
+            msg = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding), kind)
+            with self.came:
+                keep(msg)
+                self.came.notify_all()
+        return on
+
+    def wait(self, what, pred, timeout=60):
+        with self.came:
+            assert self.came.wait_for(pred, timeout=timeout), f"{what} within {timeout} s; last joint states: {self.latest}"
+
+    def joints(self):
+        self.wait("a joint state", lambda: self.latest is not None)
+        return [self.latest["position"][self.latest["name"].index(n)] for n in NAMES]
+
+    def reaches(self, q, tol=2e-3, timeout=60):
+        self.wait(f"the arm at {q}", lambda: self.latest is not None and all(
+            abs(self.latest["position"][self.latest["name"].index(n)] - v) < tol for n, v in zip(NAMES, q)), timeout)
+
+    def at_rest(self, timeout=60):
+        self.wait("the arm at rest", lambda: self.latest is not None and max(map(abs, self.latest["velocity"])) < 5e-3, timeout)
+
+
+def start_teach(port, zport):
+    proc = Process([BRACO, "teach", "--port", port, "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast"], name="braco teach")
+    proc.wait_for("Ctrl-C stops.")
+    return proc
+
+
+@pytest.fixture(scope="module")
+def teach():
+    zport, port = free_port(), page_ports()
+    procs = [start_teach(port, zport)]
+    session = zenoh.open(client_config(f"tcp/127.0.0.1:{zport}"))
+    try:
+        yield {"url": f"http://127.0.0.1:{port}/", "port": port, "zport": zport, "procs": procs, "arm": Arm(session), "session": session}
+    finally:
+        session.close()
+        for p in procs:
+            p.stop()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        try:
+            yield b
+        finally:
+            b.close()
+
+
+@pytest.fixture
+def page(browser, teach):
+    ctx = browser.new_context(viewport={"width": 1400, "height": 900})
+    pg = ctx.new_page()
+    pg.requests = []
+    pg.on("request", lambda r: pg.requests.append(r.url))
+    pg.goto(teach["url"])
+    live(pg)
+    try:
+        yield pg
+    finally:
+        ctx.close()
+
+
+def live(pg, timeout=60):
+    pg.wait_for_function("document.getElementById('status').textContent === 'live'", timeout=timeout * 1000)
+
+
+def message(pg):
+    return pg.locator("#message").text_content()
+
+
+def click_slider_at(pg, selector, fraction):
+    """Clicks a slider's track at `fraction` of its width, as a user would; its value then."""
+    box = pg.locator(selector).bounding_box()
+    pg.mouse.click(box["x"] + fraction * box["width"], box["y"] + box["height"] / 2)
+    return float(pg.locator(selector).input_value())
+
+
+def test_a_slider_moves_its_joint_through_its_controller(page, teach):
+    arm = teach["arm"]
+    arm.at_rest()
+    value = click_slider_at(page, "#joint-0", 0.7)
+    assert 0.5 < value < 1.8, value  # 70 % of [-3.14, 3.14]
+    page.wait_for_function("document.getElementById('message').textContent.includes('joint1_position_controller/command')")
+    q = arm.joints()
+    arm.reaches([value, q[1], q[2]], tol=5e-3)
+    # The page shows the measured angle in rad and degrees.
+    page.wait_for_function(f"document.getElementById('measured-0').textContent.startsWith('{value:.2f}'.slice(0, 3))")
+    assert "°" in page.locator("#measured-0").text_content()
+
+
+def test_a_typed_cartesian_target_lists_every_branch_each_checked_by_fk_and_moves_the_arm_to_the_one_chosen(page, teach):
+    arm = teach["arm"]
+    # FK of (0.4, 0.5, -0.7) (braco fk arm_model 0.4 0.5 -0.7): reachable, with all four branches.
+    for axis, v in zip("xyz", (0.295191, 0.124805, 3.061636)):
+        page.fill(f"#target-{axis}", str(v))
+    with page.expect_response(lambda r: "api/solve" in r.url) as response:
+        page.click("#solve")
+    solutions = response.value.json()["solutions"]
+    assert len(solutions) >= 2, solutions
+    assert all(s["fk_error"] < 1e-4 for s in solutions), solutions
+    rows = page.locator("#branches tr.branch")
+    assert rows.count() == len(solutions)
+    assert "mm" in rows.nth(0).text_content()
+    # The second branch, not the nearest: the arm goes where that branch says.
+    chosen = solutions[1]["position"]
+    rows.nth(1).locator("button.branch-move").click()
+    arm.reaches(chosen, tol=3e-3)
+    arm.wait("the branch's fk/result", lambda: any(r["id"].startswith("teach-branch") and r["status"] == "succeeded" for r in arm.results))
+    page.wait_for_function("document.getElementById('result').textContent.includes('succeeded')")
+
+
+def test_an_out_of_limit_value_and_an_unreachable_target_get_a_message_and_the_arm_holds(page, teach):
+    arm = teach["arm"]
+    arm.at_rest()
+    before, goals = arm.joints(), len(arm.goals)
+    page.fill("#value-1", "5")  # 00_to_01 is limited to [-1.57, 1.57] rad
+    page.click("#go")
+    page.wait_for_function("document.getElementById('message').classList.contains('error')")
+    assert "00_to_01" in message(page) and "outside" in message(page) and "nothing was sent" in message(page)
+    page.fill("#value-1", "")
+    # What a page that skipped its own check would send is refused by braco too.
+    r = page.request.post(teach["url"] + "api/joint", data=json.dumps({"name": "00_to_01", "position": 5.0}))
+    assert r.status == 400 and "outside its limits" in r.json()["error"], r.text()
+    r = page.request.post(teach["url"] + "api/joint", data=json.dumps({"name": "elbow", "position": 0.1}))
+    assert r.status == 400 and "no joint `elbow`" in r.json()["error"], r.text()
+    for axis, v in zip("xyz", (9.0, 0.0, 1.0)):
+        page.fill(f"#target-{axis}", str(v))
+    page.click("#solve")
+    page.wait_for_function("document.getElementById('message').textContent.includes('no IK solution')")
+    assert len(arm.goals) == goals, "something was sent"
+    assert all(abs(a - b) < 2e-3 for a, b in zip(arm.joints(), before))
+
+
+def test_the_emergency_stop_holds_the_arm_mid_move_and_refuses_commands_until_released(page, teach):
+    arm = teach["arm"]
+    arm.at_rest()
+    start = arm.joints()
+    # Joint 0 across most of its range: a move of over a second at its velocity limit.
+    far = [-2.8 if start[0] > 0 else 2.8, 0.2, -0.4]
+    for i, v in enumerate(far):
+        page.fill(f"#value-{i}", str(v))
+    page.click("#go")
+    # Mid-move: joint 0 on its way.
+    arm.wait("the move under way", lambda: abs(arm.latest["velocity"][arm.latest["name"].index(NAMES[0])]) > 0.05, timeout=30)
+    page.click("#estop")
+    page.wait_for_function("document.getElementById('estop').classList.contains('engaged')")
+    arm.at_rest(timeout=30)
+    held = arm.joints()
+    assert abs(held[0] - far[0]) > 0.05, f"the arm went on to the goal: {held}"
+    # A slider is refused while stopped, with the reason on the page.
+    click_slider_at(page, "#joint-2", 0.2)
+    page.wait_for_function("document.getElementById('message').textContent.includes('emergency stop is engaged')")
+    stamp = arm.latest["stamp"]
+    arm.wait("a second of joint states", lambda: arm.latest["stamp"] > stamp + 1.0)
+    assert all(abs(a - b) < 2e-3 for a, b in zip(arm.joints(), held)), (held, arm.joints())
+    page.click("#estop")
+    page.wait_for_function("!document.getElementById('estop').classList.contains('engaged')")
+    page.click("#home")
+    arm.reaches([0.0, 0.0, 0.0], tol=3e-3)
+    for i in range(3):
+        page.fill(f"#value-{i}", "")
+
+
+def test_a_script_and_the_page_drive_the_same_arm_side_by_side_and_two_tabs_know_of_each_other(page, browser, teach):
+    arm = teach["arm"]
+    other = browser.new_page()
+    try:
+        other.goto(teach["url"])
+        live(other)
+        page.wait_for_function("document.getElementById('pages').textContent.startsWith('2 pages')")
+        pub = teach["session"].declare_publisher("arm_model/fk/goal", encoding=zenoh.Encoding.APPLICATION_JSON)
+        wait_for_subscriber(pub, "the kinematics node")
+        pub.put(json.dumps({"id": "from-a-script", "position": [0.2, 0.3, 0.4]}))
+        # Both tabs show the script's goal, then its result, and the arm's new angles.
+        for pg in (page, other):
+            pg.wait_for_function("document.getElementById('goal').textContent.includes('from-a-script')")
+            pg.wait_for_function("document.getElementById('result').textContent.includes('from-a-script: succeeded')", timeout=60000)
+        arm.reaches([0.2, 0.3, 0.4])
+    finally:
+        other.close()
+    page.wait_for_function("document.getElementById('pages').classList.contains('hidden')", timeout=20000)
+
+
+def test_a_tab_closed_mid_move_leaves_the_arm_to_finish_it(browser, teach):
+    arm = teach["arm"]
+    arm.at_rest()
+    pg = browser.new_page()
+    pg.goto(teach["url"])
+    live(pg)
+    for i, v in enumerate([-0.6, 0.4, 0.5]):
+        pg.fill(f"#value-{i}", str(v))
+    pg.click("#go")
+    arm.wait("the page's goal", lambda: any(g["position"] == [-0.6, 0.4, 0.5] for g in arm.goals))
+    pg.close()
+    arm.reaches([-0.6, 0.4, 0.5])
+    arm.at_rest()
+
+
+def test_the_page_shows_the_arm_in_the_3d_view_and_asks_nothing_of_any_other_machine(page, teach):
+    frame = page.frame_locator("#viewer")
+    # rerun's web viewer starts (its canvas), and reads the recording from braco's gRPC server.
+    frame.locator("canvas").wait_for(state="visible", timeout=90000)
+    grpc = f":{teach['port'] + 1}/"
+    if not any(grpc in r for r in page.requests):
+        page.wait_for_event("request", lambda r: grpc in r.url, timeout=90000)
+    # Give the viewer the frames it needs to draw the arm, then look: a drawn view has many colours.
+    page.wait_for_timeout(8000)  # rendering frames, not synchronisation: the check below decides
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SHOTS / "teach.png"))
+    view = Image.open(io.BytesIO(page.locator("#viewer").screenshot())).convert("RGB")
+    # The arm's links are drawn in their URDF colours: the orange of arm_model's link_00
+    # (rgba 0.9 0.45 0.1), shaded, is in the view.
+    orange = sum(1 for r, g, b in view.get_flattened_data() if r > 150 and 0.35 * r < g < 0.65 * r and b < 0.3 * r)
+    assert orange > 500, f"the arm is not in the 3D view ({orange} orange pixels); see {SHOTS / 'teach.png'}"
+    hosts = {r.split("/")[2].split(":")[0] for r in page.requests if r.startswith("http")}
+    assert hosts == {"127.0.0.1"}, sorted(r for r in page.requests if "127.0.0.1" not in r)
+
+
+def test_a_reload_and_a_restart_of_braco_reconnect_the_page_by_itself(browser, teach):
+    pg = browser.new_page()
+    try:
+        pg.goto(teach["url"])
+        live(pg)
+        pg.reload()
+        live(pg)
+        # braco itself restarts on the same port: the page says it lost it, then comes back.
+        teach["procs"][-1].stop()
+        pg.wait_for_function("document.getElementById('status').textContent.includes('reconnecting')", timeout=30000)
+        teach["procs"].append(start_teach(teach["port"], teach["zport"]))
+        live(pg, timeout=60)
+        pg.wait_for_function("document.getElementById('message').textContent.includes('reconnected')")
+    finally:
+        pg.close()
