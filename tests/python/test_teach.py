@@ -8,6 +8,7 @@ is missing.
 
 import io
 import json
+import math
 import pathlib
 import shutil
 import socket
@@ -35,6 +36,7 @@ pytestmark = [
 CHROMIUM_ARGS = ["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic"]
 NAMES = ["base_to_00", "00_to_01", "01_to_02"]
+UR5 = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
 SHOTS = ROOT / "docs" / "img"
 
 
@@ -54,8 +56,8 @@ def page_ports():
 class Arm:
     """The arm's keys, as a script sees them: the latest joint states, goals and results."""
 
-    def __init__(self, session, ns="arm_model"):
-        self.ns, self.session = ns, session
+    def __init__(self, session, ns="arm_model", names=NAMES):
+        self.ns, self.session, self.names = ns, session, names
         self.latest, self.goals, self.results = None, [], []
         self.came = threading.Condition()
         session.declare_subscriber(f"{ns}/joint_states", self._on(lambda m: setattr(self, "latest", m), "JointState"))
@@ -76,18 +78,18 @@ class Arm:
 
     def joints(self):
         self.wait("a joint state", lambda: self.latest is not None)
-        return [self.latest["position"][self.latest["name"].index(n)] for n in NAMES]
+        return [self.latest["position"][self.latest["name"].index(n)] for n in self.names]
 
     def reaches(self, q, tol=2e-3, timeout=60):
         self.wait(f"the arm at {q}", lambda: self.latest is not None and all(
-            abs(self.latest["position"][self.latest["name"].index(n)] - v) < tol for n, v in zip(NAMES, q)), timeout)
+            abs(self.latest["position"][self.latest["name"].index(n)] - v) < tol for n, v in zip(self.names, q)), timeout)
 
     def at_rest(self, timeout=60):
         self.wait("the arm at rest", lambda: self.latest is not None and max(map(abs, self.latest["velocity"])) < 5e-3, timeout)
 
 
-def start_teach(port, zport):
-    proc = Process([BRACO, "teach", "--port", port, "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast"], name="braco teach")
+def start_teach(port, zport, robot="arm_model"):
+    proc = Process([BRACO, "teach", robot, "--port", port, "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast"], name=f"braco teach {robot}")
     proc.wait_for("Ctrl-C stops.")
     return proc
 
@@ -300,3 +302,34 @@ def test_a_reload_and_a_restart_of_braco_reconnect_the_page_by_itself(browser, t
         pg.wait_for_function("document.getElementById('message').textContent.includes('reconnected')")
     finally:
         pg.close()
+
+
+def test_a_six_dof_arm_takes_an_orientation_lists_every_closed_form_branch_and_moves_to_the_one_chosen(browser):
+    # FK of q below (braco fk ur5 0.3 -1.0 1.2 -0.5 0.4 0.2): the pose, with its roll, pitch, yaw.
+    q = [0.3, -1.0, 1.2, -0.5, 0.4, 0.2]
+    position, rpy = (-0.587948, -0.375474, 0.287905), (1.455115, 0.077047, -0.092816)
+    zport, port = free_port(), page_ports()
+    with start_teach(port, zport, "ur5"):
+        session = zenoh.open(client_config(f"tcp/127.0.0.1:{zport}"))
+        pg = browser.new_page()
+        try:
+            arm = Arm(session, "ur5", UR5)
+            pg.goto(f"http://127.0.0.1:{port}/")
+            live(pg)
+            assert pg.locator("#orientation-box").is_visible()
+            for axis, v in zip("xyz", position):
+                pg.fill(f"#target-{axis}", str(v))
+            for axis, v in zip("rpy", rpy):
+                pg.fill(f"#rpy-{axis}", str(math.degrees(v)))
+            with pg.expect_response(lambda r: "api/solve" in r.url) as response:
+                pg.click("#solve")
+            solutions = response.value.json()["solutions"]
+            assert len(solutions) >= 4 and all(s["fk_error"] < 1e-4 for s in solutions), solutions
+            # The joints the pose came from are one of the branches (to the rounding of the pose's digits).
+            mine = [i for i, s in enumerate(solutions) if max(abs(a - b) for a, b in zip(s["position"], q)) < 1e-4]
+            assert mine, [s["position"] for s in solutions]
+            pg.locator("#branches tr.branch").nth(mine[0]).locator("button.branch-move").click()
+            arm.reaches(solutions[mine[0]]["position"], tol=5e-3, timeout=90)
+        finally:
+            pg.close()
+            session.close()
