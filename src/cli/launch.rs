@@ -275,10 +275,9 @@ struct SimParams {
     command_timeout: Option<f64>,
 }
 
-#[derive(clap::Args)]
-pub struct LaunchArgs {
-    /// A launch file (YAML); none runs the built-in demo (config/demo.launch.yaml).
-    pub file: Option<PathBuf>,
+/// How a launch runs its nodes: `braco launch`'s and `braco teach`'s.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct LaunchOptions {
     /// Prefix every key of every node, e.g. `lab/alice` (a classroom): the robot's keys
     /// become `lab/alice/arm_model/…`. `--namespace` is the same flag.
     #[arg(long, env = "BRACO_PREFIX", visible_alias = "namespace")]
@@ -294,6 +293,14 @@ pub struct LaunchArgs {
     /// your own FK/IK node (see `braco new node`).
     #[arg(long, value_name = "KIND")]
     pub without: Vec<String>,
+}
+
+#[derive(clap::Args)]
+pub struct LaunchArgs {
+    /// A launch file (YAML); none runs the built-in demo (config/demo.launch.yaml).
+    pub file: Option<PathBuf>,
+    #[command(flatten)]
+    pub options: LaunchOptions,
     /// Serve the teach page too: drive and watch the arm from a browser (`braco teach` is the
     /// same with the robot as its argument).
     #[arg(long)]
@@ -364,13 +371,13 @@ pub async fn launch_robot(args: LaunchArgs, robot: Option<String>) -> anyhow::Re
     }
     let base = args.file.as_ref().and_then(|p| p.parent().map(|d| d.to_path_buf())).unwrap_or_else(|| PathBuf::from("."));
     // --json, then BRACO_FORMAT, then the file's `format`.
-    let format = match (args.json, std::env::var_os("BRACO_FORMAT")) {
+    let format = match (args.options.json, std::env::var_os("BRACO_FORMAT")) {
         (true, _) => Format::Json,
         (false, Some(_)) => NodeOptions::from_env()?.format,
         (false, None) => file.format.unwrap_or_default(),
     };
     let mut nodes = file.nodes;
-    for kind in &args.without {
+    for kind in &args.options.without {
         anyhow::ensure!(
             nodes.iter().any(|n| &n.node == kind),
             "--without {kind}: {origin} has no `{kind}` node; its nodes are: {}",
@@ -383,7 +390,7 @@ pub async fn launch_robot(args: LaunchArgs, robot: Option<String>) -> anyhow::Re
     if wants_viewer && !nodes.iter().any(|n| n.node == "logger") {
         nodes.push(NodeEntry { name: "logger".into(), node: "logger".into(), params: None, restart: Restart::Never });
     }
-    if let Some(policy) = args.restart {
+    if let Some(policy) = args.options.restart {
         for n in nodes.iter_mut().filter(|n| n.restart == Restart::Never) {
             n.restart = policy;
         }
@@ -402,7 +409,7 @@ pub async fn launch_robot(args: LaunchArgs, robot: Option<String>) -> anyhow::Re
         viewer: &args.viewer,
         robot: RobotArg { robot: &robot, args: &robot_args },
         namespace: file.namespace.as_deref(),
-        prefix: args.prefix.as_deref(),
+        prefix: args.options.prefix.as_deref(),
         format,
         nodes: &nodes,
         origin: &origin,

@@ -8,7 +8,7 @@ use braco_control::config::ControllerConfig;
 use braco_robot::Robot;
 use braco_runtime::Namespace;
 
-use super::{launch::LaunchArgs, supervise::Restart, ConnectArgs};
+use super::{launch::LaunchArgs, ConnectArgs};
 
 /// The teach page's address, from the command line.
 #[derive(clap::Args, Debug, Clone)]
@@ -66,18 +66,8 @@ pub struct TeachArgs {
     /// `braco classroom init`; connects with its teacher.json5). Starts no robot.
     #[arg(long, value_name = "DIR")]
     pub classroom: Option<PathBuf>,
-    /// Prefix every key, e.g. `lab/alice` (a classroom): the page drives lab/alice/arm_model.
-    #[arg(long, env = "BRACO_PREFIX", visible_alias = "namespace")]
-    pub prefix: Option<String>,
-    /// Publish JSON instead of postcard.
-    #[arg(long)]
-    pub json: bool,
-    /// The restart policy of every node (see `braco launch --restart`).
-    #[arg(long, value_enum)]
-    pub restart: Option<Restart>,
-    /// Leave out the nodes of this kind (repeatable), as `braco launch --without`.
-    #[arg(long, value_name = "KIND")]
-    pub without: Vec<String>,
+    #[command(flatten)]
+    pub options: super::launch::LaunchOptions,
     #[command(flatten)]
     pub web: WebArgs,
     #[command(flatten)]
@@ -98,17 +88,7 @@ pub async fn run(a: TeachArgs) -> anyhow::Result<()> {
         Some(w) => (None, Some(w)),
         None => (None, None),
     };
-    let args = LaunchArgs {
-        file,
-        prefix: a.prefix,
-        json: a.json,
-        restart: a.restart,
-        without: a.without,
-        web: true,
-        web_args: a.web,
-        viewer: Default::default(),
-        connect: a.connect,
-    };
+    let args = LaunchArgs { file, options: a.options, web: true, web_args: a.web, viewer: Default::default(), connect: a.connect };
     super::launch::launch_robot(args, robot).await
 }
 

@@ -12,6 +12,7 @@ import math
 import pathlib
 import shutil
 import socket
+import tempfile
 import threading
 import time
 
@@ -38,6 +39,9 @@ CHROMIUM_ARGS = ["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swi
 NAMES = ["base_to_00", "00_to_01", "01_to_02"]
 UR5 = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
 SHOTS = ROOT / "docs" / "img"
+# The page without its 3D view: rendered in software, the viewer takes most of a core, and
+# only the test of the view needs it.
+OFF = "?viewer=off"
 
 
 def page_ports():
@@ -123,11 +127,13 @@ def page(browser, teach):
     pg = ctx.new_page()
     pg.requests = []
     pg.on("request", lambda r: pg.requests.append(r.url))
-    pg.goto(teach["url"])
+    pg.goto(teach["url"] + OFF)
     live(pg)
     try:
         yield pg
     finally:
+        # Whatever a failed test left engaged, the next one starts with the arm free.
+        pg.request.post(teach["url"] + "api/estop", data=json.dumps({"engaged": False}))
         ctx.close()
 
 
@@ -215,7 +221,7 @@ def test_the_emergency_stop_holds_the_arm_mid_move_and_refuses_commands_until_re
     arm.wait("the move under way", lambda: abs(arm.latest["velocity"][arm.latest["name"].index(NAMES[0])]) > 0.05, timeout=30)
     page.click("#estop")
     page.wait_for_function("document.getElementById('estop').classList.contains('engaged')")
-    arm.at_rest(timeout=30)
+    arm.at_rest(timeout=60)
     held = arm.joints()
     assert abs(held[0] - far[0]) > 0.05, f"the arm went on to the goal: {held}"
     # A slider is refused while stopped, with the reason on the page.
@@ -236,7 +242,7 @@ def test_a_script_and_the_page_drive_the_same_arm_side_by_side_and_two_tabs_know
     arm = teach["arm"]
     other = browser.new_page()
     try:
-        other.goto(teach["url"])
+        other.goto(teach["url"] + OFF)
         live(other)
         page.wait_for_function("document.getElementById('pages').textContent.startsWith('2 pages')")
         pub = teach["session"].declare_publisher("arm_model/fk/goal", encoding=zenoh.Encoding.APPLICATION_JSON)
@@ -256,7 +262,7 @@ def test_a_tab_closed_mid_move_leaves_the_arm_to_finish_it(browser, teach):
     arm = teach["arm"]
     arm.at_rest()
     pg = browser.new_page()
-    pg.goto(teach["url"])
+    pg.goto(teach["url"] + OFF)
     live(pg)
     for i, v in enumerate([-0.6, 0.4, 0.5]):
         pg.fill(f"#value-{i}", str(v))
@@ -267,13 +273,19 @@ def test_a_tab_closed_mid_move_leaves_the_arm_to_finish_it(browser, teach):
     arm.at_rest()
 
 
-def test_the_page_shows_the_arm_in_the_3d_view_and_asks_nothing_of_any_other_machine(page, teach):
+def test_the_page_shows_the_arm_in_the_3d_view_and_asks_nothing_of_any_other_machine(browser, teach):
+    ctx = browser.new_context(viewport={"width": 1400, "height": 900})
+    page = ctx.new_page()
+    page.requests = []
+    page.on("request", lambda r: page.requests.append(r.url))
+    page.goto(teach["url"])
+    live(page)
     frame = page.frame_locator("#viewer")
     # rerun's web viewer starts (its canvas), and reads the recording from braco's gRPC server.
-    frame.locator("canvas").wait_for(state="visible", timeout=90000)
+    frame.locator("canvas").wait_for(state="visible", timeout=180000)
     grpc = f":{teach['port'] + 1}/"
     if not any(grpc in r for r in page.requests):
-        page.wait_for_event("request", lambda r: grpc in r.url, timeout=90000)
+        page.wait_for_event("request", lambda r: grpc in r.url, timeout=180000)
     # Give the viewer the frames it needs to draw the arm, then look: a drawn view has many colours.
     page.wait_for_timeout(8000)  # rendering frames, not synchronisation: the check below decides
     SHOTS.mkdir(parents=True, exist_ok=True)
@@ -285,12 +297,13 @@ def test_the_page_shows_the_arm_in_the_3d_view_and_asks_nothing_of_any_other_mac
     assert orange > 500, f"the arm is not in the 3D view ({orange} orange pixels); see {SHOTS / 'teach.png'}"
     hosts = {r.split("/")[2].split(":")[0] for r in page.requests if r.startswith("http")}
     assert hosts == {"127.0.0.1"}, sorted(r for r in page.requests if "127.0.0.1" not in r)
+    ctx.close()
 
 
 def test_a_reload_and_a_restart_of_braco_reconnect_the_page_by_itself(browser, teach):
     pg = browser.new_page()
     try:
-        pg.goto(teach["url"])
+        pg.goto(teach["url"] + OFF)
         live(pg)
         pg.reload()
         live(pg)
@@ -309,12 +322,18 @@ def test_a_six_dof_arm_takes_an_orientation_lists_every_closed_form_branch_and_m
     q = [0.3, -1.0, 1.2, -0.5, 0.4, 0.2]
     position, rpy = (-0.587948, -0.375474, 0.287905), (1.455115, 0.077047, -0.092816)
     zport, port = free_port(), page_ports()
-    with start_teach(port, zport, "ur5"):
+    # Lockstep: a busy machine slows the arm down instead of letting six joints' controllers
+    # fall behind the physics.
+    folder = pathlib.Path(tempfile.mkdtemp())
+    launch = folder / "ur5.launch.yaml"
+    launch.write_text("robot: ur5\nnodes:\n  - {name: sim, node: sim, params: {mode: lockstep, tf_rate: 50}}\n"
+                      "  - {name: controller_manager, node: controller_manager}\n  - {name: kinematics, node: kinematics}\n")
+    with start_teach(port, zport, str(launch)):
         session = zenoh.open(client_config(f"tcp/127.0.0.1:{zport}"))
         pg = browser.new_page()
         try:
             arm = Arm(session, "ur5", UR5)
-            pg.goto(f"http://127.0.0.1:{port}/")
+            pg.goto(f"http://127.0.0.1:{port}/" + OFF)
             live(pg)
             assert pg.locator("#orientation-box").is_visible()
             for axis, v in zip("xyz", position):
@@ -325,11 +344,35 @@ def test_a_six_dof_arm_takes_an_orientation_lists_every_closed_form_branch_and_m
                 pg.click("#solve")
             solutions = response.value.json()["solutions"]
             assert len(solutions) >= 4 and all(s["fk_error"] < 1e-4 for s in solutions), solutions
-            # The joints the pose came from are one of the branches (to the rounding of the pose's digits).
-            mine = [i for i, s in enumerate(solutions) if max(abs(a - b) for a, b in zip(s["position"], q)) < 1e-4]
+            # The joints the pose came from are one of the branches (to the rounding of the pose's
+            # digits, and by whole turns: each branch is wrapped to the angles nearest the arm's).
+            mine = [i for i, s in enumerate(solutions) if max(abs(math.remainder(a - b, math.tau)) for a, b in zip(s["position"], q)) < 1e-4]
             assert mine, [s["position"] for s in solutions]
             pg.locator("#branches tr.branch").nth(mine[0]).locator("button.branch-move").click()
             arm.reaches(solutions[mine[0]]["position"], tol=5e-3, timeout=90)
+        finally:
+            pg.close()
+            session.close()
+            shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_a_robot_with_a_gripper_gets_its_controls_and_the_finger_follows(browser):
+    launch = ROOT / "examples" / "descriptions" / "gripper_arm" / "launch" / "gripper_arm.launch.yaml"
+    zport, port = free_port(), page_ports()
+    with start_teach(port, zport, str(launch)):
+        session = zenoh.open(client_config(f"tcp/127.0.0.1:{zport}"))
+        pg = browser.new_page()
+        try:
+            finger = Arm(session, "gripper_arm", ["finger_left_joint"])
+            pg.goto(f"http://127.0.0.1:{port}/" + OFF)
+            live(pg)
+            assert pg.locator("#gripper-box").is_visible()
+            assert "gripper_controller" in pg.locator("#grippers").text_content()
+            pg.click("#gripper-open-0")
+            finger.reaches([0.03], tol=2e-3)
+            pg.click("#gripper-close-0")
+            finger.reaches([0.0], tol=2e-3)
+            pg.wait_for_function("document.getElementById('gripper-value-0').textContent.startsWith('0.00')")
         finally:
             pg.close()
             session.close()

@@ -14,7 +14,7 @@ import pytest
 import zenoh
 
 from _common import BRACO, Process, free_port  # noqa: E402
-from test_teach import CHROMIUM, CHROMIUM_ARGS, click_slider_at, live, page_ports, pytestmark, sync_playwright  # noqa: E402,F401
+from test_teach import OFF, browser, click_slider_at, live, page_ports, pytestmark  # noqa: E402,F401 (browser: the fixture)
 import braco_msgs  # noqa: E402
 
 
@@ -49,16 +49,6 @@ def room():
         shutil.rmtree(configs, ignore_errors=True)
 
 
-@pytest.fixture(scope="module")
-def browser():
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        try:
-            yield b
-        finally:
-            b.close()
-
-
 def latest(session, key, pred, timeout=60):
     """The first JointState on `key` (heard by the teacher) for which `pred` holds."""
     found, came = [], threading.Event()
@@ -80,7 +70,7 @@ def latest(session, key, pred, timeout=60):
 def test_alices_page_drives_alices_arm_and_no_other(room, browser):
     pg = browser.new_page()
     try:
-        pg.goto(room["alice"])
+        pg.goto(room["alice"] + OFF)
         live(pg)
         assert pg.locator("#namespace").text_content() == "lab/alice/arm_model"
         value = click_slider_at(pg, "#joint-0", 0.8)
@@ -105,7 +95,7 @@ def test_alices_page_drives_alices_arm_and_no_other(room, browser):
 def test_the_teachers_page_lists_every_arm_and_opens_each_read_only(room, browser):
     pg = browser.new_page()
     try:
-        pg.goto(room["teacher"])
+        pg.goto(room["teacher"] + OFF)
         pg.wait_for_function("document.querySelectorAll('#arm-list tr.arm').length === 2")
         pg.wait_for_function("[...document.querySelectorAll('#arm-list tr.arm')].every(r => r.children[1].textContent === 'yes')", timeout=60000)
         rows = pg.locator("#arm-list tr.arm")

@@ -4,6 +4,8 @@
 
 const params = new URLSearchParams(location.search);
 const ns = params.get("ns");
+// `?viewer=off`: no 3D view (a slow PC: rendering it in software takes the page's CPU).
+const withViewer = params.get("viewer") !== "off";
 const page = Math.random().toString(36).slice(2);
 const DEG = 180 / Math.PI;
 let robot = null;
@@ -197,7 +199,12 @@ function show(s) {
 
 function startViewer() {
   const frame = $("viewer");
-  if (!robot.viewer_grpc_port) { frame.classList.add("hidden"); $("no-viewer").classList.remove("hidden"); return; }
+  if (!robot.viewer_grpc_port || !withViewer) {
+    frame.classList.add("hidden");
+    $("no-viewer").textContent = robot.viewer_grpc_port ? "3D view off (?viewer=off): open the page without it to see the arm." : "No 3D view: this braco runs without the logger.";
+    $("no-viewer").classList.remove("hidden");
+    return;
+  }
   const source = `rerun+http://${location.hostname}:${robot.viewer_grpc_port}/proxy`;
   frame.src = `viewer/index.html?url=${encodeURIComponent(source)}&hide_welcome_screen&renderer=webgl`;
 }
@@ -246,7 +253,7 @@ async function arms() {
       `<tr class="arm"><td>${a.namespace}</td><td>${a.alive ? "yes" : "no"}</td>` +
       `<td>${a.last_goal ? a.last_goal.kind + " " + (a.last_goal.id || "") : "–"}</td>` +
       `<td>${a.last_result ? a.last_result.status + " (" + fmt(a.last_result.position_error * 1000, 2) + " mm)" : "–"}</td>` +
-      `<td><a href="?ns=${encodeURIComponent(a.namespace)}">open</a></td></tr>`).join("");
+      `<td><a href="?ns=${encodeURIComponent(a.namespace)}${withViewer ? "" : "&viewer=off"}">open</a></td></tr>`).join("");
     $("status").textContent = "live";
     $("status").className = "status ok";
   } catch (e) {
