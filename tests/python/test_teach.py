@@ -376,3 +376,35 @@ def test_a_robot_with_a_gripper_gets_its_controls_and_the_finger_follows(browser
         finally:
             pg.close()
             session.close()
+
+
+def test_joints_of_a_trajectory_controller_follow_the_slider_and_the_typed_values_through_it(browser):
+    zport, port = free_port(), page_ports()
+    # config/trajectory.launch.yaml in lockstep: a busy machine slows the arm instead of
+    # pushing it off its path (the controller aborts 0.1 rad away from it).
+    folder = pathlib.Path(tempfile.mkdtemp())
+    launch = folder / "trajectory.launch.yaml"
+    launch.write_text("robot: arm_model\nnodes:\n  - {name: sim, node: sim, params: {mode: lockstep, tf_rate: 50, initial: [0.0, 0.3, 0.6]}}\n"
+                      f"  - {{name: controller_manager, node: controller_manager, params: {{controllers: {ROOT / 'config' / 'arm_model_trajectory.yaml'}}}}}\n")
+    with start_teach(port, zport, str(launch)):
+        session = zenoh.open(client_config(f"tcp/127.0.0.1:{zport}"))
+        pg = browser.new_page()
+        try:
+            arm = Arm(session)
+            pg.goto(f"http://127.0.0.1:{port}/" + OFF)
+            live(pg)
+            arm.at_rest()
+            q = arm.joints()
+            value = click_slider_at(pg, "#joint-0", 0.6)
+            pg.wait_for_function("document.getElementById('message').textContent.includes('arm_controller/command')")
+            arm.reaches([value, q[1], q[2]], tol=5e-3)
+            for i, v in enumerate([-0.4, 0.5, -0.3]):
+                pg.fill(f"#value-{i}", str(v))
+            pg.click("#go")
+            arm.reaches([-0.4, 0.5, -0.3], tol=5e-3)
+            pg.wait_for_function("document.getElementById('result').textContent.startsWith('arm_controller') && "
+                                 "document.getElementById('result').textContent.includes('succeeded')", timeout=60000)
+        finally:
+            pg.close()
+            session.close()
+            shutil.rmtree(folder, ignore_errors=True)

@@ -52,9 +52,11 @@ function buildJoints() {
       `<td><input id="value-${i}" type="number" step="0.01" title="${unit(j)}"></td>`;
     body.appendChild(tr);
     const slider = tr.querySelector("input[type=range]");
-    if (!j.controller) {
+    if (!j.controller && !j.trajectory) {
       slider.disabled = true;
-      slider.title = j.name + " has no position controller in this launch";
+      slider.title = j.name + " has no position or trajectory controller in this launch";
+    } else if (!j.controller) {
+      slider.title = "moves through " + j.trajectory + " (a one-point trajectory at half the velocity limit)";
     }
     slider.addEventListener("pointerdown", () => dragging.add(i));
     slider.addEventListener("pointerup", () => setTimeout(() => dragging.delete(i), 800));

@@ -82,7 +82,27 @@ pub struct JointInfo {
     pub continuous: bool,
     /// The position controller that moves it (`<controller>/command`), if the launch has one.
     pub controller: Option<String>,
+    /// Else the trajectory controller whose joints it is among (`<controller>/command`, a
+    /// `JointTrajectory`), if the launch has one.
+    pub trajectory: Option<String>,
+    /// rad/s or m/s, the URDF's velocity limit (+∞ where it gives none).
+    pub velocity: f64,
 }
+
+/// A trajectory controller and its joints, in its order.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrajectoryInfo {
+    /// The controller.
+    pub controller: String,
+    /// Its joints.
+    pub joints: Vec<String>,
+}
+
+/// A move sent as a trajectory takes this fraction of the joints' velocity limits, and at
+/// least [`MIN_MOVE`] s: gentle enough for the controller's path tolerance.
+const MOVE_SPEED: f64 = 0.5;
+/// s.
+const MIN_MOVE: f64 = 0.5;
 
 /// A gripper controller and its finger joint.
 #[derive(Debug, Clone, Serialize)]
@@ -129,6 +149,7 @@ pub struct Arm {
     chain: Chain,
     joints: Vec<JointInfo>,
     grippers: Vec<GripperInfo>,
+    trajectories: Vec<TrajectoryInfo>,
     dh: Vec<DhRowInfo>,
     solver: String,
     robot: String,
@@ -148,6 +169,12 @@ impl Arm {
                 .find(|(_, c)| c.kind.ends_with("/JointPositionController") && c.joint.as_deref() == Some(joint))
                 .map(|(n, _)| n.clone())
         };
+        let trajectories: Vec<TrajectoryInfo> = controllers
+            .iter()
+            .flat_map(|c| &c.controllers)
+            .filter(|(_, c)| c.kind.ends_with("/JointTrajectoryController"))
+            .filter_map(|(name, c)| Some(TrajectoryInfo { controller: name.clone(), joints: c.joints.clone()? }))
+            .collect();
         let joints = chain
             .joints()
             .iter()
@@ -161,6 +188,8 @@ impl Arm {
                 upper: if j.continuous { CONTINUOUS_SPAN } else { j.upper },
                 continuous: j.continuous,
                 controller: position_controller(&j.name),
+                trajectory: trajectories.iter().find(|t| t.joints.contains(&j.name)).map(|t| t.controller.clone()),
+                velocity: j.velocity,
             })
             .collect();
         let grippers = controllers
@@ -176,7 +205,7 @@ impl Arm {
         let table = dh::standard(&chain);
         let dh = table.rows.iter().map(|r| DhRowInfo { joint: r.joint.clone(), a: r.a, alpha: r.alpha, d: r.d, theta: r.theta }).collect();
         let solver = braco_kinematics::ik::Solver::for_chain(&chain).describe();
-        Ok(Arm { chain, joints, grippers, dh, solver, robot: robot.name.clone() })
+        Ok(Arm { chain, joints, grippers, trajectories, dh, solver, robot: robot.name.clone() })
     }
 
     /// The chain's joints, root to tip.
@@ -187,6 +216,49 @@ impl Arm {
     /// The grippers.
     pub fn grippers(&self) -> &[GripperInfo] {
         &self.grippers
+    }
+
+    /// The trajectory controllers.
+    pub fn trajectories(&self) -> &[TrajectoryInfo] {
+        &self.trajectories
+    }
+
+    /// One point per trajectory controller that moves a joint of `to` (chain order), each
+    /// timed at [`MOVE_SPEED`] of the joints' velocity limits from `from`; joints of the
+    /// controller outside the chain keep their value in `others` (name → rad or m).
+    pub fn trajectories_to(
+        &self,
+        from: &[f64],
+        to: &[f64],
+        others: &dyn Fn(&str) -> Option<f64>,
+    ) -> Vec<(String, braco_msgs::JointTrajectory)> {
+        let mut out = Vec::new();
+        for t in &self.trajectories {
+            let mut duration = MIN_MOVE;
+            let mut positions = Vec::new();
+            let mut moves_one = false;
+            for name in &t.joints {
+                match self.joints.iter().position(|j| j.name == *name) {
+                    Some(i) => {
+                        moves_one = true;
+                        positions.push(to[i]);
+                        let v = self.joints[i].velocity;
+                        if v.is_finite() && v > 0.0 {
+                            duration = duration.max((to[i] - from[i]).abs() / (MOVE_SPEED * v));
+                        }
+                    }
+                    None => positions.push(others(name).unwrap_or(0.0)),
+                }
+            }
+            if moves_one {
+                let point = braco_msgs::JointTrajectoryPoint { positions, time_from_start: duration, ..Default::default() };
+                out.push((
+                    t.controller.clone(),
+                    braco_msgs::JointTrajectory { stamp: 0.0, joint_names: t.joints.clone(), points: vec![point] },
+                ));
+            }
+        }
+        out
     }
 
     /// The DH table (standard convention).
@@ -331,6 +403,26 @@ mod tests {
         assert!(arm.grippers().is_empty());
         let home = arm.home();
         assert!(arm.check_joints(&home).is_ok());
+    }
+
+    #[test]
+    fn a_move_of_trajectory_controlled_joints_is_one_point_timed_by_the_slowest_joint() {
+        let robot = Arc::new(braco_robot::Robot::builtin("arm_model").unwrap());
+        let text = include_str!("../../../config/arm_model_trajectory.yaml");
+        let controllers = ControllerConfig::from_str(text, "config/arm_model_trajectory.yaml").unwrap();
+        let arm = Arm::new(&robot, Some(&controllers)).unwrap();
+        assert!(arm.joints().iter().all(|j| j.controller.is_none() && j.trajectory.as_deref() == Some("arm_controller")));
+        let v = arm.joints()[0].velocity;
+        let moves = arm.trajectories_to(&[0.0, 0.0, 0.0], &[2.0, 0.1, 0.0], &|_| None);
+        assert_eq!(moves.len(), 1);
+        let (controller, t) = &moves[0];
+        assert_eq!(controller, "arm_controller");
+        assert_eq!(t.joint_names, ["base_to_00", "00_to_01", "01_to_02"]);
+        assert_eq!(t.points.len(), 1);
+        assert_eq!(t.points[0].positions, [2.0, 0.1, 0.0]);
+        // Joint 0 moves farthest: 2 rad at half its velocity limit.
+        assert!((t.points[0].time_from_start - (2.0 / (MOVE_SPEED * v)).max(MIN_MOVE)).abs() < 1e-12, "{t:?}");
+        assert!(arm.trajectories_to(&[0.0; 3], &[0.0; 3], &|_| None)[0].1.points[0].time_from_start >= MIN_MOVE);
     }
 
     #[test]

@@ -6,6 +6,7 @@
 //! |---|---|---|
 //! | a joint's slider | `P/<controller>/command` | `Float64` |
 //! | typed joints, "home", an IK branch | `P/fk/goal` | `JointGoal` |
+//! | the same, joints of a trajectory controller | `P/<controller>/command` | `JointTrajectory` (one point) |
 //! | "solve" | `P/ik/solve` (service) | `PoseGoal` → `MotionResult` |
 //! | "move (ik/goal)" | `P/ik/goal` | `PoseGoal` |
 //! | the gripper | `P/<gripper>/command` | `Float64` |
@@ -17,7 +18,9 @@ use std::{
     time::{Duration, Instant},
 };
 
-use braco_msgs::{topics, Bool, Float64, JointGoal, JointState, Log, Message, MotionResult, MotionStatus, PoseGoal, Topic};
+use braco_msgs::{
+    topics, Bool, Float64, JointGoal, JointState, JointTrajectory, Log, Message, MotionResult, MotionStatus, PoseGoal, Topic,
+};
 use braco_runtime::{Namespace, Node, Publisher};
 use parking_lot::Mutex;
 use serde::Serialize;
@@ -37,8 +40,8 @@ const PAGE_GONE: Duration = Duration::from_secs(3);
 /// A motion result, as the page shows it.
 #[derive(Debug, Clone, Serialize)]
 pub struct ResultInfo {
-    /// `fk` or `ik`.
-    pub kind: &'static str,
+    /// `fk`, `ik`, or the trajectory controller's name.
+    pub kind: String,
     /// The goal's id.
     pub id: String,
     /// `succeeded`, `rejected`, `timed_out`, `preempted`, `aborted`.
@@ -101,6 +104,8 @@ struct Heard {
     log: VecDeque<LogLine>,
     nodes: BTreeSet<String>,
     last_states: Option<Instant>,
+    /// Every joint's last position, by name (the joints a trajectory names beyond the chain).
+    all: BTreeMap<String, f64>,
     estop_own: bool,
     estop_class: bool,
     pages: HashMap<String, Instant>,
@@ -110,6 +115,7 @@ struct Heard {
 struct Drive {
     node: Node,
     commands: HashMap<String, Publisher<Float64>>,
+    trajectories: HashMap<String, Publisher<JointTrajectory>>,
     fk_goal: Publisher<JointGoal>,
     ik_goal: Publisher<PoseGoal>,
     estop: Publisher<Bool>,
@@ -149,9 +155,16 @@ fn decode<T: Message>(sample: &zenoh::sample::Sample) -> Option<T> {
     T::decode(&sample.payload().to_bytes(), Some(&encoding)).ok()
 }
 
-fn result_info(kind: &'static str, r: MotionResult) -> ResultInfo {
+fn result_info(kind: &str, r: MotionResult) -> ResultInfo {
     let status = serde_json::to_value(r.status).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
-    ResultInfo { kind, id: r.id, status, message: r.message, position_error: r.position_error, time_to_settle: r.time_to_settle }
+    ResultInfo {
+        kind: kind.to_string(),
+        id: r.id,
+        status,
+        message: r.message,
+        position_error: r.position_error,
+        time_to_settle: r.time_to_settle,
+    }
 }
 
 impl Panel {
@@ -171,6 +184,7 @@ impl Panel {
                     let Some(js) = decode::<JointState>(&s) else { return };
                     let mut h = h.lock();
                     h.last_states = Some(Instant::now());
+                    h.all = js.name.iter().cloned().zip(js.position.iter().copied()).collect();
                     let snap = &mut h.snapshot;
                     snap.stamp = Some(js.stamp);
                     if let Some(q) = a.chain_positions(&js.name, &js.position) {
@@ -188,14 +202,17 @@ impl Panel {
                 .await
                 .map_err(net)?,
         );
-        for (kind, key) in [("fk", topics::FK_RESULT.name()), ("ik", topics::IK_RESULT.name())] {
+        let trajectory_results: Vec<(String, String)> =
+            arm.trajectories().iter().map(|t| (t.controller.clone(), format!("{}/result", t.controller))).collect();
+        let results = [("fk".to_string(), topics::FK_RESULT.name().to_string()), ("ik".to_string(), topics::IK_RESULT.name().to_string())];
+        for (kind, key) in results.into_iter().chain(trajectory_results) {
             let h = heard.clone();
             subscribers.push(
                 session
-                    .declare_subscriber(ns.key(key))
+                    .declare_subscriber(ns.key(&key))
                     .callback(move |s| {
                         if let Some(r) = decode::<MotionResult>(&s) {
-                            h.lock().snapshot.last_result = Some(result_info(kind, r));
+                            h.lock().snapshot.last_result = Some(result_info(&kind, r));
                         }
                     })
                     .await
@@ -297,7 +314,13 @@ impl Panel {
                 let topic = topics::controller_command(&c).map_err(|e| PanelError::Network(e.to_string()))?;
                 commands.insert(c, node.publisher(&topic).await?);
             }
+            let mut trajectories = HashMap::new();
+            for t in arm.trajectories() {
+                let topic = topics::trajectory_command(&t.controller).map_err(|e| PanelError::Network(e.to_string()))?;
+                trajectories.insert(t.controller.clone(), node.publisher(&topic).await?);
+            }
             Some(Drive {
+                trajectories,
                 fk_goal: node.publisher(&topics::FK_GOAL).await?,
                 ik_goal: node.publisher(&topics::IK_GOAL).await?,
                 estop: node.publisher(&ESTOP).await?,
@@ -364,8 +387,14 @@ impl Panel {
     /// One joint's slider: `P/<controller>/command`.
     pub async fn set_joint(&self, joint: &str, value: f64) -> Result<Value, PanelError> {
         let drive = self.drive()?;
-        let (_, j) = self.arm.joint(joint)?;
+        let (i, j) = self.arm.joint(joint)?;
         self.arm.check_value(j, value)?;
+        if j.controller.is_none() && j.trajectory.is_some() {
+            let from = self.positions()?;
+            let mut to = from.clone();
+            to[i] = value;
+            return self.send_trajectories(drive, &from, &to).await;
+        }
         let controller = j.controller.clone().ok_or_else(|| Refused::NoController { joint: joint.to_string() })?;
         self.not_stopped()?;
         let p = &drive.commands[&controller];
@@ -373,10 +402,48 @@ impl Panel {
         Ok(json!({"sent": p.key(), "data": value}))
     }
 
+    /// The chain's measured joints.
+    fn positions(&self) -> Result<Vec<f64>, PanelError> {
+        self.heard.lock().snapshot.position.clone().ok_or_else(|| {
+            PanelError::Network(format!(
+                "no joint states on {} yet: is the robot running?",
+                self.namespace.key(topics::JOINT_STATES.name())
+            ))
+        })
+    }
+
+    /// A move of joints that trajectory controllers drive: one point per controller, timed
+    /// at half the joints' velocity limits ([`Arm::trajectories_to`]).
+    async fn send_trajectories(&self, drive: &Drive, from: &[f64], to: &[f64]) -> Result<Value, PanelError> {
+        self.not_stopped()?;
+        let others = {
+            let h = self.heard.lock();
+            h.all.clone()
+        };
+        let mut sent = Vec::new();
+        for (controller, t) in self.arm.trajectories_to(from, to, &|name| others.get(name).copied()) {
+            let p = &drive.trajectories[&controller];
+            p.put(&t).await?;
+            sent.push(p.key().to_string());
+        }
+        Ok(json!({"sent": sent.join(", "), "id": "trajectory", "position": to}))
+    }
+
     /// Typed joints, "home" or an IK branch: `P/fk/goal`.
     pub async fn move_joints(&self, q: &[f64], what: &str) -> Result<Value, PanelError> {
         let drive = self.drive()?;
         self.arm.check_joints(q)?;
+        // Joints without a position controller: the trajectory controllers carry the move
+        // (fk/goal needs a position controller per joint, as braco's kinematics node does).
+        if let Some(j) = self.arm.joints().iter().find(|j| j.controller.is_none()) {
+            if self.arm.joints().iter().any(|j| j.controller.is_none() && j.trajectory.is_none())
+                || self.arm.joints().iter().any(|j| j.controller.is_some())
+            {
+                return Err(Refused::NoController { joint: j.name.clone() }.into());
+            }
+            let from = self.positions()?;
+            return self.send_trajectories(drive, &from, q).await;
+        }
         self.not_stopped()?;
         let id = self.next_id(what);
         let goal = JointGoal { id: id.clone(), name: Vec::new(), position: q.to_vec(), duration: None };
