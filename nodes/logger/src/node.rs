@@ -95,14 +95,8 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
     let rec = recording.rec.clone();
     let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?);
     let statics: Vec<Scene> = namespaces.iter().map(|ns| Scene::new(ns, robot.clone())).collect();
-    let layout = |rec: &RecordingStream| {
-        if let Err(e) =
-            crate::blueprint::layout(&namespaces, config.sinks.serve.is_some()).send(rec, rerun::blueprint::BlueprintActivation::default())
-        {
-            tracing::warn!("logger: the layout could not be sent: {e}");
-        }
-    };
-    layout(&rec);
+    let in_page = config.sinks.serve.is_some();
+    send_layout(&rec, &namespaces, in_page);
     for s in &statics {
         warn_on(s.log_static(&rec));
     }
@@ -172,17 +166,13 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
     // Viewers that come late or come back get the robot and the layout again.
     let watch = recording.clone();
     let names = namespaces.clone();
-    let in_page = config.sinks.serve.is_some();
     tasks.push(tokio::spawn(async move {
         let mut tick = tokio::time::interval(Duration::from_secs(1));
         loop {
             tick.tick().await;
             watch.poll();
             if watch.take_reconnected() {
-                if let Err(e) = crate::blueprint::layout(&names, in_page).send(&watch.rec, rerun::blueprint::BlueprintActivation::default())
-                {
-                    tracing::warn!("logger: the layout could not be sent: {e}");
-                }
+                send_layout(&watch.rec, &names, in_page);
                 for s in &statics {
                     warn_on(s.log_static(&watch.rec));
                 }
@@ -190,6 +180,13 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
         }
     }));
     Ok((Logger { recording }, tasks))
+}
+
+/// Sends the default layout ([`crate::blueprint::layout`]) to the recording's viewers.
+fn send_layout(rec: &RecordingStream, namespaces: &[String], in_page: bool) {
+    if let Err(e) = crate::blueprint::layout(namespaces, in_page).send(rec, rerun::blueprint::BlueprintActivation::default()) {
+        tracing::warn!("logger: the layout could not be sent: {e}");
+    }
 }
 
 fn warn_on(r: rerun::RecordingStreamResult<()>) {
