@@ -67,6 +67,9 @@ pub mod topics {
     pub const EE_POSE: Topic<PoseStamped> = Topic::fixed("ee_pose");
     /// Log lines and reports of bad input, from every node (ROS's `/rosout`).
     pub const ROSOUT: Topic<Log> = Topic::fixed("rosout");
+    /// The emergency stop (`true` stops, `false` releases): an arm's own `P/estop`, and the
+    /// same leaf under a namespace's first chunk for a whole classroom (`lab/estop`).
+    pub const ESTOP: Topic<Bool> = Topic::fixed("estop");
 
     /// `<controller>/command`: a controller's setpoint.
     pub fn controller_command(controller: &str) -> Result<Topic<Float64>, NameError> {

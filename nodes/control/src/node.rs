@@ -31,7 +31,7 @@ use crate::{config::ControllerConfig, ControllerManager};
 /// a prefix (`arm_model` → `arm_model/estop`).
 pub fn estop_key(namespace: &braco_runtime::Namespace) -> String {
     let first = namespace.as_str().split('/').next().unwrap_or("");
-    format!("{first}/estop")
+    format!("{first}/{}", topics::ESTOP.name())
 }
 
 /// Every emergency-stop key an arm obeys: [`estop_key`], and its own `P/estop` (the one a
@@ -39,7 +39,7 @@ pub fn estop_key(namespace: &braco_runtime::Namespace) -> String {
 /// the same key.
 pub fn estop_keys(namespace: &braco_runtime::Namespace) -> Vec<String> {
     let mut keys = vec![estop_key(namespace)];
-    let own = namespace.key("estop");
+    let own = namespace.key(topics::ESTOP.name());
     if !keys.contains(&own) {
         keys.push(own);
     }

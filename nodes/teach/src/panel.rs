@@ -18,18 +18,14 @@ use std::{
     time::{Duration, Instant},
 };
 
-use braco_msgs::{
-    topics, Bool, Float64, JointGoal, JointState, JointTrajectory, Log, Message, MotionResult, MotionStatus, PoseGoal, Topic,
-};
+use braco_msgs::{topics, Bool, Float64, JointGoal, JointState, JointTrajectory, Log, Message, MotionResult, MotionStatus, PoseGoal};
+use braco_runtime::graph::{self, Entity};
 use braco_runtime::{Namespace, Node, Publisher};
 use parking_lot::Mutex;
 use serde::Serialize;
 use serde_json::{json, Value};
 
 use crate::arm::{Arm, Refused, TipPose};
-
-/// The arm's own emergency stop, `P/estop` (the controller manager also hears the classroom's).
-pub const ESTOP: Topic<Bool> = Topic::fixed("estop");
 
 /// How many rosout lines the page shows.
 const LOG_LINES: usize = 12;
@@ -106,9 +102,16 @@ struct Heard {
     last_states: Option<Instant>,
     /// Every joint's last position, by name (the joints a trajectory names beyond the chain).
     all: BTreeMap<String, f64>,
-    estop_own: bool,
-    estop_class: bool,
+    /// The last value heard on each of [`braco_control::node::estop_keys`], in its order.
+    estops: Vec<bool>,
     pages: HashMap<String, Instant>,
+}
+
+impl Heard {
+    /// Whether either emergency stop is engaged.
+    fn estopped(&self) -> bool {
+        self.estops.iter().any(|s| *s)
+    }
 }
 
 /// The page's ways to move the arm (none for a read-only panel).
@@ -155,8 +158,13 @@ fn decode<T: Message>(sample: &zenoh::sample::Sample) -> Option<T> {
     T::decode(&sample.payload().to_bytes(), Some(&encoding)).ok()
 }
 
+/// A unit enum's name as serde writes it (`succeeded`, `warn`).
+fn serde_name(value: impl Serialize) -> String {
+    serde_json::to_value(value).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+}
+
 fn result_info(kind: &str, r: MotionResult) -> ResultInfo {
-    let status = serde_json::to_value(r.status).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+    let status = serde_name(r.status);
     ResultInfo {
         kind: kind.to_string(),
         id: r.id,
@@ -250,7 +258,7 @@ impl Panel {
                 .declare_subscriber(ns.key(topics::ROSOUT.name()))
                 .callback(move |s| {
                     if let Some(l) = decode::<Log>(&s) {
-                        let level = serde_json::to_value(l.level).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+                        let level = serde_name(l.level);
                         let mut h = h.lock();
                         h.log.push_back(LogLine { stamp: l.stamp, level, node: l.node, msg: l.msg });
                         while h.log.len() > LOG_LINES {
@@ -261,45 +269,35 @@ impl Panel {
                 .await
                 .map_err(net)?,
         );
-        // The arm's own emergency stop and the classroom's (the controller manager obeys both).
-        let class_key = braco_control::node::estop_key(&ns);
-        let own_key = ns.key(ESTOP.name());
-        for (own, key) in [(true, own_key.clone()), (false, class_key.clone())] {
-            if !own && key == own_key {
-                continue;
-            }
+        // The emergency stops the controller manager obeys: the arm's own and the classroom's.
+        let estop_keys = braco_control::node::estop_keys(&ns);
+        heard.lock().estops = vec![false; estop_keys.len()];
+        for (i, key) in estop_keys.into_iter().enumerate() {
             let h = heard.clone();
             subscribers.push(
                 session
                     .declare_subscriber(key)
                     .callback(move |s| {
                         if let Some(b) = decode::<Bool>(&s) {
-                            let mut h = h.lock();
-                            if own {
-                                h.estop_own = b.data;
-                            } else {
-                                h.estop_class = b.data;
-                            }
+                            h.lock().estops[i] = b.data;
                         }
                     })
                     .await
                     .map_err(net)?,
             );
         }
-        // Which nodes are alive: their liveliness tokens `P/_braco/<node>/node`.
+        // Which nodes are alive: their liveliness tokens.
         let h = heard.clone();
-        let prefix = format!("{}/_braco/", ns.as_str());
         let liveliness = session
             .liveliness()
-            .declare_subscriber(format!("{prefix}*/node"))
+            .declare_subscriber(graph::token_key(&ns, "*", &Entity::Node))
             .history(true)
             .callback(move |s| {
-                let key = s.key_expr().as_str();
-                let Some(name) = key.strip_prefix(&prefix).and_then(|k| k.strip_suffix("/node")) else { return };
+                let Some(entry) = graph::parse(s.key_expr().as_str()).filter(|e| e.entity == Entity::Node) else { return };
                 let mut h = h.lock();
                 match s.kind() {
-                    zenoh::sample::SampleKind::Put => h.nodes.insert(name.to_string()),
-                    zenoh::sample::SampleKind::Delete => h.nodes.remove(name),
+                    zenoh::sample::SampleKind::Put => h.nodes.insert(entry.node),
+                    zenoh::sample::SampleKind::Delete => h.nodes.remove(&entry.node),
                 };
             })
             .await
@@ -323,7 +321,7 @@ impl Panel {
                 trajectories,
                 fk_goal: node.publisher(&topics::FK_GOAL).await?,
                 ik_goal: node.publisher(&topics::IK_GOAL).await?,
-                estop: node.publisher(&ESTOP).await?,
+                estop: node.publisher(&topics::ESTOP).await?,
                 solve: node.client(&braco_kinematics_nodes::IK_SOLVE)?,
                 commands,
                 node,
@@ -357,7 +355,7 @@ impl Panel {
         h.pages.retain(|_, t| now.duration_since(*t) < PAGE_GONE);
         let mut s = h.snapshot.clone();
         s.moving_data = h.last_states.is_some_and(|t| t.elapsed() < Duration::from_secs(1));
-        s.estop = h.estop_own || h.estop_class;
+        s.estop = h.estopped();
         s.log = h.log.iter().cloned().collect();
         s.nodes = h.nodes.iter().filter(|n| *n != "teach").cloned().collect();
         s.pages = h.pages.len();
@@ -375,8 +373,7 @@ impl Panel {
     /// The emergency stop engaged refuses commands (the controller manager would too, on
     /// rosout; the page says it at once).
     fn not_stopped(&self) -> Result<(), PanelError> {
-        let h = self.heard.lock();
-        if h.estop_own || h.estop_class {
+        if self.heard.lock().estopped() {
             return Err(PanelError::Network(
                 "the emergency stop is engaged: the arm holds where it is and takes no command until it is released".into(),
             ));
@@ -512,7 +509,7 @@ impl Panel {
             .node
             .log(
                 if engaged { braco_msgs::LogLevel::Warn } else { braco_msgs::LogLevel::Info },
-                &self.namespace.key(ESTOP.name()),
+                &self.namespace.key(topics::ESTOP.name()),
                 if engaged { "the teach page engaged the emergency stop" } else { "the teach page released the emergency stop" },
             )
             .await;
