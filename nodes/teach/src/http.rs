@@ -76,32 +76,10 @@ fn respond_error(request: tiny_http::Request, status: u16, message: &str) {
     respond_json(request, status, &json!({"error": message}));
 }
 
-/// `?a=1&b=x` → map (values percent-decoded).
+/// `?a=1&b=x` → map (the form encoding browsers write: `%XX`, `+` for a space).
 fn query(url: &str) -> BTreeMap<String, String> {
     let Some((_, q)) = url.split_once('?') else { return BTreeMap::new() };
-    q.split('&').filter_map(|kv| kv.split_once('=').or(Some((kv, "")))).map(|(k, v)| (percent_decode(k), percent_decode(v))).collect()
-}
-
-fn percent_decode(s: &str) -> String {
-    let bytes = s.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        match bytes[i] {
-            b'%' if i + 2 < bytes.len() => match u8::from_str_radix(std::str::from_utf8(&bytes[i + 1..i + 3]).unwrap_or("zz"), 16) {
-                Ok(b) => {
-                    out.push(b);
-                    i += 3;
-                    continue;
-                }
-                Err(_) => out.push(b'%'),
-            },
-            b'+' => out.push(b' '),
-            b => out.push(b),
-        }
-        i += 1;
-    }
-    String::from_utf8_lossy(&out).into_owned()
+    form_urlencoded::parse(q.as_bytes()).into_owned().collect()
 }
 
 impl Site {
@@ -275,7 +253,7 @@ mod tests {
         assert_eq!(q["ns"], "lab/alice/arm_model");
         assert_eq!(q["page"], "a b");
         assert_eq!(q["flag"], "");
-        assert_eq!(percent_decode("100%"), "100%");
-        assert_eq!(percent_decode("%zz"), "%zz");
+        assert_eq!(query("/?a=100%")["a"], "100%");
+        assert_eq!(query("/?a=%zz")["a"], "%zz");
     }
 }
