@@ -597,7 +597,7 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
     let mut viewer = plan.viewer.clone();
     if let (true, Some(web)) = (with_page_viewer, plan.web) {
         viewer.serve = Some(web.recording()?);
-        viewer.serve_origin = vec![format!("http://*:{}", web.port)];
+        viewer.serve_origin = web.page_origins();
     }
     let plan = Plan { viewer: &viewer, ..plan };
     let Plan { viewer, namespace, prefix, format, nodes, origin, base, quiet, .. } = plan;

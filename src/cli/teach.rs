@@ -34,11 +34,16 @@ impl WebArgs {
         SocketAddr::new(self.bind, self.port)
     }
 
-    /// The recording's gRPC server, for the page's 3D view: the next port.
-    pub fn recording(&self) -> anyhow::Result<SocketAddr> {
-        let port = self.port.checked_add(1).filter(|_| self.port != 0).ok_or_else(|| {
+    /// The port of the recording's gRPC server, for the page's 3D view: the next one.
+    fn recording_port(&self) -> anyhow::Result<u16> {
+        self.port.checked_add(1).filter(|_| self.port != 0).ok_or_else(|| {
             anyhow::anyhow!("--port {}: the 3D view's recording takes the next port, so give a port below 65535 (and not 0)", self.port)
-        })?;
+        })
+    }
+
+    /// The recording's gRPC server, checked free.
+    pub fn recording(&self) -> anyhow::Result<SocketAddr> {
+        let port = self.recording_port()?;
         let addr = SocketAddr::new(self.bind, port);
         // rerun's server reports a port it cannot take only in its own log: ask first.
         std::net::TcpListener::bind(addr).map_err(|e| {
@@ -50,10 +55,15 @@ impl WebArgs {
         Ok(addr)
     }
 
-    /// The logger's server of the recording, readable by the page wherever it is opened from.
+    /// The web origins that may read the recording: the page, from whatever address it is opened.
+    pub fn page_origins(&self) -> Vec<String> {
+        vec![format!("http://*:{}", self.port)]
+    }
+
+    /// The logger's server of the recording, readable by the page.
     #[cfg(feature = "logger")]
     pub fn serve(&self) -> anyhow::Result<braco_logger::Serve> {
-        Ok(braco_logger::Serve { addr: self.recording()?, allowed_origins: vec![format!("http://*:{}", self.port)] })
+        Ok(braco_logger::Serve { addr: self.recording()?, allowed_origins: self.page_origins() })
     }
 }
 
@@ -120,14 +130,28 @@ pub async fn serve(
     web: &WebArgs,
     with_viewer: bool,
 ) -> anyhow::Result<braco_teach::TeachServer> {
-    let arm = Arc::new(braco_teach::Arm::new(robot, controllers).map_err(|e| anyhow::anyhow!("the teach page: {e}"))?);
-    let panel = Arc::new(braco_teach::Panel::new(session, ns.clone(), arm, true).await?);
+    let panel = Arc::new(braco_teach::Panel::new(session, ns.clone(), arm(robot, controllers)?, true).await?);
+    start_page(vec![panel], web, with_viewer, false)
+}
+
+/// The page's model of the arm.
+fn arm(robot: &Arc<Robot>, controllers: Option<&ControllerConfig>) -> anyhow::Result<Arc<braco_teach::Arm>> {
+    Ok(Arc::new(braco_teach::Arm::new(robot, controllers).map_err(|e| anyhow::anyhow!("the teach page: {e}"))?))
+}
+
+/// Serves `panels` (the first is the page's own arm) and says where.
+fn start_page(
+    panels: Vec<Arc<braco_teach::Panel>>,
+    web: &WebArgs,
+    with_viewer: bool,
+    teacher: bool,
+) -> anyhow::Result<braco_teach::TeachServer> {
     let config = braco_teach::TeachConfig {
         bind: web.page(),
-        panels: vec![panel],
+        panels,
         viewer_files: if with_viewer { viewer_files() } else { Vec::new() },
-        viewer_grpc_port: with_viewer.then_some(web.port + 1),
-        teacher: false,
+        viewer_grpc_port: if with_viewer { Some(web.recording_port()?) } else { None },
+        teacher,
     };
     let server = braco_teach::TeachServer::start(config, tokio::runtime::Handle::current())?;
     println!("  teach: the page is at {}", page_url(&web.page(), server.addr()));
@@ -159,7 +183,7 @@ async fn teacher(a: &TeachArgs, dir: &std::path::Path) -> anyhow::Result<()> {
         connect.config = Some(dir.join("teacher.json5"));
     }
     let session = connect.open().await?;
-    let arm = Arc::new(braco_teach::Arm::new(&robot, controllers.as_ref()).map_err(|e| anyhow::anyhow!("the teach page: {e}"))?);
+    let arm = arm(&robot, controllers.as_ref())?;
     let mut panels = Vec::new();
     let mut namespaces = Vec::new();
     for s in &students {
@@ -176,17 +200,8 @@ async fn teacher(a: &TeachArgs, dir: &std::path::Path) -> anyhow::Result<()> {
         let config = braco_logger::LoggerConfig { sinks, namespaces: namespaces.clone() };
         braco_logger::spawn(node, robot.clone(), config).await.map_err(|e| anyhow::anyhow!("the teacher's logger: {e}"))?
     };
-    let with_viewer = cfg!(feature = "logger");
-    let config = braco_teach::TeachConfig {
-        bind: a.web.page(),
-        panels,
-        viewer_files: if with_viewer { viewer_files() } else { Vec::new() },
-        viewer_grpc_port: with_viewer.then_some(a.web.port + 1),
-        teacher: true,
-    };
-    let server = braco_teach::TeachServer::start(config, tokio::runtime::Handle::current())?;
     println!("teach: {} students' arms ({}), read-only", students.len(), namespaces.join(", "));
-    println!("  teach: the page is at {}", page_url(&a.web.page(), server.addr()));
+    let server = start_page(panels, &a.web, cfg!(feature = "logger"), true)?;
     println!("Ctrl-C stops.");
     braco_runtime::shutdown_signal().await;
     println!("stopping");
