@@ -9,6 +9,7 @@ is missing.
 import io
 import json
 import math
+import os
 import pathlib
 import shutil
 import socket
@@ -38,7 +39,9 @@ CHROMIUM_ARGS = ["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swi
                  "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic"]
 NAMES = ["base_to_00", "00_to_01", "01_to_02"]
 UR5 = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
-SHOTS = ROOT / "docs" / "img"
+# Where the 3D-view test leaves its screenshot: a temporary folder, so that a test run leaves
+# the checkout as it was; BRACO_SCREENSHOTS=docs/img renews the README's picture.
+SHOTS = pathlib.Path(os.environ.get("BRACO_SCREENSHOTS") or tempfile.mkdtemp(prefix="braco-shots-"))
 # The page without its 3D view: rendered in software, the viewer takes most of a core, and
 # only the test of the view needs it.
 OFF = "?viewer=off"
