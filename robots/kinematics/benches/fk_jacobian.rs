@@ -37,6 +37,8 @@ fn bench(c: &mut Criterion) {
                 black_box(kc.end_transform())
             })
         });
+        let q8: Vec<[f64; 8]> = q.iter().map(|v| [*v; 8]).collect();
+        g.bench_function("fk8/braco", |b| b.iter(|| black_box(chain.fk8(black_box(&q8)))));
         g.bench_function("jacobian/braco", |b| b.iter(|| chain.jacobian_into(black_box(&q), &mut jac)));
         g.bench_function("jacobian/k", |b| {
             b.iter(|| {

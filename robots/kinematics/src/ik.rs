@@ -111,10 +111,25 @@ impl Default for Tolerance {
 /// Checks a candidate with FK: within tolerance and limits. The one gate every solver's
 /// answer passes through.
 pub fn confirm(chain: &Chain, q: Vec<f64>, target: &Target, tol: &Tolerance, branch: Option<&'static str>) -> Option<Solution> {
-    if chain.check(&q).is_err() || !chain.within_limits(&q, 1e-9) {
+    if chain.check(&q).is_err() {
         return None;
     }
     let pose = chain.fk_unchecked(&q);
+    confirm_at(chain, q, &pose, target, tol, branch)
+}
+
+/// [`confirm`] with the candidate's FK pose already computed (eight at a time, [`Chain::fk8`]).
+fn confirm_at(
+    chain: &Chain,
+    q: Vec<f64>,
+    pose: &Isometry3<f64>,
+    target: &Target,
+    tol: &Tolerance,
+    branch: Option<&'static str>,
+) -> Option<Solution> {
+    if !chain.within_limits(&q, 1e-9) {
+        return None;
+    }
     let position_error = (pose.translation.vector - target.position).norm();
     let rotation_error = target.orientation.map_or(0.0, |r| pose.rotation.angle_to(&r));
     (position_error <= tol.position && rotation_error <= tol.rotation).then_some(Solution {
@@ -734,10 +749,24 @@ fn closed_form(c: &crate::ik6::Closed6, target: &Target, current: &[f64], opts: 
         match c.candidates_for(&pose, current) {
             Ok(cands) => {
                 let before = found.len();
-                for cand in &cands {
-                    let q = wrapped(c.chain(), &cand.q, current);
-                    if let Some(s) = confirm(c.chain(), q, &pose, &opts.tolerance, Some(cand.branch)) {
-                        found.push(Solution { singular: cand.singular, ..s });
+                // Wrapped, then FK-checked eight at a time (a full pose has at most eight).
+                let js = c.chain().joints();
+                for batch in cands.chunks(8) {
+                    let mut qs = [[0.0; 6]; 8];
+                    for (q, k) in qs.iter_mut().zip(batch) {
+                        *q = std::array::from_fn(|j| wrap_joint(&js[j], k.q[j], current[j]));
+                    }
+                    // Lanes past the batch, and values that are not finite, are zeros (never confirmed).
+                    let lanes: [[f64; 8]; 6] =
+                        std::array::from_fn(|j| std::array::from_fn(|l| if qs[l][j].is_finite() { qs[l][j] } else { 0.0 }));
+                    let poses = c.chain().fk8(&lanes);
+                    for ((cand, q), p) in batch.iter().zip(qs).zip(&poses) {
+                        if q.iter().any(|v| !v.is_finite()) {
+                            continue;
+                        }
+                        if let Some(s) = confirm_at(c.chain(), q.to_vec(), p, &pose, &opts.tolerance, Some(cand.branch)) {
+                            found.push(Solution { singular: cand.singular, ..s });
+                        }
                     }
                 }
                 if found.len() == before && first_error.is_none() {
@@ -768,25 +797,30 @@ fn closed_form(c: &crate::ik6::Closed6, target: &Target, current: &[f64], opts: 
     }
 }
 
-/// Each revolute joint wrapped nearest `current` ([`wrap_nearest`]).
+/// Each revolute joint wrapped nearest `current` ([`wrap_joint`]).
 fn wrapped(chain: &Chain, q: &[f64], current: &[f64]) -> Vec<f64> {
-    chain
-        .joints()
-        .iter()
-        .zip(q.iter().zip(current))
-        .map(|(j, (&v, &c))| if j.kind == crate::ChainJointKind::Revolute { wrap_nearest(v, c, j.lower, j.upper) } else { v })
-        .collect()
+    chain.joints().iter().zip(q.iter().zip(current)).map(|(j, (&v, &c))| wrap_joint(j, v, c)).collect()
 }
 
-/// Removes solutions within 1e-6 rad of an earlier one.
+/// A revolute joint's value wrapped nearest `current` ([`wrap_nearest`]); a prismatic one as it is.
+fn wrap_joint(j: &crate::ChainJoint, v: f64, current: f64) -> f64 {
+    if j.kind == crate::ChainJointKind::Revolute {
+        wrap_nearest(v, current, j.lower, j.upper)
+    } else {
+        v
+    }
+}
+
+/// Removes solutions within 1e-6 rad of an earlier one, in place.
 fn dedup(out: &mut Vec<Solution>) {
-    let mut kept: Vec<Solution> = Vec::with_capacity(out.len());
-    for s in out.drain(..) {
-        if !kept.iter().any(|k| k.q.iter().zip(&s.q).all(|(a, b)| (a - b).abs() < 1e-6)) {
-            kept.push(s);
+    let mut k = 0;
+    while k < out.len() {
+        if out[..k].iter().any(|e| e.q.iter().zip(&out[k].q).all(|(a, b)| (a - b).abs() < 1e-6)) {
+            out.remove(k);
+        } else {
+            k += 1;
         }
     }
-    *out = kept;
 }
 
 /// Why no candidate passed: the first limit one breaks, or the FK check.

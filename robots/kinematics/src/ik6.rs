@@ -22,7 +22,7 @@
 //! Written here because no maintained Rust crate solves these families from a URDF: `k`
 //! (openrr) has only the numerical solver.
 
-use nalgebra::{Isometry3, Rotation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 
 use crate::{
     ik::{IkError, Target},
@@ -92,29 +92,75 @@ pub struct Closed6 {
     forward: Vector3<f64>,
 }
 
-/// Rotation by `angle` about the unit axis `w`.
-fn rot(w: &Vector3<f64>, angle: f64) -> Rotation3<f64> {
-    Rotation3::from_axis_angle(&Unit::new_unchecked(*w), angle)
+/// A unit vector perpendicular to the unit `w` (what a turn about `w` is read off).
+fn across(w: &Vector3<f64>) -> Vector3<f64> {
+    let side = if w.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    (side - w * w.dot(&side)).normalize()
 }
 
-/// `p` turned by `angle` about the line through `r` along `w`.
-fn turn(w: &Vector3<f64>, r: &Vector3<f64>, angle: f64, p: &Vector3<f64>) -> Vector3<f64> {
-    r + rot(w, angle) * (p - r)
+/// An angle with its cosine and sine: each joint angle comes out of one `atan2`, and the
+/// rotations that follow are built from the cosine and sine the subproblem already had, with
+/// no `sin_cos` (the first profile found a fifth of the time there).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Angle {
+    /// rad.
+    a: f64,
+    c: f64,
+    s: f64,
 }
 
-/// The screw motion of a revolute joint, rotation `q` about the line through `r`.
-fn screw(q: UnitQuaternion<f64>, r: &Vector3<f64>) -> Isometry3<f64> {
-    Isometry3::from_parts((r - q * r).into(), q)
+impl Angle {
+    /// From a point (x, y) off the origin: its bearing.
+    fn of(x: f64, y: f64) -> Angle {
+        // Not `hypot` (a fifth of the candidates' time in glibc): the values here are lengths
+        // and dot products of vectors of order 1 m, far from overflow.
+        let h = (x * x + y * y).sqrt();
+        Angle { a: y.atan2(x), c: x / h, s: y / h }
+    }
+
+    /// From an angle (the free joint of a singular pose: the current one).
+    fn new(a: f64) -> Angle {
+        let (s, c) = a.sin_cos();
+        Angle { a, c, s }
+    }
+}
+
+/// Rotation by `t` about the unit axis `w` (Rodrigues: c I + s [w]× + (1 − c) w wᵀ).
+fn rot(w: &Vector3<f64>, t: Angle) -> Matrix3<f64> {
+    let k = 1.0 - t.c;
+    let (x, y, z) = (w.x, w.y, w.z);
+    Matrix3::new(
+        t.c + k * x * x,
+        k * x * y - t.s * z,
+        k * x * z + t.s * y,
+        k * x * y + t.s * z,
+        t.c + k * y * y,
+        k * y * z - t.s * x,
+        k * x * z - t.s * y,
+        k * y * z + t.s * x,
+        t.c + k * z * z,
+    )
+}
+
+/// `p` turned by `t` about the line through `r` along `w`.
+fn turn(w: &Vector3<f64>, r: &Vector3<f64>, t: Angle, p: &Vector3<f64>) -> Vector3<f64> {
+    let v = p - r;
+    r + v * t.c + w.cross(&v) * t.s + w * (w.dot(&v) * (1.0 - t.c))
+}
+
+/// `p` turned back by `t` about the line through `r` along `w`: the inverse of [`turn`].
+fn unturn(w: &Vector3<f64>, r: &Vector3<f64>, t: Angle, p: &Vector3<f64>) -> Vector3<f64> {
+    turn(w, r, Angle { a: -t.a, c: t.c, s: -t.s }, p)
 }
 
 /// Paden–Kahan subproblem 1: the angle about `w` (through the origin) that turns `u` onto
 /// `v`; `None` when `u` lies on the axis (any angle does: the joint is free).
-fn sp1(w: &Vector3<f64>, u: &Vector3<f64>, v: &Vector3<f64>) -> Option<f64> {
+fn sp1(w: &Vector3<f64>, u: &Vector3<f64>, v: &Vector3<f64>) -> Option<Angle> {
     let (up, vp) = (u - w * w.dot(u), v - w * w.dot(v));
-    if up.norm() < EPS || vp.norm() < EPS {
+    if up.norm_squared() < EPS * EPS || vp.norm_squared() < EPS * EPS {
         return None;
     }
-    Some(w.dot(&up.cross(&vp)).atan2(up.dot(&vp)))
+    Some(Angle::of(up.dot(&vp), w.dot(&up.cross(&vp))))
 }
 
 /// The roots of `a cos θ + b sin θ = c`.
@@ -125,11 +171,22 @@ enum Roots {
     /// Every θ (a = b = c = 0): the joint is free.
     Any,
     /// One (a tangent: stretched) or two.
-    Some([f64; 2], usize),
+    Some([Angle; 2], usize),
+}
+
+impl Roots {
+    /// The roots, or the free joint's `current` value, as a list of up to two.
+    fn or_free(self, current: f64) -> ([Angle; 2], usize) {
+        match self {
+            Roots::Some(r, k) => (r, k),
+            Roots::Any => ([Angle::new(current); 2], 1),
+            Roots::None => ([Angle::new(0.0); 2], 0),
+        }
+    }
 }
 
 fn trig(a: f64, b: f64, c: f64) -> Roots {
-    let h = a.hypot(b);
+    let h = (a * a + b * b).sqrt();
     if h < EPS {
         return if c.abs() < 1e-7 { Roots::Any } else { Roots::None };
     }
@@ -137,12 +194,18 @@ fn trig(a: f64, b: f64, c: f64) -> Roots {
     if x.abs() > 1.0 + 1e-9 {
         return Roots::None;
     }
+    // θ = φ ± δ, with cos φ = a/h, sin φ = b/h, cos δ = x.
+    let x = x.clamp(-1.0, 1.0);
+    let (cp, sp, sd) = (a / h, b / h, (1.0 - x * x).sqrt());
     let phi = b.atan2(a);
-    let d = x.clamp(-1.0, 1.0).acos();
+    let d = x.acos();
     if d < 1e-7 {
-        Roots::Some([phi, phi], 1)
+        // A tangent: the one root is φ (δ is rounding, up to 1e-8 from an exact 1).
+        let tangent = Angle { a: phi, c: cp, s: sp };
+        Roots::Some([tangent, tangent], 1)
     } else {
-        Roots::Some([phi + d, phi - d], 2)
+        let plus = Angle { a: phi + d, c: cp * x - sp * sd, s: sp * x + cp * sd };
+        Roots::Some([plus, Angle { a: phi - d, c: cp * x + sp * sd, s: sp * x - cp * sd }], 2)
     }
 }
 
@@ -226,84 +289,77 @@ impl Closed6 {
         }
         let (w, r) = (&self.w, &self.r);
         let g = target * self.m_inv; // = E1 … E6
-        let p = g * nalgebra::Point3::from(self.center); // where the centre must go
-        let p = p.coords;
-        // Joint 1: the parallel joints keep the centre's offset along their axis (n).
+        let gr = g.rotation.to_rotation_matrix().into_inner();
+        let p = (g * Point3::from(self.center)).coords; // where the centre must go
+                                                        // Joint 1: the parallel joints keep the centre's offset along their axis (n).
         let n = w[1];
         let v = p - r[0];
         let (a, b, c0) = coefficients(&n, &w[0], &v);
         // n·(E1⁻¹ p − r2) = n·(centre − r2), with E1⁻¹ a turn by −q1: sin flips sign.
         let rhs = n.dot(&(self.center - r[1])) - n.dot(&(r[0] - r[1])) - c0;
-        let mut shoulder_singular = false;
-        let q1s: Vec<f64> = match trig(a, -b, rhs) {
-            Roots::None => {
-                return Err(IkError::OutsideWorkspace {
-                    reason: format!(
-                        "the {} at ({:.4}, {:.4}, {:.4}) cannot be brought to the arm's plane: it is closer to the base axis than the arm's lateral offset",
-                        self.center_name(),
-                        p.x,
-                        p.y,
-                        p.z
-                    ),
-                })
-            }
-            Roots::Any => {
-                shoulder_singular = true;
-                vec![current[0]]
-            }
-            Roots::Some(q, k) => q[..k].to_vec(),
-        };
+        let roots = trig(a, -b, rhs);
+        if roots == Roots::None {
+            return Err(IkError::OutsideWorkspace {
+                reason: format!(
+                    "the {} at ({:.4}, {:.4}, {:.4}) cannot be brought to the arm's plane: it is closer to the base axis than the arm's lateral offset",
+                    self.center_name(),
+                    p.x,
+                    p.y,
+                    p.z
+                ),
+            });
+        }
+        let shoulder_singular = roots == Roots::Any;
+        let (q1s, k1) = roots.or_free(current[0]);
         let mut out = Vec::with_capacity(8);
         let mut reach = None;
-        for q1 in q1s {
+        for &q1 in &q1s[..k1] {
             let r1 = rot(&w[0], q1);
-            let e1 = screw(UnitQuaternion::from_rotation_matrix(&r1), &r[0]);
             let back = self.forward.norm() > EPS && (r1 * self.forward).dot(&(p - r[0])) < 0.0;
+            // R1ᵀ times the target's rotation (all of E2 … E6's rotation).
+            let a1 = r1.transpose() * gr;
             match self.family {
                 Family::SphericalWrist => {
-                    let p1 = e1.inverse() * nalgebra::Point3::from(p);
-                    for (q2, q3, down, stretched) in self.elbow(&self.center, &p1.coords, &mut reach) {
-                        let r03 = r1 * rot(&w[1], q2) * rot(&w[2], q3);
-                        let a = r03.inverse() * g.rotation.to_rotation_matrix();
-                        for (q4, q5, q6, flip, aligned) in self.wrist(&a, current) {
-                            out.push(self.candidate([q1, q2, q3, q4, q5, q6], back, down, flip, [shoulder_singular, stretched, aligned]));
+                    let p1 = unturn(&w[0], &r[0], q1, &p);
+                    let (elbows, ke) = self.elbow(&self.center, &p1, &mut reach);
+                    for &(q2, q3, down, stretched) in &elbows[..ke] {
+                        let a = (rot(&w[1], q2) * rot(&w[2], q3)).transpose() * a1;
+                        let (wrists, kw) = self.wrist(&a, current);
+                        for &(q4, q5, q6, flip, aligned) in &wrists[..kw] {
+                            let q = [q1.a, q2.a, q3.a, q4.a, q5.a, q6.a];
+                            out.push(self.candidate(q, back, down, flip, [shoulder_singular, stretched, aligned]));
                         }
                     }
                 }
                 Family::ThreeParallel => {
                     // Joint 5: n·(axis 6's direction) changes only with q5.
-                    let a1 = r1.inverse() * g.rotation.to_rotation_matrix();
                     let d = a1 * w[5];
                     let (ca, cb, cc) = coefficients(&n, &w[4], &w[5]);
-                    let q5s: Vec<f64> = match trig(ca, cb, n.dot(&d) - cc) {
-                        Roots::None => continue,
-                        Roots::Any => vec![current[4]],
-                        Roots::Some(q, k) => q[..k].to_vec(),
-                    };
-                    for q5 in q5s {
+                    let (q5s, k5) = trig(ca, cb, n.dot(&d) - cc).or_free(current[4]);
+                    for &q5 in &q5s[..k5] {
                         let r5 = rot(&w[4], q5);
                         // Joint 6: nᵀ R5 R6 = nᵀ A1, so R6ᵀ (R5ᵀ n) = A1ᵀ n.
-                        let (q6, aligned) = match sp1(&w[5], &(a1.inverse() * n), &(r5.inverse() * n)) {
+                        let (q6, aligned) = match sp1(&w[5], &(a1.transpose() * n), &(r5.transpose() * n)) {
                             Some(q6) => (q6, false),
-                            None => (current[5], true),
+                            None => (Angle::new(current[5]), true),
                         };
                         let r6 = rot(&w[5], q6);
-                        let q5r = UnitQuaternion::from_rotation_matrix(&r5);
-                        let q6r = UnitQuaternion::from_rotation_matrix(&r6);
                         // Joints 2–4 turn about n by their sum (each by its own axis's sign).
-                        let rest = a1 * r6.inverse() * r5.inverse();
-                        let side = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-                        let v = (side - n * n.dot(&side)).normalize();
+                        let rest = a1 * r6.transpose() * r5.transpose();
+                        let v = across(&n);
                         let Some(sum) = sp1(&n, &v, &(rest * v)) else { continue };
-                        // The point of axis 4 fixed in link 4 lands where joints 1–3 put it.
-                        let e56 = screw(q5r, &r[4]) * screw(q6r, &r[5]);
-                        let p4 = g * e56.inverse() * nalgebra::Point3::from(r[3]);
-                        let p41 = e1.inverse() * p4;
-                        for (q2, q3, down, stretched) in self.elbow(&r[3], &p41.coords, &mut reach) {
+                        // The point of axis 4 fixed in link 4 lands where joints 1–3 put it:
+                        // p4 = G E6⁻¹ E5⁻¹ r4, then turned back by joint 1.
+                        let x = unturn(&w[5], &r[5], q6, &unturn(&w[4], &r[4], q5, &r[3]));
+                        let p4 = gr * x + g.translation.vector;
+                        let p41 = unturn(&w[0], &r[0], q1, &p4);
+                        let (elbows, ke) = self.elbow(&r[3], &p41, &mut reach);
+                        for &(q2, q3, down, stretched) in &elbows[..ke] {
                             let (s3, s4) = (w[2].dot(&n).signum(), w[3].dot(&n).signum());
-                            let q4 = s4 * (sum - q2 * w[1].dot(&n).signum() - s3 * q3);
-                            let flip = crate::normalize_angle(q5) < 0.0;
-                            out.push(self.candidate([q1, q2, q3, q4, q5, q6], back, down, flip, [shoulder_singular, stretched, aligned]));
+                            let q4 = s4 * (sum.a - q2.a * w[1].dot(&n).signum() - s3 * q3.a);
+                            let flip = crate::normalize_angle(q5.a) < 0.0;
+                            let q = [q1.a, q2.a, q3.a, q4, q5.a, q6.a];
+                            out.push(self.candidate(q, back, down, flip, [shoulder_singular, stretched, aligned]));
                         }
                     }
                 }
@@ -340,7 +396,13 @@ impl Closed6 {
 
     /// Joints 2 and 3 that take the point `x` (fixed in link 3 at q = 0) to `target` (in
     /// joint 1's unturned frame): (q2, q3, elbow down, stretched), up to two.
-    fn elbow(&self, x: &Vector3<f64>, target: &Vector3<f64>, reach: &mut Option<(f64, f64, f64)>) -> Vec<(f64, f64, bool, bool)> {
+    #[allow(clippy::type_complexity)]
+    fn elbow(
+        &self,
+        x: &Vector3<f64>,
+        target: &Vector3<f64>,
+        reach: &mut Option<(f64, f64, f64)>,
+    ) -> ([(Angle, Angle, bool, bool); 2], usize) {
         let (w, r) = (&self.w, &self.r);
         let perp = |v: Vector3<f64>| v - w[1] * w[1].dot(&v);
         let u = perp(x - r[2]);
@@ -349,33 +411,39 @@ impl Closed6 {
         // |l + rot(w3, q3) u|² = |d|²; rot about w3 (±w2) keeps the plane.
         let (a, b) = (l.dot(&u), l.dot(&w[2].cross(&u)));
         let c = 0.5 * (d.norm_squared() - l.norm_squared() - u.norm_squared());
-        let roots = match trig(a, b, c) {
-            Roots::Some(q, k) => q[..k].to_vec(),
-            Roots::Any => vec![0.0],
+        let none = Angle::new(0.0);
+        let mut out = [(none, none, false, false); 2];
+        let (roots, k) = match trig(a, b, c) {
             Roots::None => {
                 *reach = Some((d.norm(), (l.norm() - u.norm()).abs(), l.norm() + u.norm()));
-                return Vec::new();
+                return (out, 0);
             }
+            roots => roots.or_free(0.0),
         };
-        let stretched = roots.len() == 1;
-        let mut out = Vec::new();
-        for q3 in roots {
+        let stretched = k == 1;
+        let to = target - r[1];
+        let line = to.normalize();
+        let mut n = 0;
+        for &q3 in &roots[..k] {
             let x3 = turn(&w[2], &r[2], q3, x);
-            let Some(q2) = sp1(&w[1], &(x3 - r[1]), &(target - r[1])) else { continue };
+            let Some(q2) = sp1(&w[1], &(x3 - r[1]), &to) else { continue };
             // Down: the elbow is below (against joint 1's axis) the shoulder–target line.
             let elbow = turn(&w[1], &r[1], q2, &r[2]) - r[1];
-            let line = (target - r[1]).normalize();
             let off = elbow - line * line.dot(&elbow);
-            out.push((q2, q3, off.dot(&w[0]) < 0.0, stretched));
+            out[n] = (q2, q3, off.dot(&w[0]) < 0.0, stretched);
+            n += 1;
         }
-        out
+        (out, n)
     }
 
     /// The spherical wrist: rot(w4, q4) rot(w5, q5) rot(w6, q6) = `a` (Paden–Kahan 2, then 1):
     /// (q4, q5, q6, flip, aligned), up to two.
-    fn wrist(&self, a: &Rotation3<f64>, current: &[f64]) -> Vec<(f64, f64, f64, bool, bool)> {
+    #[allow(clippy::type_complexity)]
+    fn wrist(&self, a: &Matrix3<f64>, current: &[f64]) -> ([(Angle, Angle, Angle, bool, bool); 2], usize) {
         let w = &self.w;
         let (w4, w5, w6) = (w[3], w[4], w[5]);
+        let none = Angle::new(0.0);
+        let mut out = [(none, none, none, false, false); 2];
         // z = rot(w5, q5) w6 = rot(w4, −q4) (a w6): on both cones.
         let (p, q) = (w6, a * w6);
         let c = w4.dot(&w5);
@@ -385,29 +453,26 @@ impl Closed6 {
         let cross = w4.cross(&w5);
         let g2 = (p.norm_squared() - alpha * alpha - beta * beta - 2.0 * alpha * beta * c) / cross.norm_squared();
         if g2 < -1e-9 {
-            return Vec::new();
+            return (out, 0);
         }
         let g = g2.max(0.0).sqrt();
-        let zs: Vec<Vector3<f64>> = if g < 1e-9 {
-            vec![w4 * alpha + w5 * beta]
-        } else {
-            vec![w4 * alpha + w5 * beta + cross * g, w4 * alpha + w5 * beta - cross * g]
-        };
-        let mut out = Vec::new();
-        for z in zs {
-            let Some(q5) = sp1(&w5, &p, &z) else { continue };
-            let (q4, aligned) = match sp1(&w4, &z, &q) {
+        let base = w4 * alpha + w5 * beta;
+        let (zs, k) = if g < 1e-9 { ([base, base], 1) } else { ([base + cross * g, base - cross * g], 2) };
+        let mut n = 0;
+        for z in &zs[..k] {
+            let Some(q5) = sp1(&w5, &p, z) else { continue };
+            let (q4, aligned) = match sp1(&w4, z, &q) {
                 Some(q4) => (q4, false),
-                None => (current[3], true),
+                None => (Angle::new(current[3]), true),
             };
             // Joint 6 turns what is left: a vector across its axis.
-            let side = if w6.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-            let v = (side - w6 * w6.dot(&side)).normalize();
-            let left = rot(&w5, q5).inverse() * rot(&w4, q4).inverse() * a * v;
+            let v = across(&w6);
+            let left = (rot(&w4, q4) * rot(&w5, q5)).transpose() * (a * v);
             let Some(q6) = sp1(&w6, &v, &left) else { continue };
-            out.push((q4, q5, q6, crate::normalize_angle(q5) < 0.0, aligned || g < 1e-9));
+            out[n] = (q4, q5, q6, crate::normalize_angle(q5.a) < 0.0, aligned || g < 1e-9);
+            n += 1;
         }
-        out
+        (out, n)
     }
 
     /// Candidates for a target with an orientation, as [`Closed6::candidates`].

@@ -321,3 +321,25 @@ fn the_mimic_finger_moves_opposite_its_leader_in_link_poses() {
     // Each starts 0.01 m off the centre and slides 0.02 m outward along its own axis (±y).
     assert!((left.translation.vector.y - 0.03).abs() < 1e-12 && (right.translation.vector.y + 0.03).abs() < 1e-12, "{left} {right}");
 }
+
+#[test]
+fn eight_poses_at_once_are_the_poses_one_by_one() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(8);
+    // The built-in arms (revolute), and a chain with a prismatic joint.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../model/tests/xacro");
+    let slider = Robot::from_file(&dir.join("features.urdf.xacro"), &braco_robot::SearchPath::default()).unwrap();
+    let robots = ["ur5", "panda", "arm_model"].map(|n| (n, Robot::builtin(n).unwrap()));
+    for (name, robot) in robots.iter().map(|(n, r)| (*n, r)).chain([("features.urdf.xacro", &slider)]) {
+        let chain = Chain::new(robot, None).unwrap();
+        let finite = |v: f64, other: f64| if v.is_finite() { v } else { other };
+        let qs: Vec<Vec<f64>> = (0..8)
+            .map(|_| chain.joints().iter().map(|j| rng.random_range(finite(j.lower, -3.0)..=finite(j.upper, 3.0))).collect())
+            .collect();
+        let lanes: Vec<[f64; 8]> = (0..chain.dof()).map(|j| std::array::from_fn(|l| qs[l][j])).collect();
+        for (q, p) in qs.iter().zip(chain.fk8(&lanes)) {
+            let one = chain.fk_unchecked(q);
+            assert!((one.translation.vector - p.translation.vector).norm() < 1e-12, "{name}: {one} vs {p}");
+            assert!(one.rotation.angle_to(&p.rotation) < 1e-9, "{name}: {one} vs {p}");
+        }
+    }
+}
