@@ -12,6 +12,8 @@ nodes:
       mode: realtime
       tf_rate: 50
       initial: [0.0, 0.3, 0.6]
+      # Also: command_timeout (0.05 s without a command: brake), max_control_delay (0.002 s:
+      # how far the simulation may run ahead of the controllers' answers before it waits).
   # ros_control: joint_state_controller and a PID position controller per joint.
   # controllers: a ROS controller YAML (relative to this file); default: config/demo_control.yaml.
   # The paper's own file, config/arm_model_control.yaml, loads unchanged (its gains let the arm fall).

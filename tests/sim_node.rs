@@ -142,10 +142,13 @@ async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
     let user = node(&session, "braked/arm_model", "controller").await;
     let mut rosout = user.subscriber(&topics::ROSOUT, Queue::Fifo(64)).await.unwrap();
     let mut states = user.subscriber(&topics::HARDWARE_STATE, Queue::KeepLast(1)).await.unwrap();
+    // Every state, to see what the last effort does once the controller has gone.
+    let mut every = user.subscriber(&topics::HARDWARE_STATE, Queue::Fifo(1 << 16)).await.unwrap();
     let efforts = user.publisher(&topics::HARDWARE_EFFORT).await.unwrap();
     let names: Vec<String> = ["base_to_00", "00_to_01", "01_to_02"].map(String::from).to_vec();
     // A controller spinning the base up (an open-loop 600 N·m on the yaw), answering every
     // state, until it dies mid-motion with the arm turning.
+    let (mut previous, mut last) = (None, None);
     within(60.0, "the base turning at 0.2 rad/s", async {
         loop {
             let s = states.recv().await.unwrap();
@@ -153,6 +156,7 @@ async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
                 break;
             }
             efforts.put(&JointEfforts { stamp: s.stamp, step: 0, name: names.clone(), effort: vec![600.0, 0.0, 0.0] }).await.unwrap();
+            previous = last.replace((s.stamp, s.velocity[0]));
         }
     })
     .await;
@@ -160,6 +164,25 @@ async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
     assert!(braking.msg.contains("braking, every joint held where it is"), "{braking:?}");
     // Held: half a second of simulated time later the base has stopped where it was braked.
     let at = within(10.0, "a state", states.recv()).await.unwrap();
+    // The last effort drove the arm only for the steps the simulator may run ahead of its
+    // controllers (2 ms), not for the whole timeout (0.1 s): the base's speed barely grew.
+    let ((t0, v0), (t1, v1)) = (previous.unwrap(), last.unwrap());
+    let acceleration = (v1 - v0) / (t1 - t0);
+    let mut fastest: f64 = 0.0;
+    within(30.0, "every state up to the brake", async {
+        loop {
+            let s = every.recv().await.unwrap();
+            if s.stamp > t1 {
+                fastest = fastest.max(s.velocity[0]);
+            }
+            if s.stamp >= at.stamp {
+                break;
+            }
+        }
+    })
+    .await;
+    let grew = (fastest - v1) / acceleration;
+    assert!(grew < 0.02, "the last effort drove the base for {grew:.3} s after its controller stopped ({v1:.3} → {fastest:.3} rad/s)");
     let later = within(30.0, "half a second of simulated time", async {
         loop {
             let s = states.recv().await.unwrap();
@@ -176,4 +199,53 @@ async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
     let released = within(30.0, "the brake released", brake_log(&mut rosout)).await;
     assert!(released.msg.contains("released"), "{released:?}");
     sim.abort();
+}
+
+/// Runs a controller that answers 5 ms after each state it takes (the newest), naming the
+/// state it answers; returns how far past that state the simulator had gone by the next answer,
+/// at most (s), and the simulator's reports on `rosout`. From the fourth answer on: until the
+/// first stamped answer has come, the simulator has no controller to wait for and runs ahead.
+async fn late_controller(ns: &str, max_control_delay: f64) -> (f64, Vec<braco_msgs::Log>) {
+    let session = listening_session(free_port()).await;
+    let config = SimNodeConfig { mode: Mode::Realtime, initial: vec![0.0, 0.3, 0.6], max_control_delay, ..Default::default() };
+    let user = node(&session, ns, "controller").await;
+    let mut rosout = user.subscriber(&topics::ROSOUT, Queue::Fifo(64)).await.unwrap();
+    let mut states = user.subscriber(&topics::HARDWARE_STATE, Queue::KeepLast(1)).await.unwrap();
+    let efforts = user.publisher(&topics::HARDWARE_EFFORT).await.unwrap();
+    let sim = start(&session, ns, config).await;
+    let names: Vec<String> = ["base_to_00", "00_to_01", "01_to_02"].map(String::from).to_vec();
+    let mut lead: f64 = 0.0;
+    let mut logs = Vec::new();
+    within(60.0, "60 late answers", async {
+        let mut answered = None;
+        for k in 0..60 {
+            let s = states.recv().await.unwrap();
+            if let Some(a) = answered.filter(|_| k >= 3) {
+                lead = lead.max(s.stamp - a);
+            }
+            tokio::time::sleep(Duration::from_millis(5)).await;
+            efforts.put(&JointEfforts { stamp: s.stamp, step: 0, name: names.clone(), effort: vec![0.0; 3] }).await.unwrap();
+            answered = Some(s.stamp);
+        }
+    })
+    .await;
+    while let Ok(Some(log)) = rosout.try_recv().await {
+        logs.push(log);
+    }
+    sim.abort();
+    (lead, logs)
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_realtime_simulator_waits_for_a_controller_that_answers_late_instead_of_running_ahead() {
+    let (lead, logs) = late_controller("paced/arm_model", 0.002).await;
+    assert!(lead <= 0.002 + 1e-9, "the simulator ran {:.1} ms past the state answered (max_control_delay 2 ms)", lead * 1e3);
+    // 60 answers 5 ms apart, 2 ms of simulation each: 0.18 s behind the wall clock, and said.
+    let slow = logs.iter().find(|l| l.key == "real_time").unwrap_or_else(|| panic!("no real_time report on rosout: {logs:?}"));
+    assert!(slow.msg.contains("behind the wall clock") && slow.msg.contains("waited for the controllers"), "{slow:?}");
+    // The same controller with no limit: the simulator runs on by the wall clock, 5 ms and more
+    // past each answer (what let a busy machine put the controllers a second behind the arm).
+    let (lead, logs) = late_controller("unpaced/arm_model", 0.0).await;
+    assert!(lead > 0.004, "without a limit the simulator still kept within {:.1} ms", lead * 1e3);
+    assert!(!logs.iter().any(|l| l.key == "real_time"), "{logs:?}");
 }

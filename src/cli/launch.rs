@@ -273,6 +273,9 @@ struct SimParams {
     /// s without a command before the simulator brakes (0: never).
     #[serde(default)]
     command_timeout: Option<f64>,
+    /// s the simulation may run past the newest state its controllers answered (0: no limit).
+    #[serde(default)]
+    max_control_delay: Option<f64>,
 }
 
 /// How a launch runs its nodes: `braco launch`'s and `braco teach`'s.
@@ -726,6 +729,13 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
                         "{origin}: node `{name}`: command_timeout must be 0 (never brake) or a positive number of seconds"
                     );
                     c.command_timeout = t;
+                }
+                if let Some(d) = p.max_control_delay {
+                    anyhow::ensure!(
+                        d >= 0.0 && d.is_finite(),
+                        "{origin}: node `{name}`: max_control_delay must be 0 (never wait for the controllers) or a positive number of seconds"
+                    );
+                    c.max_control_delay = d;
                 }
                 say!(quiet, "  sim: {:?} mode, dt {} s", c.mode, c.physics.dt);
                 tasks.push(braco_sim::node::spawn(node.clone(), robot.clone(), c).await?);

@@ -15,6 +15,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 
 import pytest
 
@@ -114,6 +115,16 @@ class Lab:
 
     def joints(self, host, user, namespace):
         return self.joint_states(host, user, namespace)[0]
+
+    def joints_at_rest(self, host, user, namespace, spread=1e-4, timeout=60.0):
+        """The joints of `namespace` once a second of its joint_states (50 messages) stays
+        within `spread` rad: a transient (a brake on a busy machine) has died out."""
+        deadline = time.monotonic() + timeout
+        while True:
+            window = self.joint_states(host, user, namespace, count=50)
+            if all(max(q[k] for q in window) - min(q[k] for q in window) <= spread for k in range(len(window[0]))):
+                return window[-1]
+            assert time.monotonic() < deadline, f"{namespace} did not come to rest within {timeout:.0f} s: {window[0]} … {window[-1]}"
 
     def log(self, name):
         return self.procs[name].output

@@ -34,7 +34,7 @@ def test_a_python_goal_from_alice_moves_alices_arm(lab):
 
 
 def test_alice_cannot_command_bobs_arm_and_it_does_not_move(lab):
-    before = lab.joints("bob", "bob", "lab/bob/arm_model")
+    before = lab.joints_at_rest("bob", "bob", "lab/bob/arm_model")
     r = lab.script("alice", "alice", "move_joints.py", 0.9, 0.9, 0.9, "--namespace", "lab/bob/arm_model", "--timeout", "4")
     assert r.returncode != 0, "alice got a result from bob's arm"
     # The router hides bob's subscriptions from alice: her goal finds nobody to go to.

@@ -145,7 +145,12 @@ def test_thirty_students_through_one_router_lose_no_joint_state_and_the_teacher_
                 sent = time.monotonic()
                 pub.put(json.dumps({"id": gid, "position": [0.0, 0.3 + 0.01 * (k % 2), 0.6]}))
                 with came:
-                    assert came.wait_for(lambda: gid in results, timeout=30), f"no result for goal {gid}"
+                    # A result always comes (succeeded, or timed_out after 10 s of simulated
+                    # time), but simulated time runs slower than the wall clock while the
+                    # machine cannot keep up (the simulator waits for its controllers): a
+                    # generous guard, and what the launch said if even that runs out.
+                    got = came.wait_for(lambda: gid in results, timeout=120)
+                assert got, f"no result for goal {gid} within 120 s; the launch said:\n{real.output[-6000:]}"
                 latencies.append(results[gid][0] - sent)
             feeder.join()
             assert replayed.error is None, f"the replay failed: {replayed.error!r}"
@@ -165,11 +170,13 @@ def test_thirty_students_through_one_router_lose_no_joint_state_and_the_teacher_
     ok = [r for _, r in results.values() if r["status"] == "succeeded"]
     p50, p99 = statistics.median(latencies), sorted(latencies)[max(0, int(len(latencies) * 0.99) - 1)]
     down = [l for l in logger.lines if "the recording is downsampled" in l]
+    slow = [l for l in real.lines if "behind the wall clock" in l]
     print(f"\n{STUDENTS} students ({STUDENTS - 1} replayed at {RATE:.0f} Hz joint_states + tf, 1 real) for {elapsed:.1f} s: "
           f"{(STUDENTS - 1) * replayed.sent * 2 / elapsed:.0f} msg/s into the router; router CPU {100 * (cpu1 - cpu0) / elapsed:.0f} % "
           f"of a core, {rss:.0f} MB resident; teacher lost {sum(lost.values())} of {(STUDENTS - 1) * replayed.sent} joint_states; "
           f"goal → result p50 {1000 * p50:.0f} ms, p99 {1000 * p99:.0f} ms over {len(latencies)} goals; "
-          f"logger downsampled: {'yes, ' + down[0].strip() if down else 'no'}")
+          f"logger downsampled: {'yes, ' + down[0].strip() if down else 'no'}; "
+          f"s00's simulator behind the wall clock: {slow[-1].strip() if slow else 'never'}")
     missing = {ns: sorted({k * (1.0 / RATE) for k in range(replayed.sent)} - set(counts[ns])) for ns, n in lost.items() if n}
     assert not any(lost.values()), f"the teacher missed joint_states (stamps missing, in s): {missing}"
     assert len(ok) == len(latencies), [r for _, r in results.values() if r["status"] != "succeeded"][:3]

@@ -6,6 +6,7 @@ import json
 import os
 import re
 import select
+import signal
 import subprocess
 import threading
 import time
@@ -147,6 +148,52 @@ def test_a_node_killed_during_motion_is_restarted_and_the_arm_is_held_meanwhile(
     assert result["status"] == "succeeded", {k: result[k] for k in ("status", "message", "commanded", "measured", "time_to_settle")}
 
 
+class Throttled:
+    """A process stopped for `stop` of every `stop + run` seconds (SIGSTOP, SIGCONT), as a
+    busy machine leaves a process waiting for a core; running again when it ends."""
+
+    def __init__(self, pid, stop=0.020, run=0.005):
+        self.pid, self.stop, self.run = pid, stop, run
+        self._done = threading.Event()
+        self._thread = threading.Thread(target=self._loop, daemon=True)
+
+    def _loop(self):
+        try:
+            while not self._done.is_set():
+                os.kill(self.pid, signal.SIGSTOP)
+                time.sleep(self.stop)
+                os.kill(self.pid, signal.SIGCONT)
+                time.sleep(self.run)
+        finally:
+            os.kill(self.pid, signal.SIGCONT)
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._done.set()
+        self._thread.join()
+
+
+def test_a_controller_manager_that_answers_late_still_brings_the_arm_to_its_goal(supervised):
+    """The controller manager's process stopped for 20 ms of every 25: the simulator waits for
+    its answers instead of running on by the wall clock (before, every goal timed out this way,
+    the arm oscillating around it, as on a loaded CI machine); simulated time runs slower than
+    the wall clock, and the simulator says so on rosout."""
+    launch, joints, flags = supervised
+    assert goal(flags, START)["status"] == "succeeded"
+    pids = re.findall(rf"started node /{NS}/controller_manager \(controller_manager\) as process (\d+)", launch.output)
+    mark = len(launch.lines)
+    with Throttled(int(pids[-1])):
+        t0 = joints.wait("a state", lambda t, q, v: True)[0]
+        result = goal(flags, GOAL)
+    assert result["status"] == "succeeded", {k: result[k] for k in ("status", "message", "commanded", "measured", "time_to_settle")}
+    assert result["position_error"] < 1e-3, result
+    assert_not_flung(joints.since(t0))
+    launch.wait_for("behind the wall clock", start=mark)
+
+
 def still_running(pids, timeout=0.0):
     """The names of `pids` ({name: pid}) whose process has not ended within `timeout` s:
     each process's pidfd turns readable when it ends."""
@@ -194,6 +241,25 @@ def test_the_launch_killed_with_sigkill_takes_its_nodes_with_it():
         assert not alive, f"orphaned: {alive}"
 
 
+def what_drives_the_arm(session, controllers=3, timeout=5.0):
+    """The last joint state (with the efforts the simulator applied) and the last state of
+    each of the arm's `controllers` position controllers, once all have been heard (at most
+    `timeout` s): for the report of a failed test."""
+    last, cond = {}, threading.Condition()
+
+    def keep(sample):
+        with cond:
+            last[str(sample.key_expr)] = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding))
+            cond.notify_all()
+
+    subs = [session.declare_subscriber(k, keep) for k in ("arm_model/joint_states", "arm_model/$*_position_controller/state")]
+    with cond:
+        cond.wait_for(lambda: "arm_model/joint_states" in last and len(last) > controllers, timeout)
+    for sub in subs:
+        sub.undeclare()
+    return "\n".join(f"{k}: {m}" for k, m in sorted(last.items()))
+
+
 def test_the_router_killed_during_motion_comes_back_and_the_arm_is_where_it_was():
     port = free_port()
     router_at = f"tcp/127.0.0.1:{port}"
@@ -222,4 +288,7 @@ def test_the_router_killed_during_motion_comes_back_and_the_arm_is_where_it_was(
                     result = goal(flags, [0.2, 0.4, 0.1])
                     if result["status"] != "succeeded":
                         print(launch.output[-6000:])  # in the report: what the nodes said meanwhile
+                        # And what holds the arm: each controller's set point and effort, and
+                        # the effort the simulator applied (0 while its brake's servo holds a joint).
+                        print(what_drives_the_arm(session))
                     assert result["status"] == "succeeded", {k: result[k] for k in ("status", "message", "commanded", "measured", "time_to_settle")}

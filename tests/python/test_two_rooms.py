@@ -57,7 +57,7 @@ def test_the_teacher_in_room_a_sees_both_rooms(lab):
 
 
 def test_the_rules_hold_across_the_link_between_rooms(lab):
-    before = lab.joints("bob", "bob", "lab/bob/arm_model")
+    before = lab.joints_at_rest("bob", "bob", "lab/bob/arm_model")
     r = lab.script("alice", "alice", "move_joints.py", 0.9, 0.9, 0.9, "--namespace", "lab/bob/arm_model", "--timeout", "4")
     assert r.returncode != 0, "alice got a result from bob's arm in the other room"
     lab.script("alice", "alice", "publish_json.py", "--key", "lab/bob/arm_model/joint2_position_controller/command", "--value", "1.2")

@@ -1,6 +1,6 @@
 //! The `controller_manager` node: [`ControllerManager`] over Zenoh.
 //!
-//! - subscribes `P/hardware/state`; answers each with `P/hardware/effort` (same stamp, so the
+//! - subscribes `P/hardware/state` (the newest only); answers each with `P/hardware/effort` (same stamp, so the
 //!   simulator's lockstep counts it), and with `P/hardware/position` first when a
 //!   `position_controllers/JointPositionController` runs;
 //! - publishes `P/joint_states` at the joint_state_controller's `publish_rate`, and
@@ -55,7 +55,10 @@ pub async fn spawn(
 ) -> Result<tokio::task::JoinHandle<()>, Error> {
     let mut manager = ControllerManager::new(&robot, &config, gravity.into())
         .map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
-    let mut states = node.subscriber(&topics::HARDWARE_STATE, Queue::Fifo(1024)).await?;
+    // The newest state only: a controller answers the arm as it is now. A queue of states
+    // let a busy machine put the answers a second behind the arm (the PIDs then drive it
+    // into oscillation); the simulator waits for the answers instead (`max_control_delay`).
+    let mut states = node.subscriber(&topics::HARDWARE_STATE, Queue::KeepLast(1)).await?;
     let efforts = node.publisher(&topics::HARDWARE_EFFORT).await?;
     // Only when a position_controllers/* controller runs.
     let positions = match manager.uses_position_interface() {

@@ -17,14 +17,29 @@
 //!   simulated and wall-clock time (a command is stale when it is older than the timeout in
 //!   both): simulated time bounds what the stale effort does to the arm, wall-clock time
 //!   keeps a process that was not scheduled for a moment (a busy machine) from braking when
-//!   it resumes.
+//!   it resumes. A simulator that waits for its controllers' answer (below) brakes once the
+//!   timeout of wall-clock time has passed without one: simulated time stood still meanwhile.
 //!
 //! Time modes ([`Mode`]): `realtime` (scaled by `real_time_factor`), `fast` (as fast as it
 //! can), `lockstep` (a step happens only when efforts for the current step have arrived for
 //! every driven joint — `JointEfforts.step` equal to the clock's step, or `stamp` equal to the
 //! state's stamp: runs are repeatable bit for bit).
+//!
+//! - never runs far ahead of its controllers: in `realtime` and `fast`, once a command has
+//!   named the state it answers (its `step`, or its `stamp`), the simulator takes at most
+//!   `max_control_delay` seconds of steps past the newest state answered, then waits for the
+//!   next answer (at most `command_timeout`, after which it runs on and brakes). Gazebo runs
+//!   its controllers inside the physics step; braco's run in another task or process, and a
+//!   busy machine once let them fall a whole second behind the simulator (1024 queued states):
+//!   a PID acting on a state that old drives the arm into oscillation. Waiting instead makes
+//!   simulated time slower than the wall clock, as Gazebo's real-time factor drops below 1 on a
+//!   loaded machine; a realtime simulator more than 0.1 s behind the wall clock lets the
+//!   difference go (it never rushes to catch up) and says so on `rosout` (key `real_time`).
 
-use std::{sync::Arc, time::Duration};
+use std::{
+    sync::Arc,
+    time::{Duration, Instant},
+};
 
 use braco_msgs::{topics, Bool, Clock, JointEfforts, JointGoal, JointState, LinkPoses, Service, UInt64};
 use braco_robot::Robot;
@@ -87,44 +102,112 @@ pub struct SimNodeConfig {
     /// at 2.3 rad/s without a fault); with 0.05 s, test_faults.py holds every joint under
     /// 3 rad/s and within 0.15 rad of its path.
     pub command_timeout: f64,
+    /// s, realtime and fast modes: how far the simulation may run past the newest state its
+    /// controllers answered before it waits for them (0: never waits). 0.002 s, two steps at
+    /// 1 kHz: the controller manager in the same process answers within a step, and one more
+    /// lets it compute while the simulator steps. The demo's PD gains (p 3000, d 700) on
+    /// arm_model's last joint leave only milliseconds of delay margin.
+    pub max_control_delay: f64,
 }
 
-/// The brake: when the commands stop, every joint is held where it is.
-struct Brake {
-    timeout: std::time::Duration,
+/// The longest wait for a controller's answer when `command_timeout` is 0 (never brake).
+const LONGEST_WAIT: Duration = Duration::from_millis(50);
+
+/// A realtime simulator this far behind the wall clock lets the difference go, s.
+const SLIP: f64 = 0.1;
+
+/// What the simulator knows of its commands: when the last came, which state it answered
+/// (the pace: how far the simulation may run ahead), and whether the brake holds the arm.
+struct Commands {
+    /// Brake after this long without a command, simulated and wall-clock (zero: never).
+    timeout: Duration,
+    /// Steps the simulation may take past the newest state answered (0: no limit).
+    max_lead: u64,
     /// When the last command came (wall clock, simulated s); none before the first.
-    last: Option<(std::time::Instant, f64)>,
-    on: bool,
+    last: Option<(Instant, f64)>,
+    /// The step whose state the newest command answered; none before one named its state.
+    answered: Option<u64>,
+    /// The brake holds every joint.
+    braked: bool,
 }
 
-impl Brake {
+impl Commands {
+    fn new(config: &SimNodeConfig) -> Commands {
+        let dt = config.physics.dt;
+        let max_lead = if config.max_control_delay > 0.0 { (config.max_control_delay / dt).round().max(1.0) as u64 } else { 0 };
+        Commands { timeout: Duration::from_secs_f64(config.command_timeout.max(0.0)), max_lead, last: None, answered: None, braked: false }
+    }
+
     /// Lets go of every joint if it was braked; true when it was (the caller logs that).
     fn release(&mut self, sim: &mut Sim) -> bool {
-        let was = self.on;
+        let was = self.braked;
         if was {
             sim.release_positions();
-            self.on = false;
+            self.braked = false;
         }
         was
     }
 
-    /// A command was applied now, at simulated time `t`.
-    fn commanded(&mut self, t: f64) {
-        self.last = Some((std::time::Instant::now(), t));
+    /// A command was applied now. It answers the state of `step` when that is not 0, else the
+    /// state stamped `stamp` when that is not 0; an answer to no state of this world (a stamp
+    /// ahead of it, from before a reset) does not count.
+    fn commanded(&mut self, sim: &Sim, stamp: f64, step: u64) {
+        self.last = Some((Instant::now(), sim.time()));
+        let answers = match (step, stamp) {
+            (0, t) if t > 0.0 => Some((t / sim.config().dt).round() as u64),
+            (0, _) => None,
+            (s, _) => Some(s),
+        };
+        if let Some(a) = answers.filter(|a| *a <= sim.steps()) {
+            self.answered = Some(a);
+        }
     }
 
-    /// Brakes if the commands stopped; true when it did now.
+    /// A new world (a reset): nothing held, no state answered yet; the brake counts from now.
+    fn reset(&mut self, sim: &Sim) {
+        self.braked = false;
+        self.answered = None;
+        self.last = self.last.map(|(wall, _)| (wall, sim.time()));
+    }
+
+    /// Brakes if the commands stopped; true when it did now. They stopped when none came for
+    /// the timeout of wall-clock time and, either, of simulated time too, or while the
+    /// simulation waited for the controllers' answer (pacing: it has run `max_lead` steps past
+    /// the newest state answered). In the second case the last effort has driven the arm for
+    /// only those steps: waiting out the wall clock first and then stepping on the stale effort
+    /// for the whole timeout let a controller manager killed mid-move speed joint 3 from
+    /// 2.3 rad/s to 3.0 (test_faults.py, CI, 2026-12-17).
     fn check(&mut self, sim: &mut Sim) -> bool {
+        let waiting = self.max_lead > 0 && self.answered.is_some_and(|a| sim.steps().saturating_sub(a) >= self.max_lead);
         let stale = self.last.is_some_and(|(wall, t)| {
-            !self.timeout.is_zero() && wall.elapsed() > self.timeout && sim.time() - t > self.timeout.as_secs_f64()
+            !self.timeout.is_zero()
+                && wall.elapsed() > self.timeout
+                && (waiting || sim.time() - t > self.timeout.as_secs_f64())
         });
-        if stale && !self.on {
+        if stale && !self.braked {
             let names = sim.joint_names();
             let held = sim.positions();
-            self.on = sim.set_positions(&names, &held).is_ok();
-            return self.on;
+            self.braked = sim.set_positions(&names, &held).is_ok();
+            return self.braked;
         }
         false
+    }
+
+    /// How long to wait for the controllers before the next step; none when the simulation
+    /// may step now: it is less than `max_lead` steps past the newest state answered, or the
+    /// controllers are gone (no command for the timeout: the simulation runs on and brakes),
+    /// or their last answer is older than the timeout (not a live loop: a replayed bag).
+    fn wait(&self, sim: &Sim) -> Option<Duration> {
+        let (Some((wall, _)), Some(answered)) = (self.last, self.answered) else { return None };
+        if self.max_lead == 0 || self.braked {
+            return None;
+        }
+        let limit = if self.timeout.is_zero() { LONGEST_WAIT } else { self.timeout };
+        let lead = sim.steps().saturating_sub(answered);
+        if lead < self.max_lead || lead as f64 * sim.config().dt > limit.as_secs_f64() {
+            return None;
+        }
+        limit.checked_sub(wall.elapsed()).filter(|w| !w.is_zero())
     }
 }
 
@@ -138,6 +221,7 @@ impl Default for SimNodeConfig {
             initial: vec![],
             paused: false,
             command_timeout: 0.05,
+            max_control_delay: 0.002,
         }
     }
 }
@@ -187,9 +271,11 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
         let mut paused = config.paused;
         let mut ready = vec![false; names.len()];
         let tf_every = ((1.0 / config.tf_rate.max(1e-3)) / sim.config().dt).round().max(1.0) as u64;
-        let wall_start = std::time::Instant::now();
-        let mut sim_start = sim.time();
-        let mut brake = Brake { timeout: Duration::from_secs_f64(config.command_timeout.max(0.0)), last: None, on: false };
+        // Realtime: the simulated time due is `sim_start` plus the wall-clock time since
+        // `wall_start`, times the real-time factor.
+        let (mut wall_start, mut sim_start) = (Instant::now(), sim.time());
+        let mut commands = Commands::new(&config);
+        let mut slow = Slowdown::default();
         let publish = |sim: &Sim| {
             let state = JointState {
                 stamp: sim.time(),
@@ -237,9 +323,9 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                         match r {
                             Ok(s) => {
                                 sim = s;
-                                brake.on = false; // a new world: nothing held
+                                commands.reset(&sim);
                                 ready.iter_mut().for_each(|r| *r = false);
-                                sim_start = sim.time();
+                                (wall_start, sim_start) = (Instant::now(), sim.time());
                                 out!(&sim);
                                 let _ = reply.send(Ok(Clock { clock: sim.time(), step: sim.steps() }));
                             }
@@ -262,18 +348,18 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                 }
             }
             // Positions before efforts: a controller sends them first for the same step.
-            if apply_positions(&node, &mut sim, &mut positions, &mut brake).await.is_err() {
+            if apply_positions(&node, &mut sim, &mut positions, &mut commands).await.is_err() {
                 return;
             }
             loop {
                 match efforts.try_recv().await {
-                    Ok(Some(e)) => apply(&node, &mut sim, &e, &mut ready, &mut brake).await,
+                    Ok(Some(e)) => apply(&node, &mut sim, &e, &mut ready, &mut commands).await,
                     Ok(None) => break,
                     Err(_) => return,
                 }
             }
             // Not in lockstep, where no step happens without the controllers' efforts.
-            if config.mode != Mode::Lockstep && brake.check(&mut sim) {
+            if config.mode != Mode::Lockstep && commands.check(&mut sim) {
                 let what = format!(
                     "no command for {:.2} s (is the controller manager gone?): braking, every joint held where it is",
                     config.command_timeout
@@ -287,52 +373,117 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Resu
                 }
                 continue;
             }
-            match config.mode {
-                Mode::Fast => {
-                    sim.step();
-                    out!(&sim);
-                    if sim.steps() % 64 == 0 {
-                        tokio::task::yield_now().await;
+            // Waits at most `$limit` for the next efforts (applied, with the positions that came
+            // before them) or a request (queued again for the top of the loop); true if neither came.
+            macro_rules! wait_for_efforts {
+                ($limit:expr) => {
+                    tokio::select! {
+                        e = efforts.recv() => match e {
+                            Ok(e) => {
+                                if apply_positions(&node, &mut sim, &mut positions, &mut commands).await.is_err() {
+                                    return;
+                                }
+                                apply(&node, &mut sim, &e, &mut ready, &mut commands).await;
+                                false
+                            }
+                            Err(_) => return,
+                        },
+                        r = rx.recv() => match r { Some(r) => { let _ = tx_requeue(&tx, r).await; false } None => return },
+                        _ = tokio::time::sleep($limit) => true,
                     }
-                }
+                };
+            }
+            match config.mode {
+                Mode::Fast => match commands.wait(&sim) {
+                    Some(limit) => {
+                        wait_for_efforts!(limit);
+                    }
+                    None => {
+                        sim.step();
+                        out!(&sim);
+                        if sim.steps() % 64 == 0 {
+                            tokio::task::yield_now().await;
+                        }
+                    }
+                },
                 Mode::Lockstep => {
                     if ready.iter().all(|r| *r) {
                         sim.step();
                         ready.iter_mut().for_each(|r| *r = false);
                         out!(&sim);
-                    } else {
-                        // Wait for efforts (or a request) without spinning. A controller that
-                        // joined late missed the state it must answer: say it again.
-                        tokio::select! {
-                            e = efforts.recv() => match e {
-                                Ok(e) => {
-                                    // Positions for this step came before these efforts.
-                                    if apply_positions(&node, &mut sim, &mut positions, &mut brake).await.is_err() {
-                                        return;
-                                    }
-                                    apply(&node, &mut sim, &e, &mut ready, &mut brake).await
-                                }
-                                Err(_) => return,
-                            },
-                            r = rx.recv() => match r { Some(r) => { let _ = tx_requeue(&tx, r).await; } None => return },
-                            _ = tokio::time::sleep(Duration::from_millis(200)) => out!(&sim),
-                        }
+                    } else if wait_for_efforts!(Duration::from_millis(200)) {
+                        // A controller that joined late missed the state it must answer: say it again.
+                        out!(&sim);
                     }
                 }
                 Mode::Realtime => {
-                    // Run the steps that are due by the wall clock, then sleep a millisecond.
+                    // Run the steps that are due by the wall clock (as far as the controllers
+                    // keep up), then sleep a millisecond, or wait for the controllers' answer.
                     let due = sim_start + wall_start.elapsed().as_secs_f64() * config.real_time_factor;
                     let mut n = 0;
-                    while sim.time() + sim.config().dt <= due && n < 100 {
+                    while sim.time() + sim.config().dt <= due && n < 100 && commands.wait(&sim).is_none() {
                         sim.step();
                         out!(&sim);
                         n += 1;
                     }
-                    tokio::time::sleep(Duration::from_millis(1)).await;
+                    let wait = commands.wait(&sim);
+                    let behind = due - sim.time();
+                    if behind > SLIP {
+                        // Behind by more than a burst: let it go, and say so (not more often than every 10 s).
+                        (wall_start, sim_start) = (Instant::now(), sim.time());
+                        if let Some(what) = slow.fell_behind(behind / config.real_time_factor, wait.is_some()) {
+                            node.log(braco_msgs::LogLevel::Warn, "real_time", &what).await;
+                        }
+                    }
+                    match wait {
+                        Some(limit) => {
+                            wait_for_efforts!(limit);
+                        }
+                        None => tokio::time::sleep(Duration::from_millis(1)).await,
+                    }
                 }
             }
         }
     }))
+}
+
+/// A realtime simulator's time lost to the wall clock, reported at most every 10 s.
+#[derive(Default)]
+struct Slowdown {
+    /// Wall-clock seconds lost since the last report, and how many of those losses came
+    /// while the simulator waited for its controllers.
+    lost: f64,
+    waiting: u32,
+    losses: u32,
+    reported: Option<Instant>,
+}
+
+impl Slowdown {
+    /// `s` seconds lost now; the report to log, when one is due.
+    fn fell_behind(&mut self, s: f64, waiting: bool) -> Option<String> {
+        self.lost += s;
+        self.losses += 1;
+        self.waiting += u32::from(waiting);
+        let due = self.reported.is_none_or(|t| t.elapsed() >= Duration::from_secs(10));
+        if !due {
+            return None;
+        }
+        let why = if self.waiting * 2 >= self.losses {
+            "it waited for the controllers' answers (they run late: a busy machine, or a slow link)"
+        } else {
+            "the machine does not keep up (is it busy?)"
+        };
+        let what = format!(
+            "the simulation fell {:.2} s behind the wall clock{}: {why}; simulated time runs slower than real time",
+            self.lost,
+            match self.reported {
+                Some(t) => format!(" in the last {:.0} s", t.elapsed().as_secs_f64()),
+                None => String::new(),
+            }
+        );
+        (self.lost, self.waiting, self.losses, self.reported) = (0.0, 0, 0, Some(Instant::now()));
+        Some(what)
+    }
 }
 
 async fn tx_requeue(tx: &mpsc::Sender<Request>, r: Request) -> Result<(), ()> {
@@ -351,14 +502,14 @@ async fn apply_positions(
     node: &Node,
     sim: &mut Sim,
     positions: &mut braco_runtime::Subscriber<braco_msgs::JointPositions>,
-    brake: &mut Brake,
+    commands: &mut Commands,
 ) -> Result<(), ()> {
     while let Some(p) = positions.try_recv().await.map_err(|_| ())? {
         // Released first: the brake's hold would otherwise replace these positions.
-        let was_braked = brake.release(sim);
+        let was_braked = commands.release(sim);
         match sim.set_positions(&p.name, &p.position) {
             Ok(()) => {
-                brake.commanded(sim.time());
+                commands.commanded(sim, p.stamp, p.step);
                 released(node, was_braked).await;
             }
             Err(err) => node.report_bad_input(&node.namespace().key(topics::HARDWARE_POSITION.name()), &err).await,
@@ -374,13 +525,13 @@ async fn released(node: &Node, was_on: bool) {
     }
 }
 
-async fn apply(node: &Node, sim: &mut Sim, e: &JointEfforts, ready: &mut [bool], brake: &mut Brake) {
+async fn apply(node: &Node, sim: &mut Sim, e: &JointEfforts, ready: &mut [bool], commands: &mut Commands) {
     if let Err(err) = sim.set_efforts(&e.name, &e.effort) {
         node.report_bad_input(&node.namespace().key(topics::HARDWARE_EFFORT.name()), &err).await;
         return;
     }
-    brake.commanded(sim.time());
-    released(node, brake.release(sim)).await;
+    commands.commanded(sim, e.stamp, e.step);
+    released(node, commands.release(sim)).await;
     // In lockstep, efforts count for the step they answer, named by its number or by the
     // stamp of its state (stale ones are applied but do not count).
     if (e.step != 0 && e.step == sim.steps()) || e.stamp == sim.time() {
