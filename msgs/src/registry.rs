@@ -109,6 +109,54 @@ pub fn schema_of(encoding: &str) -> Option<&str> {
     encoding.split_once(';').map(|(_, s)| s).filter(|s| !s.is_empty())
 }
 
+/// The message type a key carries, for a payload that does not name its own (the plain JSON a
+/// script sends). `key` is relative to the robot's namespace (`fk/goal`, `joint1_position_controller/command`);
+/// `json` is the payload, which tells a trajectory from a setpoint on a controller's `command`.
+///
+/// Only the keys of the architecture are known; any other gives `None`.
+pub fn type_of_key(key: &str, json: &Value) -> Option<&'static str> {
+    // The key itself, or its last chunks (`lab/estop` for `estop`): no allocation, since
+    // a recorder calls this for every untyped sample.
+    let is = |name: &str| key == name || key.strip_suffix(name).is_some_and(|head| head.ends_with('/'));
+    macro_rules! fixed {
+        ($($topic:expr),*) => {
+            $(if is($topic.name()) {
+                return Some($topic.type_name());
+            })*
+        };
+    }
+    use topics::*;
+    fixed!(
+        JOINT_STATES,
+        HARDWARE_STATE,
+        HARDWARE_EFFORT,
+        HARDWARE_POSITION,
+        TF,
+        CLOCK,
+        FK_GOAL,
+        FK_RESULT,
+        IK_GOAL,
+        IK_RESULT,
+        EE_POSE,
+        ROSOUT,
+        ESTOP
+    );
+    let (_, leaf) = key.rsplit_once('/')?;
+    match leaf {
+        "command" if json.get("joint_names").is_some() => Some(JointTrajectory::TYPE),
+        "command" => Some(Float64::TYPE),
+        "state" => Some(JointControllerState::TYPE),
+        "step_response" => Some(StepResponse::TYPE),
+        "result" => Some(MotionResult::TYPE),
+        _ => None,
+    }
+}
+
+/// A unit enum's name as serde writes it (`MotionStatus::TimedOut` → `timed_out`, `LogLevel::Warn` → `warn`).
+pub fn serde_name(value: impl serde::Serialize) -> String {
+    serde_json::to_value(value).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+}
+
 /// Decodes a payload of the named type and returns it as JSON.
 pub fn to_json(type_name: &str, payload: &[u8], encoding: Option<&str>) -> Result<Value, RegistryError> {
     dispatch!(type_name, T => {
@@ -151,5 +199,25 @@ mod tests {
             assert!(!matches!(r, Err(RegistryError::UnknownType(_))), "{t} is not in the registry");
         }
         assert!(matches!(to_json("Nope", b"", None), Err(RegistryError::UnknownType(_))));
+    }
+
+    #[test]
+    fn a_script_s_plain_json_is_typed_by_its_key() {
+        let v = serde_json::json!({"position": [0.1, 0.2, 0.3]});
+        assert_eq!(type_of_key("fk/goal", &v), Some("JointGoal"));
+        assert_eq!(type_of_key("ik/goal", &v), Some("PoseGoal"));
+        assert_eq!(type_of_key("joint1_position_controller/command", &serde_json::json!(0.5)), Some("Float64"));
+        let traj = serde_json::json!({"joint_names": ["a"], "points": []});
+        assert_eq!(type_of_key("arm_controller/command", &traj), Some("JointTrajectory"));
+        assert_eq!(type_of_key("arm_controller/result", &v), Some("MotionResult"));
+        assert_eq!(type_of_key("lab/estop", &serde_json::json!(true)), Some("Bool"));
+        assert_eq!(type_of_key("somewhere", &v), None);
+        assert_eq!(type_of_key("my/own/topic", &v), None);
+    }
+
+    #[test]
+    fn unit_enums_are_named_as_their_json() {
+        assert_eq!(serde_name(MotionStatus::TimedOut), "timed_out");
+        assert_eq!(serde_name(LogLevel::Warn), "warn");
     }
 }

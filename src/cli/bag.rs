@@ -1,23 +1,24 @@
-//! `braco record` and `braco replay`: what `rosbag record` and `rosbag play` did.
+//! `braco record` and `braco replay`: what `ros2 bag record` and `ros2 bag play` do.
 //!
-//! The file is MCAP (<https://mcap.dev>), the format of ROS 2 bags, written with Foxglove's
-//! `mcap` crate, uncompressed. One channel per key and encoding: the channel's topic is the
-//! full Zenoh key (`arm_model/joint_states`), its message encoding the Zenoh encoding
-//! (`application/postcard;JointState`), and each message holds the payload's bytes as they
-//! were on the wire, with the wall-clock time it arrived as its log time. A replay puts the
-//! same bytes back on the same keys (or under another namespace) with the same spacing.
+//! A recording is a rosbag2 MCAP file by default (ROS 2 types, CDR, ROS-style topic names,
+//! `metadata.yaml` when the output is a folder), as ROS 2 tools read it (the tests use
+//! `rosbags` and Foxglove's `mcap-ros2-support`); `--format braco` keeps every Zenoh payload byte for byte instead. A replay
+//! reads either, and rosbag2's sqlite3 bags too, and puts braco's messages on the matching keys
+//! with the recorded spacing. The files are `braco_bag`'s, the conversions `braco_ros2`'s.
 //!
 //! Why not the .rrd file of the logger: it holds what the viewer draws (transforms, scalars),
 //! not the messages, so nothing could be put back on Zenoh from it.
 
 use std::{
     collections::{BTreeMap, HashMap},
-    io::BufWriter,
+    ops::ControlFlow,
     path::PathBuf,
     time::{Duration, Instant, SystemTime, UNIX_EPOCH},
 };
 
 use anyhow::Context;
+use braco_msgs::{Format as Wire, JointGoal, Message};
+use braco_ros2::Decoded;
 use zenoh::handlers::FifoChannel;
 
 use super::ConnectArgs;
@@ -26,9 +27,12 @@ use super::ConnectArgs;
 pub struct RecordArgs {
     /// The namespace to record (`arm_model`, `lab/alice/arm_model`); every key under it.
     pub namespace: String,
-    /// The MCAP file to write.
-    #[arg(long, short = 'o', value_name = "FILE.mcap")]
+    /// Where: a folder (a rosbag2 bag: FOLDER/FOLDER_0.mcap and metadata.yaml) or FILE.mcap.
+    #[arg(long, short = 'o', value_name = "DIR_OR_FILE.mcap")]
     pub output: PathBuf,
+    /// `ros2`: ROS 2 types in CDR, which ROS tools read; `braco`: the Zenoh payloads as they were.
+    #[arg(long, default_value = "ros2", value_parser = ["ros2", "braco"])]
+    pub format: String,
     /// Stop after this many seconds (default: at Ctrl-C).
     #[arg(long)]
     pub duration: Option<f64>,
@@ -41,27 +45,39 @@ pub struct RecordArgs {
 
 #[derive(clap::Args)]
 pub struct ReplayArgs {
-    /// An MCAP file written by `braco record`.
+    /// A rosbag2 bag (its folder, an .mcap or a .db3 file) or a recording in braco's format.
+    #[arg(value_name = "BAG")]
     pub file: PathBuf,
     /// Replay speed: 2 plays twice as fast.
     #[arg(long, default_value_t = 1.0)]
     pub rate: f64,
-    /// Put the messages under this namespace instead of the recorded one.
+    /// Put the messages under this namespace: in place of the one braco recorded, or in front
+    /// of a ROS bag's topics (`/joint_states` → `NAMESPACE/joint_states`).
     #[arg(long)]
     pub namespace: Option<String>,
+    /// A topic onto a key of your choice, under --namespace if given: `/their/joint_states=joint_states`.
+    /// Joint states mapped onto `fk/goal` become FK goals, which drive the simulated arm.
+    #[arg(long = "map", value_name = "TOPIC=KEY")]
+    pub maps: Vec<String>,
     /// Only keys that match this Zenoh key expression (`arm_model/joint_states`, `**/tf`).
     #[arg(long)]
     pub only: Option<String>,
+    /// Publish nothing: list the bag's topics, their types and counts, and the key each would
+    /// be replayed on with these --namespace and --map (what `ros2 bag info` shows, and more).
+    #[arg(long)]
+    pub info: bool,
     #[command(flatten)]
     pub connect: ConnectArgs,
 }
 
-/// The namespace a recording was made of, kept in the file's metadata.
-const NAMESPACE_METADATA: &str = "braco";
-
 fn now_ns() -> u64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
 }
+
+/// How long a replay waits for a subscriber on its first key before it starts.
+const FIRST_SUBSCRIBER_WAIT: Duration = Duration::from_secs(1);
+
+const HARDWARE_KEYS: [&str; 4] = ["hardware/state", "hardware/effort", "hardware/position", "clock"];
 
 pub async fn record(args: RecordArgs) -> anyhow::Result<()> {
     let ns = args.namespace.trim_matches('/').to_string();
@@ -69,30 +85,23 @@ pub async fn record(args: RecordArgs) -> anyhow::Result<()> {
     if let Some(d) = args.duration {
         anyhow::ensure!(d > 0.0 && d.is_finite(), "--duration must be a positive number of seconds");
     }
-    let file = std::fs::File::create(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
-    let mut writer = mcap::WriteOptions::new()
-        .compression(None)
-        .profile("braco")
-        .library(concat!("braco ", env!("CARGO_PKG_VERSION")))
-        .create(BufWriter::new(file))?;
-    writer.write_metadata(&mcap::records::Metadata {
-        name: NAMESPACE_METADATA.into(),
-        metadata: BTreeMap::from([("namespace".to_string(), ns.clone())]),
-    })?;
+    let format: braco_bag::Format = args.format.parse().map_err(anyhow::Error::msg)?;
+    let mut writer = braco_bag::Writer::create(&args.output, format, &ns)?;
     let session = args.connect.open().await?;
     let key = format!("{ns}/**");
     let sub =
         session.declare_subscriber(&key).with(FifoChannel::new(65536)).await.map_err(|e| anyhow::anyhow!("subscribing to {key}: {e}"))?;
-    eprintln!("recording {key} to {} (Ctrl-C stops)", args.output.display());
-    let mut channels: HashMap<(String, String), u16> = HashMap::new();
-    let mut count: u64 = 0;
-    let mut sequence: HashMap<u16, u32> = HashMap::new();
+    eprintln!("recording {key} to {} ({} format; Ctrl-C stops)", writer.file().display(), args.format);
     let start = Instant::now();
     let deadline = args.duration.map(|d| start + Duration::from_secs_f64(d));
     let stop = braco_runtime::shutdown_signal();
     tokio::pin!(stop);
     let mut progress = tokio::time::interval(Duration::from_secs(5));
     progress.tick().await;
+    let keep = |key: &str| {
+        let rel = key.strip_prefix(&ns).and_then(|k| k.strip_prefix('/')).unwrap_or(key);
+        !(args.no_hardware && HARDWARE_KEYS.contains(&rel))
+    };
     loop {
         let until = async {
             match deadline {
@@ -105,121 +114,314 @@ pub async fn record(args: RecordArgs) -> anyhow::Result<()> {
             _ = &mut stop => break,
             _ = until => break,
             _ = progress.tick() => {
-                eprintln!("  {count} messages on {} keys, {:.0} s", channels.len(), start.elapsed().as_secs_f64());
+                let s = writer.stats();
+                eprintln!("  {} messages on {} topics, {:.1} MB, {:.0} s", s.messages, s.topics.len(), s.bytes as f64 / 1e6, start.elapsed().as_secs_f64());
                 continue;
             }
         };
-        let topic = sample.key_expr().as_str().to_string();
-        if args.no_hardware {
-            let rel = topic.strip_prefix(&format!("{ns}/")).unwrap_or(&topic);
-            if matches!(rel, "hardware/state" | "hardware/effort" | "hardware/position" | "clock") {
-                continue;
-            }
+        if keep(sample.key_expr().as_str()) {
+            write_sample(&mut writer, &sample)?;
         }
-        let encoding = sample.encoding().to_string();
-        let id = match channels.get(&(topic.clone(), encoding.clone())) {
-            Some(id) => *id,
-            None => {
-                let mut meta = BTreeMap::new();
-                if let Some(t) = braco_msgs::registry::schema_of(&encoding) {
-                    meta.insert("braco_type".to_string(), t.to_string());
-                }
-                let id = writer.add_channel(0, &topic, &encoding, &meta)?;
-                channels.insert((topic, encoding), id);
-                id
-            }
-        };
-        let seq = sequence.entry(id).or_insert(0);
-        *seq += 1;
-        let t = now_ns();
-        let header = mcap::records::MessageHeader { channel_id: id, sequence: *seq, log_time: t, publish_time: t };
-        writer.write_to_known_channel(&header, &sample.payload().to_bytes())?;
-        count += 1;
     }
-    writer.finish()?;
+    // What already arrived goes in too: a Ctrl-C loses nothing that was received.
+    while let Ok(Some(sample)) = sub.try_recv() {
+        if keep(sample.key_expr().as_str()) {
+            write_sample(&mut writer, &sample)?;
+        }
+    }
+    let file = writer.file().to_path_buf();
+    let stats = writer.finish()?;
+    let seconds = start.elapsed().as_secs_f64();
     eprintln!(
-        "recorded {count} messages on {} keys in {:.1} s to {}",
-        channels.len(),
-        start.elapsed().as_secs_f64(),
-        args.output.display()
+        "recorded {} messages on {} topics ({:.1} MB) in {seconds:.1} s to {}",
+        stats.messages,
+        stats.topics.len(),
+        stats.bytes as f64 / 1e6,
+        if args.output.is_dir() { args.output.display() } else { file.display() }
     );
+    for (key, why) in &stats.untyped {
+        eprintln!("  {key}: kept untyped ({}): {why}", braco_ros2::UNTYPED);
+    }
     let _ = session.close().await;
     Ok(())
+}
+
+fn write_sample(writer: &mut braco_bag::Writer, sample: &zenoh::sample::Sample) -> Result<(), braco_bag::Error> {
+    writer.write(sample.key_expr().as_str(), &sample.encoding().to_string(), &sample.payload().to_bytes(), now_ns())
+}
+
+/// A message read from the bag, owned, on its way to the publishing loop.
+struct Read {
+    topic: String,
+    type_name: String,
+    encoding: String,
+    log_time: u64,
+    data: Vec<u8>,
+}
+
+/// Why a topic's messages were not replayed, and how many.
+#[derive(Default)]
+struct Skipped {
+    reason: String,
+    count: u64,
 }
 
 pub async fn replay(args: ReplayArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.rate > 0.0 && args.rate.is_finite(), "--rate must be positive");
-    let bytes = std::fs::read(&args.file).with_context(|| format!("cannot read {}", args.file.display()))?;
-    anyhow::ensure!(
-        bytes.starts_with(mcap::MAGIC),
-        "{} is not an MCAP file (it does not start with MCAP's magic bytes); `braco record` writes them",
-        args.file.display()
-    );
-    let recorded_ns = recorded_namespace(&bytes);
+    let maps = parse_maps(&args.maps)?;
     let only = match &args.only {
         Some(k) => Some(zenoh::key_expr::KeyExpr::try_from(k.as_str()).map_err(|e| anyhow::anyhow!("--only `{k}`: {e}"))?),
         None => None,
     };
+    if let Some(ns) = &args.namespace {
+        braco_msgs::validate_name(ns.trim_matches('/')).with_context(|| format!("--namespace `{ns}`"))?;
+    }
+    let bag = braco_bag::open(&args.file)?;
+    if args.info {
+        return info(&args, &bag, &maps);
+    }
+    let kind = bag.kind;
+    let recorded_ns = bag.namespace.clone();
     let session = args.connect.open().await?;
-    // Publishers declared once per key: what a recorded node did.
-    let mut publishers: HashMap<(String, String), zenoh::pubsub::Publisher<'static>> = HashMap::new();
+
+    // The file is read on a thread of its own, into a bounded queue: the loop below keeps
+    // the timing and publishes.
+    let (tx, mut rx) = tokio::sync::mpsc::channel::<Read>(1024);
+    let reader = tokio::task::spawn_blocking(move || {
+        bag.for_each(|m| {
+            let read = Read {
+                topic: m.topic.to_string(),
+                type_name: m.type_name.to_string(),
+                encoding: m.encoding.to_string(),
+                log_time: m.log_time,
+                data: m.data.to_vec(),
+            };
+            if tx.blocking_send(read).is_err() {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+    });
+
+    // Where each topic goes, worked out at its first message, with its publishers.
+    let mut routes: HashMap<String, Route> = HashMap::new();
+    let mut skipped: BTreeMap<String, Skipped> = BTreeMap::new();
+    let mut tf = braco_ros2::TfTree::new();
     let mut first: Option<u64> = None;
-    let start = Instant::now();
-    let mut count = 0u64;
+    let mut start = Instant::now();
+    let (mut count, mut goals) = (0u64, 0u64);
     let stop = braco_runtime::shutdown_signal();
     tokio::pin!(stop);
-    let stream = mcap::MessageStream::new(&bytes).with_context(|| format!("{} is not an MCAP file", args.file.display()))?;
-    for message in stream {
-        let message = message.with_context(|| format!("{}: a damaged record after {count} messages", args.file.display()))?;
-        let key = match (&args.namespace, &recorded_ns) {
-            (Some(to), Some(from)) => match message.channel.topic.strip_prefix(from.as_str()) {
-                Some(rest) => format!("{}{rest}", to.trim_matches('/')),
-                None => message.channel.topic.clone(),
-            },
-            _ => message.channel.topic.clone(),
+    loop {
+        let m = tokio::select! {
+            m = rx.recv() => match m { Some(m) => m, None => break },
+            _ = &mut stop => break,
         };
-        if let Some(only) = &only {
-            match zenoh::key_expr::KeyExpr::try_from(key.as_str()) {
-                Ok(k) if only.intersects(&k) => {}
-                _ => continue,
-            }
+        if !routes.contains_key(&m.topic) {
+            let r = route(&m.topic, &maps, recorded_ns.as_deref(), args.namespace.as_deref(), only.as_ref());
+            routes.insert(m.topic.clone(), r);
         }
-        let t0 = *first.get_or_insert(message.log_time);
-        let due = start + Duration::from_nanos(((message.log_time.saturating_sub(t0)) as f64 / args.rate) as u64);
+        let Some(Route { key, kept: true, as_goals, publishers }) = routes.get_mut(&m.topic) else { continue };
+        let (encoding, payload) = if kind == braco_bag::Kind::Braco {
+            (m.encoding, m.data)
+        } else {
+            let mut skip = |reason: String| {
+                let s = skipped.entry(m.topic.clone()).or_default();
+                if s.count == 0 {
+                    eprintln!("  {}: {reason}", m.topic);
+                    s.reason = reason;
+                }
+                s.count += 1;
+            };
+            if !braco_ros2::is_mapped(&m.type_name, &m.encoding) {
+                skip(format!("skipped: braco does not map {} ({})", display_type(&m.type_name), m.encoding));
+                continue;
+            }
+            match braco_ros2::decode(&m.type_name, &m.encoding, &m.data) {
+                Ok(Decoded::Tf(transforms)) => {
+                    let poses = tf.update(&transforms);
+                    (Wire::Postcard.encoding(braco_msgs::LinkPoses::TYPE), poses.encode(Wire::Postcard))
+                }
+                Ok(Decoded::JointState(js)) if *as_goals => {
+                    goals += 1;
+                    let goal = JointGoal { id: format!("replay-{goals}"), name: js.name, position: js.position, duration: None };
+                    (Wire::Postcard.encoding(JointGoal::TYPE), goal.encode(Wire::Postcard))
+                }
+                Ok(decoded) => match decoded.into_zenoh() {
+                    Some(p) => p,
+                    None => continue,
+                },
+                Err(e) => {
+                    skip(format!("a message that does not decode, skipped: {e}"));
+                    continue;
+                }
+            }
+        };
+        let publisher = match publishers.entry(encoding) {
+            std::collections::hash_map::Entry::Occupied(p) => p.into_mut(),
+            std::collections::hash_map::Entry::Vacant(v) => {
+                let p = session
+                    .declare_publisher(key.clone())
+                    .encoding(zenoh::bytes::Encoding::from(v.key().clone()))
+                    .await
+                    .map_err(|e| anyhow::anyhow!("publishing on `{key}`: {e}"))?;
+                v.insert(p)
+            }
+        };
+        if first.is_none() {
+            // A session that has just opened may not know its peers' subscribers yet: before
+            // the clock starts, give the first key up to a second to show one.
+            braco_runtime::wait_for_subscriber(publisher, FIRST_SUBSCRIBER_WAIT).await;
+            start = Instant::now();
+        }
+        let t0 = *first.get_or_insert(m.log_time);
+        let due = start + Duration::from_nanos((m.log_time.saturating_sub(t0) as f64 / args.rate) as u64);
         tokio::select! {
             _ = tokio::time::sleep_until(due.into()) => {}
             _ = &mut stop => break,
         }
-        let encoding = message.channel.message_encoding.clone();
-        let publisher = match publishers.get(&(key.clone(), encoding.clone())) {
-            Some(p) => p,
-            None => {
-                let p = session
-                    .declare_publisher(key.clone())
-                    .encoding(zenoh::bytes::Encoding::from(encoding.clone()))
-                    .await
-                    .map_err(|e| anyhow::anyhow!("publishing on `{key}`: {e}"))?;
-                publishers.entry((key.clone(), encoding)).or_insert(p)
-            }
-        };
-        publisher.put(message.data.into_owned()).await.map_err(|e| anyhow::anyhow!("publishing on `{key}`: {e}"))?;
+        publisher.put(payload).await.map_err(|e| anyhow::anyhow!("publishing on `{key}`: {e}"))?;
         count += 1;
     }
+    drop(rx);
+    let read = reader.await.context("the bag's reader stopped")?;
     eprintln!("replayed {count} messages from {} in {:.1} s", args.file.display(), start.elapsed().as_secs_f64());
-    drop(publishers);
+    for (topic, s) in &skipped {
+        eprintln!("  {topic}: {} messages not replayed ({})", s.count, s.reason);
+    }
+    drop(routes);
     let _ = session.close().await;
-    Ok(())
+    read.map(|_| ()).map_err(|e| anyhow::anyhow!("{e}; the messages before it were replayed"))
 }
 
-/// The namespace `braco record` wrote in the file's metadata.
-fn recorded_namespace(bytes: &[u8]) -> Option<String> {
-    let summary = mcap::Summary::read(bytes).ok().flatten()?;
-    for index in &summary.metadata_indexes {
-        if index.name == NAMESPACE_METADATA {
-            if let Ok(m) = mcap::read::metadata(bytes, index) {
-                return m.metadata.get("namespace").cloned();
-            }
-        }
+/// `braco replay BAG --info`: each topic, its type and count, and where it would go.
+fn info(args: &ReplayArgs, bag: &braco_bag::Bag, maps: &HashMap<String, String>) -> anyhow::Result<()> {
+    struct Topic {
+        type_name: String,
+        encoding: String,
+        count: u64,
     }
-    None
+    let mut topics: BTreeMap<String, Topic> = BTreeMap::new();
+    let (mut first, mut last) = (u64::MAX, 0u64);
+    let read = bag.for_each(|m| {
+        let t = topics.entry(m.topic.to_string()).or_insert_with(|| Topic {
+            type_name: m.type_name.to_string(),
+            encoding: m.encoding.to_string(),
+            count: 0,
+        });
+        t.count += 1;
+        (first, last) = (first.min(m.log_time), last.max(m.log_time));
+        ControlFlow::Continue(())
+    });
+    let kind = match bag.kind {
+        braco_bag::Kind::Ros2Mcap => "rosbag2 MCAP",
+        braco_bag::Kind::Ros2Sqlite => "rosbag2 sqlite3",
+        braco_bag::Kind::Braco => "braco's own MCAP",
+    };
+    let total: u64 = topics.values().map(|t| t.count).sum();
+    let seconds = if total > 0 { (last - first) as f64 / 1e9 } else { 0.0 };
+    println!("{}: {kind}, {} topics, {total} messages over {seconds:.1} s", bag.file().display(), topics.len());
+    if let Some(ns) = &bag.namespace {
+        println!("recorded by braco from namespace {ns}");
+    }
+    let width = topics.keys().map(|k| k.len()).max().unwrap_or(0);
+    let type_width = topics.values().map(|t| t.type_name.len().max(t.encoding.len())).max().unwrap_or(0);
+    for (topic, t) in &topics {
+        let Route { key, as_goals, .. } = route(topic, maps, bag.namespace.as_deref(), args.namespace.as_deref(), None);
+        let (shown, to) = if bag.kind == braco_bag::Kind::Braco {
+            (t.encoding.as_str(), format!("-> {key}"))
+        } else if braco_ros2::is_mapped(&t.type_name, &t.encoding) {
+            let goal = as_goals && t.type_name.ends_with("JointState");
+            (t.type_name.as_str(), format!("-> {key}{}", if goal { " (as FK goals)" } else { "" }))
+        } else {
+            (display_type(&t.type_name), "not mapped: skipped".to_string())
+        };
+        println!("  {topic:width$}  {shown:type_width$}  {:>7}  {to}", t.count);
+    }
+    read.map(|_| ()).map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// `--map FROM=TO` pairs, by bag topic without its leading `/`.
+fn parse_maps(maps: &[String]) -> anyhow::Result<HashMap<String, String>> {
+    let mut out = HashMap::new();
+    for m in maps {
+        let (from, to) = m.split_once('=').with_context(|| format!("--map `{m}`: write TOPIC=KEY, as /joint_states=joint_states"))?;
+        let to = to.trim_matches('/');
+        braco_msgs::validate_name(to).with_context(|| format!("--map `{m}`: the key `{to}`"))?;
+        out.insert(from.trim_start_matches('/').to_string(), to.to_string());
+    }
+    Ok(out)
+}
+
+/// Where a bag topic goes.
+struct Route {
+    /// The key it is replayed on.
+    key: String,
+    /// Whether `--only` keeps it.
+    kept: bool,
+    /// Whether the key carries FK goals, which its joint states then become.
+    as_goals: bool,
+    /// Declared once per encoding, as a recorded node did.
+    publishers: HashMap<String, zenoh::pubsub::Publisher<'static>>,
+}
+
+fn route(
+    topic: &str,
+    maps: &HashMap<String, String>,
+    recorded: Option<&str>,
+    namespace: Option<&str>,
+    only: Option<&zenoh::key_expr::KeyExpr<'_>>,
+) -> Route {
+    let key = key_of(topic, maps, recorded, namespace);
+    let kept = only.is_none_or(|o| zenoh::key_expr::KeyExpr::try_from(key.as_str()).is_ok_and(|k| o.intersects(&k)));
+    let as_goals = braco_msgs::registry::type_of_key(&key, &serde_json::Value::Null) == Some(JointGoal::TYPE);
+    Route { key, kept, as_goals, publishers: HashMap::new() }
+}
+
+/// The key a bag topic is replayed on.
+fn key_of(topic: &str, maps: &HashMap<String, String>, recorded: Option<&str>, namespace: Option<&str>) -> String {
+    let topic = topic.trim_start_matches('/');
+    let under = |ns: Option<&str>, rest: &str| match ns.map(|n| n.trim_matches('/')) {
+        Some(ns) if !ns.is_empty() => format!("{ns}/{rest}"),
+        _ => rest.to_string(),
+    };
+    if let Some(to) = maps.get(topic) {
+        return under(namespace, to);
+    }
+    match (recorded, namespace) {
+        (Some(from), Some(_)) => match topic.strip_prefix(from).and_then(|r| r.strip_prefix('/')) {
+            Some(rest) => under(namespace, rest),
+            None => topic.to_string(),
+        },
+        (None, Some(_)) => under(namespace, topic),
+        _ => topic.to_string(),
+    }
+}
+
+fn display_type(t: &str) -> &str {
+    if t.is_empty() {
+        "a channel without a schema"
+    } else {
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn topics_go_under_the_namespace_asked_for() {
+        let maps = parse_maps(&["/robot/joint_states=fk/goal".into()]).unwrap();
+        // braco's own recording of arm_model, replayed under copy.
+        assert_eq!(key_of("/arm_model/joint_states", &maps, Some("arm_model"), Some("copy")), "copy/joint_states");
+        assert_eq!(key_of("/arm_model/joint_states", &maps, Some("arm_model"), None), "arm_model/joint_states");
+        // A ROS bag: its topics under the namespace, or mapped.
+        assert_eq!(key_of("/joint_states", &maps, None, Some("arm_model")), "arm_model/joint_states");
+        assert_eq!(key_of("/robot/joint_states", &maps, None, Some("arm_model")), "arm_model/fk/goal");
+        assert_eq!(key_of("/robot/joint_states", &maps, None, None), "fk/goal");
+        assert!(parse_maps(&["no_equals".into()]).is_err());
+        assert!(parse_maps(&["/a=b/**".into()]).is_err());
+    }
 }

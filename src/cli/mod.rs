@@ -59,13 +59,15 @@ enum Command {
     /// Parameters: list, get and set a node's parameters, live.
     #[command(subcommand)]
     Param(param::ParamCommand),
-    /// Record every topic of a namespace to an MCAP file (what `rosbag record` did).
+    /// Record every topic of a namespace to a ROS 2 bag (what `ros2 bag record` does): MCAP,
+    /// ROS 2 types in CDR with their definitions, as ROS 2 tools and Foxglove read them.
     ///
-    /// Example: `braco record arm_model -o run1.mcap --duration 10`
+    /// Example: `braco record arm_model -o run1 --duration 10` (a folder), `-o run1.mcap` (one file)
     Record(bag::RecordArgs),
-    /// Put a recording back on Zenoh, with its timing (what `rosbag play` did).
+    /// Put a bag back on Zenoh, with its timing (what `ros2 bag play` does): braco's, or a
+    /// ROS 2 bag (MCAP or sqlite3) of joint states, commands, trajectories, TF and clock.
     ///
-    /// Example: `braco replay run1.mcap --rate 2`
+    /// Example: `braco replay run1 --rate 2`, `braco replay real_arm.db3 --namespace arm_model`
     Replay(bag::ReplayArgs),
     /// Run Zenoh's router, for a classroom or a network without multicast.
     Router(router::RouterArgs),

@@ -166,23 +166,6 @@ async fn echo(args: EchoArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Whether a subscriber matches `publisher` within `wait`.
-async fn wait_for_subscriber(publisher: &zenoh::pubsub::Publisher<'_>, wait: Duration) -> bool {
-    let Ok(listener) = publisher.matching_listener().await else { return false };
-    if publisher.matching_status().await.is_ok_and(|s| s.matching()) {
-        return true;
-    }
-    let matched = async {
-        while let Ok(status) = listener.recv_async().await {
-            if status.matching() {
-                return true;
-            }
-        }
-        false
-    };
-    tokio::time::timeout(wait, matched).await.unwrap_or(false)
-}
-
 async fn publish(args: PubArgs) -> anyhow::Result<()> {
     let key = ros_key(&args.key);
     braco_runtime::graph::validate_full_key(&key)?;
@@ -203,7 +186,7 @@ async fn publish(args: PubArgs) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("cannot publish on `{key}`: {e}"))?;
     // Zenoh drops what is published before it knows of a subscriber: wait for one (Zenoh's
     // matching status), then publish anyway.
-    if !wait_for_subscriber(&publisher, Duration::from_secs_f64(args.wait)).await {
+    if !braco_runtime::wait_for_subscriber(&publisher, Duration::from_secs_f64(args.wait)).await {
         eprintln!("nothing subscribes to /{key} (yet?); publishing anyway");
     }
     let count = args.count.unwrap_or(if args.rate.is_some() { usize::MAX } else { 1 });

@@ -37,7 +37,7 @@ pub use config::{Mode, SessionConfig};
 pub use error::Error;
 pub use node::{Namespace, Node, NodeOptions};
 pub use params::{in_range, Param, ParamInfo, ParamRequest};
-pub use pubsub::{Publisher, Queue, Received, Subscriber};
+pub use pubsub::{wait_for_subscriber, Publisher, Queue, Received, Subscriber};
 pub use service::{Client, ServiceHandle};
 pub use zenoh::Session;
 

@@ -44,6 +44,30 @@ impl<T: Message> Publisher<T> {
     pub async fn has_subscribers(&self) -> bool {
         self.publisher.matching_status().await.is_ok_and(|s| s.matching())
     }
+
+    /// Waits until a subscriber matches this key, at most `wait`; whether one did.
+    pub async fn wait_for_subscriber(&self, wait: std::time::Duration) -> bool {
+        wait_for_subscriber(&self.publisher, wait).await
+    }
+}
+
+/// Waits until a subscriber matches `publisher` (Zenoh's matching listener, no polling), at
+/// most `wait`; whether one did. What a publisher puts before then goes nowhere: a session
+/// that has just opened may not know its peers' subscribers yet.
+pub async fn wait_for_subscriber(publisher: &zenoh::pubsub::Publisher<'_>, wait: std::time::Duration) -> bool {
+    let Ok(listener) = publisher.matching_listener().await else { return false };
+    if publisher.matching_status().await.is_ok_and(|s| s.matching()) {
+        return true;
+    }
+    let matched = async {
+        while let Ok(status) = listener.recv_async().await {
+            if status.matching() {
+                return true;
+            }
+        }
+        false
+    };
+    tokio::time::timeout(wait, matched).await.unwrap_or(false)
 }
 
 /// What a subscriber keeps when messages come faster than it reads them.

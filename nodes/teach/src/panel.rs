@@ -158,13 +158,8 @@ fn decode<T: Message>(sample: &zenoh::sample::Sample) -> Option<T> {
     T::decode(&sample.payload().to_bytes(), Some(&encoding)).ok()
 }
 
-/// A unit enum's name as serde writes it (`succeeded`, `warn`).
-fn serde_name(value: impl Serialize) -> String {
-    serde_json::to_value(value).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
-}
-
 fn result_info(kind: &str, r: MotionResult) -> ResultInfo {
-    let status = serde_name(r.status);
+    let status = braco_msgs::registry::serde_name(r.status);
     ResultInfo {
         kind: kind.to_string(),
         id: r.id,
@@ -258,7 +253,7 @@ impl Panel {
                 .declare_subscriber(ns.key(topics::ROSOUT.name()))
                 .callback(move |s| {
                     if let Some(l) = decode::<Log>(&s) {
-                        let level = serde_name(l.level);
+                        let level = braco_msgs::registry::serde_name(l.level);
                         let mut h = h.lock();
                         h.log.push_back(LogLine { stamp: l.stamp, level, node: l.node, msg: l.msg });
                         while h.log.len() > LOG_LINES {
