@@ -148,7 +148,7 @@ async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
     let names: Vec<String> = ["base_to_00", "00_to_01", "01_to_02"].map(String::from).to_vec();
     // A controller spinning the base up (an open-loop 600 N·m on the yaw), answering every
     // state, until it dies mid-motion with the arm turning.
-    let (mut previous, mut last) = (None, None);
+    let mut last = None;
     within(60.0, "the base turning at 0.2 rad/s", async {
         loop {
             let s = states.recv().await.unwrap();
@@ -156,7 +156,7 @@ async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
                 break;
             }
             efforts.put(&JointEfforts { stamp: s.stamp, step: 0, name: names.clone(), effort: vec![600.0, 0.0, 0.0] }).await.unwrap();
-            previous = last.replace((s.stamp, s.velocity[0]));
+            last = Some((s.stamp, s.velocity[0]));
         }
     })
     .await;
@@ -165,24 +165,27 @@ async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
     // Held: half a second of simulated time later the base has stopped where it was braked.
     let at = within(10.0, "a state", states.recv()).await.unwrap();
     // The last effort drove the arm only for the steps the simulator may run ahead of its
-    // controllers (2 ms), not for the whole timeout (0.1 s): the base's speed barely grew.
-    let ((t0, v0), (t1, v1)) = (previous.unwrap(), last.unwrap());
-    let acceleration = (v1 - v0) / (t1 - t0);
-    let mut fastest: f64 = 0.0;
-    within(30.0, "every state up to the brake", async {
+    // controllers (2 ms), not for the whole timeout (0.1 s): the base slows down (braked)
+    // within a few steps of the last state answered.
+    let (t1, v1) = last.unwrap();
+    let mut fastest = v1;
+    let braked_at = within(30.0, "the base slowing down, in every state", async {
         loop {
             let s = every.recv().await.unwrap();
             if s.stamp > t1 {
                 fastest = fastest.max(s.velocity[0]);
-            }
-            if s.stamp >= at.stamp {
-                break;
+                if s.velocity[0] < fastest - 0.05 {
+                    return s.stamp;
+                }
             }
         }
     })
     .await;
-    let grew = (fastest - v1) / acceleration;
-    assert!(grew < 0.02, "the last effort drove the base for {grew:.3} s after its controller stopped ({v1:.3} → {fastest:.3} rad/s)");
+    assert!(
+        braked_at - t1 < 0.02,
+        "the last effort drove the base for {:.3} s after its controller stopped ({v1:.3} → {fastest:.3} rad/s)",
+        braked_at - t1
+    );
     let later = within(30.0, "half a second of simulated time", async {
         loop {
             let s = states.recv().await.unwrap();

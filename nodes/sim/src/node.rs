@@ -180,9 +180,7 @@ impl Commands {
     fn check(&mut self, sim: &mut Sim) -> bool {
         let waiting = self.max_lead > 0 && self.answered.is_some_and(|a| sim.steps().saturating_sub(a) >= self.max_lead);
         let stale = self.last.is_some_and(|(wall, t)| {
-            !self.timeout.is_zero()
-                && wall.elapsed() > self.timeout
-                && (waiting || sim.time() - t > self.timeout.as_secs_f64())
+            !self.timeout.is_zero() && wall.elapsed() > self.timeout && (waiting || sim.time() - t > self.timeout.as_secs_f64())
         });
         if stale && !self.braked {
             let names = sim.joint_names();
