@@ -43,12 +43,13 @@ async fn run_arm(robot: &str, ns: &str, yaml: &str, initial: &[f64], targets: &[
     for k in 1..=targets.len() {
         commands.push(user.publisher(&topics::controller_command(&format!("joint{k}_position_controller")).unwrap()).await.unwrap());
     }
-    // Commands go out before the simulator starts, so they count from t = 0.
-    tokio::time::sleep(Duration::from_millis(300)).await;
+    // Commands go out once the controllers subscribe and before the simulator starts: the
+    // controller manager takes them at its first state, or within a few steps (its command
+    // tasks forward them), which shifts a settle time by milliseconds at most.
     for (p, t) in commands.iter().zip(targets) {
+        assert!(p.wait_for_subscriber(Duration::from_secs(30)).await, "no controller subscribed to a command within 30 s");
         p.put(&Float64 { data: *t }).await.unwrap();
     }
-    tokio::time::sleep(Duration::from_millis(300)).await;
     let sim_config = SimNodeConfig { mode: Mode::Lockstep, initial: initial.to_vec(), ..Default::default() };
     let sim = braco_sim::node::spawn(node(&session, ns, "sim").await, robot, sim_config).await.unwrap();
     let mut out = Vec::new();

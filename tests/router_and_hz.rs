@@ -17,13 +17,15 @@ fn client(port: u16, args: &[&str]) -> std::process::Command {
 #[test]
 fn clients_talk_through_the_router_and_hz_measures_the_rate() {
     let port = free_port();
-    let mut router = std::process::Command::new(env!("CARGO_BIN_EXE_braco"))
-        .args(["router", "--listen", &format!("tcp/127.0.0.1:{port}"), "--no-multicast"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(800));
+    let mut router = Killed(
+        std::process::Command::new(env!("CARGO_BIN_EXE_braco"))
+            .args(["router", "--listen", &format!("tcp/127.0.0.1:{port}"), "--no-multicast"])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
+    wait_for_line(&mut router.0, "listening on", Duration::from_secs(60));
     let echo = client(port, &["topic", "echo", "lab/alice/arm_model/x", "--count", "1", "--json", "--timeout", "20"])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -34,7 +36,7 @@ fn clients_talk_through_the_router_and_hz_measures_the_rate() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(800));
+    // `topic pub` waits for a subscriber (Zenoh's matching status) before its first message.
     let publisher = run_with_timeout(
         client(port, &["topic", "pub", "lab/alice/arm_model/x", "1.5", "--type", "Float64", "--rate", "20", "--count", "50"]),
         Duration::from_secs(30),
@@ -49,6 +51,4 @@ fn clients_talk_through_the_router_and_hz_measures_the_rate() {
     let last = text.lines().rfind(|l| l.contains("average rate")).unwrap_or_else(|| panic!("no rate in {text}"));
     let hz: f64 = last.split("average rate ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
     assert!((10.0..=30.0).contains(&hz), "measured {hz} Hz for a 20 Hz publisher: {last}");
-    router.kill().ok();
-    let _ = router.wait();
 }

@@ -109,7 +109,7 @@ async fn bad_efforts_are_reported_and_the_simulation_goes_on() {
     let mut rosout = user.subscriber(&topics::ROSOUT, Queue::Fifo(64)).await.unwrap();
     let efforts = user.publisher(&topics::HARDWARE_EFFORT).await.unwrap();
     let mut clock = user.subscriber(&topics::CLOCK, Queue::KeepLast(1)).await.unwrap();
-    tokio::time::sleep(Duration::from_millis(300)).await;
+    assert!(efforts.wait_for_subscriber(Duration::from_secs(30)).await, "the simulator's effort subscription did not come");
     for (name, value) in [("elbow", 1.0), ("base_to_00", f64::NAN)] {
         efforts.put(&JointEfforts { name: vec![name.into()], effort: vec![value], ..Default::default() }).await.unwrap();
     }
@@ -117,10 +117,8 @@ async fn bad_efforts_are_reported_and_the_simulation_goes_on() {
     let b = within(10.0, "the second report", rosout.recv()).await.unwrap();
     assert!(a.msg.contains("no joint `elbow`") && a.key == "arm_model/hardware/effort", "{a:?}");
     assert!(b.msg.contains("not a finite number"), "{b:?}");
-    let before = clock.recv().await.unwrap().step;
-    tokio::time::sleep(Duration::from_millis(200)).await;
-    let after = within(10.0, "the clock", clock.recv()).await.unwrap().step;
-    assert!(after > before, "the simulation stopped");
+    let before = within(10.0, "the clock", clock.recv()).await.unwrap().step;
+    within(30.0, "the clock to go on after the bad efforts", async { while clock.recv().await.unwrap().step <= before + 100 {} }).await;
     sim.abort();
 }
 

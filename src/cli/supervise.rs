@@ -154,7 +154,7 @@ pub(super) async fn stop_child(child: &mut tokio::process::Child, label: &str) {
         }
     }
     if tokio::time::timeout(STOP_GRACE, child.wait()).await.is_err() {
-        println!("  {label}: did not stop within {} s of SIGINT; killing it", STOP_GRACE.as_secs());
+        eprintln!("  {label}: did not stop within {} s of SIGINT; killing it", STOP_GRACE.as_secs());
         let _ = child.kill().await;
     }
 }

@@ -70,3 +70,44 @@ pub fn stderr(o: &Output) -> String {
 pub async fn within<T>(secs: f64, what: &str, f: impl std::future::Future<Output = T>) -> T {
     tokio::time::timeout(Duration::from_secs_f64(secs), f).await.unwrap_or_else(|_| panic!("timed out waiting for {what}"))
 }
+
+/// A child process that is killed (and reaped) when this goes out of scope, whatever happens
+/// in the test: a failed assertion must not leave a router running.
+pub struct Killed(pub Child);
+
+impl Drop for Killed {
+    fn drop(&mut self) {
+        self.0.kill().ok();
+        self.0.wait().ok();
+    }
+}
+
+/// Waits until the child's stdout (piped) prints a line containing `needle`, at most
+/// `timeout`; the line. Its stdout is read to the end in a thread from then on, so the pipe
+/// never fills; what came before the line is in the panic message if it does not come.
+pub fn wait_for_line(child: &mut Child, needle: &str, timeout: Duration) -> String {
+    use std::io::BufRead;
+    let out = child.stdout.take().expect("the child's stdout is piped");
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(out).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let deadline = Instant::now() + timeout;
+    let mut seen = Vec::new();
+    loop {
+        let left = deadline.saturating_duration_since(Instant::now());
+        match rx.recv_timeout(left) {
+            Ok(line) if line.contains(needle) => {
+                // Keep draining in the background: the sender's thread ends with the pipe.
+                std::thread::spawn(move || for _ in rx {});
+                return line;
+            }
+            Ok(line) => seen.push(line),
+            Err(_) => panic!("no line with `{needle}` within {timeout:?}; stdout so far:\n{}", seen.join("\n")),
+        }
+    }
+}

@@ -87,11 +87,14 @@ def test_a_recording_of_the_arm_opens_in_rosbags_and_in_foxglove_s_decoder_with_
     bag = tmp_path / "run1"
     with Process([BRACO, "record", "arm_model", "-o", bag, *flags], name="braco record") as rec:
         rec.wait_for("recording arm_model/**")
+        # Its first progress line: five seconds of the arm recorded, so the launch, which the
+        # script goes through as a client, knows the recorder's subscription. (Sent at once, a
+        # CI run's goal reached the kinematics node but not the recorder.)
+        rec.wait_for("messages on", timeout=30)
         # A student's script (plain JSON goal), and braco's own result, in the same bag.
-        r = subprocess.run([sys.executable, EXAMPLES / "move_joints.py", "0.3", "0.2", "0.1", *flags],
+        r = subprocess.run([sys.executable, EXAMPLES / "move_joints.py", "0.3", "0.2", "0.1", *flags, "--mode", "client"],
                            capture_output=True, text=True, timeout=120)
         assert r.returncode == 0, r.stdout + r.stderr
-        rec.wait_for("messages on", timeout=30)  # its first progress line: five seconds of the arm
         assert rec.stop() == 0, rec.output
     assert "recorded" in rec.output and "metadata.yaml" not in rec.output, rec.output
     assert (bag / "metadata.yaml").exists() and (bag / "run1_0.mcap").exists()
