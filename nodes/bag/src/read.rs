@@ -124,8 +124,7 @@ fn read_part(
         Storage::Mcap => {
             let mut channels: HashMap<u16, (String, String, u16)> = HashMap::new();
             let mut schemas: HashMap<u16, String> = HashMap::new();
-            let mut flow = ControlFlow::Continue(());
-            stream_mcap(file, |record| {
+            let flow = stream_mcap(file, |record| {
                 match record {
                     mcap::records::Record::Schema { header, .. } => {
                         schemas.insert(header.id, header.name);
@@ -140,19 +139,14 @@ fn read_part(
                         let type_name = schemas.get(schema_id).map_or("", String::as_str);
                         *count += 1;
                         let m = BagMessage { topic, type_name, encoding, log_time: header.log_time, data: &data };
-                        if each(m).is_break() {
-                            flow = ControlFlow::Break(());
-                            return Ok(flow);
-                        }
+                        return Ok(each(m));
                     }
                     _ => {}
                 }
                 Ok(ControlFlow::Continue(()))
             })
             .map_err(|reason| damaged(*count, reason))?;
-            if flow.is_break() {
-                return Ok(flow);
-            }
+            return Ok(flow);
         }
         Storage::Sqlite(db) => {
             let sqlite_err = |e: rusqlite::Error| Error::Sqlite { file: file.to_path_buf(), reason: e.to_string() };
@@ -233,9 +227,12 @@ fn read_head(file: &Path) -> Result<Vec<u8>, Error> {
 }
 
 /// Reads an MCAP file record by record, a buffer at a time (chunks decompressed), into
-/// `each`, until it breaks. Fails with why, when a record does not parse, the file ends
-/// inside one (truncated), or it cannot be read.
-fn stream_mcap(file: &Path, mut each: impl FnMut(mcap::records::Record<'_>) -> Result<ControlFlow<()>, String>) -> Result<(), String> {
+/// `each`, until it breaks (then `Break`). Fails with why, when a record does not parse,
+/// the file ends inside one (truncated), or it cannot be read.
+fn stream_mcap(
+    file: &Path,
+    mut each: impl FnMut(mcap::records::Record<'_>) -> Result<ControlFlow<()>, String>,
+) -> Result<ControlFlow<()>, String> {
     use std::io::Read;
     let mut f = std::fs::File::open(file).map_err(|e| e.to_string())?;
     let mut reader = mcap::sans_io::linear_reader::LinearReader::new();
@@ -248,12 +245,12 @@ fn stream_mcap(file: &Path, mut each: impl FnMut(mcap::records::Record<'_>) -> R
             mcap::sans_io::linear_reader::LinearReadEvent::Record { opcode, data } => {
                 let record = mcap::parse_record(opcode, data).map_err(|e| e.to_string())?;
                 if each(record)?.is_break() {
-                    return Ok(());
+                    return Ok(ControlFlow::Break(()));
                 }
             }
         }
     }
-    Ok(())
+    Ok(ControlFlow::Continue(()))
 }
 
 /// An MCAP file's profile, and the namespace braco wrote in its metadata, from the records
@@ -275,8 +272,8 @@ fn mcap_head(file: &Path) -> Result<(String, Option<String>), Error> {
         })
     });
     let damaged = |reason: String| Error::Damaged { file: file.to_path_buf(), after: 0, reason };
-    read.map_err(damaged)?;
-    let reason = "it has no header record".to_string();
-    let profile = profile.ok_or_else(|| Error::Damaged { file: file.to_path_buf(), after: 0, reason })?;
+    // Where it stopped does not matter here: at braco's metadata, or at the first message.
+    let _ = read.map_err(damaged)?;
+    let profile = profile.ok_or_else(|| damaged("it has no header record".into()))?;
     Ok((profile, namespace))
 }

@@ -178,7 +178,7 @@ impl Commands {
     /// for the whole timeout let a controller manager killed mid-move speed joint 3 from
     /// 2.3 rad/s to 3.0 (test_faults.py, CI, 2026-12-17).
     fn check(&mut self, sim: &mut Sim) -> bool {
-        let waiting = self.max_lead > 0 && self.answered.is_some_and(|a| sim.steps().saturating_sub(a) >= self.max_lead);
+        let waiting = self.lead(sim).is_some_and(|lead| lead >= self.max_lead);
         let stale = self.last.is_some_and(|(wall, t)| {
             !self.timeout.is_zero() && wall.elapsed() > self.timeout && (waiting || sim.time() - t > self.timeout.as_secs_f64())
         });
@@ -191,17 +191,22 @@ impl Commands {
         false
     }
 
+    /// Steps the simulation has taken past the newest state answered, when it paces itself
+    /// (`max_lead` is not 0) and a command has named the state it answers.
+    fn lead(&self, sim: &Sim) -> Option<u64> {
+        self.answered.filter(|_| self.max_lead > 0).map(|a| sim.steps().saturating_sub(a))
+    }
+
     /// How long to wait for the controllers before the next step; none when the simulation
     /// may step now: it is less than `max_lead` steps past the newest state answered, or the
     /// controllers are gone (no command for the timeout: the simulation runs on and brakes),
     /// or their last answer is older than the timeout (not a live loop: a replayed bag).
     fn wait(&self, sim: &Sim) -> Option<Duration> {
-        let (Some((wall, _)), Some(answered)) = (self.last, self.answered) else { return None };
-        if self.max_lead == 0 || self.braked {
+        let (Some((wall, _)), Some(lead)) = (self.last, self.lead(sim)) else { return None };
+        if self.braked {
             return None;
         }
         let limit = if self.timeout.is_zero() { LONGEST_WAIT } else { self.timeout };
-        let lead = sim.steps().saturating_sub(answered);
         if lead < self.max_lead || lead as f64 * sim.config().dt > limit.as_secs_f64() {
             return None;
         }
