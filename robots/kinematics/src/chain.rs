@@ -48,6 +48,9 @@ pub struct Chain {
     joints: Vec<ChainJoint>,
     /// Per joint, its origin with the motion folded in (see [`JointMove`]).
     moves: Vec<JointMove>,
+    /// Per joint, the weight [`crate::ik::motion`] gives it: 1/velocity limit, s/rad or
+    /// s/m (1 where the URDF gives none).
+    motion_weights: Vec<f64>,
     /// Tip link frame in the last joint's moved frame.
     tip: Isometry3<f64>,
     tip_name: String,
@@ -94,9 +97,11 @@ impl Chain {
             pending = Isometry3::identity();
         }
         let moves = joints.iter().map(JointMove::new).collect();
+        let motion_weights = joints.iter().map(|j| if j.velocity.is_finite() { 1.0 / j.velocity } else { 1.0 }).collect();
         Ok(Chain {
             joints,
             moves,
+            motion_weights,
             tip: pending,
             tip_name: robot.links[tip_id].name.clone(),
             root_name: robot.links[robot.root].name.clone(),
@@ -111,6 +116,12 @@ impl Chain {
     /// The joints, root to tip.
     pub fn joints(&self) -> &[ChainJoint] {
         &self.joints
+    }
+
+    /// Each joint's weight in [`crate::ik::motion`]: the inverse of its velocity limit
+    /// (s/rad or s/m), 1 where the URDF gives none.
+    pub fn motion_weights(&self) -> &[f64] {
+        &self.motion_weights
     }
 
     /// Joint names, root to tip.

@@ -604,12 +604,20 @@ impl Numerical {
 /// The angle equal to `v` by whole turns that is nearest to `current` within the limits
 /// (`v` itself, wrapped into (−π, π], when no turn fits them): a joint never turns a full
 /// revolution more than the target needs.
+#[inline]
 pub fn wrap_nearest(v: f64, current: f64, lower: f64, upper: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
     // Already the nearest (within half a turn) and inside the limits: most answers.
-    if (v - current).abs() <= PI && v >= lower && v <= upper {
-        return v;
+    if (v - current).abs() <= std::f64::consts::PI && v >= lower && v <= upper {
+        v
+    } else {
+        wrap_turning(v, current, lower, upper)
     }
+}
+
+/// [`wrap_nearest`] where `v` itself is not the answer.
+#[cold]
+fn wrap_turning(v: f64, current: f64, lower: f64, upper: f64) -> f64 {
+    use std::f64::consts::TAU;
     let mut best: Option<f64> = None;
     let base = v + whole_turns((current - v) / TAU) * TAU;
     for k in -1..=1 {
@@ -646,10 +654,7 @@ pub(crate) fn whole_turns(x: f64) -> f64 {
 /// `1/vᵢ`: a slow base turn counts for more than a quick wrist turn, and one joint swinging a
 /// full half turn is never "near" because the others stay still.
 pub fn motion(chain: &Chain, current: &[f64], q: &[f64]) -> f64 {
-    let times = chain.joints().iter().zip(q.iter().zip(current)).map(|(j, (a, b))| {
-        let v = if j.velocity.is_finite() && j.velocity > 0.0 { j.velocity } else { 1.0 };
-        ((a - b) / v).abs()
-    });
+    let times = chain.motion_weights().iter().zip(q.iter().zip(current)).map(|(w, (a, b))| ((a - b) * w).abs());
     // The slowest joint sets the move's time; the sum (1e-3 of it) breaks ties.
     let (longest, sum) = times.fold((0.0f64, 0.0), |(m, s), t| (m.max(t), s + t));
     longest + 1e-3 * sum
@@ -730,11 +735,11 @@ impl Solver {
                 wrap_all(chain, &mut s.q, current);
             }
         }
-        dedup(&mut out);
         for s in &mut out {
             s.motion = motion(chain, current, &s.q);
         }
         out.sort_by(|a, b| a.motion.total_cmp(&b.motion));
+        dedup(&mut out, chain);
         Ok(out)
     }
 }
@@ -802,16 +807,31 @@ fn wrap_joint(j: &crate::ChainJoint, v: f64, current: f64) -> f64 {
     }
 }
 
-/// Removes solutions within 1e-6 rad of an earlier one, in place.
-fn dedup(out: &mut Vec<Solution>) {
-    let mut k = 0;
-    while k < out.len() {
-        if out[..k].iter().any(|e| e.q.iter().zip(&out[k].q).all(|(a, b)| (a - b).abs() < 1e-6)) {
-            out.remove(k);
-        } else {
-            k += 1;
+/// Removes solutions within 1e-6 rad (or m) of an earlier one, in place, from a list
+/// ordered by [`Solution::motion`]: two such solutions' motions differ by at most 1e-6 of
+/// the weights' max plus 1e-3 of their sum ([`motion`]), so each is compared only with the
+/// earlier ones that near.
+fn dedup(out: &mut Vec<Solution>, chain: &Chain) {
+    const SAME: f64 = 1e-6;
+    let w = chain.motion_weights();
+    let near = SAME * (w.iter().fold(0.0f64, |m, &v| m.max(v)) + 1e-3 * w.iter().sum::<f64>()) * (1.0 + 1e-9) + 1e-12;
+    let mut kept = 0;
+    for k in 0..out.len() {
+        let (before, rest) = out.split_at(k);
+        let s = &rest[0];
+        let repeat = before[..kept]
+            .iter()
+            .rev()
+            .take_while(|e| s.motion - e.motion <= near)
+            .any(|e| e.q.iter().zip(&s.q).all(|(a, b)| (a - b).abs() < SAME));
+        if !repeat {
+            if kept != k {
+                out.swap(kept, k);
+            }
+            kept += 1;
         }
     }
+    out.truncate(kept);
 }
 
 /// Why no candidate passed: the first limit one breaks, or the FK check.
@@ -861,5 +881,23 @@ mod tests {
             }
         }
         assert!(worst < 1e-15, "largest difference from libm: {worst} rad");
+    }
+
+    #[test]
+    fn an_answer_within_a_micro_radian_of_one_needing_less_motion_is_given_once() {
+        let chain = Chain::new(&braco_robot::Robot::builtin("ur5").expect("built in"), None).expect("a chain");
+        let current = [0.0; 6];
+        let at = |q: [f64; 6]| Solution { q: Joints::from_slice(&q), motion: motion(&chain, &current, &q), ..Solution::default() };
+        let near = [0.1, -0.2, 0.3, 0.0, 0.5, 0.0];
+        let mut nudged = near;
+        nudged[5] += 5e-7;
+        let mut between = near;
+        between[0] += 2e-7; // same motion band, 2e-7 off: also a repeat
+        let far = [1.0, -0.2, 0.3, 0.0, 0.5, 0.0];
+        let mut out = vec![at(far), at(nudged), at(between), at(near), at([0.1, -0.2, 0.3, 0.0, 0.5, 3e-6])];
+        out.sort_by(|a, b| a.motion.total_cmp(&b.motion));
+        dedup(&mut out, &chain);
+        let kept: Vec<[f64; 6]> = out.iter().map(|s| std::array::from_fn(|j| s.q[j])).collect();
+        assert_eq!(kept, [near, [0.1, -0.2, 0.3, 0.0, 0.5, 3e-6], far], "nearest first, each pose once");
     }
 }

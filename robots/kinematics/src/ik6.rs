@@ -333,35 +333,40 @@ pub(crate) type Turns = [[(f64, f64); 8]; 6];
 /// time, 34 of the 48 for a full set.
 fn angles(raw: &[Raw]) -> (Turns, [[f64; 8]; 6]) {
     let mut turns = [[(1.0, 0.0); 8]; 6];
-    let mut distinct = [(1.0, 0.0); 48];
+    // The distinct values, as cosines and sines, and which one each lane takes.
+    let (mut re, mut im) = ([1.0; 48], [0.0; 48]);
     let mut slot = [[0u8; 8]; 6];
-    let mut n = 0u8;
-    for (j, (turns, slot)) in turns.iter_mut().zip(&mut slot).enumerate() {
-        let mut last = None;
+    let mut n = 0;
+    for j in 0..6 {
+        // NaN equals nothing: the first candidate always starts a value.
+        let mut last = (f64::NAN, f64::NAN);
         for (k, c) in raw.iter().enumerate() {
             let t = c.q[j];
-            if last != Some(t) {
-                distinct[usize::from(n)] = (t.c, t.s);
+            if t.c != last.0 || t.s != last.1 {
+                (re[n], im[n], last) = (t.c, t.s, (t.c, t.s));
                 n += 1;
-                last = Some(t);
             }
-            turns[k] = (t.c, t.s);
-            slot[k] = n - 1;
+            turns[j][k] = (t.c, t.s);
+            slot[j][k] = (n - 1) as u8;
         }
     }
-    let n = usize::from(n);
     let mut a = [0.0; 48];
     for from in (0..n).step_by(8) {
-        let z: [(f64, f64); 8] = std::array::from_fn(|i| distinct[from + i]);
         if n - from <= 2 {
             // The last one or two (34 = 4 × 8 + 2): a two-lane atan2 costs a quarter.
-            let v = wide::f64x2::from([z[0].1, z[1].1]).atan2(wide::f64x2::from([z[0].0, z[1].0])).to_array();
-            a[from..from + 2].copy_from_slice(&v);
+            let v = wide::f64x2::from([im[from], im[from + 1]]).atan2(wide::f64x2::from([re[from], re[from + 1]]));
+            a[from..from + 2].copy_from_slice(&v.to_array());
         } else {
-            a[from..from + 8].copy_from_slice(&ik::args8(&z));
+            let lanes = |v: &[f64; 48]| wide::f64x8::from(<[f64; 8]>::try_from(&v[from..from + 8]).expect("eight lanes"));
+            a[from..from + 8].copy_from_slice(&lanes(&im).atan2(lanes(&re)).to_array());
         }
     }
-    let angles = std::array::from_fn(|j| std::array::from_fn(|k| if k < raw.len() { a[usize::from(slot[j][k])] } else { 0.0 }));
+    let mut angles = [[0.0; 8]; 6];
+    for (angles, slot) in angles.iter_mut().zip(&slot) {
+        for (v, &s) in angles.iter_mut().zip(slot).take(raw.len()) {
+            *v = a[usize::from(s)];
+        }
+    }
     (turns, angles)
 }
 
