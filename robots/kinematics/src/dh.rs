@@ -413,8 +413,7 @@ impl Fk8 {
     /// the first of the pair.
     pub(crate) fn errors_at(&self, turns: &crate::ik6::Turns, target: &Isometry3<f64>) -> [(f64, f64); 8] {
         self.errors_with(target, |k, from| {
-            let [a, b] = [turns[k][from], turns[k][from + 1]];
-            (Lane::from([a.0, b.0]), Lane::from([a.1, b.1]))
+            (Lane::from([turns.c[k][from], turns.c[k][from + 1]]), Lane::from([turns.s[k][from], turns.s[k][from + 1]]))
         })
     }
 

@@ -36,6 +36,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use crate::{
     dh::Fk8,
     ik::{self, IkError, Solution, Tolerance},
+    lanes::{Fixed, Lane, Turn, V3},
     Chain, ChainJointKind, KinematicsError,
 };
 
@@ -144,18 +145,6 @@ impl Angle {
     #[inline]
     fn inv(self) -> Angle {
         Angle { c: self.c, s: -self.s }
-    }
-
-    /// The sum of two angles.
-    #[inline]
-    fn plus(self, o: Angle) -> Angle {
-        Angle { c: self.c * o.c - self.s * o.s, s: self.c * o.s + self.s * o.c }
-    }
-
-    /// The angle times ±1.
-    #[inline]
-    fn signed(self, sign: f64) -> Angle {
-        Angle { c: self.c, s: self.s * sign }
     }
 }
 
@@ -320,54 +309,100 @@ impl Raw {
     }
 }
 
-/// Six joints × eight lanes of (cos, sin) pairs: lane k of joint j is candidate k's joint j.
-pub(crate) type Turns = [[(f64, f64); 8]; 6];
+/// Six joints × eight lanes of cosines and sines: lane k of joint j is candidate k's joint j.
+#[derive(Debug, Clone)]
+pub(crate) struct Turns {
+    pub c: [[f64; 8]; 6],
+    pub s: [[f64; 8]; 6],
+}
 
-/// Each candidate's joints as (cos, sin) pairs (of unit norm to a few 1e-16: square roots
-/// and products of unit pairs) and as angles in (−π, π]: lane k of joint j is candidate k's
-/// joint j (unused lanes: angle 0).
-///
-/// The candidates come out of nested loops, so that one shares a joint's value with the one
-/// before it (joint 1 with three others, joints 5 and 6 of the UR family, 2 and 3 of a
-/// spherical wrist with one other): each distinct value's `atan2` is taken once, eight at a
-/// time, 34 of the 48 for a full set.
-fn angles(raw: &[Raw]) -> (Turns, [[f64; 8]; 6]) {
-    let mut turns = [[(1.0, 0.0); 8]; 6];
-    // The distinct values, as cosines and sines, and which one each lane takes.
-    let (mut re, mut im) = ([1.0; 48], [0.0; 48]);
-    let mut slot = [[0u8; 8]; 6];
-    let mut n = 0;
-    for j in 0..6 {
-        // NaN equals nothing: the first candidate always starts a value.
-        let mut last = (f64::NAN, f64::NAN);
-        for (k, c) in raw.iter().enumerate() {
-            let t = c.q[j];
-            if t.c != last.0 || t.s != last.1 {
-                (re[n], im[n], last) = (t.c, t.s, (t.c, t.s));
-                n += 1;
+/// The candidates of one pose, at most eight, ready for the FK check: lane k of joint j is
+/// candidate k's joint j, as a cosine and sine (of unit norm to a few 1e-16: square roots
+/// and products of unit pairs) and as an angle in (−π, π] (unused lanes: angle 0).
+#[derive(Debug, Clone)]
+struct Set {
+    n: usize,
+    turns: Turns,
+    angles: [[f64; 8]; 6],
+    /// (back, down, flip) bits: the index into [`BRANCHES`].
+    branch: [usize; 8],
+    singular: [Option<Singular>; 8],
+}
+
+impl Set {
+    fn new() -> Set {
+        Set { n: 0, turns: Turns { c: [[1.0; 8]; 6], s: [[0.0; 8]; 6] }, angles: [[0.0; 8]; 6], branch: [0; 8], singular: [None; 8] }
+    }
+
+    /// From candidates worked out one by one (the spherical wrist). They come out of nested
+    /// loops, so that one shares a joint's value with the one before it (joint 1 with three
+    /// others, joints 2 and 3 with one other): each distinct value's `atan2` is taken once,
+    /// eight at a time.
+    fn of(raw: &[Raw]) -> Set {
+        let mut set = Set::new();
+        set.n = raw.len();
+        // The distinct values, as cosines and sines, and which one each lane takes.
+        let (mut re, mut im) = ([1.0; 48], [0.0; 48]);
+        let mut slot = [[0u8; 8]; 6];
+        let mut n = 0;
+        for (j, slot) in slot.iter_mut().enumerate() {
+            // NaN equals nothing: the first candidate always starts a value.
+            let mut last = (f64::NAN, f64::NAN);
+            for (k, c) in raw.iter().enumerate() {
+                let t = c.q[j];
+                if t.c != last.0 || t.s != last.1 {
+                    (re[n], im[n], last) = (t.c, t.s, (t.c, t.s));
+                    n += 1;
+                }
+                (set.turns.c[j][k], set.turns.s[j][k]) = (t.c, t.s);
+                slot[k] = (n - 1) as u8;
             }
-            turns[j][k] = (t.c, t.s);
-            slot[j][k] = (n - 1) as u8;
         }
-    }
-    let mut a = [0.0; 48];
-    for from in (0..n).step_by(8) {
-        if n - from <= 2 {
-            // The last one or two (34 = 4 × 8 + 2): a two-lane atan2 costs a quarter.
-            let v = wide::f64x2::from([im[from], im[from + 1]]).atan2(wide::f64x2::from([re[from], re[from + 1]]));
-            a[from..from + 2].copy_from_slice(&v.to_array());
-        } else {
-            let lanes = |v: &[f64; 48]| wide::f64x8::from(<[f64; 8]>::try_from(&v[from..from + 8]).expect("eight lanes"));
-            a[from..from + 8].copy_from_slice(&lanes(&im).atan2(lanes(&re)).to_array());
+        let mut a = [0.0; 48];
+        for from in (0..n).step_by(8) {
+            if n - from <= 2 {
+                // The last one or two: a two-lane atan2 costs a quarter.
+                let v = wide::f64x2::from([im[from], im[from + 1]]).atan2(wide::f64x2::from([re[from], re[from + 1]]));
+                a[from..from + 2].copy_from_slice(&v.to_array());
+            } else {
+                let lanes = |v: &[f64; 48]| wide::f64x8::from(<[f64; 8]>::try_from(&v[from..from + 8]).expect("eight lanes"));
+                a[from..from + 8].copy_from_slice(&lanes(&im).atan2(lanes(&re)).to_array());
+            }
         }
-    }
-    let mut angles = [[0.0; 8]; 6];
-    for (angles, slot) in angles.iter_mut().zip(&slot) {
-        for (v, &s) in angles.iter_mut().zip(slot).take(raw.len()) {
-            *v = a[usize::from(s)];
+        for (angles, slot) in set.angles.iter_mut().zip(&slot) {
+            for (v, &s) in angles.iter_mut().zip(slot).take(raw.len()) {
+                *v = a[usize::from(s)];
+            }
         }
+        for (k, c) in raw.iter().enumerate() {
+            (set.branch[k], set.singular[k]) = (c.branch, c.singular);
+        }
+        set
     }
-    (turns, angles)
+}
+
+/// What the three-parallel family's lanes turn, worked out once per arm: fixed vectors
+/// about fixed axes ([`Fixed`]), and joint 5's equation.
+#[derive(Debug, Clone)]
+struct Parallel {
+    /// Joint 5: `n·rot(w5, q5) w6 = A cos + B sin + C`: (A, B) as [`Trig`], and C.
+    joint5: Trig,
+    joint5_c: f64,
+    /// n and a unit vector across it, turned back by joint 5: R5ᵀ n, R5ᵀ v.
+    n5: Fixed,
+    v5: Fixed,
+    /// v, and n × v: joints 2–4's sum is read off v's image (Paden–Kahan 1 about n).
+    v: Vector3<f64>,
+    nv: Vector3<f64>,
+    /// The point of axis 4 fixed in link 4 (r4), turned back by joint 5 about its line:
+    /// from r5, the joint's point.
+    r4_5: Fixed,
+    /// The elbow's point x3 (link 3) about joint 3's line, from r3.
+    x_3: Fixed,
+    /// Joint 3's point about joint 2's axis, from r2 (where the elbow is).
+    r3_2: Fixed,
+    /// The signs of joints 3 and 4's axes along joint 2's.
+    signs: (f64, f64),
 }
 
 /// Closed-form IK for a 6-DOF chain of one of the [`Family`] kinds.
@@ -383,20 +418,18 @@ pub struct Closed6 {
     /// The point the last joints do not move: the wrist centre (spherical) or where axes 5
     /// and 6 meet (three parallel), at q = 0.
     center: Vector3<f64>,
-    /// Joint 1's "forward": from its axis towards the centre, at q = 0 (front/back).
+    /// Joint 1's "forward" (unit): the way the arm reaches in its own plane at q = 0, across
+    /// joint 1's axis and across the lateral offset (along joint 2's axis). Joint 1's two
+    /// roots put the centre on either side of it: one is the front branch, one the back.
     forward: Vector3<f64>,
     /// Joint 1's equation `n·(E1⁻¹ p − r2) = n·(centre − r2)` (n: joint 2's axis), linear in
     /// v = p − r1 (p: where the centre must go): `(a, b, c, k)` with
     /// `v·a cos q1 + v·b sin q1 = k − v·c`.
     joint1: (Vector3<f64>, Vector3<f64>, Vector3<f64>, f64),
-    /// Three parallel: joint 5's coefficients, `n·rot(w5, q5) w6 = A cos + B sin + C`.
-    joint5: (f64, f64, f64),
-    /// A unit vector across joint 2's axis (three parallel: the sum of joints 2–4 is read
-    /// off it) and one across joint 6's (spherical: joint 6).
-    across_n: Vector3<f64>,
+    /// Three parallel: what its lanes turn.
+    parallel: Option<Parallel>,
+    /// Spherical: a unit vector across joint 6's axis (joint 6 is read off it).
     across_w6: Vector3<f64>,
-    /// Three parallel: the signs of joints 3 and 4's axes along joint 2's.
-    signs: (f64, f64),
     elbow: Elbow,
     /// The FK every candidate is checked with.
     fk: Fk8,
@@ -435,7 +468,14 @@ impl Closed6 {
             return na("joint 1 is parallel to joint 2".into());
         }
         let off = center - r[0];
-        let forward = off - w[0] * w[0].dot(&off);
+        // Across joint 1's axis, the centre sits at a fixed offset along joint 2's axis's
+        // share of that plane (`side`): what is left of it is the reach, whose sign tells the
+        // two roots of joint 1 apart. (From the centre's bearing alone, a centre nearer the
+        // base axis than twice that offset had both roots "front".)
+        let side = (w[1] - w[0] * w[0].dot(&w[1])).normalize();
+        let reach = off - w[0] * w[0].dot(&off);
+        let reach = reach - side * side.dot(&reach);
+        let forward = if reach.norm() > EPS { reach.normalize() } else { w[0].cross(&side) };
         // The FK the candidates are checked with must be the chain's: eight configurations
         // spread over every joint's turn, compared with `Chain::fk_unchecked` (a DH table is
         // the chain's FK exactly; this guards the extraction, once per arm).
@@ -454,7 +494,6 @@ impl Closed6 {
         // inverse turn), each of A, B, C linear in v = p − r1.
         let nw = n.dot(&w[0]);
         let joint1 = (n - w[0] * nw, -(n.cross(&w[0])), w[0] * nw, n.dot(&(center - r[0])));
-        let joint5 = coefficients(&n, &w[4], &w[5]);
         // The point joints 2 and 3 place: the wrist centre, or the point of axis 4 fixed in
         // link 4 (three parallel).
         let x = if family == Family::SphericalWrist { center } else { r[3] };
@@ -462,6 +501,22 @@ impl Closed6 {
         let (u, l) = (perp(x - r[2]), perp(r[2] - r[1]));
         let (a, b) = (l.dot(&u), l.dot(&w[2].cross(&u)));
         let elbow = Elbow { x, u, l, trig: Trig::new(a, b), lu2: l.norm_squared() + u.norm_squared() };
+        let parallel = (family == Family::ThreeParallel).then(|| {
+            let (ca, cb, cc) = coefficients(&n, &w[4], &w[5]);
+            let v = across(&n);
+            Parallel {
+                joint5: Trig::new(ca, cb),
+                joint5_c: cc,
+                n5: Fixed::new(&w[4], &n),
+                v5: Fixed::new(&w[4], &v),
+                v,
+                nv: n.cross(&v),
+                r4_5: Fixed::new(&w[4], &(r[3] - r[4])),
+                x_3: Fixed::new(&w[2], &(x - r[2])),
+                r3_2: Fixed::new(&n, &(r[2] - r[1])),
+                signs: (w[2].dot(&n).signum(), w[3].dot(&n).signum()),
+            }
+        });
         Ok(Closed6 {
             chain: chain.clone(),
             family,
@@ -471,10 +526,8 @@ impl Closed6 {
             center,
             forward,
             joint1,
-            joint5,
-            across_n: across(&n),
+            parallel,
             across_w6: across(&w[5]),
-            signs: (w[2].dot(&n).signum(), w[3].dot(&n).signum()),
             elbow,
             fk,
         })
@@ -493,16 +546,12 @@ impl Closed6 {
     /// Every closed-form candidate for a full pose, before wrapping, limits and the FK
     /// check; `current` fills joints a singularity leaves free.
     pub fn candidates(&self, target: &Isometry3<f64>, current: &[f64]) -> Result<Candidates, IkError> {
-        let mut raw = ArrayVec::new();
-        self.raw(target, current, &mut raw)?;
-        let (_, q) = angles(&raw);
-        Ok(raw
-            .iter()
-            .enumerate()
-            .map(|(k, c)| Candidate {
-                q: std::array::from_fn(|j| q[j][k]),
-                branch: BRANCHES[c.branch],
-                singular: c.singular.map(Singular::describe),
+        let set = self.set(target, current)?;
+        Ok((0..set.n)
+            .map(|k| Candidate {
+                q: std::array::from_fn(|j| set.angles[j][k]),
+                branch: BRANCHES[set.branch[k]],
+                singular: set.singular[k].map(Singular::describe),
             })
             .collect())
     }
@@ -524,15 +573,14 @@ impl Closed6 {
     /// [`Closed6::solve`], appending to `out`.
     pub fn solve_into(&self, target: &Isometry3<f64>, current: &[f64], tol: &Tolerance, out: &mut Vec<Solution>) -> Result<(), IkError> {
         use std::f64::consts::TAU;
-        let mut raw = ArrayVec::new();
-        self.raw(target, current, &mut raw)?;
-        let (turns, angles) = angles(&raw);
+        let set = self.set(target, current)?;
+        let angles = &set.angles;
         let js = self.chain.joints();
         let mut q = [[0.0; 8]; 6];
         // Whether each lane's wrapped angles are its raw ones plus whole turns.
         let mut turned = [true; 8];
         for (j, joint) in js.iter().enumerate() {
-            for k in 0..raw.len() {
+            for k in 0..set.n {
                 let (a, v) = (angles[j][k], ik::wrap_nearest(angles[j][k], current[j], joint.lower, joint.upper));
                 if v != a {
                     let n = (v - a) / TAU;
@@ -541,30 +589,30 @@ impl Closed6 {
                 q[j][k] = v;
             }
         }
-        let errors = self.fk.errors_at(&turns, target);
+        let errors = self.fk.errors_at(&set.turns, target);
         let before = out.len();
-        for (k, (c, (position_error, rotation_error))) in raw.iter().zip(errors).enumerate() {
+        for (k, (position_error, rotation_error)) in errors.into_iter().enumerate().take(set.n) {
             let q: [f64; 6] = std::array::from_fn(|j| q[j][k]);
             if turned[k] && position_error <= tol.position && rotation_error <= tol.rotation && self.chain.within_limits(&q, 1e-9) {
                 out.push(Solution {
                     q: ik::Joints::from_slice(&q),
                     position_error,
                     rotation_error,
-                    branch: Some(BRANCHES[c.branch]),
-                    singular: c.singular.map(Singular::describe),
+                    branch: Some(BRANCHES[set.branch[k]]),
+                    singular: set.singular[k].map(Singular::describe),
                     ..Solution::default()
                 });
             }
         }
         if out.len() == before {
-            let wrapped = raw.iter().enumerate().map(|(k, c)| (std::array::from_fn::<f64, 6, _>(|j| q[j][k]), BRANCHES[c.branch]));
+            let wrapped = (0..set.n).map(|k| (std::array::from_fn::<f64, 6, _>(|j| q[j][k]), BRANCHES[set.branch[k]]));
             return Err(ik::limit_error(&self.chain, wrapped));
         }
         Ok(())
     }
 
-    /// The candidates as cosines and sines.
-    fn raw(&self, target: &Isometry3<f64>, current: &[f64], out: &mut ArrayVec<Raw, 8>) -> Result<(), IkError> {
+    /// The candidates of a pose.
+    fn set(&self, target: &Isometry3<f64>, current: &[f64]) -> Result<Set, IkError> {
         let t = target.translation.vector;
         if !t.iter().all(|v| v.is_finite()) || !target.rotation.coords.iter().all(|v| v.is_finite()) {
             return Err(KinematicsError::NotFinite { joint: "target".into(), value: f64::NAN }.into());
@@ -581,7 +629,6 @@ impl Closed6 {
         let gr = g.rotation.to_rotation_matrix().into_inner();
         let p = (g * Point3::from(self.center)).coords; // where the centre must go
                                                         // Joint 1: the parallel joints keep the centre's offset along their axis (n).
-        let n = w[1];
         let v = p - r[0];
         let (ja, jb, jc, rhs) = &self.joint1;
         let roots = trig(v.dot(ja), v.dot(jb), rhs - v.dot(jc));
@@ -597,68 +644,182 @@ impl Closed6 {
             });
         }
         let shoulder = roots == Roots::Any;
+        // Front or back: joint 1 turns the arm's forward direction away from the target.
+        let back = |q1: Angle| spin(&w[0], q1, &self.forward).dot(&(p - r[0])) < 0.0;
+        if let Some(par) = &self.parallel {
+            return self.three_parallel(par, &g, &roots.or_free(current[0]), shoulder, back, current);
+        }
         let mut reach = None;
+        let mut raw = ArrayVec::<Raw, 8>::new();
         // What the wrist turns, in the root frame: the target's rotation applied to the
         // vectors the wrist's subproblems read.
         let (g6, gv) = (gr * w[5], gr * self.across_w6);
         for q1 in roots.or_free(current[0]) {
-            let back = self.forward.norm() > EPS && spin(&w[0], q1, &self.forward).dot(&(p - r[0])) < 0.0;
-            match self.family {
-                Family::SphericalWrist => {
-                    let p1 = turn(&w[0], &r[0], q1.inv(), &p);
-                    for (q2, q3, down, fold) in self.elbow(&p1, &mut reach) {
-                        // a = (R1 R2 R3)ᵀ R_target: what joints 4–6 must turn, applied to w6
-                        // and to a vector across it.
-                        let undo = |v: &Vector3<f64>| spin(&w[2], q3.inv(), &spin(&w[1], q2.inv(), &spin(&w[0], q1.inv(), v)));
-                        let (aw6, av) = (undo(&g6), undo(&gv));
-                        for (q4, q5, q6, flip, aligned) in self.wrist(&aw6, &av, current) {
-                            out.push(Raw::new([q1, q2, q3, q4, q5, q6], [back, down, flip], shoulder, fold, aligned));
-                        }
-                    }
-                }
-                Family::ThreeParallel => {
-                    // Joint 5: n·(axis 6's direction) changes only with q5; d = R1ᵀ R_target w6.
-                    let d = spin(&w[0], q1.inv(), &g6);
-                    let (ca, cb, cc) = self.joint5;
-                    // nᵀ R5 R6 = nᵀ A1 (A1 = R1ᵀ R_target), so R6ᵀ (R5ᵀ n) = A1ᵀ n.
-                    let a1n = gr.tr_mul(&spin(&w[0], q1, &n));
-                    for q5 in trig(ca, cb, n.dot(&d) - cc).or_free(current[4]) {
-                        let r5n = spin(&w[4], q5.inv(), &n);
-                        let (q6, aligned) = match sp1(&w[5], &a1n, &r5n) {
-                            Some(q6) => (q6, false),
-                            None => (Angle::new(current[5]), true),
-                        };
-                        // Joints 2–4 turn about n by their sum: read off A1 R6ᵀ R5ᵀ v.
-                        let v = self.across_n;
-                        let rv = spin(&w[0], q1.inv(), &(gr * spin(&w[5], q6.inv(), &spin(&w[4], q5.inv(), &v))));
-                        let Some(sum) = sp1(&n, &v, &rv) else { continue };
-                        // The point of axis 4 fixed in link 4 lands where joints 1–3 put it:
-                        // p4 = G E6⁻¹ E5⁻¹ r4, then turned back by joint 1.
-                        let x = turn(&w[5], &r[5], q6.inv(), &turn(&w[4], &r[4], q5.inv(), &r[3]));
-                        let p4 = gr * x + g.translation.vector;
-                        let p41 = turn(&w[0], &r[0], q1.inv(), &p4);
-                        let flip = q5.s < 0.0;
-                        let (s3, s4) = self.signs;
-                        for (q2, q3, down, fold) in self.elbow(&p41, &mut reach) {
-                            // q4 = s4 (sum − q2 − s3 q3), as a product of unit complex numbers.
-                            let q4 = sum.plus(q2.inv()).plus(q3.signed(-s3)).signed(s4);
-                            out.push(Raw::new([q1, q2, q3, q4, q5, q6], [back, down, flip], shoulder, fold, aligned));
-                        }
-                    }
+            let back = back(q1);
+            let p1 = turn(&w[0], &r[0], q1.inv(), &p);
+            for (q2, q3, down, fold) in self.elbow(&p1, &mut reach) {
+                // a = (R1 R2 R3)ᵀ R_target: what joints 4–6 must turn, applied to w6
+                // and to a vector across it.
+                let undo = |v: &Vector3<f64>| spin(&w[2], q3.inv(), &spin(&w[1], q2.inv(), &spin(&w[0], q1.inv(), v)));
+                let (aw6, av) = (undo(&g6), undo(&gv));
+                for (q4, q5, q6, flip, aligned) in self.wrist(&aw6, &av, current) {
+                    raw.push(Raw::new([q1, q2, q3, q4, q5, q6], [back, down, flip], shoulder, fold, aligned));
                 }
             }
         }
-        if out.is_empty() {
-            let reason = match reach {
-                Some((dist, lo, hi)) => format!(
-                    "the {} would be {dist:.4} m from joint 2's axis; the arm reaches from {lo:.4} to {hi:.4} m",
-                    self.center_name()
-                ),
-                None => "no wrist turn gives that orientation".to_string(),
-            };
-            return Err(IkError::OutsideWorkspace { reason });
+        if raw.is_empty() {
+            return Err(self.out_of_reach(reach));
         }
-        Ok(())
+        Ok(Set::of(&raw))
+    }
+
+    /// No candidate: the centre out of the elbow's `reach` (distance, from, to), if that
+    /// is why, else the wrist.
+    fn out_of_reach(&self, reach: Option<(f64, f64, f64)>) -> IkError {
+        let reason = match reach {
+            Some((dist, lo, hi)) => {
+                format!("the {} would be {dist:.4} m from joint 2's axis; the arm reaches from {lo:.4} to {hi:.4} m", self.center_name())
+            }
+            None => "no wrist turn gives that orientation".to_string(),
+        };
+        IkError::OutsideWorkspace { reason }
+    }
+
+    /// The three-parallel family, every branch at once in SIMD lanes. `q1s` are joint 1's
+    /// values (one or two); the four lanes of the middle stage are (q1, q5) pairs, lane
+    /// 2a + b for q1 `a` and q5 root `b`; the eight of the last are those with either root of
+    /// the elbow, lane i + 4e for root `e`. A lane whose subproblem has no solution is
+    /// dropped at the end, as the nested loops of the spherical wrist skip it.
+    fn three_parallel(
+        &self,
+        par: &Parallel,
+        g: &Isometry3<f64>,
+        q1s: &[Angle],
+        shoulder: bool,
+        back: impl Fn(Angle) -> bool,
+        current: &[f64],
+    ) -> Result<Set, IkError> {
+        type L4 = wide::f64x4;
+        type L8 = wide::f64x8;
+        let (w, r, n) = (&self.w, &self.r, &self.w[1]);
+        let gr = g.rotation.to_rotation_matrix().into_inner();
+        let g6 = gr * w[5];
+        // Joint 1, then joint 5 for each: n·(axis 6's direction) changes only with q5, where
+        // d = R1ᵀ R_target w6. Scalar: one or two values each.
+        let (mut q1c, mut q1s_, mut q5c, mut q5s) = ([1.0; 4], [0.0; 4], [1.0; 4], [0.0; 4]);
+        let mut a1n = [[0.0; 4]; 3];
+        let (mut lanes, mut backs, mut flips) = (0u32, [false; 2], 0u32);
+        for (a, &q1) in q1s.iter().enumerate() {
+            backs[a] = back(q1);
+            let d = spin(&w[0], q1.inv(), &g6);
+            // nᵀ R5 R6 = nᵀ A1 (A1 = R1ᵀ R_target), so R6ᵀ (R5ᵀ n) = A1ᵀ n.
+            let an = gr.tr_mul(&spin(&w[0], q1, n));
+            for (b, q5) in par.joint5.roots(n.dot(&d) - par.joint5_c).or_free(current[4]).into_iter().enumerate() {
+                let i = 2 * a + b;
+                (q1c[i], q1s_[i], q5c[i], q5s[i]) = (q1.c, q1.s, q5.c, q5.s);
+                for (row, v) in a1n.iter_mut().zip(an.iter()) {
+                    row[i] = *v;
+                }
+                lanes |= 1 << i;
+                flips |= u32::from(q5.s < 0.0) << i;
+            }
+        }
+        let eps2 = L4::from(EPS * EPS);
+        let q1 = Turn { c: L4::from(q1c), s: L4::from(q1s_) };
+        let q5 = Turn { c: L4::from(q5c), s: L4::from(q5s) };
+        let a1n = V3 { x: L4::from(a1n[0]), y: L4::from(a1n[1]), z: L4::from(a1n[2]) };
+        // Joint 6 (Paden–Kahan 1 about w6): takes A1ᵀ n onto R5ᵀ n; free (the current value)
+        // where the wrist is aligned.
+        let (up, vp) = (a1n.across(&w[5]), par.n5.at(q5.inv()).across(&w[5]));
+        let found6 = up.dot(&up).ge(eps2) & vp.dot(&vp).ge(eps2);
+        let q6 = Turn::of(up.dot(&vp), up.crossed_by(&w[5]).dot(&vp));
+        let now6 = Angle::new(current[5]);
+        let q6 = Turn { c: found6.pick(q6.c, now6.c.into()), s: found6.pick(q6.s, now6.s.into()) };
+        // Joints 2–4 turn about n by their sum: read off A1 R6ᵀ R5ᵀ v.
+        let rv = par.v5.at(q5.inv()).spun(&w[5], q6.inv()).rotated(&gr).spun(&w[0], q1.inv()).across(n);
+        let summed = rv.dot(&rv).ge(eps2).bits();
+        let sum = Turn::of(rv.dot_c(&par.v), rv.dot_c(&par.nv));
+        // The point of axis 4 fixed in link 4 lands where joints 1–3 put it:
+        // p4 = G E6⁻¹ E5⁻¹ r4, then turned back by joint 1; `to` from joint 2's point.
+        let x = par.r4_5.at(q5.inv()).offset(&(r[4] - r[5])).spun(&w[5], q6.inv()).offset(&r[5]);
+        let to = x.rotated(&gr).offset(&(g.translation.vector - r[0])).spun(&w[0], q1.inv()).offset(&(r[0] - r[1]));
+        // The elbow: |l + rot(w3, q3) u|² = |d|² (d: `to` across n), roots of
+        // a cos q3 + b sin q3 = c.
+        let (e, d) = (&self.elbow, to.across(n));
+        let c = (d.dot(&d) - L4::from(e.lu2)) * 0.5;
+        let (reached, one, stretched, roots) = if e.trig.inv_h == 0.0 {
+            // No elbow (a = b = 0): any q3 where c vanishes, taken as 0.
+            let zero = Turn { c: L4::from(1.0), s: L4::from(0.0) };
+            (c.abs().lt(L4::from(1e-7)).bits(), 0xF, 0, [zero, zero])
+        } else {
+            let x = c * e.trig.inv_h;
+            let reached = L4::from(1.0 + 1e-9).ge(x.abs()).bits();
+            let x = x.max(L4::from(-1.0)).min(L4::from(1.0));
+            let (cp, sp, sd) = (e.trig.cp, e.trig.sp, (L4::from(1.0) - x * x).sqrt());
+            // A tangent (δ within 1e-8 rad of 0 or π): one root, at φ or φ + π.
+            let one = sd.lt(L4::from(1e-7));
+            let stretched = L4::from(0.0).lt(x);
+            let k = stretched.pick(L4::from(1.0), L4::from(-1.0));
+            let first = Turn { c: one.pick(k * cp, x * cp - sd * sp), s: one.pick(k * sp, x * sp + sd * cp) };
+            (reached, one.bits(), stretched.bits(), [first, Turn { c: x * cp + sd * sp, s: x * sp - sd * cp }])
+        };
+        // The side of the shoulder–target line that is up (see `elbow`).
+        let across_line = to.crossed_by(n);
+        let upward = across_line.dot_c(&w[0]);
+        // Last stage: both roots of each (q1, q5) lane.
+        let both = |a: L4, b: L4| -> L8 {
+            let (a, b) = (a.to_array(), b.to_array());
+            L8::from([a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]])
+        };
+        let twice = |v: &V3<L4>| V3 { x: both(v.x, v.x), y: both(v.y, v.y), z: both(v.z, v.z) };
+        let q3 = Turn { c: both(roots[0].c, roots[1].c), s: both(roots[0].s, roots[1].s) };
+        // Joint 2 (Paden–Kahan 1 about n) takes the elbow's point x3 − r2 onto `to`.
+        let (up, vp) = (par.x_3.at(q3).offset(&(r[2] - r[1])).across(n), twice(&d));
+        let eps2 = L8::from(EPS * EPS);
+        let placed = (up.dot(&up).ge(eps2) & vp.dot(&vp).ge(eps2)).bits();
+        let q2 = Turn::of(up.dot(&vp), up.crossed_by(n).dot(&vp));
+        let downs = (par.r3_2.at(q2).dot(&twice(&across_line)) * both(upward, upward)).lt(L8::from(0.0)).bits();
+        // q4 = s4 (sum − q2 − s3 q3), as a product of unit complex numbers.
+        let (s3, s4) = par.signs;
+        let sum8 = Turn { c: both(sum.c, sum.c), s: both(sum.s, sum.s) };
+        let q4 = sum8.plus(q2.inv()).plus(q3.signed(-s3)).signed(s4);
+        // The angles: joint 1's one or two, joints 5 and 6's four each in one call, and
+        // joints 2–4's eight each.
+        let q1a = wide::f64x2::from([q1s_[0], q1s_[2]]).atan2(wide::f64x2::from([q1c[0], q1c[2]])).to_array();
+        let q56 = both(q5.s, q6.s).atan2(both(q5.c, q6.c)).to_array();
+        let (q2a, q3a, q4a) = (q2.s.atan2(q2.c).to_array(), q3.s.atan2(q3.c).to_array(), q4.s.atan2(q4.c).to_array());
+        let (q2c, q2s, q3c, q3s, q4c, q4s) =
+            (q2.c.to_array(), q2.s.to_array(), q3.c.to_array(), q3.s.to_array(), q4.c.to_array(), q4.s.to_array());
+        let (q6c, q6s) = (q6.c.to_array(), q6.s.to_array());
+        let free6 = !found6.bits() & 0xF;
+        let mut set = Set::new();
+        for i in 0..4 {
+            let stage = lanes & summed & reached;
+            for root in 0..2 {
+                let k = i + 4 * root;
+                if stage >> i & 1 == 0 || (root == 1 && one >> i & 1 == 1) || placed >> k & 1 == 0 {
+                    continue;
+                }
+                let m = set.n;
+                let cs = [(q1c[i], q1s_[i]), (q2c[k], q2s[k]), (q3c[k], q3s[k]), (q4c[k], q4s[k]), (q5c[i], q5s[i]), (q6c[i], q6s[i])];
+                let qs = [q1a[i / 2], q2a[k], q3a[k], q4a[k], q56[i], q56[4 + i]];
+                for (j, ((c, s), a)) in cs.into_iter().zip(qs).enumerate() {
+                    (set.turns.c[j][m], set.turns.s[j][m], set.angles[j][m]) = (c, s, a);
+                }
+                let bit = |mask: u32, lane: usize| mask >> lane & 1 == 1;
+                let fold = bit(one, i).then(|| if bit(stretched, i) { Fold::Stretched } else { Fold::Folded });
+                let raw = Raw::new([Angle::of(1.0, 0.0); 6], [backs[i / 2], bit(downs, k), bit(flips, i)], shoulder, fold, bit(free6, i));
+                (set.branch[m], set.singular[m]) = (raw.branch, raw.singular);
+                set.n += 1;
+            }
+        }
+        if set.n == 0 {
+            // Out of the elbow's reach (the last such lane says how far), or no wrist turn.
+            let unreached = (0..4).rev().find(|&i| (lanes & summed & !reached) >> i & 1 == 1);
+            let reach = unreached.map(|i| (d.dot(&d).to_array()[i].sqrt(), (e.l.norm() - e.u.norm()).abs(), e.l.norm() + e.u.norm()));
+            return Err(self.out_of_reach(reach));
+        }
+        Ok(set)
     }
 
     fn center_name(&self) -> &'static str {
@@ -687,14 +848,17 @@ impl Closed6 {
             Roots::One(_, fold) => Some(fold),
             _ => None,
         };
-        let line = to.normalize();
+        // Down: the elbow is on the lower side of the shoulder–target line, in the plane
+        // across n: the side of m = n × line that joint 1's axis points away from. (Judged
+        // by joint 1's axis alone, a target near that axis had both elbows "up".) The two
+        // roots are mirror images across the line: one is up, the other down.
+        let m = w[1].cross(&to);
+        let up = m.dot(&w[0]);
         for q3 in roots.or_free(0.0) {
             let x3 = turn(&w[2], &r[2], q3, &e.x);
             let Some(q2) = sp1(&w[1], &(x3 - r[1]), &to) else { continue };
-            // Down: the elbow is below (against joint 1's axis) the shoulder–target line.
             let elbow = spin(&w[1], q2, &(r[2] - r[1]));
-            let off = elbow - line * line.dot(&elbow);
-            out.push((q2, q3, off.dot(&w[0]) < 0.0, fold));
+            out.push((q2, q3, elbow.dot(&m) * up < 0.0, fold));
         }
         out
     }

@@ -25,6 +25,7 @@ mod error;
 mod gravity;
 pub mod ik;
 pub mod ik6;
+mod lanes;
 mod tree;
 
 pub use chain::{Chain, ChainJoint, ChainJointKind};

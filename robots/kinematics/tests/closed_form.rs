@@ -294,3 +294,48 @@ fn a_wrist_centre_on_the_base_axis_keeps_joint_1_where_it_is_and_says_so() {
         assert!((p.translation.vector - pose.translation.vector).norm() < 1e-9 && p.rotation.angle_to(&pose.rotation) < 1e-9);
     }
 }
+
+#[test]
+fn the_eight_branches_of_a_pose_are_named_once_each_as_their_angles_say() {
+    for (name, chain) in [("ur5", ur5()), ("wrist6", wrist_arm(-6.0, 6.0))] {
+        let closed = Closed6::new(&chain).unwrap();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+        let mut full = 0;
+        for _ in 0..200 {
+            let q = random_q(&chain, &mut rng);
+            let cands = closed.candidates(&chain.fk(&q).unwrap(), &q).unwrap();
+            if cands.len() < 8 {
+                continue;
+            }
+            full += 1;
+            let mut names: Vec<&str> = cands.iter().map(|c| c.branch).collect();
+            names.sort_unstable();
+            names.dedup();
+            assert_eq!(names.len(), 8, "{name}: a branch named twice: {cands:?}");
+            for c in &cands {
+                // The wrist flips with joint 5's sign; both shoulders of one pose turn the
+                // base half a turn apart, each shoulder holding four branches.
+                assert_eq!(c.branch.ends_with("_flip"), c.q[4].sin() < 0.0, "{name}: {c:?}");
+                let partner = cands.iter().filter(|o| o.branch.starts_with("front") != c.branch.starts_with("front"));
+                assert_eq!(partner.count(), 4);
+                assert!(c.singular.is_none(), "{c:?}");
+            }
+        }
+        assert!(full > 150, "{name}: only {full} of 200 random poses had 8 branches");
+    }
+}
+
+#[test]
+fn a_ur5_elbow_stretched_straight_gives_one_elbow_per_shoulder_and_wrist_named_stretched() {
+    let chain = ur5();
+    let q = [0.3, -1.1, 0.0, -0.4, 0.9, 0.2];
+    let pose = chain.fk(&q).unwrap();
+    let found = Solver::for_chain(&chain).solve_all(&Target::pose(&pose), &q, &ik::NumericalOptions::default()).unwrap();
+    assert!(same_turns(&found[0].q, &q, 1e-6), "the arm's own pose is not first: {found:?}");
+    let stretched: Vec<_> = found.iter().filter(|s| s.singular == Some("elbow stretched")).collect();
+    assert!(!stretched.is_empty() && stretched.len() <= 4, "{found:?}");
+    for s in &found {
+        let p = chain.fk(&s.q).unwrap();
+        assert!((p.translation.vector - pose.translation.vector).norm() < 1e-9 && p.rotation.angle_to(&pose.rotation) < 1e-9);
+    }
+}

@@ -1,0 +1,188 @@
+//! Vectors and angles in SIMD lanes, one IK candidate per lane (a structure of arrays):
+//! what lets the closed form ([`crate::ik6`]) work out all its branches at once instead of
+//! one by one. Written here because the arithmetic is three-component vectors of `wide`
+//! lanes turned about fixed axes, which no linear-algebra crate offers for lanes.
+//!
+//! The axes and points of an arm are the same in every lane ([`nalgebra::Vector3`]); the
+//! angles and the vectors they move differ ([`V3`], [`Turn`]). A turn of a fixed vector
+//! about a fixed axis is precomputed once per arm ([`Fixed`]), so that it costs two
+//! products per component.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+use nalgebra::{Matrix3, Vector3};
+
+/// A `wide` vector of f64 lanes.
+pub(crate) trait Lane:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Mul<f64, Output = Self>
+    + Neg<Output = Self>
+    + From<f64>
+{
+    fn sqrt(self) -> Self;
+    /// A mask: all ones in the lanes where `self < o`, zeros elsewhere.
+    fn lt(self, o: Self) -> Self;
+    /// A mask: where `self >= o` (not where either is NaN).
+    fn ge(self, o: Self) -> Self;
+    /// `a` in the lanes the mask `self` is set, `b` elsewhere.
+    fn pick(self, a: Self, b: Self) -> Self;
+    /// Bit k set where lane k of the mask `self` is.
+    fn bits(self) -> u32;
+}
+
+macro_rules! lane {
+    ($t:ty) => {
+        impl Lane for $t {
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                <$t>::sqrt(self)
+            }
+            #[inline(always)]
+            fn lt(self, o: Self) -> Self {
+                self.simd_lt(o)
+            }
+            #[inline(always)]
+            fn ge(self, o: Self) -> Self {
+                self.simd_ge(o)
+            }
+            #[inline(always)]
+            fn pick(self, a: Self, b: Self) -> Self {
+                self.select(a, b)
+            }
+            #[inline(always)]
+            fn bits(self) -> u32 {
+                self.to_bitmask()
+            }
+        }
+    };
+}
+lane!(wide::f64x4);
+lane!(wide::f64x8);
+
+/// A 3-vector per lane.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct V3<L> {
+    pub x: L,
+    pub y: L,
+    pub z: L,
+}
+
+impl<L: Lane> V3<L> {
+    #[inline(always)]
+    pub fn dot(&self, o: &Self) -> L {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+
+    /// `self · v`, `v` the same in every lane.
+    #[inline(always)]
+    pub fn dot_c(&self, v: &Vector3<f64>) -> L {
+        self.x * v.x + self.y * v.y + self.z * v.z
+    }
+
+    /// `w × self`, `w` the same in every lane.
+    #[inline(always)]
+    pub fn crossed_by(&self, w: &Vector3<f64>) -> Self {
+        V3 { x: self.z * w.y - self.y * w.z, y: self.x * w.z - self.z * w.x, z: self.y * w.x - self.x * w.y }
+    }
+
+    /// `self + w k`, `w` the same in every lane.
+    #[inline(always)]
+    pub fn plus_c(&self, w: &Vector3<f64>, k: L) -> Self {
+        V3 { x: self.x + k * w.x, y: self.y + k * w.y, z: self.z + k * w.z }
+    }
+
+    /// `self + v`, `v` the same in every lane.
+    #[inline(always)]
+    pub fn offset(&self, v: &Vector3<f64>) -> Self {
+        V3 { x: self.x + L::from(v.x), y: self.y + L::from(v.y), z: self.z + L::from(v.z) }
+    }
+
+    /// `m self`.
+    #[inline(always)]
+    pub fn rotated(&self, m: &Matrix3<f64>) -> Self {
+        let row = |i: usize| self.x * m[(i, 0)] + self.y * m[(i, 1)] + self.z * m[(i, 2)];
+        V3 { x: row(0), y: row(1), z: row(2) }
+    }
+
+    /// The part across the unit `w`: `self − w (w · self)`.
+    #[inline(always)]
+    pub fn across(&self, w: &Vector3<f64>) -> Self {
+        self.plus_c(w, -self.dot_c(w))
+    }
+
+    /// Turned by `t` about the unit axis `w` (Rodrigues).
+    #[inline(always)]
+    pub fn spun(&self, w: &Vector3<f64>, t: Turn<L>) -> Self {
+        let along = self.dot_c(w) * (L::from(1.0) - t.c);
+        let c = self.crossed_by(w);
+        V3 { x: self.x * t.c + c.x * t.s, y: self.y * t.c + c.y * t.s, z: self.z * t.c + c.z * t.s }.plus_c(w, along)
+    }
+}
+
+impl<L: Lane> Sub for V3<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        V3 { x: self.x - o.x, y: self.y - o.y, z: self.z - o.z }
+    }
+}
+
+/// An angle per lane, by its cosine and sine.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Turn<L> {
+    pub c: L,
+    pub s: L,
+}
+
+impl<L: Lane> Turn<L> {
+    /// The bearing of (x, y) off the origin (NaN where both are 0).
+    #[inline(always)]
+    pub fn of(x: L, y: L) -> Self {
+        let k = L::from(1.0) / (x * x + y * y).sqrt();
+        Turn { c: x * k, s: y * k }
+    }
+
+    #[inline(always)]
+    pub fn inv(self) -> Self {
+        Turn { c: self.c, s: -self.s }
+    }
+
+    /// The sum of two angles.
+    #[inline(always)]
+    pub fn plus(self, o: Self) -> Self {
+        Turn { c: self.c * o.c - self.s * o.s, s: self.c * o.s + self.s * o.c }
+    }
+
+    /// The angle times ±1.
+    #[inline(always)]
+    pub fn signed(self, sign: f64) -> Self {
+        Turn { c: self.c, s: self.s * sign }
+    }
+}
+
+/// A vector fixed in a link turned about a fixed axis: `rot(w, t) v = along + a cos t + b sin t`
+/// with `along = w (w·v)`, `a = v − along`, `b = w × v`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Fixed {
+    along: Vector3<f64>,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+}
+
+impl Fixed {
+    pub fn new(w: &Vector3<f64>, v: &Vector3<f64>) -> Fixed {
+        let along = w * w.dot(v);
+        Fixed { along, a: v - along, b: w.cross(v) }
+    }
+
+    /// The vector turned by `t` in each lane.
+    #[inline(always)]
+    pub fn at<L: Lane>(&self, t: Turn<L>) -> V3<L> {
+        let comp = |i: usize| L::from(self.along[i]) + t.c * self.a[i] + t.s * self.b[i];
+        V3 { x: comp(0), y: comp(1), z: comp(2) }
+    }
+}
