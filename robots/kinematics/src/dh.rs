@@ -217,6 +217,14 @@ enum Twist {
     Any { c: f64, s: f64 },
 }
 
+/// A revolute row's θ offset: none, half a turn (both cosine and sine change sign), or any.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Offset {
+    None,
+    Half,
+    Any,
+}
+
 /// One standard row, ready for [`Fk8`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Row8 {
@@ -224,6 +232,8 @@ struct Row8 {
     /// cos θ, sin θ of the row's θ: the offset added to a revolute joint's angle, or a
     /// prismatic joint's constant angle.
     theta_cs: (f64, f64),
+    /// Revolute: which kind of offset `theta_cs` is.
+    offset: Offset,
     /// m (prismatic: the offset added to the joint value).
     d: f64,
     /// m.
@@ -255,6 +265,12 @@ fn dot_l(u: &[Lane; 3], v: &[Lane; 3]) -> Lane {
 #[inline(always)]
 fn dot_c(u: &[Lane; 3], v: &Vector3<f64>) -> Lane {
     u[0] * v.x + u[1] * v.y + u[2] * v.z
+}
+
+/// `p + a u`, component by component.
+#[inline(always)]
+fn along(p: &[Lane; 3], u: &[Lane; 3], a: Lane) -> [Lane; 3] {
+    [p[0] + u[0] * a, p[1] + u[1] * a, p[2] + u[2] * a]
 }
 
 /// `a u + b v`, component by component.
@@ -311,7 +327,12 @@ impl Fk8 {
                     Twist::Any { c, s }
                 };
                 let (st, ct) = r.theta.sin_cos();
-                Row8 { kind: r.kind, theta_cs: (ct, st), d: tiny(r.d), a: tiny(r.a), twist }
+                let offset = match (st.abs() < 1e-15, ct > 0.0) {
+                    (true, true) => Offset::None,
+                    (true, false) => Offset::Half,
+                    _ => Offset::Any,
+                };
+                Row8 { kind: r.kind, theta_cs: (ct, st), offset, d: tiny(r.d), a: tiny(r.a), twist }
             })
             .collect();
         Fk8 {
@@ -334,10 +355,12 @@ impl Fk8 {
         for (k, row) in self.rows.iter().enumerate() {
             let (u, v) = joint(k, from);
             let (ct, st) = (splat(row.theta_cs.0), splat(row.theta_cs.1));
-            let (c, s, d) = match row.kind {
+            let (c, s, d) = match (row.kind, row.offset) {
                 // θ = q + θ₀: (cos, sin) of the sum.
-                ChainJointKind::Revolute => (u * ct - v * st, v * ct + u * st, splat(row.d)),
-                ChainJointKind::Prismatic => (ct, st, u + splat(row.d)),
+                (ChainJointKind::Revolute, Offset::None) => (u, v, splat(row.d)),
+                (ChainJointKind::Revolute, Offset::Half) => (-u, -v, splat(row.d)),
+                (ChainJointKind::Revolute, Offset::Any) => (u * ct - v * st, v * ct + u * st, splat(row.d)),
+                (ChainJointKind::Prismatic, _) => (ct, st, u + splat(row.d)),
             };
             // · Rz(θ): x ← c x + s y, y ← c y − s x.
             let x = mix(&f.x, c, &f.y, s);
@@ -345,19 +368,17 @@ impl Fk8 {
             f.x = x;
             // · Tz(d) Tx(a): p ← p + d z + a x.
             if row.d != 0.0 || row.kind == ChainJointKind::Prismatic {
-                f.p = mix(&f.z, d, &f.p, splat(1.0));
+                f.p = along(&f.p, &f.z, d);
             }
             if row.a != 0.0 {
-                f.p = mix(&f.x, splat(row.a), &f.p, splat(1.0));
+                f.p = along(&f.p, &f.x, splat(row.a));
             }
             // · Rx(α): y ← c y + s z, z ← c z − s y.
             match row.twist {
                 Twist::None => {}
-                Twist::Quarter(s) => {
-                    let y = f.y;
-                    f.y = f.z.map(|v| v * s);
-                    f.z = y.map(|v| v * -s);
-                }
+                // y ← ±z, z ← ∓y: a swap and a change of sign.
+                Twist::Quarter(s) if s > 0.0 => (f.y, f.z) = (f.z, f.y.map(|v| -v)),
+                Twist::Quarter(_) => (f.y, f.z) = (f.z.map(|v| -v), f.y),
                 Twist::Any { c, s } => {
                     let y = mix(&f.y, splat(c), &f.z, splat(s));
                     f.z = mix(&f.z, splat(c), &f.y, splat(-s));
