@@ -52,7 +52,9 @@ pub struct Solution {
     pub position_error: f64,
     /// rad (0 for a position-only target).
     pub rotation_error: f64,
-    /// The branch (geometric solver): `front_up`, `front_down`, `back_up`, `back_down`.
+    /// The branch: `front_up`, `front_down`, `back_up`, `back_down` (3-DOF geometric solver);
+    /// the same with `_noflip` or `_flip` (6-DOF closed form, see [`crate::ik6`]); none
+    /// (numerical solver).
     pub branch: Option<&'static str>,
     /// Numerical solver: random restarts used (0: the seed converged).
     pub restarts: usize,

@@ -20,10 +20,18 @@
 //! joints and checks it by FK ([`crate::dh::Fk8`], eight at a time); none is given out
 //! unchecked.
 //!
+//! Branch names: `front`/`back` is which of joint 1's two roots (the arm's forward
+//! direction, read across its lateral offset, turned toward or away from the target),
+//! `up`/`down` which of the elbow's (which side of the shoulder–target line the elbow is, in
+//! the plane across joint 2's axis), `noflip`/`flip` which of joint 5's (sin q5 ≥ 0 or < 0):
+//! each of the eight answers of a pose has its own name.
+//!
 //! Speed: each angle is carried as its cosine and sine (a unit complex number) through the
 //! subproblems, so that they need square roots and no trigonometric function; the angles
-//! themselves come out at the end, eight `atan2` at a time. See docs/benchmarks.md for the
-//! time against the numerical solver.
+//! themselves come out at the end, eight `atan2` at a time. The UR family's branches are
+//! worked out together, in SIMD lanes (the crate's `lanes` module): its structure is fixed (two
+//! shoulders × two wrists × two elbows), so that each stage is one pass over its lanes. See
+//! docs/benchmarks.md for the time against the numerical solver and a peer closed form.
 //!
 //! Written here because no maintained Rust crate solves these families from a URDF's axes:
 //! `k` (openrr) has only the numerical solver, and `rs-opw-kinematics` (the tests' and
@@ -733,8 +741,12 @@ impl Closed6 {
         let (up, vp) = (a1n.across(&w[5]), par.n5.at(q5.inv()).across(&w[5]));
         let found6 = up.dot(&up).ge(eps2) & vp.dot(&vp).ge(eps2);
         let q6 = Turn::of(up.dot(&vp), up.crossed_by(&w[5]).dot(&vp));
-        let now6 = Angle::new(current[5]);
-        let q6 = Turn { c: found6.pick(q6.c, now6.c.into()), s: found6.pick(q6.s, now6.s.into()) };
+        let q6 = if found6.bits() == 0xF {
+            q6
+        } else {
+            let now = Angle::new(current[5]);
+            Turn { c: found6.pick(q6.c, now.c.into()), s: found6.pick(q6.s, now.s.into()) }
+        };
         // Joints 2–4 turn about n by their sum: read off A1 R6ᵀ R5ᵀ v.
         let rv = par.v5.at(q5.inv()).spun(&w[5], q6.inv()).rotated(&gr).spun(&w[0], q1.inv()).across(n);
         let summed = rv.dot(&rv).ge(eps2).bits();
