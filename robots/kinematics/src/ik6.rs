@@ -23,8 +23,9 @@
 //! Branch names: `front`/`back` is which of joint 1's two roots (the arm's forward
 //! direction, read across its lateral offset, turned toward or away from the target),
 //! `up`/`down` which of the elbow's (which side of the shoulder–target line the elbow is, in
-//! the plane across joint 2's axis), `noflip`/`flip` which of joint 5's (sin q5 ≥ 0 or < 0):
-//! each of the eight answers of a pose has its own name.
+//! the plane across joint 2's axis), `noflip`/`flip` which of joint 5's (turned the positive
+//! or the negative way from the aligned wrist, where axis 6 lies along axis 4): each of the
+//! eight answers of a pose has its own name.
 //!
 //! Speed: each angle is carried as its cosine and sine (a unit complex number) through the
 //! subproblems, so that they need square roots and no trigonometric function; the angles
@@ -438,6 +439,9 @@ pub struct Closed6 {
     parallel: Option<Parallel>,
     /// Spherical: a unit vector across joint 6's axis (joint 6 is read off it).
     across_w6: Vector3<f64>,
+    /// Joint 5's value that lays axis 6 along axis 4 (the wrist aligned): a wrist is flipped
+    /// when joint 5 is turned the negative way from it (sin (q5 − this) < 0).
+    wrist_zero: Angle,
     elbow: Elbow,
     /// The FK every candidate is checked with.
     fk: Fk8,
@@ -536,6 +540,9 @@ impl Closed6 {
             joint1,
             parallel,
             across_w6: across(&w[5]),
+            // Both axes turn with joint 4's frame: at q = 0 they are w4 and w6, and joint 5
+            // turns w6 about w5 (both families have axis 6 across axis 5).
+            wrist_zero: sp1(&w[4], &w[5], &w[3]).unwrap_or(Angle { c: 1.0, s: 0.0 }),
             elbow,
             fk,
         })
@@ -729,7 +736,7 @@ impl Closed6 {
                     row[i] = *v;
                 }
                 lanes |= 1 << i;
-                flips |= u32::from(q5.s < 0.0) << i;
+                flips |= u32::from(self.flipped(q5)) << i;
             }
         }
         let eps2 = L4::from(EPS * EPS);
@@ -834,6 +841,13 @@ impl Closed6 {
         Ok(set)
     }
 
+    /// Whether a joint-5 value flips the wrist (see [`Closed6::wrist_zero`]'s field).
+    #[inline]
+    fn flipped(&self, q5: Angle) -> bool {
+        let z = self.wrist_zero;
+        q5.s * z.c - q5.c * z.s < 0.0
+    }
+
     fn center_name(&self) -> &'static str {
         match self.family {
             Family::SphericalWrist => "wrist centre",
@@ -907,7 +921,7 @@ impl Closed6 {
             let v = self.across_w6;
             let left = spin(&w5, q5.inv(), &spin(&w4, q4.inv(), av));
             let Some(q6) = sp1(&w6, &v, &left) else { continue };
-            out.push((q4, q5, q6, q5.s < 0.0, aligned || g < 1e-9));
+            out.push((q4, q5, q6, self.flipped(q5), aligned || g < 1e-9));
         }
         out
     }

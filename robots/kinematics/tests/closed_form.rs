@@ -339,3 +339,89 @@ fn a_ur5_elbow_stretched_straight_gives_one_elbow_per_shoulder_and_wrist_named_s
         assert!((p.translation.vector - pose.translation.vector).norm() < 1e-9 && p.rotation.angle_to(&pose.rotation) < 1e-9);
     }
 }
+
+/// An arm of random lengths and offsets, the base tilted and the link frames turned about
+/// their joints' axes, so that no axis lies along a root frame axis and q5 = 0 is not where
+/// the wrist is aligned: of the UR family (joints 2–4 parallel, axis 5 across them, axis 6
+/// across 5 and meeting it) or with a spherical wrist (roll–pitch–roll about one point).
+fn random_arm_urdf(rng: &mut impl Rng, family: Family) -> String {
+    let mut len = |lo: f64, hi: f64| rng.random_range(lo..hi);
+    let (d1, s, a2, s2, a3, d4, d5, d6) =
+        (len(0.05, 0.2), len(0.05, 0.15), len(0.2, 0.6), len(0.0, 0.05), len(0.2, 0.5), len(0.05, 0.15), len(0.05, 0.12), len(0.05, 0.1));
+    let (tilt, turn2, turn3, turn5) = ([len(-0.4, 0.4), len(-0.4, 0.4), len(-3.0, 3.0)], len(-3.0, 3.0), len(-3.0, 3.0), len(-3.0, 3.0));
+    let link = |n: &str| {
+        format!(
+            r#"<link name="{n}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>"#
+        )
+    };
+    let joint = |n: usize, parent: &str, child: &str, xyz: String, rpy: String, axis: &str| {
+        format!(
+            r#"<joint name="j{n}" type="revolute"><parent link="{parent}"/><child link="{child}"/><origin xyz="{xyz}" rpy="{rpy}"/><axis xyz="{axis}"/><limit lower="-6.2" upper="6.2" effort="100" velocity="3"/></joint>"#
+        )
+    };
+    let links: String = ["base", "l1", "l2", "l3", "l4", "l5", "l6", "tool"].iter().map(|n| link(n)).collect();
+    let arm = [
+        joint(1, "base", "l1", format!("0 0 {d1}"), format!("{} {} {}", tilt[0], tilt[1], tilt[2]), "0 0 1"),
+        joint(2, "l1", "l2", format!("0 {s} 0"), format!("0 {turn2} 0"), "0 1 0"),
+        joint(3, "l2", "l3", format!("0 {} {a2}", -s2), format!("0 {turn3} 0"), "0 1 0"),
+    ];
+    let (wrist, tool) = match family {
+        Family::ThreeParallel => (
+            [
+                joint(4, "l3", "l4", format!("0 {d4} {a3}"), "0 0 0".into(), "0 1 0"),
+                joint(5, "l4", "l5", format!("0 0 {d5}"), format!("0 0 {turn5}"), "0 0 1"),
+                joint(6, "l5", "l6", format!("0 {d6} 0"), "0 0 0".into(), "0 1 0"),
+            ],
+            "0 0.08 0",
+        ),
+        Family::SphericalWrist => (
+            [
+                joint(4, "l3", "l4", format!("0 {d4} {a3}"), "0 0 0".into(), "0 0 1"),
+                joint(5, "l4", "l5", format!("0 0 {d5}"), format!("0 0 {turn5}"), "0 1 0"),
+                joint(6, "l5", "l6", "0 0 0".into(), format!("0 {turn3} 0"), "0 0 1"),
+            ],
+            "0 0 0.1",
+        ),
+    };
+    format!(
+        r#"<robot name="random6">{links}{}{}<joint name="flange" type="fixed"><parent link="l6"/><child link="tool"/><origin xyz="{tool}"/></joint></robot>"#,
+        arm.concat(),
+        wrist.concat()
+    )
+}
+
+#[test]
+fn arms_of_either_family_of_any_lengths_and_tilt_are_solved_on_every_branch_named_once_each() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(21);
+    for (arm, family) in [Family::ThreeParallel, Family::SphericalWrist].into_iter().cycle().take(8).enumerate() {
+        let text = random_arm_urdf(&mut rng, family);
+        let robot = Robot::from_urdf_str(&text, "ur_like.urdf".as_ref(), ".".as_ref(), &SearchPath::default(), true).unwrap();
+        let chain = Chain::new(&robot, Some("tool")).unwrap();
+        let closed = Closed6::new(&chain).unwrap_or_else(|e| panic!("arm {arm}: {e}\n{text}"));
+        assert_eq!(closed.family(), family, "arm {arm}");
+        let (mut full, mut poses) = (0, 0);
+        for _ in 0..100 {
+            let q = random_q(&chain, &mut rng);
+            let pose = chain.fk(&q).unwrap();
+            let current = random_q(&chain, &mut rng);
+            let found = closed.solve(&pose, &current, &ik::Tolerance::default()).unwrap();
+            poses += 1;
+            assert!(found.iter().any(|s| same_turns(&s.q, &q, 1e-6)), "arm {arm}: the pose of {q:?} was not solved back to it\n{text}");
+            for s in &found {
+                let p = chain.fk(&s.q).unwrap();
+                assert!(
+                    (p.translation.vector - pose.translation.vector).norm() < 1e-9 && p.rotation.angle_to(&pose.rotation) < 1e-9,
+                    "arm {arm}: {s:?}"
+                );
+            }
+            if found.len() == 8 {
+                full += 1;
+                let mut names: Vec<_> = found.iter().map(|s| s.branch).collect();
+                names.sort_unstable();
+                names.dedup();
+                assert_eq!(names.len(), 8, "arm {arm}: a branch named twice: {found:?}");
+            }
+        }
+        assert!(full * 2 > poses, "arm {arm}: only {full} of {poses} random poses had 8 branches");
+    }
+}
