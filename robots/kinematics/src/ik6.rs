@@ -45,7 +45,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use crate::{
     dh::Fk8,
     ik::{self, IkError, Solution, Tolerance},
-    lanes::{Fixed, Lane, Turn, V3},
+    lanes::{join, Fixed, Lane, Turn, V3},
     Chain, ChainJointKind, KinematicsError,
 };
 
@@ -253,6 +253,38 @@ impl Trig {
         }
         Roots::Two([Angle { c: cp * x - sp * sd, s: sp * x + cp * sd }, Angle { c: cp * x + sp * sd, s: sp * x - cp * sd }])
     }
+
+    /// [`Trig::roots`] in four lanes at once: each lane's two roots (the second a copy of the
+    /// first's where `one`), as masks of the lanes where any root exists, where there is one
+    /// only (a tangent), and where that tangent is stretched (c > 0).
+    #[inline(always)]
+    fn roots4(self, c: wide::f64x4) -> LaneRoots {
+        type L = wide::f64x4;
+        if self.inv_h == 0.0 {
+            // No equation (a = b = 0): any θ where c vanishes, taken as 0.
+            let zero = Turn { c: L::from(1.0), s: L::from(0.0) };
+            return LaneRoots { reached: c.abs().lt(L::from(1e-7)).bits(), one: 0xF, stretched: 0, roots: [zero, zero] };
+        }
+        let x = c * self.inv_h;
+        let reached = L::from(1.0 + 1e-9).ge(x.abs()).bits();
+        let x = x.max(L::from(-1.0)).min(L::from(1.0));
+        let (cp, sp, sd) = (self.cp, self.sp, (L::from(1.0) - x * x).sqrt());
+        // A tangent (δ within 1e-8 rad of 0 or π): one root, at φ or φ + π.
+        let one = sd.lt(L::from(1e-7));
+        let stretched = L::from(0.0).lt(x);
+        let k = stretched.pick(L::from(1.0), L::from(-1.0));
+        let first = Turn { c: one.pick(k * cp, x * cp - sd * sp), s: one.pick(k * sp, x * sp + sd * cp) };
+        let second = Turn { c: x * cp + sd * sp, s: x * sp - sd * cp };
+        LaneRoots { reached, one: one.bits(), stretched: stretched.bits(), roots: [first, second] }
+    }
+}
+
+/// [`Trig::roots4`]'s answer: lane masks (bit k for lane k) and the roots.
+struct LaneRoots {
+    reached: u32,
+    one: u32,
+    stretched: u32,
+    roots: [Turn<wide::f64x4>; 2],
 }
 
 /// The point where two lines (`p1` + s·`d1`, `p2` + t·`d2`) meet, if they do (within EPS).
@@ -310,12 +342,19 @@ struct Raw {
 }
 
 impl Raw {
-    /// A candidate on branch (back, down, flip), naming the first singularity that applies:
-    /// the shoulder over the base, a one-root elbow, the wrist aligned.
-    fn new(q: [Angle; 6], [back, down, flip]: [bool; 3], shoulder: bool, fold: Option<Fold>, aligned: bool) -> Raw {
-        let singular = shoulder.then_some(Singular::Shoulder).or(fold.map(Singular::Elbow)).or(aligned.then_some(Singular::Wrist));
-        Raw { q, branch: usize::from(back) * 4 + usize::from(down) * 2 + usize::from(flip), singular }
+    /// A candidate on branch (back, down, flip) with its singularity ([`label`]).
+    fn new(q: [Angle; 6], bits: [bool; 3], shoulder: bool, fold: Option<Fold>, aligned: bool) -> Raw {
+        let (branch, singular) = label(bits, shoulder, fold, aligned);
+        Raw { q, branch, singular }
     }
+}
+
+/// A candidate's branch index into [`BRANCHES`] from its (back, down, flip) bits, and the
+/// first singularity that applies: the shoulder over the base, a one-root elbow, the wrist
+/// aligned.
+fn label([back, down, flip]: [bool; 3], shoulder: bool, fold: Option<Fold>, aligned: bool) -> (usize, Option<Singular>) {
+    let singular = shoulder.then_some(Singular::Shoulder).or(fold.map(Singular::Elbow)).or(aligned.then_some(Singular::Wrist));
+    (usize::from(back) * 4 + usize::from(down) * 2 + usize::from(flip), singular)
 }
 
 /// Six joints × eight lanes of cosines and sines: lane k of joint j is candidate k's joint j.
@@ -700,7 +739,7 @@ impl Closed6 {
         IkError::OutsideWorkspace { reason }
     }
 
-    /// The three-parallel family, every branch at once in SIMD lanes. `q1s` are joint 1's
+    /// The three-parallel family, every branch at once in SIMD lanes. `shoulders` are joint 1's
     /// values (one or two); the four lanes of the middle stage are (q1, q5) pairs, lane
     /// 2a + b for q1 `a` and q5 root `b`; the eight of the last are those with either root of
     /// the elbow, lane i + 4e for root `e`. A lane whose subproblem has no solution is
@@ -709,7 +748,7 @@ impl Closed6 {
         &self,
         par: &Parallel,
         g: &Isometry3<f64>,
-        q1s: &[Angle],
+        shoulders: &[Angle],
         shoulder: bool,
         back: impl Fn(Angle) -> bool,
         current: &[f64],
@@ -721,17 +760,17 @@ impl Closed6 {
         let g6 = gr * w[5];
         // Joint 1, then joint 5 for each: n·(axis 6's direction) changes only with q5, where
         // d = R1ᵀ R_target w6. Scalar: one or two values each.
-        let (mut q1c, mut q1s_, mut q5c, mut q5s) = ([1.0; 4], [0.0; 4], [1.0; 4], [0.0; 4]);
+        let (mut q1c, mut q1s, mut q5c, mut q5s) = ([1.0; 4], [0.0; 4], [1.0; 4], [0.0; 4]);
         let mut a1n = [[0.0; 4]; 3];
         let (mut lanes, mut backs, mut flips) = (0u32, [false; 2], 0u32);
-        for (a, &q1) in q1s.iter().enumerate() {
+        for (a, &q1) in shoulders.iter().enumerate() {
             backs[a] = back(q1);
             let d = spin(&w[0], q1.inv(), &g6);
             // nᵀ R5 R6 = nᵀ A1 (A1 = R1ᵀ R_target), so R6ᵀ (R5ᵀ n) = A1ᵀ n.
             let an = gr.tr_mul(&spin(&w[0], q1, n));
             for (b, q5) in par.joint5.roots(n.dot(&d) - par.joint5_c).or_free(current[4]).into_iter().enumerate() {
                 let i = 2 * a + b;
-                (q1c[i], q1s_[i], q5c[i], q5s[i]) = (q1.c, q1.s, q5.c, q5.s);
+                (q1c[i], q1s[i], q5c[i], q5s[i]) = (q1.c, q1.s, q5.c, q5.s);
                 for (row, v) in a1n.iter_mut().zip(an.iter()) {
                     row[i] = *v;
                 }
@@ -740,7 +779,7 @@ impl Closed6 {
             }
         }
         let eps2 = L4::from(EPS * EPS);
-        let q1 = Turn { c: L4::from(q1c), s: L4::from(q1s_) };
+        let q1 = Turn { c: L4::from(q1c), s: L4::from(q1s) };
         let q5 = Turn { c: L4::from(q5c), s: L4::from(q5s) };
         let a1n = V3 { x: L4::from(a1n[0]), y: L4::from(a1n[1]), z: L4::from(a1n[2]) };
         // Joint 6 (Paden–Kahan 1 about w6): takes A1ᵀ n onto R5ᵀ n; free (the current value)
@@ -765,76 +804,52 @@ impl Closed6 {
         // The elbow: |l + rot(w3, q3) u|² = |d|² (d: `to` across n), roots of
         // a cos q3 + b sin q3 = c.
         let (e, d) = (&self.elbow, to.across(n));
-        let c = (d.dot(&d) - L4::from(e.lu2)) * 0.5;
-        let (reached, one, stretched, roots) = if e.trig.inv_h == 0.0 {
-            // No elbow (a = b = 0): any q3 where c vanishes, taken as 0.
-            let zero = Turn { c: L4::from(1.0), s: L4::from(0.0) };
-            (c.abs().lt(L4::from(1e-7)).bits(), 0xF, 0, [zero, zero])
-        } else {
-            let x = c * e.trig.inv_h;
-            let reached = L4::from(1.0 + 1e-9).ge(x.abs()).bits();
-            let x = x.max(L4::from(-1.0)).min(L4::from(1.0));
-            let (cp, sp, sd) = (e.trig.cp, e.trig.sp, (L4::from(1.0) - x * x).sqrt());
-            // A tangent (δ within 1e-8 rad of 0 or π): one root, at φ or φ + π.
-            let one = sd.lt(L4::from(1e-7));
-            let stretched = L4::from(0.0).lt(x);
-            let k = stretched.pick(L4::from(1.0), L4::from(-1.0));
-            let first = Turn { c: one.pick(k * cp, x * cp - sd * sp), s: one.pick(k * sp, x * sp + sd * cp) };
-            (reached, one.bits(), stretched.bits(), [first, Turn { c: x * cp + sd * sp, s: x * sp - sd * cp }])
-        };
+        let elbow = e.trig.roots4((d.dot(&d) - L4::from(e.lu2)) * 0.5);
         // The side of the shoulder–target line that is up (see `elbow`).
         let across_line = to.crossed_by(n);
         let upward = across_line.dot_c(&w[0]);
-        // Last stage: both roots of each (q1, q5) lane.
-        let both = |a: L4, b: L4| -> L8 {
-            let (a, b) = (a.to_array(), b.to_array());
-            L8::from([a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]])
-        };
-        let twice = |v: &V3<L4>| V3 { x: both(v.x, v.x), y: both(v.y, v.y), z: both(v.z, v.z) };
-        let q3 = Turn { c: both(roots[0].c, roots[1].c), s: both(roots[0].s, roots[1].s) };
+        // Last stage: lane i + 4e is lane i's elbow root e.
+        let q3 = elbow.roots[0].join(&elbow.roots[1]);
         // Joint 2 (Paden–Kahan 1 about n) takes the elbow's point x3 − r2 onto `to`.
-        let (up, vp) = (par.x_3.at(q3).offset(&(r[2] - r[1])).across(n), twice(&d));
+        let (up, vp) = (par.x_3.at(q3).offset(&(r[2] - r[1])).across(n), d.twice());
         let eps2 = L8::from(EPS * EPS);
         let placed = (up.dot(&up).ge(eps2) & vp.dot(&vp).ge(eps2)).bits();
         let q2 = Turn::of(up.dot(&vp), up.crossed_by(n).dot(&vp));
-        let downs = (par.r3_2.at(q2).dot(&twice(&across_line)) * both(upward, upward)).lt(L8::from(0.0)).bits();
+        let downs = (par.r3_2.at(q2).dot(&across_line.twice()) * join(upward, upward)).lt(L8::from(0.0)).bits();
         // q4 = s4 (sum − q2 − s3 q3), as a product of unit complex numbers.
         let (s3, s4) = par.signs;
-        let sum8 = Turn { c: both(sum.c, sum.c), s: both(sum.s, sum.s) };
-        let q4 = sum8.plus(q2.inv()).plus(q3.signed(-s3)).signed(s4);
+        let q4 = sum.join(&sum).plus(q2.inv()).plus(q3.signed(-s3)).signed(s4);
         // The angles: joint 1's one or two, joints 5 and 6's four each in one call, and
         // joints 2–4's eight each.
-        let q1a = wide::f64x2::from([q1s_[0], q1s_[2]]).atan2(wide::f64x2::from([q1c[0], q1c[2]])).to_array();
-        let q56 = both(q5.s, q6.s).atan2(both(q5.c, q6.c)).to_array();
+        let q1a = wide::f64x2::from([q1s[0], q1s[2]]).atan2(wide::f64x2::from([q1c[0], q1c[2]])).to_array();
+        let q56 = join(q5.s, q6.s).atan2(join(q5.c, q6.c)).to_array();
         let (q2a, q3a, q4a) = (q2.s.atan2(q2.c).to_array(), q3.s.atan2(q3.c).to_array(), q4.s.atan2(q4.c).to_array());
         let (q2c, q2s, q3c, q3s, q4c, q4s) =
             (q2.c.to_array(), q2.s.to_array(), q3.c.to_array(), q3.s.to_array(), q4.c.to_array(), q4.s.to_array());
         let (q6c, q6s) = (q6.c.to_array(), q6.s.to_array());
-        let free6 = !found6.bits() & 0xF;
+        // Gather the lanes that hold a candidate, in the order of nested loops (q1, q5, q3).
+        let bit = |mask: u32, lane: usize| mask >> lane & 1 == 1;
+        let (stage, free6) = (lanes & summed & elbow.reached, !found6.bits());
         let mut set = Set::new();
-        for i in 0..4 {
-            let stage = lanes & summed & reached;
-            for root in 0..2 {
-                let k = i + 4 * root;
-                if stage >> i & 1 == 0 || (root == 1 && one >> i & 1 == 1) || placed >> k & 1 == 0 {
+        for i in (0..4).filter(|&i| bit(stage, i)) {
+            for k in [i, i + 4] {
+                if (k > i && bit(elbow.one, i)) || !bit(placed, k) {
                     continue;
                 }
                 let m = set.n;
-                let cs = [(q1c[i], q1s_[i]), (q2c[k], q2s[k]), (q3c[k], q3s[k]), (q4c[k], q4s[k]), (q5c[i], q5s[i]), (q6c[i], q6s[i])];
+                let cs = [(q1c[i], q1s[i]), (q2c[k], q2s[k]), (q3c[k], q3s[k]), (q4c[k], q4s[k]), (q5c[i], q5s[i]), (q6c[i], q6s[i])];
                 let qs = [q1a[i / 2], q2a[k], q3a[k], q4a[k], q56[i], q56[4 + i]];
                 for (j, ((c, s), a)) in cs.into_iter().zip(qs).enumerate() {
                     (set.turns.c[j][m], set.turns.s[j][m], set.angles[j][m]) = (c, s, a);
                 }
-                let bit = |mask: u32, lane: usize| mask >> lane & 1 == 1;
-                let fold = bit(one, i).then(|| if bit(stretched, i) { Fold::Stretched } else { Fold::Folded });
-                let raw = Raw::new([Angle::of(1.0, 0.0); 6], [backs[i / 2], bit(downs, k), bit(flips, i)], shoulder, fold, bit(free6, i));
-                (set.branch[m], set.singular[m]) = (raw.branch, raw.singular);
+                let fold = bit(elbow.one, i).then(|| if bit(elbow.stretched, i) { Fold::Stretched } else { Fold::Folded });
+                (set.branch[m], set.singular[m]) = label([backs[i / 2], bit(downs, k), bit(flips, i)], shoulder, fold, bit(free6, i));
                 set.n += 1;
             }
         }
         if set.n == 0 {
             // Out of the elbow's reach (the last such lane says how far), or no wrist turn.
-            let unreached = (0..4).rev().find(|&i| (lanes & summed & !reached) >> i & 1 == 1);
+            let unreached = (0..4).rev().find(|&i| bit(lanes & summed & !elbow.reached, i));
             let reach = unreached.map(|i| (d.dot(&d).to_array()[i].sqrt(), (e.l.norm() - e.u.norm()).abs(), e.l.norm() + e.u.norm()));
             return Err(self.out_of_reach(reach));
         }

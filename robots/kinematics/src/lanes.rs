@@ -186,3 +186,26 @@ impl Fixed {
         V3 { x: comp(0), y: comp(1), z: comp(2) }
     }
 }
+
+/// Eight lanes from two sets of four: `lo`'s then `hi`'s.
+#[inline(always)]
+pub(crate) fn join(lo: wide::f64x4, hi: wide::f64x4) -> wide::f64x8 {
+    let (a, b) = (lo.to_array(), hi.to_array());
+    wide::f64x8::from([a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]])
+}
+
+impl V3<wide::f64x4> {
+    /// The four lanes twice over: lanes k and k + 4 of the result are lane k.
+    #[inline(always)]
+    pub fn twice(&self) -> V3<wide::f64x8> {
+        V3 { x: join(self.x, self.x), y: join(self.y, self.y), z: join(self.z, self.z) }
+    }
+}
+
+impl Turn<wide::f64x4> {
+    /// `self`'s lanes, then `hi`'s.
+    #[inline(always)]
+    pub fn join(&self, hi: &Self) -> Turn<wide::f64x8> {
+        Turn { c: join(self.c, hi.c), s: join(self.s, hi.s) }
+    }
+}
