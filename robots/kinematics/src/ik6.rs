@@ -29,10 +29,12 @@
 //!
 //! Speed: each angle is carried as its cosine and sine (a unit complex number) through the
 //! subproblems, so that they need square roots and no trigonometric function; the angles
-//! themselves come out at the end, eight `atan2` at a time. The UR family's branches are
-//! worked out together, in SIMD lanes (the crate's `lanes` module): its structure is fixed (two
-//! shoulders × two wrists × two elbows), so that each stage is one pass over its lanes. See
-//! docs/benchmarks.md for the time against the numerical solver and a peer closed form.
+//! themselves come out at the end, eight `atan2` at a time. The branches are worked out
+//! together, in SIMD lanes (the crate's `lanes` module): each family's structure is fixed
+//! (two shoulders × two wrists × two elbows for the UR family, two shoulders × two elbows ×
+//! two wrists for the spherical wrist), so that each stage is one pass over its lanes: four,
+//! then eight. See docs/benchmarks.md for the time against the numerical solver and a peer
+//! closed form.
 //!
 //! Written here because no maintained Rust crate solves these families from a URDF's axes:
 //! `k` (openrr) has only the numerical solver, and `rs-opw-kinematics` (the tests' and
@@ -40,7 +42,7 @@
 //! UR family nor arbitrary axis directions.
 
 use arrayvec::ArrayVec;
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 
 use crate::{
     dh::Fk8,
@@ -321,9 +323,8 @@ fn coefficients(n: &Vector3<f64>, w: &Vector3<f64>, v: &Vector3<f64>) -> (f64, f
 /// the plane across their axes, `|l + rot(w3, q3) u|` must be the target's distance.
 #[derive(Debug, Clone)]
 struct Elbow {
-    /// The point joints 2 and 3 place (fixed in link 3), root frame at q = 0.
-    x: Vector3<f64>,
-    /// `x − r3` and `r3 − r2`, across joint 2's axis.
+    /// `x − r3` and `r3 − r2`, across joint 2's axis (x: the point joints 2 and 3 place,
+    /// fixed in link 3, root frame at q = 0).
     u: Vector3<f64>,
     l: Vector3<f64>,
     /// `a cos q3 + b sin q3 = ½ (|d|² − |l|² − |u|²)` with a = l·u, b = l·(w3 × u): [`trig`]'s
@@ -331,22 +332,10 @@ struct Elbow {
     trig: Trig,
     /// |l|² + |u|².
     lu2: f64,
-}
-
-/// A raw candidate: cosines and sines, its branch bits, and its singularity.
-#[derive(Debug, Clone, Copy)]
-struct Raw {
-    q: [Angle; 6],
-    branch: usize,
-    singular: Option<Singular>,
-}
-
-impl Raw {
-    /// A candidate on branch (back, down, flip) with its singularity ([`label`]).
-    fn new(q: [Angle; 6], bits: [bool; 3], shoulder: bool, fold: Option<Fold>, aligned: bool) -> Raw {
-        let (branch, singular) = label(bits, shoulder, fold, aligned);
-        Raw { q, branch, singular }
-    }
+    /// The elbow's point x (link 3) about joint 3's line, from r3; and joint 3's point about
+    /// joint 2's axis, from r2 (where the elbow is).
+    x_3: Fixed,
+    r3_2: Fixed,
 }
 
 /// A candidate's branch index into [`BRANCHES`] from its (back, down, flip) bits, and the
@@ -381,52 +370,6 @@ impl Set {
     fn new() -> Set {
         Set { n: 0, turns: Turns { c: [[1.0; 8]; 6], s: [[0.0; 8]; 6] }, angles: [[0.0; 8]; 6], branch: [0; 8], singular: [None; 8] }
     }
-
-    /// From candidates worked out one by one (the spherical wrist). They come out of nested
-    /// loops, so that one shares a joint's value with the one before it (joint 1 with three
-    /// others, joints 2 and 3 with one other): each distinct value's `atan2` is taken once,
-    /// eight at a time.
-    fn of(raw: &[Raw]) -> Set {
-        let mut set = Set::new();
-        set.n = raw.len();
-        // The distinct values, as cosines and sines, and which one each lane takes.
-        let (mut re, mut im) = ([1.0; 48], [0.0; 48]);
-        let mut slot = [[0u8; 8]; 6];
-        let mut n = 0;
-        for (j, slot) in slot.iter_mut().enumerate() {
-            // NaN equals nothing: the first candidate always starts a value.
-            let mut last = (f64::NAN, f64::NAN);
-            for (k, c) in raw.iter().enumerate() {
-                let t = c.q[j];
-                if t.c != last.0 || t.s != last.1 {
-                    (re[n], im[n], last) = (t.c, t.s, (t.c, t.s));
-                    n += 1;
-                }
-                (set.turns.c[j][k], set.turns.s[j][k]) = (t.c, t.s);
-                slot[k] = (n - 1) as u8;
-            }
-        }
-        let mut a = [0.0; 48];
-        for from in (0..n).step_by(8) {
-            if n - from <= 2 {
-                // The last one or two: a two-lane atan2 costs a quarter.
-                let v = wide::f64x2::from([im[from], im[from + 1]]).atan2(wide::f64x2::from([re[from], re[from + 1]]));
-                a[from..from + 2].copy_from_slice(&v.to_array());
-            } else {
-                let lanes = |v: &[f64; 48]| wide::f64x8::from(<[f64; 8]>::try_from(&v[from..from + 8]).expect("eight lanes"));
-                a[from..from + 8].copy_from_slice(&lanes(&im).atan2(lanes(&re)).to_array());
-            }
-        }
-        for (angles, slot) in set.angles.iter_mut().zip(&slot) {
-            for (v, &s) in angles.iter_mut().zip(slot).take(raw.len()) {
-                *v = a[usize::from(s)];
-            }
-        }
-        for (k, c) in raw.iter().enumerate() {
-            (set.branch[k], set.singular[k]) = (c.branch, c.singular);
-        }
-        set
-    }
 }
 
 /// What the three-parallel family's lanes turn, worked out once per arm: fixed vectors
@@ -445,19 +388,43 @@ struct Parallel {
     /// The point of axis 4 fixed in link 4 (r4), turned back by joint 5 about its line:
     /// from r5, the joint's point.
     r4_5: Fixed,
-    /// The elbow's point x3 (link 3) about joint 3's line, from r3.
-    x_3: Fixed,
-    /// Joint 3's point about joint 2's axis, from r2 (where the elbow is).
-    r3_2: Fixed,
     /// The signs of joints 3 and 4's axes along joint 2's.
     signs: (f64, f64),
+}
+
+/// What the spherical wrist's lanes need, worked out once per arm: Paden–Kahan 2 for
+/// joints 4 and 5 (z = rot(w5, q5) w6 = rot(w4, −q4) A w6 lies on both cones), then 1 for
+/// joint 6.
+#[derive(Debug, Clone)]
+struct Wrist {
+    /// w4 · w5, and 1/((w4 · w5)² − 1).
+    c45: f64,
+    inv_den: f64,
+    /// w5 · w6.
+    w5w6: f64,
+    /// w4 × w5, and 1/|w4 × w5|².
+    cross: Vector3<f64>,
+    inv_cross2: f64,
+    /// w6 across w5, and w5 × that: joint 5 is read off them.
+    p5: Vector3<f64>,
+    w5p5: Vector3<f64>,
+    /// A unit vector across w6, and w6 × it: joint 6 is read off them.
+    v: Vector3<f64>,
+    w6v: Vector3<f64>,
+}
+
+/// How the last joints are solved: the family, with what its lanes need.
+#[derive(Debug, Clone)]
+enum Form {
+    SphericalWrist(Wrist),
+    ThreeParallel(Parallel),
 }
 
 /// Closed-form IK for a 6-DOF chain of one of the [`Family`] kinds.
 #[derive(Debug, Clone)]
 pub struct Closed6 {
     chain: Chain,
-    family: Family,
+    form: Form,
     /// Each joint's axis (unit) and a point on it, in the root frame at q = 0.
     w: [Vector3<f64>; 6],
     r: [Vector3<f64>; 6],
@@ -474,10 +441,6 @@ pub struct Closed6 {
     /// v = p − r1 (p: where the centre must go): `(a, b, c, k)` with
     /// `v·a cos q1 + v·b sin q1 = k − v·c`.
     joint1: (Vector3<f64>, Vector3<f64>, Vector3<f64>, f64),
-    /// Three parallel: what its lanes turn.
-    parallel: Option<Parallel>,
-    /// Spherical: a unit vector across joint 6's axis (joint 6 is read off it).
-    across_w6: Vector3<f64>,
     /// Joint 5's value that lays axis 6 along axis 4 (the wrist aligned): a wrist is flipped
     /// when joint 5 is turned the negative way from it (sin (q5 − this) < 0).
     wrist_zero: Angle,
@@ -551,34 +514,55 @@ impl Closed6 {
         let perp = |v: Vector3<f64>| v - n * n.dot(&v);
         let (u, l) = (perp(x - r[2]), perp(r[2] - r[1]));
         let (a, b) = (l.dot(&u), l.dot(&w[2].cross(&u)));
-        let elbow = Elbow { x, u, l, trig: Trig::new(a, b), lu2: l.norm_squared() + u.norm_squared() };
-        let parallel = (family == Family::ThreeParallel).then(|| {
-            let (ca, cb, cc) = coefficients(&n, &w[4], &w[5]);
-            let v = across(&n);
-            Parallel {
-                joint5: Trig::new(ca, cb),
-                joint5_c: cc,
-                n5: Fixed::new(&w[4], &n),
-                v5: Fixed::new(&w[4], &v),
-                v,
-                nv: n.cross(&v),
-                r4_5: Fixed::new(&w[4], &(r[3] - r[4])),
-                x_3: Fixed::new(&w[2], &(x - r[2])),
-                r3_2: Fixed::new(&n, &(r[2] - r[1])),
-                signs: (w[2].dot(&n).signum(), w[3].dot(&n).signum()),
+        let elbow = Elbow {
+            u,
+            l,
+            trig: Trig::new(a, b),
+            lu2: l.norm_squared() + u.norm_squared(),
+            x_3: Fixed::new(&w[2], &(x - r[2])),
+            r3_2: Fixed::new(&n, &(r[2] - r[1])),
+        };
+        let form = match family {
+            Family::ThreeParallel => {
+                let (ca, cb, cc) = coefficients(&n, &w[4], &w[5]);
+                let v = across(&n);
+                Form::ThreeParallel(Parallel {
+                    joint5: Trig::new(ca, cb),
+                    joint5_c: cc,
+                    n5: Fixed::new(&w[4], &n),
+                    v5: Fixed::new(&w[4], &v),
+                    v,
+                    nv: n.cross(&v),
+                    r4_5: Fixed::new(&w[4], &(r[3] - r[4])),
+                    signs: (w[2].dot(&n).signum(), w[3].dot(&n).signum()),
+                })
             }
-        });
+            Family::SphericalWrist => {
+                let (c45, cross) = (w[3].dot(&w[4]), w[3].cross(&w[4]));
+                let p5 = w[5] - w[4] * w[4].dot(&w[5]);
+                let v = across(&w[5]);
+                Form::SphericalWrist(Wrist {
+                    c45,
+                    inv_den: 1.0 / (c45 * c45 - 1.0),
+                    w5w6: w[4].dot(&w[5]),
+                    cross,
+                    inv_cross2: 1.0 / cross.norm_squared(),
+                    p5,
+                    w5p5: w[4].cross(&p5),
+                    v,
+                    w6v: w[5].cross(&v),
+                })
+            }
+        };
         Ok(Closed6 {
             chain: chain.clone(),
-            family,
+            form,
             w,
             r,
             m_inv: m.inverse(),
             center,
             forward,
             joint1,
-            parallel,
-            across_w6: across(&w[5]),
             // Both axes turn with joint 4's frame: at q = 0 they are w4 and w6, and joint 5
             // turns w6 about w5 (both families have axis 6 across axis 5).
             wrist_zero: sp1(&w[4], &w[5], &w[3]).unwrap_or(Angle { c: 1.0, s: 0.0 }),
@@ -594,7 +578,10 @@ impl Closed6 {
 
     /// Which family it found.
     pub fn family(&self) -> Family {
-        self.family
+        match self.form {
+            Form::SphericalWrist(_) => Family::SphericalWrist,
+            Form::ThreeParallel(_) => Family::ThreeParallel,
+        }
     }
 
     /// Every closed-form candidate for a full pose, before wrapping, limits and the FK
@@ -700,31 +687,11 @@ impl Closed6 {
         let shoulder = roots == Roots::Any;
         // Front or back: joint 1 turns the arm's forward direction away from the target.
         let back = |q1: Angle| spin(&w[0], q1, &self.forward).dot(&(p - r[0])) < 0.0;
-        if let Some(par) = &self.parallel {
-            return self.three_parallel(par, &g, &roots.or_free(current[0]), shoulder, back, current);
+        let shoulders = roots.or_free(current[0]);
+        match &self.form {
+            Form::ThreeParallel(par) => self.three_parallel(par, &g, &shoulders, shoulder, back, current),
+            Form::SphericalWrist(wrist) => self.spherical(wrist, &gr, &p, &shoulders, shoulder, back, current),
         }
-        let mut reach = None;
-        let mut raw = ArrayVec::<Raw, 8>::new();
-        // What the wrist turns, in the root frame: the target's rotation applied to the
-        // vectors the wrist's subproblems read.
-        let (g6, gv) = (gr * w[5], gr * self.across_w6);
-        for q1 in roots.or_free(current[0]) {
-            let back = back(q1);
-            let p1 = turn(&w[0], &r[0], q1.inv(), &p);
-            for (q2, q3, down, fold) in self.elbow(&p1, &mut reach) {
-                // a = (R1 R2 R3)ᵀ R_target: what joints 4–6 must turn, applied to w6
-                // and to a vector across it.
-                let undo = |v: &Vector3<f64>| spin(&w[2], q3.inv(), &spin(&w[1], q2.inv(), &spin(&w[0], q1.inv(), v)));
-                let (aw6, av) = (undo(&g6), undo(&gv));
-                for (q4, q5, q6, flip, aligned) in self.wrist(&aw6, &av, current) {
-                    raw.push(Raw::new([q1, q2, q3, q4, q5, q6], [back, down, flip], shoulder, fold, aligned));
-                }
-            }
-        }
-        if raw.is_empty() {
-            return Err(self.out_of_reach(reach));
-        }
-        Ok(Set::of(&raw))
     }
 
     /// No candidate: the centre out of the elbow's `reach` (distance, from, to), if that
@@ -754,7 +721,6 @@ impl Closed6 {
         current: &[f64],
     ) -> Result<Set, IkError> {
         type L4 = wide::f64x4;
-        type L8 = wide::f64x8;
         let (w, r, n) = (&self.w, &self.r, &self.w[1]);
         let gr = g.rotation.to_rotation_matrix().into_inner();
         let g6 = gr * w[5];
@@ -805,17 +771,12 @@ impl Closed6 {
         // a cos q3 + b sin q3 = c.
         let (e, d) = (&self.elbow, to.across(n));
         let elbow = e.trig.roots4((d.dot(&d) - L4::from(e.lu2)) * 0.5);
-        // The side of the shoulder–target line that is up (see `elbow`).
+        // The side of the shoulder–target line that is up (see `joint2`).
         let across_line = to.crossed_by(n);
         let upward = across_line.dot_c(&w[0]);
         // Last stage: lane i + 4e is lane i's elbow root e.
         let q3 = elbow.roots[0].join(&elbow.roots[1]);
-        // Joint 2 (Paden–Kahan 1 about n) takes the elbow's point x3 − r2 onto `to`.
-        let (up, vp) = (par.x_3.at(q3).offset(&(r[2] - r[1])).across(n), d.twice());
-        let eps2 = L8::from(EPS * EPS);
-        let placed = (up.dot(&up).ge(eps2) & vp.dot(&vp).ge(eps2)).bits();
-        let q2 = Turn::of(up.dot(&vp), up.crossed_by(n).dot(&vp));
-        let downs = (par.r3_2.at(q2).dot(&across_line.twice()) * join(upward, upward)).lt(L8::from(0.0)).bits();
+        let (q2, placed, downs) = self.joint2(q3, &d.twice(), &across_line.twice(), join(upward, upward));
         // q4 = s4 (sum − q2 − s3 q3), as a product of unit complex numbers.
         let (s3, s4) = par.signs;
         let q4 = sum.join(&sum).plus(q2.inv()).plus(q3.signed(-s3)).signed(s4);
@@ -864,81 +825,158 @@ impl Closed6 {
     }
 
     fn center_name(&self) -> &'static str {
-        match self.family {
-            Family::SphericalWrist => "wrist centre",
-            Family::ThreeParallel => "point where axes 5 and 6 meet",
+        match self.form {
+            Form::SphericalWrist(_) => "wrist centre",
+            Form::ThreeParallel(_) => "point where axes 5 and 6 meet",
         }
     }
 
-    /// Joints 2 and 3 that take [`Elbow::x`] to `target` (in joint 1's unturned frame):
-    /// (q2, q3, elbow down, one-root fold), up to two. Out of reach: none, and `reach` says
-    /// how far the target is and what the arm spans.
-    #[allow(clippy::type_complexity)]
-    fn elbow(&self, target: &Vector3<f64>, reach: &mut Option<(f64, f64, f64)>) -> ArrayVec<(Angle, Angle, bool, Option<Fold>), 2> {
-        let (w, r, e) = (&self.w, &self.r, &self.elbow);
-        let to = target - r[1];
-        let d = to - w[1] * w[1].dot(&to);
-        // |l + rot(w3, q3) u|² = |d|²; rot about w3 (±w2) keeps the plane.
-        let roots = e.trig.roots(0.5 * (d.norm_squared() - e.lu2));
-        let mut out = ArrayVec::new();
-        let fold = match roots {
-            Roots::None => {
-                *reach = Some((d.norm(), (e.l.norm() - e.u.norm()).abs(), e.l.norm() + e.u.norm()));
-                return out;
-            }
-            Roots::One(_, fold) => Some(fold),
-            _ => None,
-        };
-        // Down: the elbow is on the lower side of the shoulder–target line, in the plane
-        // across n: the side of m = n × line that joint 1's axis points away from. (Judged
-        // by joint 1's axis alone, a target near that axis had both elbows "up".) The two
-        // roots are mirror images across the line: one is up, the other down.
-        let m = w[1].cross(&to);
-        let up = m.dot(&w[0]);
-        for q3 in roots.or_free(0.0) {
-            let x3 = turn(&w[2], &r[2], q3, &e.x);
-            let Some(q2) = sp1(&w[1], &(x3 - r[1]), &to) else { continue };
-            let elbow = spin(&w[1], q2, &(r[2] - r[1]));
-            out.push((q2, q3, elbow.dot(&m) * up < 0.0, fold));
-        }
-        out
+    /// Joint 2 for the elbow's roots `q3` (Paden–Kahan 1 about n: it takes the elbow's point
+    /// onto the target, `d` being the target from joint 2's point, across n), as lane masks
+    /// of where it is found and of where the elbow is down.
+    ///
+    /// Down: the elbow is on the lower side of the shoulder–target line, in the plane across
+    /// n: the side of `m` = n × (the target from joint 2's point) that joint 1's axis points
+    /// away from (`upward` = m · w1 < 0). The two roots are mirror images across the line:
+    /// one is up, the other down. (Judged by joint 1's axis alone, a target near that axis
+    /// had both elbows "up".)
+    #[inline(always)]
+    fn joint2<L: Lane>(&self, q3: Turn<L>, d: &V3<L>, m: &V3<L>, upward: L) -> (Turn<L>, u32, u32) {
+        let (n, r, e) = (&self.w[1], &self.r, &self.elbow);
+        let up = e.x_3.at(q3).offset(&(r[2] - r[1])).across(n);
+        let eps2 = L::from(EPS * EPS);
+        let placed = (up.dot(&up).ge(eps2) & d.dot(d).ge(eps2)).bits();
+        let q2 = Turn::of(up.dot(d), up.crossed_by(n).dot(d));
+        let downs = (e.r3_2.at(q2).dot(m) * upward).lt(L::from(0.0)).bits();
+        (q2, placed, downs)
     }
 
-    /// The spherical wrist: rot(w4, q4) rot(w5, q5) rot(w6, q6) = A, given `aw6` = A w6 and
-    /// `av` = A v (v across w6) (Paden–Kahan 2, then 1): (q4, q5, q6, flip, aligned), up to two.
-    #[allow(clippy::type_complexity)]
-    fn wrist(&self, aw6: &Vector3<f64>, av: &Vector3<f64>, current: &[f64]) -> ArrayVec<(Angle, Angle, Angle, bool, bool), 2> {
-        let w = &self.w;
-        let (w4, w5, w6) = (w[3], w[4], w[5]);
-        let mut out = ArrayVec::new();
-        // z = rot(w5, q5) w6 = rot(w4, −q4) (A w6): on both cones.
-        let (p, q) = (w6, *aw6);
-        let c = w4.dot(&w5);
-        let den = c * c - 1.0;
-        let alpha = (c * w5.dot(&p) - w4.dot(&q)) / den;
-        let beta = (c * w4.dot(&q) - w5.dot(&p)) / den;
-        let cross = w4.cross(&w5);
-        let g2 = (p.norm_squared() - alpha * alpha - beta * beta - 2.0 * alpha * beta * c) / cross.norm_squared();
-        if g2 < -1e-9 {
-            return out;
-        }
-        let g = g2.max(0.0).sqrt();
-        let base = w4 * alpha + w5 * beta;
-        let zs: ArrayVec<Vector3<f64>, 2> =
-            if g < 1e-9 { [base].into_iter().collect() } else { [base + cross * g, base - cross * g].into() };
-        for z in &zs {
-            let Some(q5) = sp1(&w5, &p, z) else { continue };
-            let (q4, aligned) = match sp1(&w4, z, &q) {
-                Some(q4) => (q4, false),
-                None => (Angle::new(current[3]), true),
+    /// The spherical wrist, every branch at once in SIMD lanes. `shoulders` are joint 1's
+    /// values (one or two); the four lanes of the middle stage are (q1, q3) pairs, lane
+    /// 2a + b for q1 `a` and elbow root `b`; the eight of the last are those with either
+    /// root of the wrist (joints 4 and 5, Paden–Kahan 2), lane i + 4e for root `e`. A lane
+    /// whose subproblem has no solution is dropped at the end.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn spherical(
+        &self,
+        wr: &Wrist,
+        gr: &Matrix3<f64>,
+        p: &Vector3<f64>,
+        shoulders: &[Angle],
+        shoulder: bool,
+        back: impl Fn(Angle) -> bool,
+        current: &[f64],
+    ) -> Result<Set, IkError> {
+        type L4 = wide::f64x4;
+        type L8 = wide::f64x8;
+        let (w, r, e, n) = (&self.w, &self.r, &self.elbow, &self.w[1]);
+        // What the wrist turns, in the root frame: the target's rotation applied to w6 and
+        // to a vector across it.
+        let (g6, gv) = (gr * w[5], gr * wr.v);
+        // Joint 1, then the elbow's equation for each (scalar: one or two values each).
+        let (mut q1c, mut q1s, mut q3c, mut q3s) = ([1.0; 4], [0.0; 4], [1.0; 4], [0.0; 4]);
+        let (mut to, mut a6, mut av) = ([[0.0; 4]; 3], [[0.0; 4]; 3], [[0.0; 4]; 3]);
+        let (mut lanes, mut backs, mut folds) = (0u32, [false; 2], [None; 4]);
+        let mut reach = None;
+        for (a, &q1) in shoulders.iter().enumerate() {
+            backs[a] = back(q1);
+            let target = turn(&w[0], &r[0], q1.inv(), p) - r[1];
+            let d = target - n * n.dot(&target);
+            // |l + rot(w3, q3) u|² = |d|²; rot about w3 (±w2) keeps the plane.
+            let roots = e.trig.roots(0.5 * (d.norm_squared() - e.lu2));
+            let fold = match roots {
+                Roots::None => {
+                    reach = Some((d.norm(), (e.l.norm() - e.u.norm()).abs(), e.l.norm() + e.u.norm()));
+                    continue;
+                }
+                Roots::One(_, fold) => Some(fold),
+                _ => None,
             };
-            // Joint 6 turns what is left: a vector across its axis.
-            let v = self.across_w6;
-            let left = spin(&w5, q5.inv(), &spin(&w4, q4.inv(), av));
-            let Some(q6) = sp1(&w6, &v, &left) else { continue };
-            out.push((q4, q5, q6, self.flipped(q5), aligned || g < 1e-9));
+            let (g6a, gva) = (spin(&w[0], q1.inv(), &g6), spin(&w[0], q1.inv(), &gv));
+            for (b, q3) in roots.or_free(0.0).into_iter().enumerate() {
+                let i = 2 * a + b;
+                (q1c[i], q1s[i], q3c[i], q3s[i], folds[i]) = (q1.c, q1.s, q3.c, q3.s, fold);
+                for (j, ((to, a6), av)) in to.iter_mut().zip(&mut a6).zip(&mut av).enumerate() {
+                    (to[i], a6[i], av[i]) = (target[j], g6a[j], gva[j]);
+                }
+                lanes |= 1 << i;
+            }
         }
-        out
+        let v3 = |c: &[[f64; 4]; 3]| V3 { x: L4::from(c[0]), y: L4::from(c[1]), z: L4::from(c[2]) };
+        let q3 = Turn { c: L4::from(q3c), s: L4::from(q3s) };
+        let to = v3(&to);
+        let across_line = to.crossed_by(n);
+        let (q2, placed, downs) = self.joint2(q3, &to.across(n), &across_line, across_line.dot_c(&w[0]));
+        // a = (R1 R2 R3)ᵀ R_target: what joints 4–6 must turn, applied to w6 and to v.
+        let undo = |v: V3<L4>| v.spun(&w[1], q2.inv()).spun(&w[2], q3.inv());
+        let (aw6, av) = (undo(v3(&a6)), undo(v3(&av)));
+        // Joints 4 and 5: z = w4 α + w5 β ± (w4 × w5) γ.
+        let (w4q, c) = (aw6.dot_c(&w[3]), wr.c45);
+        let alpha = (L4::from(c * wr.w5w6) - w4q) * wr.inv_den;
+        let beta = (w4q * c - L4::from(wr.w5w6)) * wr.inv_den;
+        let g2 = (L4::from(1.0) - alpha * alpha - beta * beta - alpha * beta * (2.0 * c)) * wr.inv_cross2;
+        let turnable = g2.ge(L4::from(-1e-9)).bits();
+        // One root where the cones touch. g² carries the rounding of unit vectors (~1e-16),
+        // so g below 1e-7 is a touch (the wrist aligned to within 1e-7 rad), as the elbow's
+        // tangent is taken in `Trig::roots`: a test on g below 1e-9 never fired, and gave
+        // q5 = ±1.5e-8 rad for an aligned wrist.
+        let touch = g2.lt(L4::from(1e-14));
+        let g = touch.pick(L4::from(0.0), g2.sqrt());
+        let single = touch.bits();
+        let base = V3 { x: alpha * w[3].x + beta * w[4].x, y: alpha * w[3].y + beta * w[4].y, z: alpha * w[3].z + beta * w[4].z };
+        let z = base.twice().plus_c(&wr.cross, join(g, -g));
+        // Joint 5 turns w6 onto z; joint 4 turns z onto A w6 (free where they line up: the
+        // wrist aligned, joint 4 where it was); joint 6 turns what is left.
+        let eps2 = L8::from(EPS * EPS);
+        let z5 = z.across(&w[4]);
+        let found5 = z5.dot(&z5).ge(eps2).bits();
+        let q5 = Turn::of(z5.dot_c(&wr.p5), z5.dot_c(&wr.w5p5));
+        let (z4, a4) = (z.across(&w[3]), aw6.twice().across(&w[3]));
+        let found4 = z4.dot(&z4).ge(eps2) & a4.dot(&a4).ge(eps2);
+        let q4 = Turn::of(z4.dot(&a4), z4.crossed_by(&w[3]).dot(&a4));
+        let q4 = if found4.bits() == 0xFF {
+            q4
+        } else {
+            let now = Angle::new(current[3]);
+            Turn { c: found4.pick(q4.c, now.c.into()), s: found4.pick(q4.s, now.s.into()) }
+        };
+        let left = av.twice().spun(&w[3], q4.inv()).spun(&w[4], q5.inv()).across(&w[5]);
+        let found6 = left.dot(&left).ge(eps2).bits();
+        let q6 = Turn::of(left.dot_c(&wr.v), left.dot_c(&wr.w6v));
+        let flips = (q5.s * self.wrist_zero.c - q5.c * self.wrist_zero.s).lt(L8::from(0.0)).bits();
+        // The angles: joint 1's one or two, joints 2 and 3's four each in one call, and
+        // joints 4–6's eight each.
+        let q1a = wide::f64x2::from([q1s[0], q1s[2]]).atan2(wide::f64x2::from([q1c[0], q1c[2]])).to_array();
+        let q23 = join(q2.s, q3.s).atan2(join(q2.c, q3.c)).to_array();
+        let (q4a, q5a, q6a) = (q4.s.atan2(q4.c).to_array(), q5.s.atan2(q5.c).to_array(), q6.s.atan2(q6.c).to_array());
+        let (q2c, q2s) = (q2.c.to_array(), q2.s.to_array());
+        let (q4c, q4s, q5c, q5s, q6c, q6s) =
+            (q4.c.to_array(), q4.s.to_array(), q5.c.to_array(), q5.s.to_array(), q6.c.to_array(), q6.s.to_array());
+        // Gather the lanes that hold a candidate, in the order of nested loops (q1, q3, q5).
+        let bit = |mask: u32, lane: usize| mask >> lane & 1 == 1;
+        let (stage, free4) = (lanes & placed & turnable, !found4.bits());
+        let mut set = Set::new();
+        for i in (0..4).filter(|&i| bit(stage, i)) {
+            for k in [i, i + 4] {
+                if (k > i && bit(single, i)) || !bit(found5 & found6, k) {
+                    continue;
+                }
+                let m = set.n;
+                let cs = [(q1c[i], q1s[i]), (q2c[i], q2s[i]), (q3c[i], q3s[i]), (q4c[k], q4s[k]), (q5c[k], q5s[k]), (q6c[k], q6s[k])];
+                let qs = [q1a[i / 2], q23[i], q23[4 + i], q4a[k], q5a[k], q6a[k]];
+                for (j, ((c, s), a)) in cs.into_iter().zip(qs).enumerate() {
+                    (set.turns.c[j][m], set.turns.s[j][m], set.angles[j][m]) = (c, s, a);
+                }
+                let aligned = bit(free4, k) || bit(single, i);
+                (set.branch[m], set.singular[m]) = label([backs[i / 2], bit(downs, i), bit(flips, k)], shoulder, folds[i], aligned);
+                set.n += 1;
+            }
+        }
+        if set.n == 0 {
+            return Err(self.out_of_reach(reach));
+        }
+        Ok(set)
     }
 }
 

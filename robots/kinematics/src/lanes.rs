@@ -8,7 +8,7 @@
 //! about a fixed axis is precomputed once per arm ([`Fixed`]), so that it costs two
 //! products per component.
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::ops::{Add, BitAnd, Div, Mul, Neg, Sub};
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -19,6 +19,7 @@ pub(crate) trait Lane:
     + Sub<Output = Self>
     + Mul<Output = Self>
     + Div<Output = Self>
+    + BitAnd<Output = Self>
     + Mul<f64, Output = Self>
     + Neg<Output = Self>
     + From<f64>

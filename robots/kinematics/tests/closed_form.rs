@@ -165,17 +165,22 @@ fn on_the_ur5_a_position_goal_moves_no_joint_more_than_it_must() {
 
 #[test]
 fn a_singular_wrist_is_solved_with_the_free_joint_kept_and_named() {
-    let chain = ur5();
-    let mut solver = Solver::for_chain(&chain);
-    // q5 = 0: axes 4 and 6 on one line, only q4 + q6 counts.
-    let q = [0.3, -1.0, 1.2, -0.4, 0.0, 0.7];
-    let pose = chain.fk(&q).unwrap();
-    let current = [0.25, -1.0, 1.2, -0.1, 0.05, 0.2];
-    let found = solver.solve_all(&Target::pose(&pose), &current, &ik::NumericalOptions::default()).unwrap();
-    assert!(found.iter().any(|s| s.singular.is_some_and(|w| w.contains("wrist aligned"))), "{found:?}");
-    for s in &found {
-        let p = chain.fk(&s.q).unwrap();
-        assert!((p.translation.vector - pose.translation.vector).norm() < 1e-9 && p.rotation.angle_to(&pose.rotation) < 1e-9);
+    for (name, chain, free) in [("ur5", ur5(), 5), ("wrist6", wrist_arm(-6.0, 6.0), 3)] {
+        let mut solver = Solver::for_chain(&chain);
+        // q5 = 0: axes 4 and 6 on one line, only q4 + q6 counts; the solver keeps the free
+        // one (joint 6 of the UR family, joint 4 of a spherical wrist) where it is.
+        let q = [0.3, -1.0, 1.2, -0.4, 0.0, 0.7];
+        let pose = chain.fk(&q).unwrap();
+        let current = [0.25, -1.0, 1.2, -0.1, 0.05, 0.2];
+        let found = solver.solve_all(&Target::pose(&pose), &current, &ik::NumericalOptions::default()).unwrap();
+        let aligned: Vec<_> = found.iter().filter(|s| s.singular.is_some_and(|w| w.contains("wrist aligned"))).collect();
+        assert!(!aligned.is_empty(), "{name}: {found:?}");
+        assert!(aligned.iter().any(|s| (s.q[free] - current[free]).abs() < 1e-9), "{name}: joint {} moved: {aligned:?}", free + 1);
+        for s in &found {
+            let p = chain.fk(&s.q).unwrap();
+            let (dp, dr) = ((p.translation.vector - pose.translation.vector).norm(), p.rotation.angle_to(&pose.rotation));
+            assert!(dp < 1e-9 && dr < 1e-9, "{name}: {dp:e} m, {dr:e} rad: {s:?}");
+        }
     }
 }
 
