@@ -668,8 +668,9 @@ impl Closed6 {
         let (w, r) = (&self.w, &self.r);
         let g = target * self.m_inv; // = E1 … E6
         let gr = g.rotation.to_rotation_matrix().into_inner();
-        let p = (g * Point3::from(self.center)).coords; // where the centre must go
-                                                        // Joint 1: the parallel joints keep the centre's offset along their axis (n).
+        // Where the centre must go.
+        let p = (g * Point3::from(self.center)).coords;
+        // Joint 1: the parallel joints keep the centre's offset along their axis (n).
         let v = p - r[0];
         let (ja, jb, jc, rhs) = &self.joint1;
         let roots = trig(v.dot(ja), v.dot(jb), rhs - v.dot(jc));
@@ -710,7 +711,7 @@ impl Closed6 {
     /// values (one or two); the four lanes of the middle stage are (q1, q5) pairs, lane
     /// 2a + b for q1 `a` and q5 root `b`; the eight of the last are those with either root of
     /// the elbow, lane i + 4e for root `e`. A lane whose subproblem has no solution is
-    /// dropped at the end, as the nested loops of the spherical wrist skip it.
+    /// dropped at the end.
     fn three_parallel(
         &self,
         par: &Parallel,
@@ -857,7 +858,6 @@ impl Closed6 {
     /// root of the wrist (joints 4 and 5, Paden–Kahan 2), lane i + 4e for root `e`. A lane
     /// whose subproblem has no solution is dropped at the end.
     #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
     fn spherical(
         &self,
         wr: &Wrist,
