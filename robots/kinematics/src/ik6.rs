@@ -614,27 +614,32 @@ impl Closed6 {
     /// [`Closed6::solve`], appending to `out`.
     pub fn solve_into(&self, target: &Isometry3<f64>, current: &[f64], tol: &Tolerance, out: &mut Vec<Solution>) -> Result<(), IkError> {
         use std::f64::consts::TAU;
+        type L8 = wide::f64x8;
         let set = self.set(target, current)?;
-        let angles = &set.angles;
-        let js = self.chain.joints();
-        let mut q = [[0.0; 8]; 6];
-        // Whether each lane's wrapped angles are its raw ones plus whole turns.
-        let mut turned = [true; 8];
-        for (j, joint) in js.iter().enumerate() {
-            for k in 0..set.n {
-                let (a, v) = (angles[j][k], ik::wrap_nearest(angles[j][k], current[j], joint.lower, joint.upper));
-                if v != a {
-                    let n = (v - a) / TAU;
-                    turned[k] &= (n - ik::whole_turns(n)).abs() < 1e-12;
+        let mut q = set.angles;
+        // Lanes whose wrapped angles are their raw ones plus whole turns, within the limits.
+        let mut kept = (1u32 << set.n) - 1;
+        for ((q, joint), &now) in q.iter_mut().zip(self.chain.joints()).zip(current) {
+            // Most angles are their own nearest, inside the limits ([`ik::wrap_nearest`]'s
+            // first case): eight compared at once, the others wrapped one by one.
+            let a = L8::from(*q);
+            let near = L8::from(std::f64::consts::PI).ge((a - L8::from(now)).abs());
+            let inside = a.ge(L8::from(joint.lower)) & L8::from(joint.upper).ge(a);
+            let far = kept & !(near & inside).bits();
+            for k in (0..set.n).filter(|&k| far >> k & 1 == 1) {
+                let (a, v) = (q[k], ik::wrap_nearest(q[k], now, joint.lower, joint.upper));
+                let n = (v - a) / TAU;
+                if (n - ik::whole_turns(n)).abs() >= 1e-12 || v < joint.lower - 1e-9 || v > joint.upper + 1e-9 {
+                    kept &= !(1 << k);
                 }
-                q[j][k] = v;
+                q[k] = v;
             }
         }
         let errors = self.fk.errors_at(&set.turns, target);
         let before = out.len();
         for (k, (position_error, rotation_error)) in errors.into_iter().enumerate().take(set.n) {
             let q: [f64; 6] = std::array::from_fn(|j| q[j][k]);
-            if turned[k] && position_error <= tol.position && rotation_error <= tol.rotation && self.chain.within_limits(&q, 1e-9) {
+            if kept >> k & 1 == 1 && position_error <= tol.position && rotation_error <= tol.rotation {
                 out.push(Solution {
                     q: ik::Joints::from_slice(&q),
                     position_error,
