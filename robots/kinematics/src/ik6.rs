@@ -182,6 +182,21 @@ fn sp1(w: &Vector3<f64>, u: &Vector3<f64>, v: &Vector3<f64>) -> Option<Angle> {
     Some(Angle::of(up.dot(&vp), w.dot(&up.cross(&vp))))
 }
 
+/// [`sp1`] in lanes: the turn about the unit `w` that takes `u` onto `v` (each lane's pair,
+/// both already across `w`), and the mask of the lanes where both are long enough to tell;
+/// elsewhere the joint is free and keeps its `current` value.
+#[inline(always)]
+fn sp1_lanes<L: Lane>(w: &Vector3<f64>, u: &V3<L>, v: &V3<L>, current: f64) -> (Turn<L>, L) {
+    let eps2 = L::from(EPS * EPS);
+    let found = u.dot(u).ge(eps2) & v.dot(v).ge(eps2);
+    let t = Turn::of(u.dot(v), u.crossed_by(w).dot(v));
+    if found.bits() == L::FULL {
+        return (t, found);
+    }
+    let now = Angle::new(current);
+    (Turn { c: found.pick(t.c, now.c.into()), s: found.pick(t.s, now.s.into()) }, found)
+}
+
 /// The roots of `a cos θ + b sin θ = c`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Roots {
@@ -370,6 +385,25 @@ impl Set {
     fn new() -> Set {
         Set { n: 0, turns: Turns { c: [[1.0; 8]; 6], s: [[0.0; 8]; 6] }, angles: [[0.0; 8]; 6], branch: [0; 8], singular: [None; 8] }
     }
+
+    /// One more candidate: each joint's (cosine, sine) and angle, and its [`label`].
+    #[inline(always)]
+    fn push(&mut self, turns: [(f64, f64); 6], angles: [f64; 6], (branch, singular): (usize, Option<Singular>)) {
+        let m = self.n;
+        for (j, ((c, s), a)) in turns.into_iter().zip(angles).enumerate() {
+            (self.turns.c[j][m], self.turns.s[j][m], self.angles[j][m]) = (c, s, a);
+        }
+        (self.branch[m], self.singular[m]) = (branch, singular);
+        self.n += 1;
+    }
+}
+
+/// Joint 1's one or two values (lanes 0 and 1 of `q1`), whether each is the back branch, and
+/// whether joint 1 is free (the shoulder over the base: its one value is the current one).
+struct Shoulders {
+    q1: ArrayVec<Angle, 2>,
+    back: [bool; 2],
+    free: bool,
 }
 
 /// What the three-parallel family's lanes turn, worked out once per arm: fixed vectors
@@ -690,13 +724,16 @@ impl Closed6 {
                 ),
             });
         }
-        let shoulder = roots == Roots::Any;
+        let q1 = roots.or_free(current[0]);
         // Front or back: joint 1 turns the arm's forward direction away from the target.
-        let back = |q1: Angle| spin(&w[0], q1, &self.forward).dot(&(p - r[0])) < 0.0;
-        let shoulders = roots.or_free(current[0]);
+        let mut back = [false; 2];
+        for (back, q1) in back.iter_mut().zip(&q1) {
+            *back = spin(&w[0], *q1, &self.forward).dot(&(p - r[0])) < 0.0;
+        }
+        let shoulders = Shoulders { q1, back, free: roots == Roots::Any };
         match &self.form {
-            Form::ThreeParallel(par) => self.three_parallel(par, &g, &shoulders, shoulder, back, current),
-            Form::SphericalWrist(wrist) => self.spherical(wrist, &gr, &p, &shoulders, shoulder, back, current),
+            Form::ThreeParallel(par) => self.three_parallel(par, &g, &shoulders, current),
+            Form::SphericalWrist(wrist) => self.spherical(wrist, &gr, &p, &shoulders, current),
         }
     }
 
@@ -717,15 +754,7 @@ impl Closed6 {
     /// 2a + b for q1 `a` and q5 root `b`; the eight of the last are those with either root of
     /// the elbow, lane i + 4e for root `e`. A lane whose subproblem has no solution is
     /// dropped at the end.
-    fn three_parallel(
-        &self,
-        par: &Parallel,
-        g: &Isometry3<f64>,
-        shoulders: &[Angle],
-        shoulder: bool,
-        back: impl Fn(Angle) -> bool,
-        current: &[f64],
-    ) -> Result<Set, IkError> {
+    fn three_parallel(&self, par: &Parallel, g: &Isometry3<f64>, shoulders: &Shoulders, current: &[f64]) -> Result<Set, IkError> {
         type L4 = wide::f64x4;
         let (w, r, n) = (&self.w, &self.r, &self.w[1]);
         let gr = g.rotation.to_rotation_matrix().into_inner();
@@ -734,9 +763,8 @@ impl Closed6 {
         // d = R1ᵀ R_target w6. Scalar: one or two values each.
         let (mut q1c, mut q1s, mut q5c, mut q5s) = ([1.0; 4], [0.0; 4], [1.0; 4], [0.0; 4]);
         let mut a1n = [[0.0; 4]; 3];
-        let (mut lanes, mut backs, mut flips) = (0u32, [false; 2], 0u32);
-        for (a, &q1) in shoulders.iter().enumerate() {
-            backs[a] = back(q1);
+        let (mut lanes, mut flips) = (0u32, 0u32);
+        for (a, &q1) in shoulders.q1.iter().enumerate() {
             let d = spin(&w[0], q1.inv(), &g6);
             // nᵀ R5 R6 = nᵀ A1 (A1 = R1ᵀ R_target), so R6ᵀ (R5ᵀ n) = A1ᵀ n.
             let an = gr.tr_mul(&spin(&w[0], q1, n));
@@ -756,15 +784,7 @@ impl Closed6 {
         let a1n = V3 { x: L4::from(a1n[0]), y: L4::from(a1n[1]), z: L4::from(a1n[2]) };
         // Joint 6 (Paden–Kahan 1 about w6): takes A1ᵀ n onto R5ᵀ n; free (the current value)
         // where the wrist is aligned.
-        let (up, vp) = (a1n.across(&w[5]), par.n5.at(q5.inv()).across(&w[5]));
-        let found6 = up.dot(&up).ge(eps2) & vp.dot(&vp).ge(eps2);
-        let q6 = Turn::of(up.dot(&vp), up.crossed_by(&w[5]).dot(&vp));
-        let q6 = if found6.bits() == 0xF {
-            q6
-        } else {
-            let now = Angle::new(current[5]);
-            Turn { c: found6.pick(q6.c, now.c.into()), s: found6.pick(q6.s, now.s.into()) }
-        };
+        let (q6, found6) = sp1_lanes(&w[5], &a1n.across(&w[5]), &par.n5.at(q5.inv()).across(&w[5]), current[5]);
         // Joints 2–4 turn about n by their sum: read off A1 R6ᵀ R5ᵀ v.
         let rv = par.v5.at(q5.inv()).spun(&w[5], q6.inv()).rotated(&gr).spun(&w[0], q1.inv()).across(n);
         let summed = rv.dot(&rv).ge(eps2).bits();
@@ -803,15 +823,11 @@ impl Closed6 {
                 if (k > i && bit(elbow.one, i)) || !bit(placed, k) {
                     continue;
                 }
-                let m = set.n;
                 let cs = [(q1c[i], q1s[i]), (q2c[k], q2s[k]), (q3c[k], q3s[k]), (q4c[k], q4s[k]), (q5c[i], q5s[i]), (q6c[i], q6s[i])];
                 let qs = [q1a[i / 2], q2a[k], q3a[k], q4a[k], q56[i], q56[4 + i]];
-                for (j, ((c, s), a)) in cs.into_iter().zip(qs).enumerate() {
-                    (set.turns.c[j][m], set.turns.s[j][m], set.angles[j][m]) = (c, s, a);
-                }
                 let fold = bit(elbow.one, i).then(|| if bit(elbow.stretched, i) { Fold::Stretched } else { Fold::Folded });
-                (set.branch[m], set.singular[m]) = label([backs[i / 2], bit(downs, k), bit(flips, i)], shoulder, fold, bit(free6, i));
-                set.n += 1;
+                let bits = [shoulders.back[i / 2], bit(downs, k), bit(flips, i)];
+                set.push(cs, qs, label(bits, shoulders.free, fold, bit(free6, i)));
             }
         }
         if set.n == 0 {
@@ -862,17 +878,7 @@ impl Closed6 {
     /// 2a + b for q1 `a` and elbow root `b`; the eight of the last are those with either
     /// root of the wrist (joints 4 and 5, Paden–Kahan 2), lane i + 4e for root `e`. A lane
     /// whose subproblem has no solution is dropped at the end.
-    #[allow(clippy::too_many_arguments)]
-    fn spherical(
-        &self,
-        wr: &Wrist,
-        gr: &Matrix3<f64>,
-        p: &Vector3<f64>,
-        shoulders: &[Angle],
-        shoulder: bool,
-        back: impl Fn(Angle) -> bool,
-        current: &[f64],
-    ) -> Result<Set, IkError> {
+    fn spherical(&self, wr: &Wrist, gr: &Matrix3<f64>, p: &Vector3<f64>, shoulders: &Shoulders, current: &[f64]) -> Result<Set, IkError> {
         type L4 = wide::f64x4;
         type L8 = wide::f64x8;
         let (w, r, e, n) = (&self.w, &self.r, &self.elbow, &self.w[1]);
@@ -882,10 +888,9 @@ impl Closed6 {
         // Joint 1, then the elbow's equation for each (scalar: one or two values each).
         let (mut q1c, mut q1s, mut q3c, mut q3s) = ([1.0; 4], [0.0; 4], [1.0; 4], [0.0; 4]);
         let (mut to, mut a6, mut av) = ([[0.0; 4]; 3], [[0.0; 4]; 3], [[0.0; 4]; 3]);
-        let (mut lanes, mut backs, mut folds) = (0u32, [false; 2], [None; 4]);
+        let (mut lanes, mut folds) = (0u32, [None; 4]);
         let mut reach = None;
-        for (a, &q1) in shoulders.iter().enumerate() {
-            backs[a] = back(q1);
+        for (a, &q1) in shoulders.q1.iter().enumerate() {
             let target = turn(&w[0], &r[0], q1.inv(), p) - r[1];
             let d = target - n * n.dot(&target);
             // |l + rot(w3, q3) u|² = |d|²; rot about w3 (±w2) keeps the plane.
@@ -937,15 +942,7 @@ impl Closed6 {
         let z5 = z.across(&w[4]);
         let found5 = z5.dot(&z5).ge(eps2).bits();
         let q5 = Turn::of(z5.dot_c(&wr.p5), z5.dot_c(&wr.w5p5));
-        let (z4, a4) = (z.across(&w[3]), aw6.twice().across(&w[3]));
-        let found4 = z4.dot(&z4).ge(eps2) & a4.dot(&a4).ge(eps2);
-        let q4 = Turn::of(z4.dot(&a4), z4.crossed_by(&w[3]).dot(&a4));
-        let q4 = if found4.bits() == 0xFF {
-            q4
-        } else {
-            let now = Angle::new(current[3]);
-            Turn { c: found4.pick(q4.c, now.c.into()), s: found4.pick(q4.s, now.s.into()) }
-        };
+        let (q4, found4) = sp1_lanes(&w[3], &z.across(&w[3]), &aw6.twice().across(&w[3]), current[3]);
         let left = av.twice().spun(&w[3], q4.inv()).spun(&w[4], q5.inv()).across(&w[5]);
         let found6 = left.dot(&left).ge(eps2).bits();
         let q6 = Turn::of(left.dot_c(&wr.v), left.dot_c(&wr.w6v));
@@ -967,15 +964,10 @@ impl Closed6 {
                 if (k > i && bit(single, i)) || !bit(found5 & found6, k) {
                     continue;
                 }
-                let m = set.n;
                 let cs = [(q1c[i], q1s[i]), (q2c[i], q2s[i]), (q3c[i], q3s[i]), (q4c[k], q4s[k]), (q5c[k], q5s[k]), (q6c[k], q6s[k])];
                 let qs = [q1a[i / 2], q23[i], q23[4 + i], q4a[k], q5a[k], q6a[k]];
-                for (j, ((c, s), a)) in cs.into_iter().zip(qs).enumerate() {
-                    (set.turns.c[j][m], set.turns.s[j][m], set.angles[j][m]) = (c, s, a);
-                }
-                let aligned = bit(free4, k) || bit(single, i);
-                (set.branch[m], set.singular[m]) = label([backs[i / 2], bit(downs, i), bit(flips, k)], shoulder, folds[i], aligned);
-                set.n += 1;
+                let bits = [shoulders.back[i / 2], bit(downs, i), bit(flips, k)];
+                set.push(cs, qs, label(bits, shoulders.free, folds[i], bit(free4, k) || bit(single, i)));
             }
         }
         if set.n == 0 {

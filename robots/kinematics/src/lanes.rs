@@ -24,6 +24,8 @@ pub(crate) trait Lane:
     + Neg<Output = Self>
     + From<f64>
 {
+    /// Every lane's bit: what [`Lane::bits`] gives for a mask set in every lane.
+    const FULL: u32;
     fn sqrt(self) -> Self;
     /// A mask: all ones in the lanes where `self < o`, zeros elsewhere.
     fn lt(self, o: Self) -> Self;
@@ -36,8 +38,9 @@ pub(crate) trait Lane:
 }
 
 macro_rules! lane {
-    ($t:ty) => {
+    ($t:ty, $n:expr) => {
         impl Lane for $t {
+            const FULL: u32 = (1 << $n) - 1;
             #[inline(always)]
             fn sqrt(self) -> Self {
                 <$t>::sqrt(self)
@@ -61,8 +64,8 @@ macro_rules! lane {
         }
     };
 }
-lane!(wide::f64x4);
-lane!(wide::f64x8);
+lane!(wide::f64x4, 4);
+lane!(wide::f64x8, 8);
 
 /// A 3-vector per lane.
 #[derive(Debug, Clone, Copy)]
