@@ -1,7 +1,11 @@
 //! Vectors and angles in SIMD lanes, one IK candidate per lane (a structure of arrays):
 //! what lets the closed form ([`crate::ik6`]) work out all its branches at once instead of
-//! one by one. Written here because the arithmetic is three-component vectors of `wide`
-//! lanes turned about fixed axes, which no linear-algebra crate offers for lanes.
+//! one by one.
+//!
+//! Written here, in a dozen small operations. `ultraviolet` has such "wide" vectors
+//! (`DVec3x4` for f64), but it is built on `wide` 0.7, so its lanes do not mix with the ones
+//! braco's FK check and `atan2` use (`wide` 1). It has no eight-lane f64 vector, and it turns
+//! by rotors, where the subproblems here turn by a cosine–sine pair about an axis.
 //!
 //! The axes and points of an arm are the same in every lane ([`nalgebra::Vector3`]); the
 //! angles and the vectors they move differ ([`V3`], [`Turn`]). A turn of a fixed vector
