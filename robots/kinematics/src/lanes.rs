@@ -4,8 +4,9 @@
 //!
 //! Written here, in a dozen small operations. `ultraviolet` has such "wide" vectors
 //! (`DVec3x4` for f64), but it is built on `wide` 0.7, so its lanes do not mix with the ones
-//! braco's FK check and `atan2` use (`wide` 1). It has no eight-lane f64 vector, and it turns
-//! by rotors, where the subproblems here turn by a cosine–sine pair about an axis.
+//! braco's FK check and `atan2` use (`wide` 1). Its eight-lane f64 vector (`DVec3x8`) needs
+//! nightly Rust, and it turns by rotors, where the subproblems here turn by a cosine–sine
+//! pair about an axis.
 //!
 //! The axes and points of an arm are the same in every lane ([`nalgebra::Vector3`]); the
 //! angles and the vectors they move differ ([`V3`], [`Turn`]). A turn of a fixed vector
