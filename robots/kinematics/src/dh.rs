@@ -298,8 +298,8 @@ fn angle_of(sin: f64, cos: f64) -> f64 {
 /// Each row costs two column turns and one or two column sums per lane, and less where the
 /// table has zeros and quarter turns (the UR5's six rows have one offset each and twists of
 /// 0 or ±π/2): about a third of the products of composing the URDF's general origins.
-/// Offsets below 1e-15 m and twists within 1e-15 of 0 or ±π/2 are taken as exact, which moves
-/// the result by less than 1e-14.
+/// Offsets below 1e-15 m, twists within 1e-15 of 0 or ±π/2 and θ offsets within 1e-15 of 0
+/// or π are taken as exact, which moves the result by less than 1e-14.
 #[derive(Debug, Clone)]
 pub struct Fk8 {
     base_r: Matrix3<f64>,

@@ -186,7 +186,7 @@ fn conj(a: C) -> C {
 /// (Agner Fog's vector class library; within 1e-15 rad of libm, see the test). Eight of them
 /// took 53–66 ns here, eight libm calls 138–144 ns.
 #[inline]
-pub(crate) fn args8(z: &[C; 8]) -> [f64; 8] {
+fn args8(z: &[C; 8]) -> [f64; 8] {
     let (re, im) = (z.map(|z| z.0), z.map(|z| z.1));
     wide::f64x8::from(im).atan2(wide::f64x8::from(re)).to_array()
 }

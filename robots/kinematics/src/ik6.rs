@@ -338,13 +338,12 @@ fn coefficients(n: &Vector3<f64>, w: &Vector3<f64>, v: &Vector3<f64>) -> (f64, f
 /// the plane across their axes, `|l + rot(w3, q3) u|` must be the target's distance.
 #[derive(Debug, Clone)]
 struct Elbow {
-    /// `x − r3` and `r3 − r2`, across joint 2's axis (x: the point joints 2 and 3 place,
-    /// fixed in link 3, root frame at q = 0).
-    u: Vector3<f64>,
-    l: Vector3<f64>,
     /// `a cos q3 + b sin q3 = ½ (|d|² − |l|² − |u|²)` with a = l·u, b = l·(w3 × u): [`trig`]'s
-    /// constants for them.
+    /// constants for them (u = x − r3 and l = r3 − r2 across joint 2's axis; x: the point
+    /// joints 2 and 3 place, fixed in link 3, root frame at q = 0).
     trig: Trig,
+    /// How near and how far from joint 2's axis it places x: ||l| − |u|| and |l| + |u|, m.
+    span: (f64, f64),
     /// |l|² + |u|².
     lu2: f64,
     /// The elbow's point x (link 3) about joint 3's line, from r3; and joint 3's point about
@@ -398,8 +397,7 @@ impl Set {
     }
 }
 
-/// Joint 1's one or two values (lanes 0 and 1 of `q1`), whether each is the back branch, and
-/// whether joint 1 is free (the shoulder over the base: its one value is the current one).
+/// Joint 1's one or two values, whether each is the back branch, and whether joint 1 is free (the shoulder over the base: its one value is the current one).
 struct Shoulders {
     q1: ArrayVec<Angle, 2>,
     back: [bool; 2],
@@ -549,9 +547,8 @@ impl Closed6 {
         let (u, l) = (perp(x - r[2]), perp(r[2] - r[1]));
         let (a, b) = (l.dot(&u), l.dot(&w[2].cross(&u)));
         let elbow = Elbow {
-            u,
-            l,
             trig: Trig::new(a, b),
+            span: ((l.norm() - u.norm()).abs(), l.norm() + u.norm()),
             lu2: l.norm_squared() + u.norm_squared(),
             x_3: Fixed::new(&w[2], &(x - r[2])),
             r3_2: Fixed::new(&n, &(r[2] - r[1])),
@@ -632,8 +629,8 @@ impl Closed6 {
     }
 
     /// Every branch of a full pose, each wrapped to the equivalent angles nearest `current`
-    /// within the limits ([`ik::wrap_nearest`]) and confirmed by FK within `tol`, in branch
-    /// order; `JointLimits` or `Singular` when none passes.
+    /// within the limits ([`ik::wrap_nearest`]) and confirmed by FK within `tol`, shoulder
+    /// by shoulder in the order they are found; `JointLimits` or `Singular` when none passes.
     ///
     /// The FK check ([`Fk8`], the chain's DH table) evaluates each joint at the cosine and
     /// sine the subproblems solved for: the returned angle is their `atan2` plus whole turns,
@@ -732,16 +729,17 @@ impl Closed6 {
         }
         let shoulders = Shoulders { q1, back, free: roots == Roots::Any };
         match &self.form {
-            Form::ThreeParallel(par) => self.three_parallel(par, &g, &shoulders, current),
+            Form::ThreeParallel(par) => self.three_parallel(par, &gr, &g.translation.vector, &shoulders, current),
             Form::SphericalWrist(wrist) => self.spherical(wrist, &gr, &p, &shoulders, current),
         }
     }
 
-    /// No candidate: the centre out of the elbow's `reach` (distance, from, to), if that
+    /// No candidate: the centre `dist` from joint 2's axis, out of the elbow's span, if that
     /// is why, else the wrist.
-    fn out_of_reach(&self, reach: Option<(f64, f64, f64)>) -> IkError {
-        let reason = match reach {
-            Some((dist, lo, hi)) => {
+    fn out_of_reach(&self, dist: Option<f64>) -> IkError {
+        let (lo, hi) = self.elbow.span;
+        let reason = match dist {
+            Some(dist) => {
                 format!("the {} would be {dist:.4} m from joint 2's axis; the arm reaches from {lo:.4} to {hi:.4} m", self.center_name())
             }
             None => "no wrist turn gives that orientation".to_string(),
@@ -749,21 +747,28 @@ impl Closed6 {
         IkError::OutsideWorkspace { reason }
     }
 
-    /// The three-parallel family, every branch at once in SIMD lanes. `shoulders` are joint 1's
+    /// The three-parallel family, every branch at once in SIMD lanes, for the target
+    /// G = E1 … E6 (rotation `gr`, translation `gt`). `shoulders` are joint 1's
     /// values (one or two); the four lanes of the middle stage are (q1, q5) pairs, lane
     /// 2a + b for q1 `a` and q5 root `b`; the eight of the last are those with either root of
     /// the elbow, lane i + 4e for root `e`. A lane whose subproblem has no solution is
     /// dropped at the end.
-    fn three_parallel(&self, par: &Parallel, g: &Isometry3<f64>, shoulders: &Shoulders, current: &[f64]) -> Result<Set, IkError> {
+    fn three_parallel(
+        &self,
+        par: &Parallel,
+        gr: &Matrix3<f64>,
+        gt: &Vector3<f64>,
+        shoulders: &Shoulders,
+        current: &[f64],
+    ) -> Result<Set, IkError> {
         type L4 = wide::f64x4;
         let (w, r, n) = (&self.w, &self.r, &self.w[1]);
-        let gr = g.rotation.to_rotation_matrix().into_inner();
         let g6 = gr * w[5];
         // Joint 1, then joint 5 for each: n·(axis 6's direction) changes only with q5, where
         // d = R1ᵀ R_target w6. Scalar: one or two values each.
         let (mut q1c, mut q1s, mut q5c, mut q5s) = ([1.0; 4], [0.0; 4], [1.0; 4], [0.0; 4]);
         let mut a1n = [[0.0; 4]; 3];
-        let (mut lanes, mut flips) = (0u32, 0u32);
+        let mut lanes = 0u32;
         for (a, &q1) in shoulders.q1.iter().enumerate() {
             let d = spin(&w[0], q1.inv(), &g6);
             // nᵀ R5 R6 = nᵀ A1 (A1 = R1ᵀ R_target), so R6ᵀ (R5ᵀ n) = A1ᵀ n.
@@ -775,24 +780,24 @@ impl Closed6 {
                     row[i] = *v;
                 }
                 lanes |= 1 << i;
-                flips |= u32::from(self.flipped(q5)) << i;
             }
         }
         let eps2 = L4::from(EPS * EPS);
         let q1 = Turn { c: L4::from(q1c), s: L4::from(q1s) };
         let q5 = Turn { c: L4::from(q5c), s: L4::from(q5s) };
+        let flips = self.flips(q5);
         let a1n = V3 { x: L4::from(a1n[0]), y: L4::from(a1n[1]), z: L4::from(a1n[2]) };
         // Joint 6 (Paden–Kahan 1 about w6): takes A1ᵀ n onto R5ᵀ n; free (the current value)
         // where the wrist is aligned.
         let (q6, found6) = sp1_lanes(&w[5], &a1n.across(&w[5]), &par.n5.at(q5.inv()).across(&w[5]), current[5]);
         // Joints 2–4 turn about n by their sum: read off A1 R6ᵀ R5ᵀ v.
-        let rv = par.v5.at(q5.inv()).spun(&w[5], q6.inv()).rotated(&gr).spun(&w[0], q1.inv()).across(n);
+        let rv = par.v5.at(q5.inv()).spun(&w[5], q6.inv()).rotated(gr).spun(&w[0], q1.inv()).across(n);
         let summed = rv.dot(&rv).ge(eps2).bits();
         let sum = Turn::of(rv.dot_c(&par.v), rv.dot_c(&par.nv));
         // The point of axis 4 fixed in link 4 lands where joints 1–3 put it:
         // p4 = G E6⁻¹ E5⁻¹ r4, then turned back by joint 1; `to` from joint 2's point.
         let x = par.r4_5.at(q5.inv()).offset(&(r[4] - r[5])).spun(&w[5], q6.inv()).offset(&r[5]);
-        let to = x.rotated(&gr).offset(&(g.translation.vector - r[0])).spun(&w[0], q1.inv()).offset(&(r[0] - r[1]));
+        let to = x.rotated(gr).offset(&(gt - r[0])).spun(&w[0], q1.inv()).offset(&(r[0] - r[1]));
         // The elbow: |l + rot(w3, q3) u|² = |d|² (d: `to` across n), roots of
         // a cos q3 + b sin q3 = c.
         let (e, d) = (&self.elbow, to.across(n));
@@ -833,17 +838,17 @@ impl Closed6 {
         if set.n == 0 {
             // Out of the elbow's reach (the last such lane says how far), or no wrist turn.
             let unreached = (0..4).rev().find(|&i| bit(lanes & summed & !elbow.reached, i));
-            let reach = unreached.map(|i| (d.dot(&d).to_array()[i].sqrt(), (e.l.norm() - e.u.norm()).abs(), e.l.norm() + e.u.norm()));
-            return Err(self.out_of_reach(reach));
+            return Err(self.out_of_reach(unreached.map(|i| d.dot(&d).to_array()[i].sqrt())));
         }
         Ok(set)
     }
 
-    /// Whether a joint-5 value flips the wrist (see [`Closed6::wrist_zero`]'s field).
-    #[inline]
-    fn flipped(&self, q5: Angle) -> bool {
+    /// The lanes whose joint-5 value flips the wrist: turned the negative way from
+    /// `wrist_zero`, sin (q5 − wrist_zero) < 0.
+    #[inline(always)]
+    fn flips<L: Lane>(&self, q5: Turn<L>) -> u32 {
         let z = self.wrist_zero;
-        q5.s * z.c - q5.c * z.s < 0.0
+        (q5.s * z.c - q5.c * z.s).lt(L::from(0.0)).bits()
     }
 
     fn center_name(&self) -> &'static str {
@@ -897,7 +902,7 @@ impl Closed6 {
             let roots = e.trig.roots(0.5 * (d.norm_squared() - e.lu2));
             let fold = match roots {
                 Roots::None => {
-                    reach = Some((d.norm(), (e.l.norm() - e.u.norm()).abs(), e.l.norm() + e.u.norm()));
+                    reach = Some(d.norm());
                     continue;
                 }
                 Roots::One(_, fold) => Some(fold),
@@ -946,7 +951,7 @@ impl Closed6 {
         let left = av.twice().spun(&w[3], q4.inv()).spun(&w[4], q5.inv()).across(&w[5]);
         let found6 = left.dot(&left).ge(eps2).bits();
         let q6 = Turn::of(left.dot_c(&wr.v), left.dot_c(&wr.w6v));
-        let flips = (q5.s * self.wrist_zero.c - q5.c * self.wrist_zero.s).lt(L8::from(0.0)).bits();
+        let flips = self.flips(q5);
         // The angles: joint 1's one or two, joints 2 and 3's four each in one call, and
         // joints 4–6's eight each.
         let q1a = wide::f64x2::from([q1s[0], q1s[2]]).atan2(wide::f64x2::from([q1c[0], q1c[2]])).to_array();
