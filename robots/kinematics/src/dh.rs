@@ -16,7 +16,7 @@
 
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
-use crate::{chain::Chain, ChainJointKind};
+use crate::{chain::Chain, lanes::V3, ChainJointKind};
 
 /// Standard (distal) or modified (proximal, Craig) convention.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -249,34 +249,10 @@ const WIDTH: usize = 2;
 
 /// Frames, one per lane: the rotation's columns x, y, z and the origin, root frame.
 struct Frames {
-    x: [Lane; 3],
-    y: [Lane; 3],
-    z: [Lane; 3],
-    p: [Lane; 3],
-}
-
-/// `u · v` over three lanes-wide components.
-#[inline(always)]
-fn dot_l(u: &[Lane; 3], v: &[Lane; 3]) -> Lane {
-    u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
-}
-
-/// `u · v` with `v` the same in every lane.
-#[inline(always)]
-fn dot_c(u: &[Lane; 3], v: &Vector3<f64>) -> Lane {
-    u[0] * v.x + u[1] * v.y + u[2] * v.z
-}
-
-/// `p + a u`, component by component.
-#[inline(always)]
-fn along(p: &[Lane; 3], u: &[Lane; 3], a: Lane) -> [Lane; 3] {
-    [p[0] + u[0] * a, p[1] + u[1] * a, p[2] + u[2] * a]
-}
-
-/// `a u + b v`, component by component.
-#[inline(always)]
-fn mix(u: &[Lane; 3], a: Lane, v: &[Lane; 3], b: Lane) -> [Lane; 3] {
-    [u[0] * a + v[0] * b, u[1] * a + v[1] * b, u[2] * a + v[2] * b]
+    x: V3<Lane>,
+    y: V3<Lane>,
+    z: V3<Lane>,
+    p: V3<Lane>,
 }
 
 /// The angle in [0, π] whose sine is `sin` ≥ 0 and cosine `cos`. A small one (what a
@@ -350,8 +326,8 @@ impl Fk8 {
     #[inline(always)]
     fn frames(&self, from: usize, mut joint: impl FnMut(usize, usize) -> (Lane, Lane)) -> Frames {
         let splat = Lane::splat;
-        let col = |k: usize| [splat(self.base_r[(0, k)]), splat(self.base_r[(1, k)]), splat(self.base_r[(2, k)])];
-        let mut f = Frames { x: col(0), y: col(1), z: col(2), p: [splat(self.base_p.x), splat(self.base_p.y), splat(self.base_p.z)] };
+        let col = |k: usize| V3::splat(&self.base_r.column(k).into_owned());
+        let mut f = Frames { x: col(0), y: col(1), z: col(2), p: V3::splat(&self.base_p) };
         for (k, row) in self.rows.iter().enumerate() {
             let (u, v) = joint(k, from);
             let (ct, st) = (splat(row.theta_cs.0), splat(row.theta_cs.1));
@@ -363,27 +339,21 @@ impl Fk8 {
                 (ChainJointKind::Prismatic, _) => (ct, st, u + splat(row.d)),
             };
             // · Rz(θ): x ← c x + s y, y ← c y − s x.
-            let x = mix(&f.x, c, &f.y, s);
-            f.y = mix(&f.y, c, &f.x, -s);
-            f.x = x;
+            (f.x, f.y) = (f.x.scale(c) + f.y.scale(s), f.y.scale(c) - f.x.scale(s));
             // · Tz(d) Tx(a): p ← p + d z + a x.
             if row.d != 0.0 || row.kind == ChainJointKind::Prismatic {
-                f.p = along(&f.p, &f.z, d);
+                f.p = f.p + f.z.scale(d);
             }
             if row.a != 0.0 {
-                f.p = along(&f.p, &f.x, splat(row.a));
+                f.p = f.p + f.x.scale(splat(row.a));
             }
             // · Rx(α): y ← c y + s z, z ← c z − s y.
             match row.twist {
                 Twist::None => {}
                 // y ← ±z, z ← ∓y: a swap and a change of sign.
-                Twist::Quarter(s) if s > 0.0 => (f.y, f.z) = (f.z, f.y.map(|v| -v)),
-                Twist::Quarter(_) => (f.y, f.z) = (f.z.map(|v| -v), f.y),
-                Twist::Any { c, s } => {
-                    let y = mix(&f.y, splat(c), &f.z, splat(s));
-                    f.z = mix(&f.z, splat(c), &f.y, splat(-s));
-                    f.y = y;
-                }
+                Twist::Quarter(s) if s > 0.0 => (f.y, f.z) = (f.z, -f.y),
+                Twist::Quarter(_) => (f.y, f.z) = (-f.z, f.y),
+                Twist::Any { c, s } => (f.y, f.z) = (f.y.scale(splat(c)) + f.z.scale(splat(s)), f.z.scale(splat(c)) - f.y.scale(splat(s))),
             }
         }
         f
@@ -412,7 +382,7 @@ impl Fk8 {
         for from in (0..8).step_by(WIDTH) {
             let f = self.frames(from, self.lanes_of(q));
             for (l, pose) in out[from..from + WIDTH].iter_mut().enumerate() {
-                let lane = |c: &[Lane; 3]| Vector3::new(c[0].to_array()[l], c[1].to_array()[l], c[2].to_array()[l]);
+                let lane = |c: &V3<Lane>| Vector3::new(c.x.to_array()[l], c.y.to_array()[l], c.z.to_array()[l]);
                 let r = Matrix3::from_columns(&[lane(&f.x), lane(&f.y), lane(&f.z)]);
                 let p = lane(&f.p) + r * self.tool_p;
                 let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r * self.tool_r));
@@ -450,11 +420,11 @@ impl Fk8 {
         for from in (0..8).step_by(WIDTH) {
             let f = self.frames(from, &mut joint);
             // The tip, p + R t_tool, less the goal.
-            let e: [Lane; 3] = std::array::from_fn(|i| f.p[i] + f.x[i] * t.x + f.y[i] * t.y + f.z[i] * t.z - splat(goal[i]));
-            let position = dot_l(&e, &e).sqrt().to_array();
-            let trace = dot_c(&f.x, &g0) + dot_c(&f.y, &g1) + dot_c(&f.z, &g2);
-            let vee = [dot_c(&f.z, &g1) - dot_c(&f.y, &g2), dot_c(&f.x, &g2) - dot_c(&f.z, &g0), dot_c(&f.y, &g0) - dot_c(&f.x, &g1)];
-            let sin = (dot_l(&vee, &vee).sqrt() * splat(0.5)).to_array();
+            let e = (f.p + f.x.scale(splat(t.x)) + f.y.scale(splat(t.y)) + f.z.scale(splat(t.z))).offset(&-goal);
+            let position = e.dot(&e).sqrt().to_array();
+            let trace = f.x.dot_c(&g0) + f.y.dot_c(&g1) + f.z.dot_c(&g2);
+            let vee = V3 { x: f.z.dot_c(&g1) - f.y.dot_c(&g2), y: f.x.dot_c(&g2) - f.z.dot_c(&g0), z: f.y.dot_c(&g0) - f.x.dot_c(&g1) };
+            let sin = (vee.dot(&vee).sqrt() * splat(0.5)).to_array();
             let cos = ((trace - splat(1.0)) * splat(0.5)).to_array();
             for l in 0..WIDTH {
                 out[from + l] = (position[l], angle_of(sin[l], cos[l]));

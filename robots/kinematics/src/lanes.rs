@@ -69,6 +69,7 @@ macro_rules! lane {
         }
     };
 }
+lane!(wide::f64x2, 2);
 lane!(wide::f64x4, 4);
 lane!(wide::f64x8, 8);
 
@@ -81,6 +82,17 @@ pub(crate) struct V3<L> {
 }
 
 impl<L: Lane> V3<L> {
+    /// The same vector in every lane.
+    #[inline(always)]
+    pub fn splat(v: &Vector3<f64>) -> Self {
+        V3 { x: v.x.into(), y: v.y.into(), z: v.z.into() }
+    }
+
+    #[inline(always)]
+    pub fn scale(&self, k: L) -> Self {
+        V3 { x: self.x * k, y: self.y * k, z: self.z * k }
+    }
+
     #[inline(always)]
     pub fn dot(&self, o: &Self) -> L {
         self.x * o.x + self.y * o.y + self.z * o.z
@@ -129,6 +141,22 @@ impl<L: Lane> V3<L> {
         let along = self.dot_c(w) * (L::from(1.0) - t.c);
         let c = self.crossed_by(w);
         V3 { x: self.x * t.c + c.x * t.s, y: self.y * t.c + c.y * t.s, z: self.z * t.c + c.z * t.s }.plus_c(w, along)
+    }
+}
+
+impl<L: Lane> Add for V3<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        V3 { x: self.x + o.x, y: self.y + o.y, z: self.z + o.z }
+    }
+}
+
+impl<L: Lane> Neg for V3<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        V3 { x: -self.x, y: -self.y, z: -self.z }
     }
 }
 
