@@ -11,6 +11,8 @@ use std::{f64::consts::PI, hint::black_box};
 
 #[path = "../tests/support/opw.rs"]
 mod opw;
+#[path = "../tests/support/serial.rs"]
+mod serial;
 
 fn k_chain(robot: &Robot, tip: &str) -> k::SerialChain<f64> {
     let dir = std::env::temp_dir().join("braco-bench-urdf");

@@ -21,6 +21,8 @@ use rs_opw_kinematics::kinematic_traits::Kinematics;
 
 #[path = "../tests/support/opw.rs"]
 mod opw;
+#[path = "../tests/support/serial.rs"]
+mod serial;
 
 fn main() {
     let ur5 = Chain::new(&Robot::builtin("ur5").expect("a built-in robot"), None).expect("the UR5's chain");

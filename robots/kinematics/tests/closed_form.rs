@@ -13,40 +13,37 @@ use braco_kinematics::{
 use braco_robot::{Robot, SearchPath};
 use nalgebra::Isometry3;
 use rand::{Rng, SeedableRng};
+use serial::Joint;
 
 #[path = "support/opw.rs"]
 mod opw;
+#[path = "support/serial.rs"]
+mod serial;
 
 /// A PUMA-like arm: base yaw, shoulder and elbow pitch (with lateral and forward offsets),
 /// then a roll–pitch–roll wrist whose axes meet 0.2 m past the elbow.
-fn spherical_wrist_urdf(lower: f64, upper: f64) -> String {
-    let link = |n: &str| {
-        format!(
-            r#"<link name="{n}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>"#
-        )
-    };
-    let joint = |n: usize, parent: &str, child: &str, xyz: &str, axis: &str| {
-        format!(
-            r#"<joint name="j{n}" type="revolute"><parent link="{parent}"/><child link="{child}"/><origin xyz="{xyz}"/><axis xyz="{axis}"/><limit lower="{lower}" upper="{upper}" effort="100" velocity="2"/></joint>"#
-        )
-    };
-    let links: String = ["base", "l1", "l2", "l3", "l4", "l5", "l6", "tool"].iter().map(|n| link(n)).collect();
-    format!(
-        r#"<robot name="wrist6">{links}{}{}{}{}{}{}<joint name="flange" type="fixed"><parent link="l6"/><child link="tool"/><origin xyz="0 0 0.1"/></joint></robot>"#,
-        joint(1, "base", "l1", "0 0 0.5", "0 0 1"),
-        joint(2, "l1", "l2", "0 0.15 0.2", "0 1 0"),
-        joint(3, "l2", "l3", "0 -0.05 0.45", "0 1 0"),
-        joint(4, "l3", "l4", "0.05 0 0.2", "0 0 1"),
-        joint(5, "l4", "l5", "0 0 0.2", "0 1 0"),
-        joint(6, "l5", "l6", "0 0 0", "0 0 1"),
-    )
+fn wrist_joints(lower: f64, upper: f64) -> Vec<Joint> {
+    let (y, z) = ([0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+    let at = |xyz, axis| Joint::at(xyz, axis, (lower, upper));
+    vec![
+        at([0.0, 0.0, 0.5], z),
+        at([0.0, 0.15, 0.2], y),
+        at([0.0, -0.05, 0.45], y),
+        at([0.05, 0.0, 0.2], z),
+        at([0.0, 0.0, 0.2], y),
+        at([0.0; 3], z),
+    ]
+}
+
+/// The PUMA-like arm of `joints`, to its tool 0.1 m past the wrist.
+fn wrist_chain(joints: &[Joint]) -> Chain {
+    let text = serial::urdf("wrist6", joints, 2.0, Some([0.0, 0.0, 0.1]));
+    let robot = Robot::from_urdf_str(&text, "wrist6.urdf".as_ref(), ".".as_ref(), &SearchPath::default(), true).unwrap();
+    Chain::new(&robot, Some("tool")).unwrap()
 }
 
 fn wrist_arm(lower: f64, upper: f64) -> Chain {
-    let robot =
-        Robot::from_urdf_str(&spherical_wrist_urdf(lower, upper), "wrist6.urdf".as_ref(), ".".as_ref(), &SearchPath::default(), true)
-            .unwrap();
-    Chain::new(&robot, Some("tool")).unwrap()
+    wrist_chain(&wrist_joints(lower, upper))
 }
 
 fn ur5() -> Chain {
@@ -193,9 +190,9 @@ fn out_of_reach_and_limits_that_exclude_every_branch_are_refused_with_the_reason
     // Joint 1 held to [0, 0.1] rad: a pose straight behind needs it near π.
     let narrow = wrist_arm(-6.0, 6.0);
     let behind = narrow.fk(&[3.0, 0.3, 0.4, 0.2, 0.5, 0.1]).unwrap();
-    let text = spherical_wrist_urdf(-6.0, 6.0).replacen(r#"lower="-6" upper="6""#, r#"lower="0" upper="0.1""#, 1);
-    let robot = Robot::from_urdf_str(&text, "w.urdf".as_ref(), ".".as_ref(), &SearchPath::default(), true).unwrap();
-    let held = Chain::new(&robot, Some("tool")).unwrap();
+    let mut joints = wrist_joints(-6.0, 6.0);
+    joints[0].limits = (0.0, 0.1);
+    let held = wrist_chain(&joints);
     let e = Solver::for_chain(&held).solve_all(&Target::pose(&behind), &[0.05; 6], &ik::NumericalOptions::default()).unwrap_err();
     assert!(matches!(e, ik::IkError::JointLimits { .. }) && e.to_string().contains("j1"), "{e}");
 }
@@ -354,45 +351,29 @@ fn random_arm_urdf(rng: &mut impl Rng, family: Family) -> String {
     let (d1, s, a2, s2, a3, d4, d5, d6) =
         (len(0.05, 0.2), len(0.05, 0.15), len(0.2, 0.6), len(0.0, 0.05), len(0.2, 0.5), len(0.05, 0.15), len(0.05, 0.12), len(0.05, 0.1));
     let (tilt, turn2, turn3, turn5) = ([len(-0.4, 0.4), len(-0.4, 0.4), len(-3.0, 3.0)], len(-3.0, 3.0), len(-3.0, 3.0), len(-3.0, 3.0));
-    let link = |n: &str| {
-        format!(
-            r#"<link name="{n}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>"#
-        )
+    let (y, z) = ([0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+    let joint = |xyz, rpy, axis| Joint { rpy, ..Joint::at(xyz, axis, (-6.2, 6.2)) };
+    let mut joints =
+        vec![joint([0.0, 0.0, d1], tilt, z), joint([0.0, s, 0.0], [0.0, turn2, 0.0], y), joint([0.0, -s2, a2], [0.0, turn3, 0.0], y)];
+    let tool = match family {
+        Family::ThreeParallel => {
+            joints.extend([
+                joint([0.0, d4, a3], [0.0; 3], y),
+                joint([0.0, 0.0, d5], [0.0, 0.0, turn5], z),
+                joint([0.0, d6, 0.0], [0.0; 3], y),
+            ]);
+            [0.0, 0.08, 0.0]
+        }
+        Family::SphericalWrist => {
+            joints.extend([
+                joint([0.0, d4, a3], [0.0; 3], z),
+                joint([0.0, 0.0, d5], [0.0, 0.0, turn5], y),
+                joint([0.0; 3], [0.0, turn3, 0.0], z),
+            ]);
+            [0.0, 0.0, 0.1]
+        }
     };
-    let joint = |n: usize, parent: &str, child: &str, xyz: String, rpy: String, axis: &str| {
-        format!(
-            r#"<joint name="j{n}" type="revolute"><parent link="{parent}"/><child link="{child}"/><origin xyz="{xyz}" rpy="{rpy}"/><axis xyz="{axis}"/><limit lower="-6.2" upper="6.2" effort="100" velocity="3"/></joint>"#
-        )
-    };
-    let links: String = ["base", "l1", "l2", "l3", "l4", "l5", "l6", "tool"].iter().map(|n| link(n)).collect();
-    let arm = [
-        joint(1, "base", "l1", format!("0 0 {d1}"), format!("{} {} {}", tilt[0], tilt[1], tilt[2]), "0 0 1"),
-        joint(2, "l1", "l2", format!("0 {s} 0"), format!("0 {turn2} 0"), "0 1 0"),
-        joint(3, "l2", "l3", format!("0 {} {a2}", -s2), format!("0 {turn3} 0"), "0 1 0"),
-    ];
-    let (wrist, tool) = match family {
-        Family::ThreeParallel => (
-            [
-                joint(4, "l3", "l4", format!("0 {d4} {a3}"), "0 0 0".into(), "0 1 0"),
-                joint(5, "l4", "l5", format!("0 0 {d5}"), format!("0 0 {turn5}"), "0 0 1"),
-                joint(6, "l5", "l6", format!("0 {d6} 0"), "0 0 0".into(), "0 1 0"),
-            ],
-            "0 0.08 0",
-        ),
-        Family::SphericalWrist => (
-            [
-                joint(4, "l3", "l4", format!("0 {d4} {a3}"), "0 0 0".into(), "0 0 1"),
-                joint(5, "l4", "l5", format!("0 0 {d5}"), format!("0 0 {turn5}"), "0 1 0"),
-                joint(6, "l5", "l6", "0 0 0".into(), format!("0 {turn3} 0"), "0 0 1"),
-            ],
-            "0 0 0.1",
-        ),
-    };
-    format!(
-        r#"<robot name="random6">{links}{}{}<joint name="flange" type="fixed"><parent link="l6"/><child link="tool"/><origin xyz="{tool}"/></joint></robot>"#,
-        arm.concat(),
-        wrist.concat()
-    )
+    serial::urdf("random6", &joints, 3.0, Some(tool))
 }
 
 #[test]

@@ -6,6 +6,9 @@ use braco_robot::Robot;
 use nalgebra::{Isometry3, Matrix6xX, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 
+#[path = "support/serial.rs"]
+mod serial;
+
 fn chain(name: &str) -> Chain {
     Chain::new(&Robot::builtin(name).unwrap(), None).unwrap()
 }
@@ -325,25 +328,15 @@ fn the_mimic_finger_moves_opposite_its_leader_in_link_poses() {
 /// Six revolute joints with random origins (position and rpy) and random unit axes.
 fn tilted_arm(rng: &mut impl Rng) -> String {
     let mut r = |lo: f64, hi: f64| rng.random_range(lo..hi);
-    let inertial = r#"<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>"#;
-    let mut urdf = format!(r#"<robot name="tilted"><link name="l0">{inertial}</link>"#);
-    for k in 1..=6 {
-        let axis = Vector3::new(r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0)).normalize();
-        urdf += &format!(
-            r#"<link name="l{k}">{inertial}</link><joint name="j{k}" type="revolute"><parent link="l{}"/><child link="l{k}"/><origin xyz="{} {} {}" rpy="{} {} {}"/><axis xyz="{} {} {}"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>"#,
-            k - 1,
-            r(-0.3, 0.3),
-            r(-0.3, 0.3),
-            r(0.0, 0.4),
-            r(-3.0, 3.0),
-            r(-1.5, 1.5),
-            r(-3.0, 3.0),
-            axis.x,
-            axis.y,
-            axis.z
-        );
-    }
-    urdf + "</robot>"
+    let joints: Vec<serial::Joint> = (0..6)
+        .map(|_| {
+            let axis = Vector3::new(r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0)).normalize();
+            let xyz = [r(-0.3, 0.3), r(-0.3, 0.3), r(0.0, 0.4)];
+            let rpy = [r(-3.0, 3.0), r(-1.5, 1.5), r(-3.0, 3.0)];
+            serial::Joint { rpy, ..serial::Joint::at(xyz, axis.into(), (-3.0, 3.0)) }
+        })
+        .collect();
+    serial::urdf("tilted", &joints, 1.0, None)
 }
 
 #[test]

@@ -2,9 +2,12 @@
 //! inverse kinematics problem of industrial serial manipulators with an ortho-parallel basis
 //! and a spherical wrist", 2014): its URDF, built here from the seven OPW lengths, and the
 //! same arm as `rs-opw-kinematics` solves it, the independent peer braco's closed form is
-//! compared with (tests) and timed against (benches).
+//! compared with (tests) and timed against (benches). Needs `support/serial.rs` as the
+//! crate's `serial` module.
 
 use braco_kinematics::Chain;
+
+use crate::serial::Joint;
 use braco_robot::{Robot, SearchPath};
 use nalgebra::Isometry3;
 use rs_opw_kinematics::{
@@ -23,26 +26,16 @@ pub const IRB2400: [f64; 7] = [0.100, -0.135, 0.0, 0.615, 0.705, 0.755, 0.085];
 /// at zero it stands straight up, joint 1 about z, 2 and 3 about y, the wrist z–y–z.
 pub fn urdf(l: [f64; 7], limit: f64) -> String {
     let [a1, a2, b, c1, c2, c3, c4] = l;
-    let inertial = r#"<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>"#;
-    let joint = |k: usize, xyz: [f64; 3], axis: &str| {
-        format!(
-            r#"<link name="l{k}">{inertial}</link><joint name="j{k}" type="revolute"><parent link="l{}"/><child link="l{k}"/><origin xyz="{} {} {}"/><axis xyz="{axis}"/><limit lower="{}" upper="{limit}" effort="100" velocity="2"/></joint>"#,
-            k - 1,
-            xyz[0],
-            xyz[1],
-            xyz[2],
-            -limit
-        )
-    };
+    let (y, z) = ([0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
     let joints = [
-        joint(1, [0.0, 0.0, c1], "0 0 1"),
-        joint(2, [a1, b, 0.0], "0 1 0"),
-        joint(3, [0.0, 0.0, c2], "0 1 0"),
-        joint(4, [a2, 0.0, 0.0], "0 0 1"),
-        joint(5, [0.0, 0.0, c3], "0 1 0"),
-        joint(6, [0.0, 0.0, c4], "0 0 1"),
+        Joint::at([0.0, 0.0, c1], z, (-limit, limit)),
+        Joint::at([a1, b, 0.0], y, (-limit, limit)),
+        Joint::at([0.0, 0.0, c2], y, (-limit, limit)),
+        Joint::at([a2, 0.0, 0.0], z, (-limit, limit)),
+        Joint::at([0.0, 0.0, c3], y, (-limit, limit)),
+        Joint::at([0.0, 0.0, c4], z, (-limit, limit)),
     ];
-    format!(r#"<robot name="opw"><link name="l0">{inertial}</link>{}</robot>"#, joints.concat())
+    crate::serial::urdf("opw", &joints, 2.0, None)
 }
 
 /// braco's chain of the OPW arm.
