@@ -406,7 +406,6 @@ pub fn ik(args: IkArgs) -> anyhow::Result<()> {
     };
     let mut solver = ik::Solver::for_chain(&chain);
     let solutions = solver.solve_all(&target, &from, &ik::NumericalOptions { timeout: None, ..Default::default() })?;
-    let motion = |s: &ik::Solution| ik::motion(&chain, &from, &s.q);
     if args.json {
         println!(
             "{}",
@@ -417,7 +416,7 @@ pub fn ik(args: IkArgs) -> anyhow::Result<()> {
                 "from": from,
                 "solutions": solutions.iter().map(|s| s.q.to_vec()).collect::<Vec<_>>(),
                 "branches": solutions.iter().map(|s| s.branch).collect::<Vec<_>>(),
-                "motion": solutions.iter().map(motion).collect::<Vec<_>>(),
+                "motion": solutions.iter().map(|s| s.motion).collect::<Vec<_>>(),
                 "singular": solutions.iter().map(|s| s.singular).collect::<Vec<_>>(),
                 "position_error": solutions.iter().map(|s| s.position_error).collect::<Vec<_>>(),
             })
@@ -439,7 +438,7 @@ pub fn ik(args: IkArgs) -> anyhow::Result<()> {
             "  [{}]  {}  motion {:.3} (largest joint move {largest:.3} rad)  error {:.1e} m{}",
             fmt(&s.q),
             s.branch.unwrap_or(""),
-            motion(s),
+            s.motion,
             s.position_error,
             s.singular.map(|w| format!("  singular: {w}")).unwrap_or_default()
         );

@@ -69,7 +69,7 @@ fn main() {
                 times.push(t.elapsed().as_secs_f64() * 1e6);
                 ok += r.is_ok() as usize;
                 if let (Ok(s), true) = (&r, i < 1000) {
-                    let least = ik::motion(&chain, &randoms[i], &s[0].q);
+                    let least = s[0].motion;
                     // The numerical answer as the IK node used to carry it out: not wrapped.
                     if let Ok(numerical) = solver.solve(&target, &randoms[i], &opts) {
                         if least > 1e-9 {
