@@ -5,7 +5,7 @@ mod common;
 
 use std::{process::Stdio, time::Duration};
 
-use braco_kinematics_nodes::{FK_COMPUTE, IK_SOLVE};
+use braco_msgs::services::{FK_COMPUTE, IK_SOLVE};
 use braco_msgs::{topics, JointGoal, JointState, MotionStatus, PoseGoal};
 use braco_runtime::Queue;
 use common::*;

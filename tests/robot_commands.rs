@@ -78,14 +78,22 @@ fn wrong_input_gives_errors_that_say_what_to_do() {
 #[test]
 fn robot_check_and_info_and_inertia() {
     let root = env!("CARGO_MANIFEST_DIR");
-    let out = braco(&["robot", "check", &format!("{root}/robots/model/tests/broken/lower_above_upper.urdf")]);
+    let out = braco(&["robot", "check", &format!("{root}/robots/robot/tests/broken/lower_above_upper.urdf")]);
     assert!(!out.status.success());
     assert!(stderr(&out).contains("line 6: <joint name=\"j\">: lower limit 1 > upper limit -1"), "{}", stderr(&out));
-    let out = braco(&["robot", "check", &format!("{root}/robots/arm_model/urdf/arm_model.urdf.xacro")]);
+    let out = braco(&["robot", "check", &format!("{root}/robots/descriptions/arm_model/urdf/arm_model.urdf.xacro")]);
     assert!(out.status.success(), "{}", stderr(&out));
     let info = stdout(&braco(&["robot", "info", "ur5"]));
     assert!(info.contains("DH table (Standard") && info.contains("shoulder_pan_joint"), "{info}");
-    let out = braco(&["robot", "inertia", &format!("{root}/robots/arm_model/meshes/link_00.stl"), "--density", "1024", "--scale", "0.001"]);
+    let out = braco(&[
+        "robot",
+        "inertia",
+        &format!("{root}/robots/descriptions/arm_model/meshes/link_00.stl"),
+        "--density",
+        "1024",
+        "--scale",
+        "0.001",
+    ]);
     let text = stdout(&out);
     let mass: f64 = text.split("<mass value=\"").nth(1).unwrap().split('"').next().unwrap().parse().unwrap();
     assert!((mass / 157.633 - 1.0).abs() < 0.01, "{text}");

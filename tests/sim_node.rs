@@ -5,7 +5,7 @@ mod common;
 
 use std::{sync::Arc, time::Duration};
 
-use braco_msgs::{topics, Bool, Clock, JointEfforts, JointGoal, UInt64};
+use braco_msgs::{services, topics, Bool, Clock, JointEfforts, JointGoal, UInt64};
 use braco_robot::Robot;
 use braco_runtime::Queue;
 use braco_sim::node::{self, Mode, SimNodeConfig};
@@ -61,12 +61,12 @@ async fn reset_pause_and_step_services_drive_the_clock() {
     let session = listening_session(port).await;
     let sim = start(&session, "arm_model", SimNodeConfig { mode: Mode::Fast, paused: true, ..Default::default() }).await;
     let user = node(&session, "arm_model", "user").await;
-    let step = user.client(&node::STEP).unwrap();
+    let step = user.client(&services::SIM_STEP).unwrap();
     let c: Clock = within(10.0, "sim/step", step.call(&UInt64 { data: 10 }, Duration::from_secs(5))).await.unwrap();
     assert_eq!(c.step, 10);
     assert!((c.clock - 0.01).abs() < 1e-12);
 
-    let reset = user.client(&node::RESET).unwrap();
+    let reset = user.client(&services::SIM_RESET).unwrap();
     let mut states = user.subscriber(&topics::HARDWARE_STATE, Queue::KeepLast(1)).await.unwrap();
     let c = reset.call(&JointGoal { position: vec![0.1, 0.2, 0.3], ..Default::default() }, Duration::from_secs(5)).await.unwrap();
     assert_eq!(c.step, 0);
@@ -96,7 +96,7 @@ async fn reset_pause_and_step_services_drive_the_clock() {
     })
     .await;
     assert!(later.clock > 0.1);
-    let pause = user.client(&node::PAUSE).unwrap();
+    let pause = user.client(&services::SIM_PAUSE).unwrap();
     pause.call(&Bool { data: true }, Duration::from_secs(5)).await.unwrap();
     sim.abort();
 }

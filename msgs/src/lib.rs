@@ -30,16 +30,18 @@ mod codec;
 mod name;
 mod types;
 
+pub mod classroom;
+pub mod graph;
 pub mod registry;
 
 pub use codec::{DecodeError, Format, Message, JSON_ENCODING, POSTCARD_ENCODING};
-pub use name::{validate as validate_name, NameError, Service, Topic, RESERVED_CHUNK};
+pub use name::{validate as validate_name, NameError, Namespace, Service, Topic, RESERVED_CHUNK};
 pub use types::*;
 
-/// The topics and services of the architecture, relative to a robot's namespace.
+/// The topics of the architecture, relative to a robot's namespace.
 ///
-/// A node resolves them against its namespace (`arm_model/joint_states`); nobody formats a
-/// key by hand.
+/// A node resolves them against its namespace ([`Topic::key`]: `arm_model/joint_states`);
+/// nobody formats a key by hand.
 pub mod topics {
     use crate::*;
 
@@ -90,5 +92,75 @@ pub mod topics {
     /// `<controller>/state`: a controller's state.
     pub fn controller_state(controller: &str) -> Result<Topic<JointControllerState>, NameError> {
         Topic::under(controller, "state")
+    }
+
+    /// Whether `name` (relative to a namespace) is one of the 1 kHz streams between the
+    /// simulator and its controllers: `hardware/state`, `hardware/effort`,
+    /// `hardware/position` and `clock` (what a recording may leave out, and a viewer skips).
+    pub fn is_hardware(name: &str) -> bool {
+        [HARDWARE_STATE.name(), HARDWARE_EFFORT.name(), HARDWARE_POSITION.name(), CLOCK.name()].contains(&name)
+    }
+
+    /// What a viewer of many arms (a classroom's logger) subscribes to in each namespace:
+    /// what it draws, not the 1 kHz `hardware/*` and `clock`. Controllers' states match
+    /// `…controller/state` (ROS names them so); a controller named otherwise is not drawn.
+    pub fn drawn(ns: &Namespace) -> Vec<String> {
+        const DRAWN: &[&str] = &[
+            "joint_states",
+            "tf",
+            "rosout",
+            "fk/*",
+            "ik/*",
+            "$*controller/state",
+            "$*controller/*/state",
+            "$*controller/result",
+            "$*controller/step_response",
+        ];
+        DRAWN.iter().map(|t| crate::name::join(ns.as_str(), t)).collect()
+    }
+
+    /// Every emergency-stop key an arm in `ns` obeys, as full keys: [`ESTOP`] under the
+    /// namespace's first chunk, so that one key stops a whole classroom
+    /// (`lab/alice/arm_model` → `lab/estop`), and the arm's own `P/estop` (the one a student
+    /// may write in a classroom, where `lab/estop` is the teacher's); once when they are the
+    /// same key (`arm_model/estop`).
+    ///
+    /// ```
+    /// use braco_msgs::{topics, Namespace};
+    /// let keys = topics::estop_keys(&Namespace::new("lab/alice/arm_model").unwrap());
+    /// assert_eq!(keys, ["lab/estop", "lab/alice/arm_model/estop"]);
+    /// assert_eq!(topics::estop_keys(&Namespace::new("arm_model").unwrap()), ["arm_model/estop"]);
+    /// ```
+    pub fn estop_keys(ns: &Namespace) -> Vec<String> {
+        let mut keys = vec![ESTOP.key(&ns.root())];
+        let own = ESTOP.key(ns);
+        if !keys.contains(&own) {
+            keys.push(own);
+        }
+        keys
+    }
+}
+
+/// The services of the architecture, relative to a robot's namespace.
+pub mod services {
+    use crate::*;
+
+    /// FK of joint positions (`JointGoal` → the tip's `PoseStamped`), by the kinematics node.
+    pub const FK_COMPUTE: Service<JointGoal, PoseStamped> = Service::fixed("fk/compute");
+    /// Every IK solution of a target (`PoseGoal` → `MotionResult`, nearest first), by the
+    /// kinematics node.
+    pub const IK_SOLVE: Service<PoseGoal, MotionResult> = Service::fixed("ik/solve");
+    /// Puts the simulated arm back (positions in `joint_states` order; empty: the initial
+    /// ones); answers the clock.
+    pub const SIM_RESET: Service<JointGoal, Clock> = Service::fixed("sim/reset");
+    /// Pauses (`true`) or resumes (`false`) the simulator; answers the clock.
+    pub const SIM_PAUSE: Service<Bool, Clock> = Service::fixed("sim/pause");
+    /// Steps the simulator `n` times (also while paused); answers the clock.
+    pub const SIM_STEP: Service<UInt64, Clock> = Service::fixed("sim/step");
+
+    /// `<node>/params`: a node's parameters, which answer JSON requests (`"list"`,
+    /// `{"get": NAME}`, `{"set": {"name": NAME, "value": VALUE}}`) with JSON.
+    pub fn params(node: &str) -> Result<Service<serde_json::Value, serde_json::Value>, NameError> {
+        Service::under(node, "params")
     }
 }

@@ -14,6 +14,14 @@ pub enum RegistryError {
     /// The payload did not decode.
     #[error(transparent)]
     Decode(#[from] DecodeError),
+    /// Binary bytes with no schema to read them by.
+    #[error("{bytes} bytes of binary with encoding `{encoding}` and no schema")]
+    Binary {
+        /// How many bytes came.
+        bytes: usize,
+        /// The encoding they came with.
+        encoding: String,
+    },
 }
 
 macro_rules! dispatch {
@@ -167,12 +175,11 @@ pub fn to_json(type_name: &str, payload: &[u8], encoding: Option<&str>) -> Resul
 
 /// Decodes any payload as JSON: by its postcard schema when it has one; else as JSON text;
 /// else an error that says what arrived.
-pub fn any_to_json(payload: &[u8], encoding: &str) -> Result<Value, String> {
+pub fn any_to_json(payload: &[u8], encoding: &str) -> Result<Value, RegistryError> {
     if let Some(schema) = schema_of(encoding) {
-        return to_json(schema, payload, Some(encoding)).map_err(|e| e.to_string());
+        return to_json(schema, payload, Some(encoding));
     }
-    let text =
-        std::str::from_utf8(payload).map_err(|_| format!("{} bytes of binary with encoding `{encoding}` and no schema", payload.len()))?;
+    let text = std::str::from_utf8(payload).map_err(|_| RegistryError::Binary { bytes: payload.len(), encoding: encoding.to_string() })?;
     Ok(serde_json::from_str(text).unwrap_or_else(|_| Value::String(text.to_string())))
 }
 

@@ -1,4 +1,4 @@
-"""Writes robots/ur5/urdf/ur5.urdf and robots/panda/urdf/panda.urdf from published data.
+"""Writes robots/descriptions/ur5/urdf/ur5.urdf and robots/descriptions/panda/urdf/panda.urdf from published data.
 
 Run from the repository root: python3 robots/tools/write_dh_robots.py
 Every number's source is written as a comment in the URDF it produces.
@@ -6,7 +6,7 @@ Every number's source is written as a comment in the URDF it produces.
 import math
 import pathlib
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[1] / "descriptions"
 
 
 def rx(a):

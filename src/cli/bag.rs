@@ -24,7 +24,7 @@ use zenoh::handlers::FifoChannel;
 use super::ConnectArgs;
 
 #[derive(clap::Args)]
-pub struct RecordArgs {
+pub(super) struct RecordArgs {
     /// The namespace to record (`arm_model`, `lab/alice/arm_model`); every key under it.
     pub namespace: String,
     /// Where: a folder (a rosbag2 bag: FOLDER/FOLDER_0.mcap and metadata.yaml) or FILE.mcap.
@@ -44,7 +44,7 @@ pub struct RecordArgs {
 }
 
 #[derive(clap::Args)]
-pub struct ReplayArgs {
+pub(super) struct ReplayArgs {
     /// A rosbag2 bag (its folder, an .mcap or a .db3 file) or a recording in braco's format.
     #[arg(value_name = "BAG")]
     pub file: PathBuf,
@@ -77,18 +77,16 @@ fn now_ns() -> u64 {
 /// How long a replay waits for a subscriber on its first key before it starts.
 const FIRST_SUBSCRIBER_WAIT: Duration = Duration::from_secs(1);
 
-const HARDWARE_KEYS: [&str; 4] = ["hardware/state", "hardware/effort", "hardware/position", "clock"];
-
-pub async fn record(args: RecordArgs) -> anyhow::Result<()> {
-    let ns = args.namespace.trim_matches('/').to_string();
-    braco_msgs::validate_name(&ns).with_context(|| format!("namespace `{ns}`"))?;
+pub(super) async fn record(args: RecordArgs) -> anyhow::Result<()> {
+    let namespace = braco_msgs::Namespace::new(&args.namespace).with_context(|| format!("namespace `{}`", args.namespace))?;
+    let ns = namespace.to_string();
     if let Some(d) = args.duration {
         anyhow::ensure!(d > 0.0 && d.is_finite(), "--duration must be a positive number of seconds");
     }
     let format: braco_bag::Format = args.format.parse().map_err(anyhow::Error::msg)?;
     let mut writer = braco_bag::Writer::create(&args.output, format, &ns)?;
     let session = args.connect.open().await?;
-    let key = format!("{ns}/**");
+    let key = namespace.everything();
     let sub =
         session.declare_subscriber(&key).with(FifoChannel::new(65536)).await.map_err(|e| anyhow::anyhow!("subscribing to {key}: {e}"))?;
     eprintln!("recording {key} to {} ({} format; Ctrl-C stops)", writer.file().display(), args.format);
@@ -99,8 +97,8 @@ pub async fn record(args: RecordArgs) -> anyhow::Result<()> {
     let mut progress = tokio::time::interval(Duration::from_secs(5));
     progress.tick().await;
     let keep = |key: &str| {
-        let rel = key.strip_prefix(&ns).and_then(|k| k.strip_prefix('/')).unwrap_or(key);
-        !(args.no_hardware && HARDWARE_KEYS.contains(&rel))
+        let rel = namespace.relative(key).unwrap_or(key);
+        !(args.no_hardware && braco_msgs::topics::is_hardware(rel))
     };
     loop {
         let until = async {
@@ -142,7 +140,7 @@ pub async fn record(args: RecordArgs) -> anyhow::Result<()> {
     for (key, why) in &stats.untyped {
         eprintln!("  {key}: kept untyped ({}): {why}", braco_ros2::UNTYPED);
     }
-    let _ = session.close().await;
+    braco_runtime::close(&session).await;
     Ok(())
 }
 
@@ -166,7 +164,7 @@ struct Skipped {
     count: u64,
 }
 
-pub async fn replay(args: ReplayArgs) -> anyhow::Result<()> {
+pub(super) async fn replay(args: ReplayArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.rate > 0.0 && args.rate.is_finite(), "--rate must be positive");
     let maps = parse_maps(&args.maps)?;
     let only = match &args.only {
@@ -291,7 +289,7 @@ pub async fn replay(args: ReplayArgs) -> anyhow::Result<()> {
         eprintln!("  {topic}: {} messages not replayed ({})", s.count, s.reason);
     }
     drop(routes);
-    let _ = session.close().await;
+    braco_runtime::close(&session).await;
     read.map(|_| ()).map_err(|e| anyhow::anyhow!("{e}; the messages before it were replayed"))
 }
 
@@ -382,9 +380,10 @@ fn route(
 /// The key a bag topic is replayed on.
 fn key_of(topic: &str, maps: &HashMap<String, String>, recorded: Option<&str>, namespace: Option<&str>) -> String {
     let topic = topic.trim_start_matches('/');
-    let under = |ns: Option<&str>, rest: &str| match ns.map(|n| n.trim_matches('/')) {
-        Some(ns) if !ns.is_empty() => format!("{ns}/{rest}"),
-        _ => rest.to_string(),
+    // A bag's topic is data: under a namespace when it names a valid one, else as it is.
+    let under = |ns: Option<&str>, rest: &str| match ns.and_then(|n| braco_msgs::Namespace::new(n).ok()) {
+        Some(ns) => ns.join_name(rest).unwrap_or_else(|_| rest.to_string()),
+        None => rest.to_string(),
     };
     if let Some(to) = maps.get(topic) {
         return under(namespace, to);

@@ -6,7 +6,7 @@ use braco_runtime::{Mode, SessionConfig};
 
 /// How to join the Zenoh network.
 #[derive(clap::Args, Debug, Clone, Default)]
-pub struct ConnectArgs {
+pub(crate) struct ConnectArgs {
     /// Zenoh mode: `peer` (default; finds others by multicast) or `client` (through a router).
     #[arg(long, env = "BRACO_MODE", value_parser = parse_mode)]
     pub mode: Option<Mode>,
@@ -31,7 +31,7 @@ fn parse_mode(s: &str) -> Result<Mode, String> {
 
 impl ConnectArgs {
     /// The runtime's session configuration.
-    pub fn session_config(&self) -> SessionConfig {
+    pub(crate) fn session_config(&self) -> SessionConfig {
         SessionConfig {
             config_file: self.config.clone(),
             mode: self.mode,
@@ -42,14 +42,14 @@ impl ConnectArgs {
     }
 
     /// The rerun viewer addresses among the `--connect` values.
-    pub fn viewer_urls(&self) -> Vec<String> {
+    pub(crate) fn viewer_urls(&self) -> Vec<String> {
         self.connect.iter().filter(|e| is_viewer_url(e)).cloned().collect()
     }
 
     /// Opens the session. When it cannot connect, one try of its own says why where it can
     /// ([`super::probe`]: a TLS router behind a plain configuration, another classroom's
     /// certificates, an expired one).
-    pub async fn open(&self) -> anyhow::Result<zenoh::Session> {
+    pub(crate) async fn open(&self) -> anyhow::Result<zenoh::Session> {
         let config = self.session_config();
         match config.open().await {
             Ok(session) => {
@@ -75,13 +75,13 @@ impl ConnectArgs {
 
 /// Whether a `--connect` value is a rerun viewer (`rerun://`, `rerun+http://`, `rerun+https://`)
 /// rather than a Zenoh endpoint (`tcp/…`).
-pub fn is_viewer_url(endpoint: &str) -> bool {
+pub(super) fn is_viewer_url(endpoint: &str) -> bool {
     endpoint.starts_with("rerun://") || endpoint.starts_with("rerun+http://") || endpoint.starts_with("rerun+https://")
 }
 
 /// A Zenoh endpoint on a loopback port that is free now (`tcp/127.0.0.1:PORT`): for the
 /// processes of one machine only (a launch's supervised nodes, a grading run).
-pub fn free_loopback_endpoint() -> std::io::Result<String> {
+pub(super) fn free_loopback_endpoint() -> std::io::Result<String> {
     let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
     Ok(format!("tcp/127.0.0.1:{port}"))
 }

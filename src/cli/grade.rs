@@ -14,6 +14,7 @@ use braco_assignment::{
     Kind,
 };
 use braco_kinematics::Chain;
+use braco_msgs::classroom;
 use braco_robot::Robot;
 use braco_runtime::Namespace;
 use tokio::io::AsyncBufReadExt;
@@ -21,7 +22,7 @@ use tokio::io::AsyncBufReadExt;
 use super::ConnectArgs;
 
 #[derive(clap::Args)]
-pub struct GradeArgs {
+pub(super) struct GradeArgs {
     /// `fk` or `ik`: which node is graded.
     pub kind: Kind,
     /// The node under test, to start (after `--`): `-- python my_fk/fk_node.py`. The grader
@@ -61,7 +62,7 @@ pub struct GradeArgs {
     pub connect: ConnectArgs,
 }
 
-pub async fn run(a: GradeArgs) -> anyhow::Result<()> {
+pub(super) async fn run(a: GradeArgs) -> anyhow::Result<()> {
     anyhow::ensure!(a.cases > 0, "--cases must be at least 1");
     anyhow::ensure!(a.timeout > 0.0, "--timeout must be positive (s)");
     let robot = Robot::load(&a.robot)?;
@@ -70,11 +71,11 @@ pub async fn run(a: GradeArgs) -> anyhow::Result<()> {
     if let Some(dir) = &a.class {
         return class(&a, &chain, &robot.name, dir).await;
     }
-    let options = options(&a, &namespace, &robot.name);
+    let options = options(&a, Namespace::new(&namespace)?, &robot.name);
     let report = if a.command.is_empty() {
         let session = a.connect.open().await?;
         let r = grader::grade(&session, &chain, &options, &|| None, &|g| progress(&a, g)).await;
-        let _ = session.close().await;
+        braco_runtime::close(&session).await;
         r?
     } else {
         with_own_arm(&a, &chain, &options).await?
@@ -82,10 +83,10 @@ pub async fn run(a: GradeArgs) -> anyhow::Result<()> {
     finish(&a, &report)
 }
 
-fn options(a: &GradeArgs, namespace: &str, robot: &str) -> Options {
+fn options(a: &GradeArgs, namespace: Namespace, robot: &str) -> Options {
     Options {
         kind: a.kind,
-        namespace: namespace.to_string(),
+        namespace,
         robot: robot.to_string(),
         cases: a.cases,
         seed: a.seed,
@@ -93,7 +94,7 @@ fn options(a: &GradeArgs, namespace: &str, robot: &str) -> Options {
         startup: if a.command.is_empty() { 10.0 } else { 60.0 },
         passing: a.passing,
         give_up_after: 3,
-        results_anywhere: format!("**/{}/result", a.kind.as_str()),
+        results_under: None,
         tolerance: Tolerance::default(),
     }
 }
@@ -130,20 +131,19 @@ async fn with_own_arm(a: &GradeArgs, chain: &Chain, options: &Options) -> anyhow
     let endpoint = super::connect::free_loopback_endpoint()?;
     let arm_net = ConnectArgs { listen: vec![endpoint.clone()], no_multicast: true, ..Default::default() };
     let grader_net = ConnectArgs { connect: vec![endpoint.clone()], no_multicast: true, ..Default::default() };
-    let ns = Namespace::new(&options.namespace)?;
+    let ns = options.namespace.clone();
     let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
     let robot = a.robot.clone();
     let arm = tokio::spawn(async move {
-        let until = async move {
-            let _ = stopped.await;
-        };
+        // A dropped sender (the grader gone) stops the arm as a sent stop does.
+        let until = async move { stopped.await.unwrap_or(()) };
         super::launch::simulate(&robot, &ns, &arm_net, until).await
     });
     let session = grader_net.open().await?;
 
     let mut cmd = tokio::process::Command::new(&a.command[0]);
     cmd.args(&a.command[1..])
-        .env("BRACO_NAMESPACE", &options.namespace)
+        .env("BRACO_NAMESPACE", options.namespace.as_str())
         .env("BRACO_CONNECT", &endpoint)
         .env("BRACO_MODE", "peer")
         .env("BRACO_NO_MULTICAST", "1")
@@ -192,9 +192,14 @@ async fn with_own_arm(a: &GradeArgs, chain: &Chain, options: &Options) -> anyhow
     if matches!(child.try_wait(), Ok(None)) {
         super::supervise::stop_child(&mut child, "the node under test").await;
     }
-    let _ = session.close().await;
-    let _ = stop.send(());
-    let _ = arm.await;
+    braco_runtime::close(&session).await;
+    // The arm ends with the stop; if it ended already, so much the better.
+    stop.send(()).unwrap_or(());
+    match arm.await {
+        Ok(Err(e)) => eprintln!("the grader's arm stopped with an error: {e}"),
+        Err(e) => eprintln!("the grader's arm stopped with a panic: {e}"),
+        Ok(Ok(())) => {}
+    }
     Ok(result?)
 }
 
@@ -215,11 +220,11 @@ async fn class(a: &GradeArgs, chain: &Chain, robot: &str, dir: &std::path::Path)
     let ns_tail = a.namespace.clone().unwrap_or_else(|| robot.to_string());
     let mut rows = Vec::new();
     for s in &students {
-        let ns = format!("{}/{s}/{ns_tail}", super::classroom::LAB);
+        let space = classroom::student(s)?;
+        let ns = Namespace::new(&ns_tail)?.prefixed(space.as_str())?;
         // Results anywhere in the student's own space: the router lets a student's node
         // hear only of subscribers inside it, so a wider key would hear nothing at all.
-        let options =
-            Options { results_anywhere: format!("{}/{s}/**/{}/result", super::classroom::LAB, a.kind.as_str()), ..options(a, &ns, robot) };
+        let options = Options { results_under: Some(space), ..options(a, ns.clone(), robot) };
         eprintln!("grading {s} ({ns})");
         let began = std::time::Instant::now();
         let r = grader::grade(&session, chain, &options, &|| None, &|g| progress(a, g)).await.map_err(|e| e.to_string());
@@ -228,7 +233,7 @@ async fn class(a: &GradeArgs, chain: &Chain, robot: &str, dir: &std::path::Path)
         }
         rows.push(Row { student: s.clone(), report: r, time: began.elapsed().as_secs_f64() });
     }
-    let _ = session.close().await;
+    braco_runtime::close(&session).await;
     let csv = gradebook_csv(&rows);
     let file = dir.join(format!("grades-{}.csv", a.kind.as_str()));
     std::fs::write(&file, &csv).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", file.display()))?;

@@ -7,7 +7,7 @@ use braco_runtime::graph::{self, Entity};
 use super::ConnectArgs;
 
 #[derive(clap::Subcommand)]
-pub enum NodeCommand {
+pub(super) enum NodeCommand {
     /// List the nodes on the network (found through Zenoh liveliness, no master).
     ///
     /// Example: `braco node list --namespace arm_model`
@@ -15,7 +15,7 @@ pub enum NodeCommand {
 }
 
 #[derive(clap::Args)]
-pub struct ListArgs {
+pub(super) struct ListArgs {
     /// Only under this namespace (e.g. `lab/alice`).
     #[arg(long, short = 'n')]
     pub namespace: Option<String>,
@@ -29,16 +29,16 @@ pub struct ListArgs {
     pub connect: ConnectArgs,
 }
 
-pub async fn snapshot(args: &ListArgs) -> anyhow::Result<Vec<graph::GraphEntry>> {
+pub(super) async fn snapshot(args: &ListArgs) -> anyhow::Result<Vec<graph::GraphEntry>> {
     let session = args.connect.open().await?;
     // Give scouting a moment to find peers before asking.
     tokio::time::sleep(Duration::from_millis(if args.connect.connect.is_empty() { 300 } else { 100 })).await;
     let entries = graph::snapshot(&session, args.namespace.as_deref(), Duration::from_secs_f64(args.wait)).await?;
-    let _ = session.close().await;
+    braco_runtime::close(&session).await;
     Ok(entries)
 }
 
-pub async fn run_node(command: NodeCommand) -> anyhow::Result<()> {
+pub(super) async fn run_node(command: NodeCommand) -> anyhow::Result<()> {
     let NodeCommand::List(args) = command;
     let entries = snapshot(&args).await?;
     let nodes: Vec<_> = entries.iter().filter(|e| e.entity == Entity::Node).collect();

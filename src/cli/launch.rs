@@ -3,7 +3,7 @@
 use std::{path::PathBuf, sync::Arc};
 
 use braco_control::config::ControllerConfig;
-use braco_msgs::Format;
+use braco_msgs::{services, topics, Format};
 use braco_robot::Robot;
 use braco_runtime::{Namespace, Node, NodeOptions};
 use serde::Deserialize;
@@ -29,17 +29,7 @@ const BUILTIN_CONTROL: &[(&str, &str, &str)] = &[
 /// The position controller of each joint of `chain`, in chain order: what the kinematics
 /// node's fk/goal and ik/goal command. None if a joint has none.
 pub(super) fn motion_controllers(chain: &braco_kinematics::Chain, controllers: Option<&ControllerConfig>) -> Option<Vec<String>> {
-    chain
-        .joint_names()
-        .iter()
-        .map(|j| {
-            controllers
-                .iter()
-                .flat_map(|c| &c.controllers)
-                .find(|(_, c)| c.kind.ends_with("/JointPositionController") && c.joint.as_deref() == Some(j.as_str()))
-                .map(|(n, _)| n.clone())
-        })
-        .collect()
+    chain.joint_names().iter().map(|j| controllers?.position_controller_of(j).map(str::to_string)).collect()
 }
 
 /// The built-in controllers of a built-in robot (by its URDF name); none for any other robot.
@@ -116,12 +106,12 @@ fn hint_joints(chain: &braco_kinematics::Chain) -> Vec<f64> {
 fn print_hints(ns: &Namespace, robot: &Robot, controllers: Option<&ControllerConfig>, kinds: &[&str], motion: bool, with_viewer: bool) {
     let fmt = |v: &[f64]| v.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>();
     println!("  braco node list");
-    println!("  braco topic echo {ns}/joint_states");
+    println!("  braco topic echo {}", topics::JOINT_STATES.key(ns));
     // The position controller of the joint nearest the root (the map is sorted by name).
     let position_controller = controllers.and_then(|c| {
         let rank =
             |joint: Option<&str>| joint.and_then(|j| robot.joint_id(j)).map_or(usize::MAX, |j| robot.path_to(robot.joints[j].child).len());
-        c.controllers.iter().filter(|(_, c)| c.kind.ends_with("/JointPositionController")).min_by_key(|(_, c)| rank(c.joint.as_deref()))
+        c.position_controllers().min_by_key(|(_, c)| rank(c.joint.as_deref()))
     });
     if let (Some((name, spec)), true) = (position_controller, kinds.contains(&"controller_manager")) {
         let value = spec
@@ -129,14 +119,16 @@ fn print_hints(ns: &Namespace, robot: &Robot, controllers: Option<&ControllerCon
             .as_deref()
             .and_then(|j| robot.joint_id(j))
             .map_or(0.3, |j| 0.3f64.clamp(robot.joints[j].limits.lower, robot.joints[j].limits.upper));
-        println!("  braco topic pub {ns}/{name}/command {value}");
+        if let Ok(command) = topics::controller_command(name) {
+            println!("  braco topic pub {} {value}", command.key(ns));
+        }
     }
     if let (true, Ok(chain)) = (kinds.contains(&"kinematics"), braco_kinematics::Chain::new(robot, None)) {
         let q = hint_joints(&chain);
         let p = chain.fk_unchecked(&q).translation.vector;
         let (q, p) = (fmt(&q), fmt(p.as_slice()));
-        println!("  braco service call {ns}/fk/compute '{{\"position\": [{}]}}'", q.join(", "));
-        println!("  braco service call {ns}/ik/solve '{{\"position\": [{}]}}'", p.join(", "));
+        println!("  braco service call {} '{{\"position\": [{}]}}'", services::FK_COMPUTE.key(ns), q.join(", "));
+        println!("  braco service call {} '{{\"position\": [{}]}}'", services::IK_SOLVE.key(ns), p.join(", "));
         if motion && kinds.contains(&"controller_manager") {
             println!(
                 "  python examples/python/move_joints.py {} --namespace {ns}   # FK goal (pip install eclipse-zenoh==1.10.2)",
@@ -153,7 +145,7 @@ fn print_hints(ns: &Namespace, robot: &Robot, controllers: Option<&ControllerCon
 /// Without braco's kinematics node: how to bring and check your own.
 fn print_own_node_hints(ns: &Namespace, robot: &Robot) {
     let name = &robot.name;
-    println!("  no kinematics node here: start your own, which takes {ns}/fk/goal and {ns}/ik/goal:");
+    println!("  no kinematics node here: start your own, which takes {} and {}:", topics::FK_GOAL.key(ns), topics::IK_GOAL.key(ns));
     println!("    braco new node my_fk --kind fk --robot {name}   # a skeleton to fill in");
     println!("    BRACO_NAMESPACE={ns} python my_fk/fk_node.py");
     println!("    braco grade fk --robot {name} --namespace {ns}   # then check it");
@@ -190,7 +182,7 @@ struct LoggerParams {
 
 /// Where the recording goes, from the command line (launch and run).
 #[derive(clap::Args, Debug, Clone, Default)]
-pub struct ViewerArgs {
+pub(super) struct ViewerArgs {
     /// Record the arm to this .rrd file (adds a logger node; open it with `rerun FILE.rrd`).
     #[arg(long, value_name = "FILE.rrd")]
     pub save: Option<PathBuf>,
@@ -206,15 +198,64 @@ pub struct ViewerArgs {
     pub serve_origin: Vec<String>,
 }
 
-const NODE_KINDS: &[(&str, &str)] = &[
-    (
-        "logger",
-        "rerun: the arm, its path and its plots, live (--spawn, --connect rerun+http://HOST:9876/proxy) or to a file (--save FILE.rrd)",
-    ),
-    ("controller_manager", "ros_control controllers from the ROS controller YAML: joint_states, <controller>/command|state"),
-    ("sim", "rapier physics: hardware/state, hardware/effort, tf, clock, sim/reset|pause|step"),
-    ("kinematics", "FK/IK services and ee_pose"),
-];
+/// The kinds of node braco runs, as a launch file's `node:` and `braco run KIND` name them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[serde(try_from = "String")]
+#[value(rename_all = "snake_case")]
+pub(super) enum NodeKind {
+    /// rerun: the arm, its path and its plots, live (--spawn, --connect
+    /// rerun+http://HOST:9876/proxy) or to a file (--save FILE.rrd).
+    Logger,
+    /// ros_control controllers from the ROS controller YAML: joint_states,
+    /// <controller>/command|state.
+    ControllerManager,
+    /// rapier physics: hardware/state, hardware/effort, tf, clock, sim/reset|pause|step.
+    Sim,
+    /// FK/IK services and ee_pose, and the fk/goal and ik/goal motions.
+    Kinematics,
+}
+
+impl NodeKind {
+    /// What it does, in a line.
+    fn describe(self) -> &'static str {
+        match self {
+            NodeKind::Logger => {
+                "rerun: the arm, its path and its plots, live (--spawn, --connect rerun+http://HOST:9876/proxy) or to a file (--save FILE.rrd)"
+            }
+            NodeKind::ControllerManager => "ros_control controllers from the ROS controller YAML: joint_states, <controller>/command|state",
+            NodeKind::Sim => "rapier physics: hardware/state, hardware/effort, tf, clock, sim/reset|pause|step",
+            NodeKind::Kinematics => "FK/IK services and ee_pose",
+        }
+    }
+
+    /// As a launch file writes it.
+    pub(super) fn as_str(self) -> &'static str {
+        match self {
+            NodeKind::Logger => "logger",
+            NodeKind::ControllerManager => "controller_manager",
+            NodeKind::Sim => "sim",
+            NodeKind::Kinematics => "kinematics",
+        }
+    }
+}
+
+impl TryFrom<String> for NodeKind {
+    type Error = String;
+    /// A launch file's `node:`; an unknown kind is named with every kind braco has.
+    fn try_from(kind: String) -> Result<Self, String> {
+        use clap::ValueEnum;
+        NodeKind::value_variants().iter().copied().find(|k| k.as_str() == kind).ok_or_else(|| {
+            let known: Vec<String> = NodeKind::value_variants().iter().map(|k| format!("{k} ({})", k.describe())).collect();
+            format!("unknown kind `{kind}`; braco has: {}", known.join(", "))
+        })
+    }
+}
+
+impl std::fmt::Display for NodeKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
 
 /// A launch file.
 #[derive(Debug, Deserialize)]
@@ -238,7 +279,7 @@ struct LaunchFile {
 #[serde(deny_unknown_fields)]
 struct NodeEntry {
     name: String,
-    node: String,
+    node: NodeKind,
     /// The node's parameters (each kind has its own, checked when it starts).
     #[serde(default)]
     params: Option<serde_yaml_ng::Value>,
@@ -280,7 +321,7 @@ struct SimParams {
 
 /// How a launch runs its nodes: `braco launch`'s and `braco teach`'s.
 #[derive(clap::Args, Debug, Clone, Default)]
-pub struct LaunchOptions {
+pub(super) struct LaunchOptions {
     /// Prefix every key of every node, e.g. `lab/alice` (a classroom): the robot's keys
     /// become `lab/alice/arm_model/…`. `--namespace` is the same flag.
     #[arg(long, env = "BRACO_PREFIX", visible_alias = "namespace")]
@@ -299,7 +340,7 @@ pub struct LaunchOptions {
 }
 
 #[derive(clap::Args)]
-pub struct LaunchArgs {
+pub(super) struct LaunchArgs {
     /// A launch file (YAML); none runs the built-in demo (config/demo.launch.yaml).
     pub file: Option<PathBuf>,
     #[command(flatten)]
@@ -309,7 +350,7 @@ pub struct LaunchArgs {
     #[arg(long)]
     pub web: bool,
     #[command(flatten)]
-    pub web_args: super::teach::WebArgs,
+    pub web_args: super::page::WebArgs,
     #[command(flatten)]
     pub viewer: ViewerArgs,
     #[command(flatten)]
@@ -317,9 +358,9 @@ pub struct LaunchArgs {
 }
 
 #[derive(clap::Args)]
-pub struct RunArgs {
-    /// The node to run: `sim`, `controller_manager`, `kinematics` or `logger`.
-    pub node: String,
+pub(super) struct RunArgs {
+    /// The node to run.
+    pub node: NodeKind,
     /// A built-in robot or a .urdf/.xacro file.
     #[arg(long, default_value = "arm_model")]
     pub robot: String,
@@ -350,13 +391,13 @@ pub struct RunArgs {
     pub connect: ConnectArgs,
 }
 
-pub async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
+pub(super) async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
     launch_robot(args, None).await
 }
 
 /// `launch`, with the demo's nodes on `robot` instead of arm_model when it is given (`braco
 /// teach ur5`): the simulator then starts from the robot's own initial positions.
-pub async fn launch_robot(args: LaunchArgs, robot: Option<String>) -> anyhow::Result<()> {
+pub(super) async fn launch_robot(args: LaunchArgs, robot: Option<String>) -> anyhow::Result<()> {
     let (text, origin) = match &args.file {
         Some(p) => (std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", p.display()))?, p.display().to_string()),
         None => (DEMO.to_string(), "the built-in demo (config/demo.launch.yaml)".to_string()),
@@ -364,7 +405,7 @@ pub async fn launch_robot(args: LaunchArgs, robot: Option<String>) -> anyhow::Re
     let mut file: LaunchFile = serde_yaml_ng::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
     if let Some(robot) = robot {
         if robot != file.robot {
-            for n in file.nodes.iter_mut().filter(|n| n.node == "sim") {
+            for n in file.nodes.iter_mut().filter(|n| n.node == NodeKind::Sim) {
                 if let Some(serde_yaml_ng::Value::Mapping(m)) = &mut n.params {
                     m.remove("initial");
                 }
@@ -382,16 +423,16 @@ pub async fn launch_robot(args: LaunchArgs, robot: Option<String>) -> anyhow::Re
     let mut nodes = file.nodes;
     for kind in &args.options.without {
         anyhow::ensure!(
-            nodes.iter().any(|n| &n.node == kind),
+            nodes.iter().any(|n| n.node.as_str() == kind),
             "--without {kind}: {origin} has no `{kind}` node; its nodes are: {}",
             nodes.iter().map(|n| format!("{} ({})", n.name, n.node)).collect::<Vec<_>>().join(", ")
         );
-        nodes.retain(|n| &n.node != kind);
+        nodes.retain(|n| n.node.as_str() != kind);
     }
     let wants_viewer =
         args.viewer.save.is_some() || args.viewer.spawn || !args.connect.viewer_urls().is_empty() || (args.web && cfg!(feature = "logger"));
-    if wants_viewer && !nodes.iter().any(|n| n.node == "logger") {
-        nodes.push(NodeEntry { name: "logger".into(), node: "logger".into(), params: None, restart: Restart::Never });
+    if wants_viewer && !nodes.iter().any(|n| n.node == NodeKind::Logger) {
+        nodes.push(NodeEntry { name: "logger".into(), node: NodeKind::Logger, params: None, restart: Restart::Never });
     }
     if let Some(policy) = args.options.restart {
         for n in nodes.iter_mut().filter(|n| n.restart == Restart::Never) {
@@ -436,14 +477,14 @@ fn robot_path(robot: &str, base: &std::path::Path) -> String {
     }
 }
 
-pub async fn run(args: RunArgs) -> anyhow::Result<()> {
+pub(super) async fn run(args: RunArgs) -> anyhow::Result<()> {
     let format = if args.json { Format::Json } else { NodeOptions::from_env()?.format };
     let params = match &args.params {
         Some(p) => Some(serde_yaml_ng::from_str(p).map_err(|e| anyhow::anyhow!("--params: {e}"))?),
         None => None,
     };
-    let name = args.name.clone().unwrap_or_else(|| args.node.clone());
-    let nodes = vec![NodeEntry { name, node: args.node.clone(), params, restart: Restart::Never }];
+    let name = args.name.clone().unwrap_or_else(|| args.node.to_string());
+    let nodes = vec![NodeEntry { name, node: args.node, params, restart: Restart::Never }];
     let (rest, robot_args) = super::robot::split_xacro_args(&args.robot_args)?;
     anyhow::ensure!(rest.is_empty(), "`{}`: give xacro arguments as NAME:=VALUE", rest.join(" "));
     let base = args.base.clone().unwrap_or_else(|| PathBuf::from("."));
@@ -468,7 +509,7 @@ pub async fn run(args: RunArgs) -> anyhow::Result<()> {
 /// The arm without its kinematics node, for `braco grade`: the simulator in lockstep (as fast
 /// as the controllers answer, the same run for the same goals) and the robot's controllers,
 /// in this process, until `until` completes.
-pub async fn simulate(
+pub(super) async fn simulate(
     robot: &str,
     namespace: &Namespace,
     connect: &ConnectArgs,
@@ -476,8 +517,8 @@ pub async fn simulate(
 ) -> anyhow::Result<()> {
     let sim = serde_yaml_ng::from_str("{mode: lockstep, tf_rate: 10}")?;
     let nodes = [
-        NodeEntry { name: "sim".into(), node: "sim".into(), params: Some(sim), restart: Restart::Never },
-        NodeEntry { name: "controller_manager".into(), node: "controller_manager".into(), params: None, restart: Restart::Never },
+        NodeEntry { name: "sim".into(), node: NodeKind::Sim, params: Some(sim), restart: Restart::Never },
+        NodeEntry { name: "controller_manager".into(), node: NodeKind::ControllerManager, params: None, restart: Restart::Never },
     ];
     let plan = Plan {
         connect,
@@ -526,7 +567,7 @@ struct Plan<'a> {
     /// Print nothing (the arm `braco grade` runs for itself).
     quiet: bool,
     /// Serve the teach page (`--web`).
-    web: Option<&'a super::teach::WebArgs>,
+    web: Option<&'a super::page::WebArgs>,
 }
 
 impl Plan<'_> {
@@ -535,7 +576,7 @@ impl Plan<'_> {
     /// `hub`: the launch process's loopback endpoint, which peers connect to (None in
     /// client mode: children go through the router as the launch does).
     fn child_args(&self, entry: &NodeEntry, ns: &Namespace, controllers: Option<&ControllerConfig>, hub: Option<&str>) -> Vec<String> {
-        let mut a: Vec<String> = vec!["run".into(), entry.node.clone()];
+        let mut a: Vec<String> = vec!["run".into(), entry.node.to_string()];
         a.extend(self.robot.args.iter().map(|(k, v)| format!("{k}:={v}")));
         a.extend(["--name".into(), entry.name.clone(), "--robot".into(), self.robot.robot.into(), "--namespace".into(), ns.to_string()]);
         let base = self.base.canonicalize().unwrap_or_else(|_| self.base.to_path_buf());
@@ -566,7 +607,7 @@ impl Plan<'_> {
         if c.no_multicast {
             a.push("--no-multicast".into());
         }
-        if entry.node == "logger" {
+        if entry.node == NodeKind::Logger {
             if let Some(f) = &self.viewer.save {
                 a.extend(["--save".into(), f.display().to_string()]);
             }
@@ -596,7 +637,7 @@ macro_rules! say {
 /// Runs the plan's nodes until `shutdown` completes.
 async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) -> anyhow::Result<()> {
     // The teach page's 3D view reads the logger's recording from its gRPC server.
-    let with_page_viewer = plan.web.is_some() && cfg!(feature = "logger") && plan.nodes.iter().any(|n| n.node == "logger");
+    let with_page_viewer = plan.web.is_some() && cfg!(feature = "logger") && plan.nodes.iter().any(|n| n.node == NodeKind::Logger);
     let mut viewer = plan.viewer.clone();
     if let (true, Some(web)) = (with_page_viewer, plan.web) {
         viewer.serve = Some(web.recording()?);
@@ -607,12 +648,6 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
     let robot = &plan.robot;
     let (connect, hub) = with_hub(plan.connect, nodes)?;
     let connect = &connect;
-    for NodeEntry { name, node: kind, .. } in nodes {
-        if !NODE_KINDS.iter().any(|(k, _)| k == kind) {
-            let known: Vec<String> = NODE_KINDS.iter().map(|(k, d)| format!("{k} ({d})")).collect();
-            anyhow::bail!("{origin}: node `{name}` has unknown kind `{kind}`; braco has: {}", known.join(", "));
-        }
-    }
     say!(quiet, "loading robot {}", robot.robot);
     let robot = Arc::new(Robot::load_with_args(robot.robot, robot.args)?);
     for w in &robot.warnings {
@@ -633,8 +668,8 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
     // wherever it is listed.
     let configs = nodes
         .iter()
-        .map(|n| match n.node.as_str() {
-            "controller_manager" => manager_controllers(&n.name, n.params.as_ref(), &robot, origin, base).map(Some),
+        .map(|n| match n.node {
+            NodeKind::ControllerManager => manager_controllers(&n.name, n.params.as_ref(), &robot, origin, base).map(Some),
             _ => Ok(None),
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
@@ -650,7 +685,7 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
     for (entry, config) in nodes.iter().zip(configs) {
         let NodeEntry { name, node: kind, params, restart } = entry;
         if *restart == Restart::OnFailure {
-            if kind == "kinematics" {
+            if *kind == NodeKind::Kinematics {
                 motion |= braco_kinematics::Chain::new(&robot, None).is_ok_and(|c| motion_controllers(&c, controllers.as_ref()).is_some());
             }
             let args = plan.child_args(entry, &ns, controllers.as_ref(), hub.as_deref());
@@ -659,28 +694,21 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
             continue;
         }
         let node = Node::new(&session, &ns, name, NodeOptions { format }).await?;
-        match (kind.as_str(), config) {
-            ("kinematics", _) => {
+        match (kind, config) {
+            (NodeKind::Kinematics, _) => {
                 tasks.extend(braco_kinematics_nodes::spawn(node.clone(), robot.clone()).await?);
                 let chain = std::sync::Arc::new(braco_kinematics::Chain::new(&robot, None)?);
                 match motion_controllers(&chain, controllers.as_ref()) {
                     Some(controllers) => {
-                        let config = braco_kinematics_nodes::motion::MotionConfig {
-                            controllers,
-                            tolerance: 2e-4,
-                            settle_velocity: 5e-3,
-                            timeout: 10.0,
-                            fk_goals: true,
-                            ik_goals: true,
-                        };
-                        let kinematics = Arc::new(braco_kinematics_nodes::motion::BuiltIn(chain.clone()));
-                        tasks.push(braco_kinematics_nodes::motion::spawn(node.clone(), chain, kinematics, config).await?);
+                        let config = braco_motion::MotionConfig { controllers, ..Default::default() };
+                        let kinematics = Arc::new(braco_motion::BuiltIn(chain.clone()));
+                        tasks.push(braco_motion::spawn(node.clone(), chain, kinematics, config).await?);
                         motion = true;
                     }
                     None => say!(quiet, "  kinematics: no position controller for every joint, so fk/goal and ik/goal are off"),
                 }
             }
-            ("controller_manager", Some(config)) => {
+            (NodeKind::ControllerManager, Some(config)) => {
                 if !config.namespace.is_empty() && config.namespace != ns.as_str().rsplit('/').next().unwrap_or("") {
                     say!(
                         quiet,
@@ -692,55 +720,12 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
                 tasks
                     .push(braco_control::node::spawn(node.clone(), robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await?);
             }
-            ("sim", _) => {
-                let p: SimParams = match params {
-                    Some(v) => {
-                        serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (sim) params: {e}"))?
-                    }
-                    None => SimParams::default(),
-                };
-                let mut c = braco_sim::node::SimNodeConfig::default();
-                if let Some(m) = p.mode {
-                    c.mode = m;
-                }
-                if let Some(r) = p.real_time_factor {
-                    anyhow::ensure!(r > 0.0, "{origin}: node `{name}`: real_time_factor must be positive");
-                    c.real_time_factor = r;
-                }
-                if let Some(r) = p.tf_rate {
-                    anyhow::ensure!(r > 0.0, "{origin}: node `{name}`: tf_rate must be positive (Hz)");
-                    c.tf_rate = r;
-                }
-                if let Some(dt) = p.dt {
-                    anyhow::ensure!(dt > 0.0 && dt <= 0.1, "{origin}: node `{name}`: dt must be in (0, 0.1] s");
-                    c.physics.dt = dt;
-                }
-                // The launch file's, else the description's ros2_control initial_value.
-                match p.initial {
-                    Some(q) => c.initial = q,
-                    None => c.initial = ros2_initial_positions(&robot),
-                }
-                if let Some(pz) = p.paused {
-                    c.paused = pz;
-                }
-                if let Some(t) = p.command_timeout {
-                    anyhow::ensure!(
-                        t >= 0.0 && t.is_finite(),
-                        "{origin}: node `{name}`: command_timeout must be 0 (never brake) or a positive number of seconds"
-                    );
-                    c.command_timeout = t;
-                }
-                if let Some(d) = p.max_control_delay {
-                    anyhow::ensure!(
-                        d >= 0.0 && d.is_finite(),
-                        "{origin}: node `{name}`: max_control_delay must be 0 (never wait for the controllers) or a positive number of seconds"
-                    );
-                    c.max_control_delay = d;
-                }
+            (NodeKind::Sim, _) => {
+                let c = sim_config(params.as_ref(), &robot, origin, name)?;
                 say!(quiet, "  sim: {:?} mode, dt {} s", c.mode, c.physics.dt);
                 tasks.push(braco_sim::node::spawn(node.clone(), robot.clone(), c).await?);
             }
-            ("logger", _) => {
+            (NodeKind::Logger, _) => {
                 let mut p: LoggerParams = match params {
                     Some(v) => {
                         serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (logger) params: {e}"))?
@@ -760,7 +745,8 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
                     tasks.append(t);
                 }
             }
-            _ => unreachable_kind(kind)?,
+            // A controller manager always has its file (read above).
+            (NodeKind::ControllerManager, None) => anyhow::bail!("{origin}: node `{name}`: no controller file"),
         }
         say!(quiet, "started node /{ns}/{name} ({kind})");
         keep.push(node);
@@ -774,7 +760,7 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
         }
     }
     let page = match plan.web {
-        Some(web) => Some(super::teach::serve(&session, &ns, &robot, controllers.as_ref(), web, with_page_viewer).await?),
+        Some(web) => Some(super::page::serve(&session, &ns, &robot, controllers.as_ref(), web, with_page_viewer).await?),
         None => None,
     };
     if plan.hints {
@@ -783,9 +769,14 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
     shutdown.await;
     drop(page);
     say!(quiet, "stopping");
-    let _ = stop.send(true);
+    // Every supervisor holds a receiver until its child has stopped.
+    if stop.send(true).is_err() {
+        tracing::debug!("no supervised node was running");
+    }
     for s in supervised {
-        let _ = s.await;
+        if let Err(e) = s.await {
+            eprintln!("a node's supervisor stopped with a panic: {e}");
+        }
     }
     for t in tasks {
         t.abort();
@@ -794,7 +785,7 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
         finish_logger(logger);
     }
     drop(keep);
-    let _ = session.close().await;
+    braco_runtime::close(&session).await;
     Ok(())
 }
 
@@ -880,6 +871,54 @@ async fn start_logger(
     )
 }
 
-fn unreachable_kind(kind: &str) -> anyhow::Result<()> {
-    anyhow::bail!("node kind `{kind}` is listed but not wired: this is a bug in braco")
+/// The simulator node's configuration from its launch-file `params`, each checked.
+fn sim_config(
+    params: Option<&serde_yaml_ng::Value>,
+    robot: &Robot,
+    origin: &str,
+    name: &str,
+) -> anyhow::Result<braco_sim::node::SimNodeConfig> {
+    let p: SimParams = match params {
+        Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (sim) params: {e}"))?,
+        None => SimParams::default(),
+    };
+    let mut c = braco_sim::node::SimNodeConfig::default();
+    if let Some(m) = p.mode {
+        c.mode = m;
+    }
+    if let Some(r) = p.real_time_factor {
+        anyhow::ensure!(r > 0.0, "{origin}: node `{name}`: real_time_factor must be positive");
+        c.real_time_factor = r;
+    }
+    if let Some(r) = p.tf_rate {
+        anyhow::ensure!(r > 0.0, "{origin}: node `{name}`: tf_rate must be positive (Hz)");
+        c.tf_rate = r;
+    }
+    if let Some(dt) = p.dt {
+        anyhow::ensure!(dt > 0.0 && dt <= 0.1, "{origin}: node `{name}`: dt must be in (0, 0.1] s");
+        c.physics.dt = dt;
+    }
+    // The launch file's, else the description's ros2_control initial_value.
+    match p.initial {
+        Some(q) => c.initial = q,
+        None => c.initial = ros2_initial_positions(robot),
+    }
+    if let Some(pz) = p.paused {
+        c.paused = pz;
+    }
+    if let Some(t) = p.command_timeout {
+        anyhow::ensure!(
+            t >= 0.0 && t.is_finite(),
+            "{origin}: node `{name}`: command_timeout must be 0 (never brake) or a positive number of seconds"
+        );
+        c.command_timeout = t;
+    }
+    if let Some(d) = p.max_control_delay {
+        anyhow::ensure!(
+            d >= 0.0 && d.is_finite(),
+            "{origin}: node `{name}`: max_control_delay must be 0 (never wait for the controllers) or a positive number of seconds"
+        );
+        c.max_control_delay = d;
+    }
+    Ok(c)
 }

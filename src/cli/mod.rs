@@ -7,6 +7,7 @@ mod grade;
 mod graph;
 mod launch;
 mod new;
+mod page;
 mod param;
 mod probe;
 mod robot;
@@ -19,7 +20,7 @@ mod topic;
 
 use clap::{Parser, Subcommand};
 
-pub use connect::ConnectArgs;
+pub(crate) use connect::ConnectArgs;
 
 /// braco: a robot arm framework in the ROS style, over Zenoh, without ROS.
 ///
@@ -98,7 +99,7 @@ enum Command {
 }
 
 /// Parses the command line and runs the verb.
-pub fn run() -> anyhow::Result<()> {
+pub(crate) fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     if matches!(
         cli.command,
@@ -142,13 +143,14 @@ pub fn run() -> anyhow::Result<()> {
 }
 
 /// Logs to stderr; `RUST_LOG=debug` shows more, `RUST_LOG=zenoh=info` shows Zenoh's own.
-pub fn init_logging() {
+pub(crate) fn init_logging() {
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,zenoh=warn,zenoh_transport=error"));
-    let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).try_init();
+    // Fails only when a logger is already installed (a test that calls this twice): that one logs.
+    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).try_init().unwrap_or(());
 }
 
 /// A key as a ROS user types it: `/arm_model/joint_states` → `arm_model/joint_states`.
-pub fn ros_key(key: &str) -> String {
+pub(crate) fn ros_key(key: &str) -> String {
     key.trim_start_matches('/').to_string()
 }

@@ -11,7 +11,7 @@ use braco_kinematics::Chain;
 use braco_robot::Robot;
 
 #[derive(clap::Subcommand)]
-pub enum NewCommand {
+pub(super) enum NewCommand {
     /// A node of your own (the course's FK or IK node): a runnable project with one function to write.
     ///
     /// Example: `braco new node my_fk --kind fk` then `python my_fk/fk_node.py`
@@ -19,7 +19,7 @@ pub enum NewCommand {
 }
 
 #[derive(clap::Args)]
-pub struct NodeArgs {
+pub(super) struct NodeArgs {
     /// The project's name (and folder): letters, digits and `_`.
     pub name: String,
     /// `fk` (angles in, pose out) or `ik` (a position in, every solution out).
@@ -47,7 +47,7 @@ pub struct NodeArgs {
     pub braco: Option<PathBuf>,
 }
 
-pub fn run(command: NewCommand) -> anyhow::Result<()> {
+pub(super) fn run(command: NewCommand) -> anyhow::Result<()> {
     let NewCommand::Node(a) = command;
     let robot = Robot::load(&a.robot)?;
     let chain = Chain::new(&robot, None)?;

@@ -5,7 +5,7 @@ use serde_json::json;
 use super::{ros_key, service::call_json, ConnectArgs};
 
 #[derive(clap::Subcommand)]
-pub enum ParamCommand {
+pub(super) enum ParamCommand {
     /// List a node's parameters with their values.
     ///
     /// Example: `braco param list arm_model/controller_manager`
@@ -21,7 +21,7 @@ pub enum ParamCommand {
 }
 
 #[derive(clap::Args)]
-pub struct NodeArg {
+pub(super) struct NodeArg {
     /// The node, as `<namespace>/<node>` (see `braco node list`).
     pub node: String,
     #[command(flatten)]
@@ -29,7 +29,7 @@ pub struct NodeArg {
 }
 
 #[derive(clap::Args)]
-pub struct GetArgs {
+pub(super) struct GetArgs {
     /// The node, as `<namespace>/<node>`.
     pub node: String,
     /// The parameter.
@@ -39,7 +39,7 @@ pub struct GetArgs {
 }
 
 #[derive(clap::Args)]
-pub struct SetArgs {
+pub(super) struct SetArgs {
     /// The node, as `<namespace>/<node>`.
     pub node: String,
     /// The parameter.
@@ -51,7 +51,7 @@ pub struct SetArgs {
     pub connect: ConnectArgs,
 }
 
-pub async fn run(command: ParamCommand) -> anyhow::Result<()> {
+pub(super) async fn run(command: ParamCommand) -> anyhow::Result<()> {
     let (connect, node, request) = match command {
         ParamCommand::List(a) => (a.connect, a.node, json!("list")),
         ParamCommand::Get(a) => (a.connect, a.node, json!({ "get": a.name })),
@@ -61,8 +61,19 @@ pub async fn run(command: ParamCommand) -> anyhow::Result<()> {
             (a.connect, a.node, json!({ "set": { "name": a.name, "value": value } }))
         }
     };
-    let key = format!("{}/params", ros_key(&node).trim_end_matches('/'));
+    let key = params_key(&node)?;
     let answer = call_json(&connect, &key, &request, 5.0).await?;
     println!("{}", serde_json::to_string_pretty(&answer)?);
     Ok(())
+}
+
+/// The parameter service of a node given as `NAMESPACE/NODE` (`arm_model/controller_manager`,
+/// a ROS name with its leading `/` or not).
+fn params_key(node: &str) -> anyhow::Result<String> {
+    let node = ros_key(node);
+    let node = node.trim_end_matches('/');
+    let (ns, name) = node.rsplit_once('/').ok_or_else(|| {
+        anyhow::anyhow!("`{node}` is not NAMESPACE/NODE (like arm_model/controller_manager): `braco node list` lists them")
+    })?;
+    Ok(braco_msgs::services::params(name)?.key(&braco_msgs::Namespace::new(ns)?))
 }

@@ -49,7 +49,7 @@ impl TlsFiles {
 
 /// What went wrong connecting to `endpoints`, if a try finds out; `config`: the
 /// configuration file as JSON, when there is one.
-pub async fn explain(endpoints: &[String], config: Option<&Value>) -> Option<String> {
+pub(super) async fn explain(endpoints: &[String], config: Option<&Value>) -> Option<String> {
     let tls = config.map(TlsFiles::from).unwrap_or_default();
     for e in endpoints.iter().take(3) {
         let e = e.split(['#', '?']).next().unwrap_or(e);
@@ -97,7 +97,11 @@ async fn tls_refused(address: &str, files: &TlsFiles) -> Option<String> {
         ));
     };
     for c in CertificateDer::pem_slice_iter(ca.as_bytes()).flatten() {
-        let _ = roots.add(c);
+        if let Err(e) = roots.add(c) {
+            return Some(format!(
+                "the CA in this configuration is not a usable certificate ({e}): use the file `braco classroom init` wrote for you"
+            ));
+        }
     }
     if let Some(cert) = &files.cert {
         if let Some(problem) = own_certificate_problem(cert) {
@@ -110,7 +114,7 @@ async fn tls_refused(address: &str, files: &TlsFiles) -> Option<String> {
         .with_root_certificates(roots);
     let config = match (&files.cert, &files.key, files.mtls) {
         (Some(c), Some(k), true) => {
-            let chain: Vec<CertificateDer> = CertificateDer::pem_slice_iter(c.as_bytes()).flatten().collect();
+            let chain: Vec<CertificateDer<'_>> = CertificateDer::pem_slice_iter(c.as_bytes()).flatten().collect();
             let key = PrivateKeyDer::from_pem_slice(k.as_bytes()).ok()?;
             builder.with_client_auth_cert(chain, key).ok()?
         }

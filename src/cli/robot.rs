@@ -8,7 +8,7 @@ use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use serde_json::json;
 
 #[derive(clap::Subcommand)]
-pub enum RobotCommand {
+pub(super) enum RobotCommand {
     /// Print a robot's link tree, joints (in chain order), DH table, masses and limits.
     ///
     /// Example: `braco robot info arm_model`
@@ -54,7 +54,7 @@ pub enum RobotCommand {
 }
 
 #[derive(clap::Args)]
-pub struct InfoArgs {
+pub(super) struct InfoArgs {
     /// A built-in robot (arm_model, ur5, panda) or a .urdf/.xacro file.
     pub robot: String,
     /// xacro arguments, `NAME:=VALUE`.
@@ -66,7 +66,7 @@ pub struct InfoArgs {
 
 /// `braco fk ROBOT q1 … qn`: the tip pose for joint values.
 #[derive(clap::Args)]
-pub struct FkArgs {
+pub(super) struct FkArgs {
     /// A built-in robot or a .urdf/.xacro file.
     pub robot: String,
     /// Joint values (rad or m), chain order (see `braco robot info`), and any xacro
@@ -87,7 +87,7 @@ pub struct FkArgs {
 
 /// `braco ik ROBOT x y z [qx qy qz qw]`: joint values that put the tip there.
 #[derive(clap::Args)]
-pub struct IkArgs {
+pub(super) struct IkArgs {
     /// A built-in robot or a .urdf/.xacro file.
     pub robot: String,
     /// Position x y z (m), then optionally orientation qx qy qz qw; xacro arguments as
@@ -110,11 +110,11 @@ pub struct IkArgs {
 }
 
 /// xacro arguments: `(NAME, VALUE)` pairs.
-pub type XacroArgs = Vec<(String, String)>;
+pub(super) type XacroArgs = Vec<(String, String)>;
 
 /// Splits `NAME:=VALUE` xacro arguments (as ROS's command lines take them) from the other
 /// words; a `:=` with no name is an error.
-pub fn split_xacro_args(words: &[String]) -> anyhow::Result<(Vec<String>, XacroArgs)> {
+pub(super) fn split_xacro_args(words: &[String]) -> anyhow::Result<(Vec<String>, XacroArgs)> {
     let mut rest = Vec::new();
     let mut args = Vec::new();
     for w in words {
@@ -140,7 +140,7 @@ fn load(robot: &str, args: &[(String, String)]) -> anyhow::Result<Robot> {
     Ok(Robot::load_with_args(robot, args)?)
 }
 
-pub fn run(command: RobotCommand) -> anyhow::Result<()> {
+pub(super) fn run(command: RobotCommand) -> anyhow::Result<()> {
     match command {
         RobotCommand::Info(a) => info(a),
         RobotCommand::Check { file, args, strict } => check(&file, &args, strict),
@@ -271,7 +271,7 @@ fn info(args: InfoArgs) -> anyhow::Result<()> {
     println!("\njoints, chain order (root → {}):", chain.tip_name());
     println!("  {:<22} {:>10} {:>10} {:>10} {:>10}", "name", "lower", "upper", "effort", "velocity");
     for j in chain.joints() {
-        let jj = robot.joint(&j.name).map_err(anyhow::Error::msg)?;
+        let jj = robot.joint(&j.name)?;
         println!("  {:<22} {:>10.4} {:>10.4} {:>10.2} {:>10.3}", j.name, j.lower, j.upper, jj.limits.effort, jj.limits.velocity);
     }
     println!("\ninverse kinematics: {}", ik::Solver::for_chain(&chain).describe());
@@ -304,7 +304,7 @@ fn pose_json(link: &str, iso: &nalgebra::Isometry3<f64>) -> serde_json::Value {
     json!({"link": link, "position": [p.x, p.y, p.z], "orientation": [q.x, q.y, q.z, q.w]})
 }
 
-pub fn fk(args: FkArgs) -> anyhow::Result<()> {
+pub(super) fn fk(args: FkArgs) -> anyhow::Result<()> {
     let (q, xargs) = split_xacro_args(&args.q)?;
     let q = numbers(&q, "joint values")?;
     let robot = load(&args.robot, &xargs)?;
@@ -389,7 +389,7 @@ fn print_steps(chain: &Chain, q: &[f64], as_json: bool) -> anyhow::Result<()> {
     Ok(())
 }
 
-pub fn ik(args: IkArgs) -> anyhow::Result<()> {
+pub(super) fn ik(args: IkArgs) -> anyhow::Result<()> {
     let (target, xargs) = split_xacro_args(&args.target)?;
     let t = &numbers(&target, "target")?;
     anyhow::ensure!(t.len() == 3 || t.len() == 7, "give x y z, or x y z qx qy qz qw ({} numbers given)", t.len());
@@ -405,7 +405,7 @@ pub fn ik(args: IkArgs) -> anyhow::Result<()> {
         None => chain.mid_limits(),
     };
     let mut solver = ik::Solver::for_chain(&chain);
-    let solutions = solver.solve_all(&target, &from, &ik::NumericalOptions { timeout: None, ..Default::default() })?;
+    let solutions = solver.solve_all(&target, &from, &ik::NumericalOptions::default())?;
     if args.json {
         println!(
             "{}",

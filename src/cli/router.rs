@@ -3,13 +3,13 @@
 use super::ConnectArgs;
 
 #[derive(clap::Args)]
-pub struct RouterArgs {
+pub(super) struct RouterArgs {
     #[command(flatten)]
     pub connect: ConnectArgs,
 }
 
 /// Runs until Ctrl-C. Example: `braco router --listen tcp/0.0.0.0:7447`
-pub async fn run(mut args: RouterArgs) -> anyhow::Result<()> {
+pub(super) async fn run(mut args: RouterArgs) -> anyhow::Result<()> {
     args.connect.mode = Some(braco_runtime::Mode::Router);
     if args.connect.listen.is_empty() && args.connect.config.is_none() {
         args.connect.listen = vec!["tcp/0.0.0.0:7447".into()];
@@ -26,6 +26,6 @@ pub async fn run(mut args: RouterArgs) -> anyhow::Result<()> {
     }
     shutdown.await;
     println!("router stopping");
-    let _ = session.close().await;
+    braco_runtime::close(&session).await;
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::time::Duration;
 use super::{ros_key, ConnectArgs};
 
 #[derive(clap::Subcommand)]
-pub enum ServiceCommand {
+pub(super) enum ServiceCommand {
     /// Call a service with a JSON request; print the answer as JSON.
     ///
     /// Example: `braco service call arm_model/fk/compute '{"position": [0, 0.5, -0.5]}'`
@@ -13,7 +13,7 @@ pub enum ServiceCommand {
 }
 
 #[derive(clap::Args)]
-pub struct CallArgs {
+pub(super) struct CallArgs {
     /// The service key (a leading `/` is dropped).
     pub key: String,
     /// The request as JSON (default `{}`).
@@ -26,7 +26,7 @@ pub struct CallArgs {
     pub connect: ConnectArgs,
 }
 
-pub async fn run(command: ServiceCommand) -> anyhow::Result<()> {
+pub(super) async fn run(command: ServiceCommand) -> anyhow::Result<()> {
     let ServiceCommand::Call(args) = command;
     let value: serde_json::Value =
         serde_json::from_str(&args.request).map_err(|e| anyhow::anyhow!("the request is not JSON ({e}): {}", args.request))?;
@@ -36,7 +36,12 @@ pub async fn run(command: ServiceCommand) -> anyhow::Result<()> {
 }
 
 /// Sends a JSON request to `key` and returns the first answer as JSON.
-pub async fn call_json(connect: &ConnectArgs, key: &str, request: &serde_json::Value, timeout: f64) -> anyhow::Result<serde_json::Value> {
+pub(super) async fn call_json(
+    connect: &ConnectArgs,
+    key: &str,
+    request: &serde_json::Value,
+    timeout: f64,
+) -> anyhow::Result<serde_json::Value> {
     braco_runtime::graph::validate_full_key(key)?;
     let session = connect.open().await?;
     if connect.connect.is_empty() {
@@ -59,6 +64,6 @@ pub async fn call_json(connect: &ConnectArgs, key: &str, request: &serde_json::V
             .map_err(|e| anyhow::anyhow!("answer from `{key}`: {e}")),
         Err(err) => Err(anyhow::anyhow!("`{key}` refused: {}", String::from_utf8_lossy(&err.payload().to_bytes()))),
     };
-    let _ = session.close().await;
+    braco_runtime::close(&session).await;
     out
 }

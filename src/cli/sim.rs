@@ -6,7 +6,7 @@ use braco_robot::Robot;
 use braco_sim::{Sim, SimConfig};
 
 #[derive(clap::Subcommand)]
-pub enum SimCommand {
+pub(super) enum SimCommand {
     /// Simulate a robot headless (zero or constant efforts) and write one CSV row per step.
     ///
     /// Columns: `time`, each joint's position (rad or m), then `<joint>.vel` for each
@@ -17,7 +17,7 @@ pub enum SimCommand {
 }
 
 #[derive(clap::Args)]
-pub struct RunArgs {
+pub(super) struct RunArgs {
     /// A built-in robot or a .urdf/.xacro file.
     pub robot: String,
     /// xacro arguments, `NAME:=VALUE`.
@@ -42,7 +42,7 @@ pub struct RunArgs {
     pub no_ground: bool,
 }
 
-pub fn run(command: SimCommand) -> anyhow::Result<()> {
+pub(super) fn run(command: SimCommand) -> anyhow::Result<()> {
     let SimCommand::Run(a) = command;
     anyhow::ensure!(a.dt > 0.0 && a.dt.is_finite() && a.dt <= 0.1, "--dt must be in (0, 0.1] s, got {}", a.dt);
     anyhow::ensure!(a.duration >= 0.0 && a.duration.is_finite(), "--duration must be a non-negative number of seconds");

@@ -22,7 +22,7 @@ use tokio::{process::Command, sync::watch};
 /// When a node is started again.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
-pub enum Restart {
+pub(super) enum Restart {
     /// Never: the node is a task of the launch process (the default).
     #[default]
     Never,
@@ -39,7 +39,7 @@ const HEALTHY: Duration = Duration::from_secs(30);
 const STOP_GRACE: Duration = Duration::from_secs(10);
 
 /// One supervised node: the command that runs it and how it is named in messages.
-pub struct Supervised {
+pub(super) struct Supervised {
     /// `/ns/name (kind)`.
     pub label: String,
     /// `braco run KIND …`, complete.
@@ -48,7 +48,7 @@ pub struct Supervised {
 
 /// Runs `node` until `stop` turns true, restarting it after each failure. Every start, exit
 /// and restart is printed, with the process id (for `kill`) and the exit status.
-pub async fn supervise(node: Supervised, mut stop: watch::Receiver<bool>) {
+pub(super) async fn supervise(node: Supervised, mut stop: watch::Receiver<bool>) {
     let exe = match std::env::current_exe() {
         Ok(e) => e,
         Err(e) => {
@@ -118,7 +118,8 @@ pub async fn supervise(node: Supervised, mut stop: watch::Receiver<bool>) {
 
 /// Returns once the launch is stopping.
 async fn stopped(stop: &mut watch::Receiver<bool>) {
-    let _ = stop.wait_for(|s| *s).await;
+    // An error means the launch's sender is gone: it is stopping all the same.
+    stop.wait_for(|s| *s).await.map(|_| ()).unwrap_or(());
 }
 
 /// "was killed by signal 9 (SIGKILL)" or "failed with exit code 1".
@@ -155,7 +156,9 @@ pub(super) async fn stop_child(child: &mut tokio::process::Child, label: &str) {
     }
     if tokio::time::timeout(STOP_GRACE, child.wait()).await.is_err() {
         eprintln!("  {label}: did not stop within {} s of SIGINT; killing it", STOP_GRACE.as_secs());
-        let _ = child.kill().await;
+        if let Err(e) = child.kill().await {
+            eprintln!("  {label}: could not be killed: {e}");
+        }
     }
 }
 
@@ -170,5 +173,5 @@ pub(super) fn die_with_parent(cmd: &mut Command) {
         });
     }
     #[cfg(not(target_os = "linux"))]
-    let _ = cmd;
+    drop(cmd);
 }

@@ -11,7 +11,7 @@ use braco_runtime::graph::Entity;
 use super::{graph, ros_key, ConnectArgs};
 
 #[derive(clap::Subcommand)]
-pub enum TopicCommand {
+pub(super) enum TopicCommand {
     /// List the topics that nodes publish or subscribe to, with their types.
     ///
     /// Example: `braco topic list`
@@ -31,7 +31,7 @@ pub enum TopicCommand {
 }
 
 #[derive(clap::Args)]
-pub struct EchoArgs {
+pub(super) struct EchoArgs {
     /// The key (a leading `/` is dropped; wildcards `*` and `**` work).
     pub key: String,
     /// Stop after this many messages.
@@ -48,7 +48,7 @@ pub struct EchoArgs {
 }
 
 #[derive(clap::Args)]
-pub struct PubArgs {
+pub(super) struct PubArgs {
     /// The key (a leading `/` is dropped).
     pub key: String,
     /// The message as JSON, e.g. `0.5` or `{"position": [0.1, 0.2, 0.3]}`.
@@ -74,7 +74,7 @@ pub struct PubArgs {
 }
 
 #[derive(clap::Args)]
-pub struct HzArgs {
+pub(super) struct HzArgs {
     /// The key.
     pub key: String,
     /// Stop after this many seconds (default: until Ctrl-C).
@@ -84,7 +84,7 @@ pub struct HzArgs {
     pub connect: ConnectArgs,
 }
 
-pub async fn run(command: TopicCommand) -> anyhow::Result<()> {
+pub(super) async fn run(command: TopicCommand) -> anyhow::Result<()> {
     match command {
         TopicCommand::List(args) => list(args).await,
         TopicCommand::Echo(args) => echo(args).await,
@@ -162,7 +162,7 @@ async fn echo(args: EchoArgs) -> anyhow::Result<()> {
         }
         seen += 1;
     }
-    let _ = session.close().await;
+    braco_runtime::close(&session).await;
     Ok(())
 }
 
@@ -203,7 +203,7 @@ async fn publish(args: PubArgs) -> anyhow::Result<()> {
     }
     // Let the last message leave before closing.
     tokio::time::sleep(Duration::from_millis(100)).await;
-    let _ = session.close().await;
+    braco_runtime::close(&session).await;
     Ok(())
 }
 
@@ -225,7 +225,7 @@ async fn hz(args: HzArgs) -> anyhow::Result<()> {
         }
     }
     print_rate(&key, &stamps);
-    let _ = session.close().await;
+    braco_runtime::close(&session).await;
     Ok(())
 }
 

@@ -17,7 +17,7 @@ from _common import BRACO, EXAMPLES, Process, free_port
 
 PYTHON = sys.executable
 
-# arm_model's geometry as a student derives it (robots/arm_model): the first joint turns
+# arm_model's geometry as a student derives it (robots/descriptions/arm_model): the first joint turns
 # about z at the floor, the shoulder is 1.4 m up, the links are 1.0 m and 0.8 m long, and at
 # q = 0 the arm points straight up. braco's DH base and tool frames (`braco fk --steps`).
 FK_BODY = '''

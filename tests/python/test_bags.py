@@ -68,20 +68,13 @@ class Collector:
 
 
 @pytest.fixture(scope="module")
-def demo():
-    port = free_port()
-    endpoint = f"tcp/127.0.0.1:{port}"
-    with Process([BRACO, "launch", "--listen", endpoint, "--no-multicast"], name="braco launch") as launch:
-        launch.wait_for("Ctrl-C stops.")
-        session = zenoh.open(client_config(endpoint))
-        try:
-            yield endpoint, session
-        finally:
-            session.close()
+def session(demo):
+    with zenoh.open(client_config(demo[0])) as s:
+        yield s
 
 
-def test_a_recording_of_the_arm_opens_in_rosbags_and_in_foxglove_s_decoder_with_the_values_published(demo, tmp_path):
-    endpoint, session = demo
+def test_a_recording_of_the_arm_opens_in_rosbags_and_in_foxglove_s_decoder_with_the_values_published(demo, session, tmp_path):
+    endpoint = demo[0]
     flags = ["--connect", endpoint, "--no-multicast"]
     seen = Collector(session, "arm_model/joint_states")
     bag = tmp_path / "run1"
@@ -330,8 +323,8 @@ def test_a_bag_written_by_rosbags_replays_as_braco_messages(tmp_path, storage):
     assert (poses["tool"]["position"]["x"], poses["tool"]["position"]["y"]) == (pytest.approx(1.0), pytest.approx(1.0))
 
 
-def test_a_real_arm_s_joint_states_drive_the_simulated_arm_as_fk_goals(demo, tmp_path):
-    endpoint, session = demo
+def test_a_real_arm_s_joint_states_drive_the_simulated_arm_as_fk_goals(demo, session, tmp_path):
+    endpoint = demo[0]
     ts = TYPESTORE
     JointState = ts.types["sensor_msgs/msg/JointState"]
     Header = ts.types["std_msgs/msg/Header"]

@@ -6,16 +6,14 @@ import threading
 
 import pytest
 
-from _common import BRACO, Process, client_config, first_message, free_port, run_example, wait_for_subscriber  # noqa: E402
+from _common import client_config, first_message, run_example, wait_for_subscriber  # noqa: E402
 import braco_msgs  # noqa: E402
 
 
 @pytest.fixture(scope="module")
-def demo():
-    port = free_port()
-    with Process([BRACO, "launch", "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"], name="braco launch") as launch:
-        launch.wait_for("Ctrl-C stops.")
-        yield ["--connect", f"tcp/127.0.0.1:{port}", "--no-multicast"]
+def demo(demo_flags):
+    """The flags of the module's default launch (conftest)."""
+    return demo_flags
 
 
 def script(name, *args, flags, ok=True):

@@ -15,6 +15,7 @@ import pytest
 import zenoh
 
 from _common import BRACO, Process, client_config, free_port, run_example  # noqa: E402
+from conftest import launched  # noqa: E402
 import braco_msgs  # noqa: E402
 
 NS = "arm_model"
@@ -104,9 +105,7 @@ def publish_goal(session, position):
 
 @pytest.fixture(scope="module")
 def supervised():
-    port = free_port()
-    endpoint = f"tcp/127.0.0.1:{port}"
-    with Process([BRACO, "launch", "--restart", "on-failure", "--listen", endpoint, "--no-multicast"], name="braco launch") as launch:
+    with launched("--restart", "on-failure", ready=None) as (endpoint, launch):
         for node in ("sim", "controller_manager", "kinematics"):
             launch.wait_for(f"started node /{NS}/{node} ({node})\n")
         with zenoh.open(client_config(endpoint)) as session:
@@ -218,9 +217,7 @@ def still_running(pids, timeout=0.0):
 
 
 def test_a_node_that_exits_cleanly_is_not_restarted_and_ctrl_c_ends_every_process():
-    port = free_port()
-    endpoint = f"tcp/127.0.0.1:{port}"
-    with Process([BRACO, "launch", "--restart", "on-failure", "--listen", endpoint, "--no-multicast"], name="braco launch") as launch:
+    with launched("--restart", "on-failure", ready=None) as (_, launch):
         pids = {n: pid_of(launch, n) for n in ("sim", "controller_manager", "kinematics")}
         launch.wait_for(f"started node /{NS}/kinematics (kinematics)\n")
         subprocess.run(["kill", "-INT", str(pids["kinematics"])], check=True)
@@ -231,9 +228,7 @@ def test_a_node_that_exits_cleanly_is_not_restarted_and_ctrl_c_ends_every_proces
 
 
 def test_the_launch_killed_with_sigkill_takes_its_nodes_with_it():
-    port = free_port()
-    with Process([BRACO, "launch", "--restart", "on-failure", "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"],
-                 name="braco launch") as launch:
+    with launched("--restart", "on-failure", ready=None) as (_, launch):
         pids = {n: pid_of(launch, n) for n in ("sim", "controller_manager", "kinematics")}
         launch.proc.kill()
         launch.proc.wait()

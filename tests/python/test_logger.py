@@ -16,6 +16,7 @@ import zenoh
 from rerun.experimental import RrdReader
 
 from _common import BRACO, EXAMPLES, Process, client_config, free_port  # noqa: E402
+from conftest import flags as conftest_flags, launched  # noqa: E402
 import braco_msgs  # noqa: E402
 
 NS = "arm_model"
@@ -69,14 +70,10 @@ class Recorder:
 
 @pytest.fixture(scope="module")
 def recording():
-    port = free_port()
     tmp = pathlib.Path(tempfile.mkdtemp())
     rrd = tmp / "demo.rrd"
-    endpoint = f"tcp/127.0.0.1:{port}"
-    launch = Process([BRACO, "launch", "--save", rrd, "--listen", endpoint, "--no-multicast"], name="braco launch")
-    try:
-        flags = ["--connect", endpoint, "--no-multicast"]
-        launch.wait_for("Ctrl-C stops.")
+    with launched("--save", rrd) as (endpoint, launch):
+        flags = conftest_flags(endpoint)
         seen = Recorder(endpoint)
         # A motion, so that the path and the plots have something to show.
         r = subprocess.run([sys.executable, str(EXAMPLES / "move_joints.py"), "0.4", "0.6", "0.3", *flags],
@@ -95,8 +92,6 @@ def recording():
         code = launch.stop()
         out = launch.output
         assert code == 0, out
-    finally:
-        launch.stop()
     yield read_rrd(rrd), seen, out, rrd
     os.remove(rrd)
 
@@ -248,10 +243,8 @@ def test_a_viewer_that_is_not_there_yet_gets_the_robot_and_the_plots_once_it_com
 
 
 def test_spawn_without_the_viewer_installed_says_how_to_install_it_and_the_arm_runs_on():
-    zport = free_port()
     env = {**os.environ, "PATH": "/nonexistent"}  # no `rerun` program to start
-    with Process([BRACO, "launch", "--spawn", "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast"], env=env, name="braco launch") as demo:
-        demo.wait_for("Ctrl-C stops.")
+    with launched("--spawn", env=env) as (endpoint, demo):
         count, enough = [0], threading.Event()
 
         def on_state(_sample):
@@ -259,7 +252,7 @@ def test_spawn_without_the_viewer_installed_says_how_to_install_it_and_the_arm_r
             if count[0] > 20:
                 enough.set()
 
-        with zenoh.open(client_config(f"tcp/127.0.0.1:{zport}")) as s:
+        with zenoh.open(client_config(endpoint)) as s:
             s.declare_subscriber(f"{NS}/joint_states", on_state)
             assert enough.wait(60), f"the arm did not run without a viewer: {count[0]} joint_states"
         code = demo.stop()

@@ -16,7 +16,8 @@ import threading
 import pytest
 import zenoh
 
-from _common import BRACO, EXAMPLES, ROOT, Process, client_config, free_port  # noqa: E402
+from _common import BRACO, EXAMPLES, ROOT, client_config  # noqa: E402
+from conftest import launched  # noqa: E402
 import braco_msgs  # noqa: E402
 
 PKG = ROOT / "examples" / "descriptions" / "gripper_arm"
@@ -162,15 +163,9 @@ def test_sim_run_writes_every_driven_joint(tmp_path):
 @pytest.fixture(scope="module")
 def gripper_arm_running():
     """The example launch file (ROS 2 controllers, gripper), recorded by the logger."""
-    port = free_port()
     rrd = pathlib.Path(tempfile.mkdtemp()) / "gripper.rrd"
-    endpoint = f"tcp/127.0.0.1:{port}"
-    launch = Process([BRACO, "launch", PKG / "launch" / "gripper_arm.launch.yaml", "--save", rrd, "--listen", endpoint, "--no-multicast"], name="braco launch")
-    try:
-        launch.wait_for("Ctrl-C stops.")
+    with launched(PKG / "launch" / "gripper_arm.launch.yaml", "--save", rrd) as (endpoint, launch):
         yield launch, endpoint, rrd
-    finally:
-        launch.stop()
 
 
 def script(name, *args, endpoint):

@@ -7,7 +7,8 @@ import subprocess
 
 import pytest
 
-from _common import BRACO, Process, free_port, run_example
+from _common import BRACO, run_example
+from conftest import flags, launched  # noqa: E402
 
 # The tool in front of the base, about 0.3 m from the target: a small move reaches it.
 REST = [3.0, -1.2, 1.4, -1.8, -1.57, 0.0]
@@ -19,10 +20,8 @@ def ur5(tmp_path_factory):
     launch.write_text("robot: ur5\nnodes:\n  - name: sim\n    node: sim\n"
                       f"    params: {{mode: realtime, initial: {json.dumps(REST)}}}\n"
                       "  - name: controller_manager\n    node: controller_manager\n  - name: kinematics\n    node: kinematics\n")
-    port = free_port()
-    with Process([BRACO, "launch", str(launch), "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"], name="braco launch") as p:
-        p.wait_for("Ctrl-C stops.")
-        yield ["--connect", f"tcp/127.0.0.1:{port}", "--no-multicast"]
+    with launched(launch) as (endpoint, _):
+        yield flags(endpoint)
 
 
 def test_a_position_goal_on_the_ur5_moves_no_joint_more_than_it_must(ur5):

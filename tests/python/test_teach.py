@@ -24,19 +24,7 @@ from PIL import Image  # a dependency of rerun-sdk
 from _common import BRACO, ROOT, Process, client_config, free_port, wait_for_subscriber  # noqa: E402
 import braco_msgs  # noqa: E402
 
-try:
-    from playwright.sync_api import sync_playwright
-except ImportError:  # reported by the skip below
-    sync_playwright = None
-
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-pytestmark = [
-    pytest.mark.skipif(sync_playwright is None, reason="Playwright for Python is not installed (pip install playwright; tests/run.sh does)"),
-    pytest.mark.skipif(not pathlib.Path(CHROMIUM).exists(), reason="Debian's chromium is not installed (apt-get install chromium; tests/run.sh does as root)"),
-]
-# Headless, software-rendered (no GPU), and nothing that reaches for Google's servers.
-CHROMIUM_ARGS = ["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic"]
+from conftest import BROWSER_TESTS as pytestmark  # noqa: E402,F401 (the module's marks)
 NAMES = ["base_to_00", "00_to_01", "01_to_02"]
 UR5 = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
 # Where the 3D-view test leaves its screenshot: a temporary folder, so that a test run leaves
@@ -113,15 +101,6 @@ def teach():
         for p in procs:
             p.stop()
 
-
-@pytest.fixture(scope="module")
-def browser():
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        try:
-            yield b
-        finally:
-            b.close()
 
 
 @pytest.fixture

@@ -14,7 +14,8 @@ import pytest
 import zenoh
 
 from _common import BRACO, Process, free_port  # noqa: E402
-from test_teach import OFF, browser, click_slider_at, live, page_ports, pytestmark  # noqa: E402,F401 (browser: the fixture)
+from conftest import BROWSER_TESTS as pytestmark  # noqa: E402,F401 (the module's marks)
+from test_teach import OFF, click_slider_at, live, page_ports  # noqa: E402
 import braco_msgs  # noqa: E402
 
 

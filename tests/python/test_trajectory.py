@@ -9,17 +9,15 @@ import threading
 import pytest
 import zenoh
 
-from _common import BRACO, EXAMPLES, ROOT, Process, client_config, free_port, wait_for_subscriber  # noqa: E402
+from _common import EXAMPLES, ROOT, client_config, wait_for_subscriber  # noqa: E402
+from conftest import flags, launched  # noqa: E402
 import braco_msgs  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def demo():
-    port = free_port()
-    with Process([BRACO, "launch", ROOT / "config" / "trajectory.launch.yaml", "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"],
-                 name="braco launch") as launch:
-        launch.wait_for("Ctrl-C stops.")
-        yield f"tcp/127.0.0.1:{port}"
+    with launched(ROOT / "config" / "trajectory.launch.yaml") as (endpoint, launch):
+        yield endpoint
         code = launch.stop()
     assert code == 0, launch.output
 
@@ -58,12 +56,9 @@ def test_the_logger_shows_the_trajectorys_result_and_the_path():
 
     from test_logger import read_rrd
 
-    port = free_port()
     rrd = pathlib.Path(tempfile.mkdtemp()) / "trajectory.rrd"
-    with Process([BRACO, "launch", ROOT / "config" / "trajectory.launch.yaml", "--save", rrd,
-                  "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"], name="braco launch") as launch:
-        launch.wait_for("Ctrl-C stops.")
-        r = subprocess.run([sys.executable, str(EXAMPLES / "follow_trajectory.py"), "--connect", f"tcp/127.0.0.1:{port}", "--no-multicast"],
+    with launched(ROOT / "config" / "trajectory.launch.yaml", "--save", rrd) as (endpoint, launch):
+        r = subprocess.run([sys.executable, str(EXAMPLES / "follow_trajectory.py"), *flags(endpoint)],
                            capture_output=True, text=True, timeout=60)
         assert r.returncode == 0, r.stdout + r.stderr
         assert launch.stop() == 0, launch.output

@@ -12,7 +12,8 @@ import sys
 
 import pytest
 
-from _common import BRACO, EXAMPLES, Process, free_port  # noqa: E402
+from _common import BRACO, EXAMPLES, Process  # noqa: E402
+from conftest import flags, launched as braco_launch  # noqa: E402
 
 MACROS = """<?xml version="1.0"?>
 <robot xmlns:xacro="http://www.ros.org/wiki/xacro">
@@ -177,15 +178,9 @@ def test_a_double_dash_in_an_xml_comment_names_the_line(package, tmp_path):
 def launched(package):
     root, env, _ = package
     assert not (root.parent / "robots").exists()
-    port = free_port()
     # From another folder: the launch file's paths are relative to the file.
-    launch = Process([BRACO, "launch", root / "student_arm.launch.yaml", "--listen", f"tcp/127.0.0.1:{port}", "--no-multicast"],
-                     env=env, cwd=root.parent, name="braco launch")
-    try:
-        launch.wait_for("Ctrl-C stops.")
-        yield launch.output, ["--connect", f"tcp/127.0.0.1:{port}", "--no-multicast"]
-    finally:
-        launch.stop()
+    with braco_launch(root / "student_arm.launch.yaml", env=env, cwd=root.parent) as (endpoint, launch):
+        yield launch.output, flags(endpoint)
 
 
 def script(name, *args, flags):
@@ -252,9 +247,7 @@ def test_without_position_controllers_launch_does_not_suggest_goals_nothing_woul
     root, env, _ = package
     (tmp_path / "kinematics_only.launch.yaml").write_text(
         f"robot: {root / 'robots/student_arm/urdf/student_arm.urdf.xacro'}\nnodes:\n  - name: sim\n    node: sim\n  - name: kinematics\n    node: kinematics\n")
-    with Process([BRACO, "launch", "kinematics_only.launch.yaml", "--listen", f"tcp/127.0.0.1:{free_port()}", "--no-multicast"],
-                 env=env, cwd=tmp_path, name="braco launch") as proc:
-        proc.wait_for("Ctrl-C stops.")
+    with braco_launch("kinematics_only.launch.yaml", env=env, cwd=tmp_path) as (_, proc):
         out = proc.output
         assert "kinematics: no position controller for every joint, so fk/goal and ik/goal are off" in out, out
         assert "student_arm/fk/compute" in out, out

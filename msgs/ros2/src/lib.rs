@@ -31,6 +31,7 @@
 //! 4-byte encapsulation header and the message definitions (in [`ros`]), which no maintained
 //! crate ships without a ROS installation.
 
+mod convert;
 pub mod ros;
 mod tf;
 
@@ -38,6 +39,7 @@ use braco_msgs as b;
 use braco_msgs::{Format, Message};
 use serde::{de::DeserializeOwned, Serialize};
 
+pub use convert::Unrepresentable;
 pub use tf::TfTree;
 
 /// The message encoding of CDR channels (rosbag2's `serialization_format`).
@@ -47,29 +49,45 @@ pub const ROS2MSG: &str = "ros2msg";
 /// The type of payloads braco cannot type (a script's own keys): their bytes and Zenoh encoding.
 pub const UNTYPED: &str = "braco_msgs/msg/Untyped";
 
-/// Each braco type, and its ROS 2 type: its standard twin, or braco's own definition.
-const TWINS: &[(&str, &str)] = &[
-    ("JointState", "sensor_msgs/msg/JointState"),
-    ("Float64", "std_msgs/msg/Float64"),
-    ("Bool", "std_msgs/msg/Bool"),
-    ("UInt64", "std_msgs/msg/UInt64"),
-    ("JointControllerState", "control_msgs/msg/JointControllerState"),
-    ("Clock", "rosgraph_msgs/msg/Clock"),
-    ("LinkPoses", "tf2_msgs/msg/TFMessage"),
-    ("PoseStamped", "geometry_msgs/msg/PoseStamped"),
-    ("Pose", "geometry_msgs/msg/Pose"),
-    ("Point", "geometry_msgs/msg/Point"),
-    ("Quaternion", "geometry_msgs/msg/Quaternion"),
-    ("JointTrajectory", "trajectory_msgs/msg/JointTrajectory"),
-    ("JointTrajectoryPoint", "trajectory_msgs/msg/JointTrajectoryPoint"),
-    ("Log", "rcl_interfaces/msg/Log"),
-    ("JointGoal", "braco_msgs/msg/JointGoal"),
-    ("PoseGoal", "braco_msgs/msg/PoseGoal"),
-    ("MotionResult", "braco_msgs/msg/MotionResult"),
-    ("StepResponse", "braco_msgs/msg/StepResponse"),
-    ("JointEfforts", "braco_msgs/msg/JointEfforts"),
-    ("JointPositions", "braco_msgs/msg/JointPositions"),
-];
+/// Every braco type, its ROS 2 type (its standard twin, or braco's own definition), and the
+/// Rust struct CDR carries: the one table both directions are generated from.
+macro_rules! twins {
+    ($m:ident) => {
+        $m! {
+            // Read back as their own kinds of `Decoded` (see `decode_cdr`).
+            [
+                JointState => "sensor_msgs/msg/JointState", ros::JointState;
+                LinkPoses => "tf2_msgs/msg/TFMessage", ros::TFMessage;
+            ]
+            Float64 => "std_msgs/msg/Float64", b::Float64;
+            Bool => "std_msgs/msg/Bool", b::Bool;
+            UInt64 => "std_msgs/msg/UInt64", b::UInt64;
+            JointControllerState => "control_msgs/msg/JointControllerState", ros::JointControllerState;
+            Clock => "rosgraph_msgs/msg/Clock", ros::Clock;
+            PoseStamped => "geometry_msgs/msg/PoseStamped", ros::PoseStamped;
+            Pose => "geometry_msgs/msg/Pose", b::Pose;
+            Point => "geometry_msgs/msg/Point", b::Point;
+            Quaternion => "geometry_msgs/msg/Quaternion", b::Quaternion;
+            JointTrajectory => "trajectory_msgs/msg/JointTrajectory", ros::JointTrajectory;
+            JointTrajectoryPoint => "trajectory_msgs/msg/JointTrajectoryPoint", ros::JointTrajectoryPoint;
+            Log => "rcl_interfaces/msg/Log", ros::Log;
+            JointGoal => "braco_msgs/msg/JointGoal", ros::braco::JointGoal;
+            PoseGoal => "braco_msgs/msg/PoseGoal", ros::braco::PoseGoal;
+            MotionResult => "braco_msgs/msg/MotionResult", ros::braco::MotionResult;
+            StepResponse => "braco_msgs/msg/StepResponse", ros::braco::StepResponse;
+            JointEfforts => "braco_msgs/msg/JointEfforts", ros::braco::JointCommands;
+            JointPositions => "braco_msgs/msg/JointPositions", ros::braco::JointCommands;
+        }
+    };
+}
+
+macro_rules! twin_table {
+    ([$($sb:ident => $sr:literal, $sc:ty;)*] $($braco:ident => $ros:literal, $carrier:ty;)*) => {
+        /// Each braco type, and its ROS 2 type.
+        const TWINS: &[(&str, &str)] = &[$((stringify!($sb), $sr),)* $((stringify!($braco), $ros)),*];
+    };
+}
+twins!(twin_table);
 
 /// The frame every link of a `LinkPoses` is posed in, as a TF parent.
 pub const WORLD_FRAME: &str = "world";
@@ -128,141 +146,19 @@ pub fn untyped_schema() -> Schema {
 
 /// A braco payload (`payload` with its Zenoh `encoding`) in the form [`schema`] gives its type.
 pub fn encode(braco_type: &str, payload: &[u8], encoding: Option<&str>) -> Result<Vec<u8>, Error> {
-    fn de<T: Message>(payload: &[u8], encoding: Option<&str>) -> Result<T, Error> {
-        Ok(T::decode(payload, encoding)?)
+    fn write<B: Message, R: Serialize + From<B>>(payload: &[u8], encoding: Option<&str>) -> Result<Vec<u8>, Error> {
+        Ok(cdr(&R::from(B::decode(payload, encoding)?)))
     }
-    macro_rules! d {
-        ($t:ident) => {
-            de::<b::$t>(payload, encoding)?
+    macro_rules! by_type {
+        ([$($sb:ident => $sr:literal, $sc:ty;)*] $($braco:ident => $ros:literal, $carrier:ty;)*) => {
+            match braco_type {
+                $(stringify!($sb) => write::<b::$sb, $sc>(payload, encoding),)*
+                $(stringify!($braco) => write::<b::$braco, $carrier>(payload, encoding),)*
+                other => Err(b::registry::RegistryError::UnknownType(other.to_string()).into()),
+            }
         };
     }
-    Ok(match braco_type {
-        "JointState" => cdr(&joint_state_to_ros(&d!(JointState))),
-        "Float64" => cdr(&d!(Float64)),
-        "Bool" => cdr(&d!(Bool)),
-        "UInt64" => cdr(&d!(UInt64)),
-        "JointControllerState" => {
-            let s = d!(JointControllerState);
-            cdr(&ros::JointControllerState {
-                header: header(s.stamp, ""),
-                set_point: s.set_point,
-                process_value: s.process_value,
-                process_value_dot: s.process_value_dot,
-                error: s.error,
-                time_step: s.time_step,
-                command: s.command,
-                p: s.p,
-                i: s.i,
-                d: s.d,
-                i_clamp: s.i_clamp,
-                antiwindup: s.antiwindup,
-            })
-        }
-        "Clock" => cdr(&ros::Clock { clock: ros::Time::from_secs(d!(Clock).clock) }),
-        "LinkPoses" => {
-            let poses = d!(LinkPoses);
-            let transforms = (poses.name.iter().zip(&poses.pose))
-                .map(|(name, pose)| ros::TransformStamped {
-                    header: header(poses.stamp, WORLD_FRAME),
-                    child_frame_id: name.clone(),
-                    transform: ros::Transform { translation: pose.position, rotation: pose.orientation },
-                })
-                .collect();
-            cdr(&ros::TFMessage { transforms })
-        }
-        "PoseStamped" => {
-            let p = d!(PoseStamped);
-            cdr(&ros::PoseStamped { header: header(p.stamp, &p.frame_id), pose: p.pose })
-        }
-        "Pose" => cdr(&d!(Pose)),
-        "Point" => cdr(&d!(Point)),
-        "Quaternion" => cdr(&d!(Quaternion)),
-        "JointTrajectory" => {
-            let t = d!(JointTrajectory);
-            cdr(&ros::JointTrajectory {
-                header: header(t.stamp, ""),
-                joint_names: t.joint_names,
-                points: t.points.into_iter().map(point_of_trajectory_to_ros).collect(),
-            })
-        }
-        "JointTrajectoryPoint" => cdr(&point_of_trajectory_to_ros(d!(JointTrajectoryPoint))),
-        "Log" => {
-            let l = d!(Log);
-            let level = match l.level {
-                b::LogLevel::Debug => 10,
-                b::LogLevel::Info => 20,
-                b::LogLevel::Warn => 30,
-                b::LogLevel::Error => 40,
-            };
-            cdr(&ros::Log {
-                stamp: ros::Time::from_secs(l.stamp),
-                level,
-                name: l.node,
-                msg: l.msg,
-                file: l.key,
-                function: String::new(),
-                line: 0,
-            })
-        }
-        "JointGoal" => {
-            let g = d!(JointGoal);
-            cdr(&ros::braco::JointGoal { id: g.id, name: g.name, position: g.position, duration: g.duration })
-        }
-        "PoseGoal" => {
-            let g = d!(PoseGoal);
-            cdr(&ros::braco::PoseGoal {
-                id: g.id,
-                position: g.position,
-                orientation: g.orientation.map(Vec::from).unwrap_or_default(),
-                tip: g.tip,
-                branch: g.branch,
-                cartesian: g.cartesian,
-                duration: g.duration,
-            })
-        }
-        "MotionResult" => {
-            let r = d!(MotionResult);
-            cdr(&ros::braco::MotionResult {
-                stamp: ros::Time::from_secs(r.stamp),
-                id: r.id,
-                status: b::registry::serde_name(r.status),
-                message: r.message,
-                name: r.name,
-                commanded: r.commanded,
-                measured: r.measured,
-                predicted: r.predicted,
-                reached: r.reached,
-                position_error: r.position_error,
-                time_to_settle: r.time_to_settle,
-                solutions: r.solutions.into_iter().map(|position| ros::braco::JointPositionList { position }).collect(),
-            })
-        }
-        "StepResponse" => {
-            let r = d!(StepResponse);
-            cdr(&ros::braco::StepResponse {
-                stamp: ros::Time::from_secs(r.stamp),
-                controller: r.controller,
-                joint: r.joint,
-                from: r.from,
-                to: r.to,
-                rise_time: r.rise_time,
-                overshoot: r.overshoot,
-                settling_time: r.settling_time,
-                band: r.band,
-                steady_state_error: r.steady_state_error,
-                settled: r.settled,
-            })
-        }
-        "JointEfforts" => {
-            let e = d!(JointEfforts);
-            cdr(&ros::braco::JointCommands { stamp: ros::Time::from_secs(e.stamp), step: e.step, name: e.name, values: e.effort })
-        }
-        "JointPositions" => {
-            let p = d!(JointPositions);
-            cdr(&ros::braco::JointCommands { stamp: ros::Time::from_secs(p.stamp), step: p.step, name: p.name, values: p.position })
-        }
-        other => return Err(b::registry::RegistryError::UnknownType(other.to_string()).into()),
-    })
+    twins!(by_type)
 }
 
 /// A payload braco could not type, as the [`UNTYPED`] type holds it.
@@ -321,145 +217,33 @@ fn full_name(name: &str) -> String {
 }
 
 fn decode_cdr(name: &str, data: &[u8]) -> Result<Decoded, Error> {
+    let err = |reason: String| Error::Cdr { ros_type: name.to_string(), reason };
+    fn read<R: DeserializeOwned, B: Message + TryFrom<R>>(data: &[u8]) -> Result<B, String>
+    where
+        B::Error: std::fmt::Display,
+    {
+        B::try_from(uncdr::<R>(data).map_err(|e| e.to_string())?).map_err(|e| e.to_string())
+    }
     fn message<T: Message>(m: T) -> Decoded {
         Decoded::Message { type_name: T::TYPE, payload: m.encode(Format::Postcard) }
     }
-    let err = |reason: String| Error::Cdr { ros_type: name.to_string(), reason };
-    Ok(match name {
-        "sensor_msgs/msg/JointState" => {
-            let j: ros::JointState = uncdr(data).map_err(err)?;
-            Decoded::JointState(b::JointState {
-                stamp: j.header.stamp.as_secs(),
-                name: j.name,
-                position: j.position,
-                velocity: j.velocity,
-                effort: j.effort,
-            })
-        }
-        "std_msgs/msg/Float64" => message(uncdr::<b::Float64>(data).map_err(err)?),
-        "std_msgs/msg/Bool" => message(uncdr::<b::Bool>(data).map_err(err)?),
-        "std_msgs/msg/UInt64" => message(uncdr::<b::UInt64>(data).map_err(err)?),
-        "control_msgs/msg/JointControllerState" => {
-            let s: ros::JointControllerState = uncdr(data).map_err(err)?;
-            message(b::JointControllerState {
-                stamp: s.header.stamp.as_secs(),
-                joint: String::new(),
-                set_point: s.set_point,
-                process_value: s.process_value,
-                process_value_dot: s.process_value_dot,
-                error: s.error,
-                time_step: s.time_step,
-                command: s.command,
-                p: s.p,
-                i: s.i,
-                d: s.d,
-                i_clamp: s.i_clamp,
-                antiwindup: s.antiwindup,
-            })
-        }
-        "rosgraph_msgs/msg/Clock" => message(b::Clock { clock: uncdr::<ros::Clock>(data).map_err(err)?.clock.as_secs(), step: 0 }),
-        "tf2_msgs/msg/TFMessage" => Decoded::Tf(uncdr::<ros::TFMessage>(data).map_err(err)?.transforms),
-        "geometry_msgs/msg/PoseStamped" => {
-            let p: ros::PoseStamped = uncdr(data).map_err(err)?;
-            message(b::PoseStamped {
-                stamp: p.header.stamp.as_secs(),
-                frame_id: p.header.frame_id,
-                child_frame_id: String::new(),
-                pose: p.pose,
-            })
-        }
-        "geometry_msgs/msg/Pose" => message(uncdr::<b::Pose>(data).map_err(err)?),
-        "geometry_msgs/msg/Point" => message(uncdr::<b::Point>(data).map_err(err)?),
-        "geometry_msgs/msg/Quaternion" => message(uncdr::<b::Quaternion>(data).map_err(err)?),
-        "trajectory_msgs/msg/JointTrajectory" => {
-            let t: ros::JointTrajectory = uncdr(data).map_err(err)?;
-            message(b::JointTrajectory {
-                stamp: t.header.stamp.as_secs(),
-                joint_names: t.joint_names,
-                points: t.points.into_iter().map(point_of_trajectory_from_ros).collect(),
-            })
-        }
-        "trajectory_msgs/msg/JointTrajectoryPoint" => message(point_of_trajectory_from_ros(uncdr(data).map_err(err)?)),
-        "rcl_interfaces/msg/Log" => {
-            let l: ros::Log = uncdr(data).map_err(err)?;
-            let level = match l.level {
-                0..=10 => b::LogLevel::Debug,
-                11..=20 => b::LogLevel::Info,
-                21..=30 => b::LogLevel::Warn,
-                _ => b::LogLevel::Error,
-            };
-            message(b::Log { stamp: l.stamp.as_secs(), level, node: l.name, key: l.file, msg: l.msg })
-        }
-        "braco_msgs/msg/JointGoal" => {
-            let g: ros::braco::JointGoal = uncdr(data).map_err(err)?;
-            message(b::JointGoal { id: g.id, name: g.name, position: g.position, duration: g.duration })
-        }
-        "braco_msgs/msg/PoseGoal" => {
-            let g: ros::braco::PoseGoal = uncdr(data).map_err(err)?;
-            let orientation = match g.orientation.as_slice() {
-                [] => None,
-                &[x, y, z, w] => Some([x, y, z, w]),
-                other => return Err(err(format!("an orientation of {} numbers (0 or 4)", other.len()))),
-            };
-            message(b::PoseGoal {
-                id: g.id,
-                position: g.position,
-                orientation,
-                tip: g.tip,
-                branch: g.branch,
-                cartesian: g.cartesian,
-                duration: g.duration,
-            })
-        }
-        "braco_msgs/msg/MotionResult" => {
-            let r: ros::braco::MotionResult = uncdr(data).map_err(err)?;
-            let status = serde_json::from_value(serde_json::Value::String(r.status.clone()))
-                .map_err(|_| err(format!("status `{}` is not one of braco's", r.status)))?;
-            message(b::MotionResult {
-                stamp: r.stamp.as_secs(),
-                id: r.id,
-                status,
-                message: r.message,
-                name: r.name,
-                commanded: r.commanded,
-                measured: r.measured,
-                predicted: r.predicted,
-                reached: r.reached,
-                position_error: r.position_error,
-                time_to_settle: r.time_to_settle,
-                solutions: r.solutions.into_iter().map(|s| s.position).collect(),
-            })
-        }
-        "braco_msgs/msg/StepResponse" => {
-            let r: ros::braco::StepResponse = uncdr(data).map_err(err)?;
-            message(b::StepResponse {
-                stamp: r.stamp.as_secs(),
-                controller: r.controller,
-                joint: r.joint,
-                from: r.from,
-                to: r.to,
-                rise_time: r.rise_time,
-                overshoot: r.overshoot,
-                settling_time: r.settling_time,
-                band: r.band,
-                steady_state_error: r.steady_state_error,
-                settled: r.settled,
-            })
-        }
-        "braco_msgs/msg/JointEfforts" => {
-            let c: ros::braco::JointCommands = uncdr(data).map_err(err)?;
-            message(b::JointEfforts { stamp: c.stamp.as_secs(), step: c.step, name: c.name, effort: c.values })
-        }
-        "braco_msgs/msg/JointPositions" => {
-            let c: ros::braco::JointCommands = uncdr(data).map_err(err)?;
-            message(b::JointPositions { stamp: c.stamp.as_secs(), step: c.step, name: c.name, position: c.values })
-        }
-        UNTYPED => {
-            let u: ros::braco::Untyped = uncdr(data).map_err(err)?;
-            Decoded::Untyped { encoding: u.encoding, payload: u.data }
-        }
-        other => return Err(Error::Unmapped(other.to_string())),
-    })
+    macro_rules! by_name {
+        ([$($sb:ident => $sr:literal, $sc:ty;)*] $($braco:ident => $ros:literal, $carrier:ty;)*) => {
+            match name {
+                // Kept typed: a replay may turn joint states into goals.
+                "sensor_msgs/msg/JointState" => Decoded::JointState(read::<ros::JointState, b::JointState>(data).map_err(err)?),
+                // A tree of frames, which a TfTree poses.
+                "tf2_msgs/msg/TFMessage" => Decoded::Tf(uncdr::<ros::TFMessage>(data).map_err(|e| err(e.to_string()))?.transforms),
+                UNTYPED => {
+                    let u: ros::braco::Untyped = uncdr(data).map_err(|e| err(e.to_string()))?;
+                    Decoded::Untyped { encoding: u.encoding, payload: u.data }
+                }
+                $($ros => message(read::<$carrier, b::$braco>(data).map_err(err)?),)*
+                other => return Err(Error::Unmapped(other.to_string())),
+            }
+        };
+    }
+    Ok(twins!(by_name))
 }
 
 /// The CDR encapsulation header of little-endian plain CDR, which ROS 2 writes.
@@ -473,49 +257,29 @@ pub fn cdr<T: Serialize>(value: &T) -> Vec<u8> {
     out
 }
 
+/// CDR bytes that are not a value of the type asked for.
+#[derive(Debug, thiserror::Error)]
+pub enum CdrError {
+    /// Fewer than the 4 bytes of the encapsulation header.
+    #[error("{0} bytes, shorter than the CDR header")]
+    Short(usize),
+    /// Another encapsulation than plain CDR.
+    #[error("encapsulation {0:#04x}{1:02x} is not plain CDR (braco reads CDR_LE and CDR_BE)")]
+    Encapsulation(u8, u8),
+    /// The body does not decode as the type.
+    #[error(transparent)]
+    Body(#[from] re_cdr::Error),
+}
+
 /// A CDR payload (with its encapsulation header) as a value.
-pub fn uncdr<T: DeserializeOwned>(data: &[u8]) -> Result<T, String> {
-    let (head, body) = data.split_at_checked(4).ok_or_else(|| format!("{} bytes, shorter than the CDR header", data.len()))?;
+pub fn uncdr<T: DeserializeOwned>(data: &[u8]) -> Result<T, CdrError> {
+    let (head, body) = data.split_at_checked(4).ok_or(CdrError::Short(data.len()))?;
     let decoded = match (head[0], head[1]) {
         (0x00, 0x01) => re_cdr::from_bytes::<T, re_cdr::LittleEndian>(body),
         (0x00, 0x00) => re_cdr::from_bytes::<T, re_cdr::BigEndian>(body),
-        (a, c) => return Err(format!("encapsulation {a:#04x}{c:02x} is not plain CDR (braco reads CDR_LE and CDR_BE)")),
+        (a, c) => return Err(CdrError::Encapsulation(a, c)),
     };
-    decoded.map(|(v, _)| v).map_err(|e| e.to_string())
-}
-
-fn header(stamp: f64, frame_id: &str) -> ros::Header {
-    ros::Header { stamp: ros::Time::from_secs(stamp), frame_id: frame_id.to_string() }
-}
-
-fn joint_state_to_ros(j: &b::JointState) -> ros::JointState {
-    ros::JointState {
-        header: header(j.stamp, ""),
-        name: j.name.clone(),
-        position: j.position.clone(),
-        velocity: j.velocity.clone(),
-        effort: j.effort.clone(),
-    }
-}
-
-fn point_of_trajectory_to_ros(p: b::JointTrajectoryPoint) -> ros::JointTrajectoryPoint {
-    ros::JointTrajectoryPoint {
-        positions: p.positions,
-        velocities: p.velocities,
-        accelerations: p.accelerations,
-        effort: p.effort,
-        time_from_start: ros::Time::from_secs(p.time_from_start),
-    }
-}
-
-fn point_of_trajectory_from_ros(p: ros::JointTrajectoryPoint) -> b::JointTrajectoryPoint {
-    b::JointTrajectoryPoint {
-        positions: p.positions,
-        velocities: p.velocities,
-        accelerations: p.accelerations,
-        effort: p.effort,
-        time_from_start: p.time_from_start.as_secs(),
-    }
+    Ok(decoded.map(|(v, _)| v)?)
 }
 
 #[cfg(test)]

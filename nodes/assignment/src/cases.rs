@@ -137,8 +137,7 @@ fn make(chain: &Chain, kind: Kind, category: Category, rng: &mut StdRng) -> Opti
             let p = reach.0 + dir * reach.1 * rng.random_range(1.1..1.6);
             let p = [p.x, p.y, p.z];
             // Kept only if braco's own IK finds nothing there either.
-            let refused =
-                braco_kinematics_nodes::solve(chain, &braco_msgs::PoseGoal { position: p, ..Default::default() }, &chain.mid_limits());
+            let refused = braco_motion::solve(chain, &braco_msgs::PoseGoal { position: p, ..Default::default() }, &chain.mid_limits());
             if refused.status != braco_msgs::MotionStatus::Rejected {
                 return None;
             }

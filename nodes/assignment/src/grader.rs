@@ -10,7 +10,8 @@ use std::{
 };
 
 use braco_kinematics::Chain;
-use braco_msgs::{Format, JointGoal, JointState, Message, MotionResult, PoseGoal};
+use braco_msgs::{topics, Format, JointGoal, JointState, MotionResult, Namespace, PoseGoal};
+use braco_runtime::{Listener, Publisher};
 use tokio::sync::mpsc;
 use zenoh::Session;
 
@@ -26,7 +27,7 @@ use crate::{
 pub struct Options {
     pub kind: Kind,
     /// The robot's full namespace (`arm_model`, `lab/alice/arm_model`).
-    pub namespace: String,
+    pub namespace: Namespace,
     /// The robot, as the report names it.
     pub robot: String,
     pub cases: usize,
@@ -39,9 +40,11 @@ pub struct Options {
     pub passing: f64,
     /// After this many cases in a row with no answer, the rest are not sent.
     pub give_up_after: usize,
-    /// Where results are listened for besides `P/<kind>/result` (`**/fk/result`; a
-    /// classroom's `lab/**/fk/result`): one there is a node that ignores its namespace.
-    pub results_anywhere: String,
+    /// Where results are listened for besides `P/<kind>/result`: `<kind>/result` in every
+    /// namespace under this one (a classroom's student, `lab/alice/**/fk/result`), or
+    /// anywhere (`**/fk/result`) when `None`. One there is from a node that ignores its
+    /// namespace.
+    pub results_under: Option<Namespace>,
     pub tolerance: Tolerance,
 }
 
@@ -54,12 +57,8 @@ pub enum GradeError {
     NoArm { key: String, waited: f64 },
     #[error("the node under test stopped before the first case: {0}")]
     NodeExited(String),
-    #[error("zenoh: {0}")]
-    Zenoh(String),
-}
-
-fn zerr(e: impl std::fmt::Display) -> GradeError {
-    GradeError::Zenoh(e.to_string())
+    #[error(transparent)]
+    Zenoh(#[from] braco_runtime::Error),
 }
 
 /// Something on a result key.
@@ -78,41 +77,42 @@ pub async fn grade(
     exited: &(dyn Fn() -> Option<String> + Sync),
     progress: &(dyn Fn(&Graded) + Sync),
 ) -> Result<Report, GradeError> {
-    let ns = options.namespace.trim_matches('/');
-    let kind = options.kind.as_str();
-    let (goal_key, result_key, states_key) = (format!("{ns}/{kind}/goal"), format!("{ns}/{kind}/result"), format!("{ns}/joint_states"));
+    let ns = &options.namespace;
+    let result_topic = options.kind.result_topic();
+    let (goal_key, result_key, states_key) = (options.kind.goal_key(ns), result_topic.key(ns), topics::JOINT_STATES.key(ns));
     let run_started = Instant::now();
 
     let joints: Arc<Mutex<Option<JointState>>> = Arc::default();
     let j = joints.clone();
-    let _states = session
-        .declare_subscriber(&states_key)
-        .callback(move |s| {
-            if let Ok(m) = JointState::decode(&s.payload().to_bytes(), Some(&s.encoding().to_string())) {
-                if let Ok(mut j) = j.lock() {
-                    *j = Some(m);
-                }
-            }
-        })
-        .await
-        .map_err(zerr)?;
-    let everywhere = options.results_anywhere.clone();
+    let _states = Listener::on(session, states_key.clone(), move |_, m: Result<JointState, _>| {
+        if let (Ok(m), Ok(mut j)) = (m, j.lock()) {
+            *j = Some(m);
+        }
+    })
+    .await?;
+    let everywhere = match &options.results_under {
+        Some(under) => result_topic.anywhere_under(under),
+        None => result_topic.anywhere(),
+    };
     let (tx, mut heard) = mpsc::channel::<Heard>(256);
     let expected = result_key.clone();
-    let _results = session
-        .declare_subscriber(&everywhere)
-        .callback(move |s| {
-            let key = s.key_expr().to_string();
-            let h = match MotionResult::decode(&s.payload().to_bytes(), Some(&s.encoding().to_string())) {
-                Ok(r) => Heard::Result(Box::new(r), key),
-                Err(e) if key == expected => Heard::Garbage(e.to_string()),
-                Err(_) => return,
-            };
-            let _ = tx.try_send(h);
-        })
-        .await
-        .map_err(zerr)?;
-    let publisher = session.declare_publisher(goal_key.clone()).encoding(braco_msgs::JSON_ENCODING).await.map_err(zerr)?;
+    let _results = Listener::on(session, everywhere, move |key, r: Result<MotionResult, _>| {
+        let h = match r {
+            Ok(r) => Heard::Result(Box::new(r), key.to_string()),
+            Err(e) if key == expected => Heard::Garbage(e.to_string()),
+            Err(_) => return,
+        };
+        // A full queue (256 answers not yet read) drops the newest: the grader waits for
+        // one id at a time, and a case without its answer is judged as unanswered.
+        if tx.try_send(h).is_err() {
+            tracing::warn!("grader: more than 256 answers unread; one on {key} was dropped");
+        }
+    })
+    .await?;
+    // Goals go as JSON, what a student's script reads without braco's codec: joints for an
+    // FK node, a position for an IK node, on the kind's goal key.
+    let joint_goals = Publisher::<JointGoal>::on(session, goal_key.clone(), Format::Json).await?;
+    let pose_goals = Publisher::<PoseGoal>::on(session, goal_key.clone(), Format::Json).await?;
 
     // The node and the arm, before the first case.
     let deadline = Instant::now() + Duration::from_secs_f64(options.startup);
@@ -120,7 +120,7 @@ pub async fn grade(
         if let Some(why) = exited() {
             return Err(GradeError::NodeExited(why));
         }
-        let matching = publisher.matching_status().await.map(|m| m.matching()).unwrap_or(false);
+        let matching = joint_goals.has_subscribers().await;
         let arm = joints.lock().map(|j| j.is_some()).unwrap_or(false);
         if matching && arm {
             break;
@@ -145,20 +145,19 @@ pub async fn grade(
             .lock()
             .ok()
             .and_then(|j| j.clone())
-            .and_then(|s| braco_kinematics_nodes::chain_state(chain, &s.name, &s.position).ok())
+            .and_then(|s| chain.state_of(&s.name, &s.position).ok())
             .unwrap_or_else(|| chain.mid_limits());
         let began = Instant::now();
         let outcome = if let Some(why) = &stopped {
             Outcome::NotRun { reason: why.clone() }
         } else {
-            let payload = match &case.goal {
-                Goal::Joints(q) => {
-                    JointGoal { id: id.clone(), name: chain.joint_names(), position: q.clone(), duration: None }.encode(Format::Json)
-                }
-                Goal::Position(p) => PoseGoal { id: id.clone(), position: *p, ..Default::default() }.encode(Format::Json),
-            };
             while heard.try_recv().is_ok() {}
-            publisher.put(payload).await.map_err(zerr)?;
+            match &case.goal {
+                Goal::Joints(q) => {
+                    joint_goals.put(&JointGoal { id: id.clone(), name: chain.joint_names(), position: q.clone(), duration: None }).await?
+                }
+                Goal::Position(p) => pose_goals.put(&PoseGoal { id: id.clone(), position: *p, ..Default::default() }).await?,
+            }
             wait_for(&mut heard, &id, Duration::from_secs_f64(options.timeout), exited).await
         };
         match &outcome {

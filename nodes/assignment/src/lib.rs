@@ -24,7 +24,7 @@ pub mod skeleton;
 pub mod student;
 
 /// Which node is graded.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Kind {
     /// Forward kinematics: `P/fk/goal` → `P/fk/result`.
@@ -41,15 +41,20 @@ impl Kind {
             Kind::Ik => "ik",
         }
     }
-}
 
-impl std::str::FromStr for Kind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "fk" => Ok(Kind::Fk),
-            "ik" => Ok(Kind::Ik),
-            other => Err(format!("`{other}`: the kinds are fk (forward kinematics) and ik (inverse kinematics)")),
+    /// The full key of the goals this kind of node takes in `ns`.
+    pub fn goal_key(self, ns: &braco_msgs::Namespace) -> String {
+        match self {
+            Kind::Fk => braco_msgs::topics::FK_GOAL.key(ns),
+            Kind::Ik => braco_msgs::topics::IK_GOAL.key(ns),
+        }
+    }
+
+    /// The topic of its results.
+    pub fn result_topic(self) -> braco_msgs::Topic<braco_msgs::MotionResult> {
+        match self {
+            Kind::Fk => braco_msgs::topics::FK_RESULT,
+            Kind::Ik => braco_msgs::topics::IK_RESULT,
         }
     }
 }

@@ -1,6 +1,21 @@
 //! A grading run's report: the table by category, the score, JUnit XML and JSON.
 
-use std::{collections::BTreeMap, fmt::Write};
+use std::collections::BTreeMap;
+
+/// `write!` into a `String`, which cannot fail.
+macro_rules! out {
+    ($s:ident, $($arg:tt)*) => {
+        $s.push_str(&format!($($arg)*))
+    };
+}
+
+/// `writeln!` into a `String`, which cannot fail.
+macro_rules! outln {
+    ($s:ident, $($arg:tt)*) => {{
+        out!($s, $($arg)*);
+        $s.push('\n');
+    }};
+}
 
 use serde::Serialize;
 
@@ -60,7 +75,7 @@ impl Report {
     /// The table by category, then each failed case, then the score.
     pub fn table(&self) -> String {
         let mut s = String::new();
-        let _ = writeln!(
+        outln!(
             s,
             "braco grade {}: {} at {}, {} cases (seed {})",
             self.kind.as_str(),
@@ -69,7 +84,7 @@ impl Report {
             self.cases.len(),
             self.seed
         );
-        let _ = writeln!(s, "  {:<14} {:>5} {:>6}  what went wrong", "category", "cases", "passed");
+        outln!(s, "  {:<14} {:>5} {:>6}  what went wrong", "category", "cases", "passed");
         let by = self.by_category();
         for (category, cs) in &by {
             let passed = cs.iter().filter(|c| c.passed).count();
@@ -80,21 +95,21 @@ impl Report {
                 }
             }
             let what: Vec<String> = problems.iter().map(|(p, n)| format!("{} ({n})", p.label())).collect();
-            let _ = writeln!(s, "  {:<14} {:>5} {:>6}  {}", category.as_str(), cs.len(), passed, what.join(", "));
+            outln!(s, "  {:<14} {:>5} {:>6}  {}", category.as_str(), cs.len(), passed, what.join(", "));
         }
         let failed: Vec<&Graded> = self.cases.iter().filter(|c| !c.passed).collect();
         if !failed.is_empty() {
-            let _ = writeln!(s, "\nfailed cases:");
+            outln!(s, "\nfailed cases:");
             for c in failed {
-                let _ = writeln!(s, "  {} ({}): {}", c.case.id, c.case.description, goal_words(&c.case));
+                outln!(s, "  {} ({}): {}", c.case.id, c.case.description, goal_words(&c.case));
                 for f in &c.findings {
-                    let _ = writeln!(s, "    - {}: {}", f.problem.label(), f.text);
+                    outln!(s, "    - {}: {}", f.problem.label(), f.text);
                 }
             }
         }
         let n = self.cases.iter().filter(|c| c.passed).count();
         let verdict = if self.passed() { "pass" } else { "below the passing score" };
-        let _ = writeln!(
+        outln!(
             s,
             "\nscore {:.0} % ({n} of {} cases) in {:.1} s; passing is {:.0} %: {verdict}",
             self.score(),
@@ -111,7 +126,7 @@ impl Report {
         let failures = self.cases.iter().filter(|c| !c.passed).count();
         let kind = self.kind.as_str();
         let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-        let _ = writeln!(
+        outln!(
             s,
             "<testsuites name=\"braco grade {kind} {}\" tests=\"{}\" failures=\"{failures}\" time=\"{:.3}\">",
             xml(&self.namespace),
@@ -121,22 +136,15 @@ impl Report {
         for (category, cs) in by {
             let f = cs.iter().filter(|c| !c.passed).count();
             let t: f64 = cs.iter().map(|c| c.time).sum();
-            let _ =
-                writeln!(s, "  <testsuite name=\"{kind}.{}\" tests=\"{}\" failures=\"{f}\" time=\"{t:.3}\">", category.as_str(), cs.len());
+            outln!(s, "  <testsuite name=\"{kind}.{}\" tests=\"{}\" failures=\"{f}\" time=\"{t:.3}\">", category.as_str(), cs.len());
             for c in cs {
-                let _ = write!(
-                    s,
-                    "    <testcase classname=\"{kind}.{}\" name=\"{}\" time=\"{:.3}\"",
-                    category.as_str(),
-                    xml(&c.case.id),
-                    c.time
-                );
+                out!(s, "    <testcase classname=\"{kind}.{}\" name=\"{}\" time=\"{:.3}\"", category.as_str(), xml(&c.case.id), c.time);
                 if c.passed {
                     s.push_str("/>\n");
                 } else {
                     let first = c.findings.first().map(|f| f.problem.label()).unwrap_or("failed");
                     let text: Vec<String> = c.findings.iter().map(|f| format!("{}: {}", f.problem.label(), f.text)).collect();
-                    let _ = writeln!(
+                    outln!(
                         s,
                         ">\n      <failure message=\"{}\">{}\n{}</failure>\n    </testcase>",
                         xml(first),

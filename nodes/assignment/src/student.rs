@@ -1,5 +1,5 @@
 //! What a student's Rust FK or IK node runs on: braco's own goal handling
-//! ([`braco_kinematics_nodes::motion`]) with the student's function in place of braco's
+//! ([`braco_motion`]) with the student's function in place of braco's
 //! kinematics, so the node keeps the contract the grader checks.
 //!
 //! ```no_run
@@ -22,7 +22,7 @@
 use std::{process::ExitCode, sync::Arc};
 
 use braco_kinematics::Chain;
-use braco_kinematics_nodes::motion::{self, Kinematics, MotionConfig};
+use braco_motion::{self as motion, Kinematics, MotionConfig};
 use braco_msgs::PoseGoal;
 use braco_robot::Robot;
 use braco_runtime::{Mode, Namespace, Node, NodeOptions, SessionConfig};
@@ -142,19 +142,13 @@ async fn run(a: &Assignment, student: Student, name: &str) -> Result<(), String>
     let session = session_config()?.open().await.map_err(|e| e.to_string())?;
     let node = Node::new(&session, &ns, name, NodeOptions::from_env().map_err(|e| e.to_string())?).await.map_err(|e| e.to_string())?;
     let (fk_goals, ik_goals) = (student.forward.is_some(), student.inverse.is_some());
-    let config = MotionConfig {
-        controllers: a.controllers.iter().map(|c| c.to_string()).collect(),
-        tolerance: 1e-3,
-        settle_velocity: 5e-3,
-        timeout: 10.0,
-        fk_goals,
-        ik_goals,
-    };
+    let config =
+        MotionConfig { controllers: a.controllers.iter().map(|c| c.to_string()).collect(), fk_goals, ik_goals, ..Default::default() };
     let task = motion::spawn(node, chain, Arc::new(student), config).await.map_err(|e| e.to_string())?;
-    let kind = if fk_goals { "fk" } else { "ik" };
-    println!("{kind} node ready: goals on {ns}/{kind}/goal, results on {ns}/{kind}/result");
+    let kind = if fk_goals { crate::Kind::Fk } else { crate::Kind::Ik };
+    println!("{} node ready: goals on {}, results on {}", kind.as_str(), kind.goal_key(&ns), kind.result_topic().key(&ns));
     shutdown.await;
     task.abort();
-    let _ = session.close().await;
+    braco_runtime::close(&session).await;
     Ok(())
 }

@@ -15,18 +15,119 @@ use serde::Deserialize;
 
 use crate::pid::Gains;
 
-/// The controller types braco runs.
-pub const CONTROLLER_TYPES: &[&str] = &[
-    "joint_state_controller/JointStateController",
-    "effort_controllers/JointPositionController",
-    "effort_controllers/JointVelocityController",
-    "effort_controllers/JointEffortController",
-    "effort_controllers/JointTrajectoryController",
-    "position_controllers/JointPositionController",
-    "position_controllers/JointTrajectoryController",
-    "position_controllers/GripperActionController",
-    "effort_controllers/GripperActionController",
-];
+/// A controller's `type`, parsed once where the YAML is read: the ros_control types braco
+/// runs, by their ROS names (`effort_controllers/JointPositionController`), and any other
+/// name kept as [`ControllerType::Unknown`] so that the file's check can name it with its
+/// line.
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+#[serde(from = "String")]
+pub enum ControllerType {
+    /// `joint_state_controller/JointStateController`: publishes `joint_states`.
+    JointState,
+    /// `effort_controllers/JointPositionController`: a PID on the position error, out as effort.
+    EffortPosition,
+    /// `effort_controllers/JointVelocityController`: a PID on the velocity error, out as effort.
+    EffortVelocity,
+    /// `effort_controllers/JointEffortController`: the command is the effort.
+    EffortEffort,
+    /// `effort_controllers/JointTrajectoryController`: splines, a PID per joint on effort.
+    EffortTrajectory,
+    /// `position_controllers/JointPositionController`: the simulator's position interface.
+    PositionPosition,
+    /// `position_controllers/JointTrajectoryController`: splines to the position interface.
+    PositionTrajectory,
+    /// `position_controllers/GripperActionController`: a finger on the position interface.
+    PositionGripper,
+    /// `effort_controllers/GripperActionController`: a finger under a PID on effort.
+    EffortGripper,
+    /// Any other name, as written.
+    Unknown(String),
+}
+
+impl ControllerType {
+    /// Every type braco runs.
+    pub const ALL: [ControllerType; 9] = [
+        ControllerType::JointState,
+        ControllerType::EffortPosition,
+        ControllerType::EffortVelocity,
+        ControllerType::EffortEffort,
+        ControllerType::EffortTrajectory,
+        ControllerType::PositionPosition,
+        ControllerType::PositionTrajectory,
+        ControllerType::PositionGripper,
+        ControllerType::EffortGripper,
+    ];
+
+    /// The ROS name, `package/Type`.
+    pub fn as_str(&self) -> &str {
+        match self {
+            ControllerType::JointState => "joint_state_controller/JointStateController",
+            ControllerType::EffortPosition => "effort_controllers/JointPositionController",
+            ControllerType::EffortVelocity => "effort_controllers/JointVelocityController",
+            ControllerType::EffortEffort => "effort_controllers/JointEffortController",
+            ControllerType::EffortTrajectory => "effort_controllers/JointTrajectoryController",
+            ControllerType::PositionPosition => "position_controllers/JointPositionController",
+            ControllerType::PositionTrajectory => "position_controllers/JointTrajectoryController",
+            ControllerType::PositionGripper => "position_controllers/GripperActionController",
+            ControllerType::EffortGripper => "effort_controllers/GripperActionController",
+            ControllerType::Unknown(name) => name,
+        }
+    }
+
+    /// A `JointPositionController` of either interface: one joint, a `Float64` position.
+    pub fn is_joint_position(&self) -> bool {
+        matches!(self, ControllerType::EffortPosition | ControllerType::PositionPosition)
+    }
+
+    /// A `JointTrajectoryController` of either interface.
+    pub fn is_trajectory(&self) -> bool {
+        matches!(self, ControllerType::EffortTrajectory | ControllerType::PositionTrajectory)
+    }
+
+    /// A `GripperActionController` of either interface.
+    pub fn is_gripper(&self) -> bool {
+        matches!(self, ControllerType::PositionGripper | ControllerType::EffortGripper)
+    }
+
+    /// Drives the simulator's position interface (`hardware/position`), not efforts.
+    pub fn uses_position_interface(&self) -> bool {
+        matches!(self, ControllerType::PositionPosition | ControllerType::PositionTrajectory | ControllerType::PositionGripper)
+    }
+
+    /// Needs `pid` gains in its entry.
+    fn needs_pid(&self) -> bool {
+        matches!(self, ControllerType::EffortPosition | ControllerType::EffortVelocity | ControllerType::EffortGripper)
+    }
+
+    /// The names of every type braco runs, for an error message.
+    fn names() -> String {
+        ControllerType::ALL.iter().map(ControllerType::as_str).collect::<Vec<_>>().join(", ")
+    }
+}
+
+impl From<String> for ControllerType {
+    fn from(name: String) -> Self {
+        ControllerType::ALL.into_iter().find(|t| t.as_str() == name).unwrap_or(ControllerType::Unknown(name))
+    }
+}
+
+impl From<&str> for ControllerType {
+    fn from(name: &str) -> Self {
+        ControllerType::from(name.to_string())
+    }
+}
+
+impl PartialEq<&str> for ControllerType {
+    fn eq(&self, other: &&str) -> bool {
+        self.as_str() == *other
+    }
+}
+
+impl std::fmt::Display for ControllerType {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
 
 /// The tolerances of a trajectory controller (ros_controllers' `constraints`); 0 means "not
 /// checked", as there.
@@ -65,7 +166,7 @@ pub struct JointTolerance {
 pub struct ControllerSpec {
     /// `package/Type`, e.g. `effort_controllers/JointPositionController`.
     #[serde(rename = "type")]
-    pub kind: String,
+    pub kind: ControllerType,
     /// The joint it drives.
     #[serde(default)]
     pub joint: Option<String>,
@@ -112,9 +213,9 @@ pub struct ControllerSpec {
 
 impl ControllerSpec {
     /// A spec of `kind` with nothing else set.
-    fn of(kind: &str) -> ControllerSpec {
+    fn of(kind: ControllerType) -> ControllerSpec {
         ControllerSpec {
-            kind: kind.into(),
+            kind,
             joint: None,
             publish_rate: None,
             pid: None,
@@ -219,21 +320,21 @@ impl ControllerConfig {
         let config = ControllerConfig { namespace, controllers, text: text.to_string(), source: source.into() };
         for (name, spec) in &config.controllers {
             let bad = |problem: String| config.error(name, problem);
-            if !CONTROLLER_TYPES.contains(&spec.kind.as_str()) {
-                return Err(bad(format!("unknown type `{}`; braco runs: {}", spec.kind, CONTROLLER_TYPES.join(", "))));
+            if let ControllerType::Unknown(name) = &spec.kind {
+                return Err(bad(format!("unknown type `{name}`; braco runs: {}", ControllerType::names())));
             }
-            if spec.kind.starts_with("joint_state_controller") {
+            if spec.kind == ControllerType::JointState {
                 match spec.publish_rate {
                     None => return Err(bad("no `publish_rate`: add `publish_rate: 50` (Hz)".into())),
                     Some(r) if !(r > 0.0 && r.is_finite()) => return Err(bad(format!("publish_rate {r} must be a positive number of Hz"))),
                     _ => {}
                 }
-            } else if spec.kind.ends_with("/JointTrajectoryController") {
+            } else if spec.kind.is_trajectory() {
                 let Some(joints) = spec.joints.as_ref().filter(|j| !j.is_empty()) else {
                     return Err(bad("no `joints`: list the URDF joints it drives, e.g. `joints: [base_to_00, 00_to_01, 01_to_02]`".into()));
                 };
                 let gains = spec.gains.clone().unwrap_or_default();
-                if spec.kind.starts_with("position_controllers") {
+                if spec.kind.uses_position_interface() {
                     if let Some(j) = gains.keys().find(|g| !joints.contains(g)) {
                         return Err(bad(format!("gains for `{j}`, which is not in `joints`")));
                     }
@@ -254,18 +355,33 @@ impl ControllerConfig {
                 if spec.joint.is_none() {
                     return Err(bad("no `joint`: name the URDF joint it drives".into()));
                 }
-                let needs_pid = matches!(
-                    spec.kind.as_str(),
-                    "effort_controllers/JointPositionController"
-                        | "effort_controllers/JointVelocityController"
-                        | "effort_controllers/GripperActionController"
-                );
-                if needs_pid && spec.pid.is_none() {
+                if spec.kind.needs_pid() && spec.pid.is_none() {
                     return Err(bad("no `pid`: add `pid: {p: 100.0, i: 0.01, d: 10.0}`".into()));
                 }
             }
         }
         Ok(config)
+    }
+
+    /// The `JointPositionController` (either interface) that drives `joint`: the one a
+    /// motion goal or a slider commands.
+    pub fn position_controller_of(&self, joint: &str) -> Option<&str> {
+        self.controllers.iter().find(|(_, c)| c.kind.is_joint_position() && c.joint.as_deref() == Some(joint)).map(|(n, _)| n.as_str())
+    }
+
+    /// Every `JointPositionController` (either interface), with the joint it drives.
+    pub fn position_controllers(&self) -> impl Iterator<Item = (&str, &ControllerSpec)> {
+        self.controllers.iter().filter(|(_, c)| c.kind.is_joint_position()).map(|(n, c)| (n.as_str(), c))
+    }
+
+    /// Every trajectory controller with its joints, in its order.
+    pub fn trajectory_controllers(&self) -> impl Iterator<Item = (&str, &[String])> {
+        self.controllers.iter().filter(|(_, c)| c.kind.is_trajectory()).filter_map(|(n, c)| Some((n.as_str(), c.joints.as_deref()?)))
+    }
+
+    /// Every gripper controller with its finger joint.
+    pub fn gripper_controllers(&self) -> impl Iterator<Item = (&str, &str)> {
+        self.controllers.iter().filter(|(_, c)| c.kind.is_gripper()).filter_map(|(n, c)| Some((n.as_str(), c.joint.as_deref()?)))
     }
 
     /// An error about one controller, with the line where it is written.
@@ -328,15 +444,15 @@ fn ros2_controllers(value: &serde_yaml_ng::Value, text: &str, source: &str) -> R
         let gains: Option<BTreeMap<String, Gains>> =
             own.get("gains").map(|g| serde_yaml_ng::from_value(g.clone())).transpose().map_err(|e| bad(name, format!("gains: {e}")))?;
         let command_interfaces = strings(own.get("command_interfaces"));
-        let mut spec = ControllerSpec::of("");
+        let mut spec = ControllerSpec::of(ControllerType::Unknown(String::new()));
         match kind {
             "joint_state_broadcaster/JointStateBroadcaster" => {
-                spec.kind = "joint_state_controller/JointStateController".into();
+                spec.kind = ControllerType::JointState;
                 spec.publish_rate = Some(own.get("update_rate").and_then(Value::as_f64).or(update_rate).unwrap_or(50.0));
             }
             "joint_trajectory_controller/JointTrajectoryController" => {
                 let effort = command_interfaces.iter().any(|i| i == "effort");
-                spec.kind = if effort { "effort_controllers/JointTrajectoryController" } else { "position_controllers/JointTrajectoryController" }.into();
+                spec.kind = if effort { ControllerType::EffortTrajectory } else { ControllerType::PositionTrajectory };
                 spec.joints = Some(joints.clone());
                 spec.gains = gains;
                 let c = own.get("constraints");
@@ -359,8 +475,8 @@ fn ros2_controllers(value: &serde_yaml_ng::Value, text: &str, source: &str) -> R
             | "velocity_controllers/JointGroupVelocityController" => {
                 let interface = own.get("interface_name").and_then(Value::as_str).map(str::to_string).unwrap_or_else(|| kind.split('_').next().unwrap_or("").to_string());
                 let per_joint = match interface.as_str() {
-                    "position" => "position_controllers/JointPositionController",
-                    "effort" => "effort_controllers/JointEffortController",
+                    "position" => ControllerType::PositionPosition,
+                    "effort" => ControllerType::EffortEffort,
                     other => {
                         return Err(bad(
                             name,
@@ -372,14 +488,14 @@ fn ros2_controllers(value: &serde_yaml_ng::Value, text: &str, source: &str) -> R
                     return Err(bad(name, "no `joints`: list the URDF joints it drives".into()));
                 }
                 for j in &joints {
-                    let mut one = ControllerSpec::of(per_joint);
+                    let mut one = ControllerSpec::of(per_joint.clone());
                     one.joint = Some(j.clone());
                     out.insert(if joints.len() == 1 { name.to_string() } else { format!("{name}/{j}") }, one);
                 }
                 continue;
             }
             "position_controllers/GripperActionController" | "parallel_gripper_action_controller/GripperActionController" | "effort_controllers/GripperActionController" => {
-                spec.kind = if kind.starts_with("effort") { "effort_controllers/GripperActionController" } else { "position_controllers/GripperActionController" }.into();
+                spec.kind = if kind.starts_with("effort") { ControllerType::EffortGripper } else { ControllerType::PositionGripper };
                 spec.joint = joint;
                 spec.pid = own.get("gains").and_then(|g| g.get(spec.joint.as_deref().unwrap_or(""))).and_then(|g| serde_yaml_ng::from_value(g.clone()).ok());
                 spec.goal_tolerance = own.get("goal_tolerance").and_then(Value::as_f64);
@@ -401,7 +517,7 @@ fn ros2_controllers(value: &serde_yaml_ng::Value, text: &str, source: &str) -> R
                     name,
                     format!(
                         "unknown type `{other}`; braco runs, from ROS 2: joint_state_broadcaster/JointStateBroadcaster, joint_trajectory_controller/JointTrajectoryController, forward_command_controller/ForwardCommandController, position_controllers/JointGroupPositionController, effort_controllers/JointGroupEffortController, position_controllers/GripperActionController; and {}",
-                        CONTROLLER_TYPES.join(", ")
+                        ControllerType::names()
                     ),
                 ))
             }

@@ -24,4 +24,4 @@ pub mod pid;
 pub mod step_response;
 pub mod trajectory;
 
-pub use manager::{ControllerManager, Output};
+pub use manager::{CommandError, ControllerManager, Output, StateMismatch};

@@ -5,10 +5,10 @@ use braco_robot::{JointKind, Robot};
 use nalgebra::Vector3;
 
 use crate::{
-    config::{ConfigError, ControllerConfig},
+    config::{ConfigError, ControllerConfig, ControllerType},
     pid::{Gains, Pid},
     step_response::StepRecorder,
-    trajectory::{Trajectory, Waypoint},
+    trajectory::{Trajectory, TrajectoryError, Waypoint},
 };
 
 /// An `effort_controllers/JointTrajectoryController`: one PID per joint on the error to the
@@ -87,6 +87,57 @@ struct JointController {
     gripper: Option<GripperGoal>,
 }
 
+/// A command, a trajectory or gains that the controller manager refuses; nothing changed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CommandError {
+    /// No controller of that name (of that kind).
+    #[error("no {kind}controller `{controller}`{}", if known.is_empty() { String::new() } else { format!("; there are: {known}") })]
+    NoController {
+        /// The name given.
+        controller: String,
+        /// `trajectory ` for a trajectory controller, else empty.
+        kind: &'static str,
+        /// The controllers there are, of that kind.
+        known: String,
+    },
+    /// The emergency stop is on.
+    #[error("controller `{controller}`: the emergency stop is on; {what} is refused until it is released")]
+    Estop {
+        /// The controller.
+        controller: String,
+        /// `the command 0.5`, `the trajectory`.
+        what: String,
+    },
+    /// A command that is NaN or infinite.
+    #[error("controller `{controller}`: the command {value} is not a finite number")]
+    NotFinite {
+        /// The controller.
+        controller: String,
+        /// The value given.
+        value: f64,
+    },
+    /// A trajectory that does not fit its controller.
+    #[error("controller `{controller}`: {problem}")]
+    Trajectory {
+        /// The controller.
+        controller: String,
+        /// What does not fit.
+        problem: String,
+    },
+}
+
+/// A hardware state that is not one position per driven joint: no effort was computed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("a joint state with {got} positions for {expected} joints ({names}): no efforts were computed; is it from another robot?")]
+pub struct StateMismatch {
+    /// Positions in the state.
+    pub got: usize,
+    /// The robot's movable joints.
+    pub expected: usize,
+    /// Their names, in `joint_states` order.
+    pub names: String,
+}
+
 /// What one update produced, besides the efforts.
 #[derive(Debug, Clone, Default)]
 pub struct Output {
@@ -124,6 +175,12 @@ pub struct ControllerManager {
     mimics: Vec<(String, usize, f64, f64)>,
 }
 
+impl std::fmt::Debug for ControllerManager {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ControllerManager").finish_non_exhaustive()
+    }
+}
+
 /// ros_controllers publish a controller's state every this many updates.
 const STATE_EVERY: u64 = 10;
 
@@ -136,12 +193,12 @@ impl ControllerManager {
         let mut trajectories = Vec::new();
         let mut state_rate = None;
         for (name, spec) in &config.controllers {
-            let kind = match spec.kind.as_str() {
-                "joint_state_controller/JointStateController" => {
+            let kind = match &spec.kind {
+                ControllerType::JointState => {
                     state_rate = spec.publish_rate;
                     continue;
                 }
-                "effort_controllers/JointTrajectoryController" | "position_controllers/JointTrajectoryController" => {
+                ControllerType::EffortTrajectory | ControllerType::PositionTrajectory => {
                     let names = spec.joints.clone().unwrap_or_default();
                     let gains = spec.gains.clone().unwrap_or_default();
                     let constraints = spec.constraints.clone().unwrap_or_default();
@@ -176,15 +233,15 @@ impl ControllerManager {
                         desired: None,
                         pending: None,
                         updates: 0,
-                        position_interface: spec.kind.starts_with("position_controllers"),
+                        position_interface: spec.kind.uses_position_interface(),
                     });
                     continue;
                 }
-                "effort_controllers/JointPositionController" | "effort_controllers/GripperActionController" => Kind::Position,
-                "position_controllers/GripperActionController" => Kind::PositionInterface,
-                "effort_controllers/JointVelocityController" => Kind::Velocity,
-                "position_controllers/JointPositionController" => Kind::PositionInterface,
-                _ => Kind::Effort,
+                ControllerType::EffortPosition | ControllerType::EffortGripper => Kind::Position,
+                ControllerType::PositionGripper | ControllerType::PositionPosition => Kind::PositionInterface,
+                ControllerType::EffortVelocity => Kind::Velocity,
+                // Unknown types are refused where the file is read.
+                ControllerType::EffortEffort | ControllerType::Unknown(_) => Kind::Effort,
             };
             let joint_name = spec.joint.clone().unwrap_or_default();
             let joint = joints.iter().position(|j| *j == joint_name).ok_or_else(|| {
@@ -194,7 +251,7 @@ impl ControllerManager {
                     format!("joint `{joint_name}` is not a movable joint of robot `{}`; its joints are: {}", robot.name, joints.join(", ")),
                 )
             })?;
-            let urdf = robot.joint(&joint_name).map_err(|e| config.error(name, e))?;
+            let urdf = robot.joint(&joint_name).map_err(|e| config.error(name, e.to_string()))?;
             controllers.push(JointController {
                 name: name.clone(),
                 kind,
@@ -207,7 +264,7 @@ impl ControllerManager {
                 gravity: spec.gravity_compensation,
                 updates: 0,
                 step: None,
-                gripper: spec.kind.ends_with("/GripperActionController").then(|| GripperGoal {
+                gripper: spec.kind.is_gripper().then(|| GripperGoal {
                     tolerance: spec.goal_tolerance.unwrap_or(0.01),
                     stall_timeout: spec.stall_timeout.unwrap_or(1.0),
                     stall_velocity: spec.stall_velocity_threshold.unwrap_or(0.001),
@@ -253,8 +310,12 @@ impl ControllerManager {
     }
 
     /// Replaces a controller's gains (live tuning); the integral is kept.
-    pub fn set_gains(&mut self, controller: &str, gains: Gains) -> Result<(), String> {
-        let c = self.controllers.iter_mut().find(|c| c.name == controller).ok_or_else(|| format!("no controller `{controller}`"))?;
+    pub fn set_gains(&mut self, controller: &str, gains: Gains) -> Result<(), CommandError> {
+        let c = self.controllers.iter_mut().find(|c| c.name == controller).ok_or_else(|| CommandError::NoController {
+            controller: controller.into(),
+            kind: "",
+            known: String::new(),
+        })?;
         c.pid.gains = gains;
         Ok(())
     }
@@ -278,25 +339,26 @@ impl ControllerManager {
     /// `stamp`, if later) from the state the arm is asked to be in then, and replaces the one
     /// running (its result: `preempted`). Joint names may come in any order; every joint of
     /// the controller must be there.
-    pub fn set_trajectory(&mut self, controller: &str, trajectory: JointTrajectory) -> Result<(), String> {
+    pub fn set_trajectory(&mut self, controller: &str, trajectory: JointTrajectory) -> Result<(), CommandError> {
         let known = self.trajectory_controllers().join(", ");
         let estop = self.estop;
-        let c = self
-            .trajectories
-            .iter_mut()
-            .find(|c| c.name == controller)
-            .ok_or_else(|| format!("no trajectory controller `{controller}`; there are: {known}"))?;
+        let c = self.trajectories.iter_mut().find(|c| c.name == controller).ok_or_else(|| CommandError::NoController {
+            controller: controller.into(),
+            kind: "trajectory ",
+            known,
+        })?;
         if estop {
-            return Err(format!("controller `{controller}`: the emergency stop is on; the trajectory is refused until it is released"));
+            return Err(CommandError::Estop { controller: controller.into(), what: "the trajectory".into() });
         }
+        let bad = |problem: String| Err(CommandError::Trajectory { controller: controller.into(), problem });
         if let Some(j) = trajectory.joint_names.iter().find(|j| !c.names.contains(j)) {
-            return Err(format!("controller `{controller}`: joint `{j}` is not one of its joints ({})", c.names.join(", ")));
+            return bad(format!("joint `{j}` is not one of its joints ({})", c.names.join(", ")));
         }
         if let Some(j) = c.names.iter().find(|j| !trajectory.joint_names.contains(j)) {
-            return Err(format!("controller `{controller}`: joint `{j}` is missing from joint_names"));
+            return bad(format!("joint `{j}` is missing from joint_names"));
         }
         if trajectory.points.is_empty() {
-            return Err(format!("controller `{controller}`: the trajectory has no points"));
+            return bad("the trajectory has no points".into());
         }
         c.pending = Some(trajectory);
         Ok(())
@@ -348,21 +410,19 @@ impl ControllerManager {
     /// Sets a controller's command (rad, m, rad/s, m/s, N·m or N by its type). A position is
     /// clamped to the URDF limits, as ros_controllers do; NaN is refused, and so is every
     /// command while the emergency stop is on.
-    pub fn set_command(&mut self, controller: &str, value: f64) -> Result<f64, String> {
+    pub fn set_command(&mut self, controller: &str, value: f64) -> Result<f64, CommandError> {
         let known = self.commandable().join(", ");
         let estop = self.estop;
-        let c = self
-            .controllers
-            .iter_mut()
-            .find(|c| c.name == controller)
-            .ok_or_else(|| format!("no controller `{controller}`; there are: {known}"))?;
+        let c = self.controllers.iter_mut().find(|c| c.name == controller).ok_or_else(|| CommandError::NoController {
+            controller: controller.into(),
+            kind: "",
+            known,
+        })?;
         if estop {
-            return Err(format!(
-                "controller `{controller}`: the emergency stop is on; the command {value} is refused until it is released"
-            ));
+            return Err(CommandError::Estop { controller: controller.into(), what: format!("the command {value}") });
         }
         if !value.is_finite() {
-            return Err(format!("controller `{controller}`: the command {value} is not a finite number"));
+            return Err(CommandError::NotFinite { controller: controller.into(), value });
         }
         let positional = c.kind.positional();
         let v = if positional && !c.continuous { value.clamp(c.lower, c.upper) } else { value };
@@ -384,21 +444,25 @@ impl ControllerManager {
 
     /// One update for a hardware state (positions, velocities in `joint_states` order, stamp
     /// in simulated seconds). The time step is the change of stamp.
-    pub fn update(&mut self, state: &JointState) -> Output {
+    pub fn update(&mut self, state: &JointState) -> Result<Output, StateMismatch> {
+        let n = self.joints.len();
+        if state.position.len() != n {
+            return Err(StateMismatch { got: state.position.len(), expected: n, names: self.joints.join(", ") });
+        }
         // The same state again (a simulator repeating itself for a late joiner): the same
         // answer, and no update of the controllers' history.
         if self.last_stamp == Some(state.stamp) && !self.last_efforts.is_empty() {
-            return Output { efforts: self.last_efforts.clone(), step_responses: std::mem::take(&mut self.pending), ..Default::default() };
+            return Ok(Output {
+                efforts: self.last_efforts.clone(),
+                step_responses: std::mem::take(&mut self.pending),
+                ..Default::default()
+            });
         }
         let dt = self.last_stamp.map_or(0.0, |t| state.stamp - t);
         self.last_stamp = Some(state.stamp);
-        let n = self.joints.len();
         let mut out = Output { efforts: vec![0.0; n], step_responses: std::mem::take(&mut self.pending), ..Default::default() };
         let q = &state.position;
         let v = &state.velocity;
-        if q.len() != n {
-            return out;
-        }
         let gravity = if self.controllers.iter().any(|c| c.gravity) || self.trajectories.iter().any(|c| c.gravity) {
             braco_kinematics::gravity_torques(&self.robot, q, self.gravity).unwrap_or_else(|_| vec![0.0; n])
         } else {
@@ -551,7 +615,7 @@ impl ControllerManager {
                 out.joint_states = Some(js);
             }
         }
-        out
+        Ok(out)
     }
 }
 
@@ -581,13 +645,14 @@ impl TrajectoryController {
             let order: Vec<usize> = self.names.iter().map(|n| msg.joint_names.iter().position(|m| m == n).unwrap_or(0)).collect();
             let pick =
                 |v: &[f64]| -> Option<Vec<f64>> { (v.len() == msg.joint_names.len()).then(|| order.iter().map(|&i| v[i]).collect()) };
-            let points: Result<Vec<Waypoint>, String> = msg
+            let points: Result<Vec<Waypoint>, TrajectoryError> = msg
                 .points
                 .iter()
                 .enumerate()
                 .map(|(i, p)| {
-                    let position = pick(&p.positions)
-                        .ok_or_else(|| format!("point {i} has {} positions for {} joints", p.positions.len(), msg.joint_names.len()))?;
+                    let position = pick(&p.positions).ok_or_else(|| {
+                        TrajectoryError(format!("point {i} has {} positions for {} joints", p.positions.len(), msg.joint_names.len()))
+                    })?;
                     Ok(Waypoint {
                         time: start_time + p.time_from_start,
                         position,
@@ -605,7 +670,7 @@ impl TrajectoryController {
                     self.active = Some(traj);
                     self.hold = None;
                 }
-                Err(e) => result = Some(self.result(state, MotionStatus::Rejected, e)),
+                Err(e) => result = Some(self.result(state, MotionStatus::Rejected, e.to_string())),
             }
         }
         let (pos, vel) = match &self.active {

@@ -13,7 +13,7 @@
 //! - a trajectory controller subscribes `P/<controller>/command` (JointTrajectory),
 //!   publishes how each ended on `P/<controller>/result` (MotionResult), and every 10
 //!   updates one `P/<controller>/state` per joint (desired and actual position);
-//! - obeys the emergency stops [`estop_keys`]: the classroom's (or the run's) and the arm's
+//! - obeys the emergency stops [`topics::estop_keys`](braco_msgs::topics::estop_keys): the classroom's (or the run's) and the arm's
 //!   own `P/estop` (Bool, `true` stops, `false` releases; stopped while either is `true`):
 //!   see [`ControllerManager::set_estop`].
 
@@ -25,26 +25,6 @@ use braco_runtime::{in_range, Error, Node, Param, Queue};
 use tokio::sync::mpsc;
 
 use crate::{config::ControllerConfig, ControllerManager};
-
-/// The emergency-stop key of a namespace: `estop` under its first chunk, so that one key
-/// stops a whole classroom (`lab/alice/arm_model` → `lab/estop`), or one robot run without
-/// a prefix (`arm_model` → `arm_model/estop`).
-pub fn estop_key(namespace: &braco_runtime::Namespace) -> String {
-    let first = namespace.as_str().split('/').next().unwrap_or("");
-    format!("{first}/{}", topics::ESTOP.name())
-}
-
-/// Every emergency-stop key an arm obeys: [`estop_key`], and its own `P/estop` (the one a
-/// student may write in a classroom, where `lab/estop` is the teacher's), once when they are
-/// the same key.
-pub fn estop_keys(namespace: &braco_runtime::Namespace) -> Vec<String> {
-    let mut keys = vec![estop_key(namespace)];
-    let own = namespace.key(topics::ESTOP.name());
-    if !keys.contains(&own) {
-        keys.push(own);
-    }
-    keys
-}
 
 /// Starts the controller manager; it runs until the returned task is aborted.
 pub async fn spawn(
@@ -110,21 +90,15 @@ pub async fn spawn(
     }
     // The emergency stops, one outside the node's namespace: plain subscriptions to their
     // keys; the arm is stopped while either says so.
-    let keys = estop_keys(node.namespace());
+    let keys = topics::estop_keys(node.namespace());
     let (estop_tx, estop_rx) = tokio::sync::watch::channel(vec![false; keys.len()]);
     let estop_tx = Arc::new(estop_tx);
     for (i, key) in keys.into_iter().enumerate() {
-        let estop_sub = node.session().declare_subscriber(key.clone()).await.map_err(|e| Error::zenoh(&key, e))?;
-        let (n, tx) = (node.clone(), estop_tx.clone());
+        let mut estop_sub = node.subscriber_at::<braco_msgs::Bool>(key, Queue::Fifo(16)).await?;
+        let tx = estop_tx.clone();
         tasks.push(tokio::spawn(async move {
-            while let Ok(sample) = estop_sub.recv_async().await {
-                let encoding = sample.encoding().to_string();
-                match <braco_msgs::Bool as braco_msgs::Message>::decode(&sample.payload().to_bytes(), Some(&encoding)) {
-                    Ok(b) => {
-                        tx.send_modify(|v| v[i] = b.data);
-                    }
-                    Err(e) => n.report_bad_input(&key, &e).await,
-                }
+            while let Ok(b) = estop_sub.recv().await {
+                tx.send_modify(|v| v[i] = b.data);
             }
         }));
     }
@@ -145,20 +119,20 @@ pub async fn spawn(
             }
             while let Ok((name, value)) = commands.try_recv() {
                 if let Err(e) = manager.set_command(&name, value) {
-                    node.report_bad_input(&node.namespace().key(&format!("{name}/command")), &e).await;
+                    report_command(&node, &name, &e).await;
                 }
             }
             while let Ok((name, t)) = trajectories.try_recv() {
                 if let Err(e) = manager.set_trajectory(&name, t) {
-                    node.report_bad_input(&node.namespace().key(&format!("{name}/command")), &e).await;
+                    report_command(&node, &name, &e).await;
                     if let Some((_, p)) = result_pubs.iter().find(|(n, _)| *n == name) {
                         let r = braco_msgs::MotionResult {
                             stamp: state.stamp,
                             status: braco_msgs::MotionStatus::Rejected,
-                            message: e,
+                            message: e.to_string(),
                             ..Default::default()
                         };
-                        let _ = p.put(&r).await;
+                        p.publish(&r).await;
                     }
                 }
             }
@@ -167,7 +141,9 @@ pub async fn spawn(
                     let (np, ni, nd) = (p.get(), i.get(), d.get());
                     if (g.p, g.i, g.d) != (np, ni, nd) {
                         (g.p, g.i, g.d) = (np, ni, nd);
-                        let _ = manager.set_gains(name, g);
+                        if let Err(e) = manager.set_gains(name, g) {
+                            node.log(braco_msgs::LogLevel::Warn, name, &format!("new gains not taken: {e}")).await;
+                        }
                     }
                 }
             }
@@ -188,34 +164,48 @@ pub async fn spawn(
             if !delivering {
                 manager.reset_pids();
             }
-            let out = manager.update(&state);
+            let out = match manager.update(&state) {
+                Ok(out) => out,
+                Err(e) => {
+                    node.report_bad_input(states.key(), &e).await;
+                    continue;
+                }
+            };
             // Positions first: the simulator (in lockstep) steps once the efforts are in.
             if let (Some(p), false) = (&positions, out.positions.is_empty()) {
                 let (name, position) = out.positions.iter().map(|(j, v)| (state.name.get(*j).cloned().unwrap_or_default(), *v)).unzip();
-                let _ = p.put(&braco_msgs::JointPositions { stamp: state.stamp, step: 0, name, position }).await;
+                p.publish(&braco_msgs::JointPositions { stamp: state.stamp, step: 0, name, position }).await;
             }
             let msg = JointEfforts { stamp: state.stamp, step: 0, name: state.name.clone(), effort: out.efforts };
             if let Err(e) = efforts.put(&msg).await {
                 tracing::warn!("hardware/effort: {e}");
             }
             if let Some(js) = out.joint_states {
-                let _ = joint_states.put(&js).await;
+                joint_states.publish(&js).await;
             }
             for r in out.step_responses {
                 if let Some((_, p)) = step_pubs.iter().find(|(n, _)| *n == r.controller) {
-                    let _ = p.put(&r).await;
+                    p.publish(&r).await;
                 }
             }
             for (name, r) in out.results {
                 if let Some((_, p)) = result_pubs.iter().find(|(n, _)| *n == name) {
-                    let _ = p.put(&r).await;
+                    p.publish(&r).await;
                 }
             }
             for (name, s) in out.states {
                 if let Some((_, p)) = state_pubs.iter().find(|(n, _)| *n == name) {
-                    let _ = p.put(&s).await;
+                    p.publish(&s).await;
                 }
             }
         }
     }))
+}
+
+/// Reports a refused command or trajectory on `rosout`, naming the controller's command key.
+async fn report_command(node: &Node, controller: &str, problem: &(dyn std::fmt::Display + Sync)) {
+    match topics::controller_command(controller) {
+        Ok(topic) => node.report_bad_input(&topic.key(node.namespace()), problem).await,
+        Err(bad_name) => node.report_bad_input(controller, &format!("{problem} ({bad_name})")).await,
+    }
 }

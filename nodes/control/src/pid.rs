@@ -93,6 +93,19 @@ impl Pid {
 
     /// The command for `error` after `dt` seconds (control_toolbox
     /// `computeCommand(error, dt)`). Returns 0 when `dt ≤ 0` or a value is not finite.
+    ///
+    /// ```
+    /// use braco_control::pid::{Gains, Pid};
+    /// // The paper's layout: `pid: {p: 100.0, i: 0.01, d: 10.0, i_clamp: 1.0}`.
+    /// let mut pid = Pid::new(Gains { p: 100.0, i: 0.01, d: 10.0, i_clamp: Some(1.0), ..Default::default() });
+    /// let dt = 0.001; // s, one step at 1 kHz
+    /// let first = pid.update(0.1, dt); // 0.1 rad short of the set point
+    /// // p·e + i·e·dt + d·(e − 0)/dt: the derivative kicks on the first step.
+    /// assert!((first - (100.0 * 0.1 + 0.01 * 0.1 * dt + 10.0 * 0.1 / dt)).abs() < 1e-9);
+    /// let next = pid.update(0.1, dt); // the same error: no derivative now
+    /// assert!((next - (100.0 * 0.1 + 0.01 * 0.2 * dt)).abs() < 1e-9);
+    /// assert_eq!(pid.update(0.1, 0.0), 0.0, "no time, no command");
+    /// ```
     pub fn update(&mut self, error: f64, dt: f64) -> f64 {
         if dt <= 0.0 || !dt.is_finite() || !error.is_finite() {
             return 0.0;

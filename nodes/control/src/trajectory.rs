@@ -78,38 +78,43 @@ fn eval(c: &[f64; 6], tau: f64) -> (f64, f64, f64) {
     (p, v, a)
 }
 
+/// A trajectory that cannot be followed, and why (which point, which value).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct TrajectoryError(pub String);
+
 impl Trajectory {
     /// A trajectory from `start` (the state to begin from, at its time) through `points`
     /// (absolute times, strictly after `start.time` and increasing, one value per joint).
-    pub fn new(start: Waypoint, points: Vec<Waypoint>) -> Result<Trajectory, String> {
+    pub fn new(start: Waypoint, points: Vec<Waypoint>) -> Result<Trajectory, TrajectoryError> {
         let n = start.position.len();
         if points.is_empty() {
-            return Err("the trajectory has no points".into());
+            return Err(TrajectoryError("the trajectory has no points".into()));
         }
         let mut prev = &start;
         let mut segments = Vec::with_capacity(points.len());
         for (i, p) in points.iter().enumerate() {
             if p.position.len() != n {
-                return Err(format!("point {i} has {} positions for {n} joints", p.position.len()));
+                return Err(TrajectoryError(format!("point {i} has {} positions for {n} joints", p.position.len())));
             }
             for (what, v) in [("velocities", &p.velocity), ("accelerations", &p.acceleration)] {
                 if let Some(v) = v {
                     if v.len() != n {
-                        return Err(format!("point {i} has {} {what} for {n} joints", v.len()));
+                        return Err(TrajectoryError(format!("point {i} has {} {what} for {n} joints", v.len())));
                     }
                 }
             }
             let all = p.position.iter().chain(p.velocity.iter().flatten()).chain(p.acceleration.iter().flatten());
             if let Some(bad) = all.clone().find(|v| !v.is_finite()) {
-                return Err(format!("point {i} has a value that is not a finite number ({bad})"));
+                return Err(TrajectoryError(format!("point {i} has a value that is not a finite number ({bad})")));
             }
             let dt = p.time - prev.time;
             if dt.is_nan() || dt <= 0.0 {
-                return Err(format!(
+                return Err(TrajectoryError(format!(
                     "point {i}: time_from_start must increase from point to point (and the first be > 0); it goes from {:.4} to {:.4} s",
                     prev.time - start.time,
                     p.time - start.time
-                ));
+                )));
             }
             // Only a point that gives velocities has them; the start always has its own.
             let coefs = (0..n)
@@ -194,12 +199,14 @@ mod tests {
 
     #[test]
     fn times_that_do_not_increase_and_wrong_lengths_are_refused_with_the_point() {
-        let e = Trajectory::new(wp(0.0, 0.0, None, None), vec![wp(1.0, 1.0, None, None), wp(1.0, 2.0, None, None)]).unwrap_err();
+        let e =
+            Trajectory::new(wp(0.0, 0.0, None, None), vec![wp(1.0, 1.0, None, None), wp(1.0, 2.0, None, None)]).unwrap_err().to_string();
         assert!(e.contains("point 1") && e.contains("must increase"), "{e}");
         let bad = Waypoint { time: 1.0, position: vec![1.0, 2.0], velocity: None, acceleration: None };
-        assert!(Trajectory::new(wp(0.0, 0.0, None, None), vec![bad]).unwrap_err().contains("2 positions for 1 joints"));
+        assert!(Trajectory::new(wp(0.0, 0.0, None, None), vec![bad]).unwrap_err().to_string().contains("2 positions for 1 joints"));
         assert!(Trajectory::new(wp(0.0, 0.0, None, None), vec![wp(1.0, f64::NAN, None, None)])
             .unwrap_err()
+            .to_string()
             .contains("not a finite number"));
     }
 }

@@ -18,7 +18,7 @@ fn state(sim: &Sim) -> JointState {
 /// Runs `seconds` of closed loop; returns the last state.
 fn run(sim: &mut Sim, cm: &mut ControllerManager, seconds: f64) -> JointState {
     while sim.time() < seconds - 1e-12 {
-        let out = cm.update(&state(sim));
+        let out = cm.update(&state(sim)).unwrap();
         sim.set_all_efforts(&out.efforts).unwrap();
         sim.step();
     }
@@ -48,8 +48,12 @@ fn commands_beyond_the_urdf_limits_are_clamped_to_them() {
     assert_eq!(cm.set_command("joint2_position_controller", 5.0).unwrap(), 1.57);
     let s = run(&mut sim, &mut cm, 6.0);
     assert!((s.position[1] - 1.57).abs() < 2e-3, "{:?}", s.position);
-    assert!(cm.set_command("joint2_position_controller", f64::NAN).unwrap_err().contains("not a finite number"));
-    assert!(cm.set_command("joint9_position_controller", 0.0).unwrap_err().contains("no controller `joint9_position_controller`"));
+    assert!(cm.set_command("joint2_position_controller", f64::NAN).unwrap_err().to_string().contains("not a finite number"));
+    assert!(cm
+        .set_command("joint9_position_controller", 0.0)
+        .unwrap_err()
+        .to_string()
+        .contains("no controller `joint9_position_controller`"));
 }
 
 #[test]
@@ -66,7 +70,7 @@ fn an_effort_controller_passes_its_effort_through() {
     let yaml = "arm_model:\n  yaw:\n    type: effort_controllers/JointEffortController\n    joint: base_to_00\n";
     let (mut sim, mut cm) = arm(yaml, &[0.0, 0.0, 0.0]);
     cm.set_command("yaw", 42.0).unwrap();
-    let out = cm.update(&state(&sim));
+    let out = cm.update(&state(&sim)).unwrap();
     assert_eq!(out.efforts, [42.0, 0.0, 0.0]);
     sim.set_all_efforts(&out.efforts).unwrap();
     sim.step();
@@ -84,10 +88,10 @@ fn a_continuous_joint_turns_the_short_way() {
     let mut sim = Sim::with_positions(&robot, SimConfig { ground: false, ..SimConfig::default() }, &[3.0]).unwrap();
     // From 3.0 rad to -3.0 rad: the short way is +0.28 rad through π, not -6 rad.
     cm.set_command("c", -3.0).unwrap();
-    let first = cm.update(&state(&sim));
-    let _ = cm.update(&state(&sim));
+    let first = cm.update(&state(&sim)).unwrap();
+    cm.update(&state(&sim)).unwrap();
     assert!(first.efforts[0] == 0.0);
-    let out = cm.update(&JointState { stamp: 0.002, ..state(&sim) });
+    let out = cm.update(&JointState { stamp: 0.002, ..state(&sim) }).unwrap();
     assert!(out.efforts[0] > 0.0, "turned the long way: {:?}", out.efforts);
     let s = run(&mut sim, &mut cm, 4.0);
     let wrapped = (s.position[0] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
@@ -111,7 +115,7 @@ fn controller_states_come_every_ten_updates_and_joint_states_at_the_publish_rate
     let (mut sim, mut cm) = arm(DEMO, &[0.0, 0.3, 0.6]);
     let (mut states, mut joint_states) = (0, 0);
     for _ in 0..1000 {
-        let out = cm.update(&state(&sim));
+        let out = cm.update(&state(&sim)).unwrap();
         states += out.states.len();
         joint_states += out.joint_states.is_some() as usize;
         sim.set_all_efforts(&out.efforts).unwrap();
@@ -124,11 +128,11 @@ fn controller_states_come_every_ten_updates_and_joint_states_at_the_publish_rate
 #[test]
 fn every_new_command_gets_a_step_response_report() {
     let (mut sim, mut cm) = arm(DEMO, &[0.0, 0.3, 0.6]);
-    let _ = cm.update(&state(&sim));
+    cm.update(&state(&sim)).unwrap();
     cm.set_command("joint2_position_controller", 0.6).unwrap();
     let mut reports = Vec::new();
     while sim.time() < 5.0 && reports.is_empty() {
-        let out = cm.update(&state(&sim));
+        let out = cm.update(&state(&sim)).unwrap();
         reports.extend(out.step_responses);
         sim.set_all_efforts(&out.efforts).unwrap();
         sim.step();
@@ -141,7 +145,7 @@ fn every_new_command_gets_a_step_response_report() {
     // A command replaced before it settles is reported as not settled.
     cm.set_command("joint2_position_controller", 0.2).unwrap();
     cm.set_command("joint2_position_controller", 0.4).unwrap();
-    let out = cm.update(&state(&sim));
+    let out = cm.update(&state(&sim)).unwrap();
     assert_eq!(out.step_responses.len(), 1);
     assert!(!out.step_responses[0].settled);
 }
@@ -159,7 +163,7 @@ fn the_emergency_stop_holds_every_joint_where_it_is_and_refuses_commands_until_r
     assert!(s.position[1] < 1.0, "the stop did not stop the shoulder: {:?}", s.position);
     assert!((s.position[1] - held_at[1]).abs() < 0.1, "held {:?}, now {:?}", held_at, s.position);
     assert!(s.velocity.iter().all(|v| v.abs() < 1e-3), "still moving: {:?}", s.velocity);
-    let err = cm.set_command("joint2_position_controller", 0.0).unwrap_err();
+    let err = cm.set_command("joint2_position_controller", 0.0).unwrap_err().to_string();
     assert!(err.contains("emergency stop is on"), "{err}");
     cm.set_estop(false);
     cm.set_command("joint2_position_controller", 0.0).unwrap();
@@ -201,7 +205,7 @@ fn point(positions: &[f64], velocities: &[f64], t: f64) -> braco_msgs::JointTraj
 fn follow(sim: &mut Sim, cm: &mut ControllerManager, seconds: f64) -> Vec<braco_msgs::MotionResult> {
     let mut results = Vec::new();
     while sim.time() < seconds && results.is_empty() {
-        let out = cm.update(&state(sim));
+        let out = cm.update(&state(sim)).unwrap();
         results.extend(out.results.into_iter().map(|(_, r)| r));
         sim.set_all_efforts(&out.efforts).unwrap();
         sim.step();
@@ -256,9 +260,9 @@ fn a_trajectory_the_arm_cannot_follow_is_aborted_by_its_path_tolerance() {
 fn a_bad_trajectory_is_refused_with_the_reason() {
     let (_, mut cm) = arm(TRAJECTORY, &[0.0, 0.3, 0.6]);
     let missing = braco_msgs::JointTrajectory { stamp: 0.0, joint_names: vec!["base_to_00".into()], points: vec![point(&[0.1], &[], 1.0)] };
-    assert!(cm.set_trajectory("arm_controller", missing).unwrap_err().contains("joint `00_to_01` is missing"));
+    assert!(cm.set_trajectory("arm_controller", missing).unwrap_err().to_string().contains("joint `00_to_01` is missing"));
     let wrong = braco_msgs::JointTrajectory { stamp: 0.0, joint_names: vec!["elbow".into()], points: vec![] };
-    assert!(cm.set_trajectory("arm_controller", wrong).unwrap_err().contains("joint `elbow` is not one of its joints"));
+    assert!(cm.set_trajectory("arm_controller", wrong).unwrap_err().to_string().contains("joint `elbow` is not one of its joints"));
     let bad_yaml = TRAJECTORY.replace("      01_to_02: {p: 3000.0, i: 0.0, d: 700.0}\n", "");
     let e = ControllerConfig::from_str(&bad_yaml, "t.yaml").unwrap_err().to_string();
     assert!(e.contains("t.yaml:5: controller `arm_controller`: no gains for joint `01_to_02`"), "{e}");
@@ -284,7 +288,7 @@ fn step_every_joint(robot: &str, yaml: &str, q0: &[f64]) -> (Option<f64>, Vec<f6
             (false, Some(_)) => settled = None,
             _ => {}
         }
-        let out = cm.update(&s);
+        let out = cm.update(&s).unwrap();
         sim.set_all_efforts(&out.efforts).unwrap();
         sim.step();
     }
@@ -325,7 +329,7 @@ const POSITION_INTERFACE: &str = "arm_model:
 /// simulator's drive servos.
 fn run_positions(sim: &mut Sim, cm: &mut ControllerManager, seconds: f64) -> JointState {
     while sim.time() < seconds - 1e-12 {
-        let out = cm.update(&state(sim));
+        let out = cm.update(&state(sim)).unwrap();
         let names = sim.joint_names();
         let (n, p): (Vec<String>, Vec<f64>) = out.positions.iter().map(|(j, v)| (names[*j].clone(), *v)).unzip();
         sim.set_positions(&n, &p).unwrap();
@@ -356,7 +360,7 @@ fn position_controllers_hold_the_arm_and_move_it_through_the_position_interface(
 /// One closed-loop step through both interfaces: the positions to the simulator's drive
 /// servos, the efforts to the rest; the results that came.
 fn step_both(sim: &mut Sim, cm: &mut ControllerManager) -> Vec<braco_msgs::MotionResult> {
-    let out = cm.update(&state(sim));
+    let out = cm.update(&state(sim)).unwrap();
     if !out.positions.is_empty() {
         let all = sim.joint_names();
         let names: Vec<String> = out.positions.iter().map(|(j, _)| all[*j].clone()).collect();
@@ -427,4 +431,15 @@ fn the_example_gripper_closes_on_command_and_reports_where_it_stopped() {
     for (q, start) in sim.positions().iter().zip([0.0, 0.3, 0.6]) {
         assert!((q - start).abs() < 2e-3, "{:?}", sim.positions());
     }
+}
+
+#[test]
+fn a_joint_state_of_another_robot_is_refused_naming_the_joints_and_nothing_is_computed() {
+    let (sim, mut cm) = arm(DEMO, &[0.0, 0.3, 0.6]);
+    let other = JointState { stamp: 0.001, name: vec!["elbow".into()], position: vec![0.2], velocity: vec![0.0], effort: vec![] };
+    let e = cm.update(&other).unwrap_err().to_string();
+    assert!(e.contains("1 positions for 3 joints") && e.contains("base_to_00, 00_to_01, 01_to_02"), "{e}");
+    // The refused state left no trace: the next good one is the first update.
+    let out = cm.update(&state(&sim)).unwrap();
+    assert_eq!(out.efforts.len(), 3);
 }

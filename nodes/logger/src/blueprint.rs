@@ -9,9 +9,10 @@ use rerun::blueprint::{
     TimePanel, TimeSeriesView, Vertical,
 };
 
-/// The entity queries of `what` (`joints/position`, …) for each namespace.
+/// The entity queries of `what` (`joints/position`, …) for each namespace: rerun entity
+/// paths with rerun's `/**` for a subtree (not Zenoh keys).
 fn queries(namespaces: &[String], what: &[&str]) -> Vec<String> {
-    namespaces.iter().flat_map(|ns| what.iter().map(move |w| format!("{}/{w}/**", crate::entity_root(ns)))).collect()
+    namespaces.iter().flat_map(|ns| what.iter().map(move |w| [crate::entity_root(ns).as_str(), w, "**"].join("/"))).collect()
 }
 
 /// The default layout for these namespaces; `in_page`: the viewer sits in braco's teach page.

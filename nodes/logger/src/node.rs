@@ -12,10 +12,11 @@ use std::{
 
 use braco_kinematics::Chain;
 use braco_msgs::{
-    JointControllerState, JointGoal, JointState, LinkPoses, Log, LogLevel, Message, MotionResult, MotionStatus, PoseGoal, StepResponse,
+    topics, JointControllerState, JointGoal, JointState, LinkPoses, Log, LogLevel, Message, MotionResult, MotionStatus, PoseGoal,
+    StepResponse,
 };
 use braco_robot::Robot;
-use braco_runtime::{Error, Node};
+use braco_runtime::{Error, Namespace, Node};
 use nalgebra::{Isometry3, Point3};
 use rerun::{RecordingStream, TextLogLevel};
 
@@ -29,21 +30,9 @@ use crate::{
 /// `P/joint_states` instead (a real arm, or a simulator without tf).
 const TF_SILENCE: f64 = 0.5;
 /// High-rate or duplicate topics, not decoded: the picture is made from joint_states and tf.
-const IGNORED: &[&str] = &["hardware/state", "hardware/effort", "hardware/position", "clock", "ee_pose"];
-/// What a logger with `namespaces` (a classroom's) subscribes to in each: what it draws.
-/// Controllers' states match `…controller/state` (ROS names them so); a controller named
-/// otherwise has no set-point plot in the teacher's recording.
-const CLASSROOM_TOPICS: &[&str] = &[
-    "joint_states",
-    "tf",
-    "rosout",
-    "fk/*",
-    "ik/*",
-    "$*controller/state",
-    "$*controller/*/state",
-    "$*controller/result",
-    "$*controller/step_response",
-];
+fn ignored(topic: &str) -> bool {
+    topics::is_hardware(topic) || topic == topics::EE_POSE.name()
+}
 /// The logger's queue per namespace (samples); beyond it samples are dropped and counted.
 const QUEUE: usize = 4096;
 /// How often the logger says what it dropped, if it dropped anything.
@@ -65,6 +54,12 @@ pub struct Logger {
     recording: Recording,
 }
 
+impl std::fmt::Debug for Logger {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Logger").finish_non_exhaustive()
+    }
+}
+
 impl Logger {
     /// Sends what is buffered and closes the .rrd file (viewers stay connected).
     pub fn finish(&self) {
@@ -79,17 +74,17 @@ impl Logger {
 
 /// Starts the logger for `robot` in `config.namespaces`, or the node's own namespace.
 pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Result<(Logger, Vec<tokio::task::JoinHandle<()>>), Error> {
-    let mut namespaces = Vec::new();
+    let mut watched = Vec::new();
     if config.namespaces.is_empty() {
-        namespaces.push(node.namespace().as_str().to_string());
+        watched.push(node.namespace().clone());
     }
     for ns in &config.namespaces {
-        let ns = ns.trim_matches('/').to_string();
-        braco_msgs::validate_name(&ns).map_err(|e| Error::Setup { node: node.name().into(), reason: format!("namespace `{ns}`: {e}") })?;
-        if !namespaces.contains(&ns) {
-            namespaces.push(ns);
+        let ns = Namespace::new(ns).map_err(|e| Error::Setup { node: node.name().into(), reason: format!("namespace `{ns}`: {e}") })?;
+        if !watched.contains(&ns) {
+            watched.push(ns);
         }
     }
+    let namespaces: Vec<String> = watched.iter().map(|ns| ns.to_string()).collect();
     let name = namespaces.join(", ");
     let recording = Recording::open(&config.sinks, &name).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
     let rec = recording.rec.clone();
@@ -105,9 +100,9 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
     // A classroom's logger asks only for what it draws: `P/**` would bring every student's
     // 1 kHz hardware/state, hardware/effort and clock through the router just to drop them.
     let watch_all = config.namespaces.is_empty();
-    for ns in &namespaces {
-        let keys: Vec<String> =
-            if watch_all { vec![format!("{ns}/**")] } else { CLASSROOM_TOPICS.iter().map(|t| format!("{ns}/{t}")).collect() };
+    for ns in &watched {
+        // A classroom's logger asks only for what it draws (see above).
+        let keys: Vec<String> = if watch_all { vec![ns.everything()] } else { topics::drawn(ns) };
         // Zenoh's callback only queues; a full queue drops the sample and counts it, so that
         // a logger that cannot keep up (a slow viewer, a whole classroom) never holds up the
         // network: its recording is downsampled, and it says so.
@@ -147,13 +142,13 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
                 };
                 handled += 1;
                 let key = sample.key_expr().as_str();
-                let Some(topic) = key.strip_prefix(state.prefix.as_str()) else { continue };
-                if IGNORED.contains(&topic) {
+                let Some(topic) = state.namespace.relative(key) else { continue };
+                if ignored(topic) {
                     continue;
                 }
                 if !state.seen {
                     state.seen = true;
-                    tracing::info!("logger: {} is here (first message: {topic})", state.prefix.trim_end_matches('/'));
+                    tracing::info!("logger: {} is here (first message: {topic})", state.namespace);
                 }
                 let encoding = sample.encoding().to_string();
                 if let Err(problem) = state.handle(topic, &sample.payload().to_bytes(), &encoding) {
@@ -197,8 +192,8 @@ fn warn_on(r: rerun::RecordingStreamResult<()>) {
 
 /// One namespace being watched.
 struct Watched {
-    /// `P/`.
-    prefix: String,
+    /// `P`.
+    namespace: Namespace,
     scene: Scene,
     chain: Arc<Chain>,
     rec: RecordingStream,
@@ -218,11 +213,11 @@ struct Watched {
 }
 
 impl Watched {
-    fn new(ns: &str, robot: Arc<Robot>, chain: Arc<Chain>, rec: RecordingStream, node: Node) -> Watched {
+    fn new(ns: &Namespace, robot: Arc<Robot>, chain: Arc<Chain>, rec: RecordingStream, node: Node) -> Watched {
         let movable = robot.movable_joint_names().into_iter().enumerate().map(|(i, n)| (n, i)).collect();
         Watched {
-            prefix: format!("{ns}/"),
-            scene: Scene::new(ns, robot),
+            namespace: ns.clone(),
+            scene: Scene::new(ns.as_str(), robot),
             chain,
             rec,
             node,
@@ -296,7 +291,7 @@ impl Watched {
             "fk/goal" => {
                 let g: JointGoal = decode(payload, encoding)?;
                 self.at(self.now);
-                let q = braco_kinematics_nodes::chain_order(&self.chain, &g.name, &g.position);
+                let q = self.chain.order(&g.name, &g.position);
                 let line = format!("FK goal `{}`: joints {:?}", g.id, g.position);
                 match q.ok().and_then(|q| self.chain.fk(&q).ok()) {
                     Some(tip) => {
@@ -328,7 +323,7 @@ impl Watched {
                     ),
                 );
             }
-            _ if IGNORED.contains(&topic) => {}
+            _ if ignored(topic) => {}
             _ => {
                 if topic.ends_with("/state") {
                     // A controller's state: its setpoint, plotted with the joint's position.
@@ -412,15 +407,14 @@ impl Watched {
         if total == 0 {
             return;
         }
-        let by_key: Vec<String> =
-            dropped.iter().map(|(k, n)| format!("{} {n}", k.strip_prefix(self.prefix.as_str()).unwrap_or(k))).collect();
+        let by_key: Vec<String> = dropped.iter().map(|(k, n)| format!("{} {n}", self.namespace.relative(k).unwrap_or(k))).collect();
         let what = format!(
             "could not keep up: drew {handled} of {} messages in the last {} s; dropped {}; the recording is downsampled",
             handled + total,
             DROP_REPORT.as_secs(),
             by_key.join(", ")
         );
-        tracing::warn!("logger: {}: {what}", self.prefix.trim_end_matches('/'));
+        tracing::warn!("logger: {}: {what}", self.namespace);
         self.text(TextLogLevel::WARN, what.clone());
         self.node.log(LogLevel::Warn, "downsampled", &what).await;
     }

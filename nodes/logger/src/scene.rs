@@ -33,6 +33,12 @@ pub struct Scene {
     trail_dirty: bool,
 }
 
+impl std::fmt::Debug for Scene {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Scene").finish_non_exhaustive()
+    }
+}
+
 /// Appends `/`-separated parts to an entity path (each part escaped as needed).
 pub fn child(path: &EntityPath, parts: &str) -> EntityPath {
     let mut out = path.clone();

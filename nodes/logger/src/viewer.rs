@@ -97,6 +97,12 @@ pub struct Recording {
     viewers: Vec<Arc<ViewerSink>>,
 }
 
+impl std::fmt::Debug for Recording {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Recording").finish_non_exhaustive()
+    }
+}
+
 impl Recording {
     /// Opens a recording named `name` that goes to every sink in `sinks`.
     pub fn open(sinks: &Sinks, name: &str) -> Result<Recording, ViewerError> {
@@ -187,6 +193,12 @@ pub struct ViewerSink {
     dropped: AtomicU64,
     last_attempt: Mutex<Option<Instant>>,
     said_missing: AtomicBool,
+}
+
+impl std::fmt::Debug for ViewerSink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ViewerSink").finish_non_exhaustive()
+    }
 }
 
 /// How long a connection may take before the logger says the viewer is not there.

@@ -23,9 +23,14 @@ pub struct ViewerFile {
     pub bytes: Vec<u8>,
 }
 
+/// rerun's web viewer could not be loaded from the build.
+#[derive(Debug, thiserror::Error)]
+#[error("rerun's web viewer: {0}")]
+pub struct ViewerMissing(#[source] re_web_viewer_server::WebViewerDataError);
+
 /// The viewer's files, `index.html` first.
-pub fn viewer_files() -> Result<Vec<ViewerFile>, String> {
-    let data = re_web_viewer_server::WebViewerData::load(None).map_err(|e| format!("rerun's web viewer: {e}"))?;
+pub fn viewer_files() -> Result<Vec<ViewerFile>, ViewerMissing> {
+    let data = re_web_viewer_server::WebViewerData::load(None).map_err(ViewerMissing)?;
     let file = |name, content_type, bytes: &[u8]| ViewerFile { name, content_type, bytes: bytes.to_vec() };
     Ok(vec![
         file("index.html", "text/html; charset=utf-8", &offline_index(data.index_html())),

@@ -69,18 +69,18 @@ pub enum Error {
     #[error("`{0}` was closed")]
     Closed(String),
     /// Any other Zenoh error, with the key concerned.
-    #[error("zenoh error on `{key}`: {reason}")]
+    #[error("zenoh error on `{key}`: {source}")]
     Zenoh {
         /// The key concerned.
         key: String,
-        /// Zenoh's message.
-        reason: String,
+        /// Zenoh's error.
+        source: zenoh::Error,
     },
 }
 
 impl Error {
     /// A Zenoh operation on `key` failed.
-    pub fn zenoh(key: impl Into<String>, e: impl std::fmt::Display) -> Self {
-        Error::Zenoh { key: key.into(), reason: e.to_string() }
+    pub fn zenoh(key: impl Into<String>, source: zenoh::Error) -> Self {
+        Error::Zenoh { key: key.into(), source }
     }
 }

@@ -1,113 +1,16 @@
-//! Discovery: who is on the network, through Zenoh liveliness tokens (no master).
-//!
-//! Every node, publisher, subscriber and service declares a token
-//!
-//! ```text
-//! <namespace>/_braco/<node>/node
-//! <namespace>/_braco/<node>/pub/<Type>/<topic>
-//! <namespace>/_braco/<node>/sub/<Type>/<topic>
-//! <namespace>/_braco/<node>/srv/<service>
-//! ```
-//!
-//! Tokens live under the namespace so that a classroom's access rules (`lab/alice/**`)
-//! cover them; `_braco` is reserved and no topic may use it. A token goes away when its
-//! owner is dropped or its process dies, so the lists are always current.
+//! Discovery: who is on the network, through Zenoh liveliness tokens (no master). The
+//! token keys and their parsing are part of the wire contract, in [`braco_msgs::graph`].
 
 use std::time::Duration;
 
-use braco_msgs::RESERVED_CHUNK;
+pub use braco_msgs::graph::{parse, token_key, tokens_under, Entity, GraphEntry};
 use zenoh::Session;
 
-use crate::{Error, Namespace};
-
-/// What a token stands for.
-#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Entity {
-    /// The node itself.
-    Node,
-    /// A publisher of `type_name` on `topic` (relative to the namespace).
-    Publisher {
-        /// Message type.
-        type_name: String,
-        /// Topic, relative to the namespace.
-        topic: String,
-    },
-    /// A subscriber.
-    Subscriber {
-        /// Message type.
-        type_name: String,
-        /// Topic, relative to the namespace.
-        topic: String,
-    },
-    /// A service.
-    Service {
-        /// Service name, relative to the namespace.
-        name: String,
-    },
-}
-
-/// One token, parsed.
-#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
-pub struct GraphEntry {
-    /// The node's namespace.
-    pub namespace: String,
-    /// The node's name.
-    pub node: String,
-    /// What it is.
-    #[serde(flatten)]
-    pub entity: Entity,
-}
-
-impl GraphEntry {
-    /// The full key of the topic or service, if the entry is one.
-    pub fn full_key(&self) -> Option<String> {
-        match &self.entity {
-            Entity::Node => None,
-            Entity::Publisher { topic, .. } | Entity::Subscriber { topic, .. } => Some(format!("{}/{topic}", self.namespace)),
-            Entity::Service { name } => Some(format!("{}/{name}", self.namespace)),
-        }
-    }
-}
-
-/// The token key of an entity.
-pub fn token_key(ns: &Namespace, node: &str, entity: &Entity) -> String {
-    let base = format!("{}/{RESERVED_CHUNK}/{node}", ns.as_str());
-    match entity {
-        Entity::Node => format!("{base}/node"),
-        Entity::Publisher { type_name, topic } => format!("{base}/pub/{type_name}/{topic}"),
-        Entity::Subscriber { type_name, topic } => format!("{base}/sub/{type_name}/{topic}"),
-        Entity::Service { name } => format!("{base}/srv/{name}"),
-    }
-}
-
-/// Parses a token key; `None` for keys that are not braco tokens.
-pub fn parse(key: &str) -> Option<GraphEntry> {
-    let (namespace, rest) = key.split_once(&format!("/{RESERVED_CHUNK}/"))?;
-    let mut parts = rest.splitn(3, '/');
-    let node = parts.next()?.to_string();
-    let kind = parts.next()?;
-    let tail = parts.next();
-    let typed = |tail: Option<&str>| -> Option<(String, String)> {
-        let (t, topic) = tail?.split_once('/')?;
-        Some((t.to_string(), topic.to_string()))
-    };
-    let entity = match kind {
-        "node" if tail.is_none() => Entity::Node,
-        "pub" => typed(tail).map(|(type_name, topic)| Entity::Publisher { type_name, topic })?,
-        "sub" => typed(tail).map(|(type_name, topic)| Entity::Subscriber { type_name, topic })?,
-        "srv" => Entity::Service { name: tail?.to_string() },
-        _ => return None,
-    };
-    Some(GraphEntry { namespace: namespace.to_string(), node, entity })
-}
+use crate::Error;
 
 /// Every braco entity alive now, sorted, optionally only under `namespace`.
 pub async fn snapshot(session: &Session, namespace: Option<&str>, timeout: Duration) -> Result<Vec<GraphEntry>, Error> {
-    let selector = match namespace {
-        Some(ns) => format!("{}/**/{RESERVED_CHUNK}/**", ns.trim_matches('/')),
-        None => format!("**/{RESERVED_CHUNK}/**"),
-    };
+    let selector = tokens_under(namespace);
     let replies = session.liveliness().get(selector.clone()).timeout(timeout).await.map_err(|e| Error::zenoh(&selector, e))?;
     let mut out = Vec::new();
     while let Ok(reply) = replies.recv_async().await {
@@ -128,25 +31,34 @@ pub fn validate_full_key(key: &str) -> Result<(), Error> {
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// Keeps [`watch_nodes`] going; dropping it stops the calls.
+pub struct NodeWatch {
+    _subscriber: zenoh::pubsub::Subscriber<()>,
+}
 
-    #[test]
-    fn token_keys_parse_back_even_with_nested_namespaces_and_topics() {
-        let ns = Namespace::new("lab/alice/arm_model").unwrap();
-        for entity in [
-            Entity::Node,
-            Entity::Publisher { type_name: "Float64".into(), topic: "joint1_position_controller/command".into() },
-            Entity::Subscriber { type_name: "JointState".into(), topic: "joint_states".into() },
-            Entity::Service { name: "sim/reset".into() },
-        ] {
-            let key = token_key(&ns, "sim", &entity);
-            let parsed = parse(&key).unwrap();
-            assert_eq!(parsed.namespace, "lab/alice/arm_model");
-            assert_eq!(parsed.node, "sim");
-            assert_eq!(parsed.entity, entity);
-        }
-        assert_eq!(parse("arm_model/joint_states"), None);
+impl std::fmt::Debug for NodeWatch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NodeWatch").finish_non_exhaustive()
     }
+}
+
+/// Calls `on_change(node, alive)` for every node under `namespace` that is alive now (their
+/// tokens replayed) and each time one joins (`true`) or leaves (`false`).
+pub async fn watch_nodes<F>(session: &Session, namespace: &crate::Namespace, on_change: F) -> Result<NodeWatch, Error>
+where
+    F: Fn(String, bool) + Send + Sync + 'static,
+{
+    let key = token_key(namespace, "*", &Entity::Node);
+    let subscriber = session
+        .liveliness()
+        .declare_subscriber(key.clone())
+        .history(true)
+        .callback(move |s| {
+            if let Some(entry) = parse(s.key_expr().as_str()).filter(|e| e.entity == Entity::Node) {
+                on_change(entry.node, s.kind() == zenoh::sample::SampleKind::Put);
+            }
+        })
+        .await
+        .map_err(|e| Error::zenoh(&key, e))?;
+    Ok(NodeWatch { _subscriber: subscriber })
 }

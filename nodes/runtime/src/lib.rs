@@ -9,19 +9,22 @@
 //! Bad input never stops a node: a payload that does not decode is logged, published on
 //! the namespace's `rosout` topic as a [`braco_msgs::Log`], and dropped.
 //!
-//! ```no_run
-//! # async fn demo() -> Result<(), braco_runtime::Error> {
+//! ```
+//! # #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
+//! # async fn main() -> Result<(), braco_runtime::Error> {
 //! use braco_msgs::{topics, Float64};
 //! use braco_runtime::{Namespace, Node, NodeOptions, Queue, SessionConfig};
 //!
-//! let session = SessionConfig::default().open().await?;
+//! // On this machine only (no multicast, nobody else to meet): a teaching example.
+//! let session = SessionConfig::loopback(&[]).open().await?;
 //! let ns = Namespace::new("arm_model")?;
 //! let node = Node::new(&session, &ns, "talker", NodeOptions::default()).await?;
-//! let command = topics::controller_command("joint1_position_controller").unwrap();
+//! let command = topics::controller_command("joint1_position_controller")?;
+//! let mut commands = node.subscriber(&command, Queue::Fifo(8)).await?;
 //! let publisher = node.publisher(&command).await?;
 //! publisher.put(&Float64 { data: 0.5 }).await?;
-//! let mut sub = node.subscriber(&topics::JOINT_STATES, Queue::KeepLast(1)).await?;
-//! let state = sub.recv().await?;
+//! assert_eq!(commands.recv().await?.data, 0.5);
+//! assert_eq!(publisher.key(), "arm_model/joint1_position_controller/command");
 //! # Ok(()) }
 //! ```
 
@@ -33,13 +36,22 @@ mod params;
 mod pubsub;
 mod service;
 
+pub use braco_msgs::Namespace;
 pub use config::{Mode, SessionConfig};
 pub use error::Error;
-pub use node::{Namespace, Node, NodeOptions};
-pub use params::{in_range, Param, ParamInfo, ParamRequest};
-pub use pubsub::{wait_for_subscriber, Publisher, Queue, Received, Subscriber};
+pub use node::{Node, NodeOptions};
+pub use params::{in_range, Param, ParamInfo, ParamRequest, Refused};
+pub use pubsub::{wait_for_subscriber, Listener, Publisher, Queue, Received, Subscriber};
 pub use service::{Client, ServiceHandle};
 pub use zenoh::Session;
+
+/// Closes a session at the end of a command: what it still had to send is flushed. A failure
+/// is only logged, since the process is ending anyway.
+pub async fn close(session: &Session) {
+    if let Err(e) = session.close().await {
+        tracing::debug!("closing the Zenoh session: {e}");
+    }
+}
 
 /// Resolves when the process gets Ctrl-C (SIGINT) or SIGTERM: await it, then drop the
 /// nodes so that their liveliness tokens are withdrawn.
@@ -62,7 +74,10 @@ pub fn shutdown_signal() -> impl std::future::Future<Output = ()> + Send {
                     }
                 }
                 _ => {
-                    let _ = tokio::signal::ctrl_c().await;
+                    if let Err(e) = tokio::signal::ctrl_c().await {
+                        tracing::warn!("no signal handler could be installed ({e}): stop this process with SIGKILL");
+                        std::future::pending::<()>().await;
+                    }
                 }
             }
         }
@@ -70,7 +85,10 @@ pub fn shutdown_signal() -> impl std::future::Future<Output = ()> + Send {
     #[cfg(not(unix))]
     {
         async {
-            let _ = tokio::signal::ctrl_c().await;
+            if let Err(e) = tokio::signal::ctrl_c().await {
+                tracing::warn!("no Ctrl-C handler could be installed ({e})");
+                std::future::pending::<()>().await;
+            }
         }
     }
 }

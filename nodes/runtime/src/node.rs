@@ -2,49 +2,10 @@
 
 use std::sync::Arc;
 
-use braco_msgs::{topics, Format, Log, LogLevel, Message, NameError, Service, Topic};
+use braco_msgs::{services, topics, Format, Log, LogLevel, Message, NameError, Namespace, Service, Topic};
 use zenoh::{key_expr::KeyExpr, liveliness::LivelinessToken, Session};
 
 use crate::{graph, params::Params, Error};
-
-/// A robot's namespace, the prefix of every key: `arm_model`, or `lab/alice/arm_model` in
-/// a classroom. Validated: chunks separated by `/`, no wildcards.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Namespace(String);
-
-impl Namespace {
-    /// Validates a namespace. A ROS-style leading `/` is dropped.
-    pub fn new(ns: &str) -> Result<Self, NameError> {
-        let ns = ns.trim_start_matches('/').trim_end_matches('/');
-        braco_msgs::validate_name(ns)?;
-        Ok(Namespace(ns.to_string()))
-    }
-
-    /// `<prefix>/<self>`: a classroom puts each student's robots under `lab/<student>`.
-    pub fn prefixed(&self, prefix: &str) -> Result<Self, NameError> {
-        let prefix = prefix.trim_matches('/');
-        if prefix.is_empty() {
-            return Ok(self.clone());
-        }
-        Namespace::new(&format!("{prefix}/{}", self.0))
-    }
-
-    /// The namespace as a key prefix.
-    pub fn as_str(&self) -> &str {
-        &self.0
-    }
-
-    /// The full key of a name relative to this namespace.
-    pub fn key(&self, relative: &str) -> String {
-        format!("{}/{relative}", self.0)
-    }
-}
-
-impl std::fmt::Display for Namespace {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
 
 /// How a node behaves on the wire.
 #[derive(Debug, Clone, Copy, Default)]
@@ -87,6 +48,12 @@ pub struct Node {
     pub(crate) inner: Arc<NodeInner>,
 }
 
+impl std::fmt::Debug for Node {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Node").finish_non_exhaustive()
+    }
+}
+
 impl Node {
     /// Joins the network as `<namespace>/<name>`: declares its liveliness token (so that
     /// `braco node list` sees it) and its parameter service `<namespace>/<name>/params`.
@@ -97,14 +64,14 @@ impl Node {
         }
         let token_key = graph::token_key(namespace, name, &graph::Entity::Node);
         let token = session.liveliness().declare_token(token_key.clone()).await.map_err(|e| Error::zenoh(&token_key, e))?;
-        let rosout_key = namespace.key(topics::ROSOUT.name());
+        let rosout_key = topics::ROSOUT.key(namespace);
         let rosout = session
             .declare_publisher(rosout_key.clone())
             .encoding(options.format.encoding(Log::TYPE))
             .await
             .map_err(|e| Error::zenoh(&rosout_key, e))?;
         let params = Arc::new(Params::default());
-        let params_key = namespace.key(&format!("{name}/params"));
+        let params_key = services::params(name)?.key(namespace);
         let params_task = crate::params::serve(session, &params_key, params.clone()).await?;
         Ok(Node {
             inner: Arc::new(NodeInner {
@@ -142,12 +109,12 @@ impl Node {
 
     /// The full key of a topic in this node's namespace.
     pub fn topic_key<T: Message>(&self, topic: &Topic<T>) -> Result<KeyExpr<'static>, Error> {
-        key_expr(self.inner.namespace.key(topic.name()))
+        key_expr(topic.key(&self.inner.namespace))
     }
 
     /// The full key of a service in this node's namespace.
     pub fn service_key<Req: Message, Resp: Message>(&self, service: &Service<Req, Resp>) -> Result<KeyExpr<'static>, Error> {
-        key_expr(self.inner.namespace.key(service.name()))
+        key_expr(service.key(&self.inner.namespace))
     }
 
     /// Logs a line and publishes it on `rosout`.

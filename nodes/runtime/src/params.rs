@@ -84,10 +84,22 @@ fn unknown(name: &str, entries: &BTreeMap<String, Entry>) -> String {
     format!("unknown parameter `{name}`; this node has: {}", entries.keys().cloned().collect::<Vec<_>>().join(", "))
 }
 
+/// Why a parameter's check refuses a value (`{v} is outside [lo, hi]`): the old value stays,
+/// and the reply says this.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct Refused(pub String);
+
 /// A typed parameter: read it with [`Param::get`]; [`Param::changed`] wakes when a user sets it.
 #[derive(Clone)]
 pub struct Param<T> {
     rx: watch::Receiver<T>,
+}
+
+impl<T> std::fmt::Debug for Param<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Param").finish_non_exhaustive()
+    }
 }
 
 impl<T: Clone> Param<T> {
@@ -108,13 +120,13 @@ impl Node {
     pub fn declare_param<T, C>(&self, name: &str, default: T, description: &str, check: C) -> Result<Param<T>, Error>
     where
         T: Serialize + DeserializeOwned + Clone + Send + Sync + 'static,
-        C: Fn(&T) -> Result<(), String> + Send + Sync + 'static,
+        C: Fn(&T) -> Result<(), Refused> + Send + Sync + 'static,
     {
         check(&default).map_err(|reason| Error::Param { name: name.into(), reason: format!("default refused: {reason}") })?;
         let (tx, rx) = watch::channel(default.clone());
         let set: Setter = Box::new(move |value: Value| {
             let v: T = serde_json::from_value(value.clone()).map_err(|e| format!("wrong type ({e}): got {value}"))?;
-            check(&v)?;
+            check(&v).map_err(|r| r.0)?;
             let normalized = serde_json::to_value(&v).map_err(|e| e.to_string())?;
             tx.send_replace(v);
             Ok(normalized)
@@ -127,12 +139,12 @@ impl Node {
 }
 
 /// A range check for numeric parameters.
-pub fn in_range(lo: f64, hi: f64) -> impl Fn(&f64) -> Result<(), String> + Send + Sync + 'static {
+pub fn in_range(lo: f64, hi: f64) -> impl Fn(&f64) -> Result<(), Refused> + Send + Sync + 'static {
     move |v: &f64| {
         if v.is_finite() && *v >= lo && *v <= hi {
             Ok(())
         } else {
-            Err(format!("{v} is outside [{lo}, {hi}]"))
+            Err(Refused(format!("{v} is outside [{lo}, {hi}]")))
         }
     }
 }

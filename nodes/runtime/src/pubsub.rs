@@ -20,17 +20,60 @@ pub struct Publisher<T> {
     format: braco_msgs::Format,
     /// Bytes of the last message: the next one's buffer starts that big.
     last_len: AtomicUsize,
+    /// Puts that failed in [`Publisher::publish`].
+    failed: AtomicUsize,
     key: String,
-    _token: LivelinessToken,
+    /// A node's publisher announces itself; one without a node does not.
+    _token: Option<LivelinessToken>,
     _type: PhantomData<fn(T)>,
 }
 
+impl<T> std::fmt::Debug for Publisher<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Publisher").field("key", &self.key).field("format", &self.format).finish_non_exhaustive()
+    }
+}
+
 impl<T: Message> Publisher<T> {
+    /// A publisher on a full key with no node behind it (no liveliness token): for tools that
+    /// may not declare a node where they write, as the grader in a student's namespace. The
+    /// key comes from a [`braco_msgs::Topic`] (`topic.key(&ns)`).
+    pub async fn on(session: &zenoh::Session, key: String, format: braco_msgs::Format) -> Result<Publisher<T>, Error> {
+        let publisher =
+            session.declare_publisher(key.clone()).encoding(format.encoding(T::TYPE)).await.map_err(|e| Error::zenoh(&key, e))?;
+        Ok(Publisher {
+            publisher,
+            format,
+            last_len: AtomicUsize::new(0),
+            failed: AtomicUsize::new(0),
+            key,
+            _token: None,
+            _type: PhantomData,
+        })
+    }
+
     /// Publishes a message, in the node's format.
     pub async fn put(&self, msg: &T) -> Result<(), Error> {
         let bytes = msg.encode_into(self.format, Vec::with_capacity(self.last_len.load(Ordering::Relaxed)));
         self.last_len.store(bytes.len(), Ordering::Relaxed);
         self.publisher.put(bytes).await.map_err(|e| Error::zenoh(&self.key, e))
+    }
+
+    /// Publishes a message of a stream, where the next one supersedes it (a state, a
+    /// result sent again): a put that fails is counted ([`Publisher::failed`]) and logged (the
+    /// first, then every 1,000th), not returned.
+    pub async fn publish(&self, msg: &T) {
+        if let Err(e) = self.put(msg).await {
+            let n = self.failed.fetch_add(1, Ordering::Relaxed) + 1;
+            if n == 1 || n.is_multiple_of(1000) {
+                tracing::warn!("{n} put(s) on `{}` failed; the last: {e}", self.key);
+            }
+        }
+    }
+
+    /// How many puts of [`Publisher::publish`] failed.
+    pub fn failed(&self) -> usize {
+        self.failed.load(Ordering::Relaxed)
     }
 
     /// The full key it publishes on.
@@ -87,16 +130,38 @@ enum Handler {
 
 /// A subscriber that yields decoded messages; what does not decode is reported and skipped.
 pub struct Subscriber<T> {
-    node: Node,
+    /// Where bad input is reported: the node's `rosout`, or only the log for a subscriber
+    /// with no node.
+    node: Option<Node>,
     /// `application/postcard;<T>`: samples with exactly this encoding take the fast path.
     postcard: zenoh::bytes::Encoding,
     key: String,
     handler: Handler,
-    _token: LivelinessToken,
+    _token: Option<LivelinessToken>,
     _type: PhantomData<fn() -> T>,
 }
 
+impl<T> std::fmt::Debug for Subscriber<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Subscriber").field("key", &self.key).finish_non_exhaustive()
+    }
+}
+
 impl<T: Message> Subscriber<T> {
+    /// A subscriber to a full key or pattern with no node behind it (no liveliness token;
+    /// bad input goes to the log only): for tools that may not declare a node where they
+    /// listen. The key comes from a [`braco_msgs::Topic`] (`topic.key(&ns)`, `topic.anywhere()`).
+    pub async fn on(session: &zenoh::Session, key: String, queue: Queue) -> Result<Subscriber<T>, Error> {
+        Ok(Subscriber {
+            node: None,
+            postcard: zenoh::bytes::Encoding::from(braco_msgs::Format::Postcard.encoding(T::TYPE)),
+            handler: declare_handler(session, &key, queue).await?,
+            key,
+            _token: None,
+            _type: PhantomData,
+        })
+    }
+
     /// The next message that decodes. A payload that does not is reported on `rosout`
     /// (with the key, the expected type and what was wrong) and skipped.
     pub async fn recv(&mut self) -> Result<T, Error> {
@@ -138,7 +203,10 @@ impl<T: Message> Subscriber<T> {
         match self.decode(&sample) {
             Ok(msg) => Received::Message(msg),
             Err(e) => {
-                self.node.report_bad_input(sample.key_expr().as_str(), &e).await;
+                match &self.node {
+                    Some(node) => node.report_bad_input(sample.key_expr().as_str(), &e).await,
+                    None => tracing::warn!("dropped a message on `{}`: {e}", sample.key_expr()),
+                }
                 Received::Invalid { reason: e.to_string(), payload: sample.payload().to_bytes().into_owned() }
             }
         }
@@ -156,6 +224,52 @@ impl<T: Message> Subscriber<T> {
     }
 
     /// The full key it listens on.
+    pub fn key(&self) -> &str {
+        &self.key
+    }
+}
+
+async fn declare_handler(session: &zenoh::Session, key: &str, queue: Queue) -> Result<Handler, Error> {
+    let builder = session.declare_subscriber(key.to_string());
+    let map = |e| Error::zenoh(key, e);
+    Ok(match queue {
+        Queue::KeepLast(n) => Handler::Ring(builder.with(RingChannel::new(n.max(1))).await.map_err(map)?),
+        Queue::Fifo(n) => Handler::Fifo(builder.with(FifoChannel::new(n.max(1))).await.map_err(map)?),
+    })
+}
+
+/// A subscription that calls a function with each message as it arrives, in Zenoh's own
+/// task (keep the function short: store the message, send it to a channel), with no node
+/// behind it. Dropping it ends the subscription.
+pub struct Listener {
+    _subscriber: zenoh::pubsub::Subscriber<()>,
+    key: String,
+}
+
+impl std::fmt::Debug for Listener {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Listener").field("key", &self.key).finish_non_exhaustive()
+    }
+}
+
+impl Listener {
+    /// Calls `on_message` with the key each sample came on and the sample decoded as `T`,
+    /// or why it did not decode (with the key and the expected type), for every sample on
+    /// `key` (a full key or a pattern such as [`braco_msgs::Topic::anywhere`]).
+    pub async fn on<T, F>(session: &zenoh::Session, key: String, on_message: F) -> Result<Listener, Error>
+    where
+        T: Message,
+        F: Fn(&str, Result<T, Error>) + Send + Sync + 'static,
+    {
+        let subscriber = session
+            .declare_subscriber(key.clone())
+            .callback(move |sample| on_message(sample.key_expr().as_str(), decode_sample::<T>(&sample)))
+            .await
+            .map_err(|e| Error::zenoh(&key, e))?;
+        Ok(Listener { _subscriber: subscriber, key })
+    }
+
+    /// The key or pattern it listens on.
     pub fn key(&self) -> &str {
         &self.key
     }
@@ -193,27 +307,39 @@ impl Node {
             .await
             .map_err(|e| Error::zenoh(key.as_str(), e))?;
         let token = self.declare_token(Entity::Publisher { type_name: T::TYPE.into(), topic: topic.name().into() }).await?;
-        Ok(Publisher { publisher, format, last_len: AtomicUsize::new(0), key: key.to_string(), _token: token, _type: PhantomData })
+        Ok(Publisher {
+            publisher,
+            format,
+            last_len: AtomicUsize::new(0),
+            failed: AtomicUsize::new(0),
+            key: key.to_string(),
+            _token: Some(token),
+            _type: PhantomData,
+        })
     }
 
     /// A subscriber to `topic`, in this node's namespace.
     pub async fn subscriber<T: Message>(&self, topic: &Topic<T>, queue: Queue) -> Result<Subscriber<T>, Error> {
         let key = self.topic_key(topic)?;
-        let builder = self.session().declare_subscriber(key.clone());
-        let map = |e| Error::zenoh(key.as_str(), e);
-        let handler = match queue {
-            Queue::KeepLast(n) => Handler::Ring(builder.with(RingChannel::new(n.max(1))).await.map_err(map)?),
-            Queue::Fifo(n) => Handler::Fifo(builder.with(FifoChannel::new(n.max(1))).await.map_err(map)?),
-        };
+        let handler = declare_handler(self.session(), key.as_str(), queue).await?;
         let token = self.declare_token(Entity::Subscriber { type_name: T::TYPE.into(), topic: topic.name().into() }).await?;
         Ok(Subscriber {
-            node: self.clone(),
+            node: Some(self.clone()),
             postcard: zenoh::bytes::Encoding::from(braco_msgs::Format::Postcard.encoding(T::TYPE)),
             key: key.to_string(),
             handler,
-            _token: token,
+            _token: Some(token),
             _type: PhantomData,
         })
+    }
+
+    /// A subscriber to a full key outside the node's namespace (a classroom's emergency
+    /// stop, `lab/estop`): bad input is reported on the node's `rosout`; no token is
+    /// declared, since tokens live under the namespace.
+    pub async fn subscriber_at<T: Message>(&self, key: String, queue: Queue) -> Result<Subscriber<T>, Error> {
+        let mut sub = Subscriber::on(self.session(), key, queue).await?;
+        sub.node = Some(self.clone());
+        Ok(sub)
     }
 
     pub(crate) async fn declare_token(&self, entity: Entity) -> Result<LivelinessToken, Error> {

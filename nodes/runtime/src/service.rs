@@ -18,6 +18,12 @@ pub struct ServiceHandle {
     _token: LivelinessToken,
 }
 
+impl std::fmt::Debug for ServiceHandle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ServiceHandle").finish_non_exhaustive()
+    }
+}
+
 impl Drop for ServiceHandle {
     fn drop(&mut self) {
         self.task.abort();
@@ -104,7 +110,29 @@ pub struct Client<Req, Resp> {
     _types: PhantomData<fn(Req) -> Resp>,
 }
 
+impl<Req, Resp> std::fmt::Debug for Client<Req, Resp> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Client").field("key", &self.key).field("format", &self.format).finish_non_exhaustive()
+    }
+}
+
 impl<Req: Message, Resp: Message> Client<Req, Resp> {
+    /// A client of `service` in `namespace` with no node behind it: for tools (the teach
+    /// page, the grader) that call a robot's services from outside its nodes.
+    pub fn on(
+        session: &zenoh::Session,
+        service: &braco_msgs::Service<Req, Resp>,
+        namespace: &braco_msgs::Namespace,
+        format: Format,
+    ) -> Self {
+        Client { session: session.clone(), key: service.key(namespace), format, _types: PhantomData }
+    }
+
+    /// The full key it calls.
+    pub fn key(&self) -> &str {
+        &self.key
+    }
+
     /// Sends a request and waits up to `timeout` for the first answer.
     pub async fn call(&self, request: &Req, timeout: Duration) -> Result<Resp, Error> {
         let replies = self

@@ -29,9 +29,9 @@
 //!   named the state it answers (its `step`, or its `stamp`), the simulator takes at most
 //!   `max_control_delay` seconds of steps past the newest state answered, then waits for the
 //!   next answer (at most `command_timeout`, after which it runs on and brakes). Gazebo runs
-//!   its controllers inside the physics step; braco's run in another task or process, and a
-//!   busy machine once let them fall a whole second behind the simulator (1024 queued states):
-//!   a PID acting on a state that old drives the arm into oscillation. Waiting instead makes
+//!   its controllers inside the physics step; braco's run in another task or process, which a
+//!   busy machine can let fall far behind the simulator, and a PID acting on a state that old
+//!   drives the arm into oscillation. Waiting instead makes
 //!   simulated time slower than the wall clock, as Gazebo's real-time factor drops below 1 on a
 //!   loaded machine; a realtime simulator more than 0.1 s behind the wall clock lets the
 //!   difference go (it never rushes to catch up) and says so on `rosout` (key `real_time`).
@@ -41,19 +41,15 @@ use std::{
     time::{Duration, Instant},
 };
 
-use braco_msgs::{topics, Bool, Clock, JointEfforts, JointGoal, JointState, LinkPoses, Service, UInt64};
+use braco_msgs::{
+    services::{SIM_PAUSE, SIM_RESET, SIM_STEP},
+    topics, Bool, Clock, JointEfforts, JointGoal, JointPositions, JointState, LinkPoses, UInt64,
+};
 use braco_robot::Robot;
-use braco_runtime::{Error, Node, Queue};
+use braco_runtime::{Error, Node, Publisher, Queue, ServiceHandle, Subscriber};
 use tokio::sync::{mpsc, oneshot};
 
 use crate::{Sim, SimConfig};
-
-/// `P/sim/reset`.
-pub const RESET: Service<JointGoal, Clock> = Service::fixed("sim/reset");
-/// `P/sim/pause`.
-pub const PAUSE: Service<Bool, Clock> = Service::fixed("sim/pause");
-/// `P/sim/step`.
-pub const STEP: Service<UInt64, Clock> = Service::fixed("sim/step");
 
 /// How simulated time relates to the wall clock.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
@@ -66,18 +62,6 @@ pub enum Mode {
     Fast,
     /// A step only when every driven joint's effort for that step has arrived.
     Lockstep,
-}
-
-impl std::str::FromStr for Mode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "realtime" => Ok(Mode::Realtime),
-            "fast" => Ok(Mode::Fast),
-            "lockstep" => Ok(Mode::Lockstep),
-            o => Err(format!("unknown mode `{o}`: use realtime, fast or lockstep")),
-        }
-    }
 }
 
 /// Settings of the simulator node.
@@ -97,10 +81,8 @@ pub struct SimNodeConfig {
     pub paused: bool,
     /// s (simulated and wall-clock) without a command before the simulator brakes (0: never).
     /// 0.05 s: the controllers answer every 1 ms state, so 50 missed answers mean they are
-    /// gone. Killing the controller manager mid-way through a step goal, the former 0.25 s let
-    /// the last effort drive joint 3 to 5.1 rad/s and 0.22 rad past its goal (the move peaks
-    /// at 2.3 rad/s without a fault); with 0.05 s, test_faults.py holds every joint under
-    /// 3 rad/s and within 0.15 rad of its path.
+    /// gone; short enough that a controller killed mid-move leaves every joint under 3 rad/s
+    /// and within 0.15 rad of its path (`test_faults.py`; docs/benchmarks.md, "Pacing").
     pub command_timeout: f64,
     /// s, realtime and fast modes: how far the simulation may run past the newest state its
     /// controllers answered before it waits for them (0: never waits). 0.002 s, two steps at
@@ -174,9 +156,7 @@ impl Commands {
     /// the timeout of wall-clock time and, either, of simulated time too, or while the
     /// simulation waited for the controllers' answer (pacing: it has run `max_lead` steps past
     /// the newest state answered). In the second case the last effort has driven the arm for
-    /// only those steps: waiting out the wall clock first and then stepping on the stale effort
-    /// for the whole timeout let a controller manager killed mid-move speed joint 3 from
-    /// 2.3 rad/s to 3.0 (test_faults.py, CI, 2026-12-17).
+    /// only those steps, never for the whole timeout (docs/benchmarks.md, "Pacing").
     fn check(&mut self, sim: &mut Sim) -> bool {
         let waiting = self.lead(sim).is_some_and(|lead| lead >= self.max_lead);
         let stale = self.last.is_some_and(|(wall, t)| {
@@ -229,225 +209,369 @@ impl Default for SimNodeConfig {
     }
 }
 
+/// A service request, handed from the service's task to the loop.
 enum Request {
     Reset(JointGoal, oneshot::Sender<Result<Clock, String>>),
     Pause(bool, oneshot::Sender<Result<Clock, String>>),
     Step(u64, oneshot::Sender<Result<Clock, String>>),
 }
 
+/// A subscription or the request channel closed: the node is being dropped, its loop ends.
+#[derive(Debug)]
+struct Stopped;
+
+/// What woke a wait for the controllers.
+enum Woke {
+    Efforts(Result<JointEfforts, Error>),
+    Request(Option<Request>),
+    Timeout,
+}
+
+/// The keys the simulator reads and writes.
+struct Io {
+    efforts: Subscriber<JointEfforts>,
+    positions: Subscriber<JointPositions>,
+    state: Publisher<JointState>,
+    clock: Publisher<Clock>,
+    tf: Publisher<LinkPoses>,
+}
+
+/// The simulator node: its configuration, what it hears and says, and the state of its loop.
+/// [`SimNode::new`] declares everything, [`SimNode::turn`] is one pass of the loop (the
+/// requests and commands that came, then a step or a wait, by the time mode), [`SimNode::run`]
+/// turns until the node is dropped.
+pub struct SimNode {
+    node: Node,
+    robot: Arc<Robot>,
+    config: SimNodeConfig,
+    sim: Sim,
+    io: Io,
+    requests: mpsc::Receiver<Request>,
+    /// Requests that came while the loop waited for the controllers, handled first.
+    pending: std::collections::VecDeque<Request>,
+    _services: [ServiceHandle; 3],
+    /// `joint_states` order.
+    names: Vec<String>,
+    paused: bool,
+    /// Lockstep: which joints' efforts for the current step have come.
+    ready: Vec<bool>,
+    /// Steps between two `tf`s.
+    tf_every: u64,
+    /// Realtime: the simulated time due is `sim_start` plus the wall-clock time since
+    /// `wall_start`, times the real-time factor.
+    wall_start: Instant,
+    sim_start: f64,
+    commands: Commands,
+    slow: Slowdown,
+}
+
+impl std::fmt::Debug for SimNode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SimNode")
+            .field("node", &self.node.name())
+            .field("time", &self.sim.time())
+            .field("paused", &self.paused)
+            .finish_non_exhaustive()
+    }
+}
+
 /// Starts the simulator node; it runs until the returned task is aborted.
 pub async fn spawn(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Result<tokio::task::JoinHandle<()>, Error> {
-    let sim = Sim::with_positions(&robot, config.physics.clone(), &config.initial)
-        .map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
-    let mut efforts = node.subscriber(&topics::HARDWARE_EFFORT, Queue::Fifo(1024)).await?;
-    let mut positions = node.subscriber(&topics::HARDWARE_POSITION, Queue::Fifo(1024)).await?;
-    let state_pub = node.publisher(&topics::HARDWARE_STATE).await?;
-    let clock_pub = node.publisher(&topics::CLOCK).await?;
-    let tf_pub = node.publisher(&topics::TF).await?;
-    let (tx, mut rx) = mpsc::channel::<Request>(16);
-    let t = tx.clone();
-    let reset = node
-        .serve(&RESET, move |g: JointGoal| {
-            let t = t.clone();
-            async move { ask(&t, |s| Request::Reset(g, s)).await }
-        })
-        .await?;
-    let t = tx.clone();
-    let pause = node
-        .serve(&PAUSE, move |b: Bool| {
-            let t = t.clone();
-            async move { ask(&t, |s| Request::Pause(b.data, s)).await }
-        })
-        .await?;
-    let t = tx.clone();
-    let step = node
-        .serve(&STEP, move |n: UInt64| {
-            let t = t.clone();
-            async move { ask(&t, |s| Request::Step(n.data, s)).await }
-        })
-        .await?;
+    let sim = SimNode::new(node, robot, config).await?;
+    Ok(tokio::spawn(sim.run()))
+}
 
-    Ok(tokio::spawn(async move {
-        let _services = (reset, pause, step);
-        let mut sim = sim;
-        let names = sim.joint_names();
-        let mut paused = config.paused;
-        let mut ready = vec![false; names.len()];
-        let tf_every = ((1.0 / config.tf_rate.max(1e-3)) / sim.config().dt).round().max(1.0) as u64;
-        // Realtime: the simulated time due is `sim_start` plus the wall-clock time since
-        // `wall_start`, times the real-time factor.
-        let (mut wall_start, mut sim_start) = (Instant::now(), sim.time());
-        let mut commands = Commands::new(&config);
-        let mut slow = Slowdown::default();
-        let publish = |sim: &Sim| {
-            let state = JointState {
-                stamp: sim.time(),
-                name: names.clone(),
-                position: sim.positions(),
-                velocity: sim.velocities(),
-                effort: sim.applied_efforts().to_vec(),
-            };
-            let clock = Clock { clock: sim.time(), step: sim.steps() };
-            let tf = sim.steps().is_multiple_of(tf_every).then(|| {
-                let poses = sim.link_poses();
-                LinkPoses {
-                    stamp: sim.time(),
-                    name: poses.iter().map(|(n, _)| n.clone()).collect(),
-                    pose: poses.iter().map(|(_, p)| p.into()).collect(),
-                }
-            });
-            (state, clock, tf)
+impl SimNode {
+    /// Builds the world and declares the node's topics and services.
+    pub async fn new(node: Node, robot: Arc<Robot>, config: SimNodeConfig) -> Result<SimNode, Error> {
+        let sim = Sim::with_positions(&robot, config.physics.clone(), &config.initial)
+            .map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?;
+        let io = Io {
+            efforts: node.subscriber(&topics::HARDWARE_EFFORT, Queue::Fifo(1024)).await?,
+            positions: node.subscriber(&topics::HARDWARE_POSITION, Queue::Fifo(1024)).await?,
+            state: node.publisher(&topics::HARDWARE_STATE).await?,
+            clock: node.publisher(&topics::CLOCK).await?,
+            tf: node.publisher(&topics::TF).await?,
         };
-        macro_rules! out {
-            ($sim:expr) => {{
-                let (state, clock, tf) = publish($sim);
-                let _ = state_pub.put(&state).await;
-                let _ = clock_pub.put(&clock).await;
-                if let Some(tf) = tf {
-                    let _ = tf_pub.put(&tf).await;
-                }
-            }};
+        let (tx, requests) = mpsc::channel::<Request>(16);
+        let t = tx.clone();
+        let reset = node
+            .serve(&SIM_RESET, move |g: JointGoal| {
+                let t = t.clone();
+                async move { ask(&t, |s| Request::Reset(g, s)).await }
+            })
+            .await?;
+        let t = tx.clone();
+        let pause = node
+            .serve(&SIM_PAUSE, move |b: Bool| {
+                let t = t.clone();
+                async move { ask(&t, |s| Request::Pause(b.data, s)).await }
+            })
+            .await?;
+        let step = node
+            .serve(&SIM_STEP, move |n: UInt64| {
+                let t = tx.clone();
+                async move { ask(&t, |s| Request::Step(n.data, s)).await }
+            })
+            .await?;
+        let names = sim.joint_names();
+        let tf_every = ((1.0 / config.tf_rate.max(1e-3)) / sim.config().dt).round().max(1.0) as u64;
+        Ok(SimNode {
+            ready: vec![false; names.len()],
+            paused: config.paused,
+            commands: Commands::new(&config),
+            wall_start: Instant::now(),
+            sim_start: sim.time(),
+            slow: Slowdown::default(),
+            pending: Default::default(),
+            _services: [reset, pause, step],
+            node,
+            robot,
+            config,
+            sim,
+            io,
+            requests,
+            names,
+            tf_every,
+        })
+    }
+
+    /// Publishes the world's first state, then turns until a subscription closes (the node
+    /// was dropped).
+    pub async fn run(mut self) {
+        self.publish().await;
+        while self.turn().await.is_ok() {}
+    }
+
+    /// The simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.sim.time()
+    }
+
+    /// One pass of the loop: the requests and commands that came (without waiting), the brake
+    /// if the commands stopped, then, by the time mode, a step or a wait for the controllers.
+    async fn turn(&mut self) -> Result<(), Stopped> {
+        while let Some(req) = self.pending.pop_front() {
+            self.handle(req).await;
         }
-        out!(&sim);
-        loop {
-            // Requests and efforts first, without waiting.
-            while let Ok(req) = rx.try_recv() {
-                match req {
-                    Request::Reset(goal, reply) => {
-                        let q = if goal.position.is_empty() { config.initial.clone() } else { goal.position.clone() };
-                        let r = if !goal.name.is_empty() && goal.name != names {
-                            Err(format!(
-                                "reset takes positions in joint_states order ({}) with no names, or exactly those names",
-                                names.join(", ")
-                            ))
-                        } else {
-                            Sim::with_positions(&robot, config.physics.clone(), &q).map_err(|e| e.to_string())
-                        };
-                        match r {
-                            Ok(s) => {
-                                sim = s;
-                                commands.reset(&sim);
-                                ready.iter_mut().for_each(|r| *r = false);
-                                (wall_start, sim_start) = (Instant::now(), sim.time());
-                                out!(&sim);
-                                let _ = reply.send(Ok(Clock { clock: sim.time(), step: sim.steps() }));
-                            }
-                            Err(e) => {
-                                let _ = reply.send(Err(e));
-                            }
-                        }
-                    }
-                    Request::Pause(p, reply) => {
-                        paused = p;
-                        let _ = reply.send(Ok(Clock { clock: sim.time(), step: sim.steps() }));
-                    }
-                    Request::Step(n, reply) => {
-                        for _ in 0..n {
-                            sim.step();
-                            out!(&sim);
-                        }
-                        let _ = reply.send(Ok(Clock { clock: sim.time(), step: sim.steps() }));
+        while let Ok(req) = self.requests.try_recv() {
+            self.handle(req).await;
+        }
+        // Positions before efforts: a controller sends them first for the same step.
+        self.take_positions().await?;
+        while let Some(e) = self.io.efforts.try_recv().await.map_err(|_| Stopped)? {
+            self.apply(&e).await;
+        }
+        // Not in lockstep, where no step happens without the controllers' efforts.
+        if self.config.mode != Mode::Lockstep && self.commands.check(&mut self.sim) {
+            let what = format!(
+                "no command for {:.2} s (is the controller manager gone?): braking, every joint held where it is",
+                self.config.command_timeout
+            );
+            self.node.log(braco_msgs::LogLevel::Warn, "brake", &what).await;
+        }
+        if self.paused {
+            let woke = tokio::select! {
+                r = self.requests.recv() => Woke::Request(r),
+                _ = tokio::time::sleep(Duration::from_millis(5)) => Woke::Timeout,
+            };
+            return match woke {
+                Woke::Request(Some(r)) => {
+                    self.pending.push_back(r);
+                    Ok(())
+                }
+                Woke::Request(None) => Err(Stopped),
+                _ => Ok(()),
+            };
+        }
+        match self.config.mode {
+            Mode::Fast => match self.commands.wait(&self.sim) {
+                Some(limit) => {
+                    self.wait_for_efforts(limit).await?;
+                }
+                None => {
+                    self.step().await;
+                    if self.sim.steps().is_multiple_of(64) {
+                        tokio::task::yield_now().await;
                     }
                 }
-            }
-            // Positions before efforts: a controller sends them first for the same step.
-            if apply_positions(&node, &mut sim, &mut positions, &mut commands).await.is_err() {
-                return;
-            }
-            loop {
-                match efforts.try_recv().await {
-                    Ok(Some(e)) => apply(&node, &mut sim, &e, &mut ready, &mut commands).await,
-                    Ok(None) => break,
-                    Err(_) => return,
+            },
+            Mode::Lockstep => {
+                if self.ready.iter().all(|r| *r) {
+                    self.ready.iter_mut().for_each(|r| *r = false);
+                    self.step().await;
+                } else if self.wait_for_efforts(Duration::from_millis(200)).await? {
+                    // A controller that joined late missed the state it must answer: say it again.
+                    self.publish().await;
                 }
             }
-            // Not in lockstep, where no step happens without the controllers' efforts.
-            if config.mode != Mode::Lockstep && commands.check(&mut sim) {
-                let what = format!(
-                    "no command for {:.2} s (is the controller manager gone?): braking, every joint held where it is",
-                    config.command_timeout
-                );
-                node.log(braco_msgs::LogLevel::Warn, "brake", &what).await;
-            }
-            if paused {
-                tokio::select! {
-                    r = rx.recv() => match r { Some(r) => { let _ = tx_requeue(&tx, r).await; } None => return },
-                    _ = tokio::time::sleep(Duration::from_millis(5)) => {}
+            Mode::Realtime => {
+                // Run the steps that are due by the wall clock (as far as the controllers
+                // keep up), then sleep a millisecond, or wait for the controllers' answer.
+                let due = self.sim_start + self.wall_start.elapsed().as_secs_f64() * self.config.real_time_factor;
+                let mut n = 0;
+                while self.sim.time() + self.sim.config().dt <= due && n < 100 && self.commands.wait(&self.sim).is_none() {
+                    self.step().await;
+                    n += 1;
                 }
-                continue;
-            }
-            // Waits at most `$limit` for the next efforts (applied, with the positions that came
-            // before them) or a request (queued again for the top of the loop); true if neither came.
-            macro_rules! wait_for_efforts {
-                ($limit:expr) => {
-                    tokio::select! {
-                        e = efforts.recv() => match e {
-                            Ok(e) => {
-                                if apply_positions(&node, &mut sim, &mut positions, &mut commands).await.is_err() {
-                                    return;
-                                }
-                                apply(&node, &mut sim, &e, &mut ready, &mut commands).await;
-                                false
-                            }
-                            Err(_) => return,
-                        },
-                        r = rx.recv() => match r { Some(r) => { let _ = tx_requeue(&tx, r).await; false } None => return },
-                        _ = tokio::time::sleep($limit) => true,
+                let wait = self.commands.wait(&self.sim);
+                let behind = due - self.sim.time();
+                if behind > SLIP {
+                    // Behind by more than a burst: let it go, and say so (not more often than every 10 s).
+                    (self.wall_start, self.sim_start) = (Instant::now(), self.sim.time());
+                    if let Some(what) = self.slow.fell_behind(behind / self.config.real_time_factor, wait.is_some()) {
+                        self.node.log(braco_msgs::LogLevel::Warn, "real_time", &what).await;
                     }
-                };
-            }
-            match config.mode {
-                Mode::Fast => match commands.wait(&sim) {
+                }
+                match wait {
                     Some(limit) => {
-                        wait_for_efforts!(limit);
+                        self.wait_for_efforts(limit).await?;
                     }
-                    None => {
-                        sim.step();
-                        out!(&sim);
-                        if sim.steps() % 64 == 0 {
-                            tokio::task::yield_now().await;
-                        }
-                    }
-                },
-                Mode::Lockstep => {
-                    if ready.iter().all(|r| *r) {
-                        sim.step();
-                        ready.iter_mut().for_each(|r| *r = false);
-                        out!(&sim);
-                    } else if wait_for_efforts!(Duration::from_millis(200)) {
-                        // A controller that joined late missed the state it must answer: say it again.
-                        out!(&sim);
-                    }
-                }
-                Mode::Realtime => {
-                    // Run the steps that are due by the wall clock (as far as the controllers
-                    // keep up), then sleep a millisecond, or wait for the controllers' answer.
-                    let due = sim_start + wall_start.elapsed().as_secs_f64() * config.real_time_factor;
-                    let mut n = 0;
-                    while sim.time() + sim.config().dt <= due && n < 100 && commands.wait(&sim).is_none() {
-                        sim.step();
-                        out!(&sim);
-                        n += 1;
-                    }
-                    let wait = commands.wait(&sim);
-                    let behind = due - sim.time();
-                    if behind > SLIP {
-                        // Behind by more than a burst: let it go, and say so (not more often than every 10 s).
-                        (wall_start, sim_start) = (Instant::now(), sim.time());
-                        if let Some(what) = slow.fell_behind(behind / config.real_time_factor, wait.is_some()) {
-                            node.log(braco_msgs::LogLevel::Warn, "real_time", &what).await;
-                        }
-                    }
-                    match wait {
-                        Some(limit) => {
-                            wait_for_efforts!(limit);
-                        }
-                        None => tokio::time::sleep(Duration::from_millis(1)).await,
-                    }
+                    None => tokio::time::sleep(Duration::from_millis(1)).await,
                 }
             }
         }
-    }))
+        Ok(())
+    }
+
+    /// One physics step, then its state.
+    async fn step(&mut self) {
+        self.sim.step();
+        self.publish().await;
+    }
+
+    /// `hardware/state` and `clock` of the current step, and `tf` when it is due.
+    async fn publish(&self) {
+        let sim = &self.sim;
+        let state = JointState {
+            stamp: sim.time(),
+            name: self.names.clone(),
+            position: sim.positions(),
+            velocity: sim.velocities(),
+            effort: sim.applied_efforts().to_vec(),
+        };
+        self.io.state.publish(&state).await;
+        self.io.clock.publish(&Clock { clock: sim.time(), step: sim.steps() }).await;
+        if sim.steps().is_multiple_of(self.tf_every) {
+            let poses = sim.link_poses();
+            let tf = LinkPoses {
+                stamp: sim.time(),
+                name: poses.iter().map(|(n, _)| n.clone()).collect(),
+                pose: poses.iter().map(|(_, p)| p.into()).collect(),
+            };
+            self.io.tf.publish(&tf).await;
+        }
+    }
+
+    /// A service request: reset, pause or step; answered with the clock, or why not.
+    async fn handle(&mut self, req: Request) {
+        let (reply, result) = match req {
+            Request::Reset(goal, reply) => {
+                let r = self.reset(&goal).await;
+                (reply, r)
+            }
+            Request::Pause(p, reply) => {
+                self.paused = p;
+                (reply, Ok(self.clock()))
+            }
+            Request::Step(n, reply) => {
+                for _ in 0..n {
+                    self.step().await;
+                }
+                (reply, Ok(self.clock()))
+            }
+        };
+        if reply.send(result).is_err() {
+            tracing::debug!("sim: a service caller left before its answer");
+        }
+    }
+
+    fn clock(&self) -> Clock {
+        Clock { clock: self.sim.time(), step: self.sim.steps() }
+    }
+
+    /// A new world at the goal's positions (`joint_states` order; none: the initial ones).
+    async fn reset(&mut self, goal: &JointGoal) -> Result<Clock, String> {
+        let q = if goal.position.is_empty() { self.config.initial.clone() } else { goal.position.clone() };
+        if !goal.name.is_empty() && goal.name != self.names {
+            return Err(format!(
+                "reset takes positions in joint_states order ({}) with no names, or exactly those names",
+                self.names.join(", ")
+            ));
+        }
+        self.sim = Sim::with_positions(&self.robot, self.config.physics.clone(), &q).map_err(|e| e.to_string())?;
+        self.commands.reset(&self.sim);
+        self.ready.iter_mut().for_each(|r| *r = false);
+        (self.wall_start, self.sim_start) = (Instant::now(), self.sim.time());
+        self.publish().await;
+        Ok(self.clock())
+    }
+
+    /// Waits at most `limit` for the next efforts (applied, with the positions that came
+    /// before them) or a request (kept for the next turn); true if neither came.
+    async fn wait_for_efforts(&mut self, limit: Duration) -> Result<bool, Stopped> {
+        let woke = tokio::select! {
+            e = self.io.efforts.recv() => Woke::Efforts(e),
+            r = self.requests.recv() => Woke::Request(r),
+            _ = tokio::time::sleep(limit) => Woke::Timeout,
+        };
+        match woke {
+            Woke::Efforts(Ok(e)) => {
+                self.take_positions().await?;
+                self.apply(&e).await;
+                Ok(false)
+            }
+            Woke::Request(Some(r)) => {
+                self.pending.push_back(r);
+                Ok(false)
+            }
+            Woke::Efforts(Err(_)) | Woke::Request(None) => Err(Stopped),
+            Woke::Timeout => Ok(true),
+        }
+    }
+
+    /// Applies every waiting position command; bad ones are reported and dropped.
+    async fn take_positions(&mut self) -> Result<(), Stopped> {
+        while let Some(p) = self.io.positions.try_recv().await.map_err(|_| Stopped)? {
+            // Released first: the brake's hold would otherwise replace these positions.
+            let was_braked = self.commands.release(&mut self.sim);
+            match self.sim.set_positions(&p.name, &p.position) {
+                Ok(()) => {
+                    self.commands.commanded(&self.sim, p.stamp, p.step);
+                    self.released(was_braked).await;
+                }
+                Err(err) => self.node.report_bad_input(&topics::HARDWARE_POSITION.key(self.node.namespace()), &err).await,
+            }
+        }
+        Ok(())
+    }
+
+    /// Applies efforts; bad ones are reported and dropped. In lockstep, efforts count for the
+    /// step they answer, named by its number or by the stamp of its state (stale ones are
+    /// applied but do not count).
+    async fn apply(&mut self, e: &JointEfforts) {
+        if let Err(err) = self.sim.set_efforts(&e.name, &e.effort) {
+            self.node.report_bad_input(&topics::HARDWARE_EFFORT.key(self.node.namespace()), &err).await;
+            return;
+        }
+        self.commands.commanded(&self.sim, e.stamp, e.step);
+        let was_braked = self.commands.release(&mut self.sim);
+        self.released(was_braked).await;
+        if (e.step != 0 && e.step == self.sim.steps()) || e.stamp == self.sim.time() {
+            for n in &e.name {
+                if let Some(i) = self.names.iter().position(|x| x == n) {
+                    self.ready[i] = true;
+                }
+            }
+        }
+    }
+
+    /// Logs a brake released by a command.
+    async fn released(&self, was_on: bool) {
+        if was_on {
+            self.node.log(braco_msgs::LogLevel::Info, "brake", "commands again: the brake is released").await;
+        }
+    }
 }
 
 /// A realtime simulator's time lost to the wall clock, reported at most every 10 s.
@@ -489,60 +613,8 @@ impl Slowdown {
     }
 }
 
-async fn tx_requeue(tx: &mpsc::Sender<Request>, r: Request) -> Result<(), ()> {
-    tx.send(r).await.map_err(|_| ())
-}
-
 async fn ask(tx: &mpsc::Sender<Request>, make: impl FnOnce(oneshot::Sender<Result<Clock, String>>) -> Request) -> Result<Clock, String> {
     let (s, r) = oneshot::channel();
     tx.send(make(s)).await.map_err(|_| "the simulator stopped".to_string())?;
     r.await.map_err(|_| "the simulator stopped".to_string())?
-}
-
-/// Applies every waiting position command; bad ones are reported and dropped. `Err` when
-/// the subscription is gone.
-async fn apply_positions(
-    node: &Node,
-    sim: &mut Sim,
-    positions: &mut braco_runtime::Subscriber<braco_msgs::JointPositions>,
-    commands: &mut Commands,
-) -> Result<(), ()> {
-    while let Some(p) = positions.try_recv().await.map_err(|_| ())? {
-        // Released first: the brake's hold would otherwise replace these positions.
-        let was_braked = commands.release(sim);
-        match sim.set_positions(&p.name, &p.position) {
-            Ok(()) => {
-                commands.commanded(sim, p.stamp, p.step);
-                released(node, was_braked).await;
-            }
-            Err(err) => node.report_bad_input(&node.namespace().key(topics::HARDWARE_POSITION.name()), &err).await,
-        }
-    }
-    Ok(())
-}
-
-/// Logs a brake released by a command.
-async fn released(node: &Node, was_on: bool) {
-    if was_on {
-        node.log(braco_msgs::LogLevel::Info, "brake", "commands again: the brake is released").await;
-    }
-}
-
-async fn apply(node: &Node, sim: &mut Sim, e: &JointEfforts, ready: &mut [bool], commands: &mut Commands) {
-    if let Err(err) = sim.set_efforts(&e.name, &e.effort) {
-        node.report_bad_input(&node.namespace().key(topics::HARDWARE_EFFORT.name()), &err).await;
-        return;
-    }
-    commands.commanded(sim, e.stamp, e.step);
-    released(node, commands.release(sim)).await;
-    // In lockstep, efforts count for the step they answer, named by its number or by the
-    // stamp of its state (stale ones are applied but do not count).
-    if (e.step != 0 && e.step == sim.steps()) || e.stamp == sim.time() {
-        let names = sim.joint_names();
-        for n in &e.name {
-            if let Some(i) = names.iter().position(|x| x == n) {
-                ready[i] = true;
-            }
-        }
-    }
 }

@@ -139,6 +139,12 @@ pub struct Sim {
     steps: u64,
 }
 
+impl std::fmt::Debug for Sim {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Sim").finish_non_exhaustive()
+    }
+}
+
 fn pose(iso: &Isometry3<f64>) -> Pose {
     (*iso).into()
 }
@@ -467,11 +473,6 @@ impl Sim {
                 }
             }
         }
-    }
-
-    /// The position target of each joint driven through its position interface.
-    pub fn position_targets(&self) -> &[Option<f64>] {
-        &self.position_target
     }
 
     /// Sets every joint's effort, in `joint_states` order.

@@ -2,9 +2,8 @@
 //! limits, the controller that moves each, its grippers, its DH table; the tip pose and the
 //! manipulability of a joint vector. Plain functions of the robot model, no network.
 
-use std::sync::Arc;
+use std::{collections::BTreeMap, sync::Arc};
 
-use braco_control::config::ControllerConfig;
 use braco_kinematics::{dh, Chain, ChainJointKind};
 use braco_robot::Robot;
 use nalgebra::{UnitQuaternion, Vector3};
@@ -143,6 +142,20 @@ pub struct TipPose {
     pub rpy: [f64; 3],
 }
 
+/// Which controller drives which joint: where the page sends what. The launch fills it from
+/// the controller YAML (the CLI's `teach` reads the file with `braco-control`); a robot with
+/// no controllers has none, and the page only watches it.
+#[derive(Debug, Clone, Default)]
+pub struct Drives {
+    /// Joint → its position controller (`Float64` on `<controller>/command`).
+    pub position: BTreeMap<String, String>,
+    /// Trajectory controller → its joints, in its order (`JointTrajectory` on
+    /// `<controller>/command`).
+    pub trajectories: Vec<(String, Vec<String>)>,
+    /// Gripper controller → its finger joint (`Float64` on `<controller>/command`).
+    pub grippers: Vec<(String, String)>,
+}
+
 /// The arm the panel drives: its chain, controllers and grippers.
 #[derive(Debug, Clone)]
 pub struct Arm {
@@ -159,21 +172,13 @@ pub struct Arm {
 const CONTINUOUS_SPAN: f64 = std::f64::consts::PI;
 
 impl Arm {
-    /// The arm of `robot` (its chain to the end effector), driven by `controllers`.
-    pub fn new(robot: &Arc<Robot>, controllers: Option<&ControllerConfig>) -> Result<Arm, braco_kinematics::KinematicsError> {
+    /// The arm of `robot` (its chain to the end effector), driven as `drives` says.
+    pub fn new(robot: &Arc<Robot>, drives: &Drives) -> Result<Arm, braco_kinematics::KinematicsError> {
         let chain = Chain::new(robot, None)?;
-        let position_controller = |joint: &str| {
-            controllers
-                .iter()
-                .flat_map(|c| &c.controllers)
-                .find(|(_, c)| c.kind.ends_with("/JointPositionController") && c.joint.as_deref() == Some(joint))
-                .map(|(n, _)| n.clone())
-        };
-        let trajectories: Vec<TrajectoryInfo> = controllers
+        let trajectories: Vec<TrajectoryInfo> = drives
+            .trajectories
             .iter()
-            .flat_map(|c| &c.controllers)
-            .filter(|(_, c)| c.kind.ends_with("/JointTrajectoryController"))
-            .filter_map(|(name, c)| Some(TrajectoryInfo { controller: name.clone(), joints: c.joints.clone()? }))
+            .map(|(controller, joints)| TrajectoryInfo { controller: controller.clone(), joints: joints.clone() })
             .collect();
         let joints = chain
             .joints()
@@ -187,19 +192,17 @@ impl Arm {
                 lower: if j.continuous { -CONTINUOUS_SPAN } else { j.lower },
                 upper: if j.continuous { CONTINUOUS_SPAN } else { j.upper },
                 continuous: j.continuous,
-                controller: position_controller(&j.name),
+                controller: drives.position.get(&j.name).cloned(),
                 trajectory: trajectories.iter().find(|t| t.joints.contains(&j.name)).map(|t| t.controller.clone()),
                 velocity: j.velocity,
             })
             .collect();
-        let grippers = controllers
+        let grippers = drives
+            .grippers
             .iter()
-            .flat_map(|c| &c.controllers)
-            .filter(|(_, c)| c.kind.ends_with("/GripperActionController"))
-            .filter_map(|(name, c)| {
-                let joint = c.joint.clone()?;
-                let limits = &robot.joints[robot.joint_id(&joint)?].limits;
-                Some(GripperInfo { controller: name.clone(), joint, lower: limits.lower, upper: limits.upper })
+            .filter_map(|(controller, joint)| {
+                let limits = &robot.joints[robot.joint_id(joint)?].limits;
+                Some(GripperInfo { controller: controller.clone(), joint: joint.clone(), lower: limits.lower, upper: limits.upper })
             })
             .collect();
         let table = dh::standard(&chain);
@@ -374,11 +377,29 @@ pub fn quaternion_of_rpy(rpy: [f64; 3]) -> [f64; 4] {
 mod tests {
     use super::*;
 
+    use braco_control::config::ControllerConfig;
+
+    /// What the launch gives the page (the CLI's `drives`).
+    fn drives(c: &ControllerConfig) -> Drives {
+        // The first controller of a joint, as the file lists them (by name), drives it.
+        let mut position = std::collections::BTreeMap::new();
+        for (name, spec) in c.position_controllers() {
+            if let Some(joint) = &spec.joint {
+                position.entry(joint.clone()).or_insert_with(|| name.to_string());
+            }
+        }
+        Drives {
+            position,
+            trajectories: c.trajectory_controllers().map(|(n, j)| (n.to_string(), j.to_vec())).collect(),
+            grippers: c.gripper_controllers().map(|(n, j)| (n.to_string(), j.to_string())).collect(),
+        }
+    }
+
     fn demo() -> Arm {
         let robot = Arc::new(braco_robot::Robot::builtin("arm_model").unwrap());
         let text = include_str!("../../../config/demo_control.yaml");
         let controllers = ControllerConfig::from_str(text, "config/demo_control.yaml").unwrap();
-        Arm::new(&robot, Some(&controllers)).unwrap()
+        Arm::new(&robot, &drives(&controllers)).unwrap()
     }
 
     #[test]
@@ -410,7 +431,7 @@ mod tests {
         let robot = Arc::new(braco_robot::Robot::builtin("arm_model").unwrap());
         let text = include_str!("../../../config/arm_model_trajectory.yaml");
         let controllers = ControllerConfig::from_str(text, "config/arm_model_trajectory.yaml").unwrap();
-        let arm = Arm::new(&robot, Some(&controllers)).unwrap();
+        let arm = Arm::new(&robot, &drives(&controllers)).unwrap();
         assert!(arm.joints().iter().all(|j| j.controller.is_none() && j.trajectory.as_deref() == Some("arm_controller")));
         let v = arm.joints()[0].velocity;
         let moves = arm.trajectories_to(&[0.0, 0.0, 0.0], &[2.0, 0.1, 0.0], &|_| None);

@@ -69,7 +69,14 @@ fn respond_json(request: tiny_http::Request, status: u16, body: &Value) {
     let header = tiny_http::Header::from_bytes("Content-Type", "application/json").expect("a valid header");
     let no_cache = tiny_http::Header::from_bytes("Cache-Control", "no-store").expect("a valid header");
     let response = tiny_http::Response::from_string(body.to_string()).with_status_code(status).with_header(header).with_header(no_cache);
-    let _ = request.respond(response);
+    sent(request.respond(response));
+}
+
+/// A response that could not be written: the page went away mid-answer; it asks again.
+fn sent(result: std::io::Result<()>) {
+    if let Err(e) = result {
+        tracing::debug!("teach page: an answer was not delivered: {e}");
+    }
 }
 
 fn respond_error(request: tiny_http::Request, status: u16, message: &str) {
@@ -147,7 +154,7 @@ impl Site {
         match file {
             Some(f) => {
                 let header = tiny_http::Header::from_bytes("Content-Type", f.content_type.as_bytes()).expect("a valid header");
-                let _ = request.respond(tiny_http::Response::from_data(f.bytes.as_ref().clone()).with_header(header));
+                sent(request.respond(tiny_http::Response::from_data(f.bytes.as_ref().clone()).with_header(header)));
             }
             None if path.starts_with("viewer") && !self.files.keys().any(|k| k.starts_with("viewer/")) => {
                 respond_error(request, 404, "this braco was built without rerun's web viewer (the `logger` feature)")

@@ -24,7 +24,7 @@ pub mod panel;
 
 use std::{collections::BTreeMap, net::SocketAddr, sync::Arc};
 
-pub use arm::{Arm, Refused};
+pub use arm::{Arm, Drives, Refused};
 pub use http::StaticFile;
 pub use panel::{Panel, PanelError, Snapshot};
 
@@ -46,6 +46,12 @@ pub struct TeachConfig {
     pub viewer_grpc_port: Option<u16>,
     /// A teacher's server: its index lists the arms, each opened read-only.
     pub teacher: bool,
+}
+
+impl std::fmt::Debug for TeachConfig {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TeachConfig").finish_non_exhaustive()
+    }
 }
 
 /// Why the page cannot be served.
@@ -71,6 +77,12 @@ pub struct TeachServer {
     server: Arc<tiny_http::Server>,
     workers: Vec<std::thread::JoinHandle<()>>,
     addr: SocketAddr,
+}
+
+impl std::fmt::Debug for TeachServer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TeachServer").finish_non_exhaustive()
+    }
 }
 
 impl TeachServer {
@@ -127,7 +139,9 @@ impl Drop for TeachServer {
             self.server.unblock();
         }
         for w in self.workers.drain(..) {
-            let _ = w.join();
+            if w.join().is_err() {
+                tracing::error!("a teach page worker had panicked");
+            }
         }
     }
 }

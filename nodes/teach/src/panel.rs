@@ -18,9 +18,8 @@ use std::{
     time::{Duration, Instant},
 };
 
-use braco_msgs::{topics, Bool, Float64, JointGoal, JointState, JointTrajectory, Log, Message, MotionResult, MotionStatus, PoseGoal};
-use braco_runtime::graph::{self, Entity};
-use braco_runtime::{Namespace, Node, Publisher};
+use braco_msgs::{topics, Bool, Float64, JointGoal, JointState, JointTrajectory, Log, MotionResult, MotionStatus, PoseGoal};
+use braco_runtime::{graph, Client, Listener, Namespace, Node, Publisher};
 use parking_lot::Mutex;
 use serde::Serialize;
 use serde_json::{json, Value};
@@ -102,7 +101,7 @@ struct Heard {
     last_states: Option<Instant>,
     /// Every joint's last position, by name (the joints a trajectory names beyond the chain).
     all: BTreeMap<String, f64>,
-    /// The last value heard on each of [`braco_control::node::estop_keys`], in its order.
+    /// The last value heard on each of [`topics::estop_keys`], in its order.
     estops: Vec<bool>,
     pages: HashMap<String, Instant>,
 }
@@ -122,7 +121,7 @@ struct Drive {
     fk_goal: Publisher<JointGoal>,
     ik_goal: Publisher<PoseGoal>,
     estop: Publisher<Bool>,
-    solve: braco_runtime::Client<PoseGoal, MotionResult>,
+    solve: Client<PoseGoal, MotionResult>,
 }
 
 /// One arm's panel.
@@ -132,8 +131,14 @@ pub struct Panel {
     heard: Arc<Mutex<Heard>>,
     drive: Option<Drive>,
     goals: std::sync::atomic::AtomicU64,
-    _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
-    _liveliness: zenoh::pubsub::Subscriber<()>,
+    _listeners: Vec<Listener>,
+    _nodes: graph::NodeWatch,
+}
+
+impl std::fmt::Debug for Panel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Panel").finish_non_exhaustive()
+    }
 }
 
 /// A failure the page shows: refused before sending, or the network's answer.
@@ -142,20 +147,15 @@ pub enum PanelError {
     /// Refused before anything was sent.
     #[error(transparent)]
     Refused(#[from] Refused),
-    /// Zenoh, or a service that did not answer.
+    /// What the arm's nodes answered, or did not: in words.
     #[error("{0}")]
     Network(String),
-}
-
-impl From<braco_runtime::Error> for PanelError {
-    fn from(e: braco_runtime::Error) -> Self {
-        PanelError::Network(e.to_string())
-    }
-}
-
-fn decode<T: Message>(sample: &zenoh::sample::Sample) -> Option<T> {
-    let encoding = sample.encoding().to_string();
-    T::decode(&sample.payload().to_bytes(), Some(&encoding)).ok()
+    /// Zenoh refused a key or a put.
+    #[error(transparent)]
+    Runtime(#[from] braco_runtime::Error),
+    /// A controller's name that is no key.
+    #[error(transparent)]
+    Name(#[from] braco_msgs::NameError),
 }
 
 fn result_info(kind: &str, r: MotionResult) -> ResultInfo {
@@ -175,128 +175,105 @@ impl Panel {
     /// `teach` joins the namespace); else it only watches (the teacher's view of a student).
     pub async fn new(session: &zenoh::Session, namespace: Namespace, arm: Arc<Arm>, drive: bool) -> Result<Panel, PanelError> {
         let heard = Arc::new(Mutex::new(Heard::default()));
-        let ns = namespace.clone();
-        let mut subscribers = Vec::new();
-        let net = |e: zenoh::Error| PanelError::Network(e.to_string());
+        let ns = &namespace;
+        let mut listeners = Vec::new();
 
         let (h, a) = (heard.clone(), arm.clone());
-        subscribers.push(
-            session
-                .declare_subscriber(ns.key(topics::JOINT_STATES.name()))
-                .callback(move |s| {
-                    let Some(js) = decode::<JointState>(&s) else { return };
-                    let mut h = h.lock();
-                    h.last_states = Some(Instant::now());
-                    h.all = js.name.iter().cloned().zip(js.position.iter().copied()).collect();
-                    let snap = &mut h.snapshot;
-                    snap.stamp = Some(js.stamp);
-                    if let Some(q) = a.chain_positions(&js.name, &js.position) {
-                        snap.tip = Some(a.tip(&q));
-                        snap.manipulability = Some(a.manipulability(&q));
-                        snap.position = Some(q);
+        listeners.push(
+            Listener::on(session, topics::JOINT_STATES.key(ns), move |_, js: Result<JointState, _>| {
+                let Ok(js) = js else { return };
+                let mut h = h.lock();
+                h.last_states = Some(Instant::now());
+                h.all = js.name.iter().cloned().zip(js.position.iter().copied()).collect();
+                let snap = &mut h.snapshot;
+                snap.stamp = Some(js.stamp);
+                if let Some(q) = a.chain_positions(&js.name, &js.position) {
+                    snap.tip = Some(a.tip(&q));
+                    snap.manipulability = Some(a.manipulability(&q));
+                    snap.position = Some(q);
+                }
+                snap.velocity = a.chain_positions(&js.name, &js.velocity);
+                for g in a.grippers() {
+                    if let Some(v) = js.name.iter().position(|n| *n == g.joint).and_then(|i| js.position.get(i)) {
+                        snap.grippers.insert(g.controller.clone(), *v);
                     }
-                    snap.velocity = a.chain_positions(&js.name, &js.velocity);
-                    for g in a.grippers() {
-                        if let Some(v) = js.name.iter().position(|n| *n == g.joint).and_then(|i| js.position.get(i)) {
-                            snap.grippers.insert(g.controller.clone(), *v);
-                        }
+                }
+            })
+            .await?,
+        );
+        let mut results = vec![("fk".to_string(), topics::FK_RESULT.key(ns)), ("ik".to_string(), topics::IK_RESULT.key(ns))];
+        for t in arm.trajectories() {
+            results.push((t.controller.clone(), topics::trajectory_result(&t.controller)?.key(ns)));
+        }
+        for (kind, key) in results {
+            let h = heard.clone();
+            listeners.push(
+                Listener::on(session, key, move |_, r: Result<MotionResult, _>| {
+                    if let Ok(r) = r {
+                        h.lock().snapshot.last_result = Some(result_info(&kind, r));
                     }
                 })
-                .await
-                .map_err(net)?,
-        );
-        let trajectory_results: Vec<(String, String)> =
-            arm.trajectories().iter().map(|t| (t.controller.clone(), format!("{}/result", t.controller))).collect();
-        let results = [("fk".to_string(), topics::FK_RESULT.name().to_string()), ("ik".to_string(), topics::IK_RESULT.name().to_string())];
-        for (kind, key) in results.into_iter().chain(trajectory_results) {
-            let h = heard.clone();
-            subscribers.push(
-                session
-                    .declare_subscriber(ns.key(&key))
-                    .callback(move |s| {
-                        if let Some(r) = decode::<MotionResult>(&s) {
-                            h.lock().snapshot.last_result = Some(result_info(&kind, r));
-                        }
-                    })
-                    .await
-                    .map_err(net)?,
+                .await?,
             );
         }
         let h = heard.clone();
-        subscribers.push(
-            session
-                .declare_subscriber(ns.key(topics::FK_GOAL.name()))
-                .callback(move |s| {
-                    if let Some(g) = decode::<JointGoal>(&s) {
-                        h.lock().snapshot.last_goal = Some(json!({"kind": "fk", "id": g.id, "position": g.position}));
-                    }
-                })
-                .await
-                .map_err(net)?,
+        listeners.push(
+            Listener::on(session, topics::FK_GOAL.key(ns), move |_, g: Result<JointGoal, _>| {
+                if let Ok(g) = g {
+                    h.lock().snapshot.last_goal = Some(json!({"kind": "fk", "id": g.id, "position": g.position}));
+                }
+            })
+            .await?,
         );
         let h = heard.clone();
-        subscribers.push(
-            session
-                .declare_subscriber(ns.key(topics::IK_GOAL.name()))
-                .callback(move |s| {
-                    if let Some(g) = decode::<PoseGoal>(&s) {
-                        h.lock().snapshot.last_goal =
-                            Some(json!({"kind": "ik", "id": g.id, "position": g.position, "orientation": g.orientation}));
-                    }
-                })
-                .await
-                .map_err(net)?,
+        listeners.push(
+            Listener::on(session, topics::IK_GOAL.key(ns), move |_, g: Result<PoseGoal, _>| {
+                if let Ok(g) = g {
+                    h.lock().snapshot.last_goal =
+                        Some(json!({"kind": "ik", "id": g.id, "position": g.position, "orientation": g.orientation}));
+                }
+            })
+            .await?,
         );
         let h = heard.clone();
-        subscribers.push(
-            session
-                .declare_subscriber(ns.key(topics::ROSOUT.name()))
-                .callback(move |s| {
-                    if let Some(l) = decode::<Log>(&s) {
-                        let level = braco_msgs::registry::serde_name(l.level);
-                        let mut h = h.lock();
-                        h.log.push_back(LogLine { stamp: l.stamp, level, node: l.node, msg: l.msg });
-                        while h.log.len() > LOG_LINES {
-                            h.log.pop_front();
-                        }
+        listeners.push(
+            Listener::on(session, topics::ROSOUT.key(ns), move |_, l: Result<Log, _>| {
+                if let Ok(l) = l {
+                    let level = braco_msgs::registry::serde_name(l.level);
+                    let mut h = h.lock();
+                    h.log.push_back(LogLine { stamp: l.stamp, level, node: l.node, msg: l.msg });
+                    while h.log.len() > LOG_LINES {
+                        h.log.pop_front();
                     }
-                })
-                .await
-                .map_err(net)?,
+                }
+            })
+            .await?,
         );
         // The emergency stops the controller manager obeys: the arm's own and the classroom's.
-        let estop_keys = braco_control::node::estop_keys(&ns);
+        let estop_keys = topics::estop_keys(ns);
         heard.lock().estops = vec![false; estop_keys.len()];
         for (i, key) in estop_keys.into_iter().enumerate() {
             let h = heard.clone();
-            subscribers.push(
-                session
-                    .declare_subscriber(key)
-                    .callback(move |s| {
-                        if let Some(b) = decode::<Bool>(&s) {
-                            h.lock().estops[i] = b.data;
-                        }
-                    })
-                    .await
-                    .map_err(net)?,
+            listeners.push(
+                Listener::on(session, key, move |_, b: Result<Bool, _>| {
+                    if let Ok(b) = b {
+                        h.lock().estops[i] = b.data;
+                    }
+                })
+                .await?,
             );
         }
         // Which nodes are alive: their liveliness tokens.
         let h = heard.clone();
-        let liveliness = session
-            .liveliness()
-            .declare_subscriber(graph::token_key(&ns, "*", &Entity::Node))
-            .history(true)
-            .callback(move |s| {
-                let Some(entry) = graph::parse(s.key_expr().as_str()).filter(|e| e.entity == Entity::Node) else { return };
-                let mut h = h.lock();
-                match s.kind() {
-                    zenoh::sample::SampleKind::Put => h.nodes.insert(entry.node),
-                    zenoh::sample::SampleKind::Delete => h.nodes.remove(&entry.node),
-                };
-            })
-            .await
-            .map_err(net)?;
+        let nodes = graph::watch_nodes(session, ns, move |node, alive| {
+            let mut h = h.lock();
+            if alive {
+                h.nodes.insert(node);
+            } else {
+                h.nodes.remove(&node);
+            }
+        })
+        .await?;
 
         let drive = if drive {
             let node = Node::new(session, &namespace, "teach", braco_runtime::NodeOptions::default()).await?;
@@ -304,12 +281,12 @@ impl Panel {
             let controllers =
                 arm.joints().iter().filter_map(|j| j.controller.clone()).chain(arm.grippers().iter().map(|g| g.controller.clone()));
             for c in controllers {
-                let topic = topics::controller_command(&c).map_err(|e| PanelError::Network(e.to_string()))?;
+                let topic = topics::controller_command(&c)?;
                 commands.insert(c, node.publisher(&topic).await?);
             }
             let mut trajectories = HashMap::new();
             for t in arm.trajectories() {
-                let topic = topics::trajectory_command(&t.controller).map_err(|e| PanelError::Network(e.to_string()))?;
+                let topic = topics::trajectory_command(&t.controller)?;
                 trajectories.insert(t.controller.clone(), node.publisher(&topic).await?);
             }
             Some(Drive {
@@ -317,14 +294,14 @@ impl Panel {
                 fk_goal: node.publisher(&topics::FK_GOAL).await?,
                 ik_goal: node.publisher(&topics::IK_GOAL).await?,
                 estop: node.publisher(&topics::ESTOP).await?,
-                solve: node.client(&braco_kinematics_nodes::IK_SOLVE)?,
+                solve: node.client(&braco_msgs::services::IK_SOLVE)?,
                 commands,
                 node,
             })
         } else {
             None
         };
-        Ok(Panel { arm, namespace, heard, drive, goals: Default::default(), _subscribers: subscribers, _liveliness: liveliness })
+        Ok(Panel { arm, namespace, heard, drive, goals: Default::default(), _listeners: listeners, _nodes: nodes })
     }
 
     /// The arm.
@@ -397,10 +374,7 @@ impl Panel {
     /// The chain's measured joints.
     fn positions(&self) -> Result<Vec<f64>, PanelError> {
         self.heard.lock().snapshot.position.clone().ok_or_else(|| {
-            PanelError::Network(format!(
-                "no joint states on {} yet: is the robot running?",
-                self.namespace.key(topics::JOINT_STATES.name())
-            ))
+            PanelError::Network(format!("no joint states on {} yet: is the robot running?", topics::JOINT_STATES.key(&self.namespace)))
         })
     }
 
@@ -458,7 +432,7 @@ impl Panel {
         let r = drive.solve.call(&goal, Duration::from_secs(10)).await.map_err(|e| match e {
             braco_runtime::Error::Timeout { .. } => PanelError::Network(format!(
                 "no answer from {} within 10 s: is the kinematics node running (`braco node list`)?",
-                self.namespace.key("ik/solve")
+                drive.solve.key()
             )),
             e => e.into(),
         })?;
@@ -504,7 +478,7 @@ impl Panel {
             .node
             .log(
                 if engaged { braco_msgs::LogLevel::Warn } else { braco_msgs::LogLevel::Info },
-                &self.namespace.key(topics::ESTOP.name()),
+                drive.estop.key(),
                 if engaged { "the teach page engaged the emergency stop" } else { "the teach page released the emergency stop" },
             )
             .await;

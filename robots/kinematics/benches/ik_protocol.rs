@@ -40,7 +40,7 @@ fn main() {
         let targets: Vec<Vec<f64>> = (0..n).map(|_| sample(&mut rng)).collect();
         let randoms: Vec<Vec<f64>> = (0..n).map(|_| sample(&mut rng)).collect();
         let mut solver = ik::Numerical::new(&chain);
-        let opts = ik::NumericalOptions { timeout: Some(Duration::from_millis(5)), max_restarts: usize::MAX, ..Default::default() };
+        let opts = ik::NumericalOptions { time_limit: Some(Duration::from_millis(5)), max_restarts: usize::MAX, ..Default::default() };
         println!("\n{name} ({} DOF), {n} targets", chain.dof());
         for (label, seeds) in [("nominal seed", None), ("random seed", Some(&randoms))] {
             let (mut times, mut ok) = (Vec::with_capacity(n), 0);

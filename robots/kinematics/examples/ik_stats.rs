@@ -12,7 +12,7 @@ fn main() {
         let mut solver = ik::Numerical::new(&chain);
         let mi: usize = std::env::var("MI").ok().and_then(|s| s.parse().ok()).unwrap_or(100);
         let opts = ik::NumericalOptions {
-            timeout: Some(std::time::Duration::from_millis(5)),
+            time_limit: Some(std::time::Duration::from_millis(5)),
             max_restarts: usize::MAX,
             max_iterations: mi,
             ..Default::default()

@@ -2,10 +2,10 @@ use nalgebra::{Isometry3, Matrix6xX, Quaternion, Translation3, UnitQuaternion, V
 
 use braco_robot::{JointKind, Robot};
 
-use crate::KinematicsError;
+use crate::{JointOrderError, KinematicsError};
 
 /// Chains up to this many joints compute their Jacobian in one pass with a stack buffer.
-pub const MAX_STACK_DOF: usize = 16;
+pub(crate) const MAX_STACK_DOF: usize = 16;
 
 /// How a chain joint moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -160,7 +160,17 @@ impl Chain {
         self.joints.iter().zip(q).all(|(j, v)| *v >= j.lower - tol && *v <= j.upper + tol)
     }
 
-    /// The tip pose in the root frame, checked.
+    /// The tip pose in the root frame, checked: one value per chain joint (rad or m), each
+    /// finite.
+    ///
+    /// ```
+    /// use braco_kinematics::Chain;
+    /// let robot = braco_robot::Robot::builtin("arm_model").unwrap();
+    /// let chain = Chain::new(&robot, None).unwrap();
+    /// let tip = chain.fk(&[0.5, 0.3, -0.6]).unwrap();
+    /// println!("the tip is at {:?} m", tip.translation.vector);
+    /// assert!(chain.fk(&[0.5, 0.3]).is_err(), "three joints, three values");
+    /// ```
     pub fn fk(&self, q: &[f64]) -> Result<Isometry3<f64>, KinematicsError> {
         self.check(q)?;
         Ok(self.fk_unchecked(q))
@@ -222,6 +232,66 @@ impl Chain {
         let j = self.jacobian(q)?;
         let jv = j.fixed_rows::<3>(0);
         Ok((jv * jv.transpose()).determinant().max(0.0).sqrt())
+    }
+
+    /// A goal's joint values in the chain's order, by name (`JointGoal.name`); without
+    /// names, the values as they are, one per chain joint. Every chain joint must be named
+    /// once; a name outside the chain is an error.
+    pub fn order(&self, names: &[String], values: &[f64]) -> Result<Vec<f64>, JointOrderError> {
+        let expected = self.joint_names();
+        if names.is_empty() {
+            if values.len() != expected.len() {
+                return Err(JointOrderError::WrongCount { expected: expected.len(), names: expected.join(", "), got: values.len() });
+            }
+            return Ok(values.to_vec());
+        }
+        if names.len() != values.len() {
+            return Err(JointOrderError::NamesAndValues { names: names.len(), values: values.len(), what: "positions" });
+        }
+        let mut q = vec![f64::NAN; expected.len()];
+        for (n, v) in names.iter().zip(values) {
+            let i = expected
+                .iter()
+                .position(|e| e == n)
+                .ok_or_else(|| JointOrderError::UnknownJoint { joint: n.clone(), known: expected.join(", ") })?;
+            q[i] = *v;
+        }
+        if let Some(i) = q.iter().position(|v| v.is_nan()) {
+            return Err(JointOrderError::Missing { joint: expected[i].clone(), from: "goal" });
+        }
+        Ok(q)
+    }
+
+    /// The chain's joint values from a joint state (`joint_states`, `hardware/state`), by
+    /// name: joints outside the chain (a gripper's fingers, mimic joints) are skipped; a
+    /// chain joint missing is an error. Without names, the values are taken in chain order.
+    ///
+    /// ```
+    /// # let robot = braco_robot::Robot::builtin("arm_model").unwrap();
+    /// # let chain = braco_kinematics::Chain::new(&robot, None).unwrap();
+    /// let mut names = chain.joint_names();
+    /// names.reverse();
+    /// names.push("a_finger".into());
+    /// let q = chain.state_of(&names, &[3.0, 2.0, 1.0, 0.04]).unwrap();
+    /// assert_eq!(q, [1.0, 2.0, 3.0]);
+    /// ```
+    pub fn state_of(&self, names: &[String], values: &[f64]) -> Result<Vec<f64>, JointOrderError> {
+        if names.is_empty() {
+            return self.order(names, values);
+        }
+        if names.len() != values.len() {
+            return Err(JointOrderError::NamesAndValues { names: names.len(), values: values.len(), what: "values" });
+        }
+        self.joints
+            .iter()
+            .map(|j| {
+                names
+                    .iter()
+                    .position(|n| *n == j.name)
+                    .map(|i| values[i])
+                    .ok_or_else(|| JointOrderError::Missing { joint: j.name.clone(), from: "joint state" })
+            })
+            .collect()
     }
 
     /// Mid-range of each joint's limits ([−π, π] → 0 for continuous joints): the nominal seed.

@@ -402,7 +402,7 @@ impl Fk8 {
     /// and sines (`turns[k][lane]`, each pair of unit norm): what the closed-form IK, which
     /// knows them exactly, checks its candidates with. A prismatic joint's value is read from
     /// the first of the pair.
-    pub(crate) fn errors_at(&self, turns: &crate::ik6::Turns, target: &Isometry3<f64>) -> [(f64, f64); 8] {
+    pub(crate) fn errors_at(&self, turns: &Turns, target: &Isometry3<f64>) -> [(f64, f64); 8] {
         self.errors_with(target, |k, from| {
             (Lane::from([turns.c[k][from], turns.c[k][from + 1]]), Lane::from([turns.s[k][from], turns.s[k][from + 1]]))
         })
@@ -432,4 +432,10 @@ impl Fk8 {
         }
         out
     }
+}
+/// Six joints × eight lanes of cosines and sines: lane k of joint j is candidate k's joint j.
+#[derive(Debug, Clone)]
+pub(crate) struct Turns {
+    pub c: [[f64; 8]; 6],
+    pub s: [[f64; 8]; 6],
 }

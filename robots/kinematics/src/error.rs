@@ -38,3 +38,44 @@ pub enum KinematicsError {
         value: f64,
     },
 }
+
+/// Joint values given by name (a goal, a joint state) that do not make the chain's vector.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum JointOrderError {
+    /// Values without names, not one per chain joint.
+    #[error("expected {expected} positions ({names}), got {got}")]
+    WrongCount {
+        /// The chain's joint count.
+        expected: usize,
+        /// The chain's joints, in order.
+        names: String,
+        /// How many values came.
+        got: usize,
+    },
+    /// Not one name per value.
+    #[error("{names} names but {values} {what}")]
+    NamesAndValues {
+        /// How many names came.
+        names: usize,
+        /// How many values came.
+        values: usize,
+        /// `positions` (a goal) or `values` (a joint state).
+        what: &'static str,
+    },
+    /// A name the chain does not have.
+    #[error("no joint `{joint}` in the chain; its joints are: {known}")]
+    UnknownJoint {
+        /// As given.
+        joint: String,
+        /// The chain's joints.
+        known: String,
+    },
+    /// A chain joint the names leave out.
+    #[error("joint `{joint}` is missing from the {from}")]
+    Missing {
+        /// The chain's joint.
+        joint: String,
+        /// `goal` or `joint state`.
+        from: &'static str,
+    },
+}

@@ -14,109 +14,9 @@ use nalgebra::{Isometry3, Matrix6, Matrix6xX, UnitQuaternion, Vector3, Vector6};
 use rand::{Rng, SeedableRng};
 use smallvec::SmallVec;
 
+pub(crate) use crate::solution::{fit_turns, limit_error};
+pub use crate::solution::{wrap_nearest, IkError, Joints, Solution, Target, Tolerance};
 use crate::{chain::Chain, KinematicsError};
-
-/// What an IK query asks for: a tip position, and optionally an orientation (root frame).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Target {
-    /// m.
-    pub position: Vector3<f64>,
-    /// None: position only.
-    pub orientation: Option<UnitQuaternion<f64>>,
-}
-
-impl Target {
-    /// A position-only target.
-    pub fn position(x: f64, y: f64, z: f64) -> Self {
-        Target { position: Vector3::new(x, y, z), orientation: None }
-    }
-    /// A full pose target.
-    pub fn pose(pose: &Isometry3<f64>) -> Self {
-        Target { position: pose.translation.vector, orientation: Some(pose.rotation) }
-    }
-}
-
-/// Joint values, rad or m, chain order: up to eight without an allocation (an IK answer is
-/// made in microseconds; a heap allocation per answer was a tenth of the closed form's time).
-pub type Joints = SmallVec<[f64; 8]>;
-
-/// One IK solution, confirmed by FK.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Solution {
-    /// rad or m, chain order.
-    pub q: Joints,
-    /// The motion from the current joints it needs ([`motion`]: s at the joints' velocity
-    /// limits); what [`Solver::solve_all`] orders by. 0 until it is set there.
-    pub motion: f64,
-    /// m, FK tip position minus the target.
-    pub position_error: f64,
-    /// rad (0 for a position-only target).
-    pub rotation_error: f64,
-    /// The branch: `front_up`, `front_down`, `back_up`, `back_down` (3-DOF geometric solver);
-    /// the same with `_noflip` or `_flip` (6-DOF closed form, see [`crate::ik6`]); none
-    /// (numerical solver).
-    pub branch: Option<&'static str>,
-    /// Numerical solver: random restarts used (0: the seed converged).
-    pub restarts: usize,
-    /// Numerical solver: iterations in all, over every attempt.
-    pub iterations: usize,
-    /// Closed form: the singularity the solution sits on, in words (a joint it leaves free
-    /// was kept where it was).
-    pub singular: Option<&'static str>,
-}
-
-/// Why IK gave no solution.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum IkError {
-    /// The target is out of the arm's reach.
-    #[error("the target is outside the workspace: {reason}")]
-    OutsideWorkspace {
-        /// Which bound it breaks, with numbers.
-        reason: String,
-    },
-    /// Solutions exist, but none within the joint limits.
-    #[error("every solution breaks a joint limit: {detail}")]
-    JointLimits {
-        /// The joint and value of the nearest one.
-        detail: String,
-    },
-    /// The arm is at (or the target needs) a singular configuration the solver cannot leave.
-    #[error("singular configuration: {0}")]
-    Singular(String),
-    /// The budget ran out before the tolerance was met.
-    #[error("no solution within tolerance after {restarts} restart(s) ({elapsed_ms:.2} ms); best: {best_position_error:.2e} m, {best_rotation_error:.2e} rad")]
-    Timeout {
-        /// Restarts tried.
-        restarts: usize,
-        /// Time spent, ms.
-        elapsed_ms: f64,
-        /// Best position error reached, m.
-        best_position_error: f64,
-        /// Best rotation error reached, rad.
-        best_rotation_error: f64,
-    },
-    /// The solver does not apply to this chain.
-    #[error("this solver does not apply: {0}")]
-    NotApplicable(String),
-    /// The query itself is wrong.
-    #[error(transparent)]
-    Input(#[from] KinematicsError),
-}
-
-/// Tolerances that define success (the TRAC-IK protocol's defaults).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Tolerance {
-    /// m.
-    pub position: f64,
-    /// rad.
-    pub rotation: f64,
-}
-
-impl Default for Tolerance {
-    fn default() -> Self {
-        Tolerance { position: 1e-5, rotation: 1e-5 }
-    }
-}
 
 /// Checks a candidate with FK: within tolerance and limits. The one gate every solver's
 /// answer passes through.
@@ -140,29 +40,6 @@ pub fn confirm(chain: &Chain, q: &[f64], target: &Target, tol: &Tolerance, branc
 pub fn sort_nearest(solutions: &mut [Solution], current: &[f64]) {
     let dist = |s: &Solution| s.q.iter().zip(current).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
     solutions.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
-}
-
-/// Wraps an angle into the joint's limits by whole turns, if some turn fits.
-fn fit_turns(v: f64, lower: f64, upper: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    // The solver's angles are one atan2 plus at most a constant offset: a conditional turn
-    // wraps them, and `rem_euclid` (a division) is kept for anything wider.
-    let mut a = if v.abs() <= 3.0 * PI { v } else { (v + PI).rem_euclid(TAU) - PI };
-    if a > PI {
-        a -= TAU;
-    } else if a < -PI {
-        a += TAU;
-    }
-    if !lower.is_finite() {
-        return a;
-    }
-    while a < lower - 1e-12 {
-        a += TAU;
-    }
-    while a > upper + 1e-12 && a - TAU >= lower - 1e-12 {
-        a -= TAU;
-    }
-    a
 }
 
 /// Up to four (joint angles, branch name), and how many of them there are.
@@ -423,7 +300,9 @@ impl Geometric3Dof {
     }
 }
 
-/// Budget and tolerances of the numerical solver.
+/// Budget and tolerances of the numerical solver. The budget is counted (iterations and
+/// restarts), so that the same target, seed and options give the same answer on any machine
+/// and at any load; a time limit only ends a request early, and the error says so.
 #[derive(Debug, Clone, Copy)]
 pub struct NumericalOptions {
     /// Success tolerances.
@@ -432,19 +311,24 @@ pub struct NumericalOptions {
     pub max_iterations: usize,
     /// Random restarts after the seeded attempt.
     pub max_restarts: usize,
-    /// Wall-clock budget (TRAC-IK's timeout); none: only the counts above bound it.
-    pub timeout: Option<Duration>,
+    /// A wall-clock limit that ends a request early ([`IkError::TimeLimit`]; TRAC-IK's
+    /// timeout, for its benchmark protocol). None (the default): only the counts above bound
+    /// it, and results repeat.
+    pub time_limit: Option<Duration>,
     /// Seed of the random restarts (runs are repeatable).
     pub seed: u64,
 }
 
 impl Default for NumericalOptions {
+    /// 20 iterations per attempt and 200 restarts: at most 4,020 descent steps, about 4 ms
+    /// for a 6-DOF chain here, what the 5 ms timeout of TRAC-IK's protocol allowed before
+    /// (docs/benchmarks.md).
     fn default() -> Self {
         NumericalOptions {
             tolerance: Tolerance::default(),
             max_iterations: 20,
             max_restarts: 200,
-            timeout: Some(Duration::from_millis(5)),
+            time_limit: None,
             seed: 0x62_72_61_63_6f,
         }
     }
@@ -455,6 +339,12 @@ pub struct Numerical {
     chain: Chain,
     jac: Matrix6xX<f64>,
     rng: rand::rngs::StdRng,
+}
+
+impl std::fmt::Debug for Numerical {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Numerical").finish_non_exhaustive()
+    }
 }
 
 impl Numerical {
@@ -553,7 +443,7 @@ impl Numerical {
         let start = Instant::now();
         let mut iterations = 0;
         for attempt in 0..opts.max_restarts.min(32) {
-            if out.len() >= 8 || opts.timeout.is_some_and(|t| start.elapsed() >= t) {
+            if out.len() >= 8 || opts.time_limit.is_some_and(|t| start.elapsed() >= t) {
                 break;
             }
             let q0 = self.random_q();
@@ -588,11 +478,19 @@ impl Numerical {
             if pe + re < best_pe + best_re {
                 (best_pe, best_re) = (pe, re);
             }
-            let elapsed = start.elapsed();
-            if opts.timeout.is_some_and(|t| elapsed >= t) || attempt == opts.max_restarts {
-                return Err(IkError::Timeout {
+            if let Some(limit) = opts.time_limit.filter(|t| start.elapsed() >= *t) {
+                return Err(IkError::TimeLimit {
+                    limit_ms: limit.as_secs_f64() * 1e3,
                     restarts: attempt,
-                    elapsed_ms: elapsed.as_secs_f64() * 1e3,
+                    iterations,
+                    best_position_error: best_pe,
+                    best_rotation_error: best_re,
+                });
+            }
+            if attempt == opts.max_restarts {
+                return Err(IkError::Exhausted {
+                    restarts: attempt,
+                    iterations,
                     best_position_error: best_pe,
                     best_rotation_error: best_re,
                 });
@@ -600,53 +498,6 @@ impl Numerical {
             q0 = self.random_q();
             attempt += 1;
         }
-    }
-}
-
-/// The angle equal to `v` by whole turns that is nearest to `current` within the limits
-/// (`v` itself, wrapped into (−π, π], when no turn fits them): a joint never turns a full
-/// revolution more than the target needs.
-#[inline]
-pub fn wrap_nearest(v: f64, current: f64, lower: f64, upper: f64) -> f64 {
-    // Already the nearest (within half a turn) and inside the limits: most answers.
-    if (v - current).abs() <= std::f64::consts::PI && v >= lower && v <= upper {
-        v
-    } else {
-        wrap_turning(v, current, lower, upper)
-    }
-}
-
-/// [`wrap_nearest`] where `v` itself is not the answer.
-#[cold]
-fn wrap_turning(v: f64, current: f64, lower: f64, upper: f64) -> f64 {
-    use std::f64::consts::TAU;
-    let mut best: Option<f64> = None;
-    let base = v + whole_turns((current - v) / TAU) * TAU;
-    for k in -1..=1 {
-        let a = base + f64::from(k) * TAU;
-        if a >= lower - 1e-12 && a <= upper + 1e-12 && best.is_none_or(|b| (a - current).abs() < (b - current).abs()) {
-            best = Some(a.clamp(lower, upper));
-        }
-    }
-    best.unwrap_or_else(|| fit_turns(v, lower, upper))
-}
-
-/// `x` rounded to the nearest integer, half away from zero, as `f64::round`, by a truncating
-/// conversion: baseline x86-64 has no rounding instruction, and libm's `round` was 5 % of
-/// the closed-form IK's instructions (it rounds every candidate's turns).
-#[inline]
-pub(crate) fn whole_turns(x: f64) -> f64 {
-    // Beyond 2^52 every f64 is an integer already (and NaN passes through).
-    if x.abs() < 4_503_599_627_370_496.0 {
-        // Truncated, then a step away from zero if the (exact) remainder is half or more.
-        let t = x as i64 as f64;
-        if (x - t).abs() >= 0.5 {
-            t + 1f64.copysign(x)
-        } else {
-            t
-        }
-    } else {
-        x
     }
 }
 
@@ -664,6 +515,7 @@ pub fn motion(chain: &Chain, current: &[f64], q: &[f64]) -> f64 {
 
 /// The IK solver a chain takes, chosen from its geometry: the geometric 3-DOF solver, the
 /// 6-DOF closed form ([`crate::ik6`]), or the numerical one for anything else.
+#[derive(Debug)]
 pub enum Solver {
     /// Yaw–pitch–pitch 3-DOF arms.
     Geometric3Dof(Box<Geometric3Dof>),
@@ -723,6 +575,21 @@ impl Solver {
     ///   branch keeps it, the numerical solver with restarts.
     /// - Numerical: the solution from the current joints, and for redundant arms the
     ///   distinct ones other restarts find (up to `opts`' budget).
+    ///
+    /// ```
+    /// use braco_kinematics::{ik, Chain};
+    /// let robot = braco_robot::Robot::builtin("arm_model").unwrap();
+    /// let chain = Chain::new(&robot, None).unwrap();
+    /// let target = ik::Target::pose(&chain.fk(&[0.5, 0.3, -0.6]).unwrap());
+    /// let mut solver = ik::Solver::for_chain(&chain);
+    /// let solutions = solver.solve_all(&target, &[0.0; 3], &ik::NumericalOptions::default()).unwrap();
+    /// // Every answer is confirmed by FK; the nearest motion comes first.
+    /// for s in &solutions {
+    ///     let tip = chain.fk(&s.q).unwrap();
+    ///     assert!((tip.translation.vector - target.position).norm() < 1e-5);
+    /// }
+    /// assert!(solutions.iter().any(|s| s.q.iter().zip([0.5, 0.3, -0.6]).all(|(a, b)| (a - b).abs() < 1e-6)));
+    /// ```
     pub fn solve_all(&mut self, target: &Target, current: &[f64], opts: &NumericalOptions) -> Result<Vec<Solution>, IkError> {
         self.chain().check(current)?;
         let mut out = match self {
@@ -836,29 +703,9 @@ fn dedup(out: &mut Vec<Solution>, chain: &Chain) {
     out.truncate(kept);
 }
 
-/// Why no candidate passed: the first limit one breaks, or the FK check.
-pub(crate) fn limit_error<'a, Q: AsRef<[f64]>>(chain: &Chain, cands: impl IntoIterator<Item = (Q, &'a str)>) -> IkError {
-    for (q, branch) in cands {
-        if let Some((j, v)) = chain.joints().iter().zip(q.as_ref()).find(|(j, v)| **v < j.lower || **v > j.upper) {
-            return IkError::JointLimits { detail: format!("{branch} needs {} = {v:.4}, outside [{}, {}]", j.name, j.lower, j.upper) };
-        }
-    }
-    IkError::Singular("no branch passed the FK check".into())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn whole_turns_rounds_as_f64_round_does() {
-        let mut rng = rand::rngs::StdRng::seed_from_u64(4);
-        let edges = [0.0, -0.0, 0.5, -0.5, 1.5, -2.5, 0.49999999999999994, 1e15 + 0.5, 4.6e15, -1e300, f64::INFINITY];
-        for x in edges.into_iter().chain((0..10_000).map(|_| rng.random_range(-1e3..1e3))) {
-            assert_eq!(whole_turns(x), x.round(), "{x}");
-        }
-        assert!(whole_turns(f64::NAN).is_nan());
-    }
 
     #[test]
     fn the_vector_atan2_agrees_with_libm_on_every_quadrant_axis_and_tiny_value() {

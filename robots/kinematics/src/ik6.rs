@@ -45,9 +45,9 @@ use arrayvec::ArrayVec;
 use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 
 use crate::{
-    dh::Fk8,
-    ik::{self, IkError, Solution, Tolerance},
+    dh::{Fk8, Turns},
     lanes::{join, Fixed, Lane, Turn, V3},
+    solution::{self as ik, IkError, Solution, Tolerance},
     Chain, ChainJointKind, KinematicsError,
 };
 
@@ -358,13 +358,6 @@ struct Elbow {
 fn label([back, down, flip]: [bool; 3], shoulder: bool, fold: Option<Fold>, aligned: bool) -> (usize, Option<Singular>) {
     let singular = shoulder.then_some(Singular::Shoulder).or(fold.map(Singular::Elbow)).or(aligned.then_some(Singular::Wrist));
     (usize::from(back) * 4 + usize::from(down) * 2 + usize::from(flip), singular)
-}
-
-/// Six joints × eight lanes of cosines and sines: lane k of joint j is candidate k's joint j.
-#[derive(Debug, Clone)]
-pub(crate) struct Turns {
-    pub c: [[f64; 8]; 6],
-    pub s: [[f64; 8]; 6],
 }
 
 /// The candidates of one pose, at most eight, ready for the FK check: lane k of joint j is

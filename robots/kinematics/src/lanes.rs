@@ -84,60 +84,60 @@ pub(crate) struct V3<L> {
 impl<L: Lane> V3<L> {
     /// The same vector in every lane.
     #[inline(always)]
-    pub fn splat(v: &Vector3<f64>) -> Self {
+    pub(crate) fn splat(v: &Vector3<f64>) -> Self {
         V3 { x: v.x.into(), y: v.y.into(), z: v.z.into() }
     }
 
     #[inline(always)]
-    pub fn scale(&self, k: L) -> Self {
+    pub(crate) fn scale(&self, k: L) -> Self {
         V3 { x: self.x * k, y: self.y * k, z: self.z * k }
     }
 
     #[inline(always)]
-    pub fn dot(&self, o: &Self) -> L {
+    pub(crate) fn dot(&self, o: &Self) -> L {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
     /// `self · v`, `v` the same in every lane.
     #[inline(always)]
-    pub fn dot_c(&self, v: &Vector3<f64>) -> L {
+    pub(crate) fn dot_c(&self, v: &Vector3<f64>) -> L {
         self.x * v.x + self.y * v.y + self.z * v.z
     }
 
     /// `w × self`, `w` the same in every lane.
     #[inline(always)]
-    pub fn crossed_by(&self, w: &Vector3<f64>) -> Self {
+    pub(crate) fn crossed_by(&self, w: &Vector3<f64>) -> Self {
         V3 { x: self.z * w.y - self.y * w.z, y: self.x * w.z - self.z * w.x, z: self.y * w.x - self.x * w.y }
     }
 
     /// `self + w k`, `w` the same in every lane.
     #[inline(always)]
-    pub fn plus_c(&self, w: &Vector3<f64>, k: L) -> Self {
+    pub(crate) fn plus_c(&self, w: &Vector3<f64>, k: L) -> Self {
         V3 { x: self.x + k * w.x, y: self.y + k * w.y, z: self.z + k * w.z }
     }
 
     /// `self + v`, `v` the same in every lane.
     #[inline(always)]
-    pub fn offset(&self, v: &Vector3<f64>) -> Self {
+    pub(crate) fn offset(&self, v: &Vector3<f64>) -> Self {
         V3 { x: self.x + L::from(v.x), y: self.y + L::from(v.y), z: self.z + L::from(v.z) }
     }
 
     /// `m self`.
     #[inline(always)]
-    pub fn rotated(&self, m: &Matrix3<f64>) -> Self {
+    pub(crate) fn rotated(&self, m: &Matrix3<f64>) -> Self {
         let row = |i: usize| self.x * m[(i, 0)] + self.y * m[(i, 1)] + self.z * m[(i, 2)];
         V3 { x: row(0), y: row(1), z: row(2) }
     }
 
     /// The part across the unit `w`: `self − w (w · self)`.
     #[inline(always)]
-    pub fn across(&self, w: &Vector3<f64>) -> Self {
+    pub(crate) fn across(&self, w: &Vector3<f64>) -> Self {
         self.plus_c(w, -self.dot_c(w))
     }
 
     /// Turned by `t` about the unit axis `w` (Rodrigues).
     #[inline(always)]
-    pub fn spun(&self, w: &Vector3<f64>, t: Turn<L>) -> Self {
+    pub(crate) fn spun(&self, w: &Vector3<f64>, t: Turn<L>) -> Self {
         let along = self.dot_c(w) * (L::from(1.0) - t.c);
         let c = self.crossed_by(w);
         V3 { x: self.x * t.c + c.x * t.s, y: self.y * t.c + c.y * t.s, z: self.z * t.c + c.z * t.s }.plus_c(w, along)
@@ -178,25 +178,25 @@ pub(crate) struct Turn<L> {
 impl<L: Lane> Turn<L> {
     /// The bearing of (x, y) off the origin (NaN where both are 0).
     #[inline(always)]
-    pub fn of(x: L, y: L) -> Self {
+    pub(crate) fn of(x: L, y: L) -> Self {
         let k = L::from(1.0) / (x * x + y * y).sqrt();
         Turn { c: x * k, s: y * k }
     }
 
     #[inline(always)]
-    pub fn inv(self) -> Self {
+    pub(crate) fn inv(self) -> Self {
         Turn { c: self.c, s: -self.s }
     }
 
     /// The sum of two angles.
     #[inline(always)]
-    pub fn plus(self, o: Self) -> Self {
+    pub(crate) fn plus(self, o: Self) -> Self {
         Turn { c: self.c * o.c - self.s * o.s, s: self.c * o.s + self.s * o.c }
     }
 
     /// The angle times ±1.
     #[inline(always)]
-    pub fn signed(self, sign: f64) -> Self {
+    pub(crate) fn signed(self, sign: f64) -> Self {
         Turn { c: self.c, s: self.s * sign }
     }
 }
@@ -211,14 +211,14 @@ pub(crate) struct Fixed {
 }
 
 impl Fixed {
-    pub fn new(w: &Vector3<f64>, v: &Vector3<f64>) -> Fixed {
+    pub(crate) fn new(w: &Vector3<f64>, v: &Vector3<f64>) -> Fixed {
         let along = w * w.dot(v);
         Fixed { along, a: v - along, b: w.cross(v) }
     }
 
     /// The vector turned by `t` in each lane.
     #[inline(always)]
-    pub fn at<L: Lane>(&self, t: Turn<L>) -> V3<L> {
+    pub(crate) fn at<L: Lane>(&self, t: Turn<L>) -> V3<L> {
         let comp = |i: usize| L::from(self.along[i]) + t.c * self.a[i] + t.s * self.b[i];
         V3 { x: comp(0), y: comp(1), z: comp(2) }
     }
@@ -234,7 +234,7 @@ pub(crate) fn join(lo: wide::f64x4, hi: wide::f64x4) -> wide::f64x8 {
 impl V3<wide::f64x4> {
     /// The four lanes twice over: lanes k and k + 4 of the result are lane k.
     #[inline(always)]
-    pub fn twice(&self) -> V3<wide::f64x8> {
+    pub(crate) fn twice(&self) -> V3<wide::f64x8> {
         V3 { x: join(self.x, self.x), y: join(self.y, self.y), z: join(self.z, self.z) }
     }
 }
@@ -242,7 +242,7 @@ impl V3<wide::f64x4> {
 impl Turn<wide::f64x4> {
     /// `self`'s lanes, then `hi`'s.
     #[inline(always)]
-    pub fn join(&self, hi: &Self) -> Turn<wide::f64x8> {
+    pub(crate) fn join(&self, hi: &Self) -> Turn<wide::f64x8> {
         Turn { c: join(self.c, hi.c), s: join(self.s, hi.s) }
     }
 }

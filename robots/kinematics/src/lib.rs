@@ -26,10 +26,11 @@ mod gravity;
 pub mod ik;
 pub mod ik6;
 mod lanes;
+mod solution;
 mod tree;
 
 pub use chain::{Chain, ChainJoint, ChainJointKind};
-pub use error::KinematicsError;
+pub use error::{JointOrderError, KinematicsError};
 pub use gravity::gravity_torques;
 pub use tree::link_poses;
 

@@ -202,7 +202,7 @@ fn a_redundant_arm_gets_the_nearest_solution_and_others_that_restarts_find_each_
     let chain = Chain::new(&Robot::builtin("panda").unwrap(), None).unwrap();
     let mut solver = Solver::for_chain(&chain);
     let mut rng = rand::rngs::StdRng::seed_from_u64(5);
-    let opts = ik::NumericalOptions { timeout: Some(std::time::Duration::from_millis(200)), ..Default::default() };
+    let opts = ik::NumericalOptions { time_limit: Some(std::time::Duration::from_millis(200)), ..Default::default() };
     let mut several = 0;
     for _ in 0..10 {
         let q = random_q(&chain, &mut rng);

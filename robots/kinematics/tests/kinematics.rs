@@ -163,7 +163,7 @@ fn numerical_ik_round_trips_full_poses_on_the_six_and_seven_dof_arms() {
         let c = chain(name);
         let mut solver = ik::Numerical::new(&c);
         let mut rng = rand::rngs::StdRng::seed_from_u64(6);
-        let opts = ik::NumericalOptions { timeout: None, ..Default::default() };
+        let opts = ik::NumericalOptions { time_limit: None, ..Default::default() };
         let mut ok = 0;
         for _ in 0..100 {
             let q = random_q(&c, &mut rng);
@@ -183,9 +183,9 @@ fn numerical_ik_round_trips_full_poses_on_the_six_and_seven_dof_arms() {
 fn numerical_ik_reports_an_unreachable_target_with_its_best_error() {
     let c = chain("ur5");
     let mut solver = ik::Numerical::new(&c);
-    let opts = ik::NumericalOptions { max_restarts: 3, timeout: None, ..Default::default() };
+    let opts = ik::NumericalOptions { max_restarts: 3, time_limit: None, ..Default::default() };
     let e = solver.solve(&ik::Target::position(3.0, 0.0, 0.0), &c.mid_limits(), &opts).unwrap_err();
-    let ik::IkError::Timeout { best_position_error, .. } = e else { panic!("{e}") };
+    let ik::IkError::Exhausted { best_position_error, .. } = e else { panic!("{e}") };
     assert!(best_position_error > 1.5);
 }
 
@@ -210,7 +210,7 @@ fn link_poses_cover_every_link_and_agree_with_the_chain() {
 
 #[test]
 fn a_mimic_joint_follows_its_leader_in_link_poses() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../model/tests/xacro");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robot/tests/xacro");
     let robot = Robot::from_file(&dir.join("features.urdf.xacro"), &braco_robot::SearchPath::default()).unwrap();
     let poses = link_poses(&robot, &[0.0, 0.05]).unwrap();
     let tool = poses[robot.link_id("tool").unwrap()].translation.vector;
@@ -343,7 +343,7 @@ fn tilted_arm(rng: &mut impl Rng) -> String {
 fn eight_poses_at_once_are_the_poses_one_by_one() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(8);
     // The built-in arms (revolute), and a chain with a prismatic joint.
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../model/tests/xacro");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robot/tests/xacro");
     let slider = Robot::from_file(&dir.join("features.urdf.xacro"), &braco_robot::SearchPath::default()).unwrap();
     let robots = ["ur5", "panda", "arm_model"].map(|n| (n, Robot::builtin(n).unwrap()));
     // And an arm with every origin and axis tilted: DH twists of any angle, offsets everywhere.
@@ -367,4 +367,33 @@ fn eight_poses_at_once_are_the_poses_one_by_one() {
             assert!((rotation - one.rotation.angle_to(&target.rotation)).abs() < 1e-9, "{name}: {rotation}");
         }
     }
+}
+
+#[test]
+fn the_numerical_solver_s_answers_repeat_exactly_whatever_the_load_as_its_budget_is_counted() {
+    // The numerical solver on the UR5, a position only (redundant: restarts find several
+    // answers): the same target, seed and options twice, a busy thread beside the second run.
+    let robot = braco_robot::Robot::builtin("ur5").unwrap();
+    let chain = braco_kinematics::Chain::new(&robot, None).unwrap();
+    let opts = ik::NumericalOptions::default();
+    assert!(opts.time_limit.is_none(), "the default budget is counted, not timed");
+    let target = ik::Target { position: nalgebra::Vector3::new(0.35, 0.15, 0.3), orientation: None };
+    let mut first = ik::Numerical::new(&chain);
+    let a = first.solve_many(&target, &chain.mid_limits(), &opts).unwrap();
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let busy = {
+        let stop = stop.clone();
+        std::thread::spawn(move || {
+            let mut x = 0u64;
+            while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+            }
+            x
+        })
+    };
+    let mut second = ik::Numerical::new(&chain);
+    let b = second.solve_many(&target, &chain.mid_limits(), &opts).unwrap();
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    busy.join().unwrap();
+    assert_eq!(a, b);
 }

@@ -18,7 +18,7 @@ struct Findings {
     warnings: Vec<String>,
 }
 
-pub fn run(a: &CheckArgs) -> anyhow::Result<()> {
+pub(super) fn run(a: &CheckArgs) -> anyhow::Result<()> {
     let manifest = Manifest::read(&a.dir)?;
     let now = ::time::OffsetDateTime::now_utc();
     let f = check(&a.dir, &manifest, now, a.warn_days);
@@ -133,11 +133,11 @@ fn load(path: &Path, f: &mut Findings) -> Option<Value> {
     }
 }
 
-fn common_name(cert: &X509Certificate) -> String {
+fn common_name(cert: &X509Certificate<'_>) -> String {
     cert.subject().iter_common_name().next().and_then(|c| c.as_str().ok()).unwrap_or("").to_string()
 }
 
-fn alt_names(cert: &X509Certificate) -> Vec<String> {
+fn alt_names(cert: &X509Certificate<'_>) -> Vec<String> {
     let Ok(Some(san)) = cert.subject_alternative_name() else { return Vec::new() };
     san.value
         .general_names
@@ -158,11 +158,11 @@ fn certificate(
     tls: &Value,
     side: &str,
     name: &str,
-    ca: &X509Certificate,
+    ca: &X509Certificate<'_>,
     now: ::time::OffsetDateTime,
     warn_days: u32,
     f: &mut Findings,
-    extra: impl Fn(&X509Certificate) -> Option<String>,
+    extra: impl Fn(&X509Certificate<'_>) -> Option<String>,
 ) {
     let get = |key: &str| tls.get(key).and_then(Value::as_str).map(pki::unbase64);
     match get("root_ca_certificate_base64") {
@@ -244,5 +244,5 @@ fn private(path: &Path, f: &mut Findings) {
         }
     }
     #[cfg(not(unix))]
-    let _ = meta;
+    drop(meta);
 }

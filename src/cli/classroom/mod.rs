@@ -30,11 +30,10 @@
 //!   others if that one is down.
 
 mod check;
-pub mod pki;
+pub(super) mod pki;
 
 use std::{
     collections::BTreeSet,
-    fmt::Write as _,
     path::{Path, PathBuf},
 };
 
@@ -42,17 +41,16 @@ use anyhow::Context;
 use rand::Rng;
 use serde_json::{json, Value};
 
-/// The root of every classroom key.
-pub const LAB: &str = "lab";
+use braco_msgs::classroom;
 /// Names a student cannot have: they are keys of the lab itself, or logins of its routers.
 const RESERVED: &[&str] = &["shared", "estop", "teacher", "router", "_braco"];
 /// A room's router is known to the other routers as `router-<room>`.
 const ROUTER_NAME: &str = "router-";
 /// What `init` writes about the classroom, for `check` and `braco grade --class`.
-pub const MANIFEST: &str = "classroom.json";
+pub(super) const MANIFEST: &str = "classroom.json";
 
 #[derive(clap::Subcommand)]
-pub enum ClassroomCommand {
+pub(super) enum ClassroomCommand {
     /// Write the routers' and everyone's Zenoh configurations for a roster.
     ///
     /// Example: `braco classroom init --roster students.txt --out lab/ --router-host 192.168.0.10`
@@ -65,7 +63,7 @@ pub enum ClassroomCommand {
 }
 
 #[derive(clap::Args)]
-pub struct InitArgs {
+pub(super) struct InitArgs {
     /// The roster: one student per line, `name` or `name,password` (`#` starts a comment;
     /// with rooms, a `[ROOM]` line puts the students after it in that room). Names are
     /// lower-case letters, digits, `_` and `-`.
@@ -102,7 +100,7 @@ pub struct InitArgs {
 }
 
 #[derive(clap::Args)]
-pub struct CheckArgs {
+pub(super) struct CheckArgs {
     /// The folder `braco classroom init` wrote.
     pub dir: PathBuf,
     /// Warn when a certificate expires within this many days.
@@ -117,7 +115,7 @@ fn parse_date(s: &str) -> Result<time::Date, String> {
 
 /// One line of the roster.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Student {
+pub(super) struct Student {
     /// The login and the namespace chunk: `lab/<name>/…`.
     pub name: String,
     /// Given in the roster, or generated.
@@ -128,14 +126,14 @@ pub struct Student {
 
 /// A room and its router's address as the lab PCs reach it.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Room {
+pub(super) struct Room {
     pub name: String,
     pub host: String,
 }
 
 /// Reads a roster, naming the line of every problem. `[ROOM]` lines put the students after
 /// them in that room (one of `rooms`).
-pub fn parse_roster(text: &str, origin: &str, rooms: &[Room]) -> anyhow::Result<Vec<Student>> {
+pub(super) fn parse_roster(text: &str, origin: &str, rooms: &[Room]) -> anyhow::Result<Vec<Student>> {
     let mut students = Vec::new();
     let mut seen = BTreeSet::new();
     let mut problems = Vec::new();
@@ -162,7 +160,7 @@ pub fn parse_roster(text: &str, origin: &str, rooms: &[Room]) -> anyhow::Result<
             None => (line, None),
         };
         if name.is_empty() || !name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '-') {
-            problems.push(format!("{at}: `{name}` is not a valid student name: use lower-case letters, digits, `_` and `-` (it becomes the key `{LAB}/<name>/…`)"));
+            problems.push(format!("{at}: `{name}` is not a valid student name: use lower-case letters, digits, `_` and `-` (it becomes the key `lab/<name>/…`)"));
             continue;
         }
         if RESERVED.contains(&name) || name.starts_with(ROUTER_NAME) {
@@ -228,11 +226,11 @@ const READ_OUT: &[&str] = &["put", "delete", "reply", "liveliness_token"];
 
 /// The goal keys of every student's FK and IK nodes.
 fn grade_keys() -> Vec<String> {
-    vec![format!("{LAB}/*/**/fk/goal"), format!("{LAB}/*/**/ik/goal")]
+    classroom::grading_goals().to_vec()
 }
 
 /// The students of a classroom folder, in roster order (from the manifest `init` wrote).
-pub fn students_of(dir: &Path) -> anyhow::Result<Vec<String>> {
+pub(super) fn students_of(dir: &Path) -> anyhow::Result<Vec<String>> {
     let manifest = Manifest::read(dir)?;
     let students: Vec<String> = manifest.people.iter().filter(|p| p.name != "teacher").map(|p| p.name.clone()).collect();
     anyhow::ensure!(!students.is_empty(), "{} names no student", dir.join(MANIFEST).display());
@@ -241,7 +239,7 @@ pub fn students_of(dir: &Path) -> anyhow::Result<Vec<String>> {
 
 /// What `init` records about a classroom (`classroom.json`).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct Manifest {
+pub(super) struct Manifest {
     /// Whether the links are TLS.
     pub tls: bool,
     /// The routers' port.
@@ -260,7 +258,7 @@ pub struct Manifest {
 }
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct ManifestRoom {
+pub(super) struct ManifestRoom {
     pub name: String,
     pub host: String,
     /// The router's configuration file, in the folder.
@@ -268,7 +266,7 @@ pub struct ManifestRoom {
 }
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct ManifestPerson {
+pub(super) struct ManifestPerson {
     pub name: String,
     pub room: String,
     /// Their configuration file, in the folder.
@@ -276,7 +274,7 @@ pub struct ManifestPerson {
 }
 
 impl Manifest {
-    pub fn read(dir: &Path) -> anyhow::Result<Manifest> {
+    pub(super) fn read(dir: &Path) -> anyhow::Result<Manifest> {
         let file = dir.join(MANIFEST);
         let text = std::fs::read_to_string(&file)
             .with_context(|| format!("cannot read {}: is {} a folder `braco classroom init` wrote?", file.display(), dir.display()))?;
@@ -285,7 +283,7 @@ impl Manifest {
 }
 
 /// Reads a Zenoh configuration file (JSON5, as Zenoh reads it) as JSON.
-pub fn read_config(path: &Path) -> anyhow::Result<Value> {
+pub(super) fn read_config(path: &Path) -> anyhow::Result<Value> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     json5::from_str(&text).with_context(|| format!("{} is not JSON5", path.display()))
 }
@@ -314,19 +312,20 @@ struct RouterSpec<'a> {
     tls: Option<Tls<'a>>,
 }
 
-fn router_config(r: &RouterSpec) -> Value {
+fn router_config(r: &RouterSpec<'_>) -> anyhow::Result<Value> {
+    let (shared, estop, lab) = (classroom::shared().everything(), classroom::estop(), classroom::lab().everything());
     let mut rules = vec![
-        rule("shared-read-in", READ_IN, &["ingress"], &[format!("{LAB}/shared/**")]),
-        rule("shared-read-out", READ_OUT, &["egress"], &[format!("{LAB}/shared/**")]),
+        rule("shared-read-in", READ_IN, &["ingress"], std::slice::from_ref(&shared)),
+        rule("shared-read-out", READ_OUT, &["egress"], std::slice::from_ref(&shared)),
         // Everyone's controllers hear the stop; only the teacher may send it.
-        rule("estop-listen", &["declare_subscriber"], &["ingress"], &[format!("{LAB}/estop")]),
-        rule("estop-hear", &["put"], &["egress"], &[format!("{LAB}/estop")]),
-        rule("estop-send", &["put"], &["ingress"], &[format!("{LAB}/estop")]),
+        rule("estop-listen", &["declare_subscriber"], &["ingress"], std::slice::from_ref(&estop)),
+        rule("estop-hear", &["put"], &["egress"], std::slice::from_ref(&estop)),
+        rule("estop-send", &["put"], &["ingress"], std::slice::from_ref(&estop)),
         // A publisher only sends where it knows of subscribers: the teacher must hear of them.
-        rule("estop-subscribers", &["declare_subscriber"], &["egress"], &[format!("{LAB}/estop")]),
-        rule("teacher-own", ALL, &["ingress", "egress"], &[format!("{LAB}/teacher/**"), format!("{LAB}/shared/**")]),
-        rule("teacher-read-in", READ_IN, &["ingress"], &[format!("{LAB}/**")]),
-        rule("teacher-read-out", READ_OUT, &["egress"], &[format!("{LAB}/**")]),
+        rule("estop-subscribers", &["declare_subscriber"], &["egress"], &[estop]),
+        rule("teacher-own", ALL, &["ingress", "egress"], &[classroom::teacher().everything(), shared]),
+        rule("teacher-read-in", READ_IN, &["ingress"], std::slice::from_ref(&lab)),
+        rule("teacher-read-out", READ_OUT, &["egress"], std::slice::from_ref(&lab)),
         // `braco grade --class`: the teacher sends goals to every student's FK and IK node,
         // and must hear of their subscriptions to do so.
         rule("grade-send", &["put"], &["ingress"], &grade_keys()),
@@ -345,13 +344,13 @@ fn router_config(r: &RouterSpec) -> Value {
         // Between rooms, everything of the lab: each router filters its own users already.
         // The other routers are known by their certificates: on the side that connects, the
         // other router never gave a password.
-        rules.push(rule("rooms-link", ALL, &["ingress", "egress"], &[format!("{LAB}/**")]));
+        rules.push(rule("rooms-link", ALL, &["ingress", "egress"], std::slice::from_ref(&lab)));
         subjects.push(json!({ "id": "routers", "cert_common_names": r.routers }));
         policies.push(json!({ "id": "routers", "rules": ["rooms-link"], "subjects": ["routers"] }));
     }
     for s in r.students {
         let own = format!("own-{}", s.name);
-        rules.push(rule(&own, ALL, &["ingress", "egress"], &[format!("{LAB}/{}/**", s.name)]));
+        rules.push(rule(&own, ALL, &["ingress", "egress"], &[classroom::student(&s.name)?.everything()]));
         subjects.push(subject(&s.name));
         policies.push(json!({ "id": s.name, "rules": [own, "shared-read-in", "shared-read-out", "estop-listen", "estop-hear"], "subjects": [s.name] }));
     }
@@ -376,7 +375,7 @@ fn router_config(r: &RouterSpec) -> Value {
             "connect_private_key_base64": key,
         } });
     }
-    json!({
+    Ok(json!({
         "mode": "router",
         "listen": { "endpoints": [r.listen] },
         "connect": { "endpoints": r.peers },
@@ -390,12 +389,12 @@ fn router_config(r: &RouterSpec) -> Value {
             "subjects": subjects,
             "policies": policies,
         },
-    })
+    }))
 }
 
 /// A lab PC's configuration: client mode, the routers' endpoints (its room's first), its
 /// credentials.
-fn client_config(user: &str, password: &str, routers: &[String], tls: Option<Tls>) -> Value {
+fn client_config(user: &str, password: &str, routers: &[String], tls: Option<Tls<'_>>) -> Value {
     let mut transport = json!({ "auth": { "usrpwd": { "user": user, "password": password } } });
     if let Some(tls) = tls {
         transport["link"] = json!({ "tls": {
@@ -417,7 +416,9 @@ fn client_config(user: &str, password: &str, routers: &[String], tls: Option<Tls
 fn write_json5(path: &Path, header: &str, value: &Value, secret: bool) -> anyhow::Result<()> {
     let mut text = String::new();
     for line in header.lines() {
-        let _ = writeln!(text, "// {line}");
+        text.push_str("// ");
+        text.push_str(line);
+        text.push('\n');
     }
     text.push_str(&serde_json::to_string_pretty(value)?);
     text.push('\n');
@@ -426,7 +427,10 @@ fn write_json5(path: &Path, header: &str, value: &Value, secret: bool) -> anyhow
 
 fn write_file(path: &Path, text: &str, secret: bool) -> anyhow::Result<()> {
     // Remove first: an old file keeps its mode when written over.
-    let _ = std::fs::remove_file(path);
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => anyhow::bail!("{}: cannot replace it: {e}", path.display()),
+        _ => {}
+    }
     let mut options = std::fs::OpenOptions::new();
     options.write(true).create_new(true);
     #[cfg(unix)]
@@ -459,7 +463,7 @@ fn rooms(a: &InitArgs) -> anyhow::Result<Vec<Room>> {
     Ok(rooms)
 }
 
-pub fn run(command: ClassroomCommand) -> anyhow::Result<()> {
+pub(super) fn run(command: ClassroomCommand) -> anyhow::Result<()> {
     match command {
         ClassroomCommand::Init(a) => init(a),
         ClassroomCommand::Check(a) => check::run(&a),
@@ -504,11 +508,10 @@ fn init(a: InitArgs) -> anyhow::Result<()> {
         if several { rooms.iter().map(|r| (format!("{ROUTER_NAME}{}", r.name), new_password())).collect() } else { Vec::new() };
     let passwords = out.join("passwords.txt");
     let mut dict = String::new();
-    for s in students.iter().chain(std::iter::once(&teacher)) {
-        let _ = writeln!(dict, "{}:{}", s.name, s.password);
-    }
-    for (u, p) in &router_logins {
-        let _ = writeln!(dict, "{u}:{p}");
+    for (user, password) in
+        students.iter().chain(std::iter::once(&teacher)).map(|s| (&s.name, &s.password)).chain(router_logins.iter().map(|(u, p)| (u, p)))
+    {
+        dict.push_str(&format!("{user}:{password}\n"));
     }
     write_file(&passwords, &dict, true)?;
 
@@ -551,8 +554,8 @@ fn init(a: InitArgs) -> anyhow::Result<()> {
         };
         write_json5(
             &path,
-            &format!("The braco classroom router{here}: `braco router --config {}`.\nEach student may write only under {LAB}/<student>/**; the teacher reads {LAB}/** and sends {LAB}/estop.\nKeep it private: it holds the router's key.", path.display()),
-            &router_config(&spec),
+            &format!("The braco classroom router{here}: `braco router --config {}`.\nEach student may write only under lab/<student>/**; the teacher reads lab/** and sends {}.\nKeep it private: it holds the router's key.", path.display(), classroom::estop()),
+            &router_config(&spec)?,
             true,
         )?;
         manifest.rooms.push(ManifestRoom { name: room.name.clone(), host: room.host.clone(), config: file });
@@ -564,10 +567,10 @@ fn init(a: InitArgs) -> anyhow::Result<()> {
         write_json5(
             &out.join(&file),
             &format!(
-                "{}'s lab PC: `braco launch --config {}.json5 --prefix {LAB}/{}`. Keep it private: it holds the password{}.",
+                "{}'s lab PC: `braco launch --config {}.json5 --prefix {}`. Keep it private: it holds the password{}.",
                 s.name,
                 s.name,
-                s.name,
+                classroom::student(&s.name)?,
                 if tls.is_some() { " and the certificate's key" } else { "" }
             ),
             &client_config(&s.name, &s.password, &routers_for(s.room), tls),
@@ -590,15 +593,18 @@ fn init(a: InitArgs) -> anyhow::Result<()> {
             out.join(&room.config).display()
         );
     }
-    println!("  teacher.json5                 the teacher:     braco topic echo '{LAB}/**' --config teacher.json5");
+    println!(
+        "  teacher.json5                 the teacher:     braco topic echo '{}' --config teacher.json5",
+        classroom::lab().everything()
+    );
     for s in &students {
         let room = if several { format!(" (room {})", rooms[s.room].name) } else { String::new() };
         println!(
-            "  {:<29} {}'s PC{room}:  braco launch --config {}.json5 --prefix {LAB}/{}",
+            "  {:<29} {}'s PC{room}:  braco launch --config {}.json5 --prefix {}",
             format!("{}.json5", s.name),
             s.name,
             s.name,
-            s.name
+            classroom::student(&s.name)?
         );
     }
     match &authority {
@@ -610,7 +616,7 @@ fn init(a: InitArgs) -> anyhow::Result<()> {
         ),
         None => println!("plain TCP (--plain): anyone on the lab network can read this classroom's traffic"),
     }
-    println!("the global stop: braco topic pub {LAB}/estop true --type Bool --config teacher.json5");
+    println!("the global stop: braco topic pub {} true --type Bool --config teacher.json5", classroom::estop());
     println!("before the lab: braco classroom check {}", out.display());
     Ok(())
 }
@@ -666,7 +672,7 @@ mod tests {
                 routers: if tls { &names } else { &[] },
                 tls: tls.then(|| Tls { ca: &ca.cert_pem, own: &router }),
             };
-            let v = router_config(&spec);
+            let v = router_config(&spec).unwrap();
             zenoh::Config::from_json5(&serde_json::to_string(&v).unwrap()).expect("zenoh refuses the router config");
             let c = client_config("alice", "pw", &["tls/10.0.0.1:7447".into()], tls.then(|| Tls { ca: &ca.cert_pem, own: &alice }));
             zenoh::Config::from_json5(&serde_json::to_string(&c).unwrap()).expect("zenoh refuses the client config");

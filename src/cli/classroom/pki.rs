@@ -20,13 +20,13 @@ use base64::Engine as _;
 use rcgen::{BasicConstraints, CertificateParams, DnType, ExtendedKeyUsagePurpose, IsCa, Issuer, KeyPair, KeyUsagePurpose};
 
 /// A certificate and its private key, PEM.
-pub struct Identity {
+pub(crate) struct Identity {
     pub cert_pem: String,
     pub key_pem: String,
 }
 
 /// A classroom's certificate authority, alive for one `init` run.
-pub struct Authority {
+pub(crate) struct Authority {
     issuer: Issuer<'static, KeyPair>,
     /// The CA certificate, PEM: what every configuration trusts.
     pub cert_pem: String,
@@ -38,11 +38,11 @@ pub struct Authority {
 }
 
 /// Common name of the CA: `braco classroom <id>`, where the id tells classrooms apart.
-pub const CA_NAME: &str = "braco classroom";
+pub(crate) const CA_NAME: &str = "braco classroom";
 
 impl Authority {
     /// A new CA whose certificates are valid from `not_before` for `days` days.
-    pub fn new(classroom_id: &str, not_before: time::OffsetDateTime, days: u32) -> anyhow::Result<Self> {
+    pub(crate) fn new(classroom_id: &str, not_before: time::OffsetDateTime, days: u32) -> anyhow::Result<Self> {
         let not_after = not_before + time::Duration::days(i64::from(days));
         let name = format!("{CA_NAME} {classroom_id}");
         let mut params = CertificateParams::new(Vec::<String>::new())?;
@@ -58,12 +58,12 @@ impl Authority {
 
     /// A router's certificate: `names` are its addresses (IP or DNS), `common_name` its
     /// identity to the other routers.
-    pub fn router(&self, common_name: &str, names: &[String]) -> anyhow::Result<Identity> {
+    pub(crate) fn router(&self, common_name: &str, names: &[String]) -> anyhow::Result<Identity> {
         self.issue(common_name, names, &[ExtendedKeyUsagePurpose::ServerAuth, ExtendedKeyUsagePurpose::ClientAuth])
     }
 
     /// A person's (client) certificate, their login as its common name.
-    pub fn person(&self, login: &str) -> anyhow::Result<Identity> {
+    pub(crate) fn person(&self, login: &str) -> anyhow::Result<Identity> {
         self.issue(login, &[], &[ExtendedKeyUsagePurpose::ClientAuth])
     }
 
@@ -82,12 +82,12 @@ impl Authority {
 }
 
 /// Base64 of a PEM text: how Zenoh's `…_base64` settings hold a file inline.
-pub fn base64(pem: &str) -> String {
+pub(crate) fn base64(pem: &str) -> String {
     base64::engine::general_purpose::STANDARD.encode(pem.as_bytes())
 }
 
 /// The PEM text back from a `…_base64` setting.
-pub fn unbase64(text: &str) -> anyhow::Result<String> {
+pub(crate) fn unbase64(text: &str) -> anyhow::Result<String> {
     let bytes = base64::engine::general_purpose::STANDARD.decode(text.trim())?;
     Ok(String::from_utf8(bytes)?)
 }

@@ -4,7 +4,7 @@
 
 /// One revolute joint: its origin in the parent link (m, and rpy in rad), its axis, and its
 /// limits (rad).
-pub struct Joint {
+pub(crate) struct Joint {
     pub xyz: [f64; 3],
     pub rpy: [f64; 3],
     pub axis: [f64; 3],
@@ -13,14 +13,14 @@ pub struct Joint {
 
 impl Joint {
     /// About `axis` at `xyz` from the parent, the frame not turned, within `limits` rad.
-    pub fn at(xyz: [f64; 3], axis: [f64; 3], limits: (f64, f64)) -> Joint {
+    pub(crate) fn at(xyz: [f64; 3], axis: [f64; 3], limits: (f64, f64)) -> Joint {
         Joint { xyz, rpy: [0.0; 3], axis, limits }
     }
 }
 
 /// The arm's URDF: every joint's velocity limit `velocity` rad/s, and the `tool` link at
 /// `tool` from the last link (none: no tool link).
-pub fn urdf(name: &str, joints: &[Joint], velocity: f64, tool: Option<[f64; 3]>) -> String {
+pub(crate) fn urdf(name: &str, joints: &[Joint], velocity: f64, tool: Option<[f64; 3]>) -> String {
     let link = |n: &str| {
         format!(
             r#"<link name="{n}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>"#

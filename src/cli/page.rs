@@ -1,0 +1,148 @@
+//! The teach page of a launch (`braco launch --web`, `braco teach`): its address from the
+//! command line, the page's model of the arm and which controller drives which joint, and
+//! the server that serves it.
+
+use std::{net::SocketAddr, sync::Arc};
+
+use braco_control::config::ControllerConfig;
+use braco_robot::Robot;
+use braco_runtime::Namespace;
+
+/// The teach page's address, from the command line.
+#[derive(clap::Args, Debug, Clone)]
+pub(super) struct WebArgs {
+    /// The teach page's port; the 3D view's recording is served on the next one (PORT + 1).
+    #[arg(long, default_value_t = braco_teach::DEFAULT_PORT)]
+    pub port: u16,
+    /// Where the page listens: 127.0.0.1 (this machine only) or 0.0.0.0 (the lab's other PCs
+    /// too; anyone who reaches it can move the arm).
+    #[arg(long, default_value = "127.0.0.1")]
+    pub bind: std::net::IpAddr,
+}
+
+impl Default for WebArgs {
+    fn default() -> Self {
+        WebArgs { port: braco_teach::DEFAULT_PORT, bind: std::net::Ipv4Addr::LOCALHOST.into() }
+    }
+}
+
+impl WebArgs {
+    /// The page's address.
+    pub(super) fn page(&self) -> SocketAddr {
+        SocketAddr::new(self.bind, self.port)
+    }
+
+    /// The port of the recording's gRPC server, for the page's 3D view: the next one.
+    fn recording_port(&self) -> anyhow::Result<u16> {
+        self.port.checked_add(1).filter(|_| self.port != 0).ok_or_else(|| {
+            anyhow::anyhow!("--port {}: the 3D view's recording takes the next port, so give a port below 65535 (and not 0)", self.port)
+        })
+    }
+
+    /// The recording's gRPC server, checked free.
+    pub(super) fn recording(&self) -> anyhow::Result<SocketAddr> {
+        let port = self.recording_port()?;
+        let addr = SocketAddr::new(self.bind, port);
+        // rerun's server reports a port it cannot take only in its own log: ask first.
+        std::net::TcpListener::bind(addr).map_err(|e| {
+            anyhow::anyhow!(
+                "--port {}: the 3D view's recording is served on port {port}, which is taken ({e}); try another --port",
+                self.port
+            )
+        })?;
+        Ok(addr)
+    }
+
+    /// The web origins that may read the recording: the page, from whatever address it is opened.
+    pub(super) fn page_origins(&self) -> Vec<String> {
+        vec![format!("http://*:{}", self.port)]
+    }
+
+    /// The logger's server of the recording, readable by the page.
+    #[cfg(feature = "logger")]
+    pub(super) fn serve(&self) -> anyhow::Result<braco_logger::Serve> {
+        Ok(braco_logger::Serve { addr: self.recording()?, allowed_origins: self.page_origins() })
+    }
+}
+
+/// The page's files: braco's own, and rerun's web viewer where the logger is built in.
+fn viewer_files() -> Vec<braco_teach::StaticFile> {
+    #[cfg(feature = "logger")]
+    match braco_logger::web::viewer_files() {
+        Ok(files) => {
+            return files
+                .into_iter()
+                .map(|f| braco_teach::StaticFile {
+                    path: f.name.to_string(),
+                    content_type: f.content_type.to_string(),
+                    bytes: Arc::new(f.bytes),
+                })
+                .collect()
+        }
+        Err(e) => eprintln!("  teach: no 3D view: {e}"),
+    }
+    Vec::new()
+}
+
+/// Serves the page of the arm under `ns` (the launch's), until the returned server drops.
+pub(super) async fn serve(
+    session: &zenoh::Session,
+    ns: &Namespace,
+    robot: &Arc<Robot>,
+    controllers: Option<&ControllerConfig>,
+    web: &WebArgs,
+    with_viewer: bool,
+) -> anyhow::Result<braco_teach::TeachServer> {
+    let panel = Arc::new(braco_teach::Panel::new(session, ns.clone(), arm(robot, controllers)?, true).await?);
+    start_page(vec![panel], web, with_viewer, false)
+}
+
+/// The page's model of the arm.
+pub(super) fn arm(robot: &Arc<Robot>, controllers: Option<&ControllerConfig>) -> anyhow::Result<Arc<braco_teach::Arm>> {
+    let drives = controllers.map(drives).unwrap_or_default();
+    Ok(Arc::new(braco_teach::Arm::new(robot, &drives).map_err(|e| anyhow::anyhow!("the teach page: {e}"))?))
+}
+
+/// Which controller of the YAML drives which joint, as the page sends its commands.
+fn drives(c: &ControllerConfig) -> braco_teach::Drives {
+    // The first controller of a joint, as the file lists them (by name), drives it.
+    let mut position = std::collections::BTreeMap::new();
+    for (name, spec) in c.position_controllers() {
+        if let Some(joint) = &spec.joint {
+            position.entry(joint.clone()).or_insert_with(|| name.to_string());
+        }
+    }
+    braco_teach::Drives {
+        position,
+        trajectories: c.trajectory_controllers().map(|(name, joints)| (name.to_string(), joints.to_vec())).collect(),
+        grippers: c.gripper_controllers().map(|(name, joint)| (name.to_string(), joint.to_string())).collect(),
+    }
+}
+
+/// Serves `panels` (the first is the page's own arm) and says where.
+pub(super) fn start_page(
+    panels: Vec<Arc<braco_teach::Panel>>,
+    web: &WebArgs,
+    with_viewer: bool,
+    teacher: bool,
+) -> anyhow::Result<braco_teach::TeachServer> {
+    let config = braco_teach::TeachConfig {
+        bind: web.page(),
+        panels,
+        viewer_files: if with_viewer { viewer_files() } else { Vec::new() },
+        viewer_grpc_port: if with_viewer { Some(web.recording_port()?) } else { None },
+        teacher,
+    };
+    let server = braco_teach::TeachServer::start(config, tokio::runtime::Handle::current())?;
+    println!("  teach: the page is at {}", page_url(&web.page(), server.addr()));
+    Ok(server)
+}
+
+/// The address to open: this machine's name for it where the page listens on every address.
+fn page_url(asked: &SocketAddr, bound: SocketAddr) -> String {
+    if asked.ip().is_unspecified() {
+        format!("http://127.0.0.1:{}/ (and from the lab's other PCs, this machine's address, port {})", bound.port(), bound.port())
+    } else {
+        format!("http://{bound}/")
+    }
+}
