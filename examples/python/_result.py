@@ -9,6 +9,17 @@ import zenoh
 from publish_json import session_config, wait_for_subscriber
 
 
+def run_goal(args, kind, goal, timeout, on_success):
+    """Sends `goal` to the namespace's `kind` node (`fk` or `ik`), prints its result as one JSON
+    line, then `on_success(result)`'s words; exits with the status and the reason otherwise."""
+    r = send_goal(args, f"{args.namespace}/{kind}/goal", f"{args.namespace}/{kind}/result", goal, timeout)
+    print(json.dumps(r), flush=True)
+    if r["status"] != "succeeded":
+        raise SystemExit(f"{r['status']}: {r['message']}")
+    print(on_success(r), flush=True)
+    return r
+
+
 def send_goal(args, goal_key, result_key, goal, timeout):
     """Publishes `goal` (a dict) as JSON on `goal_key`; returns the result dict with its id."""
     done = threading.Event()

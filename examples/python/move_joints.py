@@ -6,10 +6,9 @@ Joint values in rad, in the chain's order (`braco robot info arm_model`).
 """
 
 import argparse
-import json
 import time
 
-from _result import send_goal
+from _result import run_goal
 from publish_json import connection_flags
 
 
@@ -22,14 +21,12 @@ def main():
     connection_flags(parser)
     args = parser.parse_args()
     goal = {"id": f"move_joints-{time.time():.3f}", "position": args.position, "duration": args.duration}
-    r = send_goal(args, f"{args.namespace}/fk/goal", f"{args.namespace}/fk/result", goal, args.timeout)
-    print(json.dumps(r), flush=True)
-    if r["status"] == "succeeded":
+    def words(r):
         p = r["reached"]["position"]
-        print(f"reached ({p['x']:.4f}, {p['y']:.4f}, {p['z']:.4f}) m in {r['time_to_settle']:.2f} s; "
-              f"FK predicted it within {r['position_error'] * 1000:.3f} mm", flush=True)
-    else:
-        raise SystemExit(f"{r['status']}: {r['message']}")
+        return (f"reached ({p['x']:.4f}, {p['y']:.4f}, {p['z']:.4f}) m in {r['time_to_settle']:.2f} s; "
+                f"FK predicted it within {r['position_error'] * 1000:.3f} mm")
+
+    run_goal(args, "fk", goal, args.timeout, words)
 
 
 if __name__ == "__main__":

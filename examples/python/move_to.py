@@ -6,10 +6,9 @@ Coordinates in metres, world frame (z up).
 """
 
 import argparse
-import json
 import time
 
-from _result import send_goal
+from _result import run_goal
 from publish_json import connection_flags
 
 
@@ -24,13 +23,8 @@ def main():
     connection_flags(parser)
     args = parser.parse_args()
     goal = {"id": f"move_to-{time.time():.3f}", "position": [args.x, args.y, args.z], "cartesian": args.cartesian}
-    r = send_goal(args, f"{args.namespace}/ik/goal", f"{args.namespace}/ik/result", goal, args.timeout)
-    print(json.dumps(r), flush=True)
-    if r["status"] == "succeeded":
-        print(f"{len(r['solutions'])} IK solution(s); moved to {r['commanded']} and reached the target "
-              f"within {r['position_error'] * 1000:.3f} mm in {r['time_to_settle']:.2f} s", flush=True)
-    else:
-        raise SystemExit(f"{r['status']}: {r['message']}")
+    run_goal(args, "ik", goal, args.timeout, lambda r: f"{len(r['solutions'])} IK solution(s); moved to {r['commanded']} and reached "
+             f"the target within {r['position_error'] * 1000:.3f} mm in {r['time_to_settle']:.2f} s")
 
 
 if __name__ == "__main__":

@@ -179,9 +179,7 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("braco", |bch| {
         bch.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            for _ in 0..iters {
-                let t = Instant::now();
+            timed(iters, || {
                 rt.block_on(async {
                     for _ in 0..200 {
                         pub_ping.put(&msg).await.unwrap();
@@ -189,17 +187,13 @@ fn bench(c: &mut Criterion) {
                     for _ in 0..200 {
                         sub_pong.recv().await.unwrap();
                     }
-                });
-                total += t.elapsed();
-            }
-            total
+                })
+            })
         })
     });
     g.bench_function("raw_zenoh", |bch| {
         bch.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            for _ in 0..iters {
-                let t = Instant::now();
+            timed(iters, || {
                 rt.block_on(async {
                     for _ in 0..200 {
                         raw_pub.put(bytes.clone()).await.unwrap();
@@ -207,10 +201,8 @@ fn bench(c: &mut Criterion) {
                     for _ in 0..200 {
                         raw_sub.recv_async().await.unwrap();
                     }
-                });
-                total += t.elapsed();
-            }
-            total
+                })
+            })
         })
     });
     g.finish();
@@ -219,3 +211,14 @@ fn bench(c: &mut Criterion) {
 
 criterion_group!(benches, bench);
 criterion_main!(benches);
+
+/// The wall-clock time of `iters` runs of `burst`, for criterion's `iter_custom`.
+fn timed(iters: u64, mut burst: impl FnMut()) -> Duration {
+    let mut total = Duration::ZERO;
+    for _ in 0..iters {
+        let t = Instant::now();
+        burst();
+        total += t.elapsed();
+    }
+    total
+}
