@@ -68,19 +68,19 @@ fn manager_controllers(
         println!("  controller_manager: the controllers the description names (gazebo_ros2_control <parameters>): {}", file.display());
         return Ok(ControllerConfig::from_file(file)?);
     }
-    None.ok_or_else(|| {
-        let file = format!("{}_control.yaml", robot.name);
-        let how = if origin == COMMAND_LINE {
-            format!("--params '{{\"controllers\": \"{file}\"}}'")
-        } else {
-            format!("`params: {{controllers: {file}}}`")
-        };
-        anyhow::anyhow!(
-            "{origin}: node `{name}` (controller_manager): robot `{}` has no built-in controllers; give it a ROS controller YAML, \
-             {how} (config/demo_control.yaml shows the layout)",
-            robot.name
-        )
-    })
+    let file = format!("{}_control.yaml", robot.name);
+    let how = if origin == COMMAND_LINE {
+        format!("--params '{{\"controllers\": \"{file}\"}}'")
+    } else {
+        format!("`params: {{controllers: {file}}}`")
+    };
+    println!(
+        "  controller_manager: robot `{}` has no built-in controllers and none were given: braco's defaults, a position \
+         controller per joint on the simulator's position interface; for your own, give a ROS controller YAML, {how} \
+         (config/demo_control.yaml shows the layout)",
+        robot.name
+    );
+    Ok(ControllerConfig::defaults(robot))
 }
 
 /// Each movable joint's `<ros2_control>` `initial_value` (0 where none is given); empty
@@ -343,6 +343,9 @@ pub(super) struct LaunchOptions {
 pub(super) struct LaunchArgs {
     /// A launch file (YAML); none runs the built-in demo (config/demo.launch.yaml).
     pub file: Option<PathBuf>,
+    /// xacro arguments for the robot, `NAME:=VALUE` (after the file, or alone): they take the
+    /// place of the file's `robot_args` of the same name.
+    pub robot_args: Vec<String>,
     #[command(flatten)]
     pub options: LaunchOptions,
     /// Serve the teach page too: drive and watch the arm from a browser (`braco teach` is the
@@ -397,7 +400,12 @@ pub(super) async fn launch(args: LaunchArgs) -> anyhow::Result<()> {
 
 /// `launch`, with the demo's nodes on `robot` instead of arm_model when it is given (`braco
 /// teach ur5`): the simulator then starts from the robot's own initial positions.
-pub(super) async fn launch_robot(args: LaunchArgs, robot: Option<String>) -> anyhow::Result<()> {
+pub(super) async fn launch_robot(mut args: LaunchArgs, robot: Option<String>) -> anyhow::Result<()> {
+    // `braco launch name:=value`: an argument, not a file.
+    if let Some(word) = args.file.as_ref().and_then(|f| f.to_str()).filter(|w| w.contains(":=")).map(str::to_string) {
+        args.file = None;
+        args.robot_args.insert(0, word);
+    }
     let (text, origin) = match &args.file {
         Some(p) => (std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", p.display()))?, p.display().to_string()),
         None => (DEMO.to_string(), "the built-in demo (config/demo.launch.yaml)".to_string()),
@@ -440,6 +448,11 @@ pub(super) async fn launch_robot(args: LaunchArgs, robot: Option<String>) -> any
         }
     }
     let robot = robot_path(&file.robot, &base);
+    let (rest, given) = super::robot::split_xacro_args(&args.robot_args)?;
+    anyhow::ensure!(rest.is_empty(), "`{}`: after the launch file, give xacro arguments as NAME:=VALUE", rest.join(" "));
+    for (k, v) in given {
+        file.robot_args.insert(k, serde_yaml_ng::Value::String(v));
+    }
     let robot_args: Vec<(String, String)> = file
         .robot_args
         .iter()

@@ -213,6 +213,14 @@ fn check(file: &std::path::Path, words: &[String], strict: bool) -> anyhow::Resu
     if !others.is_empty() {
         println!("  other tips (--tip): {}", others.join(", "));
     }
+    match super::launch::builtin_controllers(&robot.name)? {
+        Some(c) => println!("  controllers: built in, {} ({} controllers)", c.source, c.controllers.len()),
+        None => println!(
+            "  controllers: a launch with no controller file gives each of the {} movable joint(s) a position controller on the \
+             simulator's position interface (and joint_states at 50 Hz)",
+            movable.len()
+        ),
+    }
     let mut formats = std::collections::BTreeMap::new();
     let mut files = std::collections::BTreeSet::new();
     for shape in robot.links.iter().flat_map(|l| l.visuals.iter().chain(&l.collisions)) {

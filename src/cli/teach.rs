@@ -18,6 +18,8 @@ pub(super) struct TeachArgs {
     /// A built-in robot (arm_model, ur5, panda), a .urdf/.xacro file, or a launch file
     /// (.yaml); none: the built-in demo (arm_model).
     pub what: Option<String>,
+    /// xacro arguments for the robot, `NAME:=VALUE`, as for `braco robot` and `braco launch`.
+    pub robot_args: Vec<String>,
     /// The teacher's page of every student's arm, read-only: the classroom's folder (from
     /// `braco classroom init`; connects with its teacher.json5). Starts no robot.
     #[arg(long, value_name = "DIR")]
@@ -39,12 +41,19 @@ pub(super) async fn run(a: TeachArgs) -> anyhow::Result<()> {
     if let Some(dir) = &a.classroom {
         return teacher(&a, dir).await;
     }
+    let mut robot_args = a.robot_args;
     let (file, robot) = match a.what {
+        // `braco teach name:=value`: the demo's robot with that argument.
+        Some(w) if w.contains(":=") => {
+            robot_args.insert(0, w);
+            (None, None)
+        }
         Some(w) if is_launch_file(&w) => (Some(PathBuf::from(w)), None),
         Some(w) => (None, Some(w)),
         None => (None, None),
     };
-    let args = LaunchArgs { file, options: a.options, web: true, web_args: a.web, viewer: Default::default(), connect: a.connect };
+    let args =
+        LaunchArgs { file, robot_args, options: a.options, web: true, web_args: a.web, viewer: Default::default(), connect: a.connect };
     super::launch::launch_robot(args, robot).await
 }
 
@@ -56,7 +65,9 @@ async fn teacher(a: &TeachArgs, dir: &std::path::Path) -> anyhow::Result<()> {
         !is_launch_file(&what),
         "--classroom: give the class's robot (a built-in name or a .urdf/.xacro), not a launch file: the students launch their own arms"
     );
-    let robot = Arc::new(Robot::load_with_args(&what, &[])?);
+    let (rest, robot_args) = super::robot::split_xacro_args(&a.robot_args)?;
+    anyhow::ensure!(rest.is_empty(), "`{}`: give xacro arguments as NAME:=VALUE", rest.join(" "));
+    let robot = Arc::new(Robot::load_with_args(&what, &robot_args)?);
     let controllers = super::launch::builtin_controllers(&robot.name)?;
     let tail = robot.gazebo_ros_control.as_ref().and_then(|g| g.robot_namespace.clone()).unwrap_or_else(|| robot.name.clone());
     let mut connect = a.connect.clone();

@@ -16,7 +16,7 @@ import threading
 import pytest
 import zenoh
 
-from _common import BRACO, EXAMPLES, ROOT, client_config  # noqa: E402
+from _common import BRACO, EXAMPLES, ROOT, client_config, free_port  # noqa: E402
 from conftest import launched  # noqa: E402
 import braco_msgs  # noqa: E402
 
@@ -224,3 +224,17 @@ def test_the_recording_draws_the_collada_mesh_in_its_own_colours(gripper_arm_run
     assert {blue, orange} <= colors, colors
     zs = [v[2] for v in mesh["Mesh3D:vertex_positions"]]
     assert abs(min(zs)) < 1e-6 and abs(max(zs) - 0.1) < 1e-6, (min(zs), max(zs))
+
+
+def test_launch_and_teach_take_xacro_arguments_after_the_robot_as_robot_does():
+    """`NAME:=VALUE` after the launch file (or the robot, for teach) reaches xacro: without
+    the hand, the launch file's gripper controller names a joint the arm no longer has."""
+    launch_file = PKG / "launch" / "gripper_arm.launch.yaml"
+    for args in (["launch", launch_file, "hand:=false"], ["teach", launch_file, "hand:=false", "--port", str(free_port())]):
+        r = subprocess.run([BRACO, *map(str, args), "--no-multicast", "--listen", f"tcp/127.0.0.1:{free_port()}"],
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode != 0, r.stdout + r.stderr
+        assert "finger_left_joint" in r.stderr and "is not a movable joint" in r.stderr, r.stdout + r.stderr
+    # A word that is not NAME:=VALUE is refused, saying how to write one.
+    r = subprocess.run([BRACO, "launch", str(launch_file), "hand=false", "--no-multicast"], capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0 and "NAME:=VALUE" in r.stderr, r.stderr

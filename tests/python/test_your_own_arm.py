@@ -9,10 +9,14 @@ import re
 import struct
 import subprocess
 import sys
+import threading
+import urllib.request
 
 import pytest
+import zenoh
 
-from _common import BRACO, EXAMPLES, Process  # noqa: E402
+from _common import BRACO, EXAMPLES, Process, client_config, free_port  # noqa: E402
+import braco_msgs  # noqa: E402
 from conftest import flags, launched as braco_launch  # noqa: E402
 
 MACROS = """<?xml version="1.0"?>
@@ -223,20 +227,25 @@ def test_a_misspelt_joint_in_the_controller_yaml_names_the_line_and_the_real_joi
     assert "Zenoh" not in r.stderr, r.stderr
 
 
-def test_a_controller_manager_without_a_yaml_says_how_to_give_one(package, tmp_path):
+def test_a_controller_manager_without_a_yaml_takes_braco_s_defaults_and_says_how_to_give_one(package, tmp_path):
     root, env, _ = package
     (tmp_path / "bare.launch.yaml").write_text(
         f"robot: {root / 'robots/student_arm/urdf/student_arm.urdf.xacro'}\nnodes:\n  - name: controller_manager\n    node: controller_manager\n")
-    r = braco("launch", "bare.launch.yaml", "--no-multicast", env=env, cwd=tmp_path, ok=False)
-    assert "robot `student_arm` has no built-in controllers" in r.stderr, r.stderr
-    assert "params: {controllers: student_arm_control.yaml}" in r.stderr, r.stderr
+    with braco_launch("bare.launch.yaml", env=env, cwd=tmp_path) as (_, launch):
+        out = launch.output
+    assert "robot `student_arm` has no built-in controllers and none were given: braco's defaults" in out, out
+    assert "params: {controllers: student_arm_control.yaml}" in out, out
+    # One position controller per movable joint, and joint_states.
+    assert re.search(r"controller_manager: 4 controller\(s\) from braco's defaults for `student_arm`", out), out
 
 
 def test_braco_run_says_how_to_give_controllers_on_the_command_line(package):
     root, env, _ = package
-    r = braco("run", "controller_manager", "--robot", "robots/student_arm/urdf/student_arm.urdf.xacro", "--no-multicast", env=env, cwd=root, ok=False)
-    assert "robot `student_arm` has no built-in controllers" in r.stderr, r.stderr
-    assert """--params '{"controllers": "student_arm_control.yaml"}'""" in r.stderr, r.stderr
+    with Process([BRACO, "run", "controller_manager", "--robot", "robots/student_arm/urdf/student_arm.urdf.xacro", "--no-multicast",
+                  "--listen", f"tcp/127.0.0.1:{free_port()}"], env=env, cwd=root, name="braco run") as bare:
+        bare.wait_for("Ctrl-C stops.")
+        assert "robot `student_arm` has no built-in controllers and none were given: braco's defaults" in bare.output, bare.output
+        assert """--params '{"controllers": "student_arm_control.yaml"}'""" in bare.output, bare.output
     with Process([BRACO, "run", "controller_manager", "--robot", "robots/student_arm/urdf/student_arm.urdf.xacro", "--no-multicast",
                   "--params", '{"controllers": "student_arm_control.yaml"}'], env=env, cwd=root, name="braco run") as ok:
         ok.wait_for("Ctrl-C stops.")
@@ -252,3 +261,30 @@ def test_without_position_controllers_launch_does_not_suggest_goals_nothing_woul
         assert "kinematics: no position controller for every joint, so fk/goal and ik/goal are off" in out, out
         assert "student_arm/fk/compute" in out, out
         assert "move_to.py" not in out and "move_joints.py" not in out and "/command" not in out, out
+
+
+def test_teach_opens_a_description_with_no_controller_file_and_a_slider_moves_its_arm(package):
+    """`braco teach` on the student's own xacro, with no controller file: braco's default
+    position controllers drive every joint, and the page's slider (its POST /api/joint) moves
+    the arm, as joint_states show."""
+    root, env, _ = package
+    zport, port = free_port(), free_port()
+    xacro = root / "robots/student_arm/urdf/student_arm.urdf.xacro"
+    with Process([BRACO, "teach", xacro, "--port", port, "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast"], env=env, cwd=root,
+                 name="braco teach") as teach:
+        teach.wait_for("Ctrl-C stops.")
+        robot = json.loads(urllib.request.urlopen(f"http://127.0.0.1:{port}/api/robot", timeout=30).read())
+        assert [j["controller"] for j in robot["joints"]] == ["waist_position_controller", "shoulder_position_controller",
+                                                             "elbow_position_controller"], robot["joints"]
+        reached = threading.Event()
+        with zenoh.open(client_config(f"tcp/127.0.0.1:{zport}")) as s:
+            def on_state(sample):
+                js = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding))
+                if abs(js["position"][js["name"].index("shoulder")] - 0.4) < 0.01:
+                    reached.set()
+            sub = s.declare_subscriber("student_arm/joint_states", on_state)
+            request = urllib.request.Request(f"http://127.0.0.1:{port}/api/joint", data=json.dumps({"name": "shoulder", "position": 0.4}).encode(),
+                                             headers={"Content-Type": "application/json"}, method="POST")
+            assert urllib.request.urlopen(request, timeout=30).status == 200
+            assert reached.wait(60), "the shoulder did not reach 0.4 rad within 60 s"
+            sub.undeclare()

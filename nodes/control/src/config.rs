@@ -363,6 +363,27 @@ impl ControllerConfig {
         Ok(config)
     }
 
+    /// The controllers a robot gets when it has no controller file: `joint_state_controller`
+    /// at 50 Hz, and for each movable joint `<joint>_position_controller`, a
+    /// `position_controllers/JointPositionController`. The simulator's position interface,
+    /// not a PID on effort: its drive servo holds the joint with the URDF's full effort at
+    /// 1 mrad of error, so an arm moves from its sliders, `fk/goal`, `ik/goal` and
+    /// trajectories with no gain to tune, which a description without a controller file has
+    /// none of (and a PID tuned for no arm in particular would make some arms oscillate).
+    pub fn defaults(robot: &braco_robot::Robot) -> ControllerConfig {
+        let mut controllers = BTreeMap::new();
+        let mut states = ControllerSpec::of(ControllerType::JointState);
+        states.publish_rate = Some(50.0);
+        controllers.insert("joint_state_controller".to_string(), states);
+        for joint in robot.movable_joint_names() {
+            let mut spec = ControllerSpec::of(ControllerType::PositionPosition);
+            spec.joint = Some(joint.clone());
+            controllers.insert(format!("{joint}_position_controller"), spec);
+        }
+        let source = format!("braco's defaults for `{}` (no controller file)", robot.name);
+        ControllerConfig { namespace: String::new(), controllers, text: String::new(), source }
+    }
+
     /// The `JointPositionController` (either interface) that drives `joint`: the one a
     /// motion goal or a slider commands.
     pub fn position_controller_of(&self, joint: &str) -> Option<&str> {
