@@ -207,7 +207,8 @@ fn no_two_source_files_import_each_other_directly_or_in_a_loop() {
             while let Some((at, path)) = stack.pop() {
                 for next in edges.get(&at).into_iter().flatten() {
                     if next == start {
-                        loops.push(format!("{}: {} -> {start}", c.strip_prefix(&root).unwrap_or(c).display(), path.join(" -> ")));
+                        let folder = c.strip_prefix(&root).ok().filter(|f| !f.as_os_str().is_empty()).unwrap_or(Path::new("."));
+                        loops.push(format!("{}/src: {} -> {start}", folder.display(), path.join(" -> ")));
                     } else if seen.insert(next.clone()) {
                         let mut p = path.clone();
                         p.push(next.clone());

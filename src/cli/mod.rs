@@ -3,6 +3,7 @@
 mod bag;
 mod classroom;
 mod connect;
+mod controllers;
 mod grade;
 mod graph;
 mod launch;

@@ -53,9 +53,9 @@ pub(super) fn run(command: NewCommand) -> anyhow::Result<()> {
     let chain = Chain::new(&robot, None)?;
     let controllers = match &a.controllers {
         Some(f) => Some(ControllerConfig::from_file(f)?),
-        None => super::launch::builtin_controllers(&robot.name)?,
+        None => super::controllers::builtin_controllers(&robot.name)?,
     };
-    let names = super::launch::motion_controllers(&chain, controllers.as_ref()).ok_or_else(|| {
+    let names = super::controllers::motion_controllers(&chain, controllers.as_ref()).ok_or_else(|| {
         anyhow::anyhow!(
             "robot `{}` has no position controller for each of its joints ({}); give a controller file with --controllers",
             robot.name,

@@ -213,7 +213,11 @@ fn check(file: &std::path::Path, words: &[String], strict: bool) -> anyhow::Resu
     if !others.is_empty() {
         println!("  other tips (--tip): {}", others.join(", "));
     }
-    match super::launch::builtin_controllers(&robot.name)? {
+    let lumped: Vec<String> = robot.lumped_links().iter().map(|(link, into)| format!("{link} → {into}")).collect();
+    if !lumped.is_empty() {
+        println!("  lumped into their parents for the simulator (fixed joints, as Gazebo does): {}", lumped.join(", "));
+    }
+    match super::controllers::builtin_controllers(&robot.name)? {
         Some(c) => println!("  controllers: built in, {} ({} controllers)", c.source, c.controllers.len()),
         None => println!(
             "  controllers: a launch with no controller file gives each of the {} movable joint(s) a position controller on the \

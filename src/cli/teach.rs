@@ -68,7 +68,7 @@ async fn teacher(a: &TeachArgs, dir: &std::path::Path) -> anyhow::Result<()> {
     let (rest, robot_args) = super::robot::split_xacro_args(&a.robot_args)?;
     anyhow::ensure!(rest.is_empty(), "`{}`: give xacro arguments as NAME:=VALUE", rest.join(" "));
     let robot = Arc::new(Robot::load_with_args(&what, &robot_args)?);
-    let controllers = super::launch::builtin_controllers(&robot.name)?;
+    let controllers = super::controllers::builtin_controllers(&robot.name)?;
     let tail = robot.gazebo_ros_control.as_ref().and_then(|g| g.robot_namespace.clone()).unwrap_or_else(|| robot.name.clone());
     let mut connect = a.connect.clone();
     if connect.config.is_none() {

@@ -674,3 +674,44 @@ fn collider(g: &Geometry) -> Option<ColliderBuilder> {
         }
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Isometry3, Matrix3, Vector3};
+
+    use super::lumped_inertia;
+
+    fn solid_box(mass: f64, [x, y, z]: [f64; 3]) -> braco_robot::Inertial {
+        // A solid box's principal moments, m (b² + c²) / 12 (any mechanics text).
+        let k = mass / 12.0;
+        braco_robot::Inertial {
+            origin: Isometry3::identity(),
+            mass,
+            inertia: Matrix3::from_diagonal(&Vector3::new(k * (y * y + z * z), k * (x * x + z * z), k * (x * x + y * y))),
+        }
+    }
+
+    #[test]
+    fn links_on_fixed_joints_combine_by_the_parallel_axis_theorem() {
+        // A 2 kg box at the origin and a 1 kg box 0.3 m up z, turned 90° about z, and a
+        // 1e-9 kg frame with no inertia 0.1 m further (the SO-101's tool frame).
+        let a = solid_box(2.0, [0.1, 0.2, 0.3]);
+        let b = solid_box(1.0, [0.05, 0.1, 0.2]);
+        let frame = braco_robot::Inertial { origin: Isometry3::identity(), mass: 1e-9, inertia: Matrix3::zeros() };
+        let turned = Isometry3::new(Vector3::new(0.0, 0.0, 0.3), Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2));
+        let tip = Isometry3::translation(0.0, 0.0, 0.4);
+        let (com, mass, inertia) = lumped_inertia(&[(Isometry3::identity(), &a), (turned, &b), (tip, &frame)]).unwrap();
+        // By hand: the masses add, the centre of mass is their weighted mean, each inertia is
+        // turned into the body frame (b's x and y moments swap) and moved by m·(|d|² I − d dᵀ).
+        let m = 3.0 + 1e-9;
+        let z = (1.0 * 0.3 + 1e-9 * 0.4) / m;
+        assert!((mass - m).abs() < 1e-12 && com.x.abs() < 1e-12 && com.y.abs() < 1e-12 && (com.z - z).abs() < 1e-12, "{mass} {com:?}");
+        let (ia, ib) = (a.inertia, b.inertia);
+        let shift = |mass: f64, dz: f64| mass * dz * dz;
+        let ixx = ia[(0, 0)] + shift(2.0, z) + ib[(1, 1)] + shift(1.0, 0.3 - z) + shift(1e-9, 0.4 - z);
+        let iyy = ia[(1, 1)] + shift(2.0, z) + ib[(0, 0)] + shift(1.0, 0.3 - z) + shift(1e-9, 0.4 - z);
+        let izz = ia[(2, 2)] + ib[(2, 2)];
+        let expected = Matrix3::from_diagonal(&Vector3::new(ixx, iyy, izz));
+        assert!((inertia - expected).abs().max() < 1e-12, "{inertia} vs {expected}");
+    }
+}

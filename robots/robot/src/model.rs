@@ -266,6 +266,16 @@ impl Robot {
         })
     }
 
+    /// The links on fixed joints, which the simulator lumps into their parents as Gazebo
+    /// does (their frames stay for FK, tf and the tip), with the link each joins.
+    pub fn lumped_links(&self) -> Vec<(&str, &str)> {
+        self.joints
+            .iter()
+            .filter(|j| j.kind == JointKind::Fixed)
+            .map(|j| (self.links[j.child].name.as_str(), self.links[j.parent].name.as_str()))
+            .collect()
+    }
+
     /// Movable, non-mimic joints in tree order (depth first from the root): the joint
     /// order of `joint_states` and of every joint vector braco exchanges.
     pub fn movable_joints(&self) -> Vec<JointId> {

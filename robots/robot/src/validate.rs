@@ -101,10 +101,17 @@ pub(crate) fn physics(robot: &Robot, line_of: LineOf<'_>) -> Vec<Problem> {
     let mut problems = Vec::new();
     for l in &robot.links {
         let Some(inertial) = &l.inertial else { continue };
+        // A link on a fixed joint is lumped into its parent for the simulator, as Gazebo does
+        // (mass, centre of mass and inertia combined): a dummy frame's degenerate inertia
+        // (a tool frame of 1e-9 kg and no inertia) is then no error; the body it joins is checked.
+        let lumped = l.parent_joint.is_some_and(|j| robot.joints[j].kind == JointKind::Fixed);
         let element = format!("<link name=\"{}\">", l.name);
         let mut bad = |stops: Stops, what: String, fix: &str| {
             problems.push(Problem { stops, element: element.clone(), line: line_of("link", &l.name), what, fix: fix.into() })
         };
+        if lumped && inertial.mass.is_finite() && inertial.mass >= 0.0 && inertial.inertia.iter().all(|v| v.is_finite()) {
+            continue;
+        }
         if !(inertial.mass > 0.0 && inertial.mass.is_finite()) {
             bad(
                 Stops::Simulation,
