@@ -208,7 +208,11 @@ async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
 /// first stamped answer has come, the simulator has no controller to wait for and runs ahead.
 async fn late_controller(ns: &str, max_control_delay: f64) -> (f64, Vec<braco_msgs::Log>) {
     let session = listening_session(free_port()).await;
-    let config = SimNodeConfig { mode: Mode::Realtime, initial: vec![0.0, 0.3, 0.6], max_control_delay, ..Default::default() };
+    // A second before the brake: a busy machine that stalls the controller for longer than the
+    // default 50 ms would let the simulator run on by design (the controllers look gone),
+    // which is not what this measures.
+    let config =
+        SimNodeConfig { mode: Mode::Realtime, initial: vec![0.0, 0.3, 0.6], max_control_delay, command_timeout: 1.0, ..Default::default() };
     let user = node(&session, ns, "controller").await;
     let mut rosout = user.subscriber(&topics::ROSOUT, Queue::Fifo(64)).await.unwrap();
     let mut states = user.subscriber(&topics::HARDWARE_STATE, Queue::KeepLast(1)).await.unwrap();

@@ -96,13 +96,20 @@ def ur5():
             f'    <origin xyz="{f(a[5])} 0 {f(d[5])}" rpy="{f(alpha[5])} 0 0"/>',
             '  </joint>',
             '  <link name="tool0"/>']
-    for n in names:
+    out += ros_control_tail(names, "ur5")
+    (ROOT / "ur5/urdf/ur5.urdf").write_text("\n".join(out))
+
+
+def ros_control_tail(joints, namespace):
+    """A transmission per joint (an effort interface, as gazebo_ros_control reads it), the
+    plugin with the robot's namespace, and the end of the file."""
+    out = []
+    for n in joints:
         out += [f'  <transmission name="{n}_trans"><type>transmission_interface/SimpleTransmission</type>',
                 f'    <joint name="{n}"><hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface></joint>',
                 f'    <actuator name="{n}_motor"><mechanicalReduction>1</mechanicalReduction></actuator></transmission>']
-    out += ['  <gazebo><plugin name="gazebo_ros_control" filename="libgazebo_ros_control.so"><robotNamespace>/ur5</robotNamespace></plugin></gazebo>',
-            '</robot>', '']
-    (ROOT / "ur5/urdf/ur5.urdf").write_text("\n".join(out))
+    return out + [f'  <gazebo><plugin name="gazebo_ros_control" filename="libgazebo_ros_control.so"><robotNamespace>/{namespace}</robotNamespace></plugin></gazebo>',
+                  '</robot>', '']
 
 
 def panda():
@@ -165,13 +172,7 @@ def panda():
             '    <parent link="panda_link7"/><child link="panda_link8"/>',
             f'    <origin xyz="{f(xyz[0])} {f(xyz[1])} {f(xyz[2])}" rpy="0 0 0"/>',
             '  </joint>']
-    for i in range(1, 8):
-        n = f"panda_joint{i}"
-        out += [f'  <transmission name="{n}_trans"><type>transmission_interface/SimpleTransmission</type>',
-                f'    <joint name="{n}"><hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface></joint>',
-                f'    <actuator name="{n}_motor"><mechanicalReduction>1</mechanicalReduction></actuator></transmission>']
-    out += ['  <gazebo><plugin name="gazebo_ros_control" filename="libgazebo_ros_control.so"><robotNamespace>/panda</robotNamespace></plugin></gazebo>',
-            '</robot>', '']
+    out += ros_control_tail([f"panda_joint{i}" for i in range(1, 8)], "panda")
     (ROOT / "panda/urdf/panda.urdf").write_text("\n".join(out))
 
 
