@@ -15,18 +15,65 @@ pub(super) struct WebArgs {
     #[arg(long, default_value_t = braco_teach::DEFAULT_PORT)]
     pub port: u16,
     /// Where the page listens: 127.0.0.1 (this machine only) or 0.0.0.0 (the lab's other PCs
-    /// too; anyone who reaches it can move the arm).
+    /// too: only with the page's token, which the printed URL carries).
     #[arg(long, default_value = "127.0.0.1")]
     pub bind: std::net::IpAddr,
+    /// The page's token, instead of a new random one at every start (as Jupyter's
+    /// `--IdentityProvider.token`): the printed URL carries it.
+    #[arg(long, value_name = "VALUE", conflicts_with_all = ["token_file", "no_token"])]
+    pub token: Option<String>,
+    /// The page's token from a file's first line (kept out of the command line and `ps`).
+    #[arg(long, value_name = "FILE", conflicts_with = "no_token")]
+    pub token_file: Option<std::path::PathBuf>,
+    /// No token: anyone on this machine may drive the arm. Only with the page on 127.0.0.1.
+    #[arg(long)]
+    pub no_token: bool,
+    /// A host name the page may be opened by besides its address and `localhost` (repeatable;
+    /// any other name is refused, which closes DNS rebinding).
+    #[arg(long = "host", value_name = "NAME")]
+    pub hosts: Vec<String>,
 }
 
 impl Default for WebArgs {
     fn default() -> Self {
-        WebArgs { port: braco_teach::DEFAULT_PORT, bind: std::net::Ipv4Addr::LOCALHOST.into() }
+        WebArgs {
+            port: braco_teach::DEFAULT_PORT,
+            bind: std::net::Ipv4Addr::LOCALHOST.into(),
+            token: None,
+            token_file: None,
+            no_token: false,
+            hosts: Vec::new(),
+        }
     }
 }
 
 impl WebArgs {
+    /// Who may drive the page: its token (given, from a file, or new), and its host names.
+    fn access(&self) -> anyhow::Result<braco_teach::Access> {
+        let token = if self.no_token {
+            anyhow::ensure!(
+                self.bind.is_loopback(),
+                "--no-token with --bind {}: every PC that reaches the page could drive the arm; keep the token (the printed URL carries it), or bind 127.0.0.1",
+                self.bind
+            );
+            None
+        } else if let Some(file) = &self.token_file {
+            let text = std::fs::read_to_string(file).map_err(|e| anyhow::anyhow!("--token-file {}: {e}", file.display()))?;
+            let t = text.lines().next().unwrap_or("").trim().to_string();
+            anyhow::ensure!(!t.is_empty(), "--token-file {}: its first line is empty; put the token there", file.display());
+            Some(t)
+        } else {
+            Some(self.token.clone().unwrap_or_else(braco_teach::new_token))
+        };
+        if let Some(t) = &token {
+            anyhow::ensure!(
+                t.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'),
+                "the page's token has characters a URL or a cookie would change: use letters, digits, `-` and `_`"
+            );
+        }
+        Ok(braco_teach::Access { token, hosts: self.hosts.clone() })
+    }
+
     /// The page's address.
     pub(super) fn page(&self) -> SocketAddr {
         SocketAddr::new(self.bind, self.port)
@@ -132,17 +179,24 @@ pub(super) fn start_page(
         viewer_files: if with_viewer { viewer_files() } else { Vec::new() },
         viewer_grpc_port: if with_viewer { Some(web.recording_port()?) } else { None },
         teacher,
+        access: web.access()?,
     };
+    let token = config.access.token.clone();
     let server = braco_teach::TeachServer::start(config, tokio::runtime::Handle::current())?;
-    println!("  teach: the page is at {}", page_url(&web.page(), server.addr()));
+    println!("  teach: the page is at {}", page_url(&web.page(), server.addr(), token.as_deref()));
+    if token.is_none() {
+        println!("  teach: no token (--no-token): anyone on this machine can drive the arm from the page");
+    }
     Ok(server)
 }
 
-/// The address to open: this machine's name for it where the page listens on every address.
-fn page_url(asked: &SocketAddr, bound: SocketAddr) -> String {
+/// The address to open, with the token: this machine's name for it where the page listens
+/// on every address.
+fn page_url(asked: &SocketAddr, bound: SocketAddr, token: Option<&str>) -> String {
+    let query = token.map(|t| format!("?token={t}")).unwrap_or_default();
     if asked.ip().is_unspecified() {
-        format!("http://127.0.0.1:{}/ (and from the lab's other PCs, this machine's address, port {})", bound.port(), bound.port())
+        format!("http://127.0.0.1:{}/{query} (and from the lab's other PCs, this machine's address, port {})", bound.port(), bound.port())
     } else {
-        format!("http://{bound}/")
+        format!("http://{bound}/{query}")
     }
 }

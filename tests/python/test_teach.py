@@ -32,7 +32,12 @@ UR5 = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_join
 SHOTS = pathlib.Path(os.environ.get("BRACO_SCREENSHOTS") or tempfile.mkdtemp(prefix="braco-shots-"))
 # The page without its 3D view: rendered in software, the viewer takes most of a core, and
 # only the test of the view needs it.
-OFF = "?viewer=off"
+# One token for the module's pages (`--token`): a braco restarted on the same port keeps it,
+# so a page open before the restart reconnects by itself. Without `--token`, every start
+# makes a new one and prints it in the URL (test_the_page_is_only_for_whoever_has_its_url).
+TOKEN = "test-token-0123456789abcdef"
+ON = f"?token={TOKEN}"
+OFF = f"?token={TOKEN}&viewer=off"
 
 
 def page_ports():
@@ -83,8 +88,10 @@ class Arm:
         self.wait("the arm at rest", lambda: self.latest is not None and max(map(abs, self.latest["velocity"])) < 5e-3, timeout)
 
 
-def start_teach(port, zport, robot="arm_model"):
-    proc = Process([BRACO, "teach", robot, "--port", port, "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast"], name=f"braco teach {robot}")
+def start_teach(port, zport, robot="arm_model", token=TOKEN):
+    extra = ["--token", token] if token else []
+    proc = Process([BRACO, "teach", robot, "--port", port, "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast", *extra],
+                   name=f"braco teach {robot}")
     proc.wait_for("Ctrl-C stops.")
     return proc
 
@@ -115,7 +122,7 @@ def page(browser, teach):
         yield pg
     finally:
         # Whatever a failed test left engaged, the next one starts with the arm free.
-        pg.request.post(teach["url"] + "api/estop", data=json.dumps({"engaged": False}))
+        pg.request.post(teach["url"] + "api/estop", data={"engaged": False})
         ctx.close()
 
 
@@ -178,9 +185,9 @@ def test_an_out_of_limit_value_and_an_unreachable_target_get_a_message_and_the_a
     assert "00_to_01" in message(page) and "outside" in message(page) and "nothing was sent" in message(page)
     page.fill("#value-1", "")
     # What a page that skipped its own check would send is refused by braco too.
-    r = page.request.post(teach["url"] + "api/joint", data=json.dumps({"name": "00_to_01", "position": 5.0}))
+    r = page.request.post(teach["url"] + "api/joint", data={"name": "00_to_01", "position": 5.0})
     assert r.status == 400 and "outside its limits" in r.json()["error"], r.text()
-    r = page.request.post(teach["url"] + "api/joint", data=json.dumps({"name": "elbow", "position": 0.1}))
+    r = page.request.post(teach["url"] + "api/joint", data={"name": "elbow", "position": 0.1})
     assert r.status == 400 and "no joint `elbow`" in r.json()["error"], r.text()
     for axis, v in zip("xyz", (9.0, 0.0, 1.0)):
         page.fill(f"#target-{axis}", str(v))
@@ -260,7 +267,7 @@ def test_the_page_shows_the_arm_in_the_3d_view_and_asks_nothing_of_any_other_mac
     page = ctx.new_page()
     page.requests = []
     page.on("request", lambda r: page.requests.append(r.url))
-    page.goto(teach["url"])
+    page.goto(teach["url"] + ON)
     live(page)
     frame = page.frame_locator("#viewer")
     # rerun's web viewer starts (its canvas), and reads the recording from braco's gRPC server.
@@ -390,3 +397,68 @@ def test_joints_of_a_trajectory_controller_follow_the_slider_and_the_typed_value
             pg.close()
             session.close()
             shutil.rmtree(folder, ignore_errors=True)
+
+
+def raw_post(port, path, body, headers):
+    """A POST as any program (or another site's page) can send it: the status and the answer."""
+    import http.client
+    c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+    try:
+        c.request("POST", path, body=body, headers=headers)
+        r = c.getresponse()
+        return r.status, r.read().decode()
+    finally:
+        c.close()
+
+
+def test_without_its_token_from_another_origin_or_host_or_as_text_the_page_moves_nothing(teach):
+    """Each request a foreign page, a DNS-rebinding page or another PC could send is refused,
+    and nothing reaches the arm: the first command the arm's key hears is the one allowed
+    request sent after them all."""
+    port, heard, first = teach["port"], [], threading.Event()
+    sub = teach["session"].declare_subscriber("arm_model/joint1_position_controller/command",
+                                              lambda s: (heard.append(s.payload.to_bytes()), first.set()))
+    try:
+        body = json.dumps({"name": "base_to_00", "position": 0.5})
+        host, good = f"127.0.0.1:{port}", {"Content-Type": "application/json", "Authorization": f"token {TOKEN}"}
+        refused = [
+            ({"Content-Type": "application/json"}, 401, "no token"),
+            ({**good, "Authorization": "token not-the-token"}, 401, "wrong token"),
+            ({**good, "Content-Type": "text/plain"}, 415, "application/json"),
+            ({**good, "Origin": "http://evil.example"}, 403, "another page"),
+            ({**good, "Host": "attacker.example"}, 403, "is not `attacker.example`"),
+        ]
+        for headers, status, words in refused:
+            got, text = raw_post(port, "/api/joint", body, {"Host": host, **headers})
+            assert got == status and words in text, (headers, got, text)
+        # The cookie the printed URL gives works too, for this origin only.
+        allowed = {"Host": host, "Content-Type": "application/json", "Cookie": f"braco_token={TOKEN}", "Origin": f"http://{host}"}
+        assert raw_post(port, "/api/joint", json.dumps({"name": "base_to_00", "position": -0.25}), allowed)[0] == 200
+        wait_for(first, "the allowed command")
+        assert braco_msgs.decode(heard[0], "application/postcard;Float64")["data"] == -0.25, heard
+    finally:
+        sub.undeclare()
+
+
+def wait_for(event, what, timeout=60):
+    assert event.wait(timeout), f"{what} did not come within {timeout} s"
+
+
+def test_the_page_is_only_for_whoever_has_its_url(browser):
+    """Without --token, braco prints the page's URL with a new random token; the page opened
+    by it works, the same page without it gets nothing."""
+    zport, port = free_port(), page_ports()
+    with start_teach(port, zport, token=None) as proc:
+        line = proc.wait_for("teach: the page is at")
+        url = line.split("the page is at ", 1)[1].split()[0]
+        assert "?token=" in url and len(url.split("?token=")[1]) == 32, line
+        ctx = browser.new_context()
+        try:
+            pg = ctx.new_page()
+            pg.goto(f"http://127.0.0.1:{port}/?viewer=off")
+            assert pg.request.get(f"http://127.0.0.1:{port}/api/robot").status == 401
+            pg.goto(url + "&viewer=off")
+            live(pg)
+            assert pg.request.get(f"http://127.0.0.1:{port}/api/robot").status == 200
+        finally:
+            ctx.close()

@@ -15,7 +15,7 @@ import zenoh
 
 from _common import BRACO, Process, free_port  # noqa: E402
 from conftest import BROWSER_TESTS as pytestmark  # noqa: E402,F401 (the module's marks)
-from test_teach import OFF, click_slider_at, live, page_ports  # noqa: E402
+from test_teach import OFF, TOKEN, click_slider_at, live, page_ports  # noqa: E402
 import braco_msgs  # noqa: E402
 
 
@@ -32,11 +32,12 @@ def room():
     try:
         procs.append(Process([BRACO, "router", "--config", configs / "router.json5"], name="braco router"))
         procs[-1].wait_for("listening on")
-        procs.append(Process([BRACO, "teach", "--config", configs / "alice.json5", "--prefix", "lab/alice", "--port", alice_port], name="alice's teach"))
+        procs.append(Process([BRACO, "teach", "--config", configs / "alice.json5", "--prefix", "lab/alice", "--port", alice_port,
+                             "--token", TOKEN], name="alice's teach"))
         procs.append(Process([BRACO, "launch", "--config", configs / "bob.json5", "--prefix", "lab/bob"], name="bob's launch"))
         for p in procs[1:]:
             p.wait_for("Ctrl-C stops.")
-        procs.append(Process([BRACO, "teach", "--classroom", configs, "--port", teacher_port], name="the teacher's teach"))
+        procs.append(Process([BRACO, "teach", "--classroom", configs, "--port", teacher_port, "--token", TOKEN], name="the teacher's teach"))
         procs[-1].wait_for("Ctrl-C stops.")
         teacher = zenoh.open(zenoh.Config.from_file(str(configs / "teacher.json5")))
         try:
@@ -106,7 +107,7 @@ def test_the_teachers_page_lists_every_arm_and_opens_each_read_only(room, browse
         assert pg.locator("#namespace").text_content() == "lab/bob/arm_model"
         assert pg.locator("#readonly").is_visible()
         assert pg.locator("#joint-0").is_disabled() and pg.locator("#estop").is_disabled()
-        r = pg.request.post(room["teacher"] + "api/joint?ns=lab/bob/arm_model", data=json.dumps({"name": "base_to_00", "position": 0.5}))
+        r = pg.request.post(room["teacher"] + "api/joint?ns=lab/bob/arm_model", data={"name": "base_to_00", "position": 0.5})
         assert r.status == 403 and "read-only" in r.json()["error"], r.text()
     finally:
         pg.close()

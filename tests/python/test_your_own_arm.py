@@ -270,10 +270,11 @@ def test_teach_opens_a_description_with_no_controller_file_and_a_slider_moves_it
     root, env, _ = package
     zport, port = free_port(), free_port()
     xacro = root / "robots/student_arm/urdf/student_arm.urdf.xacro"
-    with Process([BRACO, "teach", xacro, "--port", port, "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast"], env=env, cwd=root,
-                 name="braco teach") as teach:
+    with Process([BRACO, "teach", xacro, "--port", port, "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast", "--token", "t0"], env=env,
+                 cwd=root, name="braco teach") as teach:
         teach.wait_for("Ctrl-C stops.")
-        robot = json.loads(urllib.request.urlopen(f"http://127.0.0.1:{port}/api/robot", timeout=30).read())
+        auth = {"Authorization": "token t0"}
+        robot = json.loads(urllib.request.urlopen(urllib.request.Request(f"http://127.0.0.1:{port}/api/robot", headers=auth), timeout=30).read())
         assert [j["controller"] for j in robot["joints"]] == ["waist_position_controller", "shoulder_position_controller",
                                                              "elbow_position_controller"], robot["joints"]
         reached = threading.Event()
@@ -284,7 +285,7 @@ def test_teach_opens_a_description_with_no_controller_file_and_a_slider_moves_it
                     reached.set()
             sub = s.declare_subscriber("student_arm/joint_states", on_state)
             request = urllib.request.Request(f"http://127.0.0.1:{port}/api/joint", data=json.dumps({"name": "shoulder", "position": 0.4}).encode(),
-                                             headers={"Content-Type": "application/json"}, method="POST")
+                                             headers={"Content-Type": "application/json", **auth}, method="POST")
             assert urllib.request.urlopen(request, timeout=30).status == 200
             assert reached.wait(60), "the shoulder did not reach 0.4 rad within 60 s"
             sub.undeclare()

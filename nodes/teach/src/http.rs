@@ -25,6 +25,7 @@ use std::{collections::BTreeMap, io::Read, sync::Arc};
 use serde_json::{json, Value};
 
 use crate::{
+    access::{self, Access},
     arm::quaternion_of_rpy,
     panel::{Panel, PanelError},
 };
@@ -63,6 +64,14 @@ pub(crate) struct Site {
     pub runtime: tokio::runtime::Handle,
     /// A teacher's server: the index lists the arms.
     pub teacher: bool,
+    pub access: Access,
+    /// Where it listens (its own `Host`).
+    pub bind: std::net::SocketAddr,
+}
+
+/// A request header's value.
+fn header<'r>(request: &'r tiny_http::Request, name: &str) -> Option<&'r str> {
+    request.headers().iter().find(|h| h.field.as_str().as_str().eq_ignore_ascii_case(name)).map(|h| h.value.as_str())
 }
 
 fn respond_json(request: tiny_http::Request, status: u16, body: &Value) {
@@ -106,7 +115,18 @@ impl Site {
         let path = url.split('?').next().unwrap_or("").trim_start_matches('/').to_string();
         let q = query(&url);
         let method = request.method().clone();
+        let host = header(&request, "Host").unwrap_or("").to_string();
+        if !self.access.host_allowed(&host, self.bind) {
+            let why = format!("this page is not `{host}`: open it by its own address (or name it with `--host`)");
+            return respond_error(request, 403, &why);
+        }
         if let Some(api) = path.strip_prefix("api/") {
+            let carried = Access::carried(header(&request, "Cookie"), header(&request, "Authorization"));
+            let post = method == tiny_http::Method::Post;
+            if let Err(d) = self.access.check_api(carried, post, header(&request, "Content-Type"), header(&request, "Origin"), &host, false)
+            {
+                return respond_error(request, d.status, &d.why);
+            }
             let ns = q.get("ns").cloned().unwrap_or_else(|| self.default.clone());
             if api == "arms" {
                 return respond_json(request, 200, &self.arms());
@@ -153,8 +173,15 @@ impl Site {
         let file = self.files.get(&path).or_else(|| self.files.get(&format!("{path}index.html")));
         match file {
             Some(f) => {
-                let header = tiny_http::Header::from_bytes("Content-Type", f.content_type.as_bytes()).expect("a valid header");
-                sent(request.respond(tiny_http::Response::from_data(f.bytes.as_ref().clone()).with_header(header)));
+                let content_type = tiny_http::Header::from_bytes("Content-Type", f.content_type.as_bytes()).expect("a valid header");
+                let mut response = tiny_http::Response::from_data(f.bytes.as_ref().clone()).with_header(content_type);
+                // The printed URL's token becomes the page's cookie, for this origin only.
+                if let Some(t) = q.get("token").filter(|t| self.access.is_token(t)) {
+                    let cookie = format!("{}={t}; HttpOnly; SameSite=Strict; Path=/", access::COOKIE);
+                    response =
+                        response.with_header(tiny_http::Header::from_bytes("Set-Cookie", cookie.as_bytes()).expect("a valid header"));
+                }
+                sent(request.respond(response));
             }
             None if path.starts_with("viewer") && !self.files.keys().any(|k| k.starts_with("viewer/")) => {
                 respond_error(request, 404, "this braco was built without rerun's web viewer (the `logger` feature)")

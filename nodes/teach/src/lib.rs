@@ -18,12 +18,14 @@
 //! CDN: lab networks are often offline). The HTTP server is `tiny_http`, already in the
 //! build under rerun; the page polls its state (see [`http`] for why).
 
+pub mod access;
 pub mod arm;
 pub mod http;
 pub mod panel;
 
 use std::{collections::BTreeMap, net::SocketAddr, sync::Arc};
 
+pub use access::{new_token, Access};
 pub use arm::{Arm, Drives, Refused};
 pub use http::StaticFile;
 pub use panel::{Panel, PanelError, Snapshot};
@@ -46,6 +48,8 @@ pub struct TeachConfig {
     pub viewer_grpc_port: Option<u16>,
     /// A teacher's server: its index lists the arms, each opened read-only.
     pub teacher: bool,
+    /// Who may drive it: the token, the host names (see [`access`]).
+    pub access: Access,
 }
 
 impl std::fmt::Debug for TeachConfig {
@@ -108,6 +112,8 @@ impl TeachServer {
             boot,
             runtime,
             teacher: config.teacher,
+            access: config.access,
+            bind: addr,
         });
         let server = Arc::new(server);
         let workers = (0..WORKERS)
