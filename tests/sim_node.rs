@@ -204,8 +204,10 @@ async fn a_controller_that_stops_mid_motion_leaves_the_arm_braked_not_flung() {
 
 /// Runs a controller that answers 5 ms after each state it takes (the newest), naming the
 /// state it answers; returns how far past that state the simulator had gone by the next answer,
-/// at most (s), and the simulator's reports on `rosout`. From the fourth answer on: until the
-/// first stamped answer has come, the simulator has no controller to wait for and runs ahead.
+/// at most (s), and the simulator's reports on `rosout`. Measured from the third answer after
+/// the first one that names a state (stamp > 0; the first state's stamp is 0, which names
+/// none): until then the simulator has no controller to wait for and runs ahead, and the
+/// states it published meanwhile still reach the controller for an answer or two.
 async fn late_controller(ns: &str, max_control_delay: f64) -> (f64, Vec<braco_msgs::Log>) {
     let session = listening_session(free_port()).await;
     // A second before the brake: a busy machine that stalls the controller for longer than the
@@ -223,11 +225,13 @@ async fn late_controller(ns: &str, max_control_delay: f64) -> (f64, Vec<braco_ms
     let mut logs = Vec::new();
     within(60.0, "60 late answers", async {
         let mut answered = None;
-        for k in 0..60 {
+        let mut stamped = 0;
+        for _ in 0..60 {
             let s = states.recv().await.unwrap();
-            if let Some(a) = answered.filter(|_| k >= 3) {
+            if let Some(a) = answered.filter(|_| stamped >= 3) {
                 lead = lead.max(s.stamp - a);
             }
+            stamped += usize::from(s.stamp > 0.0);
             tokio::time::sleep(Duration::from_millis(5)).await;
             efforts.put(&JointEfforts { stamp: s.stamp, step: 0, name: names.clone(), effort: vec![0.0; 3] }).await.unwrap();
             answered = Some(s.stamp);

@@ -29,14 +29,34 @@ impl Format {
 }
 
 impl std::str::FromStr for Format {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.to_ascii_lowercase().as_str() {
-            "postcard" => Ok(Format::Postcard),
-            "json" => Ok(Format::Json),
-            other => Err(format!("unknown format `{other}`: use `postcard` or `json`")),
-        }
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
+        parse_name(&s.to_ascii_lowercase(), "format", "`postcard` or `json`")
     }
+}
+
+/// A name that is none of an enum's (a format, a mode), with the ones there are.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown {what} `{given}`: use {known}")]
+pub struct UnknownName {
+    /// What was named (`format`, `mode`).
+    pub what: &'static str,
+    /// As given.
+    pub given: String,
+    /// The names there are, in words.
+    pub known: &'static str,
+}
+
+/// An enum by its serde name (`"json"` → [`Format::Json`]): the one `FromStr` of braco's
+/// named enums, so that a name is spelled once, in the enum's serde attributes.
+///
+/// ```
+/// use braco_msgs::Format;
+/// assert_eq!("JSON".parse::<Format>().unwrap(), Format::Json);
+/// assert_eq!("xml".parse::<Format>().unwrap_err().to_string(), "unknown format `xml`: use `postcard` or `json`");
+/// ```
+pub fn parse_name<T: DeserializeOwned>(given: &str, what: &'static str, known: &'static str) -> Result<T, UnknownName> {
+    serde_json::from_value(serde_json::Value::String(given.to_string())).map_err(|_| UnknownName { what, given: given.to_string(), known })
 }
 
 /// A payload that could not be read as the expected message.

@@ -34,7 +34,7 @@ pub mod classroom;
 pub mod graph;
 pub mod registry;
 
-pub use codec::{DecodeError, Format, Message, JSON_ENCODING, POSTCARD_ENCODING};
+pub use codec::{parse_name, DecodeError, Format, Message, UnknownName, JSON_ENCODING, POSTCARD_ENCODING};
 pub use name::{validate as validate_name, NameError, Namespace, Service, Topic, RESERVED_CHUNK};
 pub use types::*;
 

@@ -25,7 +25,7 @@ pub(crate) struct ConnectArgs {
     pub no_multicast: bool,
 }
 
-fn parse_mode(s: &str) -> Result<Mode, String> {
+fn parse_mode(s: &str) -> Result<Mode, braco_msgs::UnknownName> {
     s.parse()
 }
 

@@ -26,7 +26,8 @@ pub use write::Writer;
 pub const NAMESPACE_METADATA: &str = "braco";
 
 /// The format of a recording.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Format {
     /// rosbag2 MCAP, which ROS 2 tools, Foxglove and `rosbags` read.
     #[default]
@@ -36,13 +37,9 @@ pub enum Format {
 }
 
 impl std::str::FromStr for Format {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "ros2" => Ok(Format::Ros2),
-            "braco" => Ok(Format::Braco),
-            other => Err(format!("unknown bag format `{other}`: use `ros2` (rosbag2 MCAP) or `braco`")),
-        }
+    type Err = braco_msgs::UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        braco_msgs::parse_name(s, "bag format", "`ros2` (rosbag2 MCAP) or `braco`")
     }
 }
 

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use crate::Error;
 
 /// Zenoh's session modes that a braco process may take.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Mode {
     /// Talks directly to other peers, found by multicast scouting on the LAN (the default).
     #[default]
@@ -17,14 +18,9 @@ pub enum Mode {
 }
 
 impl std::str::FromStr for Mode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "peer" => Ok(Mode::Peer),
-            "client" => Ok(Mode::Client),
-            "router" => Ok(Mode::Router),
-            other => Err(format!("unknown mode `{other}`: use peer, client or router")),
-        }
+    type Err = braco_msgs::UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        braco_msgs::parse_name(s, "mode", "peer, client or router")
     }
 }
 

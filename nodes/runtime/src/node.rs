@@ -18,7 +18,7 @@ impl NodeOptions {
     /// Options from the environment: `BRACO_FORMAT=json` makes publishers send JSON.
     pub fn from_env() -> Result<Self, Error> {
         let format = match std::env::var("BRACO_FORMAT") {
-            Ok(v) => v.parse().map_err(|e| Error::Env { var: "BRACO_FORMAT", reason: e })?,
+            Ok(v) => v.parse().map_err(|e: braco_msgs::UnknownName| Error::Env { var: "BRACO_FORMAT", reason: e.to_string() })?,
             Err(_) => Format::Postcard,
         };
         Ok(NodeOptions { format })
