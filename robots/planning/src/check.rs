@@ -1,0 +1,302 @@
+//! Is the arm free at a configuration, and along a straight motion? The spheres of a
+//! [`CollisionModel`] against a [`Scene`]'s obstacles and against each other.
+
+use std::{fmt, sync::Arc};
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d_f64::query::PointQuery;
+
+use crate::{
+    exact,
+    model::{CollisionModel, Scratch},
+    scene::{Scene, Shape},
+};
+
+/// Two bodies that touch: a link and an obstacle, or two links.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Contact {
+    /// A link of the arm.
+    pub link: String,
+    /// An obstacle of the scene, or another link.
+    pub other: String,
+    /// Whether `other` is a link (self-collision).
+    pub other_is_link: bool,
+}
+
+impl fmt::Display for Contact {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = if self.other_is_link { "link" } else { "obstacle" };
+        write!(f, "link `{}` touches {what} `{}`", self.link, self.other)
+    }
+}
+
+/// An obstacle in the form the spheres are tested against.
+#[derive(Debug, Clone)]
+enum Prim {
+    /// The inverse of its pose, and its half sides.
+    Box { inv: Isometry3<f64>, half: Vector3<f64> },
+    Cylinder { inv: Isometry3<f64>, radius: f64, half: f64 },
+    Sphere { center: Vector3<f64>, radius: f64 },
+    Capsule { a: Vector3<f64>, b: Vector3<f64>, radius: f64 },
+    /// Below the plane through `point` with normal `normal`.
+    HalfSpace { point: Vector3<f64>, normal: Vector3<f64> },
+    Mesh { pose: parry3d_f64::math::Pose, mesh: Arc<parry3d_f64::shape::TriMesh> },
+}
+
+#[derive(Debug, Clone)]
+struct Obstacle {
+    name: String,
+    prim: Prim,
+    /// A sphere around it (none: unbounded).
+    bound: Option<(Vector3<f64>, f64)>,
+    is_ground: bool,
+}
+
+impl Obstacle {
+    fn new(o: &crate::scene::Object) -> Obstacle {
+        let centre = o.pose.translation.vector;
+        let (prim, reach) = match &o.shape {
+            Shape::Box { size } => {
+                let half = crate::scene::v3(*size) / 2.0;
+                (Prim::Box { inv: o.pose.inverse(), half }, Some(half.norm()))
+            }
+            Shape::Cylinder { radius, length } => {
+                (Prim::Cylinder { inv: o.pose.inverse(), radius: *radius, half: length / 2.0 }, Some((radius * radius + length * length / 4.0).sqrt()))
+            }
+            Shape::Sphere { radius } => (Prim::Sphere { center: centre, radius: *radius }, Some(*radius)),
+            Shape::Capsule { radius, length } => {
+                let axis = o.pose.rotation * Vector3::z() * (length / 2.0);
+                (Prim::Capsule { a: centre - axis, b: centre + axis, radius: *radius }, Some(length / 2.0 + radius))
+            }
+            Shape::HalfSpace => (Prim::HalfSpace { point: centre, normal: o.pose.rotation * Vector3::z() }, None),
+            Shape::Mesh { mesh, .. } => {
+                let reach = mesh.vertices.iter().map(|v| v.coords.norm()).fold(0.0, f64::max);
+                (Prim::Mesh { pose: exact::pose(&o.pose), mesh: Arc::new(exact::trimesh(mesh)) }, Some(reach))
+            }
+        };
+        Obstacle { name: o.name.clone(), prim, bound: reach.map(|r| (centre, r)), is_ground: o.name == crate::scene::GROUND }
+    }
+
+    /// Whether a sphere at `c` of radius `r` overlaps it.
+    #[inline]
+    fn hits(&self, c: &Vector3<f64>, r: f64) -> bool {
+        match &self.prim {
+            Prim::Box { inv, half } => {
+                let p = inv * Point3::from(*c);
+                let d = (p.coords.abs() - half).sup(&Vector3::zeros());
+                d.norm_squared() < r * r
+            }
+            Prim::Cylinder { inv, radius, half } => {
+                let p = inv * Point3::from(*c);
+                let dr = ((p.x * p.x + p.y * p.y).sqrt() - radius).max(0.0);
+                let dz = (p.z.abs() - half).max(0.0);
+                dr * dr + dz * dz < r * r
+            }
+            Prim::Sphere { center, radius } => (c - center).norm_squared() < (r + radius) * (r + radius),
+            Prim::Capsule { a, b, radius } => {
+                let ab = b - a;
+                let t = if ab.norm_squared() > 0.0 { ((c - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+                (c - (a + ab * t)).norm_squared() < (r + radius) * (r + radius)
+            }
+            Prim::HalfSpace { point, normal } => (c - point).dot(normal) < r,
+            Prim::Mesh { pose, mesh } => mesh.distance_to_point(pose, exact::vector(c), true) < r,
+        }
+    }
+}
+
+/// The spheres of an arm against a scene. Build one per scene; it is cheap to rebuild when
+/// the scene changes (no mesh is read again).
+#[derive(Debug, Clone)]
+pub struct Checker {
+    model: Arc<CollisionModel>,
+    obstacles: Vec<Obstacle>,
+    /// Per body, the obstacles it is checked against.
+    against: Vec<Vec<usize>>,
+    /// A contact that no planned joint can end: a link that does not move, in an obstacle.
+    fixed_contact: Option<Contact>,
+    /// The largest lever of any sphere, m per rad.
+    max_lever: f64,
+}
+
+impl Checker {
+    /// The checker of `model` in `scene`.
+    pub fn new(model: Arc<CollisionModel>, scene: &Scene) -> Checker {
+        let obstacles: Vec<Obstacle> = scene.objects.iter().map(Obstacle::new).collect();
+        let mut scratch = model.scratch();
+        let zero: Vec<f64> = (0..model.dof()).map(|k| 0.0_f64.clamp(model.lower[k], model.upper[k])).collect();
+        model.place(&zero, &mut scratch);
+        let mut fixed_contact = None;
+        let mut against = Vec::new();
+        for (b, body) in model.bodies().iter().enumerate() {
+            let mut list = Vec::new();
+            for (k, o) in obstacles.iter().enumerate() {
+                if o.is_ground && model.on_floor(b) {
+                    continue;
+                }
+                if body.moves {
+                    list.push(k);
+                } else if fixed_contact.is_none() && body.spheres.clone().any(|s| o.hits(&scratch.world[s], scratch.radius[s])) {
+                    fixed_contact = Some(Contact { link: body.link.clone(), other: o.name.clone(), other_is_link: false });
+                }
+            }
+            against.push(list);
+        }
+        let max_lever = model.levers().iter().copied().fold(0.0, f64::max);
+        Checker { model, obstacles, against, fixed_contact, max_lever }
+    }
+
+    /// The model it checks.
+    pub fn model(&self) -> &Arc<CollisionModel> {
+        &self.model
+    }
+
+    /// Buffers for the checks.
+    pub fn scratch(&self) -> Scratch {
+        self.model.scratch()
+    }
+
+    /// The first contact at `q`, naming the two bodies; none when the arm is free.
+    pub fn contact(&self, q: &[f64], scratch: &mut Scratch) -> Option<Contact> {
+        if let Some(c) = &self.fixed_contact {
+            return Some(c.clone());
+        }
+        self.model.place(q, scratch);
+        let bodies = self.model.bodies();
+        for (b, list) in self.against.iter().enumerate() {
+            for &k in list {
+                if self.body_hits(b, k, 0.0, scratch) {
+                    return Some(Contact { link: bodies[b].link.clone(), other: self.obstacles[k].name.clone(), other_is_link: false });
+                }
+            }
+        }
+        for &[a, b] in &self.model.self_pairs {
+            if scratch.bodies_touch(&self.model, a, b) {
+                return Some(Contact { link: bodies[a].link.clone(), other: bodies[b].link.clone(), other_is_link: true });
+            }
+        }
+        None
+    }
+
+    /// Whether the arm is free at `q`.
+    pub fn is_free(&self, q: &[f64], scratch: &mut Scratch) -> bool {
+        self.free_within(q, 0.0, scratch)
+    }
+
+    /// Whether the arm is free at every configuration within a joint-space distance `delta`
+    /// of `q`: each sphere grown by `delta` times its lever (how far its centre can move per
+    /// unit of joint motion) misses everything.
+    pub fn free_within(&self, q: &[f64], delta: f64, scratch: &mut Scratch) -> bool {
+        if self.fixed_contact.is_some() {
+            return false;
+        }
+        self.model.place(q, scratch);
+        for (b, list) in self.against.iter().enumerate() {
+            for &k in list {
+                if self.body_hits(b, k, delta, scratch) {
+                    return false;
+                }
+            }
+        }
+        !self.model.self_pairs.iter().any(|&[a, b]| scratch.bodies_touch_within(&self.model, a, b, delta))
+    }
+
+    #[inline]
+    fn body_hits(&self, b: usize, k: usize, delta: f64, scratch: &Scratch) -> bool {
+        let o = &self.obstacles[k];
+        let body = &self.model.bodies()[b];
+        if let Some((c, r)) = o.bound {
+            let reach = r + body.bound.radius + delta * self.model.bound_levers()[b];
+            if (scratch.centres[b] - c).norm_squared() > reach * reach {
+                return false;
+            }
+        }
+        let levers = self.model.levers();
+        body.spheres.clone().any(|s| o.hits(&scratch.world[s], scratch.radius[s] + delta * levers[s]))
+    }
+
+    /// Whether the straight motion from `a` to `b` (joint space) is free, on the spheres,
+    /// everywhere along it and not only at samples: a check at the middle of a stretch with
+    /// every sphere grown by its lever times half the stretch's length holds for the whole
+    /// stretch (no point of the arm moves farther). A stretch that fails so is halved, coarse
+    /// to fine, until one of its middles is in contact (not free) or its spheres grow by less
+    /// than `tolerance` (m) and the middle is free (free, to within that tolerance).
+    ///
+    /// `checks` counts the configurations checked.
+    pub fn motion_is_free(&self, a: &[f64], b: &[f64], tolerance: f64, scratch: &mut Scratch, checks: &mut u64) -> bool {
+        let length = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
+        let lever = self.max_lever;
+        let mut q = vec![0.0; a.len()];
+        let at = |t: f64, q: &mut Vec<f64>| {
+            for k in 0..a.len() {
+                q[k] = a[k] + (b[k] - a[k]) * t;
+            }
+        };
+        // Stretches as (start, end) of t, coarse to fine.
+        let mut stretches = std::collections::VecDeque::from([(0.0_f64, 1.0_f64)]);
+        while let Some((t0, t1)) = stretches.pop_front() {
+            let half = (t1 - t0) / 2.0 * length;
+            let tm = (t0 + t1) / 2.0;
+            at(tm, &mut q);
+            *checks += 1;
+            if self.free_within(&q, half, scratch) {
+                continue;
+            }
+            *checks += 1;
+            if !self.is_free(&q, scratch) {
+                return false;
+            }
+            if half * lever < tolerance {
+                continue;
+            }
+            stretches.push_back((t0, tm));
+            stretches.push_back((tm, t1));
+        }
+        true
+    }
+}
+
+/// Into how many equal parts a motion is cut so that none is longer than `resolution`.
+pub(crate) fn segments(a: &[f64], b: &[f64], resolution: f64) -> usize {
+    let d = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
+    ((d / resolution).ceil() as usize).max(1)
+}
+
+/// 0..=n in the order ends first, then midpoints of ever finer halvings: 0, n, n/2, n/4, 3n/4…
+pub(crate) fn halving_order(n: usize) -> impl Iterator<Item = usize> {
+    let mut seen = vec![false; n + 1];
+    let mut out = Vec::with_capacity(n + 1);
+    let mut push = |i: usize, out: &mut Vec<usize>| {
+        if !seen[i] {
+            seen[i] = true;
+            out.push(i);
+        }
+    };
+    push(0, &mut out);
+    push(n, &mut out);
+    let mut stride = n.next_power_of_two();
+    while stride > 1 {
+        let half = stride / 2;
+        let mut i = half;
+        while i < n {
+            push(i, &mut out);
+            i += stride;
+        }
+        stride = half;
+    }
+    out.into_iter()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_halving_order_visits_every_step_once() {
+        for n in [1, 2, 3, 7, 8, 33] {
+            let mut v: Vec<usize> = halving_order(n).collect();
+            assert_eq!(v[..2], [0, n]);
+            v.sort();
+            assert_eq!(v, (0..=n).collect::<Vec<_>>());
+        }
+    }
+}

@@ -1,0 +1,169 @@
+//! The exact check: the description's own collision geometry (its meshes and primitives) and
+//! the scene's, tested with parry, not the spheres. Slower; what a plan is verified with.
+
+use std::sync::Arc;
+
+use nalgebra::{Isometry3, Vector3};
+use parry3d_f64::{
+    math::{Pose, Rot3, Vector as PVector},
+    shape::{SharedShape, TriMeshFlags},
+};
+
+use braco_robot::{Geometry, Shape as LinkShape, TriMesh};
+
+use crate::{
+    check::{halving_order, segments, Contact},
+    model::CollisionModel,
+    scene::{Scene, Shape},
+};
+
+/// nalgebra to parry (glam) pose.
+pub(crate) fn pose(iso: &Isometry3<f64>) -> Pose {
+    let t = iso.translation.vector;
+    let q = iso.rotation.into_inner();
+    Pose::from_parts(PVector::new(t.x, t.y, t.z), Rot3::from_xyzw(q.i, q.j, q.k, q.w))
+}
+
+/// nalgebra to parry (glam) vector.
+pub(crate) fn vector(v: &Vector3<f64>) -> PVector {
+    PVector::new(v.x, v.y, v.z)
+}
+
+/// A braco mesh as parry's, with what its inside test needs (oriented, merged vertices).
+pub(crate) fn trimesh(mesh: &TriMesh) -> parry3d_f64::shape::TriMesh {
+    let vertices = mesh.vertices.iter().map(|p| vector(&p.coords)).collect();
+    let flags = TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES;
+    parry3d_f64::shape::TriMesh::with_flags(vertices, mesh.triangles.clone(), flags)
+        .or_else(|_| parry3d_f64::shape::TriMesh::new(mesh.vertices.iter().map(|p| vector(&p.coords)).collect(), mesh.triangles.clone()))
+        .expect("a loaded mesh has triangles")
+}
+
+/// URDF cylinders are along z, parry's along y: a quarter turn about x.
+fn z_to_y() -> Isometry3<f64> {
+    Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2)
+}
+
+/// A link's collision shapes as parry shapes, each with its pose in the link frame.
+#[derive(Debug, Clone)]
+pub(crate) struct LinkGeometry {
+    parts: Vec<(Isometry3<f64>, SharedShape)>,
+}
+
+impl LinkGeometry {
+    pub(crate) fn new(shapes: &[LinkShape]) -> LinkGeometry {
+        let parts = shapes
+            .iter()
+            .map(|s| match &s.geometry {
+                Geometry::Box { size } => (s.origin, SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0)),
+                Geometry::Sphere { radius } => (s.origin, SharedShape::ball(*radius)),
+                Geometry::Cylinder { radius, length } => (s.origin * z_to_y(), SharedShape::cylinder(length / 2.0, *radius)),
+                Geometry::Mesh { mesh, .. } => (s.origin, SharedShape::new(trimesh(mesh))),
+            })
+            .collect();
+        LinkGeometry { parts }
+    }
+
+    /// Distance from a point (link frame) to the solid geometry, m; 0 inside.
+    pub(crate) fn distance_to(&self, p: &Vector3<f64>) -> f64 {
+        self.parts.iter().map(|(at, shape)| shape.distance_to_point(&pose(at), vector(p), true)).fold(f64::INFINITY, f64::min)
+    }
+}
+
+fn scene_shape(shape: &Shape) -> (Isometry3<f64>, SharedShape) {
+    match shape {
+        Shape::Box { size } => (Isometry3::identity(), SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0)),
+        Shape::Cylinder { radius, length } => (z_to_y(), SharedShape::cylinder(length / 2.0, *radius)),
+        Shape::Sphere { radius } => (Isometry3::identity(), SharedShape::ball(*radius)),
+        Shape::Capsule { radius, length } => (Isometry3::identity(), SharedShape::capsule_z(length / 2.0, *radius)),
+        Shape::Mesh { mesh, .. } => (Isometry3::identity(), SharedShape::new(trimesh(mesh))),
+        Shape::HalfSpace => (Isometry3::identity(), SharedShape::halfspace(PVector::new(0.0, 0.0, 1.0))),
+    }
+}
+
+/// The exact checker of an arm in a scene: the same pairs as the spheres' [`crate::Checker`]
+/// (links against obstacles, and the link pairs the model checks), on the real geometry.
+#[derive(Debug, Clone)]
+pub struct ExactChecker {
+    model: Arc<CollisionModel>,
+    links: Vec<LinkGeometry>,
+    obstacles: Vec<(String, Isometry3<f64>, SharedShape, bool)>,
+}
+
+impl ExactChecker {
+    /// The checker of `model`'s real geometry in `scene`.
+    pub fn new(model: Arc<CollisionModel>, scene: &Scene) -> ExactChecker {
+        let links = model.bodies().iter().map(|b| LinkGeometry::new(&b.shapes)).collect();
+        let obstacles = scene
+            .objects
+            .iter()
+            .map(|o| {
+                let (local, shape) = scene_shape(&o.shape);
+                (o.name.clone(), o.pose * local, shape, o.name == crate::scene::GROUND)
+            })
+            .collect();
+        ExactChecker { model, links, obstacles }
+    }
+
+    /// The first contact at `q` on the real geometry; none when free.
+    pub fn contact(&self, q: &[f64]) -> Option<Contact> {
+        let poses = self.model.link_poses(q);
+        let bodies = self.model.bodies();
+        let placed = |b: usize| -> Vec<(Pose, &SharedShape)> {
+            self.links[b].parts.iter().map(|(at, s)| (pose(&(poses[bodies[b].link_id] * at)), s)).collect()
+        };
+        let touch = |a: &[(Pose, &SharedShape)], b: &[(Pose, &SharedShape)]| {
+            a.iter().any(|(pa, sa)| {
+                b.iter().any(|(pb, sb)| {
+                    parry3d_f64::query::intersection_test(pa, sa.as_ref(), pb, sb.as_ref()).map(|r| r.intersecting).unwrap_or(true)
+                        || inside(pa, sa, pb, sb)
+                })
+            })
+        };
+        let all: Vec<Vec<(Pose, &SharedShape)>> = (0..bodies.len()).map(placed).collect();
+        for (b, body) in bodies.iter().enumerate() {
+            for (name, at, shape, is_ground) in &self.obstacles {
+                if *is_ground && self.model.on_floor(b) {
+                    continue;
+                }
+                if touch(&all[b], &[(pose(at), shape)]) {
+                    return Some(Contact { link: body.link.clone(), other: name.clone(), other_is_link: false });
+                }
+            }
+        }
+        for &[a, b] in &self.model.self_pairs {
+            if touch(&all[a], &all[b]) {
+                return Some(Contact { link: bodies[a].link.clone(), other: bodies[b].link.clone(), other_is_link: true });
+            }
+        }
+        None
+    }
+
+    /// The first contact along a path (straight in joint space between its waypoints), checked
+    /// at configurations at most `resolution` apart; with the configuration where it is.
+    pub fn path_contact(&self, path: &[Vec<f64>], resolution: f64) -> Option<(Vec<f64>, Contact)> {
+        for w in path.windows(2) {
+            let n = segments(&w[0], &w[1], resolution);
+            for i in halving_order(n) {
+                let t = i as f64 / n as f64;
+                let q: Vec<f64> = w[0].iter().zip(&w[1]).map(|(a, b)| a + (b - a) * t).collect();
+                if let Some(c) = self.contact(&q) {
+                    return Some((q, c));
+                }
+            }
+        }
+        None
+    }
+}
+
+/// A mesh's surfaces can miss each other while one solid holds the other: test one point of
+/// each inside the other (a primitive's centre, a mesh's first vertex).
+fn inside(pa: &Pose, sa: &SharedShape, pb: &Pose, sb: &SharedShape) -> bool {
+    let some_point = |p: &Pose, s: &SharedShape| -> PVector {
+        match s.as_trimesh() {
+            Some(m) => p.transform_point(m.vertices()[0]),
+            None => p.translation,
+        }
+    };
+    let holds = |p: &Pose, s: &SharedShape, x: PVector| s.as_trimesh().is_none_or(|m| m.pseudo_normals().is_some()) && s.contains_point(p, x);
+    holds(pa, sa, some_point(pb, sb)) || holds(pb, sb, some_point(pa, sa))
+}

@@ -1,0 +1,533 @@
+//! The arm as the planner sees it: its links' spheres, moved by the planned joints, and the
+//! pairs of links that may touch each other.
+
+use std::{collections::HashMap, ops::Range, path::Path};
+
+use nalgebra::{Isometry3, Point3};
+use rand::{Rng, SeedableRng};
+
+use braco_kinematics::Chain;
+use braco_robot::{LinkId, Robot, Shape as LinkShape};
+
+use crate::spheres::{self, Sphere};
+
+/// How a [`CollisionModel`] is built.
+#[derive(Debug, Clone)]
+pub struct ModelOptions {
+    /// The chain's tip link (none: the robot's end effector, as the kinematics takes it).
+    pub tip: Option<String>,
+    /// Values of the movable joints that are not planned (a gripper's fingers), rad or m, by
+    /// joint name; a joint not named stays at 0 (or the limit nearest 0).
+    pub fixed: HashMap<String, f64>,
+    /// An SRDF's `disable_collisions`, used as they are instead of sampling.
+    pub srdf: Option<Srdf>,
+    /// Random configurations sampled to find the pairs of links that never touch (MoveIt's
+    /// Setup Assistant samples 10 000 by default).
+    pub samples: usize,
+    /// The sampling's seed.
+    pub seed: u64,
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        ModelOptions { tip: None, fixed: HashMap::new(), srdf: None, samples: 10_000, seed: 0 }
+    }
+}
+
+/// The pairs of links an SRDF says are never checked against each other.
+#[derive(Debug, Clone, Default)]
+pub struct Srdf {
+    /// `(link1, link2, reason)`, in file order.
+    pub disabled: Vec<(String, String, String)>,
+}
+
+/// What is wrong with an SRDF or a model's options.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// The file cannot be read.
+    #[error("cannot read the SRDF {}: {source}", file.display())]
+    Read {
+        /// The file.
+        file: std::path::PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Not XML.
+    #[error("{}: not XML: {source}", file.display())]
+    Xml {
+        /// The file.
+        file: std::path::PathBuf,
+        /// Why, with its position.
+        #[source]
+        source: roxmltree::Error,
+    },
+    /// A link the robot does not have.
+    #[error("{file}:{line}: <disable_collisions> names link `{link}`, which robot `{robot}` does not have")]
+    UnknownLink {
+        /// Where.
+        file: String,
+        /// 1-based.
+        line: u32,
+        /// The name.
+        link: String,
+        /// The robot.
+        robot: String,
+    },
+    /// A fixed joint value for a joint the robot does not have, or one that is planned.
+    #[error("cannot hold joint `{joint}` at a value: {why}")]
+    Fixed {
+        /// The name.
+        joint: String,
+        /// Why.
+        why: String,
+    },
+    /// The chain cannot be built.
+    #[error(transparent)]
+    Kinematics(#[from] braco_kinematics::KinematicsError),
+}
+
+impl Srdf {
+    /// Reads an SRDF's `<disable_collisions>`; link names are checked against `robot`.
+    pub fn from_file(path: &Path, robot: &Robot) -> Result<Srdf, ModelError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Read { file: path.into(), source })?;
+        Srdf::parse(&text, &path.display().to_string(), robot)
+    }
+
+    /// Reads SRDF text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str, robot: &Robot) -> Result<Srdf, ModelError> {
+        let doc = roxmltree::Document::parse(text).map_err(|source| ModelError::Xml { file: file.into(), source })?;
+        let mut disabled = Vec::new();
+        for node in doc.descendants().filter(|n| n.has_tag_name("disable_collisions")) {
+            let line = doc.text_pos_at(node.range().start).row;
+            let link = |attr: &str| -> Result<String, ModelError> {
+                let name = node.attribute(attr).unwrap_or("").to_string();
+                if robot.link_id(&name).is_none() {
+                    return Err(ModelError::UnknownLink { file: file.into(), line, link: name, robot: robot.name.clone() });
+                }
+                Ok(name)
+            };
+            let (a, b) = (link("link1")?, link("link2")?);
+            disabled.push((a, b, node.attribute("reason").unwrap_or("").to_string()));
+        }
+        Ok(Srdf { disabled })
+    }
+}
+
+/// Why a pair of links is not checked against each other.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PairReason {
+    /// Parent and child of one joint (they touch at the joint).
+    Adjacent,
+    /// No joint moves one against the other.
+    Rigid,
+    /// They touched in none of the sampled configurations.
+    Never,
+    /// They touched in all of them.
+    Always,
+    /// The SRDF says so.
+    Srdf,
+}
+
+/// The value of one tree joint: a planned joint (`q[index] · multiplier + offset`, a mimic
+/// joint of a planned one too) or a constant.
+#[derive(Debug, Clone, Copy)]
+enum Value {
+    Planned { index: usize, multiplier: f64, offset: f64 },
+    Constant(f64),
+}
+
+/// A link with collision geometry.
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// The link's name.
+    pub link: String,
+    /// The link.
+    pub link_id: LinkId,
+    /// Its spheres in [`CollisionModel::spheres`].
+    pub spheres: Range<usize>,
+    /// A sphere around all of its spheres, in the link frame.
+    pub bound: Sphere,
+    /// Whether a planned joint moves it.
+    pub moves: bool,
+    /// Its collision shapes, as the description gives them (for the exact check).
+    pub shapes: Vec<LinkShape>,
+}
+
+/// The arm as the planner sees it. Build it once per robot, tip and finger values.
+#[derive(Debug, Clone)]
+pub struct CollisionModel {
+    robot: String,
+    /// The planned joints' names, lower and upper limits (a continuous joint: −π, π).
+    pub(crate) names: Vec<String>,
+    pub(crate) lower: Vec<f64>,
+    pub(crate) upper: Vec<f64>,
+    continuous: Vec<bool>,
+    chain: Chain,
+    /// Per tree joint, in an order where a parent link comes before its children.
+    order: Vec<usize>,
+    values: Vec<Value>,
+    bodies: Vec<Body>,
+    /// The spheres of every body, each in its link's frame, grouped by body.
+    spheres: Vec<Sphere>,
+    /// Per sphere, m per rad: how far its centre can move at most when the planned joints
+    /// move by a joint-space (Euclidean) distance of 1 (see [`CollisionModel::lever`]).
+    levers: Vec<f64>,
+    /// Per body, the largest of its spheres' levers.
+    bound_levers: Vec<f64>,
+    /// Pairs of bodies checked against each other.
+    pub(crate) self_pairs: Vec<[usize; 2]>,
+    /// Pairs of bodies not checked, with why.
+    pub(crate) skipped_pairs: Vec<([usize; 2], PairReason)>,
+    /// Bodies that touch the floor in every sampled configuration (a base standing on it):
+    /// they are not checked against the floor.
+    pub(crate) on_floor: Vec<bool>,
+    robot_model: Robot,
+}
+
+impl CollisionModel {
+    /// The model of `robot`'s chain to its tip.
+    pub fn new(robot: &Robot, options: &ModelOptions) -> Result<CollisionModel, ModelError> {
+        let chain = Chain::new(robot, options.tip.as_deref())?;
+        let planned: Vec<&str> = chain.joints().iter().map(|j| j.name.as_str()).collect();
+        for name in options.fixed.keys() {
+            let Some(j) = robot.joint_id(name) else {
+                return Err(ModelError::Fixed { joint: name.clone(), why: format!("robot `{}` has no such joint", robot.name) });
+            };
+            if planned.contains(&name.as_str()) {
+                return Err(ModelError::Fixed { joint: name.clone(), why: "it is one of the planned joints".into() });
+            }
+            if !robot.joints[j].kind.is_movable() {
+                return Err(ModelError::Fixed { joint: name.clone(), why: "it is not a movable joint".into() });
+            }
+        }
+        let mut values = Vec::with_capacity(robot.joints.len());
+        for (j, joint) in robot.joints.iter().enumerate() {
+            let (leader, multiplier, offset) = robot.mimic_leader(j);
+            let leader_name = &robot.joints[leader].name;
+            let value = match planned.iter().position(|n| n == leader_name) {
+                Some(index) if joint.kind.is_movable() => Value::Planned { index, multiplier, offset },
+                _ if !joint.kind.is_movable() => Value::Constant(0.0),
+                _ => {
+                    let l = &robot.joints[leader].limits;
+                    let v = options.fixed.get(leader_name).copied().unwrap_or(0.0_f64.clamp(l.lower, l.upper));
+                    Value::Constant(multiplier * v + offset)
+                }
+            };
+            values.push(value);
+        }
+        // Joints parent-first.
+        let mut order = Vec::new();
+        let mut stack = vec![robot.root];
+        while let Some(link) = stack.pop() {
+            for &j in &robot.links[link].child_joints {
+                order.push(j);
+                stack.push(robot.joints[j].child);
+            }
+        }
+        let mut bodies = Vec::new();
+        let mut all = Vec::new();
+        for (id, link) in robot.links.iter().enumerate() {
+            if link.collisions.is_empty() {
+                continue;
+            }
+            let cover = spheres::cover_link(&link.collisions);
+            let start = all.len();
+            all.extend(cover.iter().copied());
+            let moves = robot.path_to(id).iter().any(|&j| matches!(values[j], Value::Planned { .. }));
+            bodies.push(Body {
+                link: link.name.clone(),
+                link_id: id,
+                spheres: start..all.len(),
+                bound: bound(&cover),
+                moves,
+                shapes: link.collisions.clone(),
+            });
+        }
+        let (lower, upper) = chain
+            .joints()
+            .iter()
+            .map(|j| if j.continuous || !j.lower.is_finite() { (-std::f64::consts::PI, std::f64::consts::PI) } else { (j.lower, j.upper) })
+            .unzip();
+        let continuous = chain.joints().iter().map(|j| j.continuous || !j.lower.is_finite()).collect();
+        let mut model = CollisionModel {
+            continuous,
+            robot: robot.name.clone(),
+            names: planned.iter().map(|s| s.to_string()).collect(),
+            lower,
+            upper,
+            order,
+            values,
+            on_floor: vec![false; bodies.len()],
+            levers: Vec::new(),
+            bound_levers: Vec::new(),
+            bodies,
+            spheres: all,
+            self_pairs: Vec::new(),
+            skipped_pairs: Vec::new(),
+            robot_model: robot.clone(),
+            chain,
+        };
+        model.levers = (0..model.bodies.len())
+            .flat_map(|b| model.bodies[b].spheres.clone().map(move |s| (b, s)))
+            .map(|(b, s)| model.lever(robot, model.bodies[b].link_id, &model.spheres[s].center))
+            .collect();
+        // Each sphere lies inside its body's bound and grows by its own lever: the bound grows
+        // by the largest.
+        model.bound_levers = model.bodies.iter().map(|b| b.spheres.clone().map(|s| model.levers[s]).fold(0.0, f64::max)).collect();
+        model.choose_pairs(robot, options);
+        Ok(model)
+    }
+
+    /// m per rad: a bound on how far a point of `link` (at `local` in its frame) moves when the
+    /// planned joints move by a joint-space distance of 1. A revolute joint moves it by its
+    /// angle times the point's distance from the axis, at most the distance from the joint's
+    /// origin: the sum of the joint origins after it on the way to the link, and the point's
+    /// distance from the link's origin; a prismatic joint by its travel. For a motion Δq the
+    /// point moves at most Σ_k |Δq_k| ρ_k ≤ |Δq| ‖ρ‖ (Cauchy–Schwarz), and ‖ρ‖ is returned.
+    fn lever(&self, robot: &Robot, link: LinkId, local: &nalgebra::Vector3<f64>) -> f64 {
+        let path = robot.path_to(link);
+        let mut rho = vec![0.0; self.dof()];
+        for (i, &j) in path.iter().enumerate() {
+            if let Value::Planned { index, multiplier, .. } = self.values[j] {
+                let arm = if robot.joints[j].kind == braco_robot::JointKind::Prismatic {
+                    1.0
+                } else {
+                    path[i + 1..].iter().map(|&k| robot.joints[k].origin.translation.vector.norm()).sum::<f64>() + local.norm()
+                };
+                rho[index] += multiplier.abs() * arm;
+            }
+        }
+        rho.iter().map(|r| r * r).sum::<f64>().sqrt()
+    }
+
+    /// Which pairs of bodies are checked, and which bodies stand on the floor.
+    fn choose_pairs(&mut self, robot: &Robot, options: &ModelOptions) {
+        let n = self.bodies.len();
+        let mut candidates = Vec::new();
+        for a in 0..n {
+            for b in a + 1..n {
+                let (la, lb) = (self.bodies[a].link_id, self.bodies[b].link_id);
+                if let Some(srdf) = &options.srdf {
+                    let (na, nb) = (&self.bodies[a].link, &self.bodies[b].link);
+                    if srdf.disabled.iter().any(|(x, y, _)| (x == na && y == nb) || (x == nb && y == na)) {
+                        self.skipped_pairs.push(([a, b], PairReason::Srdf));
+                    } else {
+                        self.self_pairs.push([a, b]);
+                    }
+                    continue;
+                }
+                let adjacent = robot.joints.iter().any(|j| (j.parent == la && j.child == lb) || (j.parent == lb && j.child == la));
+                if adjacent {
+                    self.skipped_pairs.push(([a, b], PairReason::Adjacent));
+                } else if !self.moves_between(robot, la, lb) {
+                    self.skipped_pairs.push(([a, b], PairReason::Rigid));
+                } else {
+                    candidates.push([a, b]);
+                }
+            }
+        }
+        let mut hits = vec![0usize; candidates.len()];
+        let mut floor = vec![0usize; n];
+        let mut rng = rand::rngs::StdRng::seed_from_u64(options.seed);
+        let mut scratch = self.scratch();
+        let mut q = vec![0.0; self.dof()];
+        for _ in 0..options.samples {
+            for (k, v) in q.iter_mut().enumerate() {
+                *v = rng.random_range(self.lower[k]..=self.upper[k]);
+            }
+            self.place(&q, &mut scratch);
+            for (pair, hit) in candidates.iter().zip(hits.iter_mut()) {
+                if scratch.bodies_touch(self, pair[0], pair[1]) {
+                    *hit += 1;
+                }
+            }
+            for (b, f) in floor.iter_mut().enumerate() {
+                if self.bodies[b].spheres.clone().any(|s| scratch.world[s].z < scratch.radius[s]) {
+                    *f += 1;
+                }
+            }
+        }
+        for (pair, hit) in candidates.into_iter().zip(hits) {
+            if options.samples > 0 && hit == 0 {
+                self.skipped_pairs.push((pair, PairReason::Never));
+            } else if options.samples > 0 && hit == options.samples {
+                self.skipped_pairs.push((pair, PairReason::Always));
+            } else {
+                self.self_pairs.push(pair);
+            }
+        }
+        // A body that is not moved, or that touches the floor in every sample, stands on it.
+        for (b, f) in floor.into_iter().enumerate() {
+            self.on_floor[b] = f > 0 && (f == options.samples || !self.bodies[b].moves);
+        }
+    }
+
+    /// Whether a planned joint lies on the tree path between two links.
+    fn moves_between(&self, robot: &Robot, a: LinkId, b: LinkId) -> bool {
+        let (pa, pb) = (robot.path_to(a), robot.path_to(b));
+        let common = pa.iter().zip(&pb).take_while(|(x, y)| x == y).count();
+        pa[common..].iter().chain(&pb[common..]).any(|&j| matches!(self.values[j], Value::Planned { .. }))
+    }
+
+    /// The robot's name.
+    pub fn robot(&self) -> &str {
+        &self.robot
+    }
+
+    /// The robot as loaded.
+    pub fn robot_model(&self) -> &Robot {
+        &self.robot_model
+    }
+
+    /// Number of planned joints.
+    pub fn dof(&self) -> usize {
+        self.names.len()
+    }
+
+    /// The planned joints, root to tip.
+    pub fn joint_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Lower and upper limits of joint `k`, rad or m (a continuous joint: −π and π).
+    pub fn limits(&self, k: usize) -> (f64, f64) {
+        (self.lower[k], self.upper[k])
+    }
+
+    /// Whether joint `k` is continuous (its limits are only where sampling looks).
+    pub fn is_continuous(&self, k: usize) -> bool {
+        self.continuous[k]
+    }
+
+    /// The planned chain (for FK and IK).
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// The bodies (links with collision geometry).
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Every sphere, in its link's frame ([`Body::spheres`] says whose).
+    pub fn spheres(&self) -> &[Sphere] {
+        &self.spheres
+    }
+
+    /// Pairs of links checked against each other, by name.
+    pub fn checked_pairs(&self) -> Vec<(&str, &str)> {
+        self.self_pairs.iter().map(|[a, b]| (self.bodies[*a].link.as_str(), self.bodies[*b].link.as_str())).collect()
+    }
+
+    /// Pairs of links not checked, by name, with why.
+    pub fn skipped_pairs(&self) -> Vec<(&str, &str, PairReason)> {
+        self.skipped_pairs.iter().map(|([a, b], r)| (self.bodies[*a].link.as_str(), self.bodies[*b].link.as_str(), *r)).collect()
+    }
+
+    /// Whether body `b` stands on the floor (it is not checked against it).
+    pub fn on_floor(&self, b: usize) -> bool {
+        self.on_floor[b]
+    }
+
+    /// Per sphere, its lever (m per rad of joint-space motion, see [`CollisionModel::spheres`]).
+    pub(crate) fn levers(&self) -> &[f64] {
+        &self.levers
+    }
+
+    /// Per body, the largest of its spheres' levers.
+    pub(crate) fn bound_levers(&self) -> &[f64] {
+        &self.bound_levers
+    }
+
+    /// Buffers for [`CollisionModel::place`].
+    pub fn scratch(&self) -> Scratch {
+        Scratch {
+            poses: vec![Isometry3::identity(); self.robot_model.links.len()],
+            world: vec![nalgebra::Vector3::zeros(); self.spheres.len()],
+            radius: self.spheres.iter().map(|s| s.radius).collect(),
+            centres: vec![nalgebra::Vector3::zeros(); self.bodies.len()],
+        }
+    }
+
+    /// Puts the arm at `q` (the planned joints, root to tip): every link's pose and every
+    /// sphere's centre in the root frame, into `scratch`.
+    pub fn place(&self, q: &[f64], scratch: &mut Scratch) {
+        let robot = &self.robot_model;
+        for &j in &self.order {
+            let joint = &robot.joints[j];
+            let v = match self.values[j] {
+                Value::Planned { index, multiplier, offset } => q[index] * multiplier + offset,
+                Value::Constant(v) => v,
+            };
+            scratch.poses[joint.child] = scratch.poses[joint.parent] * joint.transform(v);
+        }
+        for (b, body) in self.bodies.iter().enumerate() {
+            let pose = &scratch.poses[body.link_id];
+            for s in body.spheres.clone() {
+                scratch.world[s] = (pose * Point3::from(self.spheres[s].center)).coords;
+            }
+            scratch.centres[b] = (pose * Point3::from(body.bound.center)).coords;
+        }
+    }
+
+    /// Every link's pose at `q`, in the root frame, by link index.
+    pub fn link_poses(&self, q: &[f64]) -> Vec<Isometry3<f64>> {
+        let mut scratch = self.scratch();
+        self.place(q, &mut scratch);
+        scratch.poses
+    }
+}
+
+/// Where the arm's links and spheres are, for one configuration.
+#[derive(Debug, Clone)]
+pub struct Scratch {
+    /// Per link, its pose in the root frame.
+    pub poses: Vec<Isometry3<f64>>,
+    /// Per sphere, its centre in the root frame, m.
+    pub world: Vec<nalgebra::Vector3<f64>>,
+    /// Per sphere, its radius, m.
+    pub radius: Vec<f64>,
+    /// Per body, the centre of its bound in the root frame.
+    pub centres: Vec<nalgebra::Vector3<f64>>,
+}
+
+impl Scratch {
+    /// Whether two placed bodies' spheres overlap.
+    pub(crate) fn bodies_touch(&self, model: &CollisionModel, a: usize, b: usize) -> bool {
+        self.bodies_touch_within(model, a, b, 0.0)
+    }
+
+    /// Whether two placed bodies' spheres overlap when each grows by `delta` times its lever:
+    /// whether they may touch anywhere within a joint-space distance `delta` of here.
+    pub(crate) fn bodies_touch_within(&self, model: &CollisionModel, a: usize, b: usize, delta: f64) -> bool {
+        let (ba, bb) = (&model.bodies[a], &model.bodies[b]);
+        let (la, lb) = (model.levers(), model.bound_levers());
+        let reach = ba.bound.radius + bb.bound.radius + delta * (lb[a] + lb[b]);
+        if (self.centres[a] - self.centres[b]).norm_squared() > reach * reach {
+            return false;
+        }
+        for i in ba.spheres.clone() {
+            for k in bb.spheres.clone() {
+                let r = self.radius[i] + self.radius[k] + delta * (la[i] + la[k]);
+                if (self.world[i] - self.world[k]).norm_squared() < r * r {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+}
+
+/// A sphere around spheres (the centre of their box).
+fn bound(spheres: &[Sphere]) -> Sphere {
+    if spheres.is_empty() {
+        return Sphere { center: nalgebra::Vector3::zeros(), radius: 0.0 };
+    }
+    let (lo, hi) = spheres.iter().fold(
+        (nalgebra::Vector3::repeat(f64::INFINITY), nalgebra::Vector3::repeat(f64::NEG_INFINITY)),
+        |(lo, hi), s| (lo.inf(&s.center.add_scalar(-s.radius)), hi.sup(&s.center.add_scalar(s.radius))),
+    );
+    let center = (lo + hi) / 2.0;
+    Sphere { center, radius: spheres.iter().map(|s| (s.center - center).norm() + s.radius).fold(0.0, f64::max) }
+}

@@ -1,0 +1,179 @@
+//! Plans around obstacles on the built-in arms, each verified on the exact geometry.
+
+use std::sync::Arc;
+
+use braco_planning::{
+    goals, path_length, timing, Checker, CollisionModel, ExactChecker, ModelOptions, PairReason, PlanError, PlanOptions, Planner, Scene,
+};
+use braco_robot::Robot;
+
+/// rad: the joint-space step of the exact check along a path (ten times finer than the
+/// 0.02 rad at which MoveIt-style planners check motions).
+const EXACT_STEP: f64 = 0.002;
+
+fn model(robot: &str) -> Arc<CollisionModel> {
+    let robot = Robot::builtin(robot).unwrap();
+    Arc::new(CollisionModel::new(&robot, &ModelOptions::default()).unwrap())
+}
+
+fn scene(yaml: &str) -> Scene {
+    Scene::from_yaml(yaml, "test_scene.yaml".as_ref()).unwrap()
+}
+
+/// A wall in front of the UR5 (its arm reaches out along −x at zero pan), between its left
+/// and its right, as high as its wrist.
+const UR5_WALL: &str = "
+objects:
+  - name: wall
+    box: {size: [0.3, 0.04, 0.5]}
+    xyz: [-0.45, 0.0, 0.25]
+";
+
+const UR5_LEFT: [f64; 6] = [0.7, -1.57, 1.57, -1.57, -1.57, 0.0];
+const UR5_RIGHT: [f64; 6] = [-0.7, -1.57, 1.57, -1.57, -1.57, 0.0];
+
+/// Asserts a plan starts and ends where asked and is free on the exact geometry.
+fn assert_verified(checker: &Checker, scene: &Scene, path: &[Vec<f64>], start: &[f64], goal: &[f64]) {
+    assert_eq!(path.first().unwrap().as_slice(), start);
+    assert_eq!(path.last().unwrap().as_slice(), goal);
+    let exact = ExactChecker::new(checker.model().clone(), scene);
+    if let Some((q, contact)) = exact.path_contact(path, EXACT_STEP) {
+        panic!("the path collides on the exact geometry at {q:?}: {contact}");
+    }
+}
+
+#[test]
+fn the_ur5_goes_around_a_wall_that_stands_on_the_straight_line() {
+    let scene = scene(UR5_WALL);
+    let checker = Checker::new(model("ur5"), &scene);
+    let options = PlanOptions::default();
+    let mut scratch = checker.scratch();
+    let mut checks = 0;
+    assert!(!checker.motion_is_free(&UR5_LEFT, &UR5_RIGHT, options.tolerance, &mut scratch, &mut checks), "the straight motion must hit the wall");
+    let plan = Planner::new(&checker, options.clone()).plan(&UR5_LEFT, &UR5_RIGHT).unwrap();
+    assert!(plan.path.len() >= 3, "a path around has a waypoint: {:?}", plan.path);
+    assert_verified(&checker, &scene, &plan.path, &UR5_LEFT, &UR5_RIGHT);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_path_and_another_seed_may_not() {
+    let scene = scene(UR5_WALL);
+    let checker = Checker::new(model("ur5"), &scene);
+    let plan = |seed| Planner::new(&checker, PlanOptions { seed, ..PlanOptions::default() }).plan(&UR5_LEFT, &UR5_RIGHT).unwrap();
+    let (a, b) = (plan(7), plan(7));
+    assert_eq!(a, b);
+    let others: Vec<_> = (8..12).map(plan).collect();
+    assert!(others.iter().any(|o| o.path != a.path), "four other seeds all gave seed 7's path");
+}
+
+#[test]
+fn a_start_inside_an_obstacle_is_refused_naming_the_link_and_the_obstacle() {
+    let scene = scene(UR5_WALL);
+    let checker = Checker::new(model("ur5"), &scene);
+    // Turned from its left to its right, the arm's wrist meets the wall somewhere.
+    let mut scratch = checker.scratch();
+    let inside = (0..=140)
+        .map(|i| {
+            let mut q = UR5_LEFT;
+            q[0] = 0.7 - i as f64 * 0.01;
+            q
+        })
+        .find(|q| checker.contact(q, &mut scratch).is_some_and(|c| c.other == "wall"))
+        .expect("a pan angle where the arm is in the wall");
+    let err = Planner::new(&checker, PlanOptions::default()).plan(&inside, &UR5_RIGHT).unwrap_err();
+    let PlanError::StartInCollision(contact) = &err else { panic!("{err}") };
+    assert_eq!(contact.other, "wall");
+    assert!(checker.model().joint_names().len() == 6);
+    let text = err.to_string();
+    assert!(text.contains("start") && text.contains("`wall`") && text.contains(&contact.link), "{text}");
+}
+
+#[test]
+fn a_goal_out_of_limits_or_of_the_wrong_length_is_refused_by_name() {
+    let checker = Checker::new(model("panda"), &Scene::default());
+    let planner = Planner::new(&checker, PlanOptions::default());
+    let start = [0.0, 0.0, 0.0, -1.5, 0.0, 1.5, 0.0];
+    let err = planner.plan(&start, &[0.0, 0.0, 0.0, 0.5, 0.0, 1.5, 0.0]).unwrap_err();
+    assert!(matches!(&err, PlanError::OutOfLimits { joint, .. } if joint == "panda_joint4"), "{err}");
+    let err = planner.plan(&start, &[0.0; 6]).unwrap_err().to_string();
+    assert!(err.contains("6 values") && err.contains("panda_joint7"), "{err}");
+}
+
+#[test]
+fn no_path_in_the_budget_is_said_in_words() {
+    // The UR5 boxed in: a cage of four walls and a lid around its wrist.
+    let scene = scene(
+        "
+objects:
+  - {name: lid, box: {size: [0.3, 0.3, 0.02]}, xyz: [0.0, 0.0, 1.2]}
+  - {name: post, cylinder: {radius: 0.2, length: 0.4}, xyz: [0.6, 0.0, 0.2]}
+",
+    );
+    let checker = Checker::new(model("ur5"), &scene);
+    let options = PlanOptions { max_iterations: 3, ..PlanOptions::default() };
+    let result = Planner::new(&checker, options).plan(&UR5_LEFT, &UR5_RIGHT);
+    match result {
+        Err(PlanError::NoPath { iterations: 3, .. }) => {}
+        Ok(plan) => assert_eq!(plan.iterations, 0, "a found path in 3 iterations: {plan:?}"),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+#[test]
+fn the_panda_reaches_into_a_shelf_and_the_path_is_timed_within_its_limits() {
+    // A shelf in front of the Panda: two boards and a back; the goal has the hand on the
+    // lower board, the start above the upper one.
+    let scene = scene(
+        "
+objects:
+  - {name: board_low, box: {size: [0.3, 0.8, 0.02]}, xyz: [0.55, 0.0, 0.25]}
+  - {name: board_high, box: {size: [0.3, 0.8, 0.02]}, xyz: [0.55, 0.0, 0.6]}
+  - {name: back, box: {size: [0.02, 0.8, 0.8]}, xyz: [0.71, 0.0, 0.4]}
+",
+    );
+    let checker = Checker::new(model("panda"), &scene);
+    let mut scratch = checker.scratch();
+    let start = [0.0, -0.3, 0.0, -1.5, 0.0, 1.2, 0.8];
+    assert!(checker.is_free(&start, &mut scratch), "{:?}", checker.contact(&start, &mut scratch));
+    let target = braco_kinematics::ik::Target::position(0.5, 0.1, 0.4);
+    let goal = goals::free_goals(&checker, &target, &start).unwrap().remove(0).q.to_vec();
+    let options = PlanOptions::default();
+    let plan = Planner::new(&checker, options.clone()).plan(&start, &goal).unwrap();
+    assert_verified(&checker, &scene, &plan.path, &start, &goal);
+    let limits = timing::JointLimits::from_model(checker.model());
+    let timed = timing::time_path(&plan.path, &limits);
+    assert_eq!(timed.first().unwrap().positions, start);
+    assert_eq!(timed.last().unwrap().positions, goal);
+    for w in timed.windows(2) {
+        let dt = w[1].time_from_start - w[0].time_from_start;
+        assert!(dt > 0.0);
+        for k in 0..7 {
+            assert!(w[1].velocities[k].abs() <= limits.velocity[k] + 1e-9);
+            let accel = (w[1].velocities[k] - w[0].velocities[k]) / dt;
+            assert!(accel.abs() <= limits.acceleration[k] + 1e-9, "joint {k}: {accel} rad/s²");
+        }
+    }
+    assert!(path_length(&plan.path) > 0.0);
+}
+
+#[test]
+fn adjacent_links_are_not_checked_and_far_ones_are() {
+    let m = model("panda");
+    let skipped = m.skipped_pairs();
+    assert!(skipped.iter().any(|&(a, b, r)| (a, b) == ("panda_link3", "panda_link4") && r == PairReason::Adjacent), "{skipped:?}");
+    let checked = m.checked_pairs();
+    assert!(checked.contains(&("panda_link1", "panda_link6")) || checked.contains(&("panda_link2", "panda_link7")), "{checked:?}");
+}
+
+#[test]
+fn an_srdf_is_taken_as_it_is_and_a_wrong_link_in_it_is_named_with_its_line() {
+    let robot = Robot::builtin("panda").unwrap();
+    let srdf = "<robot name=\"panda\">\n  <disable_collisions link1=\"panda_link0\" link2=\"panda_link1\" reason=\"Adjacent\"/>\n  <disable_collisions link1=\"panda_link1\" link2=\"panda_hand\" reason=\"Never\"/>\n</robot>\n";
+    let err = braco_planning::Srdf::parse(srdf, "panda.srdf", &robot).unwrap_err().to_string();
+    assert!(err.contains("panda.srdf:3") && err.contains("panda_hand"), "{err}");
+    let srdf = braco_planning::Srdf::parse(&srdf.replace("panda_hand", "panda_link2"), "panda.srdf", &robot).unwrap();
+    let options = ModelOptions { srdf: Some(srdf), ..ModelOptions::default() };
+    let m = CollisionModel::new(&robot, &options).unwrap();
+    assert_eq!(m.skipped_pairs().len(), 2);
+    assert!(m.checked_pairs().contains(&("panda_link2", "panda_link3")), "adjacent but not in the SRDF: checked");
+}
