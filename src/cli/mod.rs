@@ -10,6 +10,7 @@ mod launch;
 mod new;
 mod page;
 mod param;
+mod plan;
 mod probe;
 mod robot;
 mod router;
@@ -90,6 +91,10 @@ enum Command {
     ///
     /// Example: `braco ik arm_model 1.0 0.5 2.0`
     Ik(robot::IkArgs),
+    /// Plan a collision-free motion around a scene's obstacles (RRT-Connect, shortcut, timed).
+    ///
+    /// Example: `braco plan ur5 --scene shelf.yaml --from 0,-1.57,1.57,-1.57,-1.57,0 --to-pose -0.4 0.3 0.3`
+    Plan(plan::PlanArgs),
     /// Write a project to start from: `braco new node NAME --kind fk|ik` (the course's assignment).
     #[command(subcommand)]
     New(new::NewCommand),
@@ -104,7 +109,7 @@ pub(crate) fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     if matches!(
         cli.command,
-        Command::Robot(_) | Command::Fk(_) | Command::Ik(_) | Command::Sim(_) | Command::Classroom(_) | Command::New(_)
+        Command::Robot(_) | Command::Fk(_) | Command::Ik(_) | Command::Plan(_) | Command::Sim(_) | Command::Classroom(_) | Command::New(_)
     ) {
         // What prints and stops: `braco fk … --steps | head` ends quietly when the pipe
         // closes, as a Unix tool does (not for the networked commands, whose sockets need
@@ -119,6 +124,7 @@ pub(crate) fn run() -> anyhow::Result<()> {
         Command::Robot(c) => return robot::run(c),
         Command::Fk(a) => return robot::fk(a),
         Command::Ik(a) => return robot::ik(a),
+        Command::Plan(a) => return plan::plan(a),
         Command::Sim(c) => return sim::run(c),
         Command::Classroom(c) => return classroom::run(c),
         Command::New(c) => return new::run(c),
@@ -138,7 +144,13 @@ pub(crate) fn run() -> anyhow::Result<()> {
             Command::Record(a) => bag::record(a).await,
             Command::Replay(a) => bag::replay(a).await,
             Command::Grade(a) => grade::run(a).await,
-            Command::Robot(_) | Command::Fk(_) | Command::Ik(_) | Command::Sim(_) | Command::Classroom(_) | Command::New(_) => Ok(()),
+            Command::Robot(_)
+            | Command::Fk(_)
+            | Command::Ik(_)
+            | Command::Plan(_)
+            | Command::Sim(_)
+            | Command::Classroom(_)
+            | Command::New(_) => Ok(()),
         }
     })
 }

@@ -99,7 +99,7 @@ pub(super) struct IkArgs {
     pub tip: Option<String>,
     /// Where the arm is now, rad (comma-separated, chain order): solutions are wrapped to
     /// the angles nearest it and ordered by the motion from it (default: mid-range).
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub from: Option<Vec<f64>>,
     /// Print every branch with its motion from --from (default: the nearest one).
     #[arg(long)]
@@ -128,7 +128,7 @@ pub(super) fn split_xacro_args(words: &[String]) -> anyhow::Result<(Vec<String>,
 }
 
 /// Numbers from the command line, each named in the error when it is not one.
-fn numbers(words: &[String], what: &str) -> anyhow::Result<Vec<f64>> {
+pub(super) fn numbers(words: &[String], what: &str) -> anyhow::Result<Vec<f64>> {
     words
         .iter()
         .map(|w| w.parse::<f64>().map_err(|_| anyhow::anyhow!("{what}: `{w}` is not a number (xacro arguments are NAME:=VALUE)")))
@@ -136,7 +136,7 @@ fn numbers(words: &[String], what: &str) -> anyhow::Result<Vec<f64>> {
 }
 
 /// A robot from the command line: a name or path, and xacro arguments.
-fn load(robot: &str, args: &[(String, String)]) -> anyhow::Result<Robot> {
+pub(super) fn load(robot: &str, args: &[(String, String)]) -> anyhow::Result<Robot> {
     Ok(Robot::load_with_args(robot, args)?)
 }
 

@@ -34,13 +34,33 @@ impl fmt::Display for Contact {
 #[derive(Debug, Clone)]
 enum Prim {
     /// The inverse of its pose, and its half sides.
-    Box { inv: Isometry3<f64>, half: Vector3<f64> },
-    Cylinder { inv: Isometry3<f64>, radius: f64, half: f64 },
-    Sphere { center: Vector3<f64>, radius: f64 },
-    Capsule { a: Vector3<f64>, b: Vector3<f64>, radius: f64 },
+    Box {
+        inv: Isometry3<f64>,
+        half: Vector3<f64>,
+    },
+    Cylinder {
+        inv: Isometry3<f64>,
+        radius: f64,
+        half: f64,
+    },
+    Sphere {
+        center: Vector3<f64>,
+        radius: f64,
+    },
+    Capsule {
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        radius: f64,
+    },
     /// Below the plane through `point` with normal `normal`.
-    HalfSpace { point: Vector3<f64>, normal: Vector3<f64> },
-    Mesh { pose: parry3d_f64::math::Pose, mesh: Arc<parry3d_f64::shape::TriMesh> },
+    HalfSpace {
+        point: Vector3<f64>,
+        normal: Vector3<f64>,
+    },
+    Mesh {
+        pose: parry3d_f64::math::Pose,
+        mesh: Arc<parry3d_f64::shape::TriMesh>,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -60,9 +80,10 @@ impl Obstacle {
                 let half = crate::scene::v3(*size) / 2.0;
                 (Prim::Box { inv: o.pose.inverse(), half }, Some(half.norm()))
             }
-            Shape::Cylinder { radius, length } => {
-                (Prim::Cylinder { inv: o.pose.inverse(), radius: *radius, half: length / 2.0 }, Some((radius * radius + length * length / 4.0).sqrt()))
-            }
+            Shape::Cylinder { radius, length } => (
+                Prim::Cylinder { inv: o.pose.inverse(), radius: *radius, half: length / 2.0 },
+                Some((radius * radius + length * length / 4.0).sqrt()),
+            ),
             Shape::Sphere { radius } => (Prim::Sphere { center: centre, radius: *radius }, Some(*radius)),
             Shape::Capsule { radius, length } => {
                 let axis = o.pose.rotation * Vector3::z() * (length / 2.0);

@@ -164,6 +164,7 @@ fn inside(pa: &Pose, sa: &SharedShape, pb: &Pose, sb: &SharedShape) -> bool {
             None => p.translation,
         }
     };
-    let holds = |p: &Pose, s: &SharedShape, x: PVector| s.as_trimesh().is_none_or(|m| m.pseudo_normals().is_some()) && s.contains_point(p, x);
+    let holds =
+        |p: &Pose, s: &SharedShape, x: PVector| s.as_trimesh().is_none_or(|m| m.pseudo_normals().is_some()) && s.contains_point(p, x);
     holds(pa, sa, some_point(pb, sb)) || holds(pb, sb, some_point(pa, sa))
 }

@@ -524,10 +524,10 @@ fn bound(spheres: &[Sphere]) -> Sphere {
     if spheres.is_empty() {
         return Sphere { center: nalgebra::Vector3::zeros(), radius: 0.0 };
     }
-    let (lo, hi) = spheres.iter().fold(
-        (nalgebra::Vector3::repeat(f64::INFINITY), nalgebra::Vector3::repeat(f64::NEG_INFINITY)),
-        |(lo, hi), s| (lo.inf(&s.center.add_scalar(-s.radius)), hi.sup(&s.center.add_scalar(s.radius))),
-    );
+    let (lo, hi) =
+        spheres.iter().fold((nalgebra::Vector3::repeat(f64::INFINITY), nalgebra::Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), s| {
+            (lo.inf(&s.center.add_scalar(-s.radius)), hi.sup(&s.center.add_scalar(s.radius)))
+        });
     let center = (lo + hi) / 2.0;
     Sphere { center, radius: spheres.iter().map(|s| (s.center - center).norm() + s.radius).fold(0.0, f64::max) }
 }

@@ -237,31 +237,37 @@ impl<'c> Planner<'c> {
         &self.options
     }
 
-    fn check_ends(&self, which: &'static str, q: &[f64], scratch: &mut Scratch) -> Result<(), PlanError> {
+    /// The start and goal: their lengths first, then their limits, then their collisions.
+    fn check_ends(&self, start: &[f64], goal: &[f64], scratch: &mut Scratch) -> Result<(), PlanError> {
         let model = self.checker.model();
-        if q.len() != model.dof() {
-            return Err(PlanError::WrongLength { which, expected: model.dof(), got: q.len(), names: model.joint_names().join(", ") });
-        }
-        for (k, &v) in q.iter().enumerate() {
-            let (lower, upper) = model.limits(k);
-            let continuous = model.is_continuous(k);
-            if !v.is_finite() || (!continuous && (v < lower - 1e-9 || v > upper + 1e-9)) {
-                return Err(PlanError::OutOfLimits { which, joint: model.joint_names()[k].clone(), value: v, lower, upper });
+        let ends = [("start", start), ("goal", goal)];
+        for (which, q) in ends {
+            if q.len() != model.dof() {
+                return Err(PlanError::WrongLength { which, expected: model.dof(), got: q.len(), names: model.joint_names().join(", ") });
             }
         }
-        match self.checker.contact(q, scratch) {
-            Some(c) if which == "start" => Err(PlanError::StartInCollision(c)),
-            Some(c) => Err(PlanError::GoalInCollision(c)),
-            None => Ok(()),
+        for (which, q) in ends {
+            for (k, &v) in q.iter().enumerate() {
+                let (lower, upper) = model.limits(k);
+                if !v.is_finite() || (!model.is_continuous(k) && (v < lower - 1e-9 || v > upper + 1e-9)) {
+                    return Err(PlanError::OutOfLimits { which, joint: model.joint_names()[k].clone(), value: v, lower, upper });
+                }
+            }
         }
+        if let Some(c) = self.checker.contact(start, scratch) {
+            return Err(PlanError::StartInCollision(c));
+        }
+        if let Some(c) = self.checker.contact(goal, scratch) {
+            return Err(PlanError::GoalInCollision(c));
+        }
+        Ok(())
     }
 
     /// A collision-free path from `start` to `goal` (the planned joints, root to tip).
     pub fn plan(&self, start: &[f64], goal: &[f64]) -> Result<Plan, PlanError> {
         let began = Instant::now();
         let mut search = Search { checker: self.checker, options: &self.options, scratch: self.checker.scratch(), checks: 0 };
-        self.check_ends("start", start, &mut search.scratch)?;
-        self.check_ends("goal", goal, &mut search.scratch)?;
+        self.check_ends(start, goal, &mut search.scratch)?;
         let mut rng = StdRng::seed_from_u64(self.options.seed);
         if search.motion_free(start, goal) {
             let path = vec![start.to_vec(), goal.to_vec()];
@@ -335,7 +341,8 @@ impl<'c> Planner<'c> {
             let (ti, tj): (f64, f64) = (rng.random(), rng.random());
             let lerp = |k: usize, t: f64| -> Vec<f64> { path[k].iter().zip(&path[k + 1]).map(|(a, b)| a + (b - a) * t).collect() };
             let (qi, qj) = (lerp(i, ti), lerp(j, tj));
-            let old: f64 = distance(&qi, &path[i + 1]) + (i + 1..j).map(|k| distance(&path[k], &path[k + 1])).sum::<f64>() + distance(&path[j], &qj);
+            let old: f64 =
+                distance(&qi, &path[i + 1]) + (i + 1..j).map(|k| distance(&path[k], &path[k + 1])).sum::<f64>() + distance(&path[j], &qj);
             if distance(&qi, &qj) < old - 1e-9 && search.motion_free(&qi, &qj) {
                 let mut next = path[..=i].to_vec();
                 next.push(qi);

@@ -322,8 +322,11 @@ impl ObjectSpec {
             Shape::Capsule { radius: c.radius, length: c.length }
         } else if let Some(m) = self.mesh {
             let path = base.join(&m.file);
-            let mesh = TriMesh::read(&path, m.scale.unwrap_or([1.0; 3]))
-                .map_err(|source| SceneError::Mesh { file: file.into(), name: name.clone(), source })?;
+            let mesh = TriMesh::read(&path, m.scale.unwrap_or([1.0; 3])).map_err(|source| SceneError::Mesh {
+                file: file.into(),
+                name: name.clone(),
+                source,
+            })?;
             Shape::Mesh { file: Some(path), mesh: Arc::new(mesh.mesh) }
         } else {
             unreachable!("exactly one shape was checked above")
@@ -372,7 +375,8 @@ fn unit_quaternion(x: f64, y: f64, z: f64, w: f64) -> Result<UnitQuaternion<f64>
 
 /// MoveIt's `moveit_msgs/PlanningScene` as YAML: `world.collision_objects`, each with an `id`,
 /// an optional object `pose`, `primitives` with `primitive_poses` (`shape_msgs/SolidPrimitive`:
-/// BOX 1, SPHERE 2, CYLINDER 3, CONE 4 refused) and `meshes` with `mesh_poses`.
+/// BOX 1, SPHERE 2, CYLINDER 3, by number or name; CONE refused) and `meshes` with
+/// `mesh_poses`. Positions and orientations as maps or as lists (MoveIt writes lists).
 mod moveit {
     use super::*;
 
@@ -404,7 +408,11 @@ mod moveit {
             let primitives = seq(o, "primitives");
             let poses = seq(o, "primitive_poses");
             if primitives.len() != poses.len() {
-                return Err(wrong(format!("it has {} primitives and {} primitive_poses; give one pose each", primitives.len(), poses.len())));
+                return Err(wrong(format!(
+                    "it has {} primitives and {} primitive_poses; give one pose each",
+                    primitives.len(),
+                    poses.len()
+                )));
             }
             let meshes = seq(o, "meshes");
             let mesh_poses = seq(o, "mesh_poses");
@@ -444,19 +452,40 @@ mod moveit {
         }
     }
 
+    /// The numbers of a `geometry_msgs` vector or quaternion: a map (`{x: .., y: ..}`, as
+    /// `rosmsg` writes) or a list (`[x, y, z]`, as MoveIt's scene YAML writes).
+    fn components(v: &Value, keys: &[&str], default: &[f64]) -> Result<Vec<f64>, String> {
+        match v {
+            Value::Null => Ok(default.to_vec()),
+            Value::Sequence(s) if s.len() == keys.len() => {
+                s.iter().zip(keys).map(|(x, k)| x.as_f64().ok_or_else(|| format!("`{k}` is not a number"))).collect()
+            }
+            Value::Sequence(s) => Err(format!("{} numbers where {} ({}) are needed", s.len(), keys.len(), keys.join(", "))),
+            _ => keys.iter().zip(default).map(|(k, d)| if v.get(*k).is_some() { number(v, k) } else { Ok(*d) }).collect(),
+        }
+    }
+
     fn pose(v: &Value) -> Result<Isometry3<f64>, String> {
-        let p = v.get("position").cloned().unwrap_or(Value::Null);
-        let t = Translation3::new(number(&p, "x")?, number(&p, "y")?, number(&p, "z")?);
-        let rotation = match v.get("orientation") {
-            None => UnitQuaternion::identity(),
-            Some(o) => unit_quaternion(number(o, "x")?, number(o, "y")?, number(o, "z")?, o.get("w").map_or(Ok(1.0), |_| number(o, "w"))?)?,
-        };
-        Ok(Isometry3::from_parts(t, rotation))
+        let p = components(v.get("position").unwrap_or(&Value::Null), &["x", "y", "z"], &[0.0; 3])?;
+        let o = components(v.get("orientation").unwrap_or(&Value::Null), &["x", "y", "z", "w"], &[0.0, 0.0, 0.0, 1.0])?;
+        Ok(Isometry3::from_parts(Translation3::new(p[0], p[1], p[2]), unit_quaternion(o[0], o[1], o[2], o[3])?))
     }
 
     fn primitive(v: &Value) -> Result<Shape, String> {
-        let kind = v.get("type").and_then(Value::as_i64).ok_or("a primitive has no `type`")?;
-        let d: Vec<f64> = v.get("dimensions").and_then(Value::as_sequence).map(|s| s.iter().filter_map(Value::as_f64).collect()).unwrap_or_default();
+        // shape_msgs/SolidPrimitive's constants, or their names (MoveIt's YAML writes names).
+        let kind = match v.get("type") {
+            Some(Value::String(name)) => match name.to_ascii_lowercase().as_str() {
+                "box" => 1,
+                "sphere" => 2,
+                "cylinder" => 3,
+                "cone" => 4,
+                other => return Err(format!("unknown primitive type `{other}` (box, sphere, cylinder)")),
+            },
+            Some(t) => t.as_i64().ok_or("a primitive's `type` is neither a number nor a name")?,
+            None => return Err("a primitive has no `type`".into()),
+        };
+        let d: Vec<f64> =
+            v.get("dimensions").and_then(Value::as_sequence).map(|s| s.iter().filter_map(Value::as_f64).collect()).unwrap_or_default();
         let need = |n: usize, what: &str| {
             if d.len() < n {
                 Err(format!("a {what} primitive needs {n} dimensions, it has {}", d.len()))
@@ -482,7 +511,11 @@ mod moveit {
         let triangles = seq(v, "triangles")
             .iter()
             .map(|t| {
-                let i: Vec<u32> = t.get("vertex_indices").and_then(Value::as_sequence).map(|s| s.iter().filter_map(|x| x.as_u64()).map(|x| x as u32).collect()).unwrap_or_default();
+                let i: Vec<u32> = t
+                    .get("vertex_indices")
+                    .and_then(Value::as_sequence)
+                    .map(|s| s.iter().filter_map(|x| x.as_u64()).map(|x| x as u32).collect())
+                    .unwrap_or_default();
                 match i.as_slice() {
                     [a, b, c] if [*a, *b, *c].iter().all(|&k| (k as usize) < vertices.len()) => Ok([*a, *b, *c]),
                     _ => Err(format!("a mesh triangle's vertex_indices {i:?} are not three indices below {}", vertices.len())),

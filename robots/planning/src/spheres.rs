@@ -55,10 +55,7 @@ pub fn cover(shape: &LinkShape) -> Vec<Sphere> {
         Geometry::Cylinder { radius, length } => cover_cylinder(*radius, *length),
         Geometry::Mesh { mesh, .. } => cover_mesh(mesh),
     };
-    local
-        .into_iter()
-        .map(|s| Sphere { center: (shape.origin * Point3::from(s.center)).coords, radius: s.radius + SLACK })
-        .collect()
+    local.into_iter().map(|s| Sphere { center: (shape.origin * Point3::from(s.center)).coords, radius: s.radius + SLACK }).collect()
 }
 
 /// The spheres of a link: all its collision shapes', the ones inside another dropped.
@@ -185,7 +182,8 @@ fn subdivide(tris: &[Tri], max: f64) -> Vec<Tri> {
 
 /// The ball around a set of points: the centre of their box, through the farthest one.
 fn ball<'a>(points: impl Iterator<Item = &'a Vector3<f64>> + Clone) -> Sphere {
-    let (lo, hi) = points.clone().fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+    let (lo, hi) =
+        points.clone().fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
     let center = (lo + hi) / 2.0;
     let radius = points.map(|p| (p - center).norm()).fold(0.0, f64::max);
     Sphere { center, radius }
@@ -200,7 +198,10 @@ fn cluster(tris: &[Tri], target: f64) -> Vec<Sphere> {
             out.push(s);
             continue;
         }
-        let (lo, hi) = group.iter().flatten().fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+        let (lo, hi) = group
+            .iter()
+            .flatten()
+            .fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
         let axis = (hi - lo).imax();
         let mut keyed: Vec<(f64, Tri)> = group.into_iter().map(|t| ((t[0][axis] + t[1][axis] + t[2][axis]) / 3.0, t)).collect();
         keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -257,7 +258,11 @@ mod tests {
                 for i in 0..=10 {
                     for j in 0..=10 {
                         for k in 0..=10 {
-                            local.push(Vector3::new(size[0] * (i as f64 / 10.0 - 0.5), size[1] * (j as f64 / 10.0 - 0.5), size[2] * (k as f64 / 10.0 - 0.5)));
+                            local.push(Vector3::new(
+                                size[0] * (i as f64 / 10.0 - 0.5),
+                                size[1] * (j as f64 / 10.0 - 0.5),
+                                size[2] * (k as f64 / 10.0 - 0.5),
+                            ));
                         }
                     }
                 }

@@ -111,7 +111,8 @@ impl JointLimits {
     /// set) replaces this one; joints it does not name keep theirs.
     pub fn with_file(mut self, path: &Path, names: &[String]) -> Result<JointLimits, LimitsError> {
         let text = std::fs::read_to_string(path).map_err(|source| LimitsError::Read { file: path.into(), source })?;
-        let file: JointLimitsFile = serde_yaml_ng::from_str(&text).map_err(|e| LimitsError::Yaml { file: path.into(), message: e.to_string() })?;
+        let file: JointLimitsFile =
+            serde_yaml_ng::from_str(&text).map_err(|e| LimitsError::Yaml { file: path.into(), message: e.to_string() })?;
         for (k, name) in names.iter().enumerate() {
             let Some(spec) = file.joint_limits.get(name) else { continue };
             let positive = |what: &'static str, value: f64| {

@@ -49,7 +49,10 @@ fn the_ur5_goes_around_a_wall_that_stands_on_the_straight_line() {
     let options = PlanOptions::default();
     let mut scratch = checker.scratch();
     let mut checks = 0;
-    assert!(!checker.motion_is_free(&UR5_LEFT, &UR5_RIGHT, options.tolerance, &mut scratch, &mut checks), "the straight motion must hit the wall");
+    assert!(
+        !checker.motion_is_free(&UR5_LEFT, &UR5_RIGHT, options.tolerance, &mut scratch, &mut checks),
+        "the straight motion must hit the wall"
+    );
     let plan = Planner::new(&checker, options.clone()).plan(&UR5_LEFT, &UR5_RIGHT).unwrap();
     assert!(plan.path.len() >= 3, "a path around has a waypoint: {:?}", plan.path);
     assert_verified(&checker, &scene, &plan.path, &UR5_LEFT, &UR5_RIGHT);
