@@ -162,6 +162,41 @@ SCHEMAS = {
         ("key", STR, None),
         ("msg", STR, None),
     ],
+    "SceneObject": [
+        ("name", STR, None),
+        ("shape", STR, ""),
+        ("size", seq(F64), []),
+        ("pose", struct_("Pose"), {"position": {"x": 0.0, "y": 0.0, "z": 0.0}, "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}),
+        ("mesh", STR, ""),
+    ],
+    "PlanningScene": [
+        ("stamp", F64, 0.0),
+        ("frame_id", STR, ""),
+        ("objects", seq(struct_("SceneObject")), []),
+    ],
+    "PlanGoal": [
+        ("id", STR, ""),
+        ("name", seq(STR), []),
+        ("position", seq(F64), []),
+        ("target", opt(arr(F64, 3)), None),
+        ("orientation", opt(arr(F64, 4)), None),
+        ("start", seq(F64), []),
+        ("seed", U64, 0),
+        ("max_iterations", opt(U64), None),
+        ("time_limit", opt(F64), None),
+    ],
+    "PlanResult": [
+        ("stamp", F64, None),
+        ("id", STR, None),
+        ("status", MOTION_STATUS, None),
+        ("message", STR, None),
+        ("name", seq(STR), None),
+        ("path", seq(seq(F64)), None),
+        ("trajectory", struct_("JointTrajectory"), None),
+        ("iterations", U64, None),
+        ("planning_time", F64, None),
+        ("measured", seq(F64), None),
+    ],
 }
 
 _OPTIONAL = object()

@@ -69,6 +69,12 @@ pub mod topics {
     pub const EE_POSE: Topic<PoseStamped> = Topic::fixed("ee_pose");
     /// Log lines and reports of bad input, from every node (ROS's `/rosout`).
     pub const ROSOUT: Topic<Log> = Topic::fixed("rosout");
+    /// The obstacles the kinematics node plans around, on every change and once a second.
+    pub const SCENE: Topic<PlanningScene> = Topic::fixed("scene");
+    /// Planning goals: plan around the scene, then carry the plan out.
+    pub const PLAN_GOAL: Topic<PlanGoal> = Topic::fixed("plan/goal");
+    /// Results of planning goals.
+    pub const PLAN_RESULT: Topic<PlanResult> = Topic::fixed("plan/result");
     /// The emergency stop (`true` stops, `false` releases): an arm's own `P/estop`, and the
     /// same leaf under a namespace's first chunk for a whole classroom (`lab/estop`).
     pub const ESTOP: Topic<Bool> = Topic::fixed("estop");
@@ -111,6 +117,8 @@ pub mod topics {
             "rosout",
             "fk/*",
             "ik/*",
+            "scene",
+            "plan/*",
             "$*controller/state",
             "$*controller/*/state",
             "$*controller/result",
@@ -150,6 +158,14 @@ pub mod services {
     /// Every IK solution of a target (`PoseGoal` → `MotionResult`, nearest first), by the
     /// kinematics node.
     pub const IK_SOLVE: Service<PoseGoal, MotionResult> = Service::fixed("ik/solve");
+    /// A plan around the scene (`PlanGoal` → `PlanResult`), by the kinematics node; nothing moves.
+    pub const PLAN: Service<PlanGoal, PlanResult> = Service::fixed("plan");
+    /// Adds an obstacle to the scene, or replaces the one of its name; answers the scene.
+    pub const SCENE_ADD: Service<SceneObject, PlanningScene> = Service::fixed("scene/add");
+    /// Moves an obstacle (its `name` and `pose`); answers the scene.
+    pub const SCENE_MOVE: Service<SceneObject, PlanningScene> = Service::fixed("scene/move");
+    /// Removes an obstacle (its `name`); answers the scene.
+    pub const SCENE_REMOVE: Service<SceneObject, PlanningScene> = Service::fixed("scene/remove");
     /// Puts the simulated arm back (positions in `joint_states` order; empty: the initial
     /// ones); answers the clock.
     pub const SIM_RESET: Service<JointGoal, Clock> = Service::fixed("sim/reset");

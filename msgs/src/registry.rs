@@ -107,6 +107,22 @@ macro_rules! dispatch {
                 type $t = Log;
                 $body
             }
+            "SceneObject" => {
+                type $t = SceneObject;
+                $body
+            }
+            "PlanningScene" => {
+                type $t = PlanningScene;
+                $body
+            }
+            "PlanGoal" => {
+                type $t = PlanGoal;
+                $body
+            }
+            "PlanResult" => {
+                type $t = PlanResult;
+                $body
+            }
             other => Err(RegistryError::UnknownType(other.to_string())),
         }
     };
@@ -147,7 +163,10 @@ pub fn type_of_key(key: &str, json: &Value) -> Option<&'static str> {
         IK_RESULT,
         EE_POSE,
         ROSOUT,
-        ESTOP
+        ESTOP,
+        SCENE,
+        PLAN_GOAL,
+        PLAN_RESULT
     );
     let (_, leaf) = key.rsplit_once('/')?;
     match leaf {

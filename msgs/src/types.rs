@@ -371,6 +371,114 @@ pub struct JointTrajectory {
     pub points: Vec<JointTrajectoryPoint>,
 }
 
+/// One obstacle of a planning scene: a name, a shape with its sizes, and a pose in the robot's
+/// root frame (as a URDF `<geometry>` writes it).
+///
+/// JSON: `{"name": "box1", "shape": "box", "size": [0.2, 0.2, 0.4], "pose": {"position": {"x":
+/// 0.5, "y": 0.0, "z": 0.2}, "orientation": {"x": 0, "y": 0, "z": 0, "w": 1}}}`. To move an
+/// object give its `name` and `pose`; to remove one, its `name`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SceneObject {
+    /// Unique in the scene; what a collision report names.
+    pub name: String,
+    /// `box`, `cylinder`, `sphere`, `capsule` or `mesh` (the floor is `half-space`).
+    #[serde(default)]
+    pub shape: String,
+    /// m: a box's full sides x, y, z; a cylinder's or a capsule's radius and length (along z;
+    /// a capsule's between its end spheres' centres); a sphere's radius; a mesh's scale x, y, z.
+    #[serde(default)]
+    pub size: Vec<f64>,
+    /// Its frame in the robot's root frame.
+    #[serde(default)]
+    pub pose: Pose,
+    /// A mesh's file (STL, COLLADA or OBJ) on the machine of the node that holds the scene;
+    /// empty for a primitive.
+    #[serde(default)]
+    pub mesh: String,
+}
+
+/// The obstacles a node plans around, in the robot's root frame (`P/scene`, on every change
+/// and once a second).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PlanningScene {
+    /// s, simulated time of the last change (0 before the first joint state).
+    #[serde(default)]
+    pub stamp: f64,
+    /// The robot's root frame, which the poses are in.
+    #[serde(default)]
+    pub frame_id: String,
+    /// Every obstacle, the floor (`ground`) first when it is there.
+    #[serde(default)]
+    pub objects: Vec<SceneObject>,
+}
+
+/// A planning request: from the current joints (or `start`) to joint positions, or to a tip
+/// position (and orientation) through every IK branch that is free.
+///
+/// JSON: `{"position": [0.5, -1.0, 1.2, 0, 0, 0]}` or `{"target": [0.4, 0.2, 0.3]}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PlanGoal {
+    /// Chosen by the sender; echoed in the result.
+    #[serde(default)]
+    pub id: String,
+    /// The goal's joint names; empty means the chain's, root to tip.
+    #[serde(default)]
+    pub name: Vec<String>,
+    /// rad or m: a joint-space goal (empty when `target` is given).
+    #[serde(default)]
+    pub position: Vec<f64>,
+    /// m: a tip position goal, world frame.
+    #[serde(default)]
+    pub target: Option<[f64; 3]>,
+    /// `[x, y, z, w]`: with `target`, the tip's orientation; none means position only.
+    #[serde(default)]
+    pub orientation: Option<[f64; 4]>,
+    /// rad or m, chain order: where to plan from; empty means the joints now.
+    #[serde(default)]
+    pub start: Vec<f64>,
+    /// Fixes the planner's random choices: the same seed, scene and request, the same path.
+    #[serde(default)]
+    pub seed: u64,
+    /// The search's budget in iterations; none means the planner's default.
+    #[serde(default)]
+    pub max_iterations: Option<u64>,
+    /// s of wall-clock time after which the request ends (reported as such); none means only
+    /// the budget ends it.
+    #[serde(default)]
+    pub time_limit: Option<f64>,
+}
+
+/// A plan, and (for `P/plan/goal`) how carrying it out ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PlanResult {
+    /// s, simulated time when it ended.
+    pub stamp: f64,
+    /// The goal's `id`.
+    pub id: String,
+    /// `succeeded` (planned, and for a goal carried out); `rejected` with the reason (a start
+    /// or goal in collision, naming the two bodies; no path within the budget); or how the
+    /// motion ended (`timed_out`, `preempted`).
+    pub status: MotionStatus,
+    /// Why, in words (the planner's summary on success).
+    pub message: String,
+    /// Joint names, root to tip.
+    pub name: Vec<String>,
+    /// The waypoints, rad or m: start first, goal last; straight in joint space between them.
+    pub path: Vec<Vec<f64>>,
+    /// The path timed within the joints' velocity and acceleration limits.
+    pub trajectory: JointTrajectory,
+    /// Iterations of the search.
+    pub iterations: u64,
+    /// s of wall-clock time the planning took.
+    pub planning_time: f64,
+    /// rad or m: the joints measured at the end of the motion (empty for the `plan` service).
+    pub measured: Vec<f64>,
+}
+
 /// Severity of a [`Log`] line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -441,4 +549,8 @@ message!(
     JointTrajectoryPoint,
     JointTrajectory,
     Log,
+    SceneObject,
+    PlanningScene,
+    PlanGoal,
+    PlanResult,
 );

@@ -148,6 +148,36 @@ fn vectors() -> Vec<Value> {
             key: "arm_model/hardware/effort".into(),
             msg: "ünïcode ok".into(),
         }),
+        vector(&SceneObject {
+            name: "shelf/1".into(),
+            shape: "box".into(),
+            size: vec![0.3, 0.8, 0.02],
+            pose: pose(0.55),
+            mesh: String::new(),
+        }),
+        vector(&PlanningScene {
+            stamp: 2.0,
+            frame_id: "base_link".into(),
+            objects: vec![SceneObject { name: "ground".into(), shape: "half-space".into(), ..Default::default() }],
+        }),
+        vector(&PlanGoal { id: "p1".into(), target: Some([0.4, 0.2, 0.3]), seed: 7, max_iterations: Some(1000), ..Default::default() }),
+        vector(&PlanGoal::default()),
+        vector(&PlanResult {
+            stamp: 3.5,
+            id: "p1".into(),
+            status: MotionStatus::Rejected,
+            message: "the start is in collision".into(),
+            name: vec!["a".into(), "b".into()],
+            path: vec![vec![0.0, 0.1], vec![0.2, 0.3]],
+            trajectory: JointTrajectory {
+                stamp: 0.0,
+                joint_names: vec!["a".into(), "b".into()],
+                points: vec![JointTrajectoryPoint { positions: vec![0.0, 0.1], time_from_start: 0.0, ..Default::default() }],
+            },
+            iterations: 12,
+            planning_time: 0.001,
+            measured: vec![],
+        }),
     ]
 }
 

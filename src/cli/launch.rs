@@ -690,11 +690,13 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
         let node = Node::new(&session, &ns, name, NodeOptions { format }).await?;
         match (kind, config) {
             (NodeKind::Kinematics, _) => {
-                tasks.extend(braco_kinematics_nodes::spawn(node.clone(), robot.clone()).await?);
+                let world = super::plan::world(&robot, params.as_ref(), name, origin, base)?;
+                say!(quiet, "  kinematics: plans around {} object(s) (the scene, with the floor)", world.scene_msg(0.0).objects.len());
+                tasks.extend(braco_kinematics_nodes::spawn(node.clone(), robot.clone(), Some(world.clone())).await?);
                 let chain = std::sync::Arc::new(braco_kinematics::Chain::new(&robot, None)?);
                 match motion_controllers(&chain, controllers.as_ref()) {
                     Some(controllers) => {
-                        let config = braco_motion::MotionConfig { controllers, ..Default::default() };
+                        let config = braco_motion::MotionConfig { controllers, world: Some(world), ..Default::default() };
                         let kinematics = Arc::new(braco_motion::BuiltIn(chain.clone()));
                         tasks.push(braco_motion::spawn(node.clone(), chain, kinematics, config).await?);
                         motion = true;

@@ -164,3 +164,36 @@ pub(super) fn plan(args: PlanArgs) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+/// The kinematics node's parameters: where its scene comes from.
+#[derive(Debug, Default, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct KinematicsParams {
+    /// A scene file (braco's or MoveIt's YAML), relative to the launch file; default: the floor only.
+    scene: Option<PathBuf>,
+    /// An SRDF whose `disable_collisions` say which link pairs are not checked.
+    srdf: Option<PathBuf>,
+}
+
+/// The scene the kinematics node serves and its goals avoid: its `scene` (and `srdf`)
+/// parameters, else the floor alone.
+pub(super) fn world(
+    robot: &braco_robot::Robot,
+    params: Option<&serde_yaml_ng::Value>,
+    name: &str,
+    origin: &str,
+    base: &std::path::Path,
+) -> anyhow::Result<Arc<braco_motion::World>> {
+    let p: KinematicsParams = match params {
+        Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (kinematics) params: {e}"))?,
+        None => KinematicsParams::default(),
+    };
+    let at = |p: &PathBuf| if p.is_relative() { base.join(p) } else { p.clone() };
+    let srdf = p.srdf.as_ref().map(|f| Srdf::from_file(&at(f), robot)).transpose()?;
+    let scene = match &p.scene {
+        Some(f) => Scene::from_file(&at(f))?,
+        None => Scene::default(),
+    };
+    let model = Arc::new(CollisionModel::new(robot, &ModelOptions { srdf, ..ModelOptions::default() })?);
+    Ok(braco_motion::World::new(model, scene))
+}

@@ -6,6 +6,13 @@
 //!   current joints first; nothing moves;
 //! - topic `P/ee_pose`: the tip's pose, from FK of every `P/joint_states` message.
 //!
+//! With a [`World`] (a scene; the launch gives one, the floor at least):
+//! - service `P/plan`: [`PlanGoal`] → [`PlanResult`], a path around the scene from the
+//!   current joints (or the goal's `start`), timed; nothing moves;
+//! - services `P/scene/add`, `P/scene/move`, `P/scene/remove`: [`SceneObject`] → the
+//!   [`PlanningScene`] after the change;
+//! - topic `P/scene`: the scene, on every change and once a second.
+//!
 //! Goals on `P/fk/goal` and `P/ik/goal`, which move the arm through its position
 //! controllers and report on `P/fk/result` / `P/ik/result`, are `braco-motion`'s, which the
 //! launch runs beside this node.
@@ -13,18 +20,22 @@
 use std::sync::{Arc, Mutex};
 
 use braco_kinematics::Chain;
-use braco_motion::{pose_msg, solve};
+use braco_motion::{pose_msg, solve, World};
 use braco_msgs::{
-    services::{FK_COMPUTE, IK_SOLVE},
-    topics, JointGoal, JointState, PoseGoal, PoseStamped,
+    services::{FK_COMPUTE, IK_SOLVE, PLAN, SCENE_ADD, SCENE_MOVE, SCENE_REMOVE},
+    topics, JointGoal, JointState, PlanGoal, PlanResult, PlanningScene, PoseGoal, PoseStamped, SceneObject,
 };
 use braco_robot::Robot;
 use braco_runtime::{Error, Node, Queue};
 
 /// Runs the kinematics node until the returned handles are dropped.
-pub async fn spawn(node: Node, robot: Arc<Robot>) -> Result<Vec<tokio::task::JoinHandle<()>>, Error> {
+pub async fn spawn(node: Node, robot: Arc<Robot>, world: Option<Arc<World>>) -> Result<Vec<tokio::task::JoinHandle<()>>, Error> {
     let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?);
     let current = Arc::new(Mutex::new(chain.mid_limits()));
+    let mut tasks = Vec::new();
+    if let Some(world) = world {
+        tasks.push(serve_world(&node, chain.clone(), current.clone(), world).await?);
+    }
 
     let c = chain.clone();
     let fk = node
@@ -69,5 +80,54 @@ pub async fn spawn(node: Node, robot: Arc<Robot>) -> Result<Vec<tokio::task::Joi
             }
         }
     });
-    Ok(vec![state_task])
+    tasks.push(state_task);
+    Ok(tasks)
+}
+
+/// The `plan` service, the scene's services, and the `scene` topic.
+async fn serve_world(
+    node: &Node,
+    chain: Arc<Chain>,
+    current: Arc<Mutex<Vec<f64>>>,
+    world: Arc<World>,
+) -> Result<tokio::task::JoinHandle<()>, Error> {
+    let (w, c) = (world.clone(), chain.clone());
+    let plan = node
+        .serve(&PLAN, move |goal: PlanGoal| {
+            let (w, c, cur) = (w.clone(), c.clone(), current.clone());
+            async move {
+                let now = cur.lock().map(|q| q.clone()).unwrap_or_default();
+                // Planning is work for a thread, not for the runtime's.
+                let r: PlanResult = tokio::task::spawn_blocking(move || w.plan(&c, &goal, &now).0).await.map_err(|e| e.to_string())?;
+                Ok(r)
+            }
+        })
+        .await?;
+    let edit = |f: fn(&World, &SceneObject) -> Result<PlanningScene, braco_motion::SceneChangeError>| {
+        let w = world.clone();
+        move |o: SceneObject| {
+            let w = w.clone();
+            async move { f(&w, &o).map_err(|e| e.to_string()) }
+        }
+    };
+    let add = node.serve(&SCENE_ADD, edit(World::add)).await?;
+    let moved = node.serve(&SCENE_MOVE, edit(World::move_object)).await?;
+    let remove = node.serve(&SCENE_REMOVE, edit(World::remove)).await?;
+    let scene = node.publisher(&topics::SCENE).await?;
+    Ok(tokio::spawn(async move {
+        let _keep = (plan, add, moved, remove);
+        // On every change (looked for ten times a second) and once a second.
+        let mut seen = u64::MAX;
+        let mut tick = tokio::time::interval(std::time::Duration::from_millis(100));
+        let mut ticks = 0u32;
+        loop {
+            tick.tick().await;
+            ticks += 1;
+            let version = world.version();
+            if version != seen || ticks % 10 == 0 {
+                seen = version;
+                scene.publish(&world.scene_msg(0.0)).await;
+            }
+        }
+    }))
 }

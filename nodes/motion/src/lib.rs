@@ -16,11 +16,18 @@
 //!
 //! What the goals compute is a [`Kinematics`]: braco's own ([`BuiltIn`]), or a student's
 //! functions (the course's assignment, `braco-assignment`), carried out the same way.
+//!
+//! With a [`World`] (the scene, the floor at least), goals avoid collisions: an IK answer in
+//! collision is passed over for the next one, a goal in collision is refused naming the two
+//! bodies, and a motion whose straight joint-space path is blocked is planned around
+//! (`braco-planning`) and carried out as a timed trajectory. `P/plan/goal` plans and carries
+//! out a plan and reports on `P/plan/result`.
 
 use std::sync::Arc;
 
 use braco_kinematics::{ik, Chain};
-use braco_msgs::{topics, Float64, JointGoal, JointState, MotionResult, MotionStatus, PoseGoal};
+use braco_msgs::{topics, Float64, JointGoal, JointState, MotionResult, MotionStatus, PlanGoal, PlanResult, PoseGoal};
+use braco_planning::timing::{self, TimedPoint};
 use braco_runtime::{Error, Node, Publisher, Queue, Received};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 
@@ -78,6 +85,10 @@ pub fn plan(chain: &Chain, kinematics: &dyn Kinematics, goal: &PoseGoal, current
     r
 }
 
+mod world;
+
+pub use world::{object_from_msg, SceneChangeError, World};
+
 /// How goals are carried out.
 #[derive(Debug, Clone)]
 pub struct MotionConfig {
@@ -94,20 +105,44 @@ pub struct MotionConfig {
     pub fk_goals: bool,
     /// Take `P/ik/goal` (a node with IK).
     pub ik_goals: bool,
+    /// The scene goals avoid, and `P/plan/goal` plans in (none: goals move straight, and
+    /// there are no plan goals).
+    pub world: Option<Arc<World>>,
 }
 
 impl Default for MotionConfig {
     /// What `braco launch` and a student's Rust node both use: settled when every joint is
     /// within 2e-4 rad of its command and slower than 5e-3 rad/s, timed out 10 s of simulated
-    /// time after the move itself; both kinds of goal taken; no controllers (give them).
+    /// time after the move itself; both kinds of goal taken; no controllers (give them); no
+    /// scene.
     fn default() -> Self {
-        MotionConfig { controllers: Vec::new(), tolerance: 2e-4, settle_velocity: 5e-3, timeout: 10.0, fk_goals: true, ik_goals: true }
+        MotionConfig {
+            controllers: Vec::new(),
+            tolerance: 2e-4,
+            settle_velocity: 5e-3,
+            timeout: 10.0,
+            fk_goals: true,
+            ik_goals: true,
+            world: None,
+        }
     }
+}
+
+/// Which goal a motion carries out, and so where its result goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Fk,
+    Ik,
+    Plan,
 }
 
 struct Active {
     id: String,
-    ik: bool,
+    kind: Kind,
+    /// A planned move: the timed points, from `started`.
+    trajectory: Option<Vec<TimedPoint>>,
+    /// A plan goal: its result so far (the plan), completed when the motion ends.
+    plan: Option<PlanResult>,
     /// Cartesian moves: the joint waypoints still to command, in order.
     waypoints: std::collections::VecDeque<Vec<f64>>,
     commanded: Vec<f64>,
@@ -148,42 +183,66 @@ pub async fn spawn(
     let mut states = node.subscriber(&topics::JOINT_STATES, Queue::KeepLast(1)).await?;
     let fk_result = node.publisher(&topics::FK_RESULT).await?;
     let ik_result = node.publisher(&topics::IK_RESULT).await?;
+    let mut plan_goals = if config.world.is_some() { Some(node.subscriber(&topics::PLAN_GOAL, Queue::Fifo(16)).await?) } else { None };
+    let plan_result = node.publisher(&topics::PLAN_RESULT).await?;
+    let results = Results { fk: fk_result, ik: ik_result, plan: plan_result };
     Ok(tokio::spawn(async move {
         let mut active: Option<Active> = None;
         let mut last: Option<JointState> = None;
         loop {
             tokio::select! {
                 g = next_goal(&mut fk_goals) => {
-                    let g = match accept(g, &chain, &*kinematics, &last, &fk_result).await {
+                    let g = match accept(g, &chain, &*kinematics, &last, &results.fk).await {
                         Some(Some(g)) => g,
                         Some(None) => continue,
                         None => return,
                     };
-                    preempt(&mut active, &chain, &*kinematics, &last, &fk_result, &ik_result).await;
-                    match check_fk(&chain, &g).and_then(|q| kinematics.forward(&q).map(|_| q)) {
-                        Ok(q) => {
-                            let timed = timed_move(&g.duration, &last, &chain);
-                            if timed.is_none() {
+                    preempt(&mut active, &chain, &*kinematics, &last, &results).await;
+                    let current = last.as_ref().and_then(|s| chain.state_of(&s.name, &s.position).ok());
+                    match check_fk(&chain, &g).and_then(|q| kinematics.forward(&q).map(|_| q)).and_then(|q| around(&config, &chain, current.as_deref(), &q).map(|t| (q, t))) {
+                        Ok((q, trajectory)) => {
+                            let timed = if trajectory.is_some() { None } else { timed_move(&g.duration, &last, &chain) };
+                            if timed.is_none() && trajectory.is_none() {
                                 command(&commands, &q).await;
                             }
-                            let duration = timed.as_ref().map_or_else(|| travel_time(&chain, &last, &q), |t| t.1);
-                            active = Some(Active { id: g.id, ik: false, waypoints: Default::default(), commanded: q, target: None, duration, timed, started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: vec![] });
+                            let duration = moving_time(&trajectory, &timed, || travel_time(&chain, &last, &q));
+                            active = Some(Active { id: g.id, kind: Kind::Fk, trajectory, plan: None, waypoints: Default::default(), commanded: q, target: None, duration, timed, started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: vec![] });
                         }
                         Err(message) => {
                             let r = result(&chain, &*kinematics, &g.id, MotionStatus::Rejected, message, &[], last.as_ref());
-                            fk_result.publish(&r).await;
+                            results.fk.publish(&r).await;
                         }
                     }
                 }
                 g = next_goal(&mut ik_goals) => {
-                    let g = match accept(g, &chain, &*kinematics, &last, &ik_result).await {
+                    let g = match accept(g, &chain, &*kinematics, &last, &results.ik).await {
                         Some(Some(g)) => g,
                         Some(None) => continue,
                         None => return,
                     };
-                    preempt(&mut active, &chain, &*kinematics, &last, &fk_result, &ik_result).await;
-                    let current = last.as_ref().and_then(|s| chain.state_of(&s.name, &s.position).ok()).unwrap_or_else(|| chain.mid_limits());
+                    preempt(&mut active, &chain, &*kinematics, &last, &results).await;
+                    let known = last.as_ref().and_then(|s| chain.state_of(&s.name, &s.position).ok());
+                    let current = known.clone().unwrap_or_else(|| chain.mid_limits());
                     let mut r = plan(&chain, &*kinematics, &g, &current);
+                    let mut trajectory = None;
+                    if let (Some(world), false, false) = (&config.world, g.cartesian, r.status == MotionStatus::Rejected) {
+                        match free_solution(world, &chain, &r.solutions) {
+                            Ok(q) => {
+                                if q != r.commanded {
+                                    r.commanded = q;
+                                    if let Ok(tip) = kinematics.forward(&r.commanded) {
+                                        r.predicted = pose_msg(&tip);
+                                        r.position_error = (tip.translation.vector - Vector3::from(g.position)).norm();
+                                    }
+                                }
+                                match around(&config, &chain, known.as_deref(), &r.commanded) {
+                                    Ok(t) => trajectory = t,
+                                    Err(reason) => { r.status = MotionStatus::Rejected; r.message = reason; }
+                                }
+                            }
+                            Err(reason) => { r.status = MotionStatus::Rejected; r.message = reason; }
+                        }
+                    }
                     let mut waypoints = std::collections::VecDeque::new();
                     if g.cartesian && r.status != MotionStatus::Rejected {
                         match straight_line(&chain, &*kinematics, &g, &current) {
@@ -195,21 +254,63 @@ pub async fn spawn(
                         let mut r = r;
                         r.stamp = last.as_ref().map_or(0.0, |s| s.stamp);
                         if let Some(s) = &last { r.measured = chain.state_of(&s.name, &s.position).unwrap_or_default(); }
-                        ik_result.publish(&r).await;
+                        results.ik.publish(&r).await;
                     } else {
                         let first = waypoints.pop_front().unwrap_or_else(|| r.commanded.clone());
-                        let timed = if g.cartesian { None } else { timed_move(&g.duration, &last, &chain) };
-                        if timed.is_none() {
+                        let timed = if g.cartesian || trajectory.is_some() { None } else { timed_move(&g.duration, &last, &chain) };
+                        if timed.is_none() && trajectory.is_none() {
                             command(&commands, &first).await;
                         }
-                        let duration = timed.as_ref().map_or_else(|| travel_time(&chain, &last, &r.commanded), |t| t.1);
-                        active = Some(Active { id: g.id, ik: true, waypoints, duration, timed, commanded: if g.cartesian { first } else { r.commanded.clone() }, target: Some(Vector3::from(g.position)), started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: r.solutions });
+                        let duration = moving_time(&trajectory, &timed, || travel_time(&chain, &last, &r.commanded));
+                        active = Some(Active { id: g.id, kind: Kind::Ik, trajectory, plan: None, waypoints, duration, timed, commanded: if g.cartesian { first } else { r.commanded.clone() }, target: Some(Vector3::from(g.position)), started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: r.solutions });
                     }
+                }
+                g = next_goal(&mut plan_goals) => {
+                    let g: PlanGoal = match g {
+                        Ok(Received::Message(g)) => g,
+                        Ok(Received::Invalid { reason, payload }) => {
+                            let r = PlanResult { id: goal_id(&payload), status: MotionStatus::Rejected, message: reason, name: chain.joint_names(), ..Default::default() };
+                            results.plan.publish(&r).await;
+                            continue;
+                        }
+                        Err(_) => return,
+                    };
+                    preempt(&mut active, &chain, &*kinematics, &last, &results).await;
+                    let Some(world) = &config.world else { continue };
+                    let Some((s, current)) = last.as_ref().and_then(|s| chain.state_of(&s.name, &s.position).ok().map(|q| (s, q))) else {
+                        let r = PlanResult { id: g.id, status: MotionStatus::Rejected, message: "no joint state yet: the arm's joints are not known".into(), name: chain.joint_names(), ..Default::default() };
+                        results.plan.publish(&r).await;
+                        continue;
+                    };
+                    let (mut r, timed) = world.plan(&chain, &PlanGoal { start: Vec::new(), ..g.clone() }, &current);
+                    r.stamp = s.stamp;
+                    if !g.start.is_empty() && r.status != MotionStatus::Rejected {
+                        r.status = MotionStatus::Rejected;
+                        r.message = "a plan goal starts where the arm is: leave `start` out (the `plan` service takes one)".into();
+                    }
+                    if r.status == MotionStatus::Rejected {
+                        r.measured = current;
+                        results.plan.publish(&r).await;
+                        continue;
+                    }
+                    let goal = r.path.last().cloned().unwrap_or_default();
+                    let duration = timed.last().map_or(0.0, |p| p.time_from_start);
+                    active = Some(Active { id: g.id, kind: Kind::Plan, trajectory: Some(timed), plan: Some(r), waypoints: Default::default(), commanded: goal, target: None, duration, timed: None, started: s.stamp, solutions: vec![] });
                 }
                 s = states.recv() => {
                     let Ok(s) = s else { return };
                     if let Some(a) = &mut active {
                         if let Ok(q) = chain.state_of(&s.name, &s.position) {
+                            // A planned move: the setpoint follows the timed path.
+                            if let Some(points) = &a.trajectory {
+                                let t = s.stamp - a.started;
+                                command(&commands, &timing::sample(points, t)).await;
+                                if t < a.duration {
+                                    last = Some(s);
+                                    continue;
+                                }
+                                a.trajectory = None;
+                            }
                             // A timed move: the setpoint follows a cubic from start to goal.
                             if let Some((from, duration)) = &a.timed {
                                 let tau = ((s.stamp - a.started) / duration).clamp(0.0, 1.0);
@@ -250,8 +351,9 @@ pub async fn spawn(
                                     let p = r.reached.position;
                                     r.position_error = (Vector3::new(p.x, p.y, p.z) - t).norm();
                                 }
-                                if a.ik { ik_result.publish(&r).await } else { fk_result.publish(&r).await };
-                                active = None;
+                                if let Some(a) = active.take() {
+                                    results.publish(a, r).await;
+                                }
                             }
                         }
                     }
@@ -375,21 +477,76 @@ async fn command(commands: &[Publisher<Float64>], q: &[f64]) {
     }
 }
 
-async fn preempt(
-    active: &mut Option<Active>,
-    chain: &Chain,
-    kinematics: &dyn Kinematics,
-    last: &Option<JointState>,
-    fk: &Publisher<MotionResult>,
-    ik: &Publisher<MotionResult>,
-) {
+/// Where the results of each kind of goal go.
+struct Results {
+    fk: Publisher<MotionResult>,
+    ik: Publisher<MotionResult>,
+    plan: Publisher<PlanResult>,
+}
+
+impl Results {
+    /// The end of `a` as its kind reports it: a `MotionResult` on `fk/result` or `ik/result`;
+    /// for a plan goal, its `PlanResult` with the motion's status and the measured joints.
+    async fn publish(&self, a: Active, r: MotionResult) {
+        match a.kind {
+            Kind::Fk => self.fk.publish(&r).await,
+            Kind::Ik => self.ik.publish(&r).await,
+            Kind::Plan => {
+                let mut p = a.plan.unwrap_or_default();
+                p.stamp = r.stamp;
+                p.status = r.status;
+                if !r.message.is_empty() {
+                    p.message = r.message;
+                }
+                p.measured = r.measured;
+                self.plan.publish(&p).await
+            }
+        }
+    }
+}
+
+async fn preempt(active: &mut Option<Active>, chain: &Chain, kinematics: &dyn Kinematics, last: &Option<JointState>, results: &Results) {
     if let Some(a) = active.take() {
         let r = result(chain, kinematics, &a.id, MotionStatus::Preempted, "replaced by a newer goal".into(), &a.commanded, last.as_ref());
-        if a.ik {
-            ik.publish(&r).await
-        } else {
-            fk.publish(&r).await
-        };
+        results.publish(a, r).await;
+    }
+}
+
+/// The first IK answer within the joint limits at which the arm is free; or why none is.
+fn free_solution(world: &World, chain: &Chain, solutions: &[Vec<f64>]) -> Result<Vec<f64>, String> {
+    let within: Vec<&Vec<f64>> = solutions.iter().filter(|q| q.len() == chain.dof() && chain.within_limits(q, LIMIT_SLACK)).collect();
+    let mut first = None;
+    for q in &within {
+        match world.contact(q) {
+            None => return Ok(q.to_vec()),
+            Some(c) => {
+                first.get_or_insert(c);
+            }
+        }
+    }
+    Err(match first {
+        Some(c) => format!("every one of the {} IK answers within the limits collides; the nearest: {c}", within.len()),
+        None => "no IK answer is within the joint limits".into(),
+    })
+}
+
+/// With a scene: the goal refused when the arm would collide there, and a timed path around
+/// the scene when the straight joint-space motion to it is blocked ([`World::route`]); none
+/// when it is free, when the joints are not known yet, or when there is no scene.
+fn around(config: &MotionConfig, chain: &Chain, current: Option<&[f64]>, goal: &[f64]) -> Result<Option<Vec<TimedPoint>>, String> {
+    let Some(world) = &config.world else { return Ok(None) };
+    match current {
+        Some(current) => world.route(chain, current, goal),
+        None => world.contact(goal).map_or(Ok(None), |c| Err(format!("the goal is in collision: {c}"))),
+    }
+}
+
+/// s the move itself takes: a planned trajectory's, a timed move's, or a step's travel time.
+fn moving_time(trajectory: &Option<Vec<TimedPoint>>, timed: &Option<(Vec<f64>, f64)>, step: impl FnOnce() -> f64) -> f64 {
+    match (trajectory, timed) {
+        (Some(t), _) => t.last().map_or(0.0, |p| p.time_from_start),
+        (None, Some(t)) => t.1,
+        (None, None) => step(),
     }
 }
 

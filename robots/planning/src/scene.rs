@@ -345,8 +345,8 @@ impl ObjectSpec {
     }
 }
 
-/// Sizes must be positive and finite.
-pub(crate) fn check_sizes(shape: &Shape) -> Result<(), String> {
+/// Checks that a shape's sizes are positive, finite metres; says which is not.
+pub fn check_sizes(shape: &Shape) -> Result<(), String> {
     let sizes: Vec<(&str, f64)> = match shape {
         Shape::Box { size } => vec![("size x", size[0]), ("size y", size[1]), ("size z", size[2])],
         Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => vec![("radius", *radius), ("length", *length)],

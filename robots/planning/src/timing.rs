@@ -177,6 +177,28 @@ pub fn time_path(path: &[Vec<f64>], limits: &JointLimits) -> Vec<TimedPoint> {
     out
 }
 
+/// The positions at time `t` (s from the start) along timed points: a cubic Hermite between
+/// neighbours (what a trajectory controller does), the first point before the start, the last
+/// after the end.
+pub fn sample(points: &[TimedPoint], t: f64) -> Vec<f64> {
+    let Some(last) = points.last() else { return Vec::new() };
+    if t >= last.time_from_start {
+        return last.positions.clone();
+    }
+    let i = points.partition_point(|p| p.time_from_start <= t);
+    if i == 0 {
+        return points[0].positions.clone();
+    }
+    let (a, b) = (&points[i - 1], &points[i]);
+    let h = b.time_from_start - a.time_from_start;
+    let s = (t - a.time_from_start) / h;
+    let (h00, h10, h01, h11) =
+        (2.0 * s * s * s - 3.0 * s * s + 1.0, s * s * s - 2.0 * s * s + s, -2.0 * s * s * s + 3.0 * s * s, s * s * s - s * s);
+    (0..a.positions.len())
+        .map(|k| h00 * a.positions[k] + h10 * h * a.velocities[k] + h01 * b.positions[k] + h11 * h * b.velocities[k])
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -191,6 +213,17 @@ mod tests {
         assert!((t[1].velocities[0] - 1.0).abs() < 1e-12 && (t[1].velocities[1] - 0.25).abs() < 1e-12);
         assert!((t[3].time_from_start - 4.5).abs() < 1e-12);
         assert_eq!(t[3].positions, vec![4.0, 1.0]);
+    }
+
+    #[test]
+    fn sampling_the_points_gives_the_trapezoid_itself() {
+        let limits = JointLimits { velocity: vec![1.0], acceleration: vec![2.0] };
+        let t = time_path(&[vec![0.0], vec![2.0]], &limits);
+        // Speeding up: q = a t^2 / 2 for t < 0.5 s; cruising at 1 rad/s after.
+        assert!((sample(&t, 0.25)[0] - 0.0625).abs() < 1e-12);
+        assert!((sample(&t, 1.0)[0] - 0.75).abs() < 1e-12);
+        assert_eq!(sample(&t, 99.0), vec![2.0]);
+        assert_eq!(sample(&t, -1.0), vec![0.0]);
     }
 
     #[test]
