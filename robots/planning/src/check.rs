@@ -67,6 +67,8 @@ enum Prim {
 struct Obstacle {
     name: String,
     prim: Prim,
+    /// Its exact shape in the root frame, for confirming a contact of the spheres.
+    exact: (parry3d_f64::math::Pose, parry3d_f64::shape::SharedShape),
     /// A sphere around it (none: unbounded).
     bound: Option<(Vector3<f64>, f64)>,
     is_ground: bool,
@@ -95,7 +97,9 @@ impl Obstacle {
                 (Prim::Mesh { pose: exact::pose(&o.pose), mesh: Arc::new(exact::trimesh(mesh)) }, Some(reach))
             }
         };
-        Obstacle { name: o.name.clone(), prim, bound: reach.map(|r| (centre, r)), is_ground: o.name == crate::scene::GROUND }
+        let (local, shape) = exact::scene_shape(&o.shape);
+        let exact = (exact::pose(&(o.pose * local)), shape);
+        Obstacle { name: o.name.clone(), prim, exact, bound: reach.map(|r| (centre, r)), is_ground: o.name == crate::scene::GROUND }
     }
 
     /// Whether a sphere at `c` of radius `r` overlaps it.
@@ -156,7 +160,10 @@ impl Checker {
                 }
                 if body.moves {
                     list.push(k);
-                } else if fixed_contact.is_none() && body.spheres.clone().any(|s| o.hits(&scratch.world[s], scratch.radius[s])) {
+                } else if fixed_contact.is_none()
+                    && body.spheres.clone().any(|s| o.hits(&scratch.world[s], scratch.radius[s]))
+                    && body.exact.near(&scratch.poses[body.link_id], &[(o.exact.0, &o.exact.1)], 0.0)
+                {
                     fixed_contact = Some(Contact { link: body.link.clone(), other: o.name.clone(), other_is_link: false });
                 }
             }
@@ -232,7 +239,10 @@ impl Checker {
             }
         }
         let levers = self.model.levers();
+        // The spheres hold the link: when they miss, so does it; when they touch, the link's
+        // own geometry says (its distance against how far it may move within `delta`).
         body.spheres.clone().any(|s| o.hits(&scratch.world[s], scratch.radius[s] + delta * levers[s]))
+            && body.exact.near(&scratch.poses[body.link_id], &[(o.exact.0, &o.exact.1)], delta * self.model.point_levers()[b])
     }
 
     /// Whether the straight motion from `a` to `b` (joint space) is free, on the spheres,

@@ -50,13 +50,29 @@ pub(crate) struct LinkGeometry {
 }
 
 impl LinkGeometry {
+    /// The shapes as they are: meshes as triangle meshes (the exact check).
     pub(crate) fn new(shapes: &[LinkShape]) -> LinkGeometry {
+        LinkGeometry::build(shapes, false)
+    }
+
+    /// The shapes with each mesh as its convex hull: what confirms a contact of the spheres
+    /// while planning. A hull holds its mesh, so it errs on the safe side, and GJK on it takes
+    /// microseconds where a mesh against a mesh can take milliseconds.
+    pub(crate) fn hulls(shapes: &[LinkShape]) -> LinkGeometry {
+        LinkGeometry::build(shapes, true)
+    }
+
+    fn build(shapes: &[LinkShape], hulls: bool) -> LinkGeometry {
         let parts = shapes
             .iter()
             .map(|s| match &s.geometry {
                 Geometry::Box { size } => (s.origin, SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0)),
                 Geometry::Sphere { radius } => (s.origin, SharedShape::ball(*radius)),
                 Geometry::Cylinder { radius, length } => (s.origin * z_to_y(), SharedShape::cylinder(length / 2.0, *radius)),
+                Geometry::Mesh { mesh, .. } if hulls => {
+                    let points: Vec<PVector> = mesh.vertices.iter().map(|p| vector(&p.coords)).collect();
+                    (s.origin, SharedShape::convex_hull(&points).unwrap_or_else(|| SharedShape::new(trimesh(mesh))))
+                }
                 Geometry::Mesh { mesh, .. } => (s.origin, SharedShape::new(trimesh(mesh))),
             })
             .collect();
@@ -67,9 +83,37 @@ impl LinkGeometry {
     pub(crate) fn distance_to(&self, p: &Vector3<f64>) -> f64 {
         self.parts.iter().map(|(at, shape)| shape.distance_to_point(&pose(at), vector(p), true)).fold(f64::INFINITY, f64::min)
     }
+
+    /// The parts placed with the link at `link` (root frame).
+    pub(crate) fn placed(&self, link: &Isometry3<f64>) -> Vec<(Pose, &SharedShape)> {
+        self.parts.iter().map(|(at, s)| (pose(&(link * at)), s)).collect()
+    }
+
+    /// Whether this link at `a` and `other` at `b` are nearer than `margin` (m); touching when
+    /// `margin` is 0.
+    pub(crate) fn near(&self, a: &Isometry3<f64>, other: &[(Pose, &SharedShape)], margin: f64) -> bool {
+        let mine = self.placed(a);
+        near(&mine, other, margin)
+    }
 }
 
-fn scene_shape(shape: &Shape) -> (Isometry3<f64>, SharedShape) {
+/// Whether two sets of placed parts are nearer than `margin` (m), or touch when it is 0 (an
+/// unsupported pair counts as near: the check stays on the safe side).
+pub(crate) fn near(a: &[(Pose, &SharedShape)], b: &[(Pose, &SharedShape)], margin: f64) -> bool {
+    a.iter().any(|(pa, sa)| {
+        b.iter().any(|(pb, sb)| {
+            if margin <= 0.0 {
+                parry3d_f64::query::intersection_test(pa, sa.as_ref(), pb, sb.as_ref()).map(|r| r.intersecting).unwrap_or(true)
+                    || inside(pa, sa, pb, sb)
+            } else {
+                parry3d_f64::query::distance(pa, sa.as_ref(), pb, sb.as_ref()).map(|r| r.distance < margin).unwrap_or(true)
+                    || inside(pa, sa, pb, sb)
+            }
+        })
+    })
+}
+
+pub(crate) fn scene_shape(shape: &Shape) -> (Isometry3<f64>, SharedShape) {
     match shape {
         Shape::Box { size } => (Isometry3::identity(), SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0)),
         Shape::Cylinder { radius, length } => (z_to_y(), SharedShape::cylinder(length / 2.0, *radius)),
@@ -111,14 +155,7 @@ impl ExactChecker {
         let placed = |b: usize| -> Vec<(Pose, &SharedShape)> {
             self.links[b].parts.iter().map(|(at, s)| (pose(&(poses[bodies[b].link_id] * at)), s)).collect()
         };
-        let touch = |a: &[(Pose, &SharedShape)], b: &[(Pose, &SharedShape)]| {
-            a.iter().any(|(pa, sa)| {
-                b.iter().any(|(pb, sb)| {
-                    parry3d_f64::query::intersection_test(pa, sa.as_ref(), pb, sb.as_ref()).map(|r| r.intersecting).unwrap_or(true)
-                        || inside(pa, sa, pb, sb)
-                })
-            })
-        };
+        let touch = |a: &[(Pose, &SharedShape)], b: &[(Pose, &SharedShape)]| near(a, b, 0.0);
         let all: Vec<Vec<(Pose, &SharedShape)>> = (0..bodies.len()).map(placed).collect();
         for (b, body) in bodies.iter().enumerate() {
             for (name, at, shape, is_ground) in &self.obstacles {

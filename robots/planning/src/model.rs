@@ -152,6 +152,9 @@ pub struct Body {
     pub moves: bool,
     /// Its collision shapes, as the description gives them (for the exact check).
     pub shapes: Vec<LinkShape>,
+    /// The same as parry shapes, each mesh as its convex hull: what a contact of the spheres
+    /// is confirmed on.
+    pub(crate) exact: crate::exact::LinkGeometry,
 }
 
 /// The arm as the planner sees it. Build it once per robot, tip and finger values.
@@ -175,6 +178,10 @@ pub struct CollisionModel {
     levers: Vec<f64>,
     /// Per body, the largest of its spheres' levers.
     bound_levers: Vec<f64>,
+    /// Per body, a lever for every point of its geometry (not only the spheres' centres): a
+    /// point is within a sphere's radius r of its centre, so its distance from each joint's
+    /// origin is at most r more, and its lever at most r·√n more (n planned joints move it).
+    point_levers: Vec<f64>,
     /// Pairs of bodies checked against each other.
     pub(crate) self_pairs: Vec<[usize; 2]>,
     /// Pairs of bodies not checked, with why.
@@ -242,6 +249,7 @@ impl CollisionModel {
                 bound: bound(&cover),
                 moves,
                 shapes: link.collisions.clone(),
+                exact: crate::exact::LinkGeometry::hulls(&link.collisions),
             });
         }
         let (lower, upper) = chain
@@ -261,6 +269,7 @@ impl CollisionModel {
             on_floor: vec![false; bodies.len()],
             levers: Vec::new(),
             bound_levers: Vec::new(),
+            point_levers: Vec::new(),
             bodies,
             spheres: all,
             self_pairs: Vec::new(),
@@ -275,6 +284,14 @@ impl CollisionModel {
         // Each sphere lies inside its body's bound and grows by its own lever: the bound grows
         // by the largest.
         model.bound_levers = model.bodies.iter().map(|b| b.spheres.clone().map(|s| model.levers[s]).fold(0.0, f64::max)).collect();
+        model.point_levers = model
+            .bodies
+            .iter()
+            .map(|b| {
+                let n = robot.path_to(b.link_id).iter().filter(|&&j| matches!(model.values[j], Value::Planned { .. })).count() as f64;
+                b.spheres.clone().map(|s| model.levers[s] + model.spheres[s].radius * n.sqrt()).fold(0.0, f64::max)
+            })
+            .collect();
         model.choose_pairs(robot, options);
         Ok(model)
     }
@@ -440,6 +457,11 @@ impl CollisionModel {
         &self.bound_levers
     }
 
+    /// Per body, a lever for every point of its geometry.
+    pub(crate) fn point_levers(&self) -> &[f64] {
+        &self.point_levers
+    }
+
     /// Buffers for [`CollisionModel::place`].
     pub fn scratch(&self) -> Scratch {
         Scratch {
@@ -507,15 +529,19 @@ impl Scratch {
         if (self.centres[a] - self.centres[b]).norm_squared() > reach * reach {
             return false;
         }
-        for i in ba.spheres.clone() {
-            for k in bb.spheres.clone() {
+        let spheres_touch = ba.spheres.clone().any(|i| {
+            bb.spheres.clone().any(|k| {
                 let r = self.radius[i] + self.radius[k] + delta * (la[i] + la[k]);
-                if (self.world[i] - self.world[k]).norm_squared() < r * r {
-                    return true;
-                }
-            }
+                (self.world[i] - self.world[k]).norm_squared() < r * r
+            })
+        });
+        // The spheres hold the geometry: when they miss, so does it; when they touch, the
+        // geometry says (its distance against how far the two may move within `delta`).
+        spheres_touch && {
+            let other = bb.exact.placed(&self.poses[bb.link_id]);
+            let pl = model.point_levers();
+            ba.exact.near(&self.poses[ba.link_id], &other, delta * (pl[a] + pl[b]))
         }
-        false
     }
 }
 

@@ -180,3 +180,15 @@ fn an_srdf_is_taken_as_it_is_and_a_wrong_link_in_it_is_named_with_its_line() {
     assert_eq!(m.skipped_pairs().len(), 2);
     assert!(m.checked_pairs().contains(&("panda_link2", "panda_link3")), "adjacent but not in the SRDF: checked");
 }
+
+#[test]
+fn spheres_that_touch_where_the_links_do_not_do_not_stop_a_goal() {
+    // arm_model at (0.3, 0.2, 0.1): the spheres of its base and of link_01 overlap (spheres
+    // reach out of a link), its real geometry does not; the links' own shapes decide.
+    let checker = Checker::new(model("arm_model"), &Scene::default());
+    let mut scratch = checker.scratch();
+    let q = [0.3, 0.2, 0.1];
+    assert_eq!(checker.contact(&q, &mut scratch), None);
+    let exact = ExactChecker::new(checker.model().clone(), &Scene::default());
+    assert_eq!(exact.contact(&q), None);
+}

@@ -59,9 +59,13 @@ impl SearchPath {
     }
 
     /// [`SearchPath::find`], then the folders above `base` (a description inside its own
-    /// package finds that package without any search path, as colcon's install does).
+    /// package finds that package without any search path, as colcon's install does), then a
+    /// folder named `name` beside the description or above it (`package://meshes/link0.obj`
+    /// next to a `meshes/` folder, as VAMP ships its Panda and rerun's URDF loader reads it).
     pub fn find_from(&self, name: &str, base: &Path) -> Option<PathBuf> {
-        self.find(name).or_else(|| base.ancestors().find(|dir| package_name(dir).as_deref() == Some(name)).map(Path::to_path_buf))
+        self.find(name)
+            .or_else(|| base.ancestors().find(|dir| package_name(dir).as_deref() == Some(name)).map(Path::to_path_buf))
+            .or_else(|| base.ancestors().map(|dir| dir.join(name)).find(|p| p.is_dir()))
     }
 
     /// Resolves a mesh URI: `package://pkg/rest`, `file:///abs`, or a path relative to `base`.
@@ -352,12 +356,23 @@ impl Robot {
                 limits,
                 damping: j.dynamics.as_ref().map_or(0.0, |d| d.damping),
                 friction: j.dynamics.as_ref().map_or(0.0, |d| d.friction),
-                mimic: j.mimic.as_ref().map(|m| Mimic {
+                // A <mimic> on a joint that does not move does nothing (ROS's urdf parser keeps
+                // it and nothing reads it; VAMP's panda.urdf has one on each fixed finger).
+                mimic: j.mimic.as_ref().filter(|_| kind.is_movable()).map(|m| Mimic {
                     joint: m.joint.clone(),
                     multiplier: m.multiplier.unwrap_or(1.0),
                     offset: m.offset.unwrap_or(0.0),
                 }),
             });
+            if let (Some(m), false) = (&j.mimic, kind.is_movable()) {
+                problems.push(Problem {
+                    stops: Stops::Nothing,
+                    element: format!("<joint name=\"{}\">", j.name),
+                    line,
+                    what: format!("it is {} and mimics `{}`: a joint that does not move follows nothing", kind.as_str(), m.joint),
+                    fix: "remove its <mimic>, or make it the movable joint it was meant to be".into(),
+                });
+            }
         }
 
         let mut robot = Robot {

@@ -277,3 +277,27 @@ fn a_massless_moving_link_stops_only_the_simulator_naming_the_link() {
     let e = robot.fit_for_simulation().unwrap_err().to_string();
     assert!(e.contains("the simulator cannot use it") && e.contains("<link name=\"b\">") && e.contains("mass is -1 kg"), "{e}");
 }
+
+#[test]
+fn a_package_uri_of_a_folder_beside_the_file_and_a_mimic_on_a_fixed_joint_load_as_vamps_panda_does() {
+    // VAMP's panda.urdf: `package://meshes/...` with a `meshes/` folder beside it and no
+    // package of that name; `<mimic>` on its fixed finger joints.
+    let dir = scratch("beside");
+    std::fs::create_dir_all(dir.join("meshes/collision")).unwrap();
+    TriMesh::cylinder(0.05, 0.2, 12).write_stl(&dir.join("meshes/collision/link.stl"), 1.0).unwrap();
+    let urdf = dir.join("r.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="r"><link name="a"><collision><geometry><mesh filename="package://meshes/collision/link.stl"/></geometry></collision></link>
+  <link name="f1"/><link name="f2"/>
+  <joint name="j1" type="fixed"><parent link="a"/><child link="f1"/></joint>
+  <joint name="j2" type="fixed"><parent link="a"/><child link="f2"/><mimic joint="j1"/></joint></robot>"#,
+    )
+    .unwrap();
+    let robot = Robot::from_file(&urdf, &SearchPath::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert!(matches!(robot.links[0].collisions[0].geometry, Geometry::Mesh { .. }), "the mesh beside the file is read");
+    let w: Vec<String> = robot.warnings.iter().map(|w| w.to_string()).collect();
+    assert!(w.iter().any(|w| w.contains("<joint name=\"j2\">") && w.contains("does not move")), "{w:?}");
+    assert!(robot.joints[1].mimic.is_none());
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -1,0 +1,181 @@
+//! The 700 MotionBenchMaker Panda problems (Chamzas et al., "MotionBenchMaker: A Tool to
+//! Generate and Benchmark Motion Planning Datasets", RA-L 2022; 7 sets × 100, as VAMP's
+//! sdist ships them): braco's RRT-Connect + shortcutting on each, every path verified on the
+//! exact geometry (the meshes, with parry) at 0.002 rad; per set: solved, median and p95 of
+//! plan + shortcut time, and the configurations checked. Each path is verified on the
+//! geometry of the description it was planned with (the meshes; VAMP's spheres), and the
+//! count of those also free on the meshes is given (VAMP's spheres do not hold the meshes
+//! everywhere: a path on them may graze a mesh).
+//!
+//!     taskset -c 0 cargo bench -p braco-planning --bench motion_bench_maker
+//!     BRACO_MBM_SETS=cage BRACO_MBM_PROBLEMS=20 cargo bench -p braco-planning --bench motion_bench_maker
+//!
+//! Two models of the arm, each reported: braco's automatic spheres from the description's own
+//! collision meshes (`panda.urdf`), and VAMP's hand-made spheres (`panda_spherized.urdf`).
+//! The problems come from `benches/fetch_mbm.sh` (downloaded, cached, never committed).
+//! Single thread; the budget is iterations (the time a problem takes does not change its path).
+
+use std::{
+    path::{Path, PathBuf},
+    sync::Arc,
+    time::Instant,
+};
+
+use braco_planning::{Checker, CollisionModel, ExactChecker, ModelOptions, PlanOptions, Planner, Scene, Srdf};
+use braco_robot::Robot;
+use serde_yaml_ng::Value;
+
+const SETS: &[&str] = &["table_pick", "table_under_pick", "bookshelf_small", "bookshelf_tall", "bookshelf_thin", "box", "cage"];
+
+/// rad: the exact check's step along a path.
+const VERIFY_STEP: f64 = 0.002;
+
+fn problems_dir() -> PathBuf {
+    if let Ok(d) = std::env::var("BRACO_MBM") {
+        return d.into();
+    }
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/fetch_mbm.sh");
+    let out = std::process::Command::new("sh").arg(&script).output().expect("sh runs benches/fetch_mbm.sh");
+    assert!(out.status.success(), "{}: {}", script.display(), String::from_utf8_lossy(&out.stderr));
+    PathBuf::from(String::from_utf8_lossy(&out.stdout).trim())
+}
+
+/// The chain-order joint values of a MoveIt `joint_state` (names and positions).
+fn joints(state: &Value, names: &[String]) -> Vec<f64> {
+    let n: Vec<&str> = state["name"].as_sequence().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    let p: Vec<f64> = state["position"].as_sequence().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    names.iter().map(|j| p[n.iter().position(|x| x == j).unwrap()]).collect()
+}
+
+fn goal(request: &Value, names: &[String]) -> Vec<f64> {
+    let c = request["goal_constraints"][0]["joint_constraints"].as_sequence().unwrap();
+    names.iter().map(|j| c.iter().find(|x| x["joint_name"].as_str() == Some(j)).unwrap()["position"].as_f64().unwrap()).collect()
+}
+
+struct Row {
+    /// Solved and free on the model's own description's geometry.
+    solved: usize,
+    /// Of those, free on the meshes of panda.urdf too.
+    on_meshes: usize,
+    total: usize,
+    wrong: usize,
+    times: Vec<f64>,
+    /// Configurations checked per solved problem.
+    checks: Vec<f64>,
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    sorted[((sorted.len() as f64 - 1.0) * p).round() as usize]
+}
+
+fn main() {
+    if std::env::args().any(|a| a == "--list") {
+        return;
+    }
+    let dir = problems_dir();
+    let per_set: usize = std::env::var("BRACO_MBM_PROBLEMS").ok().and_then(|s| s.parse().ok()).unwrap_or(100);
+    let sets: Vec<String> = std::env::var("BRACO_MBM_SETS")
+        .map(|s| s.split(',').map(str::to_string).collect())
+        .unwrap_or_else(|_| SETS.iter().map(|s| s.to_string()).collect());
+    for (label, urdf) in
+        [("automatic spheres (panda.urdf meshes)", "panda.urdf"), ("VAMP's spheres (panda_spherized.urdf)", "panda_spherized.urdf")]
+    {
+        let robot = Robot::load(&dir.join(urdf).to_string_lossy()).unwrap_or_else(|e| panic!("{urdf}: {e}"));
+        for w in &robot.warnings {
+            eprintln!("{urdf}: {w}");
+        }
+        let srdf = Srdf::from_file(&dir.join("panda.srdf"), &robot).unwrap();
+        let built = Instant::now();
+        let model = Arc::new(CollisionModel::new(&robot, &ModelOptions { srdf: Some(srdf), ..ModelOptions::default() }).unwrap());
+        let per_link: Vec<String> =
+            model.bodies().iter().map(|b| format!("{} {}", b.link.trim_start_matches("panda_"), b.spheres.len())).collect();
+        println!(
+            "\n{label}: {} spheres ({}), built in {:.0} ms",
+            model.spheres().len(),
+            per_link.join(", "),
+            built.elapsed().as_secs_f64() * 1e3
+        );
+        // Every path is also checked on the meshes.
+        let mesh_robot = Robot::load(&dir.join("panda.urdf").to_string_lossy()).unwrap();
+        let mesh_srdf = Srdf::from_file(&dir.join("panda.srdf"), &mesh_robot).unwrap();
+        let mesh_model =
+            Arc::new(CollisionModel::new(&mesh_robot, &ModelOptions { srdf: Some(mesh_srdf), ..ModelOptions::default() }).unwrap());
+        assert!(!mesh_model.bodies().is_empty() && !model.bodies().is_empty(), "{urdf}: no collision geometry was read");
+        let names = model.joint_names().to_vec();
+        println!(
+            "{:<18} {:>8} {:>8} {:>12} {:>12} {:>14} {:>15}",
+            "set", "solved", "wrong", "median ms", "p95 ms", "median checks", "free on meshes"
+        );
+        let mut all = Row { solved: 0, on_meshes: 0, total: 0, wrong: 0, times: vec![], checks: vec![] };
+        for set in &sets {
+            let folder = dir.join("problems").join(format!("{set}_panda"));
+            let mut row = Row { solved: 0, on_meshes: 0, total: 0, wrong: 0, times: vec![], checks: vec![] };
+            for i in 1..=per_set {
+                let request = folder.join(format!("request{i:04}.yaml"));
+                let Ok(text) = std::fs::read_to_string(&request) else { continue };
+                let req: Value = serde_yaml_ng::from_str(&text).unwrap();
+                let scene = Scene::from_file(&folder.join(format!("scene{i:04}.yaml"))).unwrap();
+                let start = joints(&req["start_state"]["joint_state"], &names);
+                let goal = goal(&req, &names);
+                let checker = Checker::new(model.clone(), &scene);
+                let began = Instant::now();
+                let result = Planner::new(&checker, PlanOptions { seed: i as u64, ..PlanOptions::default() }).plan(&start, &goal);
+                let took = began.elapsed().as_secs_f64() * 1e3;
+                row.total += 1;
+                match result {
+                    Ok(plan) => {
+                        let own = ExactChecker::new(model.clone(), &scene);
+                        if let Some((_, c)) = own.path_contact(&plan.path, VERIFY_STEP) {
+                            row.wrong += 1;
+                            eprintln!("{set} {i}: the path collides on {urdf}'s own geometry: {c}");
+                        } else {
+                            row.solved += 1;
+                            row.times.push(took);
+                            row.checks.push(plan.checks as f64);
+                            let meshes = ExactChecker::new(mesh_model.clone(), &scene);
+                            match meshes.path_contact(&plan.path, VERIFY_STEP) {
+                                None => row.on_meshes += 1,
+                                Some((_, c)) => eprintln!("{set} {i}: free on {urdf}, but not on the meshes: {c}"),
+                            }
+                        }
+                    }
+                    Err(e) => eprintln!("{set} {i}: {e}"),
+                }
+            }
+            row.times.sort_by(f64::total_cmp);
+            row.checks.sort_by(f64::total_cmp);
+            println!(
+                "{set:<18} {:>4}/{:<3} {:>8} {:>12.3} {:>12.3} {:>14.0} {:>15}",
+                row.solved,
+                row.total,
+                row.wrong,
+                percentile(&row.times, 0.5),
+                percentile(&row.times, 0.95),
+                percentile(&row.checks, 0.5),
+                row.on_meshes
+            );
+            all.solved += row.solved;
+            all.total += row.total;
+            all.wrong += row.wrong;
+            all.on_meshes += row.on_meshes;
+            all.times.extend(row.times);
+            all.checks.extend(row.checks);
+        }
+        all.times.sort_by(f64::total_cmp);
+        all.checks.sort_by(f64::total_cmp);
+        println!(
+            "{:<18} {:>4}/{:<3} {:>8} {:>12.3} {:>12.3} {:>14.0} {:>15}",
+            "all",
+            all.solved,
+            all.total,
+            all.wrong,
+            percentile(&all.times, 0.5),
+            percentile(&all.times, 0.95),
+            percentile(&all.checks, 0.5),
+            all.on_meshes
+        );
+    }
+}
