@@ -124,7 +124,7 @@ async fn serve_world(
             tick.tick().await;
             ticks += 1;
             let version = world.version();
-            if version != seen || ticks % 10 == 0 {
+            if version != seen || ticks.is_multiple_of(10) {
                 seen = version;
                 scene.publish(&world.scene_msg(0.0)).await;
             }
