@@ -64,6 +64,24 @@ struct Row {
     checks: Vec<f64>,
 }
 
+impl Row {
+    /// One line of the table.
+    fn print(&mut self, set: &str) {
+        self.times.sort_by(f64::total_cmp);
+        self.checks.sort_by(f64::total_cmp);
+        println!(
+            "{set:<18} {:>4}/{:<3} {:>8} {:>12.3} {:>12.3} {:>14.0} {:>15}",
+            self.solved,
+            self.total,
+            self.wrong,
+            percentile(&self.times, 0.5),
+            percentile(&self.times, 0.95),
+            percentile(&self.checks, 0.5),
+            self.on_meshes
+        );
+    }
+}
+
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
@@ -98,6 +116,16 @@ fn main() {
             per_link.join(", "),
             built.elapsed().as_secs_f64() * 1e3
         );
+        // How far the spheres reach out of the geometry they hold (0 for a description of spheres).
+        let overhang: Vec<String> = model
+            .bodies()
+            .iter()
+            .map(|b| {
+                let mm = braco_planning::spheres::overhang(&b.shapes, &model.spheres()[b.spheres.clone()], 64) * 1e3;
+                format!("{} {mm:.0}", b.link.trim_start_matches("panda_"))
+            })
+            .collect();
+        println!("overhang, mm (the farthest a sphere's surface reaches out of its link): {}", overhang.join(", "));
         // Every path is also checked on the meshes.
         let mesh_robot = Robot::load(&dir.join("panda.urdf").to_string_lossy()).unwrap();
         let mesh_srdf = Srdf::from_file(&dir.join("panda.srdf"), &mesh_robot).unwrap();
@@ -145,18 +173,7 @@ fn main() {
                     Err(e) => eprintln!("{set} {i}: {e}"),
                 }
             }
-            row.times.sort_by(f64::total_cmp);
-            row.checks.sort_by(f64::total_cmp);
-            println!(
-                "{set:<18} {:>4}/{:<3} {:>8} {:>12.3} {:>12.3} {:>14.0} {:>15}",
-                row.solved,
-                row.total,
-                row.wrong,
-                percentile(&row.times, 0.5),
-                percentile(&row.times, 0.95),
-                percentile(&row.checks, 0.5),
-                row.on_meshes
-            );
+            row.print(set);
             all.solved += row.solved;
             all.total += row.total;
             all.wrong += row.wrong;
@@ -164,18 +181,6 @@ fn main() {
             all.times.extend(row.times);
             all.checks.extend(row.checks);
         }
-        all.times.sort_by(f64::total_cmp);
-        all.checks.sort_by(f64::total_cmp);
-        println!(
-            "{:<18} {:>4}/{:<3} {:>8} {:>12.3} {:>12.3} {:>14.0} {:>15}",
-            "all",
-            all.solved,
-            all.total,
-            all.wrong,
-            percentile(&all.times, 0.5),
-            percentile(&all.times, 0.95),
-            percentile(&all.checks, 0.5),
-            all.on_meshes
-        );
+        all.print("all");
     }
 }

@@ -37,7 +37,9 @@
 //! ```
 
 mod check;
+mod contact;
 mod exact;
+mod geometry;
 pub mod goals;
 mod model;
 mod plan;

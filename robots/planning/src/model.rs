@@ -154,7 +154,7 @@ pub struct Body {
     pub shapes: Vec<LinkShape>,
     /// The same as parry shapes, each mesh as its convex hull: what a contact of the spheres
     /// is confirmed on.
-    pub(crate) exact: crate::exact::LinkGeometry,
+    pub(crate) exact: crate::geometry::LinkGeometry,
 }
 
 /// The arm as the planner sees it. Build it once per robot, tip and finger values.
@@ -249,7 +249,7 @@ impl CollisionModel {
                 bound: bound(&cover),
                 moves,
                 shapes: link.collisions.clone(),
-                exact: crate::exact::LinkGeometry::hulls(&link.collisions),
+                exact: crate::geometry::LinkGeometry::hulls(&link.collisions),
             });
         }
         let (lower, upper) = chain

@@ -216,7 +216,7 @@ fn cluster(tris: &[Tri], target: f64) -> Vec<Sphere> {
 /// on a sphere's surface (one not inside another sphere of the link) to the nearest point of
 /// the geometry, over `samples` points per sphere. 0 for a link of spheres only.
 pub fn overhang(shapes: &[LinkShape], spheres: &[Sphere], samples: usize) -> f64 {
-    let exact = crate::exact::LinkGeometry::new(shapes);
+    let exact = crate::geometry::LinkGeometry::new(shapes);
     let mut worst: f64 = 0.0;
     for (i, s) in spheres.iter().enumerate() {
         for p in fibonacci(samples) {
