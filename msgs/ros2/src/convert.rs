@@ -276,3 +276,85 @@ impl From<ros::braco::JointCommands> for b::JointPositions {
         b::JointPositions { stamp: c.stamp.as_secs(), step: c.step, name: c.name, position: c.values }
     }
 }
+
+impl From<b::SceneObject> for ros::braco::SceneObject {
+    fn from(o: b::SceneObject) -> Self {
+        same_fields!(o => ros::braco::SceneObject { name, shape, size, pose, mesh })
+    }
+}
+
+impl From<ros::braco::SceneObject> for b::SceneObject {
+    fn from(o: ros::braco::SceneObject) -> Self {
+        same_fields!(o => b::SceneObject { name, shape, size, pose, mesh })
+    }
+}
+
+impl From<b::PlanningScene> for ros::braco::PlanningScene {
+    fn from(s: b::PlanningScene) -> Self {
+        ros::braco::PlanningScene {
+            stamp: ros::Time::from_secs(s.stamp),
+            frame_id: s.frame_id,
+            objects: s.objects.into_iter().map(Into::into).collect(),
+        }
+    }
+}
+
+impl From<ros::braco::PlanningScene> for b::PlanningScene {
+    fn from(s: ros::braco::PlanningScene) -> Self {
+        b::PlanningScene { stamp: s.stamp.as_secs(), frame_id: s.frame_id, objects: s.objects.into_iter().map(Into::into).collect() }
+    }
+}
+
+impl From<b::PlanGoal> for ros::braco::PlanGoal {
+    fn from(g: b::PlanGoal) -> Self {
+        same_fields!(g => ros::braco::PlanGoal { id, name, position, start, seed, max_iterations, time_limit }
+            target: g.target.map(|t| t.to_vec()).unwrap_or_default(),
+            orientation: g.orientation.map(|o| o.to_vec()).unwrap_or_default(),
+        )
+    }
+}
+
+impl TryFrom<ros::braco::PlanGoal> for b::PlanGoal {
+    type Error = Unrepresentable;
+    fn try_from(g: ros::braco::PlanGoal) -> Result<Self, Unrepresentable> {
+        let target = match g.target.as_slice() {
+            [] => None,
+            &[x, y, z] => Some([x, y, z]),
+            other => return Err(Unrepresentable(format!("a target of {} numbers (0 or 3)", other.len()))),
+        };
+        let orientation = match g.orientation.as_slice() {
+            [] => None,
+            &[x, y, z, w] => Some([x, y, z, w]),
+            other => return Err(Unrepresentable(format!("an orientation of {} numbers (0 or 4)", other.len()))),
+        };
+        Ok(
+            same_fields!(g => b::PlanGoal { id, name, position, start, seed, max_iterations, time_limit } target: target, orientation: orientation),
+        )
+    }
+}
+
+/// The status as its JSON name, as in a `MotionResult`.
+impl From<b::PlanResult> for ros::braco::PlanResult {
+    fn from(r: b::PlanResult) -> Self {
+        same_fields!(r => ros::braco::PlanResult { id, message, name, iterations, planning_time, measured }
+            stamp: ros::Time::from_secs(r.stamp),
+            status: b::registry::serde_name(r.status),
+            path: r.path.into_iter().map(|position| ros::braco::JointPositionList { position }).collect(),
+            trajectory: r.trajectory.into(),
+        )
+    }
+}
+
+impl TryFrom<ros::braco::PlanResult> for b::PlanResult {
+    type Error = Unrepresentable;
+    fn try_from(r: ros::braco::PlanResult) -> Result<Self, Unrepresentable> {
+        let status = serde_json::from_value(serde_json::Value::String(r.status.clone()))
+            .map_err(|_| Unrepresentable(format!("status `{}` is not one of braco's", r.status)))?;
+        Ok(same_fields!(r => b::PlanResult { id, message, name, iterations, planning_time, measured }
+            stamp: r.stamp.as_secs(),
+            status: status,
+            path: r.path.into_iter().map(|s| s.position).collect(),
+            trajectory: r.trajectory.into(),
+        ))
+    }
+}

@@ -77,6 +77,10 @@ macro_rules! twins {
             StepResponse => "braco_msgs/msg/StepResponse", ros::braco::StepResponse;
             JointEfforts => "braco_msgs/msg/JointEfforts", ros::braco::JointCommands;
             JointPositions => "braco_msgs/msg/JointPositions", ros::braco::JointCommands;
+            SceneObject => "braco_msgs/msg/SceneObject", ros::braco::SceneObject;
+            PlanningScene => "braco_msgs/msg/PlanningScene", ros::braco::PlanningScene;
+            PlanGoal => "braco_msgs/msg/PlanGoal", ros::braco::PlanGoal;
+            PlanResult => "braco_msgs/msg/PlanResult", ros::braco::PlanResult;
         }
     };
 }
@@ -364,6 +368,23 @@ mod tests {
         };
         let Decoded::Message { payload, .. } = round_trip(&g) else { panic!() };
         assert_eq!(b::PoseGoal::decode(&payload, Some(&Format::Postcard.encoding(b::PoseGoal::TYPE))).unwrap(), g);
+        let plan = b::PlanResult {
+            id: "p".into(),
+            status: b::MotionStatus::Rejected,
+            path: vec![vec![0.0, 1.0], vec![2.0, 3.0]],
+            trajectory: b::JointTrajectory {
+                stamp: 0.0,
+                joint_names: vec!["a".into()],
+                points: vec![b::JointTrajectoryPoint { positions: vec![0.5], time_from_start: 1.5, ..Default::default() }],
+            },
+            planning_time: 0.25,
+            ..Default::default()
+        };
+        let Decoded::Message { payload, .. } = round_trip(&plan) else { panic!() };
+        assert_eq!(b::PlanResult::decode(&payload, Some(&Format::Postcard.encoding(b::PlanResult::TYPE))).unwrap(), plan);
+        let goal = b::PlanGoal { id: "g".into(), target: Some([0.4, 0.2, 0.3]), max_iterations: Some(10), ..Default::default() };
+        let Decoded::Message { payload, .. } = round_trip(&goal) else { panic!() };
+        assert_eq!(b::PlanGoal::decode(&payload, Some(&Format::Postcard.encoding(b::PlanGoal::TYPE))).unwrap(), goal);
         let every: Vec<_> = b::MESSAGE_TYPES.iter().filter(|t| schema(t).is_err()).collect();
         assert!(every.is_empty(), "no ROS 2 type for {every:?}");
     }

@@ -236,6 +236,56 @@ pub mod braco {
         pub values: Vec<f64>,
     }
 
+    /// `braco_msgs/msg/SceneObject`.
+    #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+    pub struct SceneObject {
+        pub name: String,
+        pub shape: String,
+        pub size: Vec<f64>,
+        pub pose: Pose,
+        pub mesh: String,
+    }
+
+    /// `braco_msgs/msg/PlanningScene`.
+    #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+    pub struct PlanningScene {
+        pub stamp: Time,
+        pub frame_id: String,
+        pub objects: Vec<SceneObject>,
+    }
+
+    /// `braco_msgs/msg/PlanGoal`.
+    #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+    pub struct PlanGoal {
+        pub id: String,
+        pub name: Vec<String>,
+        pub position: Vec<f64>,
+        /// Empty (a joint goal), or x, y, z.
+        pub target: Vec<f64>,
+        /// Empty, or x, y, z, w.
+        pub orientation: Vec<f64>,
+        pub start: Vec<f64>,
+        pub seed: u64,
+        pub max_iterations: Option<u64>,
+        pub time_limit: Option<f64>,
+    }
+
+    /// `braco_msgs/msg/PlanResult`.
+    #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+    pub struct PlanResult {
+        pub stamp: Time,
+        pub id: String,
+        /// As in [`MotionResult`].
+        pub status: String,
+        pub message: String,
+        pub name: Vec<String>,
+        pub path: Vec<JointPositionList>,
+        pub trajectory: super::JointTrajectory,
+        pub iterations: u64,
+        pub planning_time: f64,
+        pub measured: Vec<f64>,
+    }
+
     /// `braco_msgs/msg/Untyped`: a payload braco could not type, with its Zenoh encoding.
     #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
     pub struct Untyped {
@@ -355,6 +405,28 @@ const INTERFACES: &[Interface] = &[
         name: "braco_msgs/msg/JointPositions",
         fields: "builtin_interfaces/Time stamp\nuint64 step\nstring[] name\nfloat64[] position\n",
         uses: &["builtin_interfaces/msg/Time"],
+    },
+    Interface {
+        name: "braco_msgs/msg/SceneObject",
+        fields: "string name\nstring shape\nfloat64[] size\ngeometry_msgs/Pose pose\nstring mesh\n",
+        uses: &["geometry_msgs/msg/Pose"],
+    },
+    Interface {
+        name: "braco_msgs/msg/PlanningScene",
+        fields: "builtin_interfaces/Time stamp\nstring frame_id\nSceneObject[] objects\n",
+        uses: &["builtin_interfaces/msg/Time", "braco_msgs/msg/SceneObject"],
+    },
+    Interface {
+        name: "braco_msgs/msg/PlanGoal",
+        fields: "string id\nstring[] name\nfloat64[] position\nfloat64[] target\nfloat64[] orientation\nfloat64[] start\nuint64 seed\n\
+                 uint64[<=1] max_iterations\nfloat64[<=1] time_limit\n",
+        uses: &[],
+    },
+    Interface {
+        name: "braco_msgs/msg/PlanResult",
+        fields: "builtin_interfaces/Time stamp\nstring id\nstring status\nstring message\nstring[] name\nJointPositionList[] path\n\
+                 trajectory_msgs/JointTrajectory trajectory\nuint64 iterations\nfloat64 planning_time\nfloat64[] measured\n",
+        uses: &["builtin_interfaces/msg/Time", "braco_msgs/msg/JointPositionList", "trajectory_msgs/msg/JointTrajectory"],
     },
     Interface { name: "braco_msgs/msg/Untyped", fields: "string encoding\nuint8[] data\n", uses: &[] },
 ];
