@@ -183,3 +183,22 @@ def test_the_ur5_at_rest_reaches_a_goal_whose_nearest_branch_drives_its_elbow_in
         r, [result] = run_example("move_to.py", 0.4, 0.2, 0.3, "--namespace", "ur5", "--timeout", "60", *flags(endpoint))
     assert r.returncode == 0 and result["status"] == "succeeded", r.stdout + r.stderr
     assert result["position_error"] < 1e-3
+
+
+def test_the_scene_and_the_plan_are_in_the_recording(tmp_path):
+    from test_logger import read_rrd
+
+    rrd_file = tmp_path / "plan.rrd"
+    with launched(ROOT / "config" / "ur5_plan.launch.yaml", "--save", rrd_file) as (endpoint, launch):
+        r, [result] = run_example("plan_around.py", *flags(endpoint), timeout=120)
+        assert r.returncode == 0 and result["status"] == "succeeded", r.stdout + r.stderr
+        assert launch.stop() == 0, launch.output
+    rrd = read_rrd(rrd_file)
+    for name, size in (("table", [0.25, 0.5, 0.02]), ("box", [0.06, 0.06, 0.125]), ("crate", [0.15, 0.05, 0.17])):
+        halves = [row["Boxes3D:half_sizes"] for row in rrd.get(f"/ur5/scene/{name}", []) if row.get("Boxes3D:half_sizes")]
+        assert halves, f"/ur5/scene/{name} is not drawn: {sorted(e for e in rrd if 'scene' in e)}"
+        assert all(abs(a - b) < 1e-6 for a, b in zip(halves[-1][0], size)), halves[-1]
+    texts = [t for row in rrd.get("/ur5/log", []) for t in (row.get("TextLog:text") or [])]
+    # The goal came seconds before the motion ended (the result may still be on its way when
+    # the launch stops).
+    assert any(t.startswith(f"plan goal `{result['id']}`") for t in texts), texts[-5:]

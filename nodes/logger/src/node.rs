@@ -12,8 +12,8 @@ use std::{
 
 use braco_kinematics::Chain;
 use braco_msgs::{
-    topics, JointControllerState, JointGoal, JointState, LinkPoses, Log, LogLevel, Message, MotionResult, MotionStatus, PoseGoal,
-    StepResponse,
+    topics, JointControllerState, JointGoal, JointState, LinkPoses, Log, LogLevel, Message, MotionResult, MotionStatus, PlanGoal,
+    PlanResult, PlanningScene, PoseGoal, StepResponse,
 };
 use braco_robot::Robot;
 use braco_runtime::{Error, Namespace, Node};
@@ -210,6 +210,8 @@ struct Watched {
     movable: HashMap<String, usize>,
     /// Whether a message of this namespace has come yet.
     seen: bool,
+    /// The planning scene last drawn, and its obstacles' names.
+    obstacles: (Option<PlanningScene>, Vec<String>),
 }
 
 impl Watched {
@@ -227,6 +229,7 @@ impl Watched {
             bad: HashMap::new(),
             movable,
             seen: false,
+            obstacles: (None, Vec::new()),
         }
     }
 
@@ -301,6 +304,31 @@ impl Watched {
                     }
                     None => self.text(TextLogLevel::INFO, line),
                 }
+            }
+            "scene" => {
+                let scene: PlanningScene = decode(payload, encoding)?;
+                // Sent once a second: drawn when it changed.
+                if self.obstacles.0.as_ref().is_some_and(|s| s.objects == scene.objects) {
+                    return Ok(());
+                }
+                self.at(self.now);
+                warn_on(self.scene.log_obstacles(&self.rec, &scene, &mut self.obstacles.1));
+                self.obstacles.0 = Some(scene);
+            }
+            "plan/goal" => {
+                let g: PlanGoal = decode(payload, encoding)?;
+                self.at(self.now);
+                let to = match g.target {
+                    Some([x, y, z]) => format!("tip at [{x:.3}, {y:.3}, {z:.3}] m"),
+                    None => format!("joints {:?}", g.position),
+                };
+                self.text(TextLogLevel::INFO, format!("plan goal `{}`: {to}", g.id));
+            }
+            "plan/result" => {
+                let r: PlanResult = decode(payload, encoding)?;
+                self.at(r.stamp);
+                let level = if r.status == MotionStatus::Succeeded { TextLogLevel::INFO } else { TextLogLevel::WARN };
+                self.text(level, format!("plan result `{}`: {:?}, {} waypoints: {}", r.id, r.status, r.path.len(), r.message));
             }
             "fk/result" | "ik/result" => {
                 let r: MotionResult = decode(payload, encoding)?;

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use braco_msgs::{LinkPoses, Pose};
+use braco_msgs::{LinkPoses, PlanningScene, Pose};
 use braco_robot::{Geometry, LinkId, Robot, Shape};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rerun::{EntityPath, EntityPathPart, RecordingStream, RecordingStreamResult};
@@ -190,6 +190,45 @@ impl Scene {
     /// A marker where a motion ended: blue, at `P/ee/reached`.
     pub fn log_reached(&self, rec: &RecordingStream, position: Point3<f64>, label: &str) -> RecordingStreamResult<()> {
         self.log_marker(rec, "ee/reached", position, 0.015, rerun::Color::from_rgb(60, 120, 255), label)
+    }
+
+    /// The planning scene's obstacles, each at `P/scene/<name>` with its pose: boxes,
+    /// cylinders, spheres and capsules in a translucent orange (a mesh obstacle is named, not
+    /// drawn; the floor is the viewer's own grid). Obstacles of `previous` that are gone are
+    /// cleared; `previous` becomes this scene's names.
+    pub fn log_obstacles(&self, rec: &RecordingStream, scene: &PlanningScene, previous: &mut Vec<String>) -> RecordingStreamResult<()> {
+        let color = rerun::Color::from_unmultiplied_rgba(255, 140, 40, 160);
+        let names: Vec<String> = scene.objects.iter().filter(|o| o.shape != "half-space").map(|o| o.name.clone()).collect();
+        for gone in previous.iter().filter(|n| !names.contains(n)) {
+            rec.log(child(&self.root, &format!("scene/{gone}")), &rerun::Clear::recursive())?;
+        }
+        for o in &scene.objects {
+            let entity = child(&self.root, &format!("scene/{}", o.name));
+            let Some(pose) = isometry(&o.pose) else { continue };
+            let s: Vec<f32> = o.size.iter().map(|v| *v as f32).collect();
+            let label = [o.name.clone()];
+            match (o.shape.as_str(), s.as_slice()) {
+                ("box", &[x, y, z]) => {
+                    rec.log(entity.clone(), &rerun::Boxes3D::from_sizes([[x, y, z]]).with_colors([color]).with_labels(label))?
+                }
+                ("cylinder", &[r, l]) => {
+                    rec.log(entity.clone(), &rerun::Cylinders3D::from_lengths_and_radii([l], [r]).with_colors([color]).with_labels(label))?
+                }
+                ("sphere", &[r]) => {
+                    rec.log(entity.clone(), &rerun::Ellipsoids3D::from_radii([r]).with_colors([color]).with_labels(label))?
+                }
+                ("capsule", &[r, l]) => rec.log(
+                    entity.clone(),
+                    &rerun::Capsules3D::from_endpoints_and_radii([[0.0, 0.0, -l / 2.0]], [[0.0, 0.0, l / 2.0]], [r])
+                        .with_colors([color])
+                        .with_labels(label),
+                )?,
+                _ => continue,
+            }
+            rec.log(entity, &transform(&pose))?;
+        }
+        *previous = names;
+        Ok(())
     }
 
     fn log_marker(

@@ -282,12 +282,13 @@ pub async fn spawn(
                         results.plan.publish(&r).await;
                         continue;
                     };
-                    let (mut r, timed) = world.plan(&chain, &PlanGoal { start: Vec::new(), ..g.clone() }, &current);
-                    r.stamp = s.stamp;
-                    if !g.start.is_empty() && r.status != MotionStatus::Rejected {
-                        r.status = MotionStatus::Rejected;
-                        r.message = "a plan goal starts where the arm is: leave `start` out (the `plan` service takes one)".into();
+                    if !g.start.is_empty() {
+                        let r = PlanResult { id: g.id, stamp: s.stamp, status: MotionStatus::Rejected, message: "a plan goal starts where the arm is: leave `start` out (the `plan` service takes one)".into(), name: chain.joint_names(), measured: current, ..Default::default() };
+                        results.plan.publish(&r).await;
+                        continue;
                     }
+                    let (mut r, timed) = world.plan(&chain, &g, &current);
+                    r.stamp = s.stamp;
                     if r.status == MotionStatus::Rejected {
                         r.measured = current;
                         results.plan.publish(&r).await;
