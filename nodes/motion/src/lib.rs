@@ -87,7 +87,7 @@ pub fn plan(chain: &Chain, kinematics: &dyn Kinematics, goal: &PoseGoal, current
 
 mod world;
 
-pub use world::{object_from_msg, SceneChangeError, World};
+pub use world::{object_from_msg, RouteError, SceneChangeError, World};
 
 /// How goals are carried out.
 #[derive(Debug, Clone)]
@@ -537,8 +537,8 @@ fn free_solution(world: &World, chain: &Chain, solutions: &[Vec<f64>]) -> Result
 fn around(config: &MotionConfig, chain: &Chain, current: Option<&[f64]>, goal: &[f64]) -> Result<Option<Vec<TimedPoint>>, String> {
     let Some(world) = &config.world else { return Ok(None) };
     match current {
-        Some(current) => world.route(chain, current, goal),
-        None => world.contact(goal).map_or(Ok(None), |c| Err(format!("the goal is in collision: {c}"))),
+        Some(current) => world.route(chain, current, goal).map_err(|e| e.to_string()),
+        None => world.contact(goal).map_or(Ok(None), |c| Err(RouteError::GoalInCollision(c).to_string())),
     }
 }
 

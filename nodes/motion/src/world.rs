@@ -47,9 +47,32 @@ pub enum SceneChangeError {
         /// What is wrong, and what to write.
         problem: String,
     },
+    /// A size that is not a positive number of metres.
+    #[error("object `{name}`: {source}")]
+    Size {
+        /// Its name.
+        name: String,
+        /// Which size.
+        #[source]
+        source: braco_planning::scene::SizeError,
+    },
     /// No such object, or two of one name.
     #[error(transparent)]
     Scene(#[from] braco_planning::SceneError),
+}
+
+/// Why a motion cannot go to its goal.
+#[derive(Debug, thiserror::Error)]
+pub enum RouteError {
+    /// The arm would collide at the goal.
+    #[error("the goal is in collision: {0}")]
+    GoalInCollision(braco_planning::Contact),
+    /// The straight motion is blocked and the planner found no way around.
+    #[error("the straight motion to the goal collides, and planning around failed: {planner}")]
+    Blocked {
+        /// The planner's reason (a start in collision, no path within the budget).
+        planner: String,
+    },
 }
 
 impl World {
@@ -216,9 +239,9 @@ impl World {
     /// An arm that starts in contact (at rest on the floor, as an arm at zero lies) first leaves
     /// it along the straight line to the goal, to the first free configuration on it, and plans
     /// from there; when nothing on that line is free it moves straight, as without a scene.
-    pub fn route(&self, chain: &Chain, current: &[f64], goal: &[f64]) -> Result<Option<Vec<TimedPoint>>, String> {
+    pub fn route(&self, chain: &Chain, current: &[f64], goal: &[f64]) -> Result<Option<Vec<TimedPoint>>, RouteError> {
         if let Some(c) = self.contact(goal) {
-            return Err(format!("the goal is in collision: {c}"));
+            return Err(RouteError::GoalInCollision(c));
         }
         let mut from = current.to_vec();
         let mut leave = None;
@@ -238,7 +261,7 @@ impl World {
         }
         let (r, _) = self.plan(chain, &PlanGoal { position: goal.to_vec(), start: from, ..Default::default() }, current);
         if r.status == MotionStatus::Rejected {
-            return Err(format!("the straight motion to the goal collides, and planning around failed: {}", r.message));
+            return Err(RouteError::Blocked { planner: r.message });
         }
         let path: Vec<Vec<f64>> = leave.into_iter().chain(r.path).collect();
         Ok(Some(timing::time_path(&path, &self.limits)))
@@ -311,6 +334,6 @@ pub fn object_from_msg(msg: &SceneObject) -> Result<Object, SceneChangeError> {
         }
         other => return Err(wrong(format!("unknown shape `{other}`; one of box, cylinder, sphere, capsule, mesh"))),
     };
-    braco_planning::scene::check_sizes(&shape).map_err(wrong)?;
+    braco_planning::scene::check_sizes(&shape).map_err(|source| SceneChangeError::Size { name: msg.name.clone(), source })?;
     Ok(Object { name: msg.name.clone(), shape, pose: isometry(&msg.pose) })
 }

@@ -128,6 +128,19 @@ pub enum SceneError {
         /// What is wrong, and what to write instead.
         problem: String,
     },
+    /// A size that is not a positive number of metres.
+    #[error("{}: object {index} (`{name}`): {source}", file.display())]
+    Size {
+        /// The file.
+        file: PathBuf,
+        /// Its place in the file's list, from 0.
+        index: usize,
+        /// Its name.
+        name: String,
+        /// Which size.
+        #[source]
+        source: SizeError,
+    },
     /// Two objects with one name.
     #[error("two objects are named `{0}`: give each its own name")]
     Duplicate(String),
@@ -331,7 +344,7 @@ impl ObjectSpec {
         } else {
             unreachable!("exactly one shape was checked above")
         };
-        check_sizes(&shape).map_err(&wrong)?;
+        check_sizes(&shape).map_err(|source| SceneError::Size { file: file.into(), index, name: name.clone(), source })?;
         if self.rpy.is_some() && self.quat.is_some() {
             return Err(wrong("give its orientation once: `rpy:` or `quat:`, not both".into()));
         }
@@ -345,20 +358,38 @@ impl ObjectSpec {
     }
 }
 
+/// A shape's size that is not a positive, finite number of metres.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SizeError {
+    /// A size that is zero, negative or not a number.
+    #[error("its {shape} {what} is {value} m; sizes are positive metres")]
+    NotPositive {
+        /// The shape's kind.
+        shape: &'static str,
+        /// Which size (`radius`, `length`, `size x`, ...).
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A mesh without triangles.
+    #[error("its mesh has no triangles")]
+    EmptyMesh,
+}
+
 /// Checks that a shape's sizes are positive, finite metres; says which is not.
-pub fn check_sizes(shape: &Shape) -> Result<(), String> {
-    let sizes: Vec<(&str, f64)> = match shape {
+pub fn check_sizes(shape: &Shape) -> Result<(), SizeError> {
+    let sizes: Vec<(&'static str, f64)> = match shape {
         Shape::Box { size } => vec![("size x", size[0]), ("size y", size[1]), ("size z", size[2])],
         Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => vec![("radius", *radius), ("length", *length)],
         Shape::Sphere { radius } => vec![("radius", *radius)],
-        Shape::Mesh { mesh, .. } if mesh.triangles.is_empty() => return Err("its mesh has no triangles".into()),
+        Shape::Mesh { mesh, .. } if mesh.triangles.is_empty() => return Err(SizeError::EmptyMesh),
         Shape::Mesh { .. } | Shape::HalfSpace => vec![],
     };
-    for (what, v) in sizes {
+    for (what, value) in sizes {
         // A capsule of length 0 is a sphere, which is fine.
-        let ok = v.is_finite() && (v > 0.0 || (what == "length" && v == 0.0 && matches!(shape, Shape::Capsule { .. })));
+        let ok = value.is_finite() && (value > 0.0 || (what == "length" && value == 0.0 && matches!(shape, Shape::Capsule { .. })));
         if !ok {
-            return Err(format!("its {} {what} is {v} m; sizes are positive metres", shape.kind()));
+            return Err(SizeError::NotPositive { shape: shape.kind(), what, value });
         }
     }
     Ok(())
@@ -422,7 +453,7 @@ mod moveit {
             let parts = primitives.len() + meshes.len();
             let mut part = 0;
             let mut add = |shape: Shape, at: Isometry3<f64>| -> Result<(), SceneError> {
-                check_sizes(&shape).map_err(&wrong)?;
+                check_sizes(&shape).map_err(|source| SceneError::Size { file: file.into(), index, name: id.clone(), source })?;
                 // An object of several parts: `id`, `id/1`, `id/2`, ... (MoveIt keeps one id).
                 let name = if part == 0 || parts == 1 { id.clone() } else { format!("{id}/{part}") };
                 part += 1;
