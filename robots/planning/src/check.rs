@@ -197,10 +197,15 @@ impl Checker {
     /// of `q`: each sphere grown by `delta` times its lever (how far its centre can move per
     /// unit of joint motion) misses everything.
     pub fn free_within(&self, q: &[f64], delta: f64, scratch: &mut Scratch) -> bool {
+        self.model.place(q, scratch);
+        self.placed_free_within(delta, scratch)
+    }
+
+    /// [`Checker::free_within`] for the arm as `scratch` already holds it (placed).
+    fn placed_free_within(&self, delta: f64, scratch: &Scratch) -> bool {
         if self.fixed_contact.is_some() {
             return false;
         }
-        self.model.place(q, scratch);
         for (b, list) in self.against.iter().enumerate() {
             for &k in list {
                 if self.body_hits(b, k, delta, scratch) {
@@ -256,7 +261,8 @@ impl Checker {
                 continue;
             }
             *checks += 1;
-            if !self.is_free(&q, scratch) {
+            // The arm is placed at `q` already: the same configuration, ungrown.
+            if !self.placed_free_within(0.0, scratch) {
                 return false;
             }
             if half * lever < tolerance {
