@@ -172,6 +172,18 @@ def panda():
             '    <parent link="panda_link7"/><child link="panda_link8"/>',
             f'    <origin xyz="{f(xyz[0])} {f(xyz[1])} {f(xyz[2])}" rpy="0 0 0"/>',
             '  </joint>']
+    # Where the simulator starts: Franka's "ready" pose (MoveIt's panda_moveit_config SRDF,
+    # group_state "ready"; franka_ros's default initial joint positions), given as ROS 2 gives
+    # it, a <ros2_control> initial_value. All zero is outside joint 4's limits, and there the
+    # arm stands straight up: joints 1, 3, 5 and 7 turn about one vertical line, with so little
+    # inertia about it that the effort PIDs chatter between their limits in real-time mode.
+    ready = [0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4]
+    out += ['  <ros2_control name="panda_start" type="system">']
+    for i, q in enumerate(ready):
+        out += [f'    <joint name="panda_joint{i + 1}"><command_interface name="effort"/>'
+                f'<state_interface name="position"><param name="initial_value">{f(q)}</param></state_interface>'
+                '<state_interface name="velocity"/></joint>']
+    out += ['  </ros2_control>']
     out += ros_control_tail([f"panda_joint{i}" for i in range(1, 8)], "panda")
     (ROOT / "panda/urdf/panda.urdf").write_text("\n".join(out))
 

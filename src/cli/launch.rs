@@ -64,17 +64,6 @@ fn manager_controllers(
     Ok(ControllerConfig::defaults(robot))
 }
 
-/// Each movable joint's `<ros2_control>` `initial_value` (0 where none is given); empty
-/// when the description gives none.
-fn ros2_initial_positions(robot: &Robot) -> Vec<f64> {
-    let given = |name: &str| robot.ros2_control.iter().flat_map(|b| &b.joints).find(|j| j.name == name).and_then(|j| j.initial_position);
-    let names = robot.movable_joint_names();
-    if names.iter().all(|n| given(n).is_none()) {
-        return Vec::new();
-    }
-    names.iter().map(|n| given(n).unwrap_or(0.0)).collect()
-}
-
 /// Joint values to show in the hints: a few tenths of a radian, inside each joint's limits.
 fn hint_joints(chain: &braco_kinematics::Chain) -> Vec<f64> {
     const SAMPLE: [f64; 7] = [0.5, 0.3, -0.6, 0.4, 0.2, -0.3, 0.1];
@@ -897,7 +886,7 @@ fn sim_config(
     // The launch file's, else the description's ros2_control initial_value.
     match p.initial {
         Some(q) => c.initial = q,
-        None => c.initial = ros2_initial_positions(robot),
+        None => c.initial = robot.initial_positions(),
     }
     if let Some(pz) = p.paused {
         c.paused = pz;

@@ -207,6 +207,39 @@ def test_the_viewer_opens_with_the_braco_layout(recording):
     assert "arm" in names and "joint positions and setpoints (rad, m)" in names, names
 
 
+def test_the_3d_view_opens_on_the_whole_arm_not_on_its_base(recording):
+    """The layout sets the 3D view's eye: every link the test saw on P/tf before the arm moved
+    is inside the view (the narrowest view framed: the teach page's, ±17.3° from its axis
+    across), and the arm is not a speck in it."""
+    _, seen, _, rrd = recording
+    blueprint = RrdReader(str(rrd)).blueprints()[0]
+    eye = {}
+    for chunk in RrdReader(str(rrd)).stream(store=blueprint):
+        if not chunk.entity_path.endswith("/EyeControls3D"):
+            continue
+        rb = chunk.to_record_batch()
+        for col in rb.schema.names:
+            for key in ("position", "look_target", "kind"):
+                if col.endswith(f"EyeControls3D:{key}"):
+                    eye[key] = rb.column(col).to_pylist()[-1]
+    assert "position" in eye and "look_target" in eye, f"the 3D view has no eye in the layout: {eye}"
+    position, target = eye["position"][0], eye["look_target"][0]
+    stamp, msg = min(seen.tf.items())
+    axis = unit([t - p for t, p in zip(target, position)])
+    angles = {}
+    for name, pose in zip(msg["name"], msg["pose"]):
+        to = unit([pose["position"][k] - p for k, p in zip("xyz", position)])
+        angles[name] = math.degrees(math.acos(max(-1.0, min(1.0, sum(a * b for a, b in zip(axis, to))))))
+    half = math.degrees(math.atan(math.tan(math.radians(27.5)) * 0.6))
+    assert max(angles.values()) < half, f"links outside the view (±{half:.1f}°) at sim_time {stamp}: {angles}"
+    assert max(angles.values()) > half / 4, f"the arm is a speck in the view: {angles}"
+
+
+def unit(v):
+    n = math.sqrt(sum(x * x for x in v))
+    return [x / n for x in v]
+
+
 def test_a_viewer_that_is_not_there_yet_gets_the_robot_and_the_plots_once_it_comes():
     """`--connect rerun+http://…` with no viewer: the demo goes on, says so, and retries; a
     viewer started later (here rerun's own headless receiver, saving what it gets) receives

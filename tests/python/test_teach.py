@@ -275,15 +275,26 @@ def test_the_page_shows_the_arm_in_the_3d_view_and_asks_nothing_of_any_other_mac
     grpc = f":{teach['port'] + 1}/"
     if not any(grpc in r for r in page.requests):
         page.wait_for_event("request", lambda r: grpc in r.url, timeout=180000)
-    # Give the viewer the frames it needs to draw the arm, then look: a drawn view has many colours.
-    page.wait_for_timeout(8000)  # rendering frames, not synchronisation: the check below decides
+    # Look until the arm is drawn (a software-rendered viewer takes seconds per frame on a busy
+    # machine): the orange of arm_model's link_00 (rgba 0.9 0.45 0.1) and the yellow of its
+    # last link (the tip, which ran off the top of the view before the eye framed the arm).
     SHOTS.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=str(SHOTS / "teach.png"))
-    view = Image.open(io.BytesIO(page.locator("#viewer").screenshot())).convert("RGB")
-    # The arm's links are drawn in their URDF colours: the orange of arm_model's link_00
-    # (rgba 0.9 0.45 0.1), shaded, is in the view.
-    orange = sum(1 for r, g, b in view.get_flattened_data() if r > 150 and 0.35 * r < g < 0.65 * r and b < 0.3 * r)
+    deadline = time.monotonic() + 180
+    while True:
+        page.screenshot(path=str(SHOTS / "teach.png"))
+        view = Image.open(io.BytesIO(page.locator("#viewer").screenshot())).convert("RGB")
+        # The 3D view: the viewer's left three fifths, below its top bar.
+        w, h = view.size
+        arm = view.crop((0, int(0.08 * h), int(0.58 * w), int(0.95 * h)))
+        pixels = list(arm.get_flattened_data())
+        orange = sum(1 for r, g, b in pixels if r > 150 and 0.35 * r < g < 0.65 * r and b < 0.3 * r)
+        tip = [i // arm.size[0] for i, (r, g, b) in enumerate(pixels) if r > 170 and g > 0.8 * r and b < 0.35 * r]
+        if (orange > 500 and len(tip) > 300) or time.monotonic() > deadline:
+            break
+        page.wait_for_timeout(1000)  # the next frame
     assert orange > 500, f"the arm is not in the 3D view ({orange} orange pixels); see {SHOTS / 'teach.png'}"
+    # The whole arm is in view: its tip is drawn, clear of the view's top edge.
+    assert len(tip) > 300 and min(tip) > 10, f"the tip is off the view ({len(tip)} yellow pixels, top row {min(tip, default=None)}); see {SHOTS / 'teach.png'}"
     hosts = {r.split("/")[2].split(":")[0] for r in page.requests if r.startswith("http")}
     assert hosts == {"127.0.0.1"}, sorted(r for r in page.requests if "127.0.0.1" not in r)
     ctx.close()
@@ -409,6 +420,68 @@ def raw_post(port, path, body, headers):
         return r.status, r.read().decode()
     finally:
         c.close()
+
+
+# A student's xacro in the LeRobot SO-101's pattern (written here, not copied): a tool frame of
+# no mass and no inertia on a fixed joint, no controller file, and a xacro argument for the
+# upper arm's length.
+SO101_PATTERN_XACRO = """<?xml version="1.0"?>
+<robot name="tiny_arm" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <xacro:arg name="reach" default="0.1"/>
+  <xacro:macro name="rod" params="name length radius mass">
+    <link name="${name}">
+      <visual><origin xyz="0 0 ${length / 2}"/><geometry><cylinder radius="${radius}" length="${length}"/></geometry></visual>
+      <inertial><origin xyz="0 0 ${length / 2}"/><mass value="${mass}"/>
+        <inertia ixx="${mass * length * length / 12}" ixy="0" ixz="0" iyy="${mass * length * length / 12}" iyz="0" izz="${mass * radius * radius / 2}"/></inertial>
+    </link>
+  </xacro:macro>
+  <xacro:rod name="base" length="0.05" radius="0.04" mass="0.5"/>
+  <joint name="waist" type="revolute"><parent link="base"/><child link="upper"/><origin xyz="0 0 0.05"/><axis xyz="0 0 1"/>
+    <limit lower="-1.5" upper="1.5" effort="5" velocity="3"/></joint>
+  <xacro:rod name="upper" length="$(arg reach)" radius="0.015" mass="0.1"/>
+  <joint name="wrist" type="revolute"><parent link="upper"/><child link="gripper"/><origin xyz="0 0 $(arg reach)"/><axis xyz="0 1 0"/>
+    <limit lower="-1.5" upper="1.5" effort="3" velocity="3"/></joint>
+  <xacro:rod name="gripper" length="0.06" radius="0.01" mass="0.05"/>
+  <joint name="gripper_frame_joint" type="fixed"><parent link="gripper"/><child link="gripper_frame_link"/><origin xyz="0 0 0.06"/></joint>
+  <link name="gripper_frame_link"><inertial><mass value="1e-9"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+</robot>
+"""
+
+
+@pytest.mark.parametrize("case", ["panda", "so101_pattern_xacro"])
+def test_any_description_opens_on_the_page_and_its_first_slider_moves_the_arm(browser, tmp_path, case):
+    """The built-in Panda; a student's xacro with the SO-101's massless tool frame, no controller
+    file and `reach:=0.2`: `braco teach` opens the page, and a click on the first joint's slider
+    in Chromium moves that joint to the slider's value."""
+    if case == "panda":
+        robot, ns, tip_z = ["panda"], "panda", None
+    else:
+        xacro = tmp_path / "tiny_arm.urdf.xacro"
+        xacro.write_text(SO101_PATTERN_XACRO)
+        robot, ns, tip_z = [str(xacro), "reach:=0.2"], "tiny_arm", 0.05 + 0.2 + 0.06
+    zport, port = free_port(), page_ports()
+    with Process([BRACO, "teach", *robot, "--port", port, "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast", "--token", TOKEN],
+                 name=f"braco teach {case}") as teach:
+        teach.wait_for("Ctrl-C stops.")
+        session = zenoh.open(client_config(f"tcp/127.0.0.1:{zport}"))
+        ctx = browser.new_context(viewport={"width": 1400, "height": 900})
+        try:
+            pg = ctx.new_page()
+            pg.goto(f"http://127.0.0.1:{port}/" + OFF)
+            live(pg)
+            joints = pg.request.get(f"http://127.0.0.1:{port}/api/robot").json()["joints"]
+            first = joints[0]["name"]
+            arm = Arm(session, ns, [first])
+            if tip_z is not None:
+                # The argument took: the tool frame stands 0.05 + reach + 0.06 m above the floor.
+                pg.wait_for_function(f"document.getElementById('tip').textContent.includes('{tip_z:.3f}')", timeout=60000)
+            arm.at_rest()
+            value = click_slider_at(pg, "#joint-0", 0.7)
+            assert value > 0.2, value
+            arm.reaches([value], tol=5e-3)
+        finally:
+            ctx.close()
+            session.close()
 
 
 def test_without_its_token_from_another_origin_or_host_or_as_text_the_page_moves_nothing(teach):

@@ -166,6 +166,8 @@ pub struct Arm {
     dh: Vec<DhRowInfo>,
     solver: String,
     robot: String,
+    /// [`Arm::home`], chain order.
+    home: Vec<f64>,
 }
 
 /// rad, where a continuous joint's slider ends.
@@ -180,7 +182,7 @@ impl Arm {
             .iter()
             .map(|(controller, joints)| TrajectoryInfo { controller: controller.clone(), joints: joints.clone() })
             .collect();
-        let joints = chain
+        let joints: Vec<JointInfo> = chain
             .joints()
             .iter()
             .map(|j| JointInfo {
@@ -208,7 +210,15 @@ impl Arm {
         let table = dh::standard(&chain);
         let dh = table.rows.iter().map(|r| DhRowInfo { joint: r.joint.clone(), a: r.a, alpha: r.alpha, d: r.d, theta: r.theta }).collect();
         let solver = braco_kinematics::ik::Solver::for_chain(&chain).describe();
-        Ok(Arm { chain, joints, grippers, trajectories, dh, solver, robot: robot.name.clone() })
+        let (names, initial) = (robot.movable_joint_names(), robot.initial_positions());
+        let home = joints
+            .iter()
+            .map(|j| {
+                let given = names.iter().position(|n| *n == j.name).and_then(|k| initial.get(k).copied());
+                given.unwrap_or(0.0).clamp(j.lower, j.upper)
+            })
+            .collect();
+        Ok(Arm { chain, joints, grippers, trajectories, dh, solver, robot: robot.name.clone(), home })
     }
 
     /// The chain's joints, root to tip.
@@ -336,9 +346,11 @@ impl Arm {
         Ok(g)
     }
 
-    /// The home position: every joint at 0, or at the limit nearest 0 where 0 is outside.
+    /// The home position: where the simulator starts the arm (the description's
+    /// `<ros2_control>` initial values, the built-in Panda's "ready" pose), else every joint
+    /// at 0; a value outside a joint's limits is taken to the nearest limit.
     pub fn home(&self) -> Vec<f64> {
-        self.joints.iter().map(|j| 0.0f64.clamp(j.lower, j.upper)).collect()
+        self.home.clone()
     }
 
     /// The chain's joint values in `names`/`positions` (a JointState), chain order; None if
@@ -424,6 +436,17 @@ mod tests {
         assert!(arm.grippers().is_empty());
         let home = arm.home();
         assert!(arm.check_joints(&home).is_ok());
+    }
+
+    #[test]
+    fn home_is_where_the_simulator_starts_the_arm() {
+        assert_eq!(demo().home(), [0.0; 3]);
+        let robot = Arc::new(braco_robot::Robot::builtin("panda").unwrap());
+        let text = include_str!("../../../config/panda_control.yaml");
+        let controllers = ControllerConfig::from_str(text, "config/panda_control.yaml").unwrap();
+        let panda = Arm::new(&robot, &drives(&controllers)).unwrap();
+        assert_eq!(panda.home(), robot.initial_positions());
+        assert!(panda.check_joints(&panda.home()).is_ok());
     }
 
     #[test]

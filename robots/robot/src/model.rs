@@ -311,6 +311,18 @@ impl Robot {
         self.movable_joints().into_iter().map(|j| self.joints[j].name.clone()).collect()
     }
 
+    /// Each movable joint's `<ros2_control>` `initial_value` (0 where none is given), in
+    /// [`Robot::movable_joints`] order; empty when the description gives none. The
+    /// simulator starts there unless a launch says otherwise.
+    pub fn initial_positions(&self) -> Vec<f64> {
+        let given = |name: &str| self.ros2_control.iter().flat_map(|b| &b.joints).find(|j| j.name == name).and_then(|j| j.initial_position);
+        let names = self.movable_joint_names();
+        if names.iter().all(|n| given(n).is_none()) {
+            return Vec::new();
+        }
+        names.iter().map(|n| given(n).unwrap_or(0.0)).collect()
+    }
+
     /// The joints from the root to `link`, root first.
     pub fn path_to(&self, link: LinkId) -> Vec<JointId> {
         let mut path = Vec::new();

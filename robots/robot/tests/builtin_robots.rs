@@ -91,3 +91,19 @@ fn a_built_in_robot_loads_from_any_folder() {
     let e = Robot::load("arm_modle").unwrap_err().to_string();
     assert!(e.contains("arm_model, ur5, panda"), "{e}");
 }
+
+#[test]
+fn the_panda_starts_at_frankas_ready_pose_inside_its_limits_and_the_others_at_zero() {
+    use std::f64::consts::FRAC_PI_4;
+    let panda = Robot::builtin("panda").unwrap();
+    let q = panda.initial_positions();
+    let ready = [0.0, -FRAC_PI_4, 0.0, -3.0 * FRAC_PI_4, 0.0, 2.0 * FRAC_PI_4, FRAC_PI_4];
+    assert_eq!(q.len(), 7);
+    assert!(q.iter().zip(ready).all(|(a, b)| (a - b).abs() < 1e-9), "{q:?}");
+    for (&j, v) in panda.movable_joints().iter().zip(&q) {
+        let l = &panda.joints[j].limits;
+        assert!((l.lower..=l.upper).contains(v), "{} at {v} outside [{}, {}]", panda.joints[j].name, l.lower, l.upper);
+    }
+    assert!(Robot::builtin("ur5").unwrap().initial_positions().is_empty());
+    assert!(Robot::builtin("arm_model").unwrap().initial_positions().is_empty());
+}

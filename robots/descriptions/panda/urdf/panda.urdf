@@ -125,6 +125,15 @@
     <parent link="panda_link7"/><child link="panda_link8"/>
     <origin xyz="0 0 0.107" rpy="0 0 0"/>
   </joint>
+  <ros2_control name="panda_start" type="system">
+    <joint name="panda_joint1"><command_interface name="effort"/><state_interface name="position"><param name="initial_value">0</param></state_interface><state_interface name="velocity"/></joint>
+    <joint name="panda_joint2"><command_interface name="effort"/><state_interface name="position"><param name="initial_value">-0.7853981634</param></state_interface><state_interface name="velocity"/></joint>
+    <joint name="panda_joint3"><command_interface name="effort"/><state_interface name="position"><param name="initial_value">0</param></state_interface><state_interface name="velocity"/></joint>
+    <joint name="panda_joint4"><command_interface name="effort"/><state_interface name="position"><param name="initial_value">-2.35619449</param></state_interface><state_interface name="velocity"/></joint>
+    <joint name="panda_joint5"><command_interface name="effort"/><state_interface name="position"><param name="initial_value">0</param></state_interface><state_interface name="velocity"/></joint>
+    <joint name="panda_joint6"><command_interface name="effort"/><state_interface name="position"><param name="initial_value">1.570796327</param></state_interface><state_interface name="velocity"/></joint>
+    <joint name="panda_joint7"><command_interface name="effort"/><state_interface name="position"><param name="initial_value">0.7853981634</param></state_interface><state_interface name="velocity"/></joint>
+  </ros2_control>
   <transmission name="panda_joint1_trans"><type>transmission_interface/SimpleTransmission</type>
     <joint name="panda_joint1"><hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface></joint>
     <actuator name="panda_joint1_motor"><mechanicalReduction>1</mechanicalReduction></actuator></transmission>
