@@ -8,6 +8,11 @@ use braco_msgs::{Clock, Float64, Service};
 use braco_runtime::in_range;
 use common::*;
 
+/// The doubler's refusal.
+#[derive(Debug, thiserror::Error)]
+#[error("{0} is not a finite number")]
+struct NotFinite(f64);
+
 #[tokio::test(flavor = "multi_thread")]
 async fn a_service_answers_a_typed_client_and_the_cli() {
     let port = free_port();
@@ -19,7 +24,7 @@ async fn a_service_answers_a_typed_client_and_the_cli() {
             if x.data.is_finite() {
                 Ok(Float64 { data: 2.0 * x.data })
             } else {
-                Err(format!("{} is not a finite number", x.data))
+                Err(NotFinite(x.data))
             }
         })
         .await

@@ -187,10 +187,12 @@ def test_a_controller_manager_that_answers_late_still_brings_the_arm_to_its_goal
     with Throttled(int(pids[-1])):
         t0 = joints.wait("a state", lambda t, q, v: True)[0]
         result = goal(flags, GOAL)
+        # Still throttled: the simulator reports at most every 10 s (wall clock), so on a busy
+        # machine that made it report just before `mark`, the next report comes after the goal.
+        launch.wait_for("behind the wall clock", start=mark)
     assert result["status"] == "succeeded", {k: result[k] for k in ("status", "message", "commanded", "measured", "time_to_settle")}
     assert result["position_error"] < 1e-3, result
     assert_not_flung(joints.since(t0))
-    launch.wait_for("behind the wall clock", start=mark)
 
 
 def still_running(pids, timeout=0.0):

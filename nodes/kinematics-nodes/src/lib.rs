@@ -19,14 +19,25 @@
 
 use std::sync::{Arc, Mutex};
 
-use braco_kinematics::Chain;
+use braco_kinematics::{Chain, JointOrderError, KinematicsError};
 use braco_motion::{pose_msg, solve, World};
 use braco_msgs::{
     services::{FK_COMPUTE, IK_SOLVE, PLAN, SCENE_ADD, SCENE_MOVE, SCENE_REMOVE},
-    topics, JointGoal, JointState, PlanGoal, PlanResult, PlanningScene, PoseGoal, PoseStamped, SceneObject,
+    topics, JointGoal, JointState, PlanGoal, PlanningScene, PoseGoal, PoseStamped, SceneObject,
 };
 use braco_robot::Robot;
 use braco_runtime::{Error, Node, Queue};
+
+/// Why `fk/compute` refused a request (the caller's error reply).
+#[derive(Debug, thiserror::Error)]
+pub enum FkError {
+    /// The goal's names are not the chain's joints.
+    #[error(transparent)]
+    Joints(#[from] JointOrderError),
+    /// A value is out of its limits or not finite.
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+}
 
 /// Runs the kinematics node until the returned handles are dropped.
 pub async fn spawn(node: Node, robot: Arc<Robot>, world: Option<Arc<World>>) -> Result<Vec<tokio::task::JoinHandle<()>>, Error> {
@@ -42,9 +53,14 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, world: Option<Arc<World>>) -> 
         .serve(&FK_COMPUTE, move |goal: JointGoal| {
             let c = c.clone();
             async move {
-                let q = c.order(&goal.name, &goal.position).map_err(|e| e.to_string())?;
-                let tip = c.fk(&q).map_err(|e| e.to_string())?;
-                Ok(PoseStamped { stamp: 0.0, frame_id: c.root_name().into(), child_frame_id: c.tip_name().into(), pose: pose_msg(&tip) })
+                let q = c.order(&goal.name, &goal.position).map_err(FkError::from)?;
+                let tip = c.fk(&q).map_err(FkError::from)?;
+                Ok::<_, FkError>(PoseStamped {
+                    stamp: 0.0,
+                    frame_id: c.root_name().into(),
+                    child_frame_id: c.tip_name().into(),
+                    pose: pose_msg(&tip),
+                })
             }
         })
         .await?;
@@ -53,7 +69,7 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, world: Option<Arc<World>>) -> 
     let ik_handle = node
         .serve(&IK_SOLVE, move |goal: PoseGoal| {
             let (c, cur) = (c.clone(), cur.clone());
-            async move { Ok(solve(&c, &goal, &cur.lock().map(|q| q.clone()).unwrap_or_default())) }
+            async move { Ok::<_, std::convert::Infallible>(solve(&c, &goal, &cur.lock().map(|q| q.clone()).unwrap_or_default())) }
         })
         .await?;
 
@@ -98,8 +114,8 @@ async fn serve_world(
             async move {
                 let now = cur.lock().map(|q| q.clone()).unwrap_or_default();
                 // Planning is work for a thread, not for the runtime's.
-                let r: PlanResult = tokio::task::spawn_blocking(move || w.plan(&c, &goal, &now).0).await.map_err(|e| e.to_string())?;
-                Ok(r)
+                // A join error: the planner panicked (a bug), said to the caller in its words.
+                tokio::task::spawn_blocking(move || w.plan(&c, &goal, &now).0).await
             }
         })
         .await?;
@@ -107,7 +123,7 @@ async fn serve_world(
         let w = world.clone();
         move |o: SceneObject| {
             let w = w.clone();
-            async move { f(&w, &o).map_err(|e| e.to_string()) }
+            async move { f(&w, &o) }
         }
     };
     let add = node.serve(&SCENE_ADD, edit(World::add)).await?;

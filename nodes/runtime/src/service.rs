@@ -46,13 +46,16 @@ fn payload_is_text(query: &Query) -> bool {
 }
 
 impl Node {
-    /// Serves `service` with `handler`, one request at a time, in arrival order.
-    pub async fn serve<Req, Resp, F, Fut>(&self, service: &Service<Req, Resp>, handler: F) -> Result<ServiceHandle, Error>
+    /// Serves `service` with `handler`, one request at a time, in arrival order. A handler's
+    /// error is the caller's error reply, in its words (its `Display`); a request that does
+    /// not decode is reported on `rosout` and answered with the decoding error.
+    pub async fn serve<Req, Resp, E, F, Fut>(&self, service: &Service<Req, Resp>, handler: F) -> Result<ServiceHandle, Error>
     where
         Req: Message,
         Resp: Message,
+        E: std::error::Error + Send,
         F: Fn(Req) -> Fut + Send + Sync + 'static,
-        Fut: Future<Output = Result<Resp, String>> + Send,
+        Fut: Future<Output = Result<Resp, E>> + Send,
     {
         let key = self.service_key(service)?;
         let queryable = self.session().declare_queryable(key.clone()).await.map_err(|e| Error::zenoh(key.as_str(), e))?;
@@ -70,7 +73,7 @@ impl Node {
                     Req::decode(&payload, encoding.as_deref())
                 };
                 let result = match request {
-                    Ok(req) => handler(req).await,
+                    Ok(req) => handler(req).await.map_err(|e| e.to_string()),
                     Err(e) => {
                         node.report_bad_input(query.key_expr().as_str(), &e).await;
                         Err(e.to_string())

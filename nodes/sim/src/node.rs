@@ -49,7 +49,7 @@ use braco_robot::Robot;
 use braco_runtime::{Error, Node, Publisher, Queue, ServiceHandle, Subscriber};
 use tokio::sync::{mpsc, oneshot};
 
-use crate::{Sim, SimConfig};
+use crate::{Sim, SimConfig, SimError};
 
 /// How simulated time relates to the wall clock.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
@@ -211,9 +211,26 @@ impl Default for SimNodeConfig {
 
 /// A service request, handed from the service's task to the loop.
 enum Request {
-    Reset(JointGoal, oneshot::Sender<Result<Clock, String>>),
-    Pause(bool, oneshot::Sender<Result<Clock, String>>),
-    Step(u64, oneshot::Sender<Result<Clock, String>>),
+    Reset(JointGoal, oneshot::Sender<Result<Clock, ServiceError>>),
+    Pause(bool, oneshot::Sender<Result<Clock, ServiceError>>),
+    Step(u64, oneshot::Sender<Result<Clock, ServiceError>>),
+}
+
+/// Why a `sim/reset`, `sim/pause` or `sim/step` request was refused (the caller's error reply).
+#[derive(Debug, thiserror::Error)]
+pub enum ServiceError {
+    /// The simulator's loop ended before it answered.
+    #[error("the simulator stopped")]
+    Stopped,
+    /// A reset named joints other than `joint_states`'s, or in another order.
+    #[error("reset takes positions in joint_states order ({}) with no names, or exactly those names", names.join(", "))]
+    ResetNames {
+        /// The simulator's joints, in `joint_states` order.
+        names: Vec<String>,
+    },
+    /// The world could not be made at the positions given.
+    #[error(transparent)]
+    Reset(#[from] SimError),
 }
 
 /// A subscription or the request channel closed: the node is being dropped, its loop ends.
@@ -491,15 +508,12 @@ impl SimNode {
     }
 
     /// A new world at the goal's positions (`joint_states` order; none: the initial ones).
-    async fn reset(&mut self, goal: &JointGoal) -> Result<Clock, String> {
+    async fn reset(&mut self, goal: &JointGoal) -> Result<Clock, ServiceError> {
         let q = if goal.position.is_empty() { self.config.initial.clone() } else { goal.position.clone() };
         if !goal.name.is_empty() && goal.name != self.names {
-            return Err(format!(
-                "reset takes positions in joint_states order ({}) with no names, or exactly those names",
-                self.names.join(", ")
-            ));
+            return Err(ServiceError::ResetNames { names: self.names.clone() });
         }
-        self.sim = Sim::with_positions(&self.robot, self.config.physics.clone(), &q).map_err(|e| e.to_string())?;
+        self.sim = Sim::with_positions(&self.robot, self.config.physics.clone(), &q)?;
         self.commands.reset(&self.sim);
         self.ready.iter_mut().for_each(|r| *r = false);
         (self.wall_start, self.sim_start) = (Instant::now(), self.sim.time());
@@ -613,8 +627,11 @@ impl Slowdown {
     }
 }
 
-async fn ask(tx: &mpsc::Sender<Request>, make: impl FnOnce(oneshot::Sender<Result<Clock, String>>) -> Request) -> Result<Clock, String> {
+async fn ask(
+    tx: &mpsc::Sender<Request>,
+    make: impl FnOnce(oneshot::Sender<Result<Clock, ServiceError>>) -> Request,
+) -> Result<Clock, ServiceError> {
     let (s, r) = oneshot::channel();
-    tx.send(make(s)).await.map_err(|_| "the simulator stopped".to_string())?;
-    r.await.map_err(|_| "the simulator stopped".to_string())?
+    tx.send(make(s)).await.map_err(|_| ServiceError::Stopped)?;
+    r.await.map_err(|_| ServiceError::Stopped)?
 }
