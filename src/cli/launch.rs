@@ -643,9 +643,8 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
     let ns = Namespace::new(&ns_name)?.prefixed(prefix.unwrap_or(""))?;
     say!(quiet, "opening the Zenoh session");
     let session = connect.open().await?;
-    let mut tasks = Vec::new();
+    let mut running = Running::default();
     let mut keep = Vec::new();
-    let mut loggers = Vec::new();
     // Every controller manager's file, read before any node starts; the first one's
     // controllers (else the robot's built-in ones) are those the kinematics node commands,
     // wherever it is listed.
@@ -661,15 +660,14 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
         (None, Some(file)) => Some(ControllerConfig::from_file(file)?),
         (None, None) => builtin_controllers(&robot.name)?,
     };
-    // Whether the kinematics node takes fk/goal and ik/goal.
-    let mut motion = false;
     let (stop, stopped) = tokio::sync::watch::channel(false);
     let mut supervised = Vec::new();
     for (entry, config) in nodes.iter().zip(configs) {
-        let NodeEntry { name, node: kind, params, restart } = entry;
+        let NodeEntry { name, node: kind, restart, .. } = entry;
         if *restart == Restart::OnFailure {
             if *kind == NodeKind::Kinematics {
-                motion |= braco_kinematics::Chain::new(&robot, None).is_ok_and(|c| motion_controllers(&c, controllers.as_ref()).is_some());
+                running.motion |=
+                    braco_kinematics::Chain::new(&robot, None).is_ok_and(|c| motion_controllers(&c, controllers.as_ref()).is_some());
             }
             let args = plan.child_args(entry, &ns, controllers.as_ref(), hub.as_deref());
             let node = Supervised { label: format!("/{ns}/{name} ({kind})"), args };
@@ -677,69 +675,15 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
             continue;
         }
         let node = Node::new(&session, &ns, name, NodeOptions { format }).await?;
-        match (kind, config) {
-            (NodeKind::Kinematics, _) => {
-                let world = super::plan::world(&robot, params.as_ref(), name, origin, base)?;
-                say!(quiet, "  kinematics: plans around {} object(s) (the scene, with the floor)", world.scene_msg(0.0).objects.len());
-                tasks.extend(braco_kinematics_nodes::spawn(node.clone(), robot.clone(), Some(world.clone())).await?);
-                let chain = std::sync::Arc::new(braco_kinematics::Chain::new(&robot, None)?);
-                match motion_controllers(&chain, controllers.as_ref()) {
-                    Some(controllers) => {
-                        let config = braco_motion::MotionConfig { controllers, world: Some(world), ..Default::default() };
-                        let kinematics = Arc::new(braco_motion::BuiltIn(chain.clone()));
-                        tasks.push(braco_motion::spawn(node.clone(), chain, kinematics, config).await?);
-                        motion = true;
-                    }
-                    None => say!(quiet, "  kinematics: no position controller for every joint, so fk/goal and ik/goal are off"),
-                }
-            }
-            (NodeKind::ControllerManager, Some(config)) => {
-                if !config.namespace.is_empty() && config.namespace != ns.as_str().rsplit('/').next().unwrap_or("") {
-                    say!(
-                        quiet,
-                        "  note: the controller file's namespace `{}` differs from the node's namespace `{ns}`; using `{ns}`",
-                        config.namespace
-                    );
-                }
-                say!(quiet, "  controller_manager: {} controller(s) from {}", config.controllers.len(), config.source);
-                tasks
-                    .push(braco_control::node::spawn(node.clone(), robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await?);
-            }
-            (NodeKind::Sim, _) => {
-                let c = sim_config(params.as_ref(), &robot, origin, name)?;
-                say!(quiet, "  sim: {:?} mode, dt {} s", c.mode, c.physics.dt);
-                tasks.push(braco_sim::node::spawn(node.clone(), robot.clone(), c).await?);
-            }
-            (NodeKind::Logger, _) => {
-                let mut p: LoggerParams = match params {
-                    Some(v) => {
-                        serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (logger) params: {e}"))?
-                    }
-                    None => LoggerParams::default(),
-                };
-                if viewer.save.is_some() {
-                    p.save = viewer.save.clone();
-                }
-                p.spawn |= viewer.spawn;
-                let serve = viewer.serve.map(|addr| (addr, viewer.serve_origin.clone()));
-                if let Some(url) = connect.viewer_urls().into_iter().next() {
-                    p.connect = Some(url);
-                }
-                loggers.push(start_logger(node.clone(), robot.clone(), p, serve, origin, name).await?);
-                if let Some((_, t)) = loggers.last_mut() {
-                    tasks.append(t);
-                }
-            }
-            // A controller manager always has its file (read above).
-            (NodeKind::ControllerManager, None) => anyhow::bail!("{origin}: node `{name}`: no controller file"),
-        }
+        let here = Here { robot: &robot, controllers: controllers.as_ref(), origin, base, quiet, viewer, connect };
+        start_node(&mut running, &node, entry, config, &here).await?;
         say!(quiet, "started node /{ns}/{name} ({kind})");
         keep.push(node);
     }
     if plan.hints {
         say!(quiet, "\nrunning {} node(s) in namespace {ns}; try, in another terminal:", nodes.len());
         let kinds: Vec<&str> = nodes.iter().map(|n| n.node.as_str()).collect();
-        print_hints(&ns, &robot, controllers.as_ref(), &kinds, motion, kinds.contains(&"logger"));
+        print_hints(&ns, &robot, controllers.as_ref(), &kinds, running.motion, kinds.contains(&"logger"));
         if !kinds.contains(&"kinematics") && kinds.contains(&"controller_manager") {
             print_own_node_hints(&ns, &robot);
         }
@@ -763,10 +707,10 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
             eprintln!("a node's supervisor stopped with a panic: {e}");
         }
     }
-    for t in tasks {
+    for t in running.tasks {
         t.abort();
     }
-    for (logger, _) in &loggers {
+    for logger in &running.loggers {
         finish_logger(logger);
     }
     drop(keep);
@@ -795,6 +739,97 @@ fn with_hub(connect: &ConnectArgs, nodes: &[NodeEntry]) -> anyhow::Result<(Conne
     }
     connect.listen.push(hub.clone());
     Ok((connect, Some(hub)))
+}
+
+/// What the nodes started in this process hold, until the launch stops.
+#[derive(Default)]
+struct Running {
+    tasks: Vec<tokio::task::JoinHandle<()>>,
+    loggers: Vec<LoggerHandle>,
+    /// Whether a kinematics node takes fk/goal and ik/goal.
+    motion: bool,
+}
+
+/// What every node of a launch starts from.
+struct Here<'a> {
+    robot: &'a Arc<Robot>,
+    /// The controllers the kinematics node commands.
+    controllers: Option<&'a ControllerConfig>,
+    origin: &'a str,
+    base: &'a std::path::Path,
+    quiet: bool,
+    viewer: &'a ViewerArgs,
+    connect: &'a ConnectArgs,
+}
+
+/// Starts `entry`'s node in this process, as `node`; `config`: a controller manager's file.
+async fn start_node(
+    running: &mut Running,
+    node: &Node,
+    entry: &NodeEntry,
+    config: Option<ControllerConfig>,
+    here: &Here<'_>,
+) -> anyhow::Result<()> {
+    let NodeEntry { name, node: kind, params, .. } = entry;
+    let Here { robot, controllers, origin, base, quiet, viewer, connect } = *here;
+    let ns = node.namespace();
+    match (kind, config) {
+        (NodeKind::Kinematics, _) => {
+            let world = super::plan::world(robot, params.as_ref(), name, origin, base)?;
+            say!(quiet, "  kinematics: plans around {} object(s) (the scene, with the floor)", world.scene_msg(0.0).objects.len());
+            running.tasks.extend(braco_kinematics_nodes::spawn(node.clone(), robot.clone(), Some(world.clone())).await?);
+            let chain = std::sync::Arc::new(braco_kinematics::Chain::new(robot, None)?);
+            match motion_controllers(&chain, controllers) {
+                Some(controllers) => {
+                    let config = braco_motion::MotionConfig { controllers, world: Some(world), ..Default::default() };
+                    let kinematics = Arc::new(braco_motion::BuiltIn(chain.clone()));
+                    running.tasks.push(braco_motion::spawn(node.clone(), chain, kinematics, config).await?);
+                    running.motion = true;
+                }
+                None => say!(quiet, "  kinematics: no position controller for every joint, so fk/goal and ik/goal are off"),
+            }
+        }
+        (NodeKind::ControllerManager, Some(config)) => {
+            if !config.namespace.is_empty() && config.namespace != ns.as_str().rsplit('/').next().unwrap_or("") {
+                say!(
+                    quiet,
+                    "  note: the controller file's namespace `{}` differs from the node's namespace `{ns}`; using `{ns}`",
+                    config.namespace
+                );
+            }
+            say!(quiet, "  controller_manager: {} controller(s) from {}", config.controllers.len(), config.source);
+            running
+                .tasks
+                .push(braco_control::node::spawn(node.clone(), robot.clone(), config, [0.0, 0.0, -braco_sim::STANDARD_GRAVITY]).await?);
+        }
+        (NodeKind::Sim, _) => {
+            let c = sim_config(params.as_ref(), robot, origin, name)?;
+            say!(quiet, "  sim: {:?} mode, dt {} s", c.mode, c.physics.dt);
+            running.tasks.push(braco_sim::node::spawn(node.clone(), robot.clone(), c).await?);
+        }
+        (NodeKind::Logger, _) => {
+            let mut p: LoggerParams = match params {
+                Some(v) => {
+                    serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (logger) params: {e}"))?
+                }
+                None => LoggerParams::default(),
+            };
+            if viewer.save.is_some() {
+                p.save = viewer.save.clone();
+            }
+            p.spawn |= viewer.spawn;
+            let serve = viewer.serve.map(|addr| (addr, viewer.serve_origin.clone()));
+            if let Some(url) = connect.viewer_urls().into_iter().next() {
+                p.connect = Some(url);
+            }
+            let (logger, tasks) = start_logger(node.clone(), robot.clone(), p, serve, origin, name).await?;
+            running.loggers.push(logger);
+            running.tasks.extend(tasks);
+        }
+        // A controller manager always has its file (read above).
+        (NodeKind::ControllerManager, None) => anyhow::bail!("{origin}: node `{name}`: no controller file"),
+    }
+    Ok(())
 }
 
 #[cfg(feature = "logger")]

@@ -26,7 +26,7 @@ use braco_msgs::{
     topics, JointGoal, JointState, PlanGoal, PlanningScene, PoseGoal, PoseStamped, SceneObject,
 };
 use braco_robot::Robot;
-use braco_runtime::{Error, Node, Queue};
+use braco_runtime::{Error, Node, Publisher, Queue, ServiceHandle, Subscriber};
 
 /// Why `fk/compute` refused a request (the caller's error reply).
 #[derive(Debug, thiserror::Error)]
@@ -41,72 +41,125 @@ pub enum FkError {
 
 /// Runs the kinematics node until the returned handles are dropped.
 pub async fn spawn(node: Node, robot: Arc<Robot>, world: Option<Arc<World>>) -> Result<Vec<tokio::task::JoinHandle<()>>, Error> {
-    let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?);
-    let current = Arc::new(Mutex::new(chain.mid_limits()));
-    let mut tasks = Vec::new();
-    if let Some(world) = world {
-        tasks.push(serve_world(&node, chain.clone(), current.clone(), world).await?);
-    }
-
-    let c = chain.clone();
-    let fk = node
-        .serve(&FK_COMPUTE, move |goal: JointGoal| {
-            let c = c.clone();
-            async move {
-                let q = c.order(&goal.name, &goal.position).map_err(FkError::from)?;
-                let tip = c.fk(&q).map_err(FkError::from)?;
-                Ok::<_, FkError>(PoseStamped {
-                    stamp: 0.0,
-                    frame_id: c.root_name().into(),
-                    child_frame_id: c.tip_name().into(),
-                    pose: pose_msg(&tip),
-                })
-            }
-        })
-        .await?;
-
-    let (c, cur) = (chain.clone(), current.clone());
-    let ik_handle = node
-        .serve(&IK_SOLVE, move |goal: PoseGoal| {
-            let (c, cur) = (c.clone(), cur.clone());
-            async move { Ok::<_, std::convert::Infallible>(solve(&c, &goal, &cur.lock().map(|q| q.clone()).unwrap_or_default())) }
-        })
-        .await?;
-
-    let mut states = node.subscriber(&topics::JOINT_STATES, Queue::KeepLast(1)).await?;
-    let ee = node.publisher(&topics::EE_POSE).await?;
-    let (c, n) = (chain.clone(), node.clone());
-    let state_task = tokio::spawn(async move {
-        let _keep = (fk, ik_handle);
-        while let Ok(js) = states.recv().await {
-            let JointState { stamp, name, position, .. } = js;
-            match c.state_of(&name, &position).map_err(|e| e.to_string()).and_then(|q| c.fk(&q).map(|t| (q, t)).map_err(|e| e.to_string()))
-            {
-                Ok((q, tip)) => {
-                    if let Ok(mut cur) = current.lock() {
-                        *cur = q;
-                    }
-                    let msg =
-                        PoseStamped { stamp, frame_id: c.root_name().into(), child_frame_id: c.tip_name().into(), pose: pose_msg(&tip) };
-                    if let Err(e) = ee.put(&msg).await {
-                        tracing::warn!("ee_pose: {e}");
-                    }
-                }
-                Err(e) => n.report_bad_input(states.key(), &e).await,
-            }
-        }
-    });
-    tasks.push(state_task);
-    Ok(tasks)
+    let kinematics = KinematicsNode::new(node, robot, world).await?;
+    Ok(vec![tokio::spawn(kinematics.run())])
 }
 
-/// The `plan` service, the scene's services, and the `scene` topic.
+/// The kinematics node: [`KinematicsNode::new`] declares its services and topics,
+/// [`KinematicsNode::turn`] answers one `joint_states` message with the tip's pose,
+/// [`KinematicsNode::run`] turns until `joint_states` ends, publishing the scene beside.
+pub struct KinematicsNode {
+    node: Node,
+    chain: Arc<Chain>,
+    /// The latest joints (chain order), the start of an IK search or a plan.
+    current: Arc<Mutex<Vec<f64>>>,
+    states: Subscriber<JointState>,
+    ee: Publisher<PoseStamped>,
+    /// The scene and its `scene` publisher, when the node has a world.
+    world: Option<(Arc<World>, Publisher<PlanningScene>)>,
+    _services: Vec<ServiceHandle>,
+}
+
+impl std::fmt::Debug for KinematicsNode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("KinematicsNode").field("node", &self.node.name()).finish_non_exhaustive()
+    }
+}
+
+impl KinematicsNode {
+    /// The services of `robot`'s chain (and of `world`, when given), declared on `node`.
+    pub async fn new(node: Node, robot: Arc<Robot>, world: Option<Arc<World>>) -> Result<Self, Error> {
+        let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?);
+        let current = Arc::new(Mutex::new(chain.mid_limits()));
+        let c = chain.clone();
+        let fk = node
+            .serve(&FK_COMPUTE, move |goal: JointGoal| {
+                let c = c.clone();
+                async move {
+                    let q = c.order(&goal.name, &goal.position).map_err(FkError::from)?;
+                    let tip = c.fk(&q).map_err(FkError::from)?;
+                    Ok::<_, FkError>(PoseStamped {
+                        stamp: 0.0,
+                        frame_id: c.root_name().into(),
+                        child_frame_id: c.tip_name().into(),
+                        pose: pose_msg(&tip),
+                    })
+                }
+            })
+            .await?;
+        let (c, cur) = (chain.clone(), current.clone());
+        let ik = node
+            .serve(&IK_SOLVE, move |goal: PoseGoal| {
+                let (c, cur) = (c.clone(), cur.clone());
+                async move { Ok::<_, std::convert::Infallible>(solve(&c, &goal, &cur.lock().map(|q| q.clone()).unwrap_or_default())) }
+            })
+            .await?;
+        let mut services = vec![fk, ik];
+        let world = match world {
+            Some(world) => {
+                services.extend(serve_world(&node, chain.clone(), current.clone(), world.clone()).await?);
+                Some((world, node.publisher(&topics::SCENE).await?))
+            }
+            None => None,
+        };
+        let states = node.subscriber(&topics::JOINT_STATES, Queue::KeepLast(1)).await?;
+        let ee = node.publisher(&topics::EE_POSE).await?;
+        Ok(KinematicsNode { node, chain, current, states, ee, world, _services: services })
+    }
+
+    /// Answers `joint_states` until it ends; publishes the scene on every change (looked for
+    /// ten times a second) and once a second.
+    pub async fn run(mut self) {
+        let mut seen = u64::MAX;
+        let mut tick = tokio::time::interval(std::time::Duration::from_millis(100));
+        let mut ticks = 0u32;
+        loop {
+            tokio::select! {
+                js = self.states.recv() => match js {
+                    Ok(js) => self.turn(js).await,
+                    Err(_) => return,
+                },
+                _ = tick.tick(), if self.world.is_some() => {
+                    ticks += 1;
+                    if let Some((world, scene)) = &self.world {
+                        let version = world.version();
+                        if version != seen || ticks.is_multiple_of(10) {
+                            seen = version;
+                            scene.publish(&world.scene_msg(0.0)).await;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The tip's pose for `js` on `ee_pose`, and `js` kept as the current joints; a state
+    /// that does not fit the chain is reported.
+    pub async fn turn(&mut self, js: JointState) {
+        let JointState { stamp, name, position, .. } = js;
+        let c = &self.chain;
+        match c.state_of(&name, &position).map_err(|e| e.to_string()).and_then(|q| c.fk(&q).map(|t| (q, t)).map_err(|e| e.to_string())) {
+            Ok((q, tip)) => {
+                if let Ok(mut cur) = self.current.lock() {
+                    *cur = q;
+                }
+                let msg = PoseStamped { stamp, frame_id: c.root_name().into(), child_frame_id: c.tip_name().into(), pose: pose_msg(&tip) };
+                if let Err(e) = self.ee.put(&msg).await {
+                    tracing::warn!("ee_pose: {e}");
+                }
+            }
+            Err(e) => self.node.report_bad_input(self.states.key(), &e).await,
+        }
+    }
+}
+
+/// The `plan` service and the scene's services.
 async fn serve_world(
     node: &Node,
     chain: Arc<Chain>,
     current: Arc<Mutex<Vec<f64>>>,
     world: Arc<World>,
-) -> Result<tokio::task::JoinHandle<()>, Error> {
+) -> Result<Vec<ServiceHandle>, Error> {
     let (w, c) = (world.clone(), chain.clone());
     let plan = node
         .serve(&PLAN, move |goal: PlanGoal| {
@@ -126,24 +179,10 @@ async fn serve_world(
             async move { f(&w, &o) }
         }
     };
-    let add = node.serve(&SCENE_ADD, edit(World::add)).await?;
-    let moved = node.serve(&SCENE_MOVE, edit(World::move_object)).await?;
-    let remove = node.serve(&SCENE_REMOVE, edit(World::remove)).await?;
-    let scene = node.publisher(&topics::SCENE).await?;
-    Ok(tokio::spawn(async move {
-        let _keep = (plan, add, moved, remove);
-        // On every change (looked for ten times a second) and once a second.
-        let mut seen = u64::MAX;
-        let mut tick = tokio::time::interval(std::time::Duration::from_millis(100));
-        let mut ticks = 0u32;
-        loop {
-            tick.tick().await;
-            ticks += 1;
-            let version = world.version();
-            if version != seen || ticks.is_multiple_of(10) {
-                seen = version;
-                scene.publish(&world.scene_msg(0.0)).await;
-            }
-        }
-    }))
+    Ok(vec![
+        plan,
+        node.serve(&SCENE_ADD, edit(World::add)).await?,
+        node.serve(&SCENE_MOVE, edit(World::move_object)).await?,
+        node.serve(&SCENE_REMOVE, edit(World::remove)).await?,
+    ])
 }
