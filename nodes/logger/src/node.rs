@@ -101,61 +101,10 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
     // 1 kHz hardware/state, hardware/effort and clock through the router just to drop them.
     let watch_all = config.namespaces.is_empty();
     for ns in &watched {
-        // A classroom's logger asks only for what it draws (see above).
         let keys: Vec<String> = if watch_all { vec![ns.everything()] } else { topics::drawn(ns) };
-        // Zenoh's callback only queues; a full queue drops the sample and counts it, so that
-        // a logger that cannot keep up (a slow viewer, a whole classroom) never holds up the
-        // network: its recording is downsampled, and it says so.
-        let (tx, mut rx) = tokio::sync::mpsc::channel::<zenoh::sample::Sample>(QUEUE);
-        let dropped = Arc::new(std::sync::Mutex::new(BTreeMap::<String, u64>::new()));
-        let mut subs = Vec::new();
-        for key in keys {
-            let (tx, counter) = (tx.clone(), dropped.clone());
-            let sub = node
-                .session()
-                .declare_subscriber(key.clone())
-                .callback(move |sample| {
-                    if let Err(tokio::sync::mpsc::error::TrySendError::Full(sample)) = tx.try_send(sample) {
-                        if let Ok(mut d) = counter.lock() {
-                            *d.entry(sample.key_expr().as_str().to_string()).or_insert(0) += 1;
-                        }
-                    }
-                })
-                .await
-                .map_err(|e| Error::zenoh(&key, e))?;
-            subs.push(sub);
-        }
-        drop(tx);
-        let mut state = Watched::new(ns, robot.clone(), chain.clone(), rec.clone(), node.clone());
-        tasks.push(tokio::spawn(async move {
-            let _subs = subs;
-            let mut report = tokio::time::interval(DROP_REPORT);
-            let mut handled = 0u64;
-            loop {
-                let sample = tokio::select! {
-                    s = rx.recv() => match s { Some(s) => s, None => return },
-                    _ = report.tick() => {
-                        let d = std::mem::take(&mut *dropped.lock().unwrap_or_else(|e| e.into_inner()));
-                        state.report_dropped(d, std::mem::take(&mut handled)).await;
-                        continue;
-                    }
-                };
-                handled += 1;
-                let key = sample.key_expr().as_str();
-                let Some(topic) = state.namespace.relative(key) else { continue };
-                if ignored(topic) {
-                    continue;
-                }
-                if !state.seen {
-                    state.seen = true;
-                    tracing::info!("logger: {} is here (first message: {topic})", state.namespace);
-                }
-                let encoding = sample.encoding().to_string();
-                if let Err(problem) = state.handle(topic, &sample.payload().to_bytes(), &encoding) {
-                    state.bad_input(key, &problem).await;
-                }
-            }
-        }));
+        let inbox = Inbox::subscribe(&node, keys).await?;
+        let state = Watched::new(ns, robot.clone(), chain.clone(), rec.clone(), node.clone());
+        tasks.push(tokio::spawn(state.run(inbox)));
     }
 
     // Viewers that come late or come back get the robot and the layout again.
@@ -197,7 +146,49 @@ fn warn_on(r: rerun::RecordingStreamResult<()>) {
     }
 }
 
-/// One namespace being watched.
+/// A namespace's samples, queued by Zenoh's callback: a full queue drops the sample and
+/// counts it, so that a logger that cannot keep up (a slow viewer, a whole classroom) never
+/// holds up the network; its recording is downsampled, and it says so.
+struct Inbox {
+    samples: tokio::sync::mpsc::Receiver<zenoh::sample::Sample>,
+    /// Samples dropped since the last report, by key.
+    dropped: Arc<std::sync::Mutex<BTreeMap<String, u64>>>,
+    _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+}
+
+impl Inbox {
+    /// One subscription per key expression in `keys`, all into one queue.
+    async fn subscribe(node: &Node, keys: Vec<String>) -> Result<Inbox, Error> {
+        let (tx, samples) = tokio::sync::mpsc::channel::<zenoh::sample::Sample>(QUEUE);
+        let dropped = Arc::new(std::sync::Mutex::new(BTreeMap::<String, u64>::new()));
+        let mut subscribers = Vec::new();
+        for key in keys {
+            let (tx, counter) = (tx.clone(), dropped.clone());
+            let sub = node
+                .session()
+                .declare_subscriber(key.clone())
+                .callback(move |sample| {
+                    if let Err(tokio::sync::mpsc::error::TrySendError::Full(sample)) = tx.try_send(sample) {
+                        if let Ok(mut d) = counter.lock() {
+                            *d.entry(sample.key_expr().as_str().to_string()).or_insert(0) += 1;
+                        }
+                    }
+                })
+                .await
+                .map_err(|e| Error::zenoh(&key, e))?;
+            subscribers.push(sub);
+        }
+        Ok(Inbox { samples, dropped, _subscribers: subscribers })
+    }
+
+    /// What was dropped since the last call, by key.
+    fn take_dropped(&self) -> BTreeMap<String, u64> {
+        std::mem::take(&mut *self.dropped.lock().unwrap_or_else(|e| e.into_inner()))
+    }
+}
+
+/// One namespace being watched: [`Watched::new`], [`Watched::turn`] for each sample,
+/// [`Watched::run`] until its subscriptions end.
 struct Watched {
     /// `P`.
     namespace: Namespace,
@@ -237,6 +228,42 @@ impl Watched {
             movable,
             seen: false,
             obstacles: (None, Vec::new()),
+        }
+    }
+
+    /// Draws what comes in `inbox` until it closes; says what it dropped every
+    /// [`DROP_REPORT`].
+    async fn run(mut self, mut inbox: Inbox) {
+        let mut report = tokio::time::interval(DROP_REPORT);
+        let mut handled = 0u64;
+        loop {
+            tokio::select! {
+                s = inbox.samples.recv() => match s {
+                    Some(sample) => {
+                        handled += 1;
+                        self.turn(&sample).await;
+                    }
+                    None => return,
+                },
+                _ = report.tick() => self.report_dropped(inbox.take_dropped(), std::mem::take(&mut handled)).await,
+            }
+        }
+    }
+
+    /// One sample: decoded by its key and drawn, or reported.
+    async fn turn(&mut self, sample: &zenoh::sample::Sample) {
+        let key = sample.key_expr().as_str();
+        let Some(topic) = self.namespace.relative(key) else { return };
+        if ignored(topic) {
+            return;
+        }
+        if !self.seen {
+            self.seen = true;
+            tracing::info!("logger: {} is here (first message: {topic})", self.namespace);
+        }
+        let encoding = sample.encoding().to_string();
+        if let Err(problem) = self.handle(topic, &sample.payload().to_bytes(), &encoding) {
+            self.bad_input(key, &problem).await;
         }
     }
 
