@@ -163,206 +163,340 @@ pub async fn spawn(
     kinematics: Arc<dyn Kinematics>,
     config: MotionConfig,
 ) -> Result<tokio::task::JoinHandle<()>, Error> {
-    if config.controllers.len() != chain.dof() {
-        return Err(Error::Setup {
-            node: node.name().into(),
-            reason: format!(
-                "motion goals need a position controller for each of {} joints ({}); found {}",
-                chain.dof(),
-                chain.joint_names().join(", "),
-                config.controllers.len()
-            ),
-        });
+    let motion = MotionNode::new(node, chain, kinematics, config).await?;
+    Ok(tokio::spawn(motion.run()))
+}
+
+/// Whether the node goes on after a message (`Break`: its input closed, it stops).
+type Flow = std::ops::ControlFlow<()>;
+
+/// The motion goals' node: [`MotionNode::new`] declares its keys; a goal
+/// ([`MotionNode::fk_goal`], [`MotionNode::ik_goal`], [`MotionNode::plan_goal`]) replaces the
+/// motion under way, and each joint state ([`MotionNode::state`]) moves it on and ends it;
+/// [`MotionNode::run`] takes them in arrival order.
+pub struct MotionNode {
+    chain: Arc<Chain>,
+    kinematics: Arc<dyn Kinematics>,
+    config: MotionConfig,
+    /// Each joint's position controller's `command`, chain order.
+    commands: Vec<Publisher<Float64>>,
+    results: Results,
+    fk_goals: Option<braco_runtime::Subscriber<JointGoal>>,
+    ik_goals: Option<braco_runtime::Subscriber<PoseGoal>>,
+    plan_goals: Option<braco_runtime::Subscriber<PlanGoal>>,
+    states: braco_runtime::Subscriber<JointState>,
+    /// The motion under way.
+    active: Option<Active>,
+    /// The latest joint state.
+    last: Option<JointState>,
+}
+
+impl std::fmt::Debug for MotionNode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MotionNode").field("controllers", &self.config.controllers).finish_non_exhaustive()
     }
-    let mut commands = Vec::new();
-    for c in &config.controllers {
-        commands.push(node.publisher(&topics::controller_command(c)?).await?);
+}
+
+impl MotionNode {
+    /// Goals for `chain` through `config.controllers`, on `node`'s keys.
+    pub async fn new(node: Node, chain: Arc<Chain>, kinematics: Arc<dyn Kinematics>, config: MotionConfig) -> Result<Self, Error> {
+        if config.controllers.len() != chain.dof() {
+            return Err(Error::Setup {
+                node: node.name().into(),
+                reason: format!(
+                    "motion goals need a position controller for each of {} joints ({}); found {}",
+                    chain.dof(),
+                    chain.joint_names().join(", "),
+                    config.controllers.len()
+                ),
+            });
+        }
+        let mut commands = Vec::new();
+        for c in &config.controllers {
+            commands.push(node.publisher(&topics::controller_command(c)?).await?);
+        }
+        let fk_goals = if config.fk_goals { Some(node.subscriber(&topics::FK_GOAL, Queue::Fifo(16)).await?) } else { None };
+        let ik_goals = if config.ik_goals { Some(node.subscriber(&topics::IK_GOAL, Queue::Fifo(16)).await?) } else { None };
+        let states = node.subscriber(&topics::JOINT_STATES, Queue::KeepLast(1)).await?;
+        let fk_result = node.publisher(&topics::FK_RESULT).await?;
+        let ik_result = node.publisher(&topics::IK_RESULT).await?;
+        let plan_goals = if config.world.is_some() { Some(node.subscriber(&topics::PLAN_GOAL, Queue::Fifo(16)).await?) } else { None };
+        let plan_result = node.publisher(&topics::PLAN_RESULT).await?;
+        let results = Results { fk: fk_result, ik: ik_result, plan: plan_result };
+        Ok(MotionNode { chain, kinematics, config, commands, results, fk_goals, ik_goals, plan_goals, states, active: None, last: None })
     }
-    let mut fk_goals = if config.fk_goals { Some(node.subscriber(&topics::FK_GOAL, Queue::Fifo(16)).await?) } else { None };
-    let mut ik_goals = if config.ik_goals { Some(node.subscriber(&topics::IK_GOAL, Queue::Fifo(16)).await?) } else { None };
-    let mut states = node.subscriber(&topics::JOINT_STATES, Queue::KeepLast(1)).await?;
-    let fk_result = node.publisher(&topics::FK_RESULT).await?;
-    let ik_result = node.publisher(&topics::IK_RESULT).await?;
-    let mut plan_goals = if config.world.is_some() { Some(node.subscriber(&topics::PLAN_GOAL, Queue::Fifo(16)).await?) } else { None };
-    let plan_result = node.publisher(&topics::PLAN_RESULT).await?;
-    let results = Results { fk: fk_result, ik: ik_result, plan: plan_result };
-    Ok(tokio::spawn(async move {
-        let mut active: Option<Active> = None;
-        let mut last: Option<JointState> = None;
+
+    /// Takes goals and joint states in arrival order until one of its inputs closes.
+    pub async fn run(mut self) {
         loop {
-            tokio::select! {
-                g = next_goal(&mut fk_goals) => {
-                    let g = match accept(g, &chain, &*kinematics, &last, &results.fk).await {
-                        Some(Some(g)) => g,
-                        Some(None) => continue,
-                        None => return,
-                    };
-                    preempt(&mut active, &chain, &*kinematics, &last, &results).await;
-                    let current = last.as_ref().and_then(|s| chain.state_of(&s.name, &s.position).ok());
-                    match check_fk(&chain, &g).and_then(|q| kinematics.forward(&q).map(|_| q)).and_then(|q| around(&config, &chain, current.as_deref(), &q).map(|t| (q, t))) {
-                        Ok((q, trajectory)) => {
-                            let timed = if trajectory.is_some() { None } else { timed_move(&g.duration, &last, &chain) };
-                            if timed.is_none() && trajectory.is_none() {
-                                command(&commands, &q).await;
-                            }
-                            let duration = moving_time(&trajectory, &timed, || travel_time(&chain, &last, &q));
-                            active = Some(Active { id: g.id, kind: Kind::Fk, trajectory, plan: None, waypoints: Default::default(), commanded: q, target: None, duration, timed, started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: vec![] });
+            let flow = tokio::select! {
+                g = next_goal(&mut self.fk_goals) => self.fk_goal(g).await,
+                g = next_goal(&mut self.ik_goals) => self.ik_goal(g).await,
+                g = next_goal(&mut self.plan_goals) => self.plan_goal(g).await,
+                s = self.states.recv() => self.state(s).await,
+            };
+            if flow.is_break() {
+                return;
+            }
+        }
+    }
+
+    /// An FK goal: the joints it names, checked, moved to (around the scene, when there is one).
+    pub async fn fk_goal(&mut self, got: Result<Received<JointGoal>, Error>) -> Flow {
+        let g = match accept(got, &self.chain, &*self.kinematics, &self.last, &self.results.fk).await {
+            Some(Some(g)) => g,
+            Some(None) => return Flow::Continue(()),
+            None => return Flow::Break(()),
+        };
+        preempt(&mut self.active, &self.chain, &*self.kinematics, &self.last, &self.results).await;
+        let current = self.last.as_ref().and_then(|s| self.chain.state_of(&s.name, &s.position).ok());
+        match check_fk(&self.chain, &g)
+            .and_then(|q| self.kinematics.forward(&q).map(|_| q))
+            .and_then(|q| around(&self.config, &self.chain, current.as_deref(), &q).map(|t| (q, t)))
+        {
+            Ok((q, trajectory)) => {
+                let timed = if trajectory.is_some() { None } else { timed_move(&g.duration, &self.last, &self.chain) };
+                if timed.is_none() && trajectory.is_none() {
+                    command(&self.commands, &q).await;
+                }
+                let duration = moving_time(&trajectory, &timed, || travel_time(&self.chain, &self.last, &q));
+                self.active = Some(Active {
+                    id: g.id,
+                    kind: Kind::Fk,
+                    trajectory,
+                    plan: None,
+                    waypoints: Default::default(),
+                    commanded: q,
+                    target: None,
+                    duration,
+                    timed,
+                    started: self.last.as_ref().map_or(0.0, |s| s.stamp),
+                    solutions: vec![],
+                });
+            }
+            Err(message) => {
+                let r = result(&self.chain, &*self.kinematics, &g.id, MotionStatus::Rejected, message, &[], self.last.as_ref());
+                self.results.fk.publish(&r).await;
+            }
+        }
+        Flow::Continue(())
+    }
+
+    /// An IK goal: the IK branch nearest the arm that is free of the scene, or a straight line.
+    pub async fn ik_goal(&mut self, got: Result<Received<PoseGoal>, Error>) -> Flow {
+        let g = match accept(got, &self.chain, &*self.kinematics, &self.last, &self.results.ik).await {
+            Some(Some(g)) => g,
+            Some(None) => return Flow::Continue(()),
+            None => return Flow::Break(()),
+        };
+        preempt(&mut self.active, &self.chain, &*self.kinematics, &self.last, &self.results).await;
+        let known = self.last.as_ref().and_then(|s| self.chain.state_of(&s.name, &s.position).ok());
+        let current = known.clone().unwrap_or_else(|| self.chain.mid_limits());
+        let mut r = plan(&self.chain, &*self.kinematics, &g, &current);
+        let mut trajectory = None;
+        if let (Some(world), false, false) = (&self.config.world, g.cartesian, r.status == MotionStatus::Rejected) {
+            match free_solution(world, &self.chain, &r.solutions) {
+                Ok(q) => {
+                    if q != r.commanded {
+                        r.commanded = q;
+                        if let Ok(tip) = self.kinematics.forward(&r.commanded) {
+                            r.predicted = pose_msg(&tip);
+                            r.position_error = (tip.translation.vector - Vector3::from(g.position)).norm();
                         }
-                        Err(message) => {
-                            let r = result(&chain, &*kinematics, &g.id, MotionStatus::Rejected, message, &[], last.as_ref());
-                            results.fk.publish(&r).await;
+                    }
+                    match around(&self.config, &self.chain, known.as_deref(), &r.commanded) {
+                        Ok(t) => trajectory = t,
+                        Err(reason) => {
+                            r.status = MotionStatus::Rejected;
+                            r.message = reason;
                         }
                     }
                 }
-                g = next_goal(&mut ik_goals) => {
-                    let g = match accept(g, &chain, &*kinematics, &last, &results.ik).await {
-                        Some(Some(g)) => g,
-                        Some(None) => continue,
-                        None => return,
-                    };
-                    preempt(&mut active, &chain, &*kinematics, &last, &results).await;
-                    let known = last.as_ref().and_then(|s| chain.state_of(&s.name, &s.position).ok());
-                    let current = known.clone().unwrap_or_else(|| chain.mid_limits());
-                    let mut r = plan(&chain, &*kinematics, &g, &current);
-                    let mut trajectory = None;
-                    if let (Some(world), false, false) = (&config.world, g.cartesian, r.status == MotionStatus::Rejected) {
-                        match free_solution(world, &chain, &r.solutions) {
-                            Ok(q) => {
-                                if q != r.commanded {
-                                    r.commanded = q;
-                                    if let Ok(tip) = kinematics.forward(&r.commanded) {
-                                        r.predicted = pose_msg(&tip);
-                                        r.position_error = (tip.translation.vector - Vector3::from(g.position)).norm();
-                                    }
-                                }
-                                match around(&config, &chain, known.as_deref(), &r.commanded) {
-                                    Ok(t) => trajectory = t,
-                                    Err(reason) => { r.status = MotionStatus::Rejected; r.message = reason; }
-                                }
-                            }
-                            Err(reason) => { r.status = MotionStatus::Rejected; r.message = reason; }
-                        }
-                    }
-                    let mut waypoints = std::collections::VecDeque::new();
-                    if g.cartesian && r.status != MotionStatus::Rejected {
-                        match straight_line(&chain, &*kinematics, &g, &current) {
-                            Ok(w) => waypoints = w,
-                            Err(reason) => { r.status = MotionStatus::Rejected; r.message = reason; }
-                        }
-                    }
-                    if r.status == MotionStatus::Rejected {
-                        let mut r = r;
-                        r.stamp = last.as_ref().map_or(0.0, |s| s.stamp);
-                        if let Some(s) = &last { r.measured = chain.state_of(&s.name, &s.position).unwrap_or_default(); }
-                        results.ik.publish(&r).await;
-                    } else {
-                        let first = waypoints.pop_front().unwrap_or_else(|| r.commanded.clone());
-                        let timed = if g.cartesian || trajectory.is_some() { None } else { timed_move(&g.duration, &last, &chain) };
-                        if timed.is_none() && trajectory.is_none() {
-                            command(&commands, &first).await;
-                        }
-                        let duration = moving_time(&trajectory, &timed, || travel_time(&chain, &last, &r.commanded));
-                        active = Some(Active { id: g.id, kind: Kind::Ik, trajectory, plan: None, waypoints, duration, timed, commanded: if g.cartesian { first } else { r.commanded.clone() }, target: Some(Vector3::from(g.position)), started: last.as_ref().map_or(0.0, |s| s.stamp), solutions: r.solutions });
-                    }
-                }
-                g = next_goal(&mut plan_goals) => {
-                    let g: PlanGoal = match g {
-                        Ok(Received::Message(g)) => g,
-                        Ok(Received::Invalid { reason, payload }) => {
-                            let r = PlanResult { id: goal_id(&payload), status: MotionStatus::Rejected, message: reason, name: chain.joint_names(), ..Default::default() };
-                            results.plan.publish(&r).await;
-                            continue;
-                        }
-                        Err(_) => return,
-                    };
-                    preempt(&mut active, &chain, &*kinematics, &last, &results).await;
-                    let Some(world) = &config.world else { continue };
-                    let Some((s, current)) = last.as_ref().and_then(|s| chain.state_of(&s.name, &s.position).ok().map(|q| (s, q))) else {
-                        let r = PlanResult { id: g.id, status: MotionStatus::Rejected, message: "no joint state yet: the arm's joints are not known".into(), name: chain.joint_names(), ..Default::default() };
-                        results.plan.publish(&r).await;
-                        continue;
-                    };
-                    if !g.start.is_empty() {
-                        let r = PlanResult { id: g.id, stamp: s.stamp, status: MotionStatus::Rejected, message: "a plan goal starts where the arm is: leave `start` out (the `plan` service takes one)".into(), name: chain.joint_names(), measured: current, ..Default::default() };
-                        results.plan.publish(&r).await;
-                        continue;
-                    }
-                    let (mut r, timed) = world.plan(&chain, &g, &current);
-                    r.stamp = s.stamp;
-                    if r.status == MotionStatus::Rejected {
-                        r.measured = current;
-                        results.plan.publish(&r).await;
-                        continue;
-                    }
-                    let goal = r.path.last().cloned().unwrap_or_default();
-                    let duration = timed.last().map_or(0.0, |p| p.time_from_start);
-                    active = Some(Active { id: g.id, kind: Kind::Plan, trajectory: Some(timed), plan: Some(r), waypoints: Default::default(), commanded: goal, target: None, duration, timed: None, started: s.stamp, solutions: vec![] });
-                }
-                s = states.recv() => {
-                    let Ok(s) = s else { return };
-                    if let Some(a) = &mut active {
-                        if let Ok(q) = chain.state_of(&s.name, &s.position) {
-                            // A planned move: the setpoint follows the timed path.
-                            if let Some(points) = &a.trajectory {
-                                let t = s.stamp - a.started;
-                                command(&commands, &timing::sample(points, t)).await;
-                                if t < a.duration {
-                                    last = Some(s);
-                                    continue;
-                                }
-                                a.trajectory = None;
-                            }
-                            // A timed move: the setpoint follows a cubic from start to goal.
-                            if let Some((from, duration)) = &a.timed {
-                                let tau = ((s.stamp - a.started) / duration).clamp(0.0, 1.0);
-                                let blend = tau * tau * (3.0 - 2.0 * tau);
-                                let set: Vec<f64> = from.iter().zip(&a.commanded).map(|(f, c)| f + (c - f) * blend).collect();
-                                command(&commands, &set).await;
-                                if tau < 1.0 {
-                                    last = Some(s);
-                                    continue;
-                                }
-                                a.timed = None;
-                            }
-                            // A Cartesian move: on to the next waypoint once near this one.
-                            if !a.waypoints.is_empty() && q.iter().zip(&a.commanded).all(|(x, c)| (x - c).abs() <= WAYPOINT_TOLERANCE) {
-                                if let Some(next) = a.waypoints.pop_front() {
-                                    command(&commands, &next).await;
-                                    a.commanded = next;
-                                }
-                                last = Some(s);
-                                continue;
-                            }
-                            // The set-point again, with every state: a command lost on the way
-                            // (sent before the controller's subscription was known, or to a
-                            // controller manager that was restarted since) is made good.
-                            command(&commands, &a.commanded).await;
-                            let v = chain.state_of(&s.name, &s.velocity).unwrap_or_else(|_| vec![0.0; q.len()]);
-                            let there = q.iter().zip(&a.commanded).all(|(x, c)| (x - c).abs() <= config.tolerance)
-                                && v.iter().all(|w| w.abs() <= config.settle_velocity);
-                            let late = s.stamp - a.started > config.timeout + a.duration;
-                            if there || late {
-                                let (status, message) = if there { (MotionStatus::Succeeded, String::new()) } else {
-                                    (MotionStatus::TimedOut, format!("not within {} of the goal after {:.1} s", config.tolerance, config.timeout + a.duration))
-                                };
-                                let mut r = result(&chain, &*kinematics, &a.id, status, message, &a.commanded, Some(&s));
-                                r.time_to_settle = s.stamp - a.started;
-                                r.solutions = a.solutions.clone();
-                                if let Some(t) = a.target {
-                                    let p = r.reached.position;
-                                    r.position_error = (Vector3::new(p.x, p.y, p.z) - t).norm();
-                                }
-                                if let Some(a) = active.take() {
-                                    results.publish(a, r).await;
-                                }
-                            }
-                        }
-                    }
-                    last = Some(s);
+                Err(reason) => {
+                    r.status = MotionStatus::Rejected;
+                    r.message = reason;
                 }
             }
         }
-    }))
+        let mut waypoints = std::collections::VecDeque::new();
+        if g.cartesian && r.status != MotionStatus::Rejected {
+            match straight_line(&self.chain, &*self.kinematics, &g, &current) {
+                Ok(w) => waypoints = w,
+                Err(reason) => {
+                    r.status = MotionStatus::Rejected;
+                    r.message = reason;
+                }
+            }
+        }
+        if r.status == MotionStatus::Rejected {
+            let mut r = r;
+            r.stamp = self.last.as_ref().map_or(0.0, |s| s.stamp);
+            if let Some(s) = &self.last {
+                r.measured = self.chain.state_of(&s.name, &s.position).unwrap_or_default();
+            }
+            self.results.ik.publish(&r).await;
+        } else {
+            let first = waypoints.pop_front().unwrap_or_else(|| r.commanded.clone());
+            let timed = if g.cartesian || trajectory.is_some() { None } else { timed_move(&g.duration, &self.last, &self.chain) };
+            if timed.is_none() && trajectory.is_none() {
+                command(&self.commands, &first).await;
+            }
+            let duration = moving_time(&trajectory, &timed, || travel_time(&self.chain, &self.last, &r.commanded));
+            self.active = Some(Active {
+                id: g.id,
+                kind: Kind::Ik,
+                trajectory,
+                plan: None,
+                waypoints,
+                duration,
+                timed,
+                commanded: if g.cartesian { first } else { r.commanded.clone() },
+                target: Some(Vector3::from(g.position)),
+                started: self.last.as_ref().map_or(0.0, |s| s.stamp),
+                solutions: r.solutions,
+            });
+        }
+        Flow::Continue(())
+    }
+
+    /// A plan goal: a path around the scene from where the arm is, carried out as timed.
+    pub async fn plan_goal(&mut self, got: Result<Received<PlanGoal>, Error>) -> Flow {
+        let g: PlanGoal = match got {
+            Ok(Received::Message(g)) => g,
+            Ok(Received::Invalid { reason, payload }) => {
+                let r = PlanResult {
+                    id: goal_id(&payload),
+                    status: MotionStatus::Rejected,
+                    message: reason,
+                    name: self.chain.joint_names(),
+                    ..Default::default()
+                };
+                self.results.plan.publish(&r).await;
+                return Flow::Continue(());
+            }
+            Err(_) => return Flow::Break(()),
+        };
+        preempt(&mut self.active, &self.chain, &*self.kinematics, &self.last, &self.results).await;
+        let Some(world) = &self.config.world else { return Flow::Continue(()) };
+        let Some((s, current)) = self.last.as_ref().and_then(|s| self.chain.state_of(&s.name, &s.position).ok().map(|q| (s, q))) else {
+            let r = PlanResult {
+                id: g.id,
+                status: MotionStatus::Rejected,
+                message: "no joint state yet: the arm's joints are not known".into(),
+                name: self.chain.joint_names(),
+                ..Default::default()
+            };
+            self.results.plan.publish(&r).await;
+            return Flow::Continue(());
+        };
+        if !g.start.is_empty() {
+            let r = PlanResult {
+                id: g.id,
+                stamp: s.stamp,
+                status: MotionStatus::Rejected,
+                message: "a plan goal starts where the arm is: leave `start` out (the `plan` service takes one)".into(),
+                name: self.chain.joint_names(),
+                measured: current,
+                ..Default::default()
+            };
+            self.results.plan.publish(&r).await;
+            return Flow::Continue(());
+        }
+        let (mut r, timed) = world.plan(&self.chain, &g, &current);
+        r.stamp = s.stamp;
+        if r.status == MotionStatus::Rejected {
+            r.measured = current;
+            self.results.plan.publish(&r).await;
+            return Flow::Continue(());
+        }
+        let goal = r.path.last().cloned().unwrap_or_default();
+        let duration = timed.last().map_or(0.0, |p| p.time_from_start);
+        self.active = Some(Active {
+            id: g.id,
+            kind: Kind::Plan,
+            trajectory: Some(timed),
+            plan: Some(r),
+            waypoints: Default::default(),
+            commanded: goal,
+            target: None,
+            duration,
+            timed: None,
+            started: s.stamp,
+            solutions: vec![],
+        });
+        Flow::Continue(())
+    }
+
+    /// A joint state: the motion under way moves on (the next set-point or waypoint), and
+    /// ends once the arm settled at its goal or the goal timed out.
+    pub async fn state(&mut self, got: Result<JointState, Error>) -> Flow {
+        let Ok(s) = got else { return Flow::Break(()) };
+        if let Some(a) = &mut self.active {
+            if let Ok(q) = self.chain.state_of(&s.name, &s.position) {
+                // A planned move: the setpoint follows the timed path.
+                if let Some(points) = &a.trajectory {
+                    let t = s.stamp - a.started;
+                    command(&self.commands, &timing::sample(points, t)).await;
+                    if t < a.duration {
+                        self.last = Some(s);
+                        return Flow::Continue(());
+                    }
+                    a.trajectory = None;
+                }
+                // A timed move: the setpoint follows a cubic from start to goal.
+                if let Some((from, duration)) = &a.timed {
+                    let tau = ((s.stamp - a.started) / duration).clamp(0.0, 1.0);
+                    let blend = tau * tau * (3.0 - 2.0 * tau);
+                    let set: Vec<f64> = from.iter().zip(&a.commanded).map(|(f, c)| f + (c - f) * blend).collect();
+                    command(&self.commands, &set).await;
+                    if tau < 1.0 {
+                        self.last = Some(s);
+                        return Flow::Continue(());
+                    }
+                    a.timed = None;
+                }
+                // A Cartesian move: on to the next waypoint once near this one.
+                if !a.waypoints.is_empty() && q.iter().zip(&a.commanded).all(|(x, c)| (x - c).abs() <= WAYPOINT_TOLERANCE) {
+                    if let Some(next) = a.waypoints.pop_front() {
+                        command(&self.commands, &next).await;
+                        a.commanded = next;
+                    }
+                    self.last = Some(s);
+                    return Flow::Continue(());
+                }
+                // The set-point again, with every state: a command lost on the way
+                // (sent before the controller's subscription was known, or to a
+                // controller manager that was restarted since) is made good.
+                command(&self.commands, &a.commanded).await;
+                let v = self.chain.state_of(&s.name, &s.velocity).unwrap_or_else(|_| vec![0.0; q.len()]);
+                let there = q.iter().zip(&a.commanded).all(|(x, c)| (x - c).abs() <= self.config.tolerance)
+                    && v.iter().all(|w| w.abs() <= self.config.settle_velocity);
+                let late = s.stamp - a.started > self.config.timeout + a.duration;
+                if there || late {
+                    let (status, message) = if there {
+                        (MotionStatus::Succeeded, String::new())
+                    } else {
+                        (
+                            MotionStatus::TimedOut,
+                            format!("not within {} of the goal after {:.1} s", self.config.tolerance, self.config.timeout + a.duration),
+                        )
+                    };
+                    let mut r = result(&self.chain, &*self.kinematics, &a.id, status, message, &a.commanded, Some(&s));
+                    r.time_to_settle = s.stamp - a.started;
+                    r.solutions = a.solutions.clone();
+                    if let Some(t) = a.target {
+                        let p = r.reached.position;
+                        r.position_error = (Vector3::new(p.x, p.y, p.z) - t).norm();
+                    }
+                    if let Some(a) = self.active.take() {
+                        self.results.publish(a, r).await;
+                    }
+                }
+            }
+        }
+        self.last = Some(s);
+        Flow::Continue(())
+    }
 }
 
 /// The next goal, or never when the node does not take goals of this kind.
