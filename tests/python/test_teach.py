@@ -110,14 +110,21 @@ def teach():
 
 
 
-@pytest.fixture
-def page(browser, teach):
+def open_page(browser, url):
+    """A new browser context at 1400 × 900 with the page at `url`, live; the page's
+    `requests` lists every URL it asked for."""
     ctx = browser.new_context(viewport={"width": 1400, "height": 900})
     pg = ctx.new_page()
     pg.requests = []
     pg.on("request", lambda r: pg.requests.append(r.url))
-    pg.goto(teach["url"] + OFF)
+    pg.goto(url)
     live(pg)
+    return ctx, pg
+
+
+@pytest.fixture
+def page(browser, teach):
+    ctx, pg = open_page(browser, teach["url"] + OFF)
     try:
         yield pg
     finally:
@@ -263,12 +270,7 @@ def test_a_tab_closed_mid_move_leaves_the_arm_to_finish_it(browser, teach):
 
 
 def test_the_page_shows_the_arm_in_the_3d_view_and_asks_nothing_of_any_other_machine(browser, teach):
-    ctx = browser.new_context(viewport={"width": 1400, "height": 900})
-    page = ctx.new_page()
-    page.requests = []
-    page.on("request", lambda r: page.requests.append(r.url))
-    page.goto(teach["url"] + ON)
-    live(page)
+    ctx, page = open_page(browser, teach["url"] + ON)
     frame = page.frame_locator("#viewer")
     # rerun's web viewer starts (its canvas), and reads the recording from braco's gRPC server.
     frame.locator("canvas").wait_for(state="visible", timeout=180000)
@@ -464,11 +466,8 @@ def test_any_description_opens_on_the_page_and_its_first_slider_moves_the_arm(br
                  name=f"braco teach {case}") as teach:
         teach.wait_for("Ctrl-C stops.")
         session = zenoh.open(client_config(f"tcp/127.0.0.1:{zport}"))
-        ctx = browser.new_context(viewport={"width": 1400, "height": 900})
+        ctx, pg = open_page(browser, f"http://127.0.0.1:{port}/" + OFF)
         try:
-            pg = ctx.new_page()
-            pg.goto(f"http://127.0.0.1:{port}/" + OFF)
-            live(pg)
             joints = pg.request.get(f"http://127.0.0.1:{port}/api/robot").json()["joints"]
             first = joints[0]["name"]
             arm = Arm(session, ns, [first])
