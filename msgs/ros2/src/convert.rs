@@ -253,29 +253,25 @@ impl From<ros::braco::StepResponse> for b::StepResponse {
     }
 }
 
-impl From<b::JointEfforts> for ros::braco::JointCommands {
-    fn from(e: b::JointEfforts) -> Self {
-        ros::braco::JointCommands { stamp: ros::Time::from_secs(e.stamp), step: e.step, name: e.name, values: e.effort }
-    }
-}
+/// braco's efforts and positions are one ROS 2 type, `braco_msgs/msg/JointCommands`, whose
+/// `values` is the one field they name differently.
+macro_rules! joint_commands {
+    ($t:ident, $values:ident) => {
+        impl From<b::$t> for ros::braco::JointCommands {
+            fn from(m: b::$t) -> Self {
+                ros::braco::JointCommands { stamp: ros::Time::from_secs(m.stamp), step: m.step, name: m.name, values: m.$values }
+            }
+        }
 
-impl From<ros::braco::JointCommands> for b::JointEfforts {
-    fn from(c: ros::braco::JointCommands) -> Self {
-        b::JointEfforts { stamp: c.stamp.as_secs(), step: c.step, name: c.name, effort: c.values }
-    }
+        impl From<ros::braco::JointCommands> for b::$t {
+            fn from(c: ros::braco::JointCommands) -> Self {
+                b::$t { stamp: c.stamp.as_secs(), step: c.step, name: c.name, $values: c.values }
+            }
+        }
+    };
 }
-
-impl From<b::JointPositions> for ros::braco::JointCommands {
-    fn from(p: b::JointPositions) -> Self {
-        ros::braco::JointCommands { stamp: ros::Time::from_secs(p.stamp), step: p.step, name: p.name, values: p.position }
-    }
-}
-
-impl From<ros::braco::JointCommands> for b::JointPositions {
-    fn from(c: ros::braco::JointCommands) -> Self {
-        b::JointPositions { stamp: c.stamp.as_secs(), step: c.step, name: c.name, position: c.values }
-    }
-}
+joint_commands!(JointEfforts, effort);
+joint_commands!(JointPositions, position);
 
 impl From<b::SceneObject> for ros::braco::SceneObject {
     fn from(o: b::SceneObject) -> Self {
