@@ -207,6 +207,20 @@ def test_the_viewer_opens_with_the_braco_layout(recording):
     assert "arm" in names and "joint positions and setpoints (rad, m)" in names, names
 
 
+def test_the_3d_view_shows_the_arm_its_path_the_scene_and_plans(recording):
+    _, _, _, rrd = recording
+    blueprint = RrdReader(str(rrd)).blueprints()[0]
+    queries = set()
+    for chunk in RrdReader(str(rrd)).stream(store=blueprint):
+        rb = chunk.to_record_batch()
+        for col in rb.schema.names:
+            if col.endswith("ViewContents:query"):
+                for v in rb.column(col).to_pylist():
+                    queries.update(v if isinstance(v, list) else [v])
+    want = {f"/{NS}/{what}/**" for what in ("robot", "ee", "scene", "plan")}
+    assert want <= queries, f"the 3D view's contents: {sorted(queries)}"
+
+
 def test_the_3d_view_opens_on_the_whole_arm_not_on_its_base(recording):
     """The layout sets the 3D view's eye: every link the test saw on P/tf before the arm moved
     is inside the view (the narrowest view framed: the teach page's, ±17.3° from its axis
