@@ -512,6 +512,82 @@ def test_without_its_token_from_another_origin_or_host_or_as_text_the_page_moves
         sub.undeclare()
 
 
+def answer_of(sock, timeout):
+    """What the server sends on `sock` until it closes it or `timeout` s pass: (bytes, closed)."""
+    sock.settimeout(timeout)
+    got = b""
+    try:
+        while True:
+            chunk = sock.recv(65536)
+            if not chunk:
+                return got, True
+            got += chunk
+            if b"\r\n\r\n" in got and b"Content-Length" in got:
+                head, _, rest = got.partition(b"\r\n\r\n")
+                length = int(next(l.split(b":")[1] for l in head.split(b"\r\n") if l.lower().startswith(b"content-length")))
+                if len(rest) >= length:
+                    return got, False
+    except socket.timeout:
+        return got, False
+
+
+def test_slow_huge_or_broken_requests_are_answered_or_dropped_in_bounded_time_and_others_are_served(teach):
+    """Half-sent requests (slow-loris), a header line of 5 MB, a body that never ends, a body
+    over 64 KiB and a body that is not JSON: each gets its answer or its connection closed
+    within the server's bounds (5 s for headers, 5 s for a body), while a normal request on
+    another connection is answered at once; nothing reaches the arm."""
+    port = teach["port"]
+    host = f"127.0.0.1:{port}"
+    heard = []
+    sub = teach["session"].declare_subscriber("arm_model/joint1_position_controller/command", lambda s: heard.append(s))
+    auth = f"Host: {host}\r\nAuthorization: token {TOKEN}\r\nContent-Type: application/json\r\n"
+    socks = []
+    try:
+        # 64 connections that send half a request line and wait (they stopped tiny_http).
+        for _ in range(64):
+            s = socket.create_connection(("127.0.0.1", port), timeout=10)
+            s.sendall(b"GET /api/state HTTP/1.1\r\nHost: 127.0.0.1")
+            socks.append(s)
+        # Meanwhile, another client is served.
+        import http.client
+        c = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
+        c.request("GET", "/api/robot", headers={"Authorization": f"token {TOKEN}"})
+        assert c.getresponse().status == 200
+        c.close()
+        # Each half request is closed by the server within its header bound (5 s), give or take.
+        t0 = time.monotonic()
+        for s in socks:
+            _, closed = answer_of(s, timeout=30)
+            assert closed, "a half-sent request was still open after 30 s"
+        assert time.monotonic() - t0 < 30
+        # A header line of 5 MB: refused (431) or closed, without reading it all.
+        big = socket.create_connection(("127.0.0.1", port), timeout=10)
+        socks.append(big)
+        try:
+            big.sendall(f"GET /api/state HTTP/1.1\r\nHost: {host}\r\nX-Big: ".encode() + b"a" * (5 * 1024 * 1024) + b"\r\n\r\n")
+        except OSError:
+            pass  # the server closed the connection while the header came: what is wanted
+        got, closed = answer_of(big, timeout=30)
+        assert closed or b" 431 " in got.split(b"\r\n")[0], got[:200]
+        # A body announced and never finished: 408 within the body bound.
+        slow = socket.create_connection(("127.0.0.1", port), timeout=10)
+        socks.append(slow)
+        slow.sendall(f"POST /api/joint HTTP/1.1\r\n{auth}Content-Length: 100\r\n\r\n{{\"name\"".encode())
+        got, _ = answer_of(slow, timeout=30)
+        assert b" 408 " in got.split(b"\r\n")[0] and b"did not come within 5 s" in got, got[:300]
+        # A body over 64 KiB: 413; a body that is not JSON: 400.
+        body = json.dumps({"name": "base_to_00", "position": 0.5, "pad": "x" * (70 * 1024)})
+        status, text = raw_post(port, "/api/joint", body, {"Host": host, "Content-Type": "application/json", "Authorization": f"token {TOKEN}"})
+        assert status == 413 and "over 64 KiB" in text, (status, text[:200])
+        status, text = raw_post(port, "/api/joint", "{not json", {"Host": host, "Content-Type": "application/json", "Authorization": f"token {TOKEN}"})
+        assert status == 400 and "not JSON" in text, (status, text)
+        assert not heard, f"the arm heard {len(heard)} command(s)"
+    finally:
+        for s in socks:
+            s.close()
+        sub.undeclare()
+
+
 def wait_for(event, what, timeout=60):
     assert event.wait(timeout), f"{what} did not come within {timeout} s"
 

@@ -19,9 +19,21 @@
 //!
 //! A refused action answers 400 (403 on a read-only page) with `{"error": "..."}`, the text
 //! the page shows.
+//!
+//! Every request is bounded, so that no client holds the page from others:
+//! - its request line and headers within [`HEADER_TIMEOUT`] and [`MAX_HEADERS`] bytes (else
+//!   the connection is closed; hyper answers a header too large with 431);
+//! - its body within [`BODY_TIMEOUT`] (else 408) and [`MAX_BODY`] bytes (else 413); a body
+//!   that is not JSON answers 400;
+//! - at most [`MAX_CONNECTIONS`] connections at once; one more is closed at once. A
+//!   connection is a task, not a thread: a slow client costs a few kilobytes.
 
-use std::{collections::BTreeMap, io::Read, sync::Arc};
+use std::{collections::BTreeMap, sync::Arc, time::Duration};
 
+use bytes::Bytes;
+use http_body_util::{BodyExt, Full, Limited};
+use hyper::{body::Incoming, header, Method, Request, Response, StatusCode};
+use hyper_util::rt::{TokioIo, TokioTimer};
 use serde_json::{json, Value};
 
 use crate::{
@@ -49,7 +61,68 @@ const PAGE: &[(&str, &str, &str)] = &[
 ];
 
 /// The largest request body taken (a JSON action is a few hundred bytes).
-const MAX_BODY: u64 = 64 * 1024;
+pub const MAX_BODY: usize = 64 * 1024;
+/// s, how long a client may take to send its request line and headers.
+pub const HEADER_TIMEOUT: Duration = Duration::from_secs(5);
+/// s, how long a client may take to send its body once its headers came.
+pub const BODY_TIMEOUT: Duration = Duration::from_secs(5);
+/// Bytes of request line and headers taken (a browser's are under 2 KiB).
+pub const MAX_HEADERS: usize = 16 * 1024;
+/// Connections served at once: a class of tabs, each polling on one or two.
+pub const MAX_CONNECTIONS: usize = 256;
+
+/// Returns once `stopped` says `true` (or its sender is gone).
+async fn stopped_now(stopped: &mut tokio::sync::watch::Receiver<bool>) {
+    // An error: the server is gone, which stops it too. The guard `wait_for` returns is not
+    // `Send`, so it is dropped here, not held across the connection's await.
+    let _gone = stopped.wait_for(|s| *s).await.is_err();
+}
+
+/// Accepts connections on `listener` until `stopped` says `true`.
+pub(crate) async fn serve(listener: tokio::net::TcpListener, site: Arc<Site>, mut stopped: tokio::sync::watch::Receiver<bool>) {
+    let slots = Arc::new(tokio::sync::Semaphore::new(MAX_CONNECTIONS));
+    loop {
+        let accepted = tokio::select! {
+            a = listener.accept() => a,
+            _ = stopped_now(&mut stopped) => return,
+        };
+        let stream = match accepted {
+            Ok((stream, _)) => stream,
+            Err(e) => {
+                // Out of file descriptors, or a connection reset before it was taken.
+                tracing::debug!("teach page: a connection was not taken: {e}");
+                continue;
+            }
+        };
+        let Ok(slot) = slots.clone().try_acquire_owned() else {
+            tracing::warn!("teach page: {MAX_CONNECTIONS} connections open; one more was closed");
+            continue;
+        };
+        let (site, mut stopped) = (site.clone(), stopped.clone());
+        tokio::spawn(async move {
+            let _slot = slot;
+            let service = hyper::service::service_fn(move |request| {
+                let site = site.clone();
+                async move { Ok::<_, std::convert::Infallible>(site.handle(request).await) }
+            });
+            let mut builder = hyper::server::conn::http1::Builder::new();
+            builder.timer(TokioTimer::new()).header_read_timeout(HEADER_TIMEOUT).max_buf_size(MAX_HEADERS);
+            let connection = builder.serve_connection(TokioIo::new(stream), service);
+            tokio::pin!(connection);
+            tokio::select! {
+                r = connection.as_mut() => if let Err(e) = r {
+                    tracing::debug!("teach page: a connection ended: {e}");
+                },
+                _ = stopped_now(&mut stopped) => {
+                    connection.as_mut().graceful_shutdown();
+                    if let Err(e) = connection.await {
+                        tracing::debug!("teach page: a connection ended: {e}");
+                    }
+                }
+            }
+        });
+    }
+}
 
 /// What the request handlers share.
 pub(crate) struct Site {
@@ -61,7 +134,6 @@ pub(crate) struct Site {
     pub viewer_grpc_port: Option<u16>,
     /// Changes at every start: a page that sees it change reloads its viewer.
     pub boot: String,
-    pub runtime: tokio::runtime::Handle,
     /// A teacher's server: the index lists the arms.
     pub teacher: bool,
     pub access: Access,
@@ -70,26 +142,44 @@ pub(crate) struct Site {
 }
 
 /// A request header's value.
-fn header<'r>(request: &'r tiny_http::Request, name: &str) -> Option<&'r str> {
-    request.headers().iter().find(|h| h.field.as_str().as_str().eq_ignore_ascii_case(name)).map(|h| h.value.as_str())
+fn header(request: &Request<Incoming>, name: header::HeaderName) -> Option<&str> {
+    request.headers().get(name).and_then(|v| v.to_str().ok())
 }
 
-fn respond_json(request: tiny_http::Request, status: u16, body: &Value) {
-    let header = tiny_http::Header::from_bytes("Content-Type", "application/json").expect("a valid header");
-    let no_cache = tiny_http::Header::from_bytes("Cache-Control", "no-store").expect("a valid header");
-    let response = tiny_http::Response::from_string(body.to_string()).with_status_code(status).with_header(header).with_header(no_cache);
-    sent(request.respond(response));
+type Answer = Response<Full<Bytes>>;
+
+fn respond_json(status: u16, body: &Value) -> Answer {
+    let mut r = Response::new(Full::new(Bytes::from(body.to_string())));
+    *r.status_mut() = StatusCode::from_u16(status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
+    r.headers_mut().insert(header::CONTENT_TYPE, header::HeaderValue::from_static("application/json"));
+    r.headers_mut().insert(header::CACHE_CONTROL, header::HeaderValue::from_static("no-store"));
+    r
 }
 
-/// A response that could not be written: the page went away mid-answer; it asks again.
-fn sent(result: std::io::Result<()>) {
-    if let Err(e) = result {
-        tracing::debug!("teach page: an answer was not delivered: {e}");
+fn respond_error(status: u16, message: &str) -> Answer {
+    respond_json(status, &json!({"error": message}))
+}
+
+/// A POST's body as JSON (`null` when empty), within [`MAX_BODY`] and [`BODY_TIMEOUT`]; else
+/// the answer that says which bound it broke.
+async fn read_body(request: Request<Incoming>) -> Result<Value, Answer> {
+    let limited = Limited::new(request.into_body(), MAX_BODY);
+    let bytes = match tokio::time::timeout(BODY_TIMEOUT, limited.collect()).await {
+        Err(_) => return Err(respond_error(408, &format!("the request's body did not come within {} s", BODY_TIMEOUT.as_secs()))),
+        Ok(Err(e)) if e.downcast_ref::<http_body_util::LengthLimitError>().is_some() => {
+            return Err(respond_error(413, &format!("the request's body is over {} KiB", MAX_BODY / 1024)))
+        }
+        Ok(Err(e)) => return Err(respond_error(400, &format!("the request's body: {e}"))),
+        Ok(Ok(collected)) => collected.to_bytes(),
+    };
+    let text = match std::str::from_utf8(&bytes) {
+        Ok(t) => t,
+        Err(e) => return Err(respond_error(400, &format!("the request's body is not UTF-8: {e}"))),
+    };
+    if text.trim().is_empty() {
+        return Ok(Value::Null);
     }
-}
-
-fn respond_error(request: tiny_http::Request, status: u16, message: &str) {
-    respond_json(request, status, &json!({"error": message}));
+    serde_json::from_str(text).map_err(|e| respond_error(400, &format!("the request's body is not JSON: {e}")))
 }
 
 /// `?a=1&b=x` → map (the form encoding browsers write: `%XX`, `+` for a space).
@@ -110,83 +200,77 @@ impl Site {
     }
 
     /// Answers one request.
-    pub(crate) fn handle(&self, mut request: tiny_http::Request) {
-        let url = request.url().to_string();
-        let path = url.split('?').next().unwrap_or("").trim_start_matches('/').to_string();
+    pub(crate) async fn handle(&self, request: Request<Incoming>) -> Answer {
+        let url = request.uri().to_string();
+        let path = request.uri().path().trim_start_matches('/').to_string();
         let q = query(&url);
         let method = request.method().clone();
-        let host = header(&request, "Host").unwrap_or("").to_string();
+        let host = header(&request, header::HOST).unwrap_or("").to_string();
         if !self.access.host_allowed(&host, self.bind) {
             let why = format!("this page is not `{host}`: open it by its own address (or name it with `--host`)");
-            return respond_error(request, 403, &why);
+            return respond_error(403, &why);
         }
         if let Some(api) = path.strip_prefix("api/") {
-            let carried = Access::carried(header(&request, "Cookie"), header(&request, "Authorization"));
-            let post = method == tiny_http::Method::Post;
-            if let Err(d) = self.access.check_api(carried, post, header(&request, "Content-Type"), header(&request, "Origin"), &host, false)
-            {
-                return respond_error(request, d.status, &d.why);
+            let carried = Access::carried(header(&request, header::COOKIE), header(&request, header::AUTHORIZATION));
+            let post = method == Method::POST;
+            let (content_type, origin) = (header(&request, header::CONTENT_TYPE), header(&request, header::ORIGIN));
+            if let Err(d) = self.access.check_api(carried, post, content_type, origin, &host, false) {
+                return respond_error(d.status, &d.why);
             }
             let ns = q.get("ns").cloned().unwrap_or_else(|| self.default.clone());
             if api == "arms" {
-                return respond_json(request, 200, &self.arms());
+                return respond_json(200, &self.arms());
             }
             let Some(panel) = self.panels.get(&ns).cloned() else {
                 let known: Vec<&str> = self.panels.keys().map(String::as_str).collect();
-                return respond_error(request, 404, &format!("no arm `{ns}` here; this page serves: {}", known.join(", ")));
+                return respond_error(404, &format!("no arm `{ns}` here; this page serves: {}", known.join(", ")));
             };
+            let api = api.to_string();
             let body = match method {
-                tiny_http::Method::Post => {
-                    let mut text = String::new();
-                    if let Err(e) = request.as_reader().take(MAX_BODY).read_to_string(&mut text) {
-                        return respond_error(request, 400, &format!("the request's body: {e}"));
-                    }
-                    if text.trim().is_empty() {
-                        Value::Null
-                    } else {
-                        match serde_json::from_str(&text) {
-                            Ok(v) => v,
-                            Err(e) => return respond_error(request, 400, &format!("the request's body is not JSON: {e}")),
-                        }
-                    }
-                }
+                Method::POST => match read_body(request).await {
+                    Ok(v) => v,
+                    Err(answer) => return answer,
+                },
                 _ => Value::Null,
             };
-            return match (&method, api) {
-                (tiny_http::Method::Get, "robot") => respond_json(request, 200, &self.robot(&panel)),
-                (tiny_http::Method::Get, "state") => {
+            return match (&method, api.as_str()) {
+                (&Method::GET, "robot") => respond_json(200, &self.robot(&panel)),
+                (&Method::GET, "state") => {
                     let page = q.get("page").cloned().unwrap_or_default();
                     let mut v = serde_json::to_value(panel.snapshot(&page)).unwrap_or(Value::Null);
                     v["boot"] = json!(self.boot);
-                    respond_json(request, 200, &v)
+                    respond_json(200, &v)
                 }
-                (tiny_http::Method::Post, action) => match self.runtime.block_on(act(&panel, action, &body)) {
-                    Ok(v) => respond_json(request, 200, &v),
+                (&Method::POST, action) => match act(&panel, action, &body).await {
+                    Ok(v) => respond_json(200, &v),
                     Err(PanelError::Refused(crate::arm::Refused::ReadOnly { namespace })) => {
-                        respond_error(request, 403, &crate::arm::Refused::ReadOnly { namespace }.to_string())
+                        respond_error(403, &crate::arm::Refused::ReadOnly { namespace }.to_string())
                     }
-                    Err(e) => respond_error(request, 400, &e.to_string()),
+                    Err(e) => respond_error(400, &e.to_string()),
                 },
-                _ => respond_error(request, 404, &format!("no {method} /api/{api}")),
+                _ => respond_error(404, &format!("no {method} /api/{api}")),
             };
         }
         let file = self.files.get(&path).or_else(|| self.files.get(&format!("{path}index.html")));
         match file {
             Some(f) => {
-                let content_type = tiny_http::Header::from_bytes("Content-Type", f.content_type.as_bytes()).expect("a valid header");
-                let mut response = tiny_http::Response::from_data(f.bytes.as_ref().clone()).with_header(content_type);
+                let mut response = Response::new(Full::new(Bytes::from(f.bytes.as_ref().clone())));
+                if let Ok(ct) = header::HeaderValue::from_str(&f.content_type) {
+                    response.headers_mut().insert(header::CONTENT_TYPE, ct);
+                }
                 // The printed URL's token becomes the page's cookie, for this origin only.
                 if let Some(t) = q.get("token").filter(|t| self.access.is_token(t)) {
                     let cookie = format!("{}={t}; HttpOnly; SameSite=Strict; Path=/", access::COOKIE);
-                    response =
-                        response.with_header(tiny_http::Header::from_bytes("Set-Cookie", cookie.as_bytes()).expect("a valid header"));
+                    if let Ok(c) = header::HeaderValue::from_str(&cookie) {
+                        response.headers_mut().insert(header::SET_COOKIE, c);
+                    }
                 }
-                sent(request.respond(response));
+                response
             }
             None if path.starts_with("viewer") && !self.files.keys().any(|k| k.starts_with("viewer/")) => {
-                respond_error(request, 404, "this braco was built without rerun's web viewer (the `logger` feature)")
+                respond_error(404, "this braco was built without rerun's web viewer (the `logger` feature)")
             }
-            None => respond_error(request, 404, &format!("no /{path} here")),
+            None => respond_error(404, &format!("no /{path} here")),
         }
     }
 

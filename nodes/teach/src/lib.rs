@@ -15,8 +15,10 @@
 //! - [`http`]: the page's files, the viewer's, and the JSON API.
 //!
 //! The page is plain HTML, CSS and JavaScript in this crate's `assets/` (no build step, no
-//! CDN: lab networks are often offline). The HTTP server is `tiny_http`, already in the
-//! build under rerun; the page polls its state (see [`http`] for why).
+//! CDN: lab networks are often offline). The HTTP server is hyper (HTTP/1.1, already in the
+//! build under rerun's gRPC server), on the launch's tokio runtime, with every request
+//! bounded in time and size ([`http`] says how); the page polls its state (see [`http`] for
+//! why).
 
 pub mod access;
 pub mod arm;
@@ -32,9 +34,6 @@ pub use panel::{Panel, PanelError, Snapshot};
 
 /// The default port of the page (`braco teach --port`).
 pub const DEFAULT_PORT: u16 = 8080;
-
-/// How many requests are answered at once (a solve may wait up to 10 s for its service).
-const WORKERS: usize = 8;
 
 /// What the server serves.
 pub struct TeachConfig {
@@ -78,27 +77,28 @@ pub enum TeachError {
 
 /// The running server; dropping it stops it.
 pub struct TeachServer {
-    server: Arc<tiny_http::Server>,
-    workers: Vec<std::thread::JoinHandle<()>>,
+    /// Tells the accept loop and every connection to end.
+    stop: tokio::sync::watch::Sender<bool>,
     addr: SocketAddr,
 }
 
 impl std::fmt::Debug for TeachServer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("TeachServer").finish_non_exhaustive()
+        f.debug_struct("TeachServer").field("addr", &self.addr).finish_non_exhaustive()
     }
 }
 
 impl TeachServer {
-    /// Starts serving; requests are answered on threads of their own, actions run on `runtime`.
+    /// Starts serving on `runtime`: each connection a task of its own, at most
+    /// [`http::MAX_CONNECTIONS`] at once.
     pub fn start(config: TeachConfig, runtime: tokio::runtime::Handle) -> Result<TeachServer, TeachError> {
         let default = config.panels.first().ok_or(TeachError::NoArm)?.namespace().to_string();
-        let server = tiny_http::Server::http(config.bind).map_err(|e| TeachError::Bind {
-            addr: config.bind,
-            reason: e.to_string(),
-            alt: config.bind.port().wrapping_add(10),
-        })?;
-        let addr = server.server_addr().to_ip().unwrap_or(config.bind);
+        let bind_error =
+            |e: std::io::Error| TeachError::Bind { addr: config.bind, reason: e.to_string(), alt: config.bind.port().wrapping_add(10) };
+        // Bound here, so that a taken port is said before the launch goes on.
+        let listener = std::net::TcpListener::bind(config.bind).map_err(bind_error)?;
+        listener.set_nonblocking(true).map_err(bind_error)?;
+        let addr = listener.local_addr().unwrap_or(config.bind);
         let mut files: BTreeMap<String, StaticFile> = http::Site::page_files().into_iter().map(|f| (f.path.clone(), f)).collect();
         for f in config.viewer_files {
             files.insert(format!("viewer/{}", f.path), f);
@@ -110,26 +110,17 @@ impl TeachServer {
             files,
             viewer_grpc_port: config.viewer_grpc_port,
             boot,
-            runtime,
             teacher: config.teacher,
             access: config.access,
             bind: addr,
         });
-        let server = Arc::new(server);
-        let workers = (0..WORKERS)
-            .map(|i| {
-                let (server, site) = (server.clone(), site.clone());
-                std::thread::Builder::new()
-                    .name(format!("teach-http-{i}"))
-                    .spawn(move || {
-                        while let Ok(request) = server.recv() {
-                            site.handle(request);
-                        }
-                    })
-                    .expect("a thread for the teach page")
-            })
-            .collect();
-        Ok(TeachServer { server, workers, addr })
+        let listener = {
+            let _guard = runtime.enter();
+            tokio::net::TcpListener::from_std(listener).map_err(bind_error)?
+        };
+        let (stop, stopped) = tokio::sync::watch::channel(false);
+        runtime.spawn(http::serve(listener, site, stopped));
+        Ok(TeachServer { stop, addr })
     }
 
     /// Where it listens.
@@ -140,14 +131,7 @@ impl TeachServer {
 
 impl Drop for TeachServer {
     fn drop(&mut self) {
-        // `recv` returns an error once unblocked, and each worker ends.
-        for _ in &self.workers {
-            self.server.unblock();
-        }
-        for w in self.workers.drain(..) {
-            if w.join().is_err() {
-                tracing::error!("a teach page worker had panicked");
-            }
-        }
+        // The accept loop and every connection end (a connection mid-answer finishes it).
+        self.stop.send_replace(true);
     }
 }
