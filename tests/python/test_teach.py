@@ -543,7 +543,8 @@ def test_slow_huge_or_broken_requests_are_answered_or_dropped_in_bounded_time_an
     auth = f"Host: {host}\r\nAuthorization: token {TOKEN}\r\nContent-Type: application/json\r\n"
     socks = []
     try:
-        # 64 connections that send half a request line and wait (they stopped tiny_http).
+        # 64 connections that send half a request line and wait (a server with a thread per
+        # connection and no header timeout stops answering anyone).
         for _ in range(64):
             s = socket.create_connection(("127.0.0.1", port), timeout=10)
             s.sendall(b"GET /api/state HTTP/1.1\r\nHost: 127.0.0.1")
