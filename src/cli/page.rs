@@ -100,9 +100,24 @@ impl WebArgs {
         Ok(addr)
     }
 
-    /// The web origins that may read the recording: the page, from whatever address it is opened.
+    /// The web origins that may read the recording: the page, by its address, `localhost` or a
+    /// `--host` name, on its port. rerun's server adds its own (any port of localhost and
+    /// 127.0.0.1, and rerun.io), which its API does not take away.
     pub(super) fn page_origins(&self) -> Vec<String> {
-        vec![format!("http://*:{}", self.port)]
+        // Bound to every address, the page is opened by any of this machine's addresses,
+        // which a glob cannot list: any host on the page's port.
+        if self.bind.is_unspecified() {
+            return vec![format!("http://*:{}", self.port)];
+        }
+        let address = match self.bind {
+            std::net::IpAddr::V4(a) => a.to_string(),
+            std::net::IpAddr::V6(a) => format!("[{a}]"),
+        };
+        [address, "localhost".to_string()]
+            .into_iter()
+            .chain(self.hosts.iter().cloned())
+            .map(|h| format!("http://{h}:{}", self.port))
+            .collect()
     }
 
     /// The logger's server of the recording, readable by the page.

@@ -589,6 +589,32 @@ def test_slow_huge_or_broken_requests_are_answered_or_dropped_in_bounded_time_an
         sub.undeclare()
 
 
+def test_the_3d_views_recording_is_readable_from_the_pages_origin_only(teach):
+    """rerun's gRPC server, which the page's viewer reads the recording from, answers a
+    browser's preflight with the page's origin allowed and another site's not, on any port,
+    the page's own included (no Access-Control-Allow-Origin: the browser then refuses that
+    site the recording). rerun's own list lets any port of 127.0.0.1 and localhost read it."""
+    import http.client
+    grpc = teach["port"] + 1
+
+    def preflight(origin):
+        c = http.client.HTTPConnection("127.0.0.1", grpc, timeout=30)
+        try:
+            c.request("OPTIONS", "/rerun.sdk_comms.v1alpha1.MessageProxyService/ReadMessages",
+                      headers={"Origin": origin, "Access-Control-Request-Method": "POST",
+                               "Access-Control-Request-Headers": "content-type,x-grpc-web"})
+            r = c.getresponse()
+            r.read()
+            return r.getheader("Access-Control-Allow-Origin")
+        finally:
+            c.close()
+
+    own = f"http://127.0.0.1:{teach['port']}"
+    assert preflight(own) == own
+    for other in ("http://evil.example", f"http://evil.example:{teach['port']}", f"http://10.0.0.7:{teach['port']}", "null"):
+        assert preflight(other) is None, other
+
+
 def wait_for(event, what, timeout=60):
     assert event.wait(timeout), f"{what} did not come within {timeout} s"
 
