@@ -91,7 +91,10 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
     let chain = Arc::new(Chain::new(&robot, None).map_err(|e| Error::Setup { node: node.name().into(), reason: e.to_string() })?);
     let statics: Vec<Scene> = namespaces.iter().map(|ns| Scene::new(ns, robot.clone())).collect();
     let in_page = config.sinks.serve.is_some();
-    send_layout(&rec, &robot, &namespaces, in_page);
+    // The arm's framing, worked out once (it reads every mesh vertex); a viewer that comes
+    // back gets the same.
+    let eye = start_eye(&robot);
+    send_layout(&rec, eye, &namespaces, in_page);
     for s in &statics {
         warn_on(s.log_static(&rec));
     }
@@ -110,14 +113,13 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
     // Viewers that come late or come back get the robot and the layout again.
     let watch = recording.clone();
     let names = namespaces.clone();
-    let framed = robot.clone();
     tasks.push(tokio::spawn(async move {
         let mut tick = tokio::time::interval(Duration::from_secs(1));
         loop {
             tick.tick().await;
             watch.poll();
             if watch.take_reconnected() {
-                send_layout(&watch.rec, &framed, &names, in_page);
+                send_layout(&watch.rec, eye, &names, in_page);
                 for s in &statics {
                     warn_on(s.log_static(&watch.rec));
                 }
@@ -127,14 +129,18 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: LoggerConfig) -> Resul
     Ok((Logger { recording }, tasks))
 }
 
-/// Sends the default layout ([`crate::blueprint::layout`]) to the recording's viewers, its 3D
-/// view framing `robot` where the simulator starts it: its `<ros2_control>` initial values,
-/// else every joint at zero (a launch's own `initial:` is not seen here).
-fn send_layout(rec: &RecordingStream, robot: &Robot, namespaces: &[String], in_page: bool) {
-    let (blueprint, arm_view) = crate::blueprint::layout(namespaces, in_page);
+/// The 3D view's eye on `robot` where the simulator starts it: its `<ros2_control>` initial
+/// values, else every joint at zero (a launch's own `initial:` is not seen here).
+fn start_eye(robot: &Robot) -> Option<crate::blueprint::Eye> {
     let mut start = robot.initial_positions();
     start.resize(robot.movable_joints().len(), 0.0);
-    let eye = crate::blueprint::Eye::framing(robot, &start);
+    crate::blueprint::Eye::framing(robot, &start)
+}
+
+/// Sends the default layout ([`crate::blueprint::layout`]) to the recording's viewers, its 3D
+/// view looking through `eye`.
+fn send_layout(rec: &RecordingStream, eye: Option<crate::blueprint::Eye>, namespaces: &[String], in_page: bool) {
+    let (blueprint, arm_view) = crate::blueprint::layout(namespaces, in_page);
     if let Err(e) = crate::blueprint::send(rec, &blueprint, &arm_view, eye) {
         tracing::warn!("logger: the layout could not be sent: {e}");
     }
