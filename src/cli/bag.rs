@@ -26,10 +26,17 @@ use super::ConnectArgs;
 #[derive(clap::Args)]
 pub(super) struct RecordArgs {
     /// The namespace to record (`arm_model`, `lab/alice/arm_model`); every key under it.
-    pub namespace: String,
+    #[arg(required_unless_present = "recover")]
+    pub namespace: Option<String>,
     /// Where: a folder (a rosbag2 bag: FOLDER/FOLDER_0.mcap and metadata.yaml) or FILE.mcap.
-    #[arg(long, short = 'o', value_name = "DIR_OR_FILE.mcap")]
-    pub output: PathBuf,
+    /// With --recover: where the mended bag goes (default: in place of BAG, kept as BAG.broken).
+    #[arg(long, short = 'o', value_name = "DIR_OR_FILE.mcap", required_unless_present = "recover")]
+    pub output: Option<PathBuf>,
+    /// Mend a bag whose recorder was killed, lost power or ran out of disk before it closed
+    /// the file: keeps every whole message, writes the summary (and metadata.yaml), and says
+    /// what was lost. Records nothing.
+    #[arg(long, value_name = "BAG", conflicts_with_all = ["namespace", "format", "duration", "no_hardware"])]
+    pub recover: Option<PathBuf>,
     /// `ros2`: ROS 2 types in CDR, which ROS tools read; `braco`: the Zenoh payloads as they were.
     #[arg(long, default_value = "ros2", value_parser = ["ros2", "braco"])]
     pub format: String,
@@ -77,14 +84,23 @@ fn now_ns() -> u64 {
 /// How long a replay waits for a subscriber on its first key before it starts.
 const FIRST_SUBSCRIBER_WAIT: Duration = Duration::from_secs(1);
 
+/// How often the recorder closes its chunk and puts it on the disk: what a crash can lose.
+const FLUSH_EVERY: Duration = Duration::from_nanos(braco_bag::CHUNK_SECONDS_NS);
+
 pub(super) async fn record(args: RecordArgs) -> anyhow::Result<()> {
-    let namespace = braco_msgs::Namespace::new(&args.namespace).with_context(|| format!("namespace `{}`", args.namespace))?;
+    if let Some(bag) = &args.recover {
+        return recover(bag, args.output.as_deref());
+    }
+    let (Some(ns_arg), Some(output)) = (&args.namespace, &args.output) else {
+        anyhow::bail!("give the NAMESPACE to record and -o DIR_OR_FILE.mcap, or --recover BAG");
+    };
+    let namespace = braco_msgs::Namespace::new(ns_arg).with_context(|| format!("namespace `{ns_arg}`"))?;
     let ns = namespace.to_string();
     if let Some(d) = args.duration {
         anyhow::ensure!(d > 0.0 && d.is_finite(), "--duration must be a positive number of seconds");
     }
     let format: braco_bag::Format = args.format.parse().map_err(anyhow::Error::msg)?;
-    let mut writer = braco_bag::Writer::create(&args.output, format, &ns)?;
+    let mut writer = braco_bag::Writer::create(output, format, &ns)?;
     let session = args.connect.open().await?;
     let key = namespace.everything();
     let sub =
@@ -96,6 +112,9 @@ pub(super) async fn record(args: RecordArgs) -> anyhow::Result<()> {
     tokio::pin!(stop);
     let mut progress = tokio::time::interval(Duration::from_secs(5));
     progress.tick().await;
+    let mut flush = tokio::time::interval(FLUSH_EVERY);
+    flush.tick().await;
+    let mut failed = None;
     let keep = |key: &str| {
         let rel = namespace.relative(key).unwrap_or(key);
         !(args.no_hardware && braco_msgs::topics::is_hardware(rel))
@@ -116,15 +135,27 @@ pub(super) async fn record(args: RecordArgs) -> anyhow::Result<()> {
                 eprintln!("  {} messages on {} topics, {:.1} MB, {:.0} s", s.messages, s.topics.len(), s.bytes as f64 / 1e6, start.elapsed().as_secs_f64());
                 continue;
             }
+            _ = flush.tick() => match writer.flush() {
+                Ok(()) => continue,
+                Err(e) => { failed = Some(e); break }
+            },
         };
         if keep(sample.key_expr().as_str()) {
-            write_sample(&mut writer, &sample)?;
+            if let Err(e) = write_sample(&mut writer, &sample) {
+                failed = Some(e);
+                break;
+            }
         }
+    }
+    if let Some(e) = failed {
+        return Err(stopped_writing(&session, &namespace, writer, output, e).await);
     }
     // What already arrived goes in too: a Ctrl-C loses nothing that was received.
     while let Ok(Some(sample)) = sub.try_recv() {
         if keep(sample.key_expr().as_str()) {
-            write_sample(&mut writer, &sample)?;
+            if let Err(e) = write_sample(&mut writer, &sample) {
+                return Err(stopped_writing(&session, &namespace, writer, output, e).await);
+            }
         }
     }
     let file = writer.file().to_path_buf();
@@ -135,13 +166,114 @@ pub(super) async fn record(args: RecordArgs) -> anyhow::Result<()> {
         stats.messages,
         stats.topics.len(),
         stats.bytes as f64 / 1e6,
-        if args.output.is_dir() { args.output.display() } else { file.display() }
+        if output.is_dir() { output.display() } else { file.display() }
     );
     for (key, why) in &stats.untyped {
         eprintln!("  {key}: kept untyped ({}): {why}", braco_ros2::UNTYPED);
     }
     braco_runtime::close(&session).await;
     Ok(())
+}
+
+/// The recorder cannot write (a full disk, a file over its size limit, a disk gone): it says so
+/// on stderr and on the namespace's `rosout`, closes the bag if it still can, and stops. The
+/// rest of the launch is not touched. What it wrote up to its last flush is in the bag;
+/// `braco record --recover` mends a bag that could not be closed.
+async fn stopped_writing(
+    session: &zenoh::Session,
+    namespace: &braco_msgs::Namespace,
+    writer: braco_bag::Writer,
+    output: &std::path::Path,
+    error: braco_bag::Error,
+) -> anyhow::Error {
+    let written = writer.stats().messages;
+    let closed = writer.finish();
+    let what = match &closed {
+        Ok(_) => format!("the bag is closed and opens as it is ({written} messages before the failure)"),
+        Err(_) => format!(
+            "the bag could not be closed; `braco record --recover {} -o ELSEWHERE` mends it (on a disk with room)",
+            output.display()
+        ),
+    };
+    let msg = format!("recording stopped: cannot write {}: {error}; {what}", output.display());
+    eprintln!("{msg}");
+    let line = braco_msgs::Log {
+        stamp: 0.0,
+        level: braco_msgs::LogLevel::Error,
+        node: "record".into(),
+        key: output.display().to_string(),
+        msg: msg.clone(),
+    };
+    let key = braco_msgs::topics::ROSOUT.key(namespace);
+    if let Err(e) = session.put(key, line.encode(Wire::Postcard)).encoding(Wire::Postcard.encoding(braco_msgs::Log::TYPE)).await {
+        eprintln!("  (could not say so on rosout: {e})");
+    }
+    braco_runtime::close(session).await;
+    anyhow::anyhow!("{msg}")
+}
+
+/// `braco record --recover BAG [-o OUT]`.
+fn recover(bag: &std::path::Path, output: Option<&std::path::Path>) -> anyhow::Result<()> {
+    let r = braco_bag::recover(bag, output)?;
+    let Some(mended) = &r.mended else {
+        eprintln!("{} is whole (its summary and footer are there): nothing to mend; it opens as it is", bag.display());
+        return Ok(());
+    };
+    let span = |ns: u64| time_of_day(ns);
+    match &r.broken {
+        Some(_) => eprintln!("mended {} in place: {} messages kept", bag.display(), r.kept.messages),
+        None => eprintln!("mended {} into {}: {} messages kept", bag.display(), mended.display(), r.kept.messages),
+    }
+    if let Some(first) = r.kept.first_ns {
+        eprintln!("  from {} to {} ({:.3} s)", span(first), span(r.kept.last_ns), (r.kept.last_ns - first) as f64 * 1e-9);
+    }
+    for (topic, t) in &r.kept.topics {
+        eprintln!("  {topic}: {} ({})", t.count, t.type_name);
+    }
+    let lost = &r.lost;
+    if r.kept.first_ns.is_some() {
+        let after = match lost.last_write_ns {
+            Some(w) if w > r.kept.last_ns => format!(
+                "; the file was last written {:.3} s after it: about {} messages at this bag's mean rate",
+                (w - r.kept.last_ns) as f64 * 1e-9,
+                estimate(&r.kept, w)
+            ),
+            _ => String::new(),
+        };
+        eprintln!("lost: what arrived after {}, the last whole message kept{after}", span(r.kept.last_ns));
+    } else {
+        eprintln!("lost: every message (the file holds none whole)");
+    }
+    if lost.bytes > 0 {
+        eprintln!("  {} bytes at the end were no whole record (cut by the crash), dropped", lost.bytes);
+    }
+    if lost.messages > 0 {
+        eprintln!("  {} whole messages on channels the file never declared, dropped", lost.messages);
+    }
+    if let Some(why) = &lost.damage {
+        eprintln!("  the file is damaged inside (the reading stopped there, and what follows is lost): {why}");
+    }
+    if let Some(broken) = &r.broken {
+        eprintln!("the bag as it was is kept as {}", broken.display());
+    }
+    Ok(())
+}
+
+/// About how many messages a bag would have held over the time it lost, at its mean rate.
+fn estimate(kept: &braco_bag::Stats, until_ns: u64) -> u64 {
+    let Some(first) = kept.first_ns else { return 0 };
+    let span = (kept.last_ns - first) as f64;
+    if span <= 0.0 {
+        return 0;
+    }
+    (kept.messages as f64 / span * (until_ns - kept.last_ns) as f64).round() as u64
+}
+
+/// `HH:MM:SS.mmm` UTC of a time in ns since the Unix epoch.
+fn time_of_day(ns: u64) -> String {
+    let ms = ns / 1_000_000;
+    let (s, ms) = (ms / 1000, ms % 1000);
+    format!("{:02}:{:02}:{:02}.{ms:03} UTC", s / 3600 % 24, s / 60 % 60, s % 60)
 }
 
 fn write_sample(writer: &mut braco_bag::Writer, sample: &zenoh::sample::Sample) -> Result<(), braco_bag::Error> {
@@ -175,6 +307,14 @@ pub(super) async fn replay(args: ReplayArgs) -> anyhow::Result<()> {
         braco_msgs::validate_name(ns.trim_matches('/')).with_context(|| format!("--namespace `{ns}`"))?;
     }
     let bag = braco_bag::open(&args.file)?;
+    let unfinished: Vec<PathBuf> = bag.unfinished().into_iter().map(|p| p.to_path_buf()).collect();
+    for file in &unfinished {
+        eprintln!(
+            "{} was not closed by its recorder (killed, out of power or out of disk: no summary at its end); what is whole is replayed. `braco record --recover {}` mends it",
+            file.display(),
+            args.file.display()
+        );
+    }
     if args.info {
         return info(&args, &bag, &maps);
     }
@@ -290,7 +430,14 @@ pub(super) async fn replay(args: ReplayArgs) -> anyhow::Result<()> {
     }
     drop(routes);
     braco_runtime::close(&session).await;
-    read.map(|_| ()).map_err(|e| anyhow::anyhow!("{e}; the messages before it were replayed"))
+    read.map(|_| ()).map_err(|e| {
+        let hint = if unfinished.is_empty() {
+            String::new()
+        } else {
+            format!(" (`braco record --recover {}` mends an unfinished bag)", args.file.display())
+        };
+        anyhow::anyhow!("{e}; the messages before it were replayed{hint}")
+    })
 }
 
 /// `braco replay BAG --info`: each topic, its type and count, and where it would go.

@@ -4,10 +4,13 @@
 
 import json
 import math
+import os
 import pathlib
+import signal
 import subprocess
 import sys
 import threading
+import time
 
 import pytest
 from mcap.reader import make_reader
@@ -49,13 +52,14 @@ class Collector:
     """A Zenoh subscriber that keeps every sample on `key`, decoded, with a condition to wait on."""
 
     def __init__(self, session, key):
-        self.samples, self.cond = [], threading.Condition()
+        self.samples, self.arrived, self.cond = [], [], threading.Condition()
         self.sub = session.declare_subscriber(key, self._on)
 
     def _on(self, sample):
         msg = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding), None)
         with self.cond:
             self.samples.append((str(sample.key_expr), str(sample.encoding), msg))
+            self.arrived.append(time.monotonic())
             self.cond.notify_all()
 
     def wait(self, pred, what, timeout=60):
@@ -65,6 +69,11 @@ class Collector:
     def on(self, key):
         with self.cond:
             return [m for k, _, m in self.samples if k == key]
+
+    def arrived_between(self, key, start, end):
+        """The messages on `key` that arrived between two `time.monotonic()` instants."""
+        with self.cond:
+            return [m for (k, _, m), t in zip(self.samples, self.arrived) if k == key and start <= t <= end]
 
 
 @pytest.fixture(scope="module")
@@ -380,3 +389,94 @@ def test_an_mcap_of_another_profile_and_a_file_that_is_no_bag_are_refused_by_nam
         r = subprocess.run([BRACO, "replay", path, "--connect", f"tcp/127.0.0.1:{free_port()}", "--no-multicast"],
                            capture_output=True, text=True, timeout=60)
         assert r.returncode != 0 and expected in r.stderr, r.stderr
+
+
+def recover(bag):
+    """`braco record --recover BAG`, in place: its report."""
+    r = subprocess.run([BRACO, "record", "--recover", bag], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    return r.stderr
+
+
+def assert_the_bag_holds_what_arrived_up_to(bag, seen, started, ended):
+    """Every joint state the subscriber beside the recorder received from the bag's first one
+    until one second before `ended` is in `bag`, as `rosbags` and Foxglove's decoder read it,
+    and every one in the bag was published."""
+    states = rosbags_messages(bag)["/arm_model/joint_states"]
+    stamps = [round(stamp(m.header.stamp), 9) for _, _, m in states]
+    published = {round(m["stamp"], 9): m for m in seen.arrived_between("arm_model/joint_states", started, ended)}
+    assert all(s in published for s in stamps), "the bag has joint states that were never published"
+    assert stamps == sorted(stamps)
+    wanted = [s for s, m in published.items() if s >= stamps[0]]
+    before = {round(m["stamp"], 9) for m in seen.arrived_between("arm_model/joint_states", started, ended - 1.0)}
+    missing = sorted(s for s in wanted if s in before and s not in set(stamps))
+    assert not missing, f"{len(missing)} joint states that arrived over a second before the end are not in the bag: {missing[:5]}…"
+    for s in stamps:
+        assert [float(x) for x in next(m for _, _, m in states if round(stamp(m.header.stamp), 9) == s).position] == published[s]["position"]
+    (storage,) = pathlib.Path(bag).glob("*.mcap")
+    fox = list(read_ros2_messages(str(storage), topics=["/arm_model/joint_states"]))
+    assert [round(f.ros_msg.header.stamp.sec + f.ros_msg.header.stamp.nanosec * 1e-9, 9) for f in fox] == stamps
+    return len(stamps)
+
+
+def test_a_recorder_killed_mid_run_leaves_a_bag_that_recover_mends_up_to_its_last_second(demo, session, tmp_path):
+    flags = ["--connect", demo[0], "--no-multicast"]
+    seen = Collector(session, "arm_model/joint_states")
+    started = time.monotonic()
+    bag = tmp_path / "run"
+    with Process([BRACO, "record", "arm_model", "-o", bag, *flags], name="braco record") as rec:
+        rec.wait_for("messages on", timeout=30)
+        # Three more seconds of the arm, then the recorder dies as a laptop's battery does.
+        n = len(seen.on("arm_model/joint_states"))
+        seen.wait(lambda s: len(s) >= n + 150, "150 more joint states")
+        os.killpg(rec.proc.pid, signal.SIGKILL)
+        killed = time.monotonic()
+        rec.proc.wait(timeout=30)
+    assert not (bag / "metadata.yaml").exists()
+
+    # As it was left: a replay says what is wrong and what mends it.
+    info = subprocess.run([BRACO, "replay", bag, "--info"], capture_output=True, text=True, timeout=120)
+    assert "was not closed by its recorder" in info.stderr and f"braco record --recover {bag}" in info.stderr, info.stderr
+
+    report = recover(bag)
+    assert "mended" in report and "/arm_model/joint_states:" in report and "lost: what arrived after" in report and "the last whole message kept" in report, report
+    assert (tmp_path / "run.broken" / "run_0.mcap").exists(), "the bag as it was is kept beside"
+    assert (bag / "metadata.yaml").exists()
+    kept = assert_the_bag_holds_what_arrived_up_to(bag, seen, started, killed)
+    assert kept > 300, kept
+    assert f"/arm_model/joint_states: {kept} (sensor_msgs/msg/JointState)" in report, report
+
+
+def test_a_recorder_that_fills_its_disk_says_so_stops_and_leaves_a_bag_that_recover_mends(demo, session, tmp_path):
+    """The recorder writes to a 3 MB tmpfs of its own (a mount namespace: nothing is left
+    mounted), fills it, says so on stderr and on `rosout`, and stops; the launch goes on."""
+    if os.geteuid() != 0:
+        pytest.fail("this test mounts a small tmpfs in a mount namespace of its own: it needs root (CI runs as root)")
+    flags = ["--connect", demo[0], "--no-multicast"]
+    seen = Collector(session, "arm_model/joint_states")
+    logs = Collector(session, "arm_model/rosout")
+    started = time.monotonic()
+    disk, kept_out = tmp_path / "disk", tmp_path / "out"
+    disk.mkdir()
+    kept_out.mkdir()
+    script = 'mount -t tmpfs -o size=3m braco-full "$1" && "$2" record arm_model -o "$1/run" "${@:4}"; rc=$?; cp -a "$1/run" "$3/"; exit $rc'
+    with Process(["unshare", "--mount", "--propagation", "private", "bash", "-c", script, "full", disk, BRACO, kept_out, *flags],
+                 name="braco record on a full disk") as rec:
+        rec.wait_for("recording arm_model/**", timeout=30)
+        line = rec.wait_for("recording stopped: cannot write", timeout=120)
+        logs.wait(lambda s: any(m.get("node") == "record" and "recording stopped" in m.get("msg", "") for _, _, m in s), "the recorder's rosout line")
+        with logs.cond:
+            failed = next(t for (_, _, m), t in zip(logs.samples, logs.arrived) if m.get("node") == "record")
+        assert "No space left on device" in line and "--recover" in line, line
+        assert rec.proc.wait(timeout=60) != 0
+    assert not any(p.name == "run" for p in disk.iterdir()), "the tmpfs was the namespace's own"
+
+    # The arm goes on after the recorder stopped.
+    n = len(seen.on("arm_model/joint_states"))
+    seen.wait(lambda s: len(s) >= n + 10, "joint states after the recorder stopped")
+
+    bag = kept_out / "run"
+    report = recover(bag)
+    assert "mended" in report and "lost: what arrived after" in report and "the last whole message kept" in report, report
+    kept = assert_the_bag_holds_what_arrived_up_to(bag, seen, started, failed)
+    assert kept > 50, kept

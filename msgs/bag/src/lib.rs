@@ -8,19 +8,24 @@
 //!   [`Bag::for_each`] hands out its messages in log order; [`braco_ros2::decode`] turns each
 //!   into braco's message.
 //!
+//! - [`recover`] mends a bag whose recorder died before it closed it: the writer closes a
+//!   chunk at least every second ([`CHUNK_SECONDS_NS`]), so at most that much is lost.
+//!
 //! No Zenoh here: the CLI (`braco record`, `braco replay`) subscribes and publishes.
 //!
 //! MCAP is Foxglove's `mcap` crate; sqlite3 is `rusqlite` with sqlite built in.
 
 mod metadata;
 mod read;
+mod recover;
 mod write;
 
 use std::path::{Path, PathBuf};
 
 pub use metadata::{Stats, TopicStats};
 pub use read::{open, Bag, BagMessage, Kind};
-pub use write::Writer;
+pub use recover::{recover, Lost, Recovery};
+pub use write::{Writer, CHUNK_BYTES, CHUNK_SECONDS_NS};
 
 /// The name of the MCAP metadata record where braco keeps the namespace it recorded.
 pub const NAMESPACE_METADATA: &str = "braco";
@@ -70,6 +75,15 @@ pub enum Error {
     /// The file is damaged or truncated after `after` messages.
     #[error("{} is damaged or truncated after {after} messages: {reason}", file.display())]
     Damaged { file: PathBuf, after: u64, reason: String },
+}
+
+/// What an MCAP error says, with the file system's own words for an I/O error ("No space
+/// left on device"), which the crate's message leaves out.
+pub(crate) fn why(e: &mcap::McapError) -> String {
+    match e {
+        mcap::McapError::Io(io) => io.to_string(),
+        other => other.to_string(),
+    }
 }
 
 impl Error {
@@ -193,6 +207,96 @@ mod tests {
         drop(w);
         let e = open(&ros1).unwrap_err().to_string();
         assert!(e.contains("profile `ros1`"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A writer that dies as a killed process does: nothing after its last flush is closed,
+    /// and what its buffer held never reaches the file.
+    fn die(w: Writer) {
+        std::mem::forget(w);
+    }
+
+    fn joint_state(i: u64) -> Vec<u8> {
+        JointState { stamp: i as f64 * 0.01, name: vec!["j".into()], position: vec![i as f64], ..Default::default() }.encode(Wire::Postcard)
+    }
+
+    #[test]
+    fn a_killed_recording_loses_at_most_its_last_second_and_recover_mends_it_in_place() {
+        let dir = temp("killed");
+        let mut w = Writer::create(&dir, Format::Ros2, "arm").unwrap();
+        // 3.5 s of joint states at 100 Hz, log times 10 ms apart.
+        let n = 350u64;
+        for i in 0..n {
+            w.write("arm/joint_states", "application/postcard;JointState", &joint_state(i), 1_000_000_000 + i * 10_000_000).unwrap();
+        }
+        let file = w.file().to_path_buf();
+        die(w);
+        assert!(!dir.join("metadata.yaml").exists());
+        let before = open(&dir).unwrap();
+        assert_eq!(before.unfinished(), [file.as_path()]);
+
+        let r = recover(&dir, None).unwrap();
+        assert_eq!(r.mended.as_deref(), Some(dir.as_path()));
+        let broken = r.broken.clone().unwrap();
+        assert!(broken.join(file.file_name().unwrap()).exists(), "the bag as it was is kept");
+        // The last close was at 3 s: at most the last second (and a buffer's tail) is gone.
+        assert!(r.kept.messages >= n - 100 && r.kept.messages <= n, "{r:?}");
+        assert_eq!(r.kept.topics["/arm/joint_states"].count, r.kept.messages);
+        assert_eq!(r.lost.messages, 0);
+        assert!(r.lost.damage.is_none(), "{r:?}");
+
+        let after = open(&dir).unwrap();
+        assert!(after.unfinished().is_empty());
+        let all = read_all(&dir);
+        assert_eq!(all.len() as u64, r.kept.messages);
+        for (i, m) in all.iter().enumerate() {
+            assert_eq!(m.3, 1_000_000_000 + i as u64 * 10_000_000, "message {i} in order, none skipped");
+        }
+        let yaml = std::fs::read_to_string(dir.join("metadata.yaml")).unwrap();
+        assert!(yaml.contains(&format!("message_count: {}", r.kept.messages)), "{yaml}");
+        let _ = std::fs::remove_dir_all(&dir);
+        let _ = std::fs::remove_dir_all(&broken);
+    }
+
+    #[test]
+    fn a_recording_cut_mid_record_keeps_the_open_chunk_s_whole_records() {
+        let dir = temp("cut-open");
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("run.mcap");
+        let mut w = Writer::create(&file, Format::Braco, "arm").unwrap();
+        for i in 0..50u64 {
+            w.write("arm/x", "application/json", format!("[{i}]").as_bytes(), i).unwrap();
+        }
+        w.flush().unwrap();
+        for i in 50..60u64 {
+            w.write("arm/x", "application/json", format!("[{i}]").as_bytes(), i).unwrap();
+        }
+        w.finish().unwrap();
+        // Make the second chunk the one left open: cut inside its last record (3 bytes short)
+        // and put back the writer's placeholder length, as a recorder killed mid-chunk leaves it.
+        let mut bytes = std::fs::read(&file).unwrap();
+        let (mut pos, mut chunks) = (8usize, Vec::new());
+        while pos + 9 <= bytes.len() && bytes[pos] != mcap::records::op::DATA_END {
+            let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
+            if bytes[pos] == mcap::records::op::CHUNK {
+                chunks.push((pos, pos + 9 + len));
+            }
+            pos += 9 + len;
+        }
+        let (open_at, open_end) = chunks[1];
+        bytes.truncate(open_end - 3);
+        bytes[open_at + 1..open_at + 9].copy_from_slice(&u64::MAX.to_le_bytes());
+        std::fs::write(&file, &bytes).unwrap();
+
+        let out = dir.join("mended.mcap");
+        let r = recover(&file, Some(&out)).unwrap();
+        assert_eq!(r.kept.messages, 59, "the whole records of the open chunk are kept, the cut one lost: {r:?}");
+        let last_record = 1 + 8 + 2 + 4 + 8 + 8 + b"[59]".len();
+        assert_eq!(r.lost.bytes as usize, last_record - 3);
+        assert_eq!(read_all(&out).last().map(|m| m.4.clone()), Some(b"[58]".to_vec()));
+        assert!(matches!(recover(&file, Some(&out)), Err(Error::Exists(_))), "never overwritten");
+        let again = recover(&out, None).unwrap();
+        assert_eq!(again.mended, None, "a whole bag is left as it is");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

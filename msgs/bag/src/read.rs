@@ -99,6 +99,16 @@ impl Bag {
         self.parts.first().map_or(Path::new(""), |(p, _)| p)
     }
 
+    /// The MCAP files of the bag that were never closed (no end magic: the recorder stopped
+    /// before it wrote the summary), which `braco record --recover` mends.
+    pub fn unfinished(&self) -> Vec<&Path> {
+        self.parts
+            .iter()
+            .filter(|(file, storage)| matches!(storage, Storage::Mcap) && !ends_with_magic(file))
+            .map(|(f, _)| f.as_path())
+            .collect()
+    }
+
     /// Calls `each` with every message in log order, until it breaks. A damaged or truncated
     /// file stops the reading with [`Error::Damaged`] after the messages before the damage.
     pub fn for_each(&self, mut each: impl FnMut(BagMessage<'_>) -> ControlFlow<()>) -> Result<u64, Error> {
@@ -217,6 +227,17 @@ fn storage_in_folder(folder: &Path) -> Result<Vec<PathBuf>, Error> {
     Ok(info.relative_file_paths.iter().map(|f| folder.join(f)).collect())
 }
 
+fn ends_with_magic(file: &Path) -> bool {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut tail = [0u8; 8];
+    std::fs::File::open(file)
+        .and_then(|mut f| {
+            f.seek(SeekFrom::End(-(tail.len() as i64)))?;
+            f.read_exact(&mut tail)
+        })
+        .is_ok_and(|()| tail == *mcap::MAGIC)
+}
+
 fn read_head(file: &Path) -> Result<Vec<u8>, Error> {
     use std::io::Read;
     let mut head = vec![0u8; 16];
@@ -231,18 +252,29 @@ fn read_head(file: &Path) -> Result<Vec<u8>, Error> {
 /// the file ends inside one (truncated), or it cannot be read.
 fn stream_mcap(
     file: &Path,
+    each: impl FnMut(mcap::records::Record<'_>) -> Result<ControlFlow<()>, String>,
+) -> Result<ControlFlow<()>, String> {
+    let f = std::fs::File::open(file).map_err(|e| e.to_string())?;
+    stream_records(f, false, each)
+}
+
+/// Reads MCAP records from `from` (the file from its start magic on), a buffer at a time, into
+/// `each`, until it breaks or fails; with `open_end`, the bytes may stop after any whole
+/// record, with no footer or end magic (an unfinished file's whole part).
+pub(crate) fn stream_records(
+    mut from: impl std::io::Read,
+    open_end: bool,
     mut each: impl FnMut(mcap::records::Record<'_>) -> Result<ControlFlow<()>, String>,
 ) -> Result<ControlFlow<()>, String> {
-    use std::io::Read;
-    let mut f = std::fs::File::open(file).map_err(|e| e.to_string())?;
-    let mut reader = mcap::sans_io::linear_reader::LinearReader::new();
+    use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
+    let mut reader = LinearReader::new_with_options(LinearReaderOptions::default().with_skip_end_magic(open_end));
     while let Some(event) = reader.next_event() {
         match event.map_err(|e| e.to_string())? {
-            mcap::sans_io::linear_reader::LinearReadEvent::ReadRequest(need) => {
-                let read = f.read(reader.insert(need)).map_err(|e| format!("reading: {e}"))?;
+            LinearReadEvent::ReadRequest(need) => {
+                let read = from.read(reader.insert(need)).map_err(|e| format!("reading: {e}"))?;
                 reader.notify_read(read);
             }
-            mcap::sans_io::linear_reader::LinearReadEvent::Record { opcode, data } => {
+            LinearReadEvent::Record { opcode, data } => {
                 let record = mcap::parse_record(opcode, data).map_err(|e| e.to_string())?;
                 if each(record)?.is_break() {
                     return Ok(ControlFlow::Break(()));

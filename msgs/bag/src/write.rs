@@ -4,7 +4,7 @@ use std::{
     borrow::Cow,
     collections::{BTreeMap, HashMap},
     fs::File,
-    io::BufWriter,
+    io::{BufWriter, Seek, SeekFrom, Write},
     path::{Path, PathBuf},
 };
 
@@ -14,6 +14,34 @@ use crate::{
     metadata::{self, Stats, TopicStats},
     Error, Format, NAMESPACE_METADATA,
 };
+
+/// The longest a chunk stays open, in ns of log time: a recorder that dies (killed, out of
+/// power, out of disk) loses at most the messages of its open chunk, so at most this much.
+/// [`Writer::flush`] closes it sooner; [`crate::recover`] keeps the open chunk's whole records.
+pub const CHUNK_SECONDS_NS: u64 = 1_000_000_000;
+
+/// The largest a chunk grows before it is closed, in bytes of message records (1 MiB).
+pub const CHUNK_BYTES: u64 = 1 << 20;
+
+/// The file under the MCAP writer: buffered, and a flush goes down to the disk (`fsync` of
+/// its data), so a closed chunk survives a power cut as well as a killed process.
+pub(crate) struct Durable(pub(crate) BufWriter<File>);
+
+impl Write for Durable {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.flush()?;
+        self.0.get_ref().sync_data()
+    }
+}
+
+impl Seek for Durable {
+    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+        self.0.seek(pos)
+    }
+}
 
 /// What a channel carries.
 #[derive(Debug, Clone, Copy)]
@@ -28,7 +56,9 @@ enum Kind {
 
 /// A recording being written.
 pub struct Writer {
-    mcap: mcap::Writer<BufWriter<File>>,
+    mcap: mcap::Writer<Durable>,
+    /// Log time of the first message in the open chunk, if one is open.
+    chunk_opened_ns: Option<u64>,
     format: Format,
     namespace: String,
     /// The `.mcap` file, and the rosbag2 folder it is in, if any.
@@ -83,12 +113,13 @@ impl Writer {
             Format::Ros2 => "ros2",
             Format::Braco => "braco",
         };
-        let mcap_err = |e: mcap::McapError| Error::Mcap { file: file.clone(), reason: e.to_string() };
+        let mcap_err = |e: mcap::McapError| Error::Mcap { file: file.clone(), reason: crate::why(&e) };
         let mut mcap = mcap::WriteOptions::new()
             .compression(None)
+            .chunk_size(Some(CHUNK_BYTES))
             .profile(profile)
             .library(concat!("braco ", env!("CARGO_PKG_VERSION")))
-            .create(BufWriter::new(out))
+            .create(Durable(BufWriter::new(out)))
             .map_err(mcap_err)?;
         mcap.write_metadata(&mcap::records::Metadata {
             name: NAMESPACE_METADATA.into(),
@@ -97,6 +128,7 @@ impl Writer {
         .map_err(mcap_err)?;
         Ok(Writer {
             mcap,
+            chunk_opened_ns: None,
             format,
             namespace: namespace.to_string(),
             file,
@@ -140,12 +172,26 @@ impl Writer {
         };
         let (channel_id, sequence) = self.next_on_channel(key, kind, encoding)?;
         let header = mcap::records::MessageHeader { channel_id, sequence, log_time, publish_time: log_time };
-        self.mcap.write_to_known_channel(&header, &data).map_err(|e| self.mcap_err(e.to_string()))?;
+        self.mcap.write_to_known_channel(&header, &data).map_err(|e| self.mcap_err(crate::why(&e)))?;
         let stats = &mut self.stats;
         stats.messages += 1;
         stats.bytes += data.len() as u64;
         stats.first_ns.get_or_insert(log_time);
         stats.last_ns = stats.last_ns.max(log_time);
+        let opened = *self.chunk_opened_ns.get_or_insert(log_time);
+        if log_time.saturating_sub(opened) >= CHUNK_SECONDS_NS {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Closes the open chunk and puts it on the disk (`fsync`): everything written so far
+    /// survives whatever happens to this process next. `braco record` calls it every second,
+    /// and [`Writer::write`] when the open chunk is a second old.
+    pub fn flush(&mut self) -> Result<(), Error> {
+        if self.chunk_opened_ns.take().is_some() {
+            self.mcap.flush().map_err(|e| self.mcap_err(crate::why(&e)))?;
+        }
         Ok(())
     }
 
@@ -217,7 +263,7 @@ impl Writer {
                 let id = match self.schemas.get(&s.name) {
                     Some(id) => *id,
                     None => {
-                        let id = self.mcap.add_schema(&s.name, s.encoding, s.data.as_bytes()).map_err(|e| self.mcap_err(e.to_string()))?;
+                        let id = self.mcap.add_schema(&s.name, s.encoding, s.data.as_bytes()).map_err(|e| self.mcap_err(crate::why(&e)))?;
                         self.schemas.insert(s.name.clone(), id);
                         id
                     }
@@ -229,7 +275,7 @@ impl Writer {
             // rosbag2 writes each channel's QoS; empty means the reader's default.
             metadata.insert("offered_qos_profiles".to_string(), String::new());
         }
-        let id = self.mcap.add_channel(schema_id, &topic, &message_encoding, &metadata).map_err(|e| self.mcap_err(e.to_string()))?;
+        let id = self.mcap.add_channel(schema_id, &topic, &message_encoding, &metadata).map_err(|e| self.mcap_err(crate::why(&e)))?;
         let type_name = schema.map_or(encoding.to_string(), |s| s.name);
         self.stats.topics.entry(topic.clone()).or_insert(TopicStats { type_name, serialization_format: message_encoding, count: 0 });
         Ok(Channel { kind: kind_name.to_string(), id, topic, sequence: 0 })
@@ -242,7 +288,7 @@ impl Writer {
     /// Ends the file (its summary and index), and writes `metadata.yaml` for a folder in the
     /// ROS 2 format (braco's own format is not a rosbag2 bag, and does not claim to be).
     pub fn finish(mut self) -> Result<Stats, Error> {
-        self.mcap.finish().map_err(|e| self.mcap_err(e.to_string()))?;
+        self.mcap.finish().map_err(|e| self.mcap_err(crate::why(&e)))?;
         if let (Some(folder), Format::Ros2) = (&self.folder, self.format) {
             let file_name = self.file.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
             let yaml = metadata::to_yaml(&self.stats, &file_name, &self.namespace);
