@@ -358,6 +358,72 @@ def test_a_six_dof_arm_takes_an_orientation_lists_every_closed_form_branch_and_m
             shutil.rmtree(folder, ignore_errors=True)
 
 
+def test_the_plan_buttons_take_the_arm_around_the_scene_to_the_target_and_back_to_typed_joints(browser):
+    """The UR5 at its table (config/ur5_table.scene.yaml) with a crate between the tip and the
+    target, added by a script: "plan around the scene" beside the target, then beside the
+    typed joints. Each sends a plan/goal that the kinematics node plans and carries out."""
+    start = [0.9, -1.2, 1.5, -1.87, -1.57, 0.0]
+    target = [-0.45, 0.3, 0.3]
+    zport, port = free_port(), page_ports()
+    folder = pathlib.Path(tempfile.mkdtemp())
+    launch = folder / "ur5_plan.launch.yaml"
+    launch.write_text("robot: ur5\nnodes:\n"
+                      f"  - {{name: sim, node: sim, params: {{mode: lockstep, tf_rate: 50, initial: {start}}}}}\n"
+                      "  - {name: controller_manager, node: controller_manager}\n"
+                      f"  - {{name: kinematics, node: kinematics, params: {{scene: {ROOT / 'config' / 'ur5_table.scene.yaml'}}}}}\n")
+    with start_teach(port, zport, str(launch)):
+        session = zenoh.open(client_config(f"tcp/127.0.0.1:{zport}"))
+        pg = browser.new_page()
+        try:
+            arm = Arm(session, "ur5", UR5)
+            plans, tips, came = [], [], threading.Condition()
+
+            def keep(into, kind):
+                def on(sample):
+                    with came:
+                        into.append(braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding), kind))
+                        came.notify_all()
+                return on
+            session.declare_subscriber("ur5/plan/result", keep(plans, "PlanResult"))
+            session.declare_subscriber("ur5/ee_pose", keep(tips, "PoseStamped"))
+            crate = {"name": "crate", "shape": "box", "size": [0.3, 0.1, 0.34],
+                     "pose": {"position": {"x": -0.45, "y": 0.0, "z": 0.37}, "orientation": {"x": 0, "y": 0, "z": 0, "w": 1}}}
+            replies = list(session.get("ur5/scene/add", payload=json.dumps(crate), encoding=zenoh.Encoding.APPLICATION_JSON, timeout=60))
+            assert replies and replies[0].ok is not None, [r.err.payload.to_string() for r in replies if r.err]
+            pg.goto(f"http://127.0.0.1:{port}/" + OFF)
+            live(pg)
+            arm.at_rest(timeout=90)
+            for axis, v in zip("xyz", target):
+                pg.fill(f"#target-{axis}", str(v))
+            pg.uncheck("#use-rpy")
+            pg.click("#plan-to")
+            pg.wait_for_function("document.getElementById('result').textContent.startsWith('plan teach-plan')", timeout=180_000)
+            with came:
+                assert came.wait_for(lambda: plans, 60)
+                done = plans[-1]
+            assert done["status"] == "succeeded", done
+            assert len(done["path"]) >= 2 and done["trajectory"]["points"], done
+            assert "succeeded" in pg.locator("#result").text_content()
+            with came:
+                tip = tips[-1]["pose"]["position"]
+            assert math.dist([tip["x"], tip["y"], tip["z"]], target) < 0.01, tip
+
+            # Back to the start, typed in joint space, around the crate again.
+            for i, v in enumerate(start):
+                pg.fill(f"#value-{i}", str(v))
+            n = len(plans)
+            pg.click("#plan")
+            with came:
+                assert came.wait_for(lambda: len(plans) > n, 180), "no plan/result for the typed joints"
+                back = plans[-1]
+            assert back["status"] == "succeeded", back
+            arm.reaches(start, tol=5e-3, timeout=90)
+        finally:
+            pg.close()
+            session.close()
+            shutil.rmtree(folder, ignore_errors=True)
+
+
 def test_a_robot_with_a_gripper_gets_its_controls_and_the_finger_follows(browser):
     launch = ROOT / "examples" / "descriptions" / "gripper_arm" / "launch" / "gripper_arm.launch.yaml"
     zport, port = free_port(), page_ports()

@@ -130,15 +130,26 @@ function showBranches(v) {
   $("solver").textContent = `${v.solutions.length} branch(es) — ${v.message || ""} — solver: ${v.solver}`;
 }
 
+/// The typed joint values (a slider's where a field is empty), or null after saying which is
+/// out of its limits.
+function typed() {
+  const q = [];
+  for (let i = 0; i < robot.joints.length; i++) {
+    const f = $("value-" + i);
+    if (!checkField(i)) { say(`${robot.joints[i].name}: ${f.value} ${unit(robot.joints[i])} is outside [${fmt(robot.joints[i].lower)}, ${fmt(robot.joints[i].upper)}]; nothing was sent`, true); return null; }
+    q.push(f.value === "" ? Number($("joint-" + i).value) : Number(f.value));
+  }
+  return q;
+}
+
 function wire() {
   $("go").addEventListener("click", () => {
-    const q = [];
-    for (let i = 0; i < robot.joints.length; i++) {
-      const f = $("value-" + i);
-      if (!checkField(i)) { say(`${robot.joints[i].name}: ${f.value} ${unit(robot.joints[i])} is outside [${fmt(robot.joints[i].lower)}, ${fmt(robot.joints[i].upper)}]; nothing was sent`, true); return; }
-      q.push(f.value === "" ? Number($("joint-" + i).value) : Number(f.value));
-    }
-    post("move", { position: q }).then((v) => v && say(`sent ${v.sent} (${v.id}): ${q.map((x) => fmt(x)).join(", ")}`));
+    const q = typed();
+    if (q) post("move", { position: q }).then((v) => v && say(`sent ${v.sent} (${v.id}): ${q.map((x) => fmt(x)).join(", ")}`));
+  });
+  $("plan").addEventListener("click", () => {
+    const q = typed();
+    if (q) post("plan", { position: q }).then((v) => v && say(`planning around the scene: sent ${v.sent} (${v.id})`));
   });
   $("home").addEventListener("click", () => post("home").then((v) => v && say(`home: sent ${v.sent} (${v.id})`)));
   $("solve").addEventListener("click", () => {
@@ -146,6 +157,10 @@ function wire() {
     if (!t) return;
     say("solving…");
     post("solve", t).then((v) => v && (showBranches(v), say(`${v.solutions.length} branch(es) for (${t.position.map((x) => fmt(x)).join(", ")})`)));
+  });
+  $("plan-to").addEventListener("click", () => {
+    const t = target();
+    if (t) post("plan_to", t).then((v) => v && say(`planning around the scene: sent ${v.sent} (${v.id})`));
   });
   $("move-to").addEventListener("click", () => {
     const t = target();
@@ -185,7 +200,9 @@ function show(s) {
   });
   $("goal").textContent = s.last_goal ? `${s.last_goal.kind}/goal ${s.last_goal.id || ""}: ${(s.last_goal.position || []).map((x) => fmt(x)).join(", ")}` : "–";
   const r = s.last_result;
-  $("result").textContent = r ? `${r.kind} ${r.id}: ${r.status}, error ${fmt(r.position_error * 1000, 3)} mm, settled in ${fmt(r.time_to_settle, 2)} s${r.message ? " — " + r.message : ""}` : "–";
+  $("result").textContent = !r ? "–" : r.kind === "plan"
+    ? `plan ${r.id}: ${r.status}${r.time_to_settle !== null ? ", " + fmt(r.time_to_settle, 2) + " s of motion" : ""}${r.message ? " — " + r.message : ""}`
+    : `${r.kind} ${r.id}: ${r.status}, error ${fmt(r.position_error * 1000, 3)} mm, settled in ${fmt(r.time_to_settle, 2)} s${r.message ? " — " + r.message : ""}`;
   $("result").className = r && r.status !== "succeeded" ? "warn" : "";
   $("nodes").textContent = s.nodes.length ? s.nodes.join(", ") : "none: is the robot running?";
   const e = $("estop");

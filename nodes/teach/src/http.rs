@@ -14,6 +14,8 @@
 //! | `POST /api/home` | `fk/goal` to home |
 //! | `POST /api/solve` `{position, rpy?}` | `ik/solve`: every branch, each FK-checked |
 //! | `POST /api/move_to` `{position, rpy?}` | `ik/goal` |
+//! | `POST /api/plan` `{position: [...]}` | `plan/goal` to joints |
+//! | `POST /api/plan_to` `{position, rpy?}` | `plan/goal` to a tip target |
 //! | `POST /api/gripper` `{controller, position}` | the gripper's command |
 //! | `POST /api/estop` `{engaged}` | `P/estop` |
 //!
@@ -39,7 +41,7 @@ use serde_json::{json, Value};
 use crate::{
     access::{self, Access},
     arm::quaternion_of_rpy,
-    panel::{Panel, PanelError},
+    panel::{Panel, PanelError, PlanTo},
 };
 
 /// A file the server hands out as it is.
@@ -350,13 +352,18 @@ async fn act(panel: &Panel, action: &str, body: &Value) -> Result<Value, PanelEr
             panel.move_to(p, o).await
         }
         "branch" => panel.move_joints(&numbers(&body["position"], "position")?, "branch").await,
+        "plan" => panel.plan(PlanTo::Joints(numbers(&body["position"], "position")?)).await,
+        "plan_to" => {
+            let (p, o) = target(body)?;
+            panel.plan(PlanTo::Target(p, o)).await
+        }
         "gripper" => {
             let c = body["controller"].as_str().unwrap_or_default();
             panel.gripper(c, number(&body["position"], c)?).await
         }
         "estop" => panel.estop(body["engaged"].as_bool().unwrap_or(true)).await,
         other => Err(PanelError::Network(format!(
-            "no action `{other}`; the page's actions are joint, move, home, solve, move_to, branch, gripper, estop"
+            "no action `{other}`; the page's actions are joint, move, home, solve, move_to, branch, plan, plan_to, gripper, estop"
         ))),
     }
 }

@@ -9,6 +9,7 @@
 //! | the same, joints of a trajectory controller | `P/<controller>/command` | `JointTrajectory` (one point) |
 //! | "solve" | `P/ik/solve` (service) | `PoseGoal` → `MotionResult` |
 //! | "move (ik/goal)" | `P/ik/goal` | `PoseGoal` |
+//! | "plan around the scene" (typed joints, or the target) | `P/plan/goal` | `PlanGoal` |
 //! | the gripper | `P/<gripper>/command` | `Float64` |
 //! | the emergency stop | `P/estop` | `Bool` |
 
@@ -18,7 +19,9 @@ use std::{
     time::{Duration, Instant},
 };
 
-use braco_msgs::{topics, Bool, Float64, JointGoal, JointState, JointTrajectory, Log, MotionResult, MotionStatus, PoseGoal};
+use braco_msgs::{
+    topics, Bool, Float64, JointGoal, JointState, JointTrajectory, Log, MotionResult, MotionStatus, PlanGoal, PlanResult, PoseGoal,
+};
 use braco_runtime::{graph, Client, Listener, Namespace, Node, Publisher};
 use parking_lot::Mutex;
 use serde::Serialize;
@@ -120,6 +123,7 @@ struct Drive {
     trajectories: HashMap<String, Publisher<JointTrajectory>>,
     fk_goal: Publisher<JointGoal>,
     ik_goal: Publisher<PoseGoal>,
+    plan_goal: Publisher<PlanGoal>,
     estop: Publisher<Bool>,
     solve: Client<PoseGoal, MotionResult>,
 }
@@ -156,6 +160,20 @@ pub enum PanelError {
     /// A controller's name that is no key.
     #[error(transparent)]
     Name(#[from] braco_msgs::NameError),
+}
+
+/// A plan's result as the page shows it: the error is the measured joints' tip against the
+/// path's last waypoint's, unknown (NaN, shown as "–") for a plan that did not run.
+fn plan_result_info(r: PlanResult) -> ResultInfo {
+    let status = braco_msgs::registry::serde_name(r.status);
+    let waypoints = r.path.len();
+    let message = if r.status == MotionStatus::Succeeded {
+        format!("{waypoints} waypoints, planned in {:.0} ms; {}", r.planning_time * 1e3, r.message)
+    } else {
+        r.message
+    };
+    let duration = r.trajectory.points.last().map_or(f64::NAN, |p| p.time_from_start);
+    ResultInfo { kind: "plan".into(), id: r.id, status, message, position_error: f64::NAN, time_to_settle: duration }
 }
 
 fn result_info(kind: &str, r: MotionResult) -> ResultInfo {
@@ -216,6 +234,25 @@ impl Panel {
                 .await?,
             );
         }
+        let h = heard.clone();
+        listeners.push(
+            Listener::on(session, topics::PLAN_RESULT.key(ns), move |_, r: Result<PlanResult, _>| {
+                if let Ok(r) = r {
+                    h.lock().snapshot.last_result = Some(plan_result_info(r));
+                }
+            })
+            .await?,
+        );
+        let h = heard.clone();
+        listeners.push(
+            Listener::on(session, topics::PLAN_GOAL.key(ns), move |_, g: Result<PlanGoal, _>| {
+                if let Ok(g) = g {
+                    h.lock().snapshot.last_goal =
+                        Some(json!({"kind": "plan", "id": g.id, "position": g.position, "target": g.target, "orientation": g.orientation}));
+                }
+            })
+            .await?,
+        );
         let h = heard.clone();
         listeners.push(
             Listener::on(session, topics::FK_GOAL.key(ns), move |_, g: Result<JointGoal, _>| {
@@ -293,6 +330,7 @@ impl Panel {
                 trajectories,
                 fk_goal: node.publisher(&topics::FK_GOAL).await?,
                 ik_goal: node.publisher(&topics::IK_GOAL).await?,
+                plan_goal: node.publisher(&topics::PLAN_GOAL).await?,
                 estop: node.publisher(&topics::ESTOP).await?,
                 solve: node.client(&braco_msgs::services::IK_SOLVE)?,
                 commands,
@@ -460,6 +498,28 @@ impl Panel {
         Ok(json!({"sent": drive.ik_goal.key(), "id": id}))
     }
 
+    /// "plan around the scene": a path around the scene's obstacles to joint positions (`q`)
+    /// or a tip target, planned and carried out by the kinematics node (`P/plan/goal`; its
+    /// `P/plan/result` says how it went, or which bodies block the goal).
+    pub async fn plan(&self, goal: PlanTo) -> Result<Value, PanelError> {
+        let drive = self.drive()?;
+        let (position, target, orientation) = match goal {
+            PlanTo::Joints(q) => {
+                self.arm.check_joints(&q)?;
+                (q, None, None)
+            }
+            PlanTo::Target(p, o) => {
+                check_target(&p)?;
+                (Vec::new(), Some(p), o)
+            }
+        };
+        self.not_stopped()?;
+        let id = self.next_id("plan");
+        let goal = PlanGoal { id: id.clone(), position, target, orientation, ..Default::default() };
+        drive.plan_goal.put(&goal).await?;
+        Ok(json!({"sent": drive.plan_goal.key(), "id": id}))
+    }
+
     /// The gripper: `P/<gripper>/command`.
     pub async fn gripper(&self, controller: &str, value: f64) -> Result<Value, PanelError> {
         let drive = self.drive()?;
@@ -484,6 +544,15 @@ impl Panel {
             .await;
         Ok(json!({"sent": drive.estop.key(), "data": engaged}))
     }
+}
+
+/// Where the page asks a plan to go.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanTo {
+    /// Joint positions, chain order, rad or m.
+    Joints(Vec<f64>),
+    /// A tip position, m, world frame, and its orientation `[x, y, z, w]` if given.
+    Target([f64; 3], Option<[f64; 4]>),
 }
 
 fn check_target(p: &[f64; 3]) -> Result<(), Refused> {
