@@ -5,7 +5,9 @@ come from `braco classroom init`, the access rules are Zenoh's.
 Needs root (CI runs as root) and iproute2; the namespaces are made and removed here.
 """
 
+import json
 import pathlib
+import subprocess
 import sys
 
 import pytest
@@ -96,3 +98,36 @@ def test_the_teachers_logger_sees_both_arms(lab):
     entities = read_rrd(rrd)
     for s in ("alice", "bob"):
         assert f"/lab/{s}/arm_model/joints/position/00_to_01" in entities, sorted(entities)[:20]
+
+
+PLAN_AND_SCENE = """
+import json, sys, zenoh
+config, ns = sys.argv[1], sys.argv[2]
+with zenoh.open(zenoh.Config.from_file(config)) as s:
+    def call(key, request):
+        for reply in s.get(key, payload=json.dumps(request), encoding=zenoh.Encoding.APPLICATION_JSON, timeout=5):
+            return json.loads(reply.ok.payload.to_string()) if reply.ok is not None else {"error": reply.err.payload.to_string()}
+        return None
+    box = {"name": "crate", "shape": "box", "size": [0.1, 0.1, 0.1],
+           "pose": {"position": {"x": 1.5, "y": 1.5, "z": 0.05}, "orientation": {"x": 0, "y": 0, "z": 0, "w": 1}}}
+    scene = call(f"{ns}/scene/add", box)
+    plan = call(f"{ns}/plan", {"id": "acl", "position": [0.3, 0.2, 0.1]})
+    print(json.dumps({"scene": scene and [o["name"] for o in scene["objects"]], "plan": plan and plan["status"]}))
+"""
+
+
+def test_alice_plans_and_changes_the_scene_of_her_arm_only(lab):
+    """The planning keys (`plan`, `plan/goal`, `scene`, `scene/*`) are under each student's
+    `lab/<s>/**`, which her rules cover: her own arm answers, bob's says nothing to her."""
+    mine = lab.net.run_in("alice", sys.executable, "-c", PLAN_AND_SCENE, str(lab.configs / "alice.json5"), "lab/alice/arm_model")
+    r = subprocess.run(mine, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout.splitlines()[-1]) == {"scene": ["ground", "crate"], "plan": "succeeded"}, r.stdout
+    theirs = lab.net.run_in("alice", sys.executable, "-c", PLAN_AND_SCENE, str(lab.configs / "alice.json5"), "lab/bob/arm_model")
+    r = subprocess.run(theirs, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout.splitlines()[-1]) == {"scene": None, "plan": None}, r.stdout
+    # Bob's scene is as it was: only his floor.
+    r = subprocess.run(lab.net.run_in("bob", sys.executable, "-c", PLAN_AND_SCENE.replace('"crate"', '"bobs"'),
+                                      str(lab.configs / "bob.json5"), "lab/bob/arm_model"), capture_output=True, text=True, timeout=120)
+    assert json.loads(r.stdout.splitlines()[-1])["scene"] == ["ground", "bobs"], r.stdout
