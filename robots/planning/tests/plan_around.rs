@@ -192,3 +192,64 @@ fn spheres_that_touch_where_the_links_do_not_do_not_stop_a_goal() {
     let exact = ExactChecker::new(checker.model().clone(), &Scene::default());
     assert_eq!(exact.contact(&q), None);
 }
+
+/// A shelf of two boards and a back, `front` m out from the base along `x` (−1 for the UR5,
+/// which reaches along −x at zero pan).
+fn shelf(front: f64, x: f64) -> Scene {
+    let at = |d: f64| x * (front + d);
+    scene(&format!(
+        "
+objects:
+  - {{name: board_low, box: {{size: [0.3, 0.8, 0.02]}}, xyz: [{}, 0.0, 0.25]}}
+  - {{name: board_high, box: {{size: [0.3, 0.8, 0.02]}}, xyz: [{}, 0.0, 0.6]}}
+  - {{name: back, box: {{size: [0.02, 0.8, 0.8]}}, xyz: [{}, 0.0, 0.4]}}
+",
+        at(0.15),
+        at(0.15),
+        at(0.31)
+    ))
+}
+
+/// Plans from `start` to the first free IK answer for a tip at `target` (inside the shelf),
+/// and verifies the path on the exact geometry: the plan's length and waypoints.
+fn into_the_shelf(model: Arc<CollisionModel>, scene: &Scene, start: &[f64], target: [f64; 3]) -> Vec<Vec<f64>> {
+    let checker = Checker::new(model, scene);
+    let mut scratch = checker.scratch();
+    assert!(checker.is_free(start, &mut scratch), "{:?}", checker.contact(start, &mut scratch));
+    let target = braco_kinematics::ik::Target::position(target[0], target[1], target[2]);
+    let goal = goals::free_goals(&checker, &target, start).unwrap().remove(0).q.to_vec();
+    let mut checks = 0;
+    assert!(
+        !checker.motion_is_free(start, &goal, PlanOptions::default().tolerance, &mut scratch, &mut checks),
+        "the straight motion must go through a board, or the test shows nothing"
+    );
+    let plan = Planner::new(&checker, PlanOptions::default()).plan(start, &goal).unwrap();
+    assert_verified(&checker, scene, &plan.path, start, &goal);
+    plan.path
+}
+
+#[test]
+fn the_ur5_reaches_into_a_shelf_verified_on_the_exact_geometry() {
+    // The tip above the upper board, then between the boards.
+    let start = [0.0, -1.9, 1.2, -0.9, -1.57, 0.0];
+    let path = into_the_shelf(model("ur5"), &shelf(0.4, -1.0), &start, [-0.6, 0.1, 0.4]);
+    assert!(path.len() >= 3, "{path:?}");
+}
+
+#[test]
+fn a_gen3_class_arm_with_endless_joints_reaches_into_a_shelf_verified_on_the_exact_geometry() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/gen3_class.urdf");
+    let robot = Robot::load(file).unwrap();
+    let model = Arc::new(CollisionModel::new(&robot, &ModelOptions::default()).unwrap());
+    assert_eq!(model.dof(), 7);
+    // Bent over the upper board, the tip above it; the goal between the boards.
+    let start = [0.0, 0.3, 0.0, 0.9, 0.0, 0.9, 0.0];
+    let path = into_the_shelf(model.clone(), &shelf(0.4, 1.0), &start, [0.6, 0.1, 0.4]);
+    assert!(path.len() >= 3, "{path:?}");
+    // The endless joints stay within one turn of where they started: no whole turn taken for free.
+    for q in &path {
+        for k in [0, 2, 4, 6] {
+            assert!((q[k] - start[k]).abs() <= std::f64::consts::PI + 1e-9, "joint {} at {} rad", k + 1, q[k]);
+        }
+    }
+}
