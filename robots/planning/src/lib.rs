@@ -36,6 +36,7 @@
 //! assert_eq!(plan.path.last().unwrap(), &goal);
 //! ```
 
+pub mod cache;
 mod check;
 mod contact;
 mod exact;

@@ -26,11 +26,14 @@ pub struct ModelOptions {
     pub samples: usize,
     /// The sampling's seed.
     pub seed: u64,
+    /// Where the spheres and the chosen pairs are kept between runs ([`crate::cache`]; none:
+    /// made again every time). Default: [`crate::cache::default_dir`].
+    pub cache_dir: Option<std::path::PathBuf>,
 }
 
 impl Default for ModelOptions {
     fn default() -> Self {
-        ModelOptions { tip: None, fixed: HashMap::new(), srdf: None, samples: 10_000, seed: 0 }
+        ModelOptions { tip: None, fixed: HashMap::new(), srdf: None, samples: 10_000, seed: 0, cache_dir: crate::cache::default_dir() }
     }
 }
 
@@ -115,7 +118,7 @@ impl Srdf {
 }
 
 /// Why a pair of links is not checked against each other.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum PairReason {
     /// Parent and child of one joint (they touch at the joint).
     Adjacent,
@@ -189,6 +192,8 @@ pub struct CollisionModel {
     /// Bodies that touch the floor in every sampled configuration (a base standing on it):
     /// they are not checked against the floor.
     pub(crate) on_floor: Vec<bool>,
+    /// Whether the spheres and pairs were read from the cache.
+    from_cache: bool,
     robot_model: Robot,
 }
 
@@ -232,13 +237,30 @@ impl CollisionModel {
                 stack.push(robot.joints[j].child);
             }
         }
+        // The spheres and pairs kept from an earlier build, if they fit this robot's links.
+        let cache_file = options.cache_dir.as_deref().map(|d| crate::cache::file(d, robot, options));
+        let with_geometry: Vec<&str> = robot.links.iter().filter(|l| !l.collisions.is_empty()).map(|l| l.name.as_str()).collect();
+        let cached = cache_file.as_deref().and_then(crate::cache::read).filter(|c| {
+            let n = c.bodies.len();
+            c.bodies.iter().map(|(name, _)| name.as_str()).eq(with_geometry.iter().copied())
+                && c.on_floor.len() == n
+                && c.self_pairs.iter().chain(c.skipped_pairs.iter().map(|(p, _)| p)).all(|p| p[0] < n && p[1] < n)
+        });
         let mut bodies = Vec::new();
         let mut all = Vec::new();
         for (id, link) in robot.links.iter().enumerate() {
             if link.collisions.is_empty() {
                 continue;
             }
-            let cover = spheres::cover_link(&link.collisions);
+            let cover = match &cached {
+                Some(c) => c.bodies[bodies.len()]
+                    .1
+                    .iter()
+                    .map(|s| s.map(f64::from_bits))
+                    .map(|s| Sphere { center: nalgebra::Vector3::new(s[0], s[1], s[2]), radius: s[3] })
+                    .collect(),
+                None => spheres::cover_link(&link.collisions),
+            };
             let start = all.len();
             all.extend(cover.iter().copied());
             let moves = robot.path_to(id).iter().any(|&j| matches!(values[j], Value::Planned { .. }));
@@ -267,6 +289,7 @@ impl CollisionModel {
             order,
             values,
             on_floor: vec![false; bodies.len()],
+            from_cache: cached.is_some(),
             levers: Vec::new(),
             bound_levers: Vec::new(),
             point_levers: Vec::new(),
@@ -292,7 +315,19 @@ impl CollisionModel {
                 b.spheres.clone().map(|s| model.levers[s] + model.spheres[s].radius * n.sqrt()).fold(0.0, f64::max)
             })
             .collect();
-        model.choose_pairs(robot, options);
+        match cached {
+            Some(c) => {
+                model.self_pairs = c.self_pairs;
+                model.skipped_pairs = c.skipped_pairs;
+                model.on_floor = c.on_floor;
+            }
+            None => {
+                model.choose_pairs(robot, options);
+                if let Some(file) = &cache_file {
+                    crate::cache::write(file, &model.derived());
+                }
+            }
+        }
         Ok(model)
     }
 
@@ -378,6 +413,32 @@ impl CollisionModel {
         for (b, f) in floor.into_iter().enumerate() {
             self.on_floor[b] = f > 0 && (f == options.samples || !self.bodies[b].moves);
         }
+    }
+
+    /// What the cache keeps of this model.
+    fn derived(&self) -> crate::cache::Derived {
+        crate::cache::Derived {
+            bodies: self
+                .bodies
+                .iter()
+                .map(|b| {
+                    let spheres = self.spheres[b.spheres.clone()]
+                        .iter()
+                        .map(|s| [s.center.x, s.center.y, s.center.z, s.radius].map(f64::to_bits))
+                        .collect();
+                    (b.link.clone(), spheres)
+                })
+                .collect(),
+            self_pairs: self.self_pairs.clone(),
+            skipped_pairs: self.skipped_pairs.clone(),
+            on_floor: self.on_floor.clone(),
+        }
+    }
+
+    /// Whether its spheres and pairs were read from the cache ([`ModelOptions::cache_dir`])
+    /// rather than made.
+    pub fn from_cache(&self) -> bool {
+        self.from_cache
     }
 
     /// Whether a planned joint lies on the tree path between two links.

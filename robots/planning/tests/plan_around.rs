@@ -253,3 +253,38 @@ fn a_gen3_class_arm_with_endless_joints_reaches_into_a_shelf_verified_on_the_exa
         }
     }
 }
+
+#[test]
+fn a_models_spheres_and_pairs_are_read_back_from_the_cache_until_its_description_changes() {
+    let dir = std::env::temp_dir().join(format!("braco-collision-cache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let options = ModelOptions { cache_dir: Some(dir.clone()), ..ModelOptions::default() };
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/gen3_class.urdf");
+    let robot = Robot::load(file).unwrap();
+    let made = CollisionModel::new(&robot, &options).unwrap();
+    assert!(!made.from_cache());
+    let read = CollisionModel::new(&robot, &options).unwrap();
+    assert!(read.from_cache(), "the second build reads the first one's spheres and pairs");
+    assert_eq!(read.spheres(), made.spheres());
+    assert_eq!(read.skipped_pairs(), made.skipped_pairs());
+    let checker = |m: CollisionModel| Checker::new(Arc::new(m), &shelf(0.4, 1.0));
+    let (a, b) = (checker(made), checker(read));
+    let q = [0.0, 0.8, 0.0, 1.2, 0.0, 0.8, 0.0];
+    assert_eq!(a.contact(&q, &mut a.scratch()), b.contact(&q, &mut b.scratch()));
+
+    // Another description (thicker links), another entry; the first is kept.
+    let thicker = dir.join("gen3_thick.urdf");
+    std::fs::write(&thicker, std::fs::read_to_string(file).unwrap().replace("radius=\"0.045\"", "radius=\"0.05\"")).unwrap();
+    let other = CollisionModel::new(&Robot::load(&thicker.to_string_lossy()).unwrap(), &options).unwrap();
+    assert!(!other.from_cache());
+    let entries: Vec<_> = std::fs::read_dir(dir.join("collision")).unwrap().map(|e| e.unwrap().path()).collect();
+    assert_eq!(entries.len(), 2, "{entries:?}");
+
+    // A damaged entry is made again and written over.
+    for e in &entries {
+        std::fs::write(e, "{ not json").unwrap();
+    }
+    assert!(!CollisionModel::new(&robot, &options).unwrap().from_cache());
+    assert!(CollisionModel::new(&robot, &options).unwrap().from_cache());
+    let _ = std::fs::remove_dir_all(&dir);
+}
