@@ -14,6 +14,10 @@
 //! collision meshes (`panda.urdf`), and VAMP's hand-made spheres (`panda_spherized.urdf`).
 //! The problems come from `benches/fetch_mbm.sh` (downloaded, cached, never committed).
 //! Single thread; the budget is iterations (the time a problem takes does not change its path).
+//!
+//! `BRACO_MBM_PATHS=FILE` also writes every verified path of the first model, with the joints'
+//! limits and braco's timed duration, one JSON object a line: what `benches/toppra_compare.sh`
+//! times again with toppra.
 
 use std::{
     path::{Path, PathBuf},
@@ -21,7 +25,7 @@ use std::{
     time::Instant,
 };
 
-use braco_planning::{Checker, CollisionModel, ExactChecker, ModelOptions, PlanOptions, Planner, Scene, Srdf};
+use braco_planning::{timing, Checker, CollisionModel, ExactChecker, ModelOptions, PlanOptions, Planner, Scene, Srdf};
 use braco_robot::Robot;
 use serde_yaml_ng::Value;
 
@@ -95,6 +99,7 @@ fn main() {
     }
     let dir = problems_dir();
     let per_set: usize = std::env::var("BRACO_MBM_PROBLEMS").ok().and_then(|s| s.parse().ok()).unwrap_or(100);
+    let mut paths_out = std::env::var("BRACO_MBM_PATHS").ok().map(|f| std::io::BufWriter::new(std::fs::File::create(f).unwrap()));
     let sets: Vec<String> = std::env::var("BRACO_MBM_SETS")
         .map(|s| s.split(',').map(str::to_string).collect())
         .unwrap_or_else(|_| SETS.iter().map(|s| s.to_string()).collect());
@@ -163,6 +168,17 @@ fn main() {
                             row.solved += 1;
                             row.times.push(took);
                             row.checks.push(plan.checks as f64);
+                            if let (Some(out), "panda.urdf") = (paths_out.as_mut(), urdf) {
+                                use std::io::Write;
+                                let limits = timing::JointLimits::from_model(&model);
+                                let timed = timing::time_path(&plan.path, &limits);
+                                let line = serde_json::json!({
+                                    "set": set, "problem": i, "path": plan.path,
+                                    "velocity": limits.velocity, "acceleration": limits.acceleration,
+                                    "braco_duration": timed.last().map_or(0.0, |p| p.time_from_start),
+                                });
+                                writeln!(out, "{line}").unwrap();
+                            }
                             let meshes = ExactChecker::new(mesh_model.clone(), &scene);
                             match meshes.path_contact(&plan.path, VERIFY_STEP) {
                                 None => row.on_meshes += 1,
@@ -182,5 +198,10 @@ fn main() {
             all.checks.extend(row.checks);
         }
         all.print("all");
+        // Only the first model's paths are written.
+        if let Some(mut out) = paths_out.take() {
+            use std::io::Write;
+            out.flush().unwrap();
+        }
     }
 }
