@@ -1,4 +1,6 @@
-//! `braco grade fk|ik`: checks a student's FK or IK node against braco's kinematics.
+//! `braco grade fk|ik`: checks a student's FK or IK node against braco's kinematics;
+//! `braco grade pid GAINS.yaml --spec …`: the PID lab, a student's gains judged on the
+//! simulated arm's step responses.
 //!
 //! With a command after `--`, the grader runs the arm itself (simulator in lockstep and the
 //! robot's controllers, in this process, on a loopback-only Zenoh network) and the command
@@ -21,10 +23,32 @@ use tokio::io::AsyncBufReadExt;
 
 use super::ConnectArgs;
 
+/// What `braco grade` judges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(super) enum GradeKind {
+    /// A student's FK node.
+    Fk,
+    /// A student's IK node.
+    Ik,
+    /// A student's PID gains (the PID lab): GAINS.yaml, in the ROS controller YAML.
+    Pid,
+}
+
 #[derive(clap::Args)]
 pub(super) struct GradeArgs {
-    /// `fk` or `ik`: which node is graded.
-    pub kind: Kind,
+    /// `fk` or `ik`: which node is graded; `pid`: the gains in GAINS.yaml.
+    pub kind: GradeKind,
+    /// For `pid`: the student's controller YAML (the layout of config/arm_model_control.yaml:
+    /// a position controller per joint with its `pid: {p, i, d}`).
+    #[arg(value_name = "GAINS.yaml")]
+    pub gains: Option<PathBuf>,
+    /// For `pid`: what each joint's step response must achieve, e.g.
+    /// `overshoot=5%,settling=0.5s,error=0.01` (also `rise=0.2s`; error in rad, or m).
+    #[arg(long)]
+    pub spec: Option<String>,
+    /// For `pid`: rad (or m), the step each joint is given, from where the arm rests.
+    #[arg(long, default_value_t = 0.5)]
+    pub step: f64,
     /// The node under test, to start (after `--`): `-- python my_fk/fk_node.py`. The grader
     /// then runs the arm itself, faster than real time.
     #[arg(last = true)]
@@ -62,16 +86,35 @@ pub(super) struct GradeArgs {
     pub connect: ConnectArgs,
 }
 
+impl GradeArgs {
+    /// The node graded (`fk`, `ik`); none for the PID lab.
+    fn node_kind(&self) -> Option<Kind> {
+        match self.kind {
+            GradeKind::Fk => Some(Kind::Fk),
+            GradeKind::Ik => Some(Kind::Ik),
+            GradeKind::Pid => None,
+        }
+    }
+}
+
 pub(super) async fn run(a: GradeArgs) -> anyhow::Result<()> {
     anyhow::ensure!(a.cases > 0, "--cases must be at least 1");
     anyhow::ensure!(a.timeout > 0.0, "--timeout must be positive (s)");
     let robot = Robot::load(&a.robot)?;
+    let Some(kind) = a.node_kind() else {
+        return super::grade_pid::run(&a, &robot).await;
+    };
+    anyhow::ensure!(
+        a.gains.is_none() && a.spec.is_none(),
+        "a gains file and --spec are for `braco grade pid`; `braco grade {}` grades a node",
+        kind.as_str()
+    );
     let chain = Chain::new(&robot, None)?;
     let namespace = a.namespace.clone().unwrap_or_else(|| robot.name.clone());
     if let Some(dir) = &a.class {
-        return class(&a, &chain, &robot.name, dir).await;
+        return class(&a, kind, &chain, &robot.name, dir).await;
     }
-    let options = options(&a, Namespace::new(&namespace)?, &robot.name);
+    let options = options(&a, kind, Namespace::new(&namespace)?, &robot.name);
     let report = if a.command.is_empty() {
         let session = a.connect.open().await?;
         let r = grader::grade(&session, &chain, &options, &|| None, &|g| progress(&a, g)).await;
@@ -83,9 +126,9 @@ pub(super) async fn run(a: GradeArgs) -> anyhow::Result<()> {
     finish(&a, &report)
 }
 
-fn options(a: &GradeArgs, namespace: Namespace, robot: &str) -> Options {
+fn options(a: &GradeArgs, kind: Kind, namespace: Namespace, robot: &str) -> Options {
     Options {
-        kind: a.kind,
+        kind,
         namespace,
         robot: robot.to_string(),
         cases: a.cases,
@@ -137,7 +180,7 @@ async fn with_own_arm(a: &GradeArgs, chain: &Chain, options: &Options) -> anyhow
     let arm = tokio::spawn(async move {
         // A dropped sender (the grader gone) stops the arm as a sent stop does.
         let until = async move { stopped.await.unwrap_or(()) };
-        super::launch::simulate(&robot, &ns, &arm_net, until).await
+        super::launch::simulate(&robot, &ns, &arm_net, None, until).await
     });
     let session = grader_net.open().await?;
 
@@ -210,7 +253,7 @@ struct Row {
     time: f64,
 }
 
-async fn class(a: &GradeArgs, chain: &Chain, robot: &str, dir: &std::path::Path) -> anyhow::Result<()> {
+async fn class(a: &GradeArgs, kind: Kind, chain: &Chain, robot: &str, dir: &std::path::Path) -> anyhow::Result<()> {
     let students = super::classroom::students_of(dir)?;
     let mut connect = a.connect.clone();
     if connect.config.is_none() {
@@ -224,7 +267,7 @@ async fn class(a: &GradeArgs, chain: &Chain, robot: &str, dir: &std::path::Path)
         let ns = Namespace::new(&ns_tail)?.prefixed(space.as_str())?;
         // Results anywhere in the student's own space: the router lets a student's node
         // hear only of subscribers inside it, so a wider key would hear nothing at all.
-        let options = Options { results_under: Some(space), ..options(a, ns.clone(), robot) };
+        let options = Options { results_under: Some(space), ..options(a, kind, ns.clone(), robot) };
         eprintln!("grading {s} ({ns})");
         let began = std::time::Instant::now();
         let r = grader::grade(&session, chain, &options, &|| None, &|g| progress(a, g)).await.map_err(|e| e.to_string());
@@ -235,7 +278,7 @@ async fn class(a: &GradeArgs, chain: &Chain, robot: &str, dir: &std::path::Path)
     }
     braco_runtime::close(&session).await;
     let csv = gradebook_csv(&rows);
-    let file = dir.join(format!("grades-{}.csv", a.kind.as_str()));
+    let file = dir.join(format!("grades-{}.csv", kind.as_str()));
     std::fs::write(&file, &csv).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", file.display()))?;
     if a.json {
         let v: Vec<serde_json::Value> = rows
@@ -247,7 +290,7 @@ async fn class(a: &GradeArgs, chain: &Chain, robot: &str, dir: &std::path::Path)
             .collect();
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        println!("gradebook: braco grade {} on {robot}, {} cases each (seed {})", a.kind.as_str(), a.cases, a.seed);
+        println!("gradebook: braco grade {} on {robot}, {} cases each (seed {})", kind.as_str(), a.cases, a.seed);
         println!("  {:<16} {:>6}  {:>7}  failures by category", "student", "score", "time");
         for r in &rows {
             let (score, failures) = match &r.report {

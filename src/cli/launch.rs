@@ -496,12 +496,18 @@ pub(super) async fn simulate(
     robot: &str,
     namespace: &Namespace,
     connect: &ConnectArgs,
+    controllers: Option<&std::path::Path>,
     until: impl std::future::Future<Output = ()>,
 ) -> anyhow::Result<()> {
     let sim = serde_yaml_ng::from_str("{mode: lockstep, tf_rate: 10}")?;
+    let manager = controllers.map(|file| {
+        let mut params = serde_yaml_ng::Mapping::new();
+        params.insert("controllers".into(), file.display().to_string().into());
+        serde_yaml_ng::Value::Mapping(params)
+    });
     let nodes = [
         NodeEntry { name: "sim".into(), node: NodeKind::Sim, params: Some(sim), restart: Restart::Never },
-        NodeEntry { name: "controller_manager".into(), node: NodeKind::ControllerManager, params: None, restart: Restart::Never },
+        NodeEntry { name: "controller_manager".into(), node: NodeKind::ControllerManager, params: manager, restart: Restart::Never },
     ];
     let plan = Plan {
         connect,

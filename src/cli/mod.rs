@@ -5,6 +5,7 @@ mod classroom;
 mod connect;
 mod controllers;
 mod grade;
+mod grade_pid;
 mod graph;
 mod launch;
 mod new;
@@ -98,9 +99,11 @@ enum Command {
     /// Write a project to start from: `braco new node NAME --kind fk|ik` (the course's assignment).
     #[command(subcommand)]
     New(new::NewCommand),
-    /// Grade a student's FK or IK node against braco's kinematics.
+    /// Grade a student's FK or IK node against braco's kinematics, or a student's PID gains
+    /// on the simulated arm's step responses (the PID lab).
     ///
-    /// Example: `braco grade fk -- python my_fk/fk_node.py`, `braco grade ik --class lab/`
+    /// Example: `braco grade fk -- python my_fk/fk_node.py`, `braco grade ik --class lab/`,
+    /// `braco grade pid my_gains.yaml --spec overshoot=5%,settling=0.5s,error=0.01`
     Grade(grade::GradeArgs),
 }
 

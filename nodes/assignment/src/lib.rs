@@ -19,6 +19,7 @@
 pub mod cases;
 pub mod grader;
 pub mod judge;
+pub mod pid;
 pub mod report;
 pub mod skeleton;
 pub mod student;
