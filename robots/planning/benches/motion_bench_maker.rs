@@ -179,8 +179,10 @@ fn main() {
                                 });
                                 writeln!(out, "{line}").unwrap();
                             }
+                            // On panda.urdf the check above was on the meshes already.
                             let meshes = ExactChecker::new(mesh_model.clone(), &scene);
-                            match meshes.path_contact(&plan.path, VERIFY_STEP) {
+                            let on_meshes = if urdf == "panda.urdf" { None } else { meshes.path_contact(&plan.path, VERIFY_STEP) };
+                            match on_meshes {
                                 None => row.on_meshes += 1,
                                 Some((_, c)) => eprintln!("{set} {i}: free on {urdf}, but not on the meshes: {c}"),
                             }
