@@ -88,7 +88,7 @@ pub(super) struct GradeArgs {
 
 impl GradeArgs {
     /// The node graded (`fk`, `ik`); none for the PID lab.
-    fn node_kind(&self) -> Option<Kind> {
+    pub(super) fn node_kind(&self) -> Option<Kind> {
         match self.kind {
             GradeKind::Fk => Some(Kind::Fk),
             GradeKind::Ik => Some(Kind::Ik),
@@ -100,10 +100,10 @@ impl GradeArgs {
 pub(super) async fn run(a: GradeArgs) -> anyhow::Result<()> {
     anyhow::ensure!(a.cases > 0, "--cases must be at least 1");
     anyhow::ensure!(a.timeout > 0.0, "--timeout must be positive (s)");
-    let robot = Robot::load(&a.robot)?;
     let Some(kind) = a.node_kind() else {
-        return super::grade_pid::run(&a, &robot).await;
+        anyhow::bail!("`braco grade pid` grades gains, not a node (cli::grade_pid)");
     };
+    let robot = Robot::load(&a.robot)?;
     anyhow::ensure!(
         a.gains.is_none() && a.spec.is_none(),
         "a gains file and --spec are for `braco grade pid`; `braco grade {}` grades a node",

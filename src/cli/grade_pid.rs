@@ -21,7 +21,8 @@ use super::{grade::GradeArgs, ConnectArgs};
 /// of simulated time, which lockstep runs faster than real time).
 const WAIT: Duration = Duration::from_secs(120);
 
-pub(super) async fn run(a: &GradeArgs, robot: &Robot) -> anyhow::Result<()> {
+pub(super) async fn run(a: &GradeArgs) -> anyhow::Result<()> {
+    let robot = &Robot::load(&a.robot)?;
     let gains = a
         .gains
         .as_deref()

@@ -146,6 +146,7 @@ pub(crate) fn run() -> anyhow::Result<()> {
             Command::Router(c) => router::run(c).await,
             Command::Record(a) => bag::record(a).await,
             Command::Replay(a) => bag::replay(a).await,
+            Command::Grade(a) if a.node_kind().is_none() => grade_pid::run(&a).await,
             Command::Grade(a) => grade::run(a).await,
             Command::Robot(_)
             | Command::Fk(_)

@@ -11,12 +11,10 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
+use serde::{de::DeserializeOwned, Serialize};
 use sha2::{Digest, Sha256};
 
 use braco_robot::{Geometry, Robot};
-
-use crate::model::{ModelOptions, PairReason};
 
 /// Where the cache lives: `BRACO_CACHE_DIR`, else `$XDG_CACHE_HOME/braco`, else
 /// `~/.cache/braco`; none when there is no home (then nothing is cached).
@@ -30,22 +28,9 @@ pub fn default_dir() -> Option<PathBuf> {
     std::env::var_os("HOME").filter(|d| !d.is_empty()).map(|h| PathBuf::from(h).join(".cache").join("braco"))
 }
 
-/// What a model keeps on disk, by link name.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub(crate) struct Derived {
-    /// Per body (link name): its spheres as `[x, y, z, radius]`, m, in the link frame, each
-    /// number as its f64 bits (a decimal text may not read back to the same bits).
-    pub bodies: Vec<(String, Vec<[u64; 4]>)>,
-    /// Pairs of bodies (indices into `bodies`) checked against each other.
-    pub self_pairs: Vec<[usize; 2]>,
-    /// Pairs not checked, and why.
-    pub skipped_pairs: Vec<([usize; 2], PairReason)>,
-    /// Per body: stands on the floor.
-    pub on_floor: Vec<bool>,
-}
-
-/// The file of a robot's model with these options, under `dir`.
-pub(crate) fn file(dir: &Path, robot: &Robot, options: &ModelOptions) -> PathBuf {
+/// The file of what is made of `robot`'s collision geometry and joints with `options` (the
+/// options in words, as the maker says them), under `dir`.
+pub(crate) fn file(dir: &Path, robot: &Robot, options: &str) -> PathBuf {
     let mut h = Sha256::new();
     h.update(include_str!("spheres.rs"));
     h.update(include_str!("model.rs"));
@@ -54,10 +39,7 @@ pub(crate) fn file(dir: &Path, robot: &Robot, options: &ModelOptions) -> PathBuf
         h.update(s.as_bytes());
     }
     text(&mut h, &robot.name);
-    text(&mut h, &format!("{:?} {:?} {} {}", options.tip, options.srdf, options.samples, options.seed));
-    let mut fixed: Vec<_> = options.fixed.iter().collect();
-    fixed.sort_by(|a, b| a.0.cmp(b.0));
-    text(&mut h, &format!("{fixed:?}"));
+    text(&mut h, options);
     for j in &robot.joints {
         text(&mut h, &format!("{} {:?} {} {} {:?} {:?} {:?} {:?}", j.name, j.kind, j.parent, j.child, j.origin, j.axis, j.limits, j.mimic));
     }
@@ -88,15 +70,15 @@ pub(crate) fn file(dir: &Path, robot: &Robot, options: &ModelOptions) -> PathBuf
     dir.join("collision").join(format!("{}-{hex}.json", robot.name))
 }
 
-/// The model kept at `file`, if there is one that parses.
-pub(crate) fn read(file: &Path) -> Option<Derived> {
+/// What is kept at `file`, if there is one that parses.
+pub(crate) fn read<T: DeserializeOwned>(file: &Path) -> Option<T> {
     let text = std::fs::read_to_string(file).ok()?;
     serde_json::from_str(&text).ok()
 }
 
-/// Keeps the model at `file` (written beside and renamed, so that a reader never sees half a
-/// file). A cache that cannot be written is no error: the next build makes the model again.
-pub(crate) fn write(file: &Path, derived: &Derived) {
+/// Keeps `derived` at `file` (written beside and renamed, so that a reader never sees half a
+/// file). A cache that cannot be written is no error: the next build makes it again.
+pub(crate) fn write<T: Serialize>(file: &Path, derived: &T) {
     let Some(folder) = file.parent() else { return };
     let Ok(text) = serde_json::to_string(derived) else { return };
     let partial = file.with_extension(format!("json.{}", std::process::id()));

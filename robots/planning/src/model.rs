@@ -37,6 +37,29 @@ impl Default for ModelOptions {
     }
 }
 
+impl ModelOptions {
+    /// The options that change what is made (not where it is kept), in words: the cache's key.
+    fn cache_key(&self) -> String {
+        let mut fixed: Vec<_> = self.fixed.iter().collect();
+        fixed.sort_by(|a, b| a.0.cmp(b.0));
+        format!("{:?} {:?} {} {} {fixed:?}", self.tip, self.srdf, self.samples, self.seed)
+    }
+}
+
+/// What a model keeps on disk ([`crate::cache`]), by link name.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Derived {
+    /// Per body (link name): its spheres as `[x, y, z, radius]`, m, in the link frame, each
+    /// number as its f64 bits (a decimal text may not read back to the same bits).
+    bodies: Vec<(String, Vec<[u64; 4]>)>,
+    /// Pairs of bodies (indices into `bodies`) checked against each other.
+    self_pairs: Vec<[usize; 2]>,
+    /// Pairs not checked, and why.
+    skipped_pairs: Vec<([usize; 2], PairReason)>,
+    /// Per body: stands on the floor.
+    on_floor: Vec<bool>,
+}
+
 /// The pairs of links an SRDF says are never checked against each other.
 #[derive(Debug, Clone, Default)]
 pub struct Srdf {
@@ -238,9 +261,9 @@ impl CollisionModel {
             }
         }
         // The spheres and pairs kept from an earlier build, if they fit this robot's links.
-        let cache_file = options.cache_dir.as_deref().map(|d| crate::cache::file(d, robot, options));
+        let cache_file = options.cache_dir.as_deref().map(|d| crate::cache::file(d, robot, &options.cache_key()));
         let with_geometry: Vec<&str> = robot.links.iter().filter(|l| !l.collisions.is_empty()).map(|l| l.name.as_str()).collect();
-        let cached = cache_file.as_deref().and_then(crate::cache::read).filter(|c| {
+        let cached = cache_file.as_deref().and_then(crate::cache::read::<Derived>).filter(|c| {
             let n = c.bodies.len();
             c.bodies.iter().map(|(name, _)| name.as_str()).eq(with_geometry.iter().copied())
                 && c.on_floor.len() == n
@@ -416,8 +439,8 @@ impl CollisionModel {
     }
 
     /// What the cache keeps of this model.
-    fn derived(&self) -> crate::cache::Derived {
-        crate::cache::Derived {
+    fn derived(&self) -> Derived {
+        Derived {
             bodies: self
                 .bodies
                 .iter()
