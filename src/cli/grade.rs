@@ -236,14 +236,19 @@ async fn with_own_arm(a: &GradeArgs, chain: &Chain, options: &Options) -> anyhow
         super::supervise::stop_child(&mut child, "the node under test").await;
     }
     braco_runtime::close(&session).await;
-    // The arm ends with the stop; if it ended already, so much the better.
+    stop_arm(stop, arm).await;
+    Ok(result?)
+}
+
+/// Stops the arm a grader ran in its own process, saying how it ended if not well. The arm
+/// ends with the stop; if it ended already, so much the better.
+pub(super) async fn stop_arm(stop: tokio::sync::oneshot::Sender<()>, arm: tokio::task::JoinHandle<anyhow::Result<()>>) {
     stop.send(()).unwrap_or(());
     match arm.await {
         Ok(Err(e)) => eprintln!("the grader's arm stopped with an error: {e}"),
         Err(e) => eprintln!("the grader's arm stopped with a panic: {e}"),
         Ok(Ok(())) => {}
     }
-    Ok(result?)
 }
 
 /// One student's line of the gradebook.

@@ -66,12 +66,7 @@ pub(super) async fn run(a: &GradeArgs) -> anyhow::Result<()> {
     let session = grader_net.open().await?;
     let result = step_each(&session, &ns, &steps, &spec, a).await;
     braco_runtime::close(&session).await;
-    stop.send(()).unwrap_or(());
-    match arm.await {
-        Ok(Err(e)) => eprintln!("the grader's arm stopped with an error: {e}"),
-        Err(e) => eprintln!("the grader's arm stopped with a panic: {e}"),
-        Ok(Ok(())) => {}
-    }
+    super::grade::stop_arm(stop, arm).await;
     let joints = result?;
     let report = PidReport {
         robot: robot.name.clone(),

@@ -197,12 +197,7 @@ fn read_part(
 fn storage_in_folder(folder: &Path) -> Result<Vec<PathBuf>, Error> {
     let path = folder.join("metadata.yaml");
     if !path.exists() {
-        let mut files: Vec<PathBuf> = std::fs::read_dir(folder)
-            .map_err(|e| Error::io(folder, e))?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "mcap" || x == "db3"))
-            .collect();
-        files.sort();
+        let files = storage_files(folder)?;
         if files.is_empty() {
             let reason = "no metadata.yaml, and no .mcap or .db3 file: not a bag folder".into();
             return Err(Error::Metadata { file: path, reason });
@@ -236,6 +231,17 @@ fn ends_with_magic(file: &Path) -> bool {
             f.read_exact(&mut tail)
         })
         .is_ok_and(|()| tail == *mcap::MAGIC)
+}
+
+/// The folder's `.mcap` and `.db3` files, by name.
+pub(crate) fn storage_files(folder: &Path) -> Result<Vec<PathBuf>, Error> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(folder)
+        .map_err(|e| Error::io(folder, e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "mcap" || x == "db3"))
+        .collect();
+    files.sort();
+    Ok(files)
 }
 
 fn read_head(file: &Path) -> Result<Vec<u8>, Error> {

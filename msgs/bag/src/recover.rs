@@ -120,12 +120,7 @@ pub fn recover(bag: &Path, output: Option<&Path>) -> Result<Recovery, Error> {
 
 /// The one `.mcap` of a rosbag2 folder.
 fn storage_file(folder: &Path) -> Result<PathBuf, Error> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(folder)
-        .map_err(|e| Error::io(folder, e))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "mcap" || x == "db3"))
-        .collect();
-    files.sort();
+    let files = read::storage_files(folder)?;
     match files.as_slice() {
         [one] if one.extension().is_some_and(|x| x == "mcap") => Ok(one.clone()),
         [one] => Err(Error::Metadata {
