@@ -10,6 +10,7 @@
 use std::{path::PathBuf, sync::Mutex};
 
 use braco_assignment::{
+    class,
     grader::{self, Options},
     judge::Tolerance,
     report::{Graded, Report},
@@ -32,16 +33,20 @@ pub(super) enum GradeKind {
     Ik,
     /// A student's PID gains (the PID lab): GAINS.yaml, in the ROS controller YAML.
     Pid,
+    /// What the class learned: the page of every `--class` run in DIR (DIR/report.html, .csv).
+    Report,
 }
 
 #[derive(clap::Args)]
 pub(super) struct GradeArgs {
-    /// `fk` or `ik`: which node is graded; `pid`: the gains in GAINS.yaml.
+    /// `fk` or `ik`: which node is graded; `pid`: the gains in GAINS.yaml; `report`: the
+    /// class's history in DIR.
     pub kind: GradeKind,
     /// For `pid`: the student's controller YAML (the layout of config/arm_model_control.yaml:
-    /// a position controller per joint with its `pid: {p, i, d}`).
-    #[arg(value_name = "GAINS.yaml")]
-    pub gains: Option<PathBuf>,
+    /// a position controller per joint with its `pid: {p, i, d}`). For `report`: the
+    /// classroom folder.
+    #[arg(value_name = "GAINS.yaml|DIR")]
+    pub file: Option<PathBuf>,
     /// For `pid`: what each joint's step response must achieve, e.g.
     /// `overshoot=5%,settling=0.5s,error=0.01` (also `rise=0.2s`; error in rad, or m).
     #[arg(long)]
@@ -92,7 +97,7 @@ impl GradeArgs {
         match self.kind {
             GradeKind::Fk => Some(Kind::Fk),
             GradeKind::Ik => Some(Kind::Ik),
-            GradeKind::Pid => None,
+            GradeKind::Pid | GradeKind::Report => None,
         }
     }
 }
@@ -105,7 +110,7 @@ pub(super) async fn run(a: GradeArgs) -> anyhow::Result<()> {
     };
     let robot = Robot::load(&a.robot)?;
     anyhow::ensure!(
-        a.gains.is_none() && a.spec.is_none(),
+        a.file.is_none() && a.spec.is_none(),
         "a gains file and --spec are for `braco grade pid`; `braco grade {}` grades a node",
         kind.as_str()
     );
@@ -285,6 +290,15 @@ async fn class(a: &GradeArgs, kind: Kind, chain: &Chain, robot: &str, dir: &std:
     let csv = gradebook_csv(&rows);
     let file = dir.join(format!("grades-{}.csv", kind.as_str()));
     std::fs::write(&file, &csv).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", file.display()))?;
+    let run = class::Run {
+        time: std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64()),
+        kind: kind.as_str().into(),
+        robot: robot.into(),
+        cases: a.cases,
+        seed: a.seed,
+        students: rows.iter().map(|r| class::StudentRun::new(&r.student, r.report.as_ref().map_err(String::as_str))).collect(),
+    };
+    let history = class::append(dir, &run)?;
     if a.json {
         let v: Vec<serde_json::Value> = rows
             .iter()
@@ -305,7 +319,22 @@ async fn class(a: &GradeArgs, kind: Kind, chain: &Chain, robot: &str, dir: &std:
             println!("  {:<16} {score:>6}  {:>5.1} s  {failures}", r.student, r.time);
         }
         println!("CSV: {}", file.display());
+        println!("history: {} (`braco grade report {}` draws what the class learned)", history.display(), dir.display());
     }
+    Ok(())
+}
+
+/// `braco grade report DIR`: the page of the class's history.
+pub(super) fn report(a: &GradeArgs) -> anyhow::Result<()> {
+    let dir =
+        a.file.as_deref().or(a.class.as_deref()).ok_or_else(|| anyhow::anyhow!("give the classroom folder: braco grade report DIR"))?;
+    let runs = class::read(dir)?;
+    let name = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
+    let name = name.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned());
+    let (page, table) = (dir.join("report.html"), dir.join("report.csv"));
+    std::fs::write(&page, class::html(&runs, &name)).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", page.display()))?;
+    std::fs::write(&table, class::csv(&runs)).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", table.display()))?;
+    println!("{} runs: {} and {}", runs.len(), page.display(), table.display());
     Ok(())
 }
 

@@ -24,7 +24,7 @@ const WAIT: Duration = Duration::from_secs(120);
 pub(super) async fn run(a: &GradeArgs) -> anyhow::Result<()> {
     let robot = &Robot::load(&a.robot)?;
     let gains = a
-        .gains
+        .file
         .as_deref()
         .context("`braco grade pid` needs the gains: braco grade pid GAINS.yaml --spec overshoot=5%,settling=0.5s,error=0.01")?;
     let spec: Spec =

@@ -103,7 +103,8 @@ enum Command {
     /// on the simulated arm's step responses (the PID lab).
     ///
     /// Example: `braco grade fk -- python my_fk/fk_node.py`, `braco grade ik --class lab/`,
-    /// `braco grade pid my_gains.yaml --spec overshoot=5%,settling=0.5s,error=0.01`
+    /// `braco grade pid my_gains.yaml --spec overshoot=5%,settling=0.5s,error=0.01`,
+    /// `braco grade report lab/` (what the class learned, from every `--class` run)
     Grade(grade::GradeArgs),
 }
 
@@ -146,6 +147,7 @@ pub(crate) fn run() -> anyhow::Result<()> {
             Command::Router(c) => router::run(c).await,
             Command::Record(a) => bag::record(a).await,
             Command::Replay(a) => bag::replay(a).await,
+            Command::Grade(a) if a.kind == grade::GradeKind::Report => grade::report(&a),
             Command::Grade(a) if a.node_kind().is_none() => grade_pid::run(&a).await,
             Command::Grade(a) => grade::run(a).await,
             Command::Robot(_)

@@ -156,7 +156,7 @@ pub(super) async fn serve(
     with_viewer: bool,
 ) -> anyhow::Result<braco_teach::TeachServer> {
     let panel = Arc::new(braco_teach::Panel::new(session, ns.clone(), arm(robot, controllers)?, true).await?);
-    start_page(vec![panel], web, with_viewer, false)
+    start_page(vec![panel], web, with_viewer, None)
 }
 
 /// The page's model of the arm.
@@ -181,19 +181,21 @@ fn drives(c: &ControllerConfig) -> braco_teach::Drives {
     }
 }
 
-/// Serves `panels` (the first is the page's own arm) and says where.
+/// Serves `panels` (the first is the page's own arm) and says where; `teacher`: the classroom
+/// folder of a teacher's page (its report is linked from the list).
 pub(super) fn start_page(
     panels: Vec<Arc<braco_teach::Panel>>,
     web: &WebArgs,
     with_viewer: bool,
-    teacher: bool,
+    teacher: Option<&std::path::Path>,
 ) -> anyhow::Result<braco_teach::TeachServer> {
     let config = braco_teach::TeachConfig {
         bind: web.page(),
         panels,
         viewer_files: if with_viewer { viewer_files() } else { Vec::new() },
         viewer_grpc_port: if with_viewer { Some(web.recording_port()?) } else { None },
-        teacher,
+        teacher: teacher.is_some(),
+        report: teacher.map(|dir| dir.join("report.html")),
         access: web.access()?,
     };
     let token = config.access.token.clone();

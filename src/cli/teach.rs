@@ -93,7 +93,7 @@ async fn teacher(a: &TeachArgs, dir: &std::path::Path) -> anyhow::Result<()> {
         braco_logger::spawn(node, robot.clone(), config).await.map_err(|e| anyhow::anyhow!("the teacher's logger: {e}"))?
     };
     println!("teach: {} students' arms ({}), read-only", students.len(), namespaces.join(", "));
-    let server = start_page(panels, &a.web, cfg!(feature = "logger"), true)?;
+    let server = start_page(panels, &a.web, cfg!(feature = "logger"), Some(dir))?;
     println!("Ctrl-C stops.");
     braco_runtime::shutdown_signal().await;
     println!("stopping");

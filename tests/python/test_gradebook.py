@@ -16,6 +16,7 @@ import pytest
 from _common import BRACO, Process
 from _netns import classroom
 from test_assignment import fk_solution, new_node
+from conftest import BROWSER_TESTS  # noqa: F401 (the browser fixture's requirements)
 
 HOSTS = {"router": "10.78.0.1", "alice": "10.78.0.2", "bob": "10.78.0.3"}
 
@@ -53,6 +54,49 @@ def test_the_teacher_grades_the_whole_class_through_the_router(lab):
         table = {row["student"]: row for row in csv.DictReader(f)}
     assert float(table["alice"]["score"]) == 100.0 and float(table["bob"]["score"]) < 100.0
     assert table["carol"]["error"]
+
+
+def grade_class(lab):
+    r = subprocess.run(lab.net.run_in("router", BRACO, "grade", "fk", "--class", str(lab.configs), "--cases", "4", "--timeout", "30"),
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-4000:]
+    return r.stdout
+
+
+def test_every_class_run_is_kept_and_the_report_page_shows_what_the_class_learned(lab, browser):
+    out = grade_class(lab)
+    assert "history.jsonl" in out and "braco grade report" in out, out
+    history = lab.configs / "history.jsonl"
+    while len(history.read_text().splitlines()) < 2:
+        grade_class(lab)
+    runs = [json.loads(line) for line in history.read_text().splitlines()]
+    assert {s["student"] for s in runs[-1]["students"]} == {"alice", "bob", "carol"}
+    r = subprocess.run([BRACO, "grade", "report", str(lab.configs)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    page, table = lab.configs / "report.html", lab.configs / "report.csv"
+    with open(table) as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 3 * len(runs) and {r["student"] for r in rows} == {"alice", "bob", "carol"}
+    assert all(float(r["score"]) == 100.0 for r in rows if r["student"] == "alice")
+
+    pg = browser.new_page()
+    try:
+        pg.goto(page.as_uri())
+        assert pg.locator("h1").text_content() == "What the class learned"
+        fk = pg.locator("section#fk")
+        # A bar per student, a bar per category, a line per student over the runs.
+        assert fk.locator("svg.chart").first.locator("rect").count() == 3
+        assert fk.locator("svg.progress polyline").count() == 3
+        findings = {tr.locator("td").nth(0).text_content(): tr.locator("td").nth(1).text_content()
+                    for tr in fk.locator("table.findings tr").all()[1:]}
+        assert findings.get("a sign on one joint") == "1 student", findings
+        assert findings.get("no node running") == "1 student", findings
+        changes = fk.locator("table.changes tr")
+        assert changes.count() == 4 and changes.nth(0).locator("th").count() == len(runs) + 2
+        shot = pg.screenshot(full_page=True)
+        assert len(shot) > 10_000
+    finally:
+        pg.close()
 
 
 def test_a_student_cannot_grade_another_students_node(lab):

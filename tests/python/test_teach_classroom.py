@@ -9,6 +9,8 @@ import shutil
 import subprocess
 import tempfile
 import threading
+import urllib.error
+import urllib.request
 
 import pytest
 import zenoh
@@ -42,7 +44,7 @@ def room():
         teacher = zenoh.open(zenoh.Config.from_file(str(configs / "teacher.json5")))
         try:
             yield {"alice": f"http://127.0.0.1:{alice_port}/", "teacher": f"http://127.0.0.1:{teacher_port}/", "session": teacher,
-                   "procs": {"alice": procs[1], "bob": procs[2]}}
+                   "procs": {"alice": procs[1], "bob": procs[2]}, "configs": configs}
         finally:
             teacher.close()
     finally:
@@ -111,3 +113,28 @@ def test_the_teachers_page_lists_every_arm_and_opens_each_read_only(room, browse
         assert r.status == 403 and "read-only" in r.json()["error"], r.text()
     finally:
         pg.close()
+
+
+def test_the_teachers_page_links_the_class_report_to_the_token_holder_only(room, browser):
+    pg = browser.new_page()
+    try:
+        pg.goto(room["teacher"] + OFF)
+        pg.wait_for_function("document.getElementById('status').textContent === 'live'")
+        assert not pg.locator("#report-link").is_visible(), "no report before the class is graded"
+        # Both arms run braco's own kinematics: a real grading of the class, then its page.
+        r = subprocess.run([BRACO, "grade", "fk", "--class", room["configs"], "--cases", "2", "--timeout", "30"],
+                           capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stdout + r.stderr
+        r = subprocess.run([BRACO, "grade", "report", room["configs"]], capture_output=True, text=True, timeout=60)
+        assert r.returncode == 0, r.stderr
+        pg.wait_for_selector("#report-link:not(.hidden)", timeout=30_000)
+        pg.click("#report-link a")
+        pg.wait_for_selector("h1")
+        assert pg.locator("h1").text_content() == "What the class learned"
+        assert pg.locator("section#fk svg.chart rect").count() >= 2
+    finally:
+        pg.close()
+    # Without the page's token, nothing.
+    with pytest.raises(urllib.error.HTTPError) as refused:
+        urllib.request.urlopen(room["teacher"] + "api/report", timeout=30)
+    assert refused.value.code == 401

@@ -17,6 +17,7 @@
 //! The contract a graded node keeps is in ARCHITECTURE.md ("The assignment").
 
 pub mod cases;
+pub mod class;
 pub mod grader;
 pub mod judge;
 pub mod pid;

@@ -268,6 +268,7 @@ async function arms() {
   try {
     const r = await fetch("api/arms", { cache: "no-store" });
     const v = await r.json();
+    $("report-link").classList.toggle("hidden", !v.report);
     $("arm-list").querySelector("tbody").innerHTML = v.arms.map((a) =>
       `<tr class="arm"><td>${a.namespace}</td><td>${a.alive ? "yes" : "no"}</td>` +
       `<td>${a.last_goal ? a.last_goal.kind + " " + (a.last_goal.id || "") : "–"}</td>` +

@@ -9,6 +9,7 @@
 //! | `GET /api/robot?ns=NS` | the arm: joints, limits, controllers, grippers, DH table, solver |
 //! | `GET /api/state?ns=NS&page=ID` | the [`Snapshot`](crate::panel::Snapshot) |
 //! | `GET /api/arms` | every arm this server watches, with its summary (the teacher's list) |
+//! | `GET /api/report` | the teacher's: the class's report page (`braco grade report DIR`) |
 //! | `POST /api/joint` `{name, position}` | one joint's controller command |
 //! | `POST /api/move` `{position: [...]}` | `fk/goal` |
 //! | `POST /api/home` | `fk/goal` to home |
@@ -138,6 +139,8 @@ pub(crate) struct Site {
     pub boot: String,
     /// A teacher's server: the index lists the arms.
     pub teacher: bool,
+    /// The class's report page, if this is a teacher's server.
+    pub report: Option<std::path::PathBuf>,
     pub access: Access,
     /// Where it listens (its own `Host`).
     pub bind: std::net::SocketAddr,
@@ -223,6 +226,9 @@ impl Site {
             if api == "arms" {
                 return respond_json(200, &self.arms());
             }
+            if api == "report" {
+                return self.report();
+            }
             let Some(panel) = self.panels.get(&ns).cloned() else {
                 let known: Vec<&str> = self.panels.keys().map(String::as_str).collect();
                 return respond_error(404, &format!("no arm `{ns}` here; this page serves: {}", known.join(", ")));
@@ -303,7 +309,30 @@ impl Site {
                 json!({"namespace": ns, "alive": s.moving_data, "nodes": s.nodes, "last_goal": s.last_goal, "last_result": s.last_result, "estop": s.estop})
             })
             .collect();
-        json!({"arms": arms, "teacher": self.teacher})
+        let report = self.report.as_ref().is_some_and(|f| f.is_file());
+        json!({"arms": arms, "teacher": self.teacher, "report": report})
+    }
+
+    /// The class's report page, read at each request (`braco grade report` rewrites it).
+    fn report(&self) -> Answer {
+        let Some(file) = &self.report else {
+            return respond_error(404, "no class report on a student's page: the teacher's page (`braco teach --classroom DIR`) has it");
+        };
+        match std::fs::read(file) {
+            Ok(bytes) => {
+                let mut r = Response::new(Full::new(Bytes::from(bytes)));
+                r.headers_mut().insert(header::CONTENT_TYPE, header::HeaderValue::from_static("text/html; charset=utf-8"));
+                r.headers_mut().insert(header::CACHE_CONTROL, header::HeaderValue::from_static("no-store"));
+                r
+            }
+            Err(_) => respond_error(
+                404,
+                &format!(
+                    "no report yet at {}: grade the class (`braco grade fk --class DIR`), then `braco grade report DIR`",
+                    file.display()
+                ),
+            ),
+        }
     }
 }
 

@@ -49,6 +49,9 @@ pub struct TeachConfig {
     pub teacher: bool,
     /// Who may drive it: the token, the host names (see [`access`]).
     pub access: Access,
+    /// A teacher's server: the class's report page (`braco grade report DIR` writes it),
+    /// served to the token's holder at `GET /api/report` and linked from the list of arms.
+    pub report: Option<std::path::PathBuf>,
 }
 
 impl std::fmt::Debug for TeachConfig {
@@ -111,6 +114,7 @@ impl TeachServer {
             viewer_grpc_port: config.viewer_grpc_port,
             boot,
             teacher: config.teacher,
+            report: config.report,
             access: config.access,
             bind: addr,
         });
