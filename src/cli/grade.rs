@@ -5,7 +5,8 @@
 //! With a command after `--`, the grader runs the arm itself (simulator in lockstep and the
 //! robot's controllers, in this process, on a loopback-only Zenoh network) and the command
 //! as the node under test; without one, it grades the node and arm already running at
-//! `--namespace`. With `--class DIR` it grades every student of a classroom in turn.
+//! `--namespace`. With `--class DIR` it grades every student of a classroom at once, keeps
+//! the run in the class's history, and `braco grade report DIR` draws that history.
 
 use std::{path::PathBuf, sync::Mutex};
 
@@ -147,6 +148,14 @@ fn options(a: &GradeArgs, kind: Kind, namespace: Namespace, robot: &str) -> Opti
     }
 }
 
+/// A class's case line: the student's name in front, since every student is graded at once.
+fn progress_of(a: &GradeArgs, student: &str, g: &Graded) {
+    if !a.json {
+        eprint!("  {student:<12}");
+        progress(a, g);
+    }
+}
+
 fn progress(a: &GradeArgs, g: &Graded) {
     if a.json {
         return;
@@ -271,7 +280,9 @@ async fn class(a: &GradeArgs, kind: Kind, chain: &Chain, robot: &str, dir: &std:
     }
     let session = connect.open().await?;
     let ns_tail = a.namespace.clone().unwrap_or_else(|| robot.to_string());
-    let mut rows = Vec::new();
+    // Every student at once: each grading waits on its own student's arm, so the class takes
+    // about as long as its slowest student rather than the sum of them.
+    let mut gradings = Vec::new();
     for s in &students {
         let space = classroom::student(s)?;
         let ns = Namespace::new(&ns_tail)?.prefixed(space.as_str())?;
@@ -279,13 +290,19 @@ async fn class(a: &GradeArgs, kind: Kind, chain: &Chain, robot: &str, dir: &std:
         // hear only of subscribers inside it, so a wider key would hear nothing at all.
         let options = Options { results_under: Some(space), ..options(a, kind, ns.clone(), robot) };
         eprintln!("grading {s} ({ns})");
-        let began = std::time::Instant::now();
-        let r = grader::grade(&session, chain, &options, &|| None, &|g| progress(a, g)).await.map_err(|e| e.to_string());
-        if let Err(e) = &r {
-            eprintln!("  {s}: {e}");
-        }
-        rows.push(Row { student: s.clone(), report: r, time: began.elapsed().as_secs_f64() });
+        let session = &session;
+        gradings.push(async move {
+            let began = std::time::Instant::now();
+            let r = grader::grade(session, chain, &options, &|| None, &|g| progress_of(a, s, g)).await.map_err(|e| e.to_string());
+            if let Err(e) = &r {
+                eprintln!("  {s}: {e}");
+            }
+            Row { student: s.clone(), report: r, time: began.elapsed().as_secs_f64() }
+        });
     }
+    let began = std::time::Instant::now();
+    let rows = futures::future::join_all(gradings).await;
+    let class_time = began.elapsed().as_secs_f64();
     braco_runtime::close(&session).await;
     let csv = gradebook_csv(&rows);
     let file = dir.join(format!("grades-{}.csv", kind.as_str()));
@@ -318,7 +335,7 @@ async fn class(a: &GradeArgs, kind: Kind, chain: &Chain, robot: &str, dir: &std:
             };
             println!("  {:<16} {score:>6}  {:>5.1} s  {failures}", r.student, r.time);
         }
-        println!("CSV: {}", file.display());
+        println!("the class in {class_time:.1} s (every student at once); CSV: {}", file.display());
         println!("history: {} (`braco grade report {}` draws what the class learned)", history.display(), dir.display());
     }
     Ok(())
