@@ -244,8 +244,23 @@ fn recover(bag: &std::path::Path, output: Option<&std::path::Path>) -> anyhow::R
     } else {
         eprintln!("lost: every message (the file holds none whole)");
     }
+    if lost.cut_message {
+        eprintln!("  the message being written when the recorder stopped was cut short: 1 message lost");
+    }
     if lost.bytes > 0 {
         eprintln!("  {} bytes at the end were no whole record (cut by the crash), dropped", lost.bytes);
+    }
+    if let Some(first) = r.kept.first_ns.filter(|_| r.kept.messages > 0) {
+        // 31 bytes of record header a message (opcode, length, channel, sequence, two times).
+        let record = r.kept.bytes as f64 / r.kept.messages as f64 + 31.0;
+        let span = (r.kept.last_ns - first) as f64 * 1e-9;
+        let per_second = if span > 0.0 { format!(", about {:.0}", r.kept.messages as f64 / span) } else { String::new() };
+        eprintln!(
+            "  a killed recorder loses no more than its {} KiB buffer held: at most about {:.0} messages of this bag's mean size; \
+             a power cut, up to its last second{per_second}",
+            braco_bag::BUFFER_BYTES / 1024,
+            (braco_bag::BUFFER_BYTES as f64 / record).ceil(),
+        );
     }
     if lost.messages > 0 {
         eprintln!("  {} whole messages on channels the file never declared, dropped", lost.messages);

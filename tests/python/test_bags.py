@@ -440,6 +440,7 @@ def test_a_recorder_killed_mid_run_leaves_a_bag_that_recover_mends_up_to_its_las
 
     report = recover(bag)
     assert "mended" in report and "/arm_model/joint_states:" in report and "lost: what arrived after" in report and "the last whole message kept" in report, report
+    assert "a killed recorder loses no more than its 8 KiB buffer held: at most about" in report, report
     assert (tmp_path / "run.broken" / "run_0.mcap").exists(), "the bag as it was is kept beside"
     assert (bag / "metadata.yaml").exists()
     kept = assert_the_bag_holds_what_arrived_up_to(bag, seen, started, killed)

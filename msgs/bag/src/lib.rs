@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 pub use metadata::{Stats, TopicStats};
 pub use read::{open, Bag, BagMessage, Kind};
 pub use recover::{recover, Lost, Recovery};
-pub use write::{Writer, CHUNK_BYTES, CHUNK_SECONDS_NS};
+pub use write::{Writer, BUFFER_BYTES, CHUNK_BYTES, CHUNK_SECONDS_NS};
 
 /// The name of the MCAP metadata record where braco keeps the namespace it recorded.
 pub const NAMESPACE_METADATA: &str = "braco";
@@ -293,6 +293,7 @@ mod tests {
         assert_eq!(r.kept.messages, 59, "the whole records of the open chunk are kept, the cut one lost: {r:?}");
         let last_record = 1 + 8 + 2 + 4 + 8 + 8 + b"[59]".len();
         assert_eq!(r.lost.bytes as usize, last_record - 3);
+        assert!(r.lost.cut_message, "the record cut short is a message");
         assert_eq!(read_all(&out).last().map(|m| m.4.clone()), Some(b"[58]".to_vec()));
         assert!(matches!(recover(&file, Some(&out)), Err(Error::Exists(_))), "never overwritten");
         let again = recover(&out, None).unwrap();

@@ -52,6 +52,8 @@ pub struct Lost {
     pub bytes: u64,
     /// Whole messages dropped (on a channel the file never declared).
     pub messages: u64,
+    /// The record the end of the file cut short is a message: one message lost for sure.
+    pub cut_message: bool,
     /// When the file was last written, ns since the Unix epoch: what came after the last kept
     /// message and before this is lost, and so is anything the recorder still held in memory.
     pub last_write_ns: Option<u64>,
@@ -330,10 +332,13 @@ fn open_chunk(input: &Path, offset: u64, len: u64, copy: &mut Copy) -> Result<u6
     }
     loop {
         let start = pos;
-        let (Some(opcode), Some(body)) = (read_u8(&mut f, &mut pos, len), read_u64(&mut f, &mut pos, len)) else { return Ok(start) };
-        if body > len - pos {
+        let Some(opcode) = read_u8(&mut f, &mut pos, len) else { return Ok(start) };
+        let body = read_u64(&mut f, &mut pos, len);
+        if body.is_none_or(|b| b > len - pos) {
+            copy.lost.cut_message = opcode == op::MESSAGE;
             return Ok(start);
         }
+        let body = body.unwrap_or(0);
         let mut data = vec![0u8; body as usize];
         f.read_exact(&mut data).map_err(io)?;
         pos += body;

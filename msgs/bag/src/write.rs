@@ -23,6 +23,10 @@ pub const CHUNK_SECONDS_NS: u64 = 1_000_000_000;
 /// The largest a chunk grows before it is closed, in bytes of message records (1 MiB).
 pub const CHUNK_BYTES: u64 = 1 << 20;
 
+/// Bytes the writer holds before they go to the file: what a killed recorder loses at most
+/// (the open chunk's records before them are on the file, and `recover` keeps them).
+pub const BUFFER_BYTES: usize = 8 * 1024;
+
 /// The file under the MCAP writer: buffered, and a flush goes down to the disk (`fsync` of
 /// its data), so a closed chunk survives a power cut as well as a killed process.
 pub(crate) struct Durable(pub(crate) BufWriter<File>);
@@ -119,7 +123,7 @@ impl Writer {
             .chunk_size(Some(CHUNK_BYTES))
             .profile(profile)
             .library(concat!("braco ", env!("CARGO_PKG_VERSION")))
-            .create(Durable(BufWriter::new(out)))
+            .create(Durable(BufWriter::with_capacity(BUFFER_BYTES, out)))
             .map_err(mcap_err)?;
         mcap.write_metadata(&mcap::records::Metadata {
             name: NAMESPACE_METADATA.into(),
