@@ -110,10 +110,20 @@ pub fn recover(bag: &Path, output: Option<&Path>) -> Result<Recovery, Error> {
     match result {
         Ok((kept, lost)) => Ok(Recovery { mended: Some(out), broken, kept, lost }),
         Err(e) => {
-            // Nothing half-made is left behind, and an in-place bag gets its name back.
-            let _ = if folder { std::fs::remove_dir_all(&out) } else { std::fs::remove_file(&out) };
+            // Nothing half-made is left behind (what is not there need not be removed), and
+            // an in-place bag gets its name back; if it cannot, the error says where it is.
+            let half_made = if folder { std::fs::remove_dir_all(&out) } else { std::fs::remove_file(&out) };
+            if let Some(why) = half_made.as_ref().err().filter(|w| w.kind() != std::io::ErrorKind::NotFound) {
+                tracing::warn!("{}: the half-made bag could not be removed: {why}", out.display());
+            }
             if broken.is_some() {
-                let _ = std::fs::rename(&input, &out);
+                if let Err(why) = std::fs::rename(&input, &out) {
+                    let source = std::io::Error::other(format!(
+                        "{e}; and the bag could not be given its name back ({why}): it is at {}",
+                        input.display()
+                    ));
+                    return Err(Error::Io { file: out, source });
+                }
             }
             Err(e)
         }
@@ -375,7 +385,9 @@ fn read_u64(f: &mut impl Read, pos: &mut u64, len: u64) -> Option<u64> {
 fn header(file: &Path) -> Result<(String, String), Error> {
     let f = File::open(file).map_err(|e| Error::io(file, e))?;
     let mut found = None;
-    let _ = read::stream_records(f, true, |record| {
+    // The header is the first record: the reading stops there, and what it says of the rest
+    // of the file (damaged, cut) is for the copy to find.
+    let _first_record_only = read::stream_records(f, true, |record| {
         Ok(match record {
             Record::Header(h) => {
                 found = Some((h.profile, h.library));
