@@ -381,6 +381,10 @@ pub(super) async fn launch_robot(mut args: LaunchArgs, robot: Option<String>) ->
         None => (DEMO.to_string(), "the built-in demo (config/demo.launch.yaml)".to_string()),
     };
     let mut file: LaunchFile = serde_yaml_ng::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+    if args.web {
+        // A page that cannot be served (its token, its certificate) is said before any node starts.
+        args.web_args.check(args.connect.config.as_deref())?;
+    }
     if let Some(robot) = robot {
         if robot != file.robot {
             for n in file.nodes.iter_mut().filter(|n| n.node == NodeKind::Sim) {
@@ -695,7 +699,15 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
         }
     }
     let page = match plan.web {
-        Some(web) => Some(super::page::serve(&session, &ns, &robot, controllers.as_ref(), web, with_page_viewer).await?),
+        Some(web) => {
+            let options = super::page::PageOptions {
+                web,
+                with_viewer: with_page_viewer,
+                teacher: None,
+                zenoh_config: plan.connect.config.as_deref(),
+            };
+            Some(super::page::serve(&session, &ns, &robot, controllers.as_ref(), &options).await?)
+        }
         None => None,
     };
     if plan.hints {

@@ -2,7 +2,9 @@
 //! command line, the page's model of the arm and which controller drives which joint, and
 //! the server that serves it.
 
-use std::{net::SocketAddr, sync::Arc};
+use std::{net::SocketAddr, path::Path, sync::Arc};
+
+use anyhow::Context;
 
 use braco_control::config::ControllerConfig;
 use braco_robot::Robot;
@@ -14,8 +16,10 @@ pub(super) struct WebArgs {
     /// The teach page's port; the 3D view's recording is served on the next one (PORT + 1).
     #[arg(long, default_value_t = braco_teach::DEFAULT_PORT)]
     pub port: u16,
-    /// Where the page listens: 127.0.0.1 (this machine only) or 0.0.0.0 (the lab's other PCs
-    /// too: only with the page's token, which the printed URL carries).
+    /// Where the page listens: 127.0.0.1 (this machine only), or 0.0.0.0 or a LAN address (the
+    /// lab's other PCs too): then over HTTPS with the classroom's certificates, from the
+    /// --config of `braco classroom init --page-host NAME`, and only with the page's token
+    /// (which the printed URL carries) or its owner's certificate.
     #[arg(long, default_value = "127.0.0.1")]
     pub bind: std::net::IpAddr,
     /// The page's token, instead of a new random one at every start (as Jupyter's
@@ -48,6 +52,56 @@ impl Default for WebArgs {
 }
 
 impl WebArgs {
+    /// Checks what the page needs before anything starts: its token, and on the lab's network
+    /// its certificate, from the Zenoh configuration `config` (see [`WebArgs::identity`]).
+    pub(super) fn check(&self, config: Option<&Path>) -> anyhow::Result<()> {
+        self.access()?;
+        if let (Some(id), Some(path)) = (self.identity(config)?, config) {
+            id.check().map_err(|e| anyhow::anyhow!("--bind {}: {}: {e}", self.bind, path.display()))?;
+        }
+        Ok(())
+    }
+
+    /// The page's TLS identity: none on loopback; on any other address, the certificate of
+    /// the classroom configuration `config` (`transport/link/tls`), or an error that says how.
+    pub(super) fn identity(&self, config: Option<&Path>) -> anyhow::Result<Option<braco_teach::PageIdentity>> {
+        if self.bind.is_loopback() {
+            return Ok(None);
+        }
+        let how = "make the classroom with `braco classroom init … --page-host NAME` (NAME: this PC's address or name as the lab reaches it) and start the page with your configuration (`--config alice.json5`), or keep the page on this machine (`--bind 127.0.0.1`, the default)";
+        let Some(path) = config else {
+            anyhow::bail!(
+                "--bind {}: the page would be open to the lab's network, where it is served over HTTPS with the classroom's certificates only; {how}",
+                self.bind
+            );
+        };
+        let value = super::classroom::read_config(path)?;
+        let tls = &value["transport"]["link"]["tls"];
+        let at = |key: &str| format!("{}: transport/link/tls/{key}", path.display());
+        let pem = |key: &str| -> anyhow::Result<Option<String>> {
+            if let Some(b64) = tls[format!("{key}_base64")].as_str() {
+                return super::classroom::pki::unbase64(b64).map(Some).with_context(|| at(&format!("{key}_base64")));
+            }
+            match tls[key].as_str() {
+                Some(file) => {
+                    let file = path.parent().unwrap_or(Path::new(".")).join(file);
+                    std::fs::read_to_string(&file).map(Some).with_context(|| format!("{}: {}", at(key), file.display()))
+                }
+                None => Ok(None),
+            }
+        };
+        let (Some(cert_pem), Some(key_pem), Some(ca_pem)) =
+            (pem("connect_certificate")?, pem("connect_private_key")?, pem("root_ca_certificate")?)
+        else {
+            anyhow::bail!(
+                "--bind {}: {} holds no certificate of a classroom (transport/link/tls/connect_certificate_base64, …_private_key_base64, root_ca_certificate_base64; a `--plain` classroom has none), and the page on the lab's network is served over HTTPS only; {how}",
+                self.bind,
+                path.display()
+            );
+        };
+        Ok(Some(braco_teach::PageIdentity { cert_pem, key_pem, ca_pem }))
+    }
+
     /// Who may drive the page: its token (given, from a file, or new), and its host names.
     fn access(&self) -> anyhow::Result<braco_teach::Access> {
         let token = if self.no_token {
@@ -86,10 +140,12 @@ impl WebArgs {
         })
     }
 
-    /// The recording's gRPC server, checked free.
+    /// The recording's gRPC server, checked free: on loopback, wherever the page is, since
+    /// the page passes its stream on to the 3D view (with the token, over HTTPS on the lab's
+    /// network).
     pub(super) fn recording(&self) -> anyhow::Result<SocketAddr> {
         let port = self.recording_port()?;
-        let addr = SocketAddr::new(self.bind, port);
+        let addr = SocketAddr::new(std::net::Ipv4Addr::LOCALHOST.into(), port);
         // rerun's server reports a port it cannot take only in its own log: ask first.
         std::net::TcpListener::bind(addr).map_err(|e| {
             anyhow::anyhow!(
@@ -100,20 +156,12 @@ impl WebArgs {
         Ok(addr)
     }
 
-    /// The web origins that may read the recording: the page, by its address, `localhost` or a
-    /// `--host` name, on its port. rerun's server adds its own (any port of localhost and
-    /// 127.0.0.1, and rerun.io), which its API does not take away.
+    /// The web origins that may read the recording straight from its server (on loopback):
+    /// the page on this machine. The page's 3D view reads it through the page itself. rerun's
+    /// server adds its own (any port of localhost and 127.0.0.1, and rerun.io), which its API
+    /// does not take away.
     pub(super) fn page_origins(&self) -> Vec<String> {
-        // Bound to every address, the page is opened by any of this machine's addresses,
-        // which a glob cannot list: any host on the page's port.
-        if self.bind.is_unspecified() {
-            return vec![format!("http://*:{}", self.port)];
-        }
-        let address = match self.bind {
-            std::net::IpAddr::V4(a) => a.to_string(),
-            std::net::IpAddr::V6(a) => format!("[{a}]"),
-        };
-        [address, "localhost".to_string()]
+        ["127.0.0.1".to_string(), "localhost".to_string()]
             .into_iter()
             .chain(self.hosts.iter().cloned())
             .map(|h| format!("http://{h}:{}", self.port))
@@ -146,17 +194,28 @@ fn viewer_files() -> Vec<braco_teach::StaticFile> {
     Vec::new()
 }
 
+/// What a page is served with, besides its arms.
+pub(super) struct PageOptions<'a> {
+    pub web: &'a WebArgs,
+    /// rerun's web viewer, reading the logger's recording.
+    pub with_viewer: bool,
+    /// A teacher's page: the classroom's folder (its report is linked from the list).
+    pub teacher: Option<&'a Path>,
+    /// The Zenoh configuration the launch connects with (a classroom's holds the page's
+    /// certificate for the lab's network).
+    pub zenoh_config: Option<&'a Path>,
+}
+
 /// Serves the page of the arm under `ns` (the launch's), until the returned server drops.
 pub(super) async fn serve(
     session: &zenoh::Session,
     ns: &Namespace,
     robot: &Arc<Robot>,
     controllers: Option<&ControllerConfig>,
-    web: &WebArgs,
-    with_viewer: bool,
+    options: &PageOptions<'_>,
 ) -> anyhow::Result<braco_teach::TeachServer> {
     let panel = Arc::new(braco_teach::Panel::new(session, ns.clone(), arm(robot, controllers)?, true).await?);
-    start_page(vec![panel], web, with_viewer, None)
+    start_page(vec![panel], options)
 }
 
 /// The page's model of the arm.
@@ -181,39 +240,32 @@ fn drives(c: &ControllerConfig) -> braco_teach::Drives {
     }
 }
 
-/// Serves `panels` (the first is the page's own arm) and says where; `teacher`: the classroom
-/// folder of a teacher's page (its report is linked from the list).
-pub(super) fn start_page(
-    panels: Vec<Arc<braco_teach::Panel>>,
-    web: &WebArgs,
-    with_viewer: bool,
-    teacher: Option<&std::path::Path>,
-) -> anyhow::Result<braco_teach::TeachServer> {
+/// Serves `panels` (the first is the page's own arm) and says where.
+pub(super) fn start_page(panels: Vec<Arc<braco_teach::Panel>>, o: &PageOptions<'_>) -> anyhow::Result<braco_teach::TeachServer> {
+    let web = o.web;
     let config = braco_teach::TeachConfig {
         bind: web.page(),
         panels,
-        viewer_files: if with_viewer { viewer_files() } else { Vec::new() },
-        viewer_grpc_port: if with_viewer { Some(web.recording_port()?) } else { None },
-        teacher: teacher.is_some(),
-        report: teacher.map(|dir| dir.join("report.html")),
+        viewer_files: if o.with_viewer { viewer_files() } else { Vec::new() },
+        viewer_grpc_port: if o.with_viewer { Some(web.recording_port()?) } else { None },
+        teacher: o.teacher.is_some(),
+        report: o.teacher.map(|dir| dir.join("report.html")),
         access: web.access()?,
+        tls: web.identity(o.zenoh_config)?,
     };
     let token = config.access.token.clone();
-    let server = braco_teach::TeachServer::start(config, tokio::runtime::Handle::current())?;
-    println!("  teach: the page is at {}", page_url(&web.page(), server.addr(), token.as_deref()));
+    let server = braco_teach::TeachServer::start(config, tokio::runtime::Handle::current())
+        .map_err(|e| anyhow::anyhow!("{}{e}", o.zenoh_config.map(|p| format!("{}: ", p.display())).unwrap_or_default()))?;
+    println!("  teach: the page is at {}", server.url(token.as_deref()));
+    match server.https_names() {
+        Some(names) => println!(
+            "  teach: HTTPS with the classroom's certificate, for {} (install the classroom's ca.pem in the lab PCs' browsers once); plain HTTP is refused",
+            names.join(", ")
+        ),
+        None => {}
+    }
     if token.is_none() {
         println!("  teach: no token (--no-token): anyone on this machine can drive the arm from the page");
     }
     Ok(server)
-}
-
-/// The address to open, with the token: this machine's name for it where the page listens
-/// on every address.
-fn page_url(asked: &SocketAddr, bound: SocketAddr, token: Option<&str>) -> String {
-    let query = token.map(|t| format!("?token={t}")).unwrap_or_default();
-    if asked.ip().is_unspecified() {
-        format!("http://127.0.0.1:{}/{query} (and from the lab's other PCs, this machine's address, port {})", bound.port(), bound.port())
-    } else {
-        format!("http://{bound}/{query}")
-    }
 }

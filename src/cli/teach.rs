@@ -9,7 +9,7 @@ use braco_runtime::Namespace;
 
 use super::{
     launch::LaunchArgs,
-    page::{arm, start_page, WebArgs},
+    page::{arm, start_page, PageOptions, WebArgs},
     ConnectArgs,
 };
 
@@ -74,6 +74,7 @@ async fn teacher(a: &TeachArgs, dir: &std::path::Path) -> anyhow::Result<()> {
     if connect.config.is_none() {
         connect.config = Some(dir.join("teacher.json5"));
     }
+    a.web.check(connect.config.as_deref())?;
     let session = connect.open().await?;
     let arm = arm(&robot, controllers.as_ref())?;
     let mut panels = Vec::new();
@@ -93,7 +94,9 @@ async fn teacher(a: &TeachArgs, dir: &std::path::Path) -> anyhow::Result<()> {
         braco_logger::spawn(node, robot.clone(), config).await.map_err(|e| anyhow::anyhow!("the teacher's logger: {e}"))?
     };
     println!("teach: {} students' arms ({}), read-only", students.len(), namespaces.join(", "));
-    let server = start_page(panels, &a.web, cfg!(feature = "logger"), Some(dir))?;
+    let options =
+        PageOptions { web: &a.web, with_viewer: cfg!(feature = "logger"), teacher: Some(dir), zenoh_config: connect.config.as_deref() };
+    let server = start_page(panels, &options)?;
     println!("Ctrl-C stops.");
     braco_runtime::shutdown_signal().await;
     println!("stopping");

@@ -224,7 +224,8 @@ function startViewer() {
     $("no-viewer").classList.remove("hidden");
     return;
   }
-  const source = `rerun+http://${location.hostname}:${robot.viewer_grpc_port}/proxy`;
+  // The recording, through the page itself (same origin, so over HTTPS too, with the token).
+  const source = `rerun+${location.protocol === "https:" ? "https" : "http"}://${location.host}/proxy`;
   frame.src = `viewer/index.html?url=${encodeURIComponent(source)}&hide_welcome_screen&renderer=webgl`;
 }
 

@@ -6,7 +6,8 @@
 //!   when it listens on every interface, or a name given with `--host`. A DNS-rebinding page
 //!   (a name that resolves to this machine) is refused.
 //! - Every `/api/` request carries the token (the cookie, or `Authorization: token T` for a
-//!   script), or answers 401 and changes nothing.
+//!   script), or answers 401 and changes nothing. Over HTTPS ([`crate::tls`]), a client
+//!   certificate of the classroom in the page owner's name stands for the token.
 //! - An action (`POST /api/…`) is taken only with `Content-Type: application/json` (a
 //!   cross-site "simple" POST, `text/plain`, needs no preflight: refused, 415) and an `Origin`,
 //!   where the browser sends one, equal to the page's own (else 403).
@@ -75,17 +76,20 @@ impl Access {
         from_cookie.or_else(|| authorization.and_then(|a| a.trim().strip_prefix("token ")).map(str::trim))
     }
 
-    /// Whether an `/api/` request may go on: the token, then for an action its type and origin.
+    /// Whether an `/api/` request may go on: the token (or, over HTTPS, the owner's client
+    /// certificate: `by_certificate`), then for an action its type and origin.
+    #[allow(clippy::too_many_arguments)] // each is one header or fact of the request
     pub(crate) fn check_api(
         &self,
         carried: Option<&str>,
+        by_certificate: bool,
         post: bool,
         content_type: Option<&str>,
         origin: Option<&str>,
         host: &str,
         tls: bool,
     ) -> Result<(), Denied> {
-        if let Some(token) = &self.token {
+        if let Some(token) = self.token.as_ref().filter(|_| !by_certificate) {
             match carried {
                 Some(t) if same(t, token) => {}
                 Some(_) => {
@@ -145,7 +149,7 @@ mod tests {
     fn an_api_request_needs_the_token_and_an_action_json_from_its_own_origin() {
         let a = access();
         let host = "127.0.0.1:8080";
-        let ok = |c, post, t, o| a.check_api(c, post, t, o, host, false);
+        let ok = |c, post, t, o| a.check_api(c, false, post, t, o, host, false);
         assert_eq!(ok(None, false, None, None).unwrap_err().status, 401);
         assert_eq!(ok(Some("abc12"), false, None, None).unwrap_err().status, 401);
         assert!(ok(Some("abc123"), false, None, None).is_ok());
@@ -156,6 +160,13 @@ mod tests {
         assert_eq!(Access::carried(Some("x=1; braco_token=abc123"), None), Some("abc123"));
         assert_eq!(Access::carried(None, Some("token abc123")), Some("abc123"));
         let open = Access { token: None, hosts: vec![] };
-        assert!(open.check_api(None, false, None, None, host, false).is_ok(), "--no-token");
+        assert!(open.check_api(None, false, false, None, None, host, false).is_ok(), "--no-token");
+        // Over HTTPS, the page's owner's client certificate stands for the token; an action
+        // still takes JSON from the page's own (https) origin.
+        let https = |c, cert, o| a.check_api(c, cert, true, Some("application/json"), o, host, true);
+        assert!(https(None, true, None).is_ok());
+        assert_eq!(https(None, false, None).unwrap_err().status, 401);
+        assert_eq!(https(None, true, Some("http://127.0.0.1:8080")).unwrap_err().status, 403, "the page's origin is https");
+        assert!(https(None, true, Some("https://127.0.0.1:8080")).is_ok());
     }
 }

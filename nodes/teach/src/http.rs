@@ -34,7 +34,7 @@
 use std::{collections::BTreeMap, sync::Arc, time::Duration};
 
 use bytes::Bytes;
-use http_body_util::{BodyExt, Full, Limited};
+use http_body_util::{BodyExt, Either, Full, Limited};
 use hyper::{body::Incoming, header, Method, Request, Response, StatusCode};
 use hyper_util::rt::{TokioIo, TokioTimer};
 use serde_json::{json, Value};
@@ -43,6 +43,7 @@ use crate::{
     access::{self, Access},
     arm::quaternion_of_rpy,
     panel::{Panel, PanelError, PlanTo},
+    tls::Tls,
 };
 
 /// A file the server hands out as it is.
@@ -81,8 +82,13 @@ async fn stopped_now(stopped: &mut tokio::sync::watch::Receiver<bool>) {
     let _gone = stopped.wait_for(|s| *s).await.is_err();
 }
 
-/// Accepts connections on `listener` until `stopped` says `true`.
-pub(crate) async fn serve(listener: tokio::net::TcpListener, site: Arc<Site>, mut stopped: tokio::sync::watch::Receiver<bool>) {
+/// Accepts connections on `listener` until `stopped` says `true`; with `tls`, each is HTTPS.
+pub(crate) async fn serve(
+    listener: tokio::net::TcpListener,
+    site: Arc<Site>,
+    tls: Option<Arc<Tls>>,
+    mut stopped: tokio::sync::watch::Receiver<bool>,
+) {
     let slots = Arc::new(tokio::sync::Semaphore::new(MAX_CONNECTIONS));
     loop {
         let accepted = tokio::select! {
@@ -101,29 +107,61 @@ pub(crate) async fn serve(listener: tokio::net::TcpListener, site: Arc<Site>, mu
             tracing::warn!("teach page: {MAX_CONNECTIONS} connections open; one more was closed");
             continue;
         };
-        let (site, mut stopped) = (site.clone(), stopped.clone());
+        let (site, tls, stopped) = (site.clone(), tls.clone(), stopped.clone());
         tokio::spawn(async move {
             let _slot = slot;
-            let service = hyper::service::service_fn(move |request| {
-                let site = site.clone();
-                async move { Ok::<_, std::convert::Infallible>(site.handle(request).await) }
-            });
-            let mut builder = hyper::server::conn::http1::Builder::new();
-            builder.timer(TokioTimer::new()).header_read_timeout(HEADER_TIMEOUT).max_buf_size(MAX_HEADERS);
-            let connection = builder.serve_connection(TokioIo::new(stream), service);
-            tokio::pin!(connection);
-            tokio::select! {
-                r = connection.as_mut() => if let Err(e) = r {
-                    tracing::debug!("teach page: a connection ended: {e}");
-                },
-                _ = stopped_now(&mut stopped) => {
-                    connection.as_mut().graceful_shutdown();
-                    if let Err(e) = connection.await {
-                        tracing::debug!("teach page: a connection ended: {e}");
-                    }
+            let Some(tls) = tls else { return connection(stream, site, None, stopped).await };
+            // The handshake, like the headers, within HEADER_TIMEOUT.
+            let secured = tokio::time::timeout(HEADER_TIMEOUT, async {
+                let mut first = [0u8; 1];
+                match stream.peek(&mut first).await {
+                    Ok(1) if first[0] == crate::tls::HANDSHAKE => {}
+                    Ok(_) => return Err(Some(stream)),
+                    Err(_) => return Err(None),
                 }
+                tls.acceptor.accept(stream).await.map_err(|e| {
+                    tracing::debug!("teach page: a TLS handshake failed: {e}");
+                    None
+                })
+            })
+            .await;
+            match secured {
+                Ok(Ok(stream)) => {
+                    let client = stream.get_ref().1.peer_certificates().and_then(|c| c.first()).and_then(|c| crate::tls::common_name(c));
+                    connection(stream, site, client, stopped).await
+                }
+                Ok(Err(Some(plain))) => site.plain_http_refused(plain).await,
+                Ok(Err(None)) | Err(_) => {}
             }
         });
+    }
+}
+
+/// Serves one connection (`client`: the name of its client certificate, if it showed one)
+/// until it ends or the server stops.
+async fn connection<S>(stream: S, site: Arc<Site>, client: Option<String>, mut stopped: tokio::sync::watch::Receiver<bool>)
+where
+    S: tokio::io::AsyncRead + tokio::io::AsyncWrite + Unpin + Send + 'static,
+{
+    let client = Arc::new(client);
+    let service = hyper::service::service_fn(move |request| {
+        let (site, client) = (site.clone(), client.clone());
+        async move { Ok::<_, std::convert::Infallible>(site.handle(request, client.as_deref()).await) }
+    });
+    let mut builder = hyper::server::conn::http1::Builder::new();
+    builder.timer(TokioTimer::new()).header_read_timeout(HEADER_TIMEOUT).max_buf_size(MAX_HEADERS);
+    let connection = builder.serve_connection(TokioIo::new(stream), service);
+    tokio::pin!(connection);
+    tokio::select! {
+        r = connection.as_mut() => if let Err(e) = r {
+            tracing::debug!("teach page: a connection ended: {e}");
+        },
+        _ = stopped_now(&mut stopped) => {
+            connection.as_mut().graceful_shutdown();
+            if let Err(e) = connection.await {
+                tracing::debug!("teach page: a connection ended: {e}");
+            }
+        }
     }
 }
 
@@ -144,14 +182,26 @@ pub(crate) struct Site {
     pub access: Access,
     /// Where it listens (its own `Host`).
     pub bind: std::net::SocketAddr,
+    /// Served over HTTPS: the page's address there, for a plain request's answer (see [`crate::tls`]).
+    pub https: Option<String>,
+    /// Over HTTPS, the name a client certificate must have to stand for the token: the page's owner.
+    pub owner: Option<String>,
 }
+
+/// The recording's gRPC-web call the page's 3D view makes, which the page passes on to the
+/// recording's server (on loopback), for the token's holder only. Only this read: the
+/// server's other calls (writing into the recording) are not passed on.
+pub const READ_RECORDING: &str = "rerun.sdk_comms.v1alpha1.MessageProxyService/ReadMessages";
 
 /// A request header's value.
 fn header(request: &Request<Incoming>, name: header::HeaderName) -> Option<&str> {
     request.headers().get(name).and_then(|v| v.to_str().ok())
 }
 
+/// braco's own answers.
 type Answer = Response<Full<Bytes>>;
+/// An answer, braco's own or the recording's stream passed on from its server.
+type Reply = Response<Either<Full<Bytes>, Incoming>>;
 
 fn respond_json(status: u16, body: &Value) -> Answer {
     let mut r = Response::new(Full::new(Bytes::from(body.to_string())));
@@ -168,15 +218,7 @@ fn respond_error(status: u16, message: &str) -> Answer {
 /// A POST's body as JSON (`null` when empty), within [`MAX_BODY`] and [`BODY_TIMEOUT`]; else
 /// the answer that says which bound it broke.
 async fn read_body(request: Request<Incoming>) -> Result<Value, Answer> {
-    let limited = Limited::new(request.into_body(), MAX_BODY);
-    let bytes = match tokio::time::timeout(BODY_TIMEOUT, limited.collect()).await {
-        Err(_) => return Err(respond_error(408, &format!("the request's body did not come within {} s", BODY_TIMEOUT.as_secs()))),
-        Ok(Err(e)) if e.downcast_ref::<http_body_util::LengthLimitError>().is_some() => {
-            return Err(respond_error(413, &format!("the request's body is over {} KiB", MAX_BODY / 1024)))
-        }
-        Ok(Err(e)) => return Err(respond_error(400, &format!("the request's body: {e}"))),
-        Ok(Ok(collected)) => collected.to_bytes(),
-    };
+    let bytes = body_bytes(request.into_body()).await?;
     let text = match std::str::from_utf8(&bytes) {
         Ok(t) => t,
         Err(e) => return Err(respond_error(400, &format!("the request's body is not UTF-8: {e}"))),
@@ -185,6 +227,20 @@ async fn read_body(request: Request<Incoming>) -> Result<Value, Answer> {
         return Ok(Value::Null);
     }
     serde_json::from_str(text).map_err(|e| respond_error(400, &format!("the request's body is not JSON: {e}")))
+}
+
+/// A request's body, within [`MAX_BODY`] and [`BODY_TIMEOUT`].
+async fn body_bytes(body: Incoming) -> Result<Bytes, Answer> {
+    let limited = Limited::new(body, MAX_BODY);
+    let bytes = match tokio::time::timeout(BODY_TIMEOUT, limited.collect()).await {
+        Err(_) => return Err(respond_error(408, &format!("the request's body did not come within {} s", BODY_TIMEOUT.as_secs()))),
+        Ok(Err(e)) if e.downcast_ref::<http_body_util::LengthLimitError>().is_some() => {
+            return Err(respond_error(413, &format!("the request's body is over {} KiB", MAX_BODY / 1024)))
+        }
+        Ok(Err(e)) => return Err(respond_error(400, &format!("the request's body: {e}"))),
+        Ok(Ok(collected)) => collected.to_bytes(),
+    };
+    Ok(bytes)
 }
 
 /// `?a=1&b=x` → map (the form encoding browsers write: `%XX`, `+` for a space).
@@ -204,8 +260,94 @@ impl Site {
             .collect()
     }
 
-    /// Answers one request.
-    pub(crate) async fn handle(&self, request: Request<Incoming>) -> Answer {
+    /// Answers one request; `client`: the name of the connection's client certificate.
+    pub(crate) async fn handle(&self, request: Request<Incoming>, client: Option<&str>) -> Reply {
+        if request.uri().path().trim_start_matches('/') == READ_RECORDING {
+            return self.read_recording(request, client).await;
+        }
+        self.answer(request, client).await.map(Either::Left)
+    }
+
+    /// Whether the connection's client certificate stands for the token (see [`crate::tls`]).
+    fn by_certificate(&self, client: Option<&str>) -> bool {
+        self.owner.is_some() && self.owner.as_deref() == client
+    }
+
+    /// The recording's stream for the page's 3D view, from its server on loopback.
+    async fn read_recording(&self, request: Request<Incoming>, client: Option<&str>) -> Reply {
+        let refused = |status, why: &str| respond_error(status, why).map(Either::Left);
+        let host = header(&request, header::HOST).unwrap_or("").to_string();
+        if !self.access.host_allowed(&host, self.bind) {
+            return refused(403, &format!("this page is not `{host}`: open it by its own address (or name it with `--host`)"));
+        }
+        let carried = Access::carried(header(&request, header::COOKIE), header(&request, header::AUTHORIZATION));
+        if let Err(d) = self.access.check_api(carried, self.by_certificate(client), false, None, None, &host, self.https.is_some()) {
+            return refused(d.status, &d.why);
+        }
+        let Some(port) = self.viewer_grpc_port else {
+            return refused(404, "this page has no 3D view (braco runs without the logger)");
+        };
+        let (mut parts, body) = request.into_parts();
+        let bytes = match body_bytes(body).await {
+            Ok(b) => b,
+            Err(answer) => return answer.map(Either::Left),
+        };
+        // The body is sent whole: its own length, no hop-by-hop headers.
+        for h in [header::CONNECTION, header::TRANSFER_ENCODING, header::CONTENT_LENGTH, header::COOKIE, header::AUTHORIZATION] {
+            parts.headers.remove(h);
+        }
+        let upstream = async {
+            let stream = tokio::net::TcpStream::connect((std::net::Ipv4Addr::LOCALHOST, port)).await.map_err(|e| e.to_string())?;
+            let (mut sender, link) = hyper::client::conn::http1::handshake(TokioIo::new(stream)).await.map_err(|e| e.to_string())?;
+            // Ends with the stream: when the recording's server closes it, or the page goes.
+            tokio::spawn(async move {
+                if let Err(e) = link.await {
+                    tracing::debug!("teach page: the recording's stream ended: {e}");
+                }
+            });
+            sender.send_request(Request::from_parts(parts, Full::new(bytes))).await.map_err(|e| e.to_string())
+        };
+        match upstream.await {
+            Ok(mut response) => {
+                response.headers_mut().remove(header::CONNECTION);
+                response.map(Either::Right)
+            }
+            Err(e) => refused(502, &format!("the recording's server (port {port}) did not answer: {e}")),
+        }
+    }
+
+    /// Answers a plain HTTP request made to the HTTPS page: where the page is, and nothing more.
+    pub(crate) async fn plain_http_refused(&self, mut stream: tokio::net::TcpStream) {
+        use tokio::io::{AsyncReadExt, AsyncWriteExt};
+        let at = self.https.clone().unwrap_or_default();
+        // Its request is read (within the header bounds) so that closing does not reset the
+        // connection before the answer is read; nothing in it is used.
+        let _ = tokio::time::timeout(HEADER_TIMEOUT, async {
+            let (mut seen, mut buf) = (Vec::new(), [0u8; 2048]);
+            while seen.len() < MAX_HEADERS && !seen.windows(4).any(|w| w == b"\r\n\r\n") {
+                match stream.read(&mut buf).await {
+                    Ok(0) | Err(_) => break,
+                    Ok(n) => seen.extend_from_slice(&buf[..n]),
+                }
+            }
+        })
+        .await;
+        let body = format!(
+            "this page is served over HTTPS only, with the classroom's certificates: open {at} (the URL braco printed); nothing was done\n"
+        );
+        let answer = format!(
+            "HTTP/1.1 400 Bad Request\r\nContent-Type: text/plain; charset=utf-8\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+            body.len()
+        );
+        let _ = tokio::time::timeout(HEADER_TIMEOUT, async {
+            let _ = stream.write_all(answer.as_bytes()).await;
+            let _ = stream.shutdown().await;
+        })
+        .await;
+    }
+
+    /// braco's own answer to one request.
+    async fn answer(&self, request: Request<Incoming>, client: Option<&str>) -> Answer {
         let url = request.uri().to_string();
         let path = request.uri().path().trim_start_matches('/').to_string();
         let q = query(&url);
@@ -219,7 +361,8 @@ impl Site {
             let carried = Access::carried(header(&request, header::COOKIE), header(&request, header::AUTHORIZATION));
             let post = method == Method::POST;
             let (content_type, origin) = (header(&request, header::CONTENT_TYPE), header(&request, header::ORIGIN));
-            if let Err(d) = self.access.check_api(carried, post, content_type, origin, &host, false) {
+            let tls = self.https.is_some();
+            if let Err(d) = self.access.check_api(carried, self.by_certificate(client), post, content_type, origin, &host, tls) {
                 return respond_error(d.status, &d.why);
             }
             let ns = q.get("ns").cloned().unwrap_or_else(|| self.default.clone());
@@ -268,7 +411,8 @@ impl Site {
                 }
                 // The printed URL's token becomes the page's cookie, for this origin only.
                 if let Some(t) = q.get("token").filter(|t| self.access.is_token(t)) {
-                    let cookie = format!("{}={t}; HttpOnly; SameSite=Strict; Path=/", access::COOKIE);
+                    let secure = if self.https.is_some() { "; Secure" } else { "" };
+                    let cookie = format!("{}={t}; HttpOnly; SameSite=Strict; Path=/{secure}", access::COOKIE);
                     if let Ok(c) = header::HeaderValue::from_str(&cookie) {
                         response.headers_mut().insert(header::SET_COOKIE, c);
                     }

@@ -12,7 +12,10 @@
 //!
 //! - [`arm`]: what the page may ask, checked against the robot model (plain functions);
 //! - [`panel`]: one arm's Zenoh side: what it hears, what it sends;
-//! - [`http`]: the page's files, the viewer's, and the JSON API.
+//! - [`http`]: the page's files, the viewer's, the JSON API, and the recording passed on to
+//!   the 3D view;
+//! - [`access`]: who may drive it (a token, same-origin actions, the server's own names);
+//! - [`tls`]: HTTPS with the classroom's certificates, for a page on the lab's network.
 //!
 //! The page is plain HTML, CSS and JavaScript in this crate's `assets/` (no build step, no
 //! CDN: lab networks are often offline). The HTTP server is hyper (HTTP/1.1, already in the
@@ -24,6 +27,7 @@ pub mod access;
 pub mod arm;
 pub mod http;
 pub mod panel;
+pub mod tls;
 
 use std::{collections::BTreeMap, net::SocketAddr, sync::Arc};
 
@@ -31,6 +35,7 @@ pub use access::{new_token, Access};
 pub use arm::{Arm, Drives, Refused};
 pub use http::StaticFile;
 pub use panel::{Panel, PanelError, Snapshot};
+pub use tls::{PageIdentity, TlsError};
 
 /// The default port of the page (`braco teach --port`).
 pub const DEFAULT_PORT: u16 = 8080;
@@ -52,6 +57,8 @@ pub struct TeachConfig {
     /// A teacher's server: the class's report page (`braco grade report DIR` writes it),
     /// served to the token's holder at `GET /api/report` and linked from the list of arms.
     pub report: Option<std::path::PathBuf>,
+    /// HTTPS with this identity (a page on the lab's network, see [`tls`]); none: plain HTTP.
+    pub tls: Option<PageIdentity>,
 }
 
 impl std::fmt::Debug for TeachConfig {
@@ -76,6 +83,9 @@ pub enum TeachError {
     /// No arm to serve.
     #[error("the teach page has no arm to show")]
     NoArm,
+    /// The identity given cannot serve HTTPS.
+    #[error(transparent)]
+    Tls(#[from] TlsError),
 }
 
 /// The running server; dropping it stops it.
@@ -83,6 +93,8 @@ pub struct TeachServer {
     /// Tells the accept loop and every connection to end.
     stop: tokio::sync::watch::Sender<bool>,
     addr: SocketAddr,
+    /// Over HTTPS: the host names and addresses its certificate carries.
+    https_names: Option<Vec<String>>,
 }
 
 impl std::fmt::Debug for TeachServer {
@@ -96,6 +108,7 @@ impl TeachServer {
     /// [`http::MAX_CONNECTIONS`] at once.
     pub fn start(config: TeachConfig, runtime: tokio::runtime::Handle) -> Result<TeachServer, TeachError> {
         let default = config.panels.first().ok_or(TeachError::NoArm)?.namespace().to_string();
+        let tls = config.tls.as_ref().map(tls::Tls::new).transpose()?.map(Arc::new);
         let bind_error =
             |e: std::io::Error| TeachError::Bind { addr: config.bind, reason: e.to_string(), alt: config.bind.port().wrapping_add(10) };
         // Bound here, so that a taken port is said before the launch goes on.
@@ -117,19 +130,51 @@ impl TeachServer {
             report: config.report,
             access: config.access,
             bind: addr,
+            https: tls.as_ref().map(|t| format!("https://{}:{}/", url_host(&t.names, addr), addr.port())),
+            owner: tls.as_ref().map(|t| t.owner.clone()),
         });
+        let https_names = tls.as_ref().map(|t| t.names.clone());
         let listener = {
             let _guard = runtime.enter();
             tokio::net::TcpListener::from_std(listener).map_err(bind_error)?
         };
         let (stop, stopped) = tokio::sync::watch::channel(false);
-        runtime.spawn(http::serve(listener, site, stopped));
-        Ok(TeachServer { stop, addr })
+        runtime.spawn(http::serve(listener, site, tls, stopped));
+        Ok(TeachServer { stop, addr, https_names })
     }
 
     /// Where it listens.
     pub fn addr(&self) -> SocketAddr {
         self.addr
+    }
+
+    /// The page's address to open, with `token`: `https://NAME:PORT/?token=…` over HTTPS
+    /// (NAME its bind address where its certificate names it, else the certificate's first
+    /// name that is not a wildcard), `http://ADDR:PORT/?token=…` otherwise.
+    pub fn url(&self, token: Option<&str>) -> String {
+        let query = token.map(|t| format!("?token={t}")).unwrap_or_default();
+        match &self.https_names {
+            Some(names) => format!("https://{}:{}/{query}", url_host(names, self.addr), self.addr.port()),
+            None if self.addr.ip().is_unspecified() => format!("http://127.0.0.1:{}/{query}", self.addr.port()),
+            None => format!("http://{}/{query}", self.addr),
+        }
+    }
+
+    /// Over HTTPS, the names its certificate carries (the page opens by any of them).
+    pub fn https_names(&self) -> Option<&[String]> {
+        self.https_names.as_deref()
+    }
+}
+
+/// The host of an HTTPS page's URL: its bind address where its certificate names it, else
+/// the certificate's first name that is not a wildcard (`*.lab` names no one PC).
+fn url_host(names: &[String], addr: SocketAddr) -> String {
+    let ip = addr.ip().to_string();
+    let host = if names.contains(&ip) { Some(ip.clone()) } else { names.iter().find(|n| !n.starts_with('*')).cloned() };
+    match host {
+        Some(h) if h.contains(':') => format!("[{h}]"),
+        Some(h) => h,
+        None => names.first().cloned().unwrap_or(ip),
     }
 }
 

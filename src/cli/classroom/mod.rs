@@ -93,6 +93,12 @@ pub(super) struct InitArgs {
     /// How many days the certificates are valid (a term; renew with a new `init`).
     #[arg(long, default_value_t = 180, value_parser = clap::value_parser!(u32).range(1..=3650))]
     pub days: u32,
+    /// A name the lab PCs' teach pages are reached by on the lab's network: an address, a host
+    /// name, or a wildcard `*.lab.example` (repeatable). Every person's certificate then serves
+    /// their page over HTTPS too (`braco teach --bind 0.0.0.0 --config <you>.json5`); without
+    /// it, pages stay on each PC (127.0.0.1). TLS only.
+    #[arg(long = "page-host", value_name = "NAME", conflicts_with = "plain")]
+    pub page_hosts: Vec<String>,
     /// Overwrite a classroom already in --out (everyone without a password in the roster
     /// gets a new one, and every certificate is new).
     #[arg(long)]
@@ -253,6 +259,9 @@ pub(super) struct Manifest {
     #[serde(default)]
     pub valid_until: String,
     pub rooms: Vec<ManifestRoom>,
+    /// The names every person's certificate serves their teach page by (`--page-host`).
+    #[serde(default)]
+    pub page_hosts: Vec<String>,
     /// Every person with a configuration: the students in roster order, then the teacher.
     pub people: Vec<ManifestPerson>,
 }
@@ -527,6 +536,7 @@ fn init(a: InitArgs) -> anyhow::Result<()> {
         valid_from: String::new(),
         valid_until: String::new(),
         rooms: Vec::new(),
+        page_hosts: a.page_hosts.clone(),
         people: Vec::new(),
     };
     if let Some(ca) = &authority {
@@ -561,7 +571,7 @@ fn init(a: InitArgs) -> anyhow::Result<()> {
         manifest.rooms.push(ManifestRoom { name: room.name.clone(), host: room.host.clone(), config: file });
     }
     for s in students.iter().chain(std::iter::once(&teacher)) {
-        let own = authority.as_ref().map(|ca| ca.person(&s.name)).transpose()?;
+        let own = authority.as_ref().map(|ca| ca.person(&s.name, &a.page_hosts)).transpose()?;
         let tls = tls_of(&authority, &own);
         let file = format!("{}.json5", s.name);
         write_json5(
@@ -616,6 +626,12 @@ fn init(a: InitArgs) -> anyhow::Result<()> {
         ),
         None => println!("plain TCP (--plain): anyone on the lab network can read this classroom's traffic"),
     }
+    if !a.page_hosts.is_empty() {
+        println!(
+            "teach pages: everyone's certificate serves their page over HTTPS as {} (`braco teach --bind 0.0.0.0 --config <you>.json5`); each lab PC's browser trusts ca.pem once",
+            a.page_hosts.join(", ")
+        );
+    }
     println!("the global stop: braco topic pub {} true --type Bool --config teacher.json5", classroom::estop());
     println!("before the lab: braco classroom check {}", out.display());
     Ok(())
@@ -657,7 +673,7 @@ mod tests {
         let students = parse_roster("alice\nbob\n", "r", &one()).unwrap();
         let ca = pki::Authority::new("t", time::OffsetDateTime::now_utc(), 1).unwrap();
         let router = ca.router("router-b", &["10.0.0.2".into()]).unwrap();
-        let alice = ca.person("alice").unwrap();
+        let alice = ca.person("alice", &[]).unwrap();
         let login = ("router-b".to_string(), "pw".to_string());
         let peers = ["tls/10.0.0.1:7447".to_string()];
         let names = ["router-a".to_string(), "router-b".to_string()];

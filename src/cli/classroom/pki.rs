@@ -11,7 +11,8 @@
 //!   the rooms before it.
 //! - A person's certificate has their login as its common name: Zenoh's access control binds
 //!   it to their rules (`cert_common_names`), beside their user name, so that a stolen
-//!   password alone is not enough.
+//!   password alone is not enough. With `--page-host`, it also serves their teach page over
+//!   HTTPS on the lab's network, by those names (`braco-teach`'s `tls`).
 //!
 //! Keys are ECDSA P-256 (rcgen's default); the links speak TLS 1.3 (Zenoh requires it with
 //! client certificates).
@@ -62,9 +63,13 @@ impl Authority {
         self.issue(common_name, names, &[ExtendedKeyUsagePurpose::ServerAuth, ExtendedKeyUsagePurpose::ClientAuth])
     }
 
-    /// A person's (client) certificate, their login as its common name.
-    pub(crate) fn person(&self, login: &str) -> anyhow::Result<Identity> {
-        self.issue(login, &[], &[ExtendedKeyUsagePurpose::ClientAuth])
+    /// A person's certificate, their login as its common name: a client's; with `page_hosts`
+    /// (addresses, names, `*.domain`), also their teach page's, as a server by those names.
+    pub(crate) fn person(&self, login: &str, page_hosts: &[String]) -> anyhow::Result<Identity> {
+        if page_hosts.is_empty() {
+            return self.issue(login, &[], &[ExtendedKeyUsagePurpose::ClientAuth]);
+        }
+        self.issue(login, page_hosts, &[ExtendedKeyUsagePurpose::ClientAuth, ExtendedKeyUsagePurpose::ServerAuth])
     }
 
     fn issue(&self, common_name: &str, names: &[String], usage: &[ExtendedKeyUsagePurpose]) -> anyhow::Result<Identity> {
@@ -100,7 +105,7 @@ mod tests {
     fn certificates_name_their_holder_and_chain_to_the_classroom() {
         let ca = Authority::new("test", time::OffsetDateTime::now_utc(), 30).unwrap();
         let router = ca.router("router-a", &["10.0.0.1".into(), "lab.example".into()]).unwrap();
-        let alice = ca.person("alice").unwrap();
+        let alice = ca.person("alice", &[]).unwrap();
         let (_, ca_der) = x509_parser::pem::parse_x509_pem(ca.cert_pem.as_bytes()).unwrap();
         let ca_cert = ca_der.parse_x509().unwrap();
         for (id, cn) in [(&router, "router-a"), (&alice, "alice")] {
