@@ -257,12 +257,11 @@ pub(super) fn start_page(panels: Vec<Arc<braco_teach::Panel>>, o: &PageOptions<'
     let server = braco_teach::TeachServer::start(config, tokio::runtime::Handle::current())
         .map_err(|e| anyhow::anyhow!("{}{e}", o.zenoh_config.map(|p| format!("{}: ", p.display())).unwrap_or_default()))?;
     println!("  teach: the page is at {}", server.url(token.as_deref()));
-    match server.https_names() {
-        Some(names) => println!(
+    if let Some(names) = server.https_names() {
+        println!(
             "  teach: HTTPS with the classroom's certificate, for {} (install the classroom's ca.pem in the lab PCs' browsers once); plain HTTP is refused",
             names.join(", ")
-        ),
-        None => {}
+        );
     }
     if token.is_none() {
         println!("  teach: no token (--no-token): anyone on this machine can drive the arm from the page");

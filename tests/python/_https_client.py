@@ -17,7 +17,8 @@ import sys
 
 def ask(r):
     if r.get("https"):
-        ctx = ssl.create_default_context(cafile=r["ca"])
+        # No `ca`: the system's trust store, which knows no classroom.
+        ctx = ssl.create_default_context(cafile=r.get("ca"))
         if r.get("cert"):
             ctx.load_cert_chain(*r["cert"])
         c = http.client.HTTPSConnection(r["host"], r["port"], context=ctx, timeout=30)

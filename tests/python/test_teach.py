@@ -272,9 +272,10 @@ def test_a_tab_closed_mid_move_leaves_the_arm_to_finish_it(browser, teach):
 def test_the_page_shows_the_arm_in_the_3d_view_and_asks_nothing_of_any_other_machine(browser, teach):
     ctx, page = open_page(browser, teach["url"] + ON)
     frame = page.frame_locator("#viewer")
-    # rerun's web viewer starts (its canvas), and reads the recording from braco's gRPC server.
+    # rerun's web viewer starts (its canvas), and reads the recording through the page, which
+    # passes it on from the logger's gRPC server (on loopback).
     frame.locator("canvas").wait_for(state="visible", timeout=180000)
-    grpc = f":{teach['port'] + 1}/"
+    grpc = f":{teach['port']}/rerun.sdk_comms.v1alpha1.MessageProxyService/ReadMessages"
     if not any(grpc in r for r in page.requests):
         page.wait_for_event("request", lambda r: grpc in r.url, timeout=180000)
     # Look until the arm is drawn (a software-rendered viewer takes seconds per frame on a busy
@@ -656,7 +657,7 @@ def test_slow_huge_or_broken_requests_are_answered_or_dropped_in_bounded_time_an
 
 
 def test_the_3d_views_recording_is_readable_from_the_pages_origin_only(teach):
-    """rerun's gRPC server, which the page's viewer reads the recording from, answers a
+    """rerun's gRPC server (on loopback: the page's viewer reads it through the page), answers a
     browser's preflight with the page's origin allowed and another site's not, on any port,
     the page's own included (no Access-Control-Allow-Origin: the browser then refuses that
     site the recording). rerun's own list lets any port of 127.0.0.1 and localhost read it."""
