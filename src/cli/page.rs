@@ -32,6 +32,10 @@ pub(super) struct WebArgs {
     /// No token: anyone on this machine may drive the arm. Only with the page on 127.0.0.1.
     #[arg(long)]
     pub no_token: bool,
+    /// Do not open the page in the desktop's browser (braco opens it, as Jupyter does, when it
+    /// runs at a terminal on a desktop with `xdg-open`).
+    #[arg(long)]
+    pub no_browser: bool,
     /// A host name the page may be opened by besides its address and `localhost` (repeatable;
     /// any other name is refused, which closes DNS rebinding).
     #[arg(long = "host", value_name = "NAME")]
@@ -46,6 +50,7 @@ impl Default for WebArgs {
             token: None,
             token_file: None,
             no_token: false,
+            no_browser: false,
             hosts: Vec::new(),
         }
     }
@@ -256,7 +261,11 @@ pub(super) fn start_page(panels: Vec<Arc<braco_teach::Panel>>, o: &PageOptions<'
     let token = config.access.token.clone();
     let server = braco_teach::TeachServer::start(config, tokio::runtime::Handle::current())
         .map_err(|e| anyhow::anyhow!("{}{e}", o.zenoh_config.map(|p| format!("{}: ", p.display())).unwrap_or_default()))?;
-    println!("  teach: the page is at {}", server.url(token.as_deref()));
+    let url = server.url(token.as_deref());
+    println!("  teach: the page is at {url}");
+    if !web.no_browser {
+        open_in_browser(&url);
+    }
     if let Some(names) = server.https_names() {
         println!(
             "  teach: HTTPS with the classroom's certificate, for {} (install the classroom's ca.pem in the lab PCs' browsers once); plain HTTP is refused",
@@ -267,4 +276,29 @@ pub(super) fn start_page(panels: Vec<Arc<braco_teach::Panel>>, o: &PageOptions<'
         println!("  teach: no token (--no-token): anyone on this machine can drive the arm from the page");
     }
     Ok(server)
+}
+
+/// Opens `url` in the desktop's browser, as Jupyter does: only when braco runs at a terminal
+/// (not under a script or a test, whose output is a pipe) on a desktop (`DISPLAY` or
+/// `WAYLAND_DISPLAY`) that has `xdg-open`. Whatever fails, the printed URL is still there.
+fn open_in_browser(url: &str) {
+    use std::io::IsTerminal;
+    let desktop = std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some();
+    if !desktop || !std::io::stdout().is_terminal() {
+        return;
+    }
+    let spawned = std::process::Command::new("xdg-open")
+        .arg(url)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn();
+    match spawned {
+        Ok(mut child) => {
+            println!("  teach: opening it in the desktop's browser (--no-browser does not)");
+            // Reaped when xdg-open hands the URL over.
+            std::thread::spawn(move || child.wait());
+        }
+        Err(e) => tracing::debug!("teach: no browser opened (xdg-open: {e})"),
+    }
 }

@@ -704,3 +704,38 @@ def test_the_page_is_only_for_whoever_has_its_url(browser):
             assert pg.request.get(f"http://127.0.0.1:{port}/api/robot").status == 200
         finally:
             ctx.close()
+
+
+def test_at_a_terminal_on_a_desktop_the_printed_url_opens_in_the_browser_and_under_a_script_it_does_not(tmp_path):
+    """As Jupyter does: braco at a terminal (here a pseudo-terminal, `script`) with a desktop
+    (`DISPLAY`) hands the page's URL, token and all, to `xdg-open` (here one that writes it
+    down); under a script (output to a pipe), or with --no-browser, it does not."""
+    opened = tmp_path / "opened.txt"
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    (bin_dir / "xdg-open").write_text(f'#!/bin/sh\necho "$1" > {opened}.part && mv {opened}.part {opened}\n')
+    (bin_dir / "xdg-open").chmod(0o755)
+    env = {**os.environ, "PATH": f"{bin_dir}:{os.environ['PATH']}", "DISPLAY": ":99"}
+
+    def teach(*extra):
+        zport, port = free_port(), page_ports()
+        return port, [BRACO, "teach", "--port", port, "--listen", f"tcp/127.0.0.1:{zport}", "--no-multicast", "--token", TOKEN,
+                      *extra]
+
+    port, cmd = teach()
+    with Process(cmd, env=env, name="teach under a script") as piped:
+        piped.wait_for("Ctrl-C stops.")
+        assert "desktop's browser" not in piped.output, piped.output
+    port, cmd = teach("--no-browser")
+    with Process(["script", "-qfec", " ".join(map(str, cmd)), "/dev/null"], env=env, name="teach --no-browser at a terminal") as p:
+        p.wait_for("Ctrl-C stops.")
+        assert "desktop's browser" not in p.output, p.output
+    assert not opened.exists()
+    port, cmd = teach()
+    with Process(["script", "-qfec", " ".join(map(str, cmd)), "/dev/null"], env=env, name="teach at a terminal") as p:
+        p.wait_for("opening it in the desktop's browser")
+        deadline = time.monotonic() + 60
+        while not opened.exists():
+            assert time.monotonic() < deadline, "xdg-open was not called within 60 s"
+            time.sleep(0.1)  # polls for the file xdg-open writes
+        assert opened.read_text().strip() == f"http://127.0.0.1:{port}/?token={TOKEN}"
