@@ -129,6 +129,18 @@ SCHEMAS = {
         ("cartesian", BOOL, False),
         ("duration", opt(F64), None),
     ],
+    "VelocityGoal": [
+        ("id", STR, ""),
+        ("linear", arr(F64, 3), None),
+        ("duration", F64, None),
+    ],
+    "Jacobian": [
+        ("name", seq(STR), []),
+        ("position", seq(F64), []),
+        ("matrix", seq(F64), []),
+        ("manipulability", F64, 0.0),
+        ("message", STR, ""),
+    ],
     "MotionResult": [
         ("stamp", F64, None),
         ("id", STR, None),

@@ -75,6 +75,10 @@ pub mod topics {
     pub const PLAN_GOAL: Topic<PlanGoal> = Topic::fixed("plan/goal");
     /// Results of planning goals.
     pub const PLAN_RESULT: Topic<PlanResult> = Topic::fixed("plan/result");
+    /// Resolved-rate goals (the Jacobian assignment's node): a tip velocity held for a time.
+    pub const VELOCITY_GOAL: Topic<VelocityGoal> = Topic::fixed("velocity/goal");
+    /// Results of resolved-rate goals.
+    pub const VELOCITY_RESULT: Topic<MotionResult> = Topic::fixed("velocity/result");
     /// The emergency stop (`true` stops, `false` releases): an arm's own `P/estop`, and the
     /// same leaf under a namespace's first chunk for a whole classroom (`lab/estop`).
     pub const ESTOP: Topic<Bool> = Topic::fixed("estop");
@@ -158,6 +162,9 @@ pub mod services {
     /// Every IK solution of a target (`PoseGoal` → `MotionResult`, nearest first), by the
     /// kinematics node.
     pub const IK_SOLVE: Service<PoseGoal, MotionResult> = Service::fixed("ik/solve");
+    /// The Jacobian at joint positions (`JointGoal` → `Jacobian`), by the Jacobian
+    /// assignment's node.
+    pub const JACOBIAN_COMPUTE: Service<JointGoal, Jacobian> = Service::fixed("jacobian/compute");
     /// A plan around the scene (`PlanGoal` → `PlanResult`), by the kinematics node; nothing moves.
     pub const PLAN: Service<PlanGoal, PlanResult> = Service::fixed("plan");
     /// Adds an obstacle to the scene, or replaces the one of its name; answers the scene.

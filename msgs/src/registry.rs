@@ -39,6 +39,14 @@ macro_rules! dispatch {
                 type $t = StepResponse;
                 $body
             }
+            "VelocityGoal" => {
+                type $t = VelocityGoal;
+                $body
+            }
+            "Jacobian" => {
+                type $t = Jacobian;
+                $body
+            }
             "UInt64" => {
                 type $t = UInt64;
                 $body
@@ -166,7 +174,9 @@ pub fn type_of_key(key: &str, json: &Value) -> Option<&'static str> {
         ESTOP,
         SCENE,
         PLAN_GOAL,
-        PLAN_RESULT
+        PLAN_RESULT,
+        VELOCITY_GOAL,
+        VELOCITY_RESULT
     );
     let (_, leaf) = key.rsplit_once('/')?;
     match leaf {

@@ -292,6 +292,49 @@ pub struct PoseGoal {
     pub duration: Option<f64>,
 }
 
+/// A tip velocity held for a time: resolved-rate motion, the Jacobian assignment's node
+/// (`P/velocity/goal` → `P/velocity/result`, a [`MotionResult`]).
+///
+/// JSON: `{"id": "line-1", "linear": [0.05, 0.0, 0.0], "duration": 1.0}`: the tip goes
+/// `linear × duration` (5 cm here) along a straight line, at that speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct VelocityGoal {
+    /// Chosen by the sender; echoed in the result.
+    #[serde(default)]
+    pub id: String,
+    /// m/s, the tip's linear velocity, in the chain's root frame.
+    pub linear: [f64; 3],
+    /// s, how long to hold it.
+    pub duration: f64,
+}
+
+/// The geometric Jacobian at joint positions, as the `P/jacobian/compute` service answers it.
+///
+/// Rows: the tip's linear velocity x, y, z (m/s) then its angular velocity x, y, z (rad/s),
+/// in the chain's root frame, per unit velocity of each joint (a column per joint, root to
+/// tip): the order of KDL and of the Robotics Toolbox.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Jacobian {
+    /// The joints, root to tip: one column each.
+    #[serde(default)]
+    pub name: Vec<String>,
+    /// rad or m, the joint positions it is taken at.
+    #[serde(default)]
+    pub position: Vec<f64>,
+    /// The 6 × n matrix, row after row (`matrix[r * n + c]`).
+    #[serde(default)]
+    pub matrix: Vec<f64>,
+    /// Yoshikawa's manipulability of the linear rows, `sqrt(det(Jv Jvᵀ))` (m³/rad³ for a
+    /// 3-joint arm); 0 at a singularity.
+    #[serde(default)]
+    pub manipulability: f64,
+    /// Empty, or why there is no Jacobian (not implemented yet, a wrong joint count).
+    #[serde(default)]
+    pub message: String,
+}
+
 /// How a motion goal ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -553,4 +596,6 @@ message!(
     PlanningScene,
     PlanGoal,
     PlanResult,
+    VelocityGoal,
+    Jacobian,
 );

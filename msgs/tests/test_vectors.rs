@@ -48,6 +48,14 @@ fn vectors() -> Vec<Value> {
             settled: true,
         }),
         vector(&Bool { data: true }),
+        vector(&VelocityGoal { id: "line-1".into(), linear: [0.05, 0.0, -0.025], duration: 1.5 }),
+        vector(&Jacobian {
+            name: vec!["a".into(), "b".into()],
+            position: vec![0.1, -0.2],
+            matrix: vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0],
+            manipulability: 0.25,
+            message: String::new(),
+        }),
         vector(&UInt64 { data: 300 }),
         vector(&JointState {
             stamp: 1.25,

@@ -1,4 +1,5 @@
-//! `braco grade fk|ik`: checks a student's FK or IK node against braco's kinematics;
+//! `braco grade fk|ik|jacobian`: checks a student's FK, IK or Jacobian node against braco's
+//! kinematics;
 //! `braco grade pid GAINS.yaml --spec …`: the PID lab, a student's gains judged on the
 //! simulated arm's step responses.
 //!
@@ -32,6 +33,8 @@ pub(super) enum GradeKind {
     Fk,
     /// A student's IK node.
     Ik,
+    /// A student's Jacobian node: `P/jacobian/compute`, and resolved rate on `P/velocity/goal`.
+    Jacobian,
     /// A student's PID gains (the PID lab): GAINS.yaml, in the ROS controller YAML.
     Pid,
     /// What the class learned: the page of every `--class` run in DIR (DIR/report.html, .csv).
@@ -40,7 +43,7 @@ pub(super) enum GradeKind {
 
 #[derive(clap::Args)]
 pub(super) struct GradeArgs {
-    /// `fk` or `ik`: which node is graded; `pid`: the gains in GAINS.yaml; `report`: the
+    /// `fk`, `ik` or `jacobian`: which node is graded; `pid`: the gains in GAINS.yaml; `report`: the
     /// class's history in DIR.
     pub kind: GradeKind,
     /// For `pid`: the student's controller YAML (the layout of config/arm_model_control.yaml:
@@ -98,6 +101,7 @@ impl GradeArgs {
         match self.kind {
             GradeKind::Fk => Some(Kind::Fk),
             GradeKind::Ik => Some(Kind::Ik),
+            GradeKind::Jacobian => Some(Kind::Jacobian),
             GradeKind::Pid | GradeKind::Report => None,
         }
     }
@@ -117,10 +121,14 @@ pub(super) async fn run(a: GradeArgs) -> anyhow::Result<()> {
     );
     let chain = Chain::new(&robot, None)?;
     let namespace = a.namespace.clone().unwrap_or_else(|| robot.name.clone());
+    // The Jacobian grader puts the arm at each line's start through these.
+    let controllers =
+        super::controllers::builtin_controllers(&robot.name)?.and_then(|c| super::controllers::motion_controllers(&chain, Some(&c)));
+    let controllers = controllers.unwrap_or_default();
     if let Some(dir) = &a.class {
-        return class(&a, kind, &chain, &robot.name, dir).await;
+        return class(&a, kind, &chain, &robot.name, &controllers, dir).await;
     }
-    let options = options(&a, kind, Namespace::new(&namespace)?, &robot.name);
+    let options = options(&a, kind, Namespace::new(&namespace)?, &robot.name, &controllers);
     let report = if a.command.is_empty() {
         let session = a.connect.open().await?;
         let r = grader::grade(&session, &chain, &options, &|| None, &|g| progress(&a, g)).await;
@@ -132,7 +140,7 @@ pub(super) async fn run(a: GradeArgs) -> anyhow::Result<()> {
     finish(&a, &report)
 }
 
-fn options(a: &GradeArgs, kind: Kind, namespace: Namespace, robot: &str) -> Options {
+fn options(a: &GradeArgs, kind: Kind, namespace: Namespace, robot: &str, controllers: &[String]) -> Options {
     Options {
         kind,
         namespace,
@@ -145,6 +153,7 @@ fn options(a: &GradeArgs, kind: Kind, namespace: Namespace, robot: &str) -> Opti
         give_up_after: 3,
         results_under: None,
         tolerance: Tolerance::default(),
+        controllers: controllers.to_vec(),
     }
 }
 
@@ -272,7 +281,7 @@ struct Row {
     time: f64,
 }
 
-async fn class(a: &GradeArgs, kind: Kind, chain: &Chain, robot: &str, dir: &std::path::Path) -> anyhow::Result<()> {
+async fn class(a: &GradeArgs, kind: Kind, chain: &Chain, robot: &str, controllers: &[String], dir: &std::path::Path) -> anyhow::Result<()> {
     let students = super::classroom::students_of(dir)?;
     let mut connect = a.connect.clone();
     if connect.config.is_none() {
@@ -288,7 +297,7 @@ async fn class(a: &GradeArgs, kind: Kind, chain: &Chain, robot: &str, dir: &std:
         let ns = Namespace::new(&ns_tail)?.prefixed(space.as_str())?;
         // Results anywhere in the student's own space: the router lets a student's node
         // hear only of subscribers inside it, so a wider key would hear nothing at all.
-        let options = Options { results_under: Some(space), ..options(a, kind, ns.clone(), robot) };
+        let options = Options { results_under: Some(space), ..options(a, kind, ns.clone(), robot, controllers) };
         eprintln!("grading {s} ({ns})");
         let session = &session;
         gradings.push(async move {

@@ -22,7 +22,8 @@ pub(super) enum NewCommand {
 pub(super) struct NodeArgs {
     /// The project's name (and folder): letters, digits and `_`.
     pub name: String,
-    /// `fk` (angles in, pose out) or `ik` (a position in, every solution out).
+    /// `fk` (angles in, pose out), `ik` (a position in, every solution out) or `jacobian`
+    /// (the Jacobian at any joints, and a straight line at a speed by resolved rate).
     #[arg(long)]
     pub kind: Kind,
     /// A built-in robot or a .urdf/.xacro file.
@@ -89,7 +90,12 @@ pub(super) fn run(command: NewCommand) -> anyhow::Result<()> {
         tip: chain.tip_name().to_string(),
         joints,
         braco: braco.map(|b| b.canonicalize().unwrap_or(b)),
+        min_manipulability: braco_assignment::jacobian::floor(&chain),
     };
+    anyhow::ensure!(
+        !(a.kind == Kind::Jacobian && lang == Lang::Rust),
+        "a Rust Jacobian node has no skeleton yet: use --lang python (the contract is in ARCHITECTURE.md, \"The assignment\")"
+    );
     let dir = a.dir.join(&a.name);
     let files = skeleton::write(&dir, &spec)?;
     println!("wrote {} ({} node of {}, {}):", dir.display(), a.kind.as_str(), a.robot, a.lang);
@@ -106,7 +112,10 @@ pub(super) fn run(command: NewCommand) -> anyhow::Result<()> {
     if lang == Lang::Rust {
         println!("  cargo build --manifest-path {}/Cargo.toml   # the first build takes a few minutes", dir.display());
     }
-    println!("  braco launch --without kinematics    # the arm, for your node");
+    match a.kind {
+        Kind::Jacobian => println!("  braco launch                         # the arm (its kinematics node stays)"),
+        _ => println!("  braco launch --without kinematics    # the arm, for your node"),
+    }
     println!("  {run}");
     println!("  braco grade {} --robot {} -- {run}   # check it", a.kind.as_str(), a.robot);
     Ok(())

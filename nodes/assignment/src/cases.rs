@@ -27,6 +27,13 @@ pub enum Category {
     Unreachable,
     /// FK: a joint outside its limits; it must be refused.
     OutOfLimits,
+    /// Jacobian: just off a singular pose (the manipulability small, the Jacobian defined).
+    NearSingular,
+    /// Jacobian: a straight line at a speed, by resolved rate on the simulated arm.
+    Line,
+    /// Jacobian: a line that runs the arm out to its stretched pose; the node must stop before
+    /// it, saying why.
+    IntoSingularity,
 }
 
 impl Category {
@@ -40,6 +47,9 @@ impl Category {
             Category::Boundary => "boundary",
             Category::Unreachable => "unreachable",
             Category::OutOfLimits => "out_of_limits",
+            Category::NearSingular => "near_singular",
+            Category::Line => "line",
+            Category::IntoSingularity => "into_singularity",
         }
     }
 
@@ -57,6 +67,11 @@ pub enum Goal {
     Joints(Vec<f64>),
     /// IK: a tip position in the chain's root frame (m).
     Position([f64; 3]),
+    /// Jacobian: the joint values (rad or m) to take it at, on `P/jacobian/compute`.
+    Jacobian(Vec<f64>),
+    /// Jacobian: from `start` (joints), the tip at `linear` (m/s, root frame) for `duration` s,
+    /// on `P/velocity/goal`.
+    Line { start: Vec<f64>, linear: [f64; 3], duration: f64 },
 }
 
 /// One case.
@@ -74,6 +89,9 @@ pub struct Case {
 /// (zero, limits, singular, …, then random); a category the chain cannot give (a singular
 /// pose of an arm that has none within its limits) gives its share to random.
 pub fn generate(chain: &Chain, kind: Kind, n: usize, seed: u64) -> Vec<Case> {
+    if kind == Kind::Jacobian {
+        return crate::jacobian::cases(chain, n, seed);
+    }
     let mut rng = StdRng::seed_from_u64(seed);
     let shares: &[(Category, f64)] = match kind {
         Kind::Fk => &[(Category::Zero, 0.0), (Category::Limits, 0.2), (Category::Singular, 0.15), (Category::OutOfLimits, 0.1)],
@@ -84,6 +102,7 @@ pub fn generate(chain: &Chain, kind: Kind, n: usize, seed: u64) -> Vec<Case> {
             (Category::Boundary, 0.1),
             (Category::Unreachable, 0.1),
         ],
+        Kind::Jacobian => &[],
     };
     let mut cases = Vec::with_capacity(n);
     for &(category, share) in shares {
@@ -126,6 +145,8 @@ fn make(chain: &Chain, kind: Kind, category: Category, rng: &mut StdRng) -> Opti
         Category::Boundary => stretched(chain, rng)?,
         Category::Singular if rng.random_bool(0.5) => stretched(chain, rng).or_else(|| on_first_axis(chain, rng))?,
         Category::Singular => on_first_axis(chain, rng).or_else(|| stretched(chain, rng))?,
+        // The Jacobian's own categories (`crate::jacobian`).
+        Category::NearSingular | Category::Line | Category::IntoSingularity => return None,
         Category::Unreachable => {
             let reach = reach(chain);
             let dir = loop {
@@ -160,6 +181,7 @@ fn make(chain: &Chain, kind: Kind, category: Category, rng: &mut StdRng) -> Opti
     };
     Some(match kind {
         Kind::Fk => (description, Goal::Joints(q)),
+        Kind::Jacobian => (description, Goal::Jacobian(q)),
         Kind::Ik => {
             let p = chain.fk_unchecked(&q).translation.vector;
             (format!("the tip where {description} puts it"), Goal::Position([p.x, p.y, p.z]))
@@ -173,7 +195,7 @@ fn bounded(chain: &Chain, i: usize) -> bool {
 }
 
 /// Uniform inside the limits, 5 % in from each end (continuous joints: [−π, π]).
-fn random_q(chain: &Chain, rng: &mut StdRng) -> Vec<f64> {
+pub(crate) fn random_q(chain: &Chain, rng: &mut StdRng) -> Vec<f64> {
     chain
         .joints()
         .iter()
@@ -191,13 +213,13 @@ fn singular(chain: &Chain, q: &[f64], typical: f64) -> bool {
     chain.manipulability(q).is_ok_and(|m| m <= 1e-6 * typical)
 }
 
-fn typical_manipulability(chain: &Chain) -> f64 {
+pub(crate) fn typical_manipulability(chain: &Chain) -> f64 {
     let mut rng = StdRng::seed_from_u64(0);
     (0..64).map(|_| chain.manipulability(&random_q(chain, &mut rng)).unwrap_or(0.0)).fold(0.0, f64::max)
 }
 
 /// A stretched (or folded) elbow: a joint after the first at 0 that makes the pose singular.
-fn stretched(chain: &Chain, rng: &mut StdRng) -> Option<(String, Vec<f64>)> {
+pub(crate) fn stretched(chain: &Chain, rng: &mut StdRng) -> Option<(String, Vec<f64>)> {
     let typical = typical_manipulability(chain);
     let names = chain.joint_names();
     for _ in 0..16 {
@@ -275,7 +297,7 @@ fn on_first_axis(chain: &Chain, rng: &mut StdRng) -> Option<(String, Vec<f64>)> 
 }
 
 /// The shoulder (the first joint's origin) and the farthest the tip gets from it.
-fn reach(chain: &Chain) -> (Vector3<f64>, f64) {
+pub(crate) fn reach(chain: &Chain) -> (Vector3<f64>, f64) {
     // Where the second joint sits (at zero; its origin is fixed while the first turns about
     // an axis through it for the arms this targets).
     let shoulder = match chain.joints() {

@@ -46,6 +46,9 @@ pub struct Options {
     /// namespace.
     pub results_under: Option<Namespace>,
     pub tolerance: Tolerance,
+    /// The position controller of each chain joint, root to tip (`P/<controller>/command`):
+    /// how the Jacobian grader puts the arm at a line's start. Empty for FK and IK.
+    pub controllers: Vec<String>,
 }
 
 /// Why grading could not start.
@@ -57,8 +60,12 @@ pub enum GradeError {
     NoArm { key: String, waited: f64 },
     #[error("the node under test stopped before the first case: {0}")]
     NodeExited(String),
+    #[error("the Jacobian grader moves the arm to each line's start through its position controllers: the robot has {controllers} for {joints} joints (a controller file that gives each joint one)")]
+    NoControllers { controllers: usize, joints: usize },
     #[error(transparent)]
     Zenoh(#[from] braco_runtime::Error),
+    #[error(transparent)]
+    Name(#[from] braco_msgs::NameError),
 }
 
 /// Something on a result key.
@@ -77,6 +84,9 @@ pub async fn grade(
     exited: &(dyn Fn() -> Option<String> + Sync),
     progress: &(dyn Fn(&Graded) + Sync),
 ) -> Result<Report, GradeError> {
+    if options.kind == Kind::Jacobian {
+        return grade_jacobian(session, chain, options, exited, progress).await;
+    }
     let ns = &options.namespace;
     let result_topic = options.kind.result_topic();
     let (goal_key, result_key, states_key) = (options.kind.goal_key(ns), result_topic.key(ns), topics::JOINT_STATES.key(ns));
@@ -157,6 +167,8 @@ pub async fn grade(
                     joint_goals.put(&JointGoal { id: id.clone(), name: chain.joint_names(), position: q.clone(), duration: None }).await?
                 }
                 Goal::Position(p) => pose_goals.put(&PoseGoal { id: id.clone(), position: *p, ..Default::default() }).await?,
+                // Only Jacobian cases have these (`grade_jacobian`).
+                Goal::Jacobian(_) | Goal::Line { .. } => {}
             }
             wait_for(&mut heard, &id, Duration::from_secs_f64(options.timeout), exited).await
         };
@@ -211,4 +223,240 @@ async fn wait_for(heard: &mut mpsc::Receiver<Heard>, id: &str, timeout: Duration
             }
         }
     }
+}
+
+/// rad: a joint within this of its command counts as at a line's start ...
+const AT_START: f64 = 2e-3;
+/// rad/s: ... and slower than this; also how still the arm is once a line's result came.
+const AT_REST: f64 = 5e-3;
+/// s of simulated time the path is still recorded after a line's result, for the arm to come to rest.
+const SETTLE_AFTER: f64 = 2.0;
+
+/// The joints the grader hears, in chain order, and the path of the line case running.
+#[derive(Default)]
+struct Watched {
+    latest: Option<(f64, Vec<f64>, Vec<f64>)>,
+    /// While a line runs: the arm's joints at each state ...
+    path: Option<crate::jacobian::Path>,
+    /// ... and the node's joint commands in force then (once every joint has one).
+    commanded: crate::jacobian::Path,
+    /// The latest command to each joint's controller during the line.
+    commands: Vec<Option<f64>>,
+}
+
+/// The Jacobian assignment: `P/jacobian/compute` at each pose case, `P/velocity/goal` for
+/// each line, the arm's path recorded from `P/joint_states` (see [`crate::jacobian`]).
+async fn grade_jacobian(
+    session: &Session,
+    chain: &Chain,
+    options: &Options,
+    exited: &(dyn Fn() -> Option<String> + Sync),
+    progress: &(dyn Fn(&Graded) + Sync),
+) -> Result<Report, GradeError> {
+    use braco_msgs::{services::JACOBIAN_COMPUTE, Float64, VelocityGoal};
+
+    let ns = &options.namespace;
+    if options.controllers.len() != chain.dof() {
+        return Err(GradeError::NoControllers { controllers: options.controllers.len(), joints: chain.dof() });
+    }
+    let result_topic = options.kind.result_topic();
+    let (goal_key, result_key, states_key) = (options.kind.goal_key(ns), result_topic.key(ns), topics::JOINT_STATES.key(ns));
+    let run_started = Instant::now();
+    let watched: Arc<Mutex<Watched>> = Arc::default();
+    let w = watched.clone();
+    let names = chain.joint_names();
+    let order = names.clone();
+    let _states = Listener::on(session, states_key.clone(), move |_, m: Result<JointState, _>| {
+        let Ok(m) = m else { return };
+        let pick = |values: &[f64]| -> Option<Vec<f64>> {
+            order.iter().map(|n| m.name.iter().position(|x| x == n).and_then(|i| values.get(i).copied())).collect()
+        };
+        let (Some(q), v) = (pick(&m.position), pick(&m.velocity)) else { return };
+        if let Ok(mut w) = w.lock() {
+            if let Some(path) = &mut w.path {
+                path.push((m.stamp, q.clone()));
+                if let Some(c) = w.commands.iter().copied().collect::<Option<Vec<f64>>>() {
+                    w.commanded.push((m.stamp, c));
+                }
+            }
+            w.latest = Some((m.stamp, q.clone(), v.unwrap_or_else(|| vec![0.0; q.len()])));
+        }
+    })
+    .await?;
+    let everywhere = match &options.results_under {
+        Some(under) => result_topic.anywhere_under(under),
+        None => result_topic.anywhere(),
+    };
+    let (tx, mut heard) = mpsc::channel::<Heard>(256);
+    let expected = result_key.clone();
+    let _results = Listener::on(session, everywhere, move |key, r: Result<MotionResult, _>| {
+        let h = match r {
+            Ok(r) => Heard::Result(Box::new(r), key.to_string()),
+            Err(e) if key == expected => Heard::Garbage(e.to_string()),
+            Err(_) => return,
+        };
+        if tx.try_send(h).is_err() {
+            tracing::warn!("grader: more than 256 answers unread; one on {key} was dropped");
+        }
+    })
+    .await?;
+    let goals = Publisher::<VelocityGoal>::on(session, goal_key.clone(), Format::Json).await?;
+    let mut commands = Vec::new();
+    let mut _heard_commands = Vec::new();
+    for (i, c) in options.controllers.iter().enumerate() {
+        let key = topics::controller_command(c)?.key(ns);
+        commands.push(Publisher::<Float64>::on(session, key.clone(), Format::Postcard).await?);
+        // The node's commands while a line runs (the grader sends none then).
+        let w = watched.clone();
+        _heard_commands.push(
+            Listener::on(session, key, move |_, m: Result<Float64, _>| {
+                if let (Ok(m), Ok(mut w)) = (m, w.lock()) {
+                    if w.path.is_some() {
+                        if let Some(slot) = w.commands.get_mut(i) {
+                            *slot = Some(m.data);
+                        }
+                    }
+                }
+            })
+            .await?,
+        );
+    }
+    let jacobian = braco_runtime::Client::on(session, &JACOBIAN_COMPUTE, ns, Format::Json);
+
+    let latest = || watched.lock().ok().and_then(|w| w.latest.clone());
+    let deadline = Instant::now() + Duration::from_secs_f64(options.startup);
+    loop {
+        if let Some(why) = exited() {
+            return Err(GradeError::NodeExited(why));
+        }
+        let matching = goals.has_subscribers().await;
+        if matching && latest().is_some() {
+            break;
+        }
+        if Instant::now() > deadline {
+            return Err(if matching {
+                GradeError::NoArm { key: states_key, waited: options.startup }
+            } else {
+                GradeError::NoNode { key: goal_key, namespace: ns.to_string(), waited: options.startup }
+            });
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+
+    let floor = crate::jacobian::floor(chain);
+    let tol = crate::jacobian::Tolerance::default();
+    let cases = cases::generate(chain, Kind::Jacobian, options.cases, options.seed);
+    let timeout = Duration::from_secs_f64(options.timeout);
+    let mut graded = Vec::with_capacity(cases.len());
+    let mut silent = 0;
+    let mut stopped: Option<String> = None;
+    for (i, case) in cases.into_iter().enumerate() {
+        let id = format!("grade-{}-{}-{}", options.seed, i + 1, case.id);
+        let began = Instant::now();
+        let findings = if let Some(why) = &stopped {
+            vec![crate::judge::Finding { problem: crate::judge::Problem::NotRun, text: why.clone() }]
+        } else {
+            match &case.goal {
+                Goal::Jacobian(q) => {
+                    let request = JointGoal { id: id.clone(), name: names.clone(), position: q.clone(), duration: None };
+                    match jacobian.call(&request, timeout).await {
+                        Ok(answer) => crate::jacobian::judge_jacobian(chain, q, &answer, &tol),
+                        Err(braco_runtime::Error::Timeout { seconds, .. }) => vec![crate::judge::Finding {
+                            problem: crate::judge::Problem::NoAnswer,
+                            text: format!("no answer on {} within {seconds:.1} s", jacobian.key()),
+                        }],
+                        Err(e) => vec![crate::judge::Finding { problem: crate::judge::Problem::Garbage, text: e.to_string() }],
+                    }
+                }
+                Goal::Line { start, linear, duration } => {
+                    // The arm at the line's start, through its position controllers.
+                    let at_start = loop {
+                        for (p, v) in commands.iter().zip(start) {
+                            p.put(&Float64 { data: *v }).await?;
+                        }
+                        tokio::time::sleep(Duration::from_millis(20)).await;
+                        let there = latest().is_some_and(|(_, q, v)| {
+                            q.iter().zip(start).all(|(a, b)| (a - b).abs() <= AT_START) && v.iter().all(|w| w.abs() <= AT_REST)
+                        });
+                        if there {
+                            break true;
+                        }
+                        if began.elapsed() > timeout {
+                            break false;
+                        }
+                    };
+                    if !at_start {
+                        vec![crate::judge::Finding {
+                            problem: crate::judge::Problem::NotThere,
+                            text: format!(
+                                "the grader could not put the arm at the line's start within {:.0} s (its controllers)",
+                                options.timeout
+                            ),
+                        }]
+                    } else {
+                        while heard.try_recv().is_ok() {}
+                        if let Ok(mut w) = watched.lock() {
+                            w.path = Some(Vec::new());
+                            w.commanded.clear();
+                            w.commands = vec![None; chain.dof()];
+                        }
+                        goals.put(&VelocityGoal { id: id.clone(), linear: *linear, duration: *duration }).await?;
+                        let outcome = wait_for(&mut heard, &id, timeout + Duration::from_secs_f64(*duration), exited).await;
+                        // The arm comes to rest (or SETTLE_AFTER s of simulated time pass).
+                        let ended = latest().map_or(0.0, |(t, ..)| t);
+                        let rest_by = Instant::now() + timeout;
+                        while let Some((t, _, v)) = latest() {
+                            if t - ended >= SETTLE_AFTER || v.iter().all(|w| w.abs() <= AT_REST) || Instant::now() > rest_by {
+                                break;
+                            }
+                            tokio::time::sleep(Duration::from_millis(20)).await;
+                        }
+                        let (path, sent) = watched
+                            .lock()
+                            .ok()
+                            .map(|mut w| (w.path.take().unwrap_or_default(), std::mem::take(&mut w.commanded)))
+                            .unwrap_or_default();
+                        match &outcome {
+                            Outcome::Answered { result, key } => {
+                                let mut f = crate::jacobian::judge_line(chain, &case, result, &path, &sent, floor, &tol);
+                                if key != &result_key {
+                                    f.insert(
+                                        0,
+                                        crate::judge::Finding {
+                                            problem: crate::judge::Problem::WrongNamespace,
+                                            text: format!("answered on {key}, not on {result_key}: use the namespace you are given"),
+                                        },
+                                    );
+                                }
+                                f
+                            }
+                            other => judge::judge(chain, &case, start, other, &result_key, &options.tolerance),
+                        }
+                    }
+                }
+                Goal::Joints(_) | Goal::Position(_) => Vec::new(),
+            }
+        };
+        let unanswered = findings.iter().any(|f| matches!(f.problem, crate::judge::Problem::NoAnswer | crate::judge::Problem::Garbage));
+        silent = if unanswered { silent + 1 } else { 0 };
+        if stopped.is_none() {
+            if let Some(why) = exited() {
+                stopped = Some(format!("the node stopped at case {} ({}): {why}", i + 1, case.id));
+            } else if silent >= options.give_up_after {
+                stopped = Some(format!("the node stopped answering: {silent} cases in a row without an answer"));
+            }
+        }
+        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64() };
+        progress(&g);
+        graded.push(g);
+    }
+    Ok(Report {
+        kind: options.kind,
+        robot: options.robot.clone(),
+        namespace: ns.to_string(),
+        seed: options.seed,
+        passing: options.passing,
+        cases: graded,
+        time: run_started.elapsed().as_secs_f64(),
+    })
 }

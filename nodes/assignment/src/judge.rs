@@ -67,6 +67,17 @@ pub enum Problem {
     NotThere,
     DidNotSettle,
     Failed,
+    NotAJacobian,
+    ColumnSign,
+    RowsSwapped,
+    TipFrame,
+    WrongPoint,
+    WrongColumn,
+    WrongManipulability,
+    OffTheLine,
+    WrongDirection,
+    WrongSpeed,
+    RanIntoSingularity,
 }
 
 impl Problem {
@@ -93,6 +104,17 @@ impl Problem {
             Problem::NotThere => "arm not there",
             Problem::DidNotSettle => "did not settle",
             Problem::Failed => "failed",
+            Problem::NotAJacobian => "not a 6 × n matrix",
+            Problem::ColumnSign => "a column's sign",
+            Problem::RowsSwapped => "angular rows first",
+            Problem::TipFrame => "in the tip's frame",
+            Problem::WrongPoint => "linear part about the wrong point",
+            Problem::WrongColumn => "wrong column",
+            Problem::WrongManipulability => "wrong manipulability",
+            Problem::OffTheLine => "off the line",
+            Problem::WrongDirection => "wrong direction",
+            Problem::WrongSpeed => "wrong speed",
+            Problem::RanIntoSingularity => "ran into the singularity",
         }
     }
 }
@@ -206,6 +228,8 @@ pub fn judge(chain: &Chain, case: &Case, start: &[f64], outcome: &Outcome, expec
     match &case.goal {
         Goal::Joints(q) => judge_fk(chain, q, result, tol, &mut out),
         Goal::Position(p) => judge_ik(chain, case.category, p, start, result, tol, &mut out),
+        // Judged by `crate::jacobian`, with the arm's path.
+        Goal::Jacobian(_) | Goal::Line { .. } => {}
     }
     out
 }

@@ -14,11 +14,17 @@
 //! - [`grader`]: the cases sent over Zenoh to the node under test, one at a time, each with
 //!   its own timeout.
 //!
+//! - [`jacobian`]: the Jacobian assignment's cases and judges (the Jacobian column by
+//!   column, the line the arm followed by resolved rate, the stop before a singularity);
+//! - [`pid`]: the PID lab (a student's gains, judged on the step responses);
+//! - [`class`]: a class's history of runs, and the page of what it learned.
+//!
 //! The contract a graded node keeps is in ARCHITECTURE.md ("The assignment").
 
 pub mod cases;
 pub mod class;
 pub mod grader;
+pub mod jacobian;
 pub mod judge;
 pub mod pid;
 pub mod report;
@@ -33,6 +39,9 @@ pub enum Kind {
     Fk,
     /// Inverse kinematics: `P/ik/goal` → `P/ik/result`.
     Ik,
+    /// The Jacobian and resolved rate: `P/jacobian/compute`, and `P/velocity/goal` →
+    /// `P/velocity/result`.
+    Jacobian,
 }
 
 impl Kind {
@@ -41,6 +50,7 @@ impl Kind {
         match self {
             Kind::Fk => "fk",
             Kind::Ik => "ik",
+            Kind::Jacobian => "jacobian",
         }
     }
 
@@ -49,6 +59,7 @@ impl Kind {
         match self {
             Kind::Fk => braco_msgs::topics::FK_GOAL.key(ns),
             Kind::Ik => braco_msgs::topics::IK_GOAL.key(ns),
+            Kind::Jacobian => braco_msgs::topics::VELOCITY_GOAL.key(ns),
         }
     }
 
@@ -57,6 +68,7 @@ impl Kind {
         match self {
             Kind::Fk => braco_msgs::topics::FK_RESULT,
             Kind::Ik => braco_msgs::topics::IK_RESULT,
+            Kind::Jacobian => braco_msgs::topics::VELOCITY_RESULT,
         }
     }
 }

@@ -165,6 +165,10 @@ fn goal_words(c: &Case) -> String {
     match &c.goal {
         crate::cases::Goal::Joints(q) => format!("joints [{}] rad", f(q)),
         crate::cases::Goal::Position(p) => format!("target ({}) m", f(p)),
+        crate::cases::Goal::Jacobian(q) => format!("the Jacobian at [{}] rad", f(q)),
+        crate::cases::Goal::Line { start, linear, duration } => {
+            format!("from [{}] rad, the tip at ({}) m/s for {duration} s", f(start), f(linear))
+        }
     }
 }
 

@@ -51,6 +51,8 @@ pub struct Spec {
     pub joints: Vec<Joint>,
     /// braco's source folder (the Rust crate depends on its `nodes/assignment`).
     pub braco: Option<PathBuf>,
+    /// The manipulability below which a Jacobian node stops ([`crate::jacobian::floor`]).
+    pub min_manipulability: f64,
 }
 
 impl Spec {
@@ -59,6 +61,7 @@ impl Spec {
         match self.kind {
             Kind::Fk => "forward_kinematics",
             Kind::Ik => "inverse_kinematics",
+            Kind::Jacobian => "jacobian",
         }
     }
 
@@ -67,6 +70,7 @@ impl Spec {
         match (self.kind, self.lang) {
             (Kind::Fk, Lang::Python) => "fk_node.py",
             (Kind::Ik, Lang::Python) => "ik_node.py",
+            (Kind::Jacobian, Lang::Python) => "jacobian_node.py",
             (_, Lang::Rust) => "src/main.rs",
         }
     }
@@ -88,7 +92,9 @@ pub enum SkeletonError {
 const PY_HARNESS: &str = include_str!("../templates/python/braco_node.py");
 const PY_FK: &str = include_str!("../templates/python/fk_node.py");
 const PY_IK: &str = include_str!("../templates/python/ik_node.py");
+const PY_JACOBIAN: &str = include_str!("../templates/python/jacobian_node.py");
 const PY_README: &str = include_str!("../templates/python/README.md");
+const PY_README_JACOBIAN: &str = include_str!("../templates/python/README_jacobian.md");
 const PY_CODEC: &str = include_str!("../../../msgs/python/braco_msgs.py");
 const RS_CARGO: &str = include_str!("../templates/rust/Cargo.toml");
 const RS_FK: &str = include_str!("../templates/rust/main_fk.rs");
@@ -110,11 +116,18 @@ pub fn write(dir: &Path, spec: &Spec) -> Result<Vec<PathBuf>, SkeletonError> {
     let fill = |t: &str| fill(t, spec);
     let files: Vec<(&str, String)> = match spec.lang {
         Lang::Python => vec![
-            (spec.file(), fill(if spec.kind == Kind::Fk { PY_FK } else { PY_IK })),
+            (
+                spec.file(),
+                fill(match spec.kind {
+                    Kind::Fk => PY_FK,
+                    Kind::Ik => PY_IK,
+                    Kind::Jacobian => PY_JACOBIAN,
+                }),
+            ),
             ("braco_node.py", PY_HARNESS.to_string()),
             ("braco_msgs.py", PY_CODEC.to_string()),
             ("robot.json", robot_json(spec)),
-            ("README.md", fill(PY_README)),
+            ("README.md", fill(if spec.kind == Kind::Jacobian { PY_README_JACOBIAN } else { PY_README })),
         ],
         Lang::Rust => {
             let braco = spec.braco.as_ref().ok_or(SkeletonError::NoBracoSource)?;
@@ -146,6 +159,7 @@ fn robot_json(spec: &Spec) -> String {
         .collect();
     let v = serde_json::json!({
         "robot": spec.robot, "namespace": spec.namespace, "root": spec.root, "tip": spec.tip, "kind": spec.kind.as_str(), "joints": joints,
+        "min_manipulability": spec.min_manipulability,
     });
     serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"
 }
@@ -173,6 +187,7 @@ fn fill(template: &str, spec: &Spec) -> String {
             ("forward kinematics", format!("move_joints.py {} --namespace {}", vec!["0.3"; spec.joints.len()].join(" "), spec.namespace))
         }
         Kind::Ik => ("inverse kinematics", format!("move_to.py X Y Z --namespace {}", spec.namespace)),
+        Kind::Jacobian => ("Jacobian and resolved-rate", format!("move_line.py 0.05 0 0 --namespace {}", spec.namespace)),
     };
     template
         .replace("{{NAME}}", &spec.name)
@@ -192,4 +207,5 @@ fn fill(template: &str, spec: &Spec) -> String {
         .replace("{{CONTROLLERS}}", &controllers)
         .replace("{{FUNCTION}}", spec.function())
         .replace("{{FILE}}", spec.file())
+        .replace("{{MIN_MANIPULABILITY}}", &format!("{:.4e}", spec.min_manipulability))
 }

@@ -1,10 +1,14 @@
 """The contract between your node and braco. You do not need to edit this file.
 
-Your function is in fk_node.py (`forward_kinematics`) or ik_node.py (`inverse_kinematics`);
-this file does the rest, as braco's own kinematics node does:
+Your function is in fk_node.py (`forward_kinematics`), ik_node.py (`inverse_kinematics`) or
+jacobian_node.py (`jacobian`, `manipulability`, `joint_velocities`); this file does the rest,
+as braco's own kinematics node does:
 
     P/fk/goal  JointGoal (joint angles, rad)  -> forward_kinematics(q)  -> the tip's pose
     P/ik/goal  PoseGoal  (a tip position, m)  -> inverse_kinematics(p)  -> every solution
+    P/jacobian/compute (a query: JointGoal)   -> jacobian(q), manipulability(J) -> a Jacobian
+    P/velocity/goal VelocityGoal (m/s, for s) -> joint_velocities(J, v) at each joint state,
+                                                 integrated into the position commands
 
 then sends the angles to the position controllers (P/<controller>/command), waits until the
 arm has settled (P/joint_states), and answers on P/fk/result or P/ik/result with a
@@ -53,6 +57,9 @@ SETTLE_VELOCITY = 5e-3
 TIMEOUT = 10.0
 # s of wall-clock time without joint_states before a goal gives up (no simulator?).
 SILENCE = 10.0
+# The manipulability below which joint_velocities stops the arm: braco's floor for this robot,
+# 5 % of the largest of its sample poses (robot.json; the grader uses the same).
+MIN_MANIPULABILITY = ROBOT.get("min_manipulability", 0.0)
 JSON = zenoh.Encoding.APPLICATION_JSON
 
 
@@ -68,6 +75,26 @@ def serve_fk(forward_kinematics):
 def serve_ik(inverse_kinematics):
     """Runs an IK node: goals on P/ik/goal, `inverse_kinematics(position)` for each."""
     _Node("ik", "PoseGoal", lambda goal, current: _plan_ik(inverse_kinematics, goal, current), None).run()
+
+
+def serve_jacobian(jacobian, manipulability, joint_velocities):
+    """Runs a Jacobian node: `jacobian(q)` and `manipulability(J)` answer P/jacobian/compute;
+    P/velocity/goal moves the tip by `joint_velocities(J, v)` at every joint state."""
+    _JacobianNode(jacobian, manipulability, joint_velocities).run()
+
+
+def matrix_from(j, rows=6, cols=None):
+    """A list of `rows` lists of `cols` floats from a nested list or a numpy array."""
+    cols = len(JOINTS) if cols is None else cols
+    try:
+        m = [[float(j[r][c]) for c in range(cols)] for r in range(rows)]
+        if len(j) != rows or any(len(row) != cols for row in j):
+            raise IndexError
+    except (TypeError, IndexError, ValueError):
+        raise Refused(f"jacobian returned {j!r}: expected {rows} rows of {cols} numbers") from None
+    if not all(math.isfinite(v) for row in m for v in row):
+        raise Refused(f"jacobian returned a matrix with NaN or infinity: {m}")
+    return m
 
 
 def pose_from_matrix(t):
@@ -321,3 +348,96 @@ class _Node:
             if stamp - started > allowed:
                 return self.reply(gid, "timed_out", f"not within {TOLERANCE} rad of the goal after {allowed:.1} s",
                                   commanded, solutions, predicted, stamp, stamp - started, q)
+
+
+class _JacobianNode(_Node):
+    """P/jacobian/compute and P/velocity/goal (see the module's text)."""
+
+    def __init__(self, jacobian, manipulability, joint_velocities):
+        super().__init__("velocity", "VelocityGoal", None, None)
+        self.jacobian, self.manipulability, self.joint_velocities = jacobian, manipulability, joint_velocities
+
+    def run(self):
+        args = _args()
+        ns = args.namespace.strip("/")
+        with zenoh.open(_session_config(args)) as session:
+            self.results = session.declare_publisher(f"{ns}/velocity/result", encoding=JSON)
+            self.commands = [session.declare_publisher(f"{ns}/{c}/command", encoding=JSON) for c in CONTROLLERS]
+            session.declare_subscriber(f"{ns}/joint_states", self.joints.on_sample)
+            session.declare_subscriber(f"{ns}/velocity/goal", self.on_goal)
+            session.declare_queryable(f"{ns}/jacobian/compute", self.on_query)
+            print(f"jacobian node ready: {ns}/jacobian/compute, goals on {ns}/velocity/goal, results on {ns}/velocity/result", flush=True)
+            try:
+                while True:
+                    self.handle(self.goals.get())
+            except KeyboardInterrupt:
+                pass
+
+    def on_query(self, query):
+        q = []
+        try:
+            payload = query.payload.to_bytes() if query.payload is not None else b""
+            goal = braco_msgs.decode(payload, str(query.encoding), "JointGoal")
+            q = _order(goal)
+            if not all(math.isfinite(v) for v in q):
+                raise Refused(f"the joint values {q} are not all finite")
+            j = matrix_from(_call(self.jacobian, list(q)))
+            m = float(_call(self.manipulability, j))
+            answer = {"name": JOINTS, "position": q, "matrix": [v for row in j for v in row], "manipulability": m, "message": ""}
+        except (braco_msgs.DecodeError, Refused, TypeError, ValueError) as e:
+            answer = {"name": JOINTS, "position": list(q), "matrix": [], "manipulability": 0.0, "message": str(e)}
+        query.reply(query.key_expr, json.dumps(answer), encoding=JSON)
+
+    def velocity_reply(self, goal_id, status, message, commanded, q, stamp=None):
+        result = {
+            "stamp": stamp if stamp is not None else (self.joints.stamp or 0.0),
+            "id": goal_id, "status": status, "message": message, "name": JOINTS,
+            "commanded": list(commanded), "measured": list(q or []), "predicted": ZERO_POSE, "reached": ZERO_POSE,
+            "position_error": 0.0, "time_to_settle": 0.0, "solutions": [],
+        }
+        self.results.put(json.dumps(result))
+        print(f"velocity goal {goal_id!r}: {status}" + (f" ({message})" if message else ""), flush=True)
+
+    def handle(self, sample):
+        try:
+            goal = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding), "VelocityGoal")
+            v = [float(x) for x in goal["linear"]]
+            duration = float(goal["duration"])
+            if len(v) != 3 or not all(math.isfinite(x) for x in v) or not (math.isfinite(duration) and duration >= 0):
+                raise braco_msgs.DecodeError(f"linear {goal['linear']} and duration {goal['duration']} are not 3 finite m/s and a time")
+        except (braco_msgs.DecodeError, KeyError, TypeError, ValueError) as e:
+            return self.velocity_reply("", "rejected", f"the goal did not decode as a VelocityGoal: {e}", [], None)
+        gid = str(goal.get("id", ""))
+        seen, stamp, current, _ = self.joints.wait_next(-1, 0)
+        if current is None:
+            return self.velocity_reply(gid, "timed_out", "no joint_states yet: is the simulator running?", [], None)
+        commanded, started, last, moved = list(current), stamp, stamp, False
+        while True:
+            n, stamp, q, _ = self.joints.wait_next(seen, SILENCE)
+            if n == seen:
+                return self.velocity_reply(gid, "timed_out", f"no joint_states for {SILENCE} s: is the simulator running?", commanded, q)
+            seen = n
+            if not self.goals.empty():
+                return self.velocity_reply(gid, "preempted", "replaced by a newer goal", commanded, q, stamp)
+            if stamp - started >= duration - 1e-9:
+                return self.velocity_reply(gid, "succeeded", "", commanded, q, stamp)
+            dt, last = stamp - last, stamp
+            try:
+                j = matrix_from(_call(self.jacobian, list(commanded)))
+                qdot = _call(self.joint_velocities, j, list(v))
+                try:
+                    qdot = [float(w) for w in qdot]
+                except (TypeError, ValueError):
+                    raise Refused(f"joint_velocities returned {qdot!r}, not {len(JOINTS)} numbers") from None
+                if len(qdot) != len(JOINTS) or not all(math.isfinite(w) for w in qdot):
+                    raise Refused(f"joint_velocities returned {qdot}, not {len(JOINTS)} finite joint velocities")
+                step = [a + w * dt for a, w in zip(commanded, qdot)]
+                bad = _outside_limits(step)
+                if bad:
+                    raise Refused(f"stopped at the joint limits: {bad}")
+            except Refused as e:
+                # Before the first step nothing moved (rejected); after it, the arm stops where it is.
+                return self.velocity_reply(gid, "aborted" if moved else "rejected", str(e), commanded, q, stamp)
+            commanded, moved = step, True
+            for pub, c in zip(self.commands, commanded):
+                pub.put(json.dumps({"data": c}))
