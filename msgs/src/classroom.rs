@@ -8,7 +8,8 @@
 //! let alice = classroom::student("alice").unwrap();
 //! assert_eq!(alice.everything(), "lab/alice/**");
 //! assert_eq!(classroom::estop(), "lab/estop");
-//! assert_eq!(classroom::grading_goals(), ["lab/*/**/fk/goal", "lab/*/**/ik/goal"]);
+//! assert_eq!(classroom::grading_goals(), ["lab/*/**/fk/goal", "lab/*/**/ik/goal", "lab/*/**/velocity/goal"]);
+//! assert_eq!(classroom::grading_queries(), ["lab/*/**/jacobian/compute"]);
 //! ```
 
 use crate::{name::join, topics, NameError, Namespace};
@@ -45,9 +46,15 @@ pub fn estop() -> String {
     topics::ESTOP.key(&lab())
 }
 
-/// The goal keys of every student's FK and IK nodes, `lab/*/**/fk/goal` and
-/// `lab/*/**/ik/goal`: what `braco grade --class` may send.
-pub fn grading_goals() -> [String; 2] {
+/// The goal keys of every student's FK, IK and Jacobian nodes, `lab/*/**/fk/goal`,
+/// `lab/*/**/ik/goal` and `lab/*/**/velocity/goal`: what `braco grade --class` may send.
+pub fn grading_goals() -> [String; 3] {
     let every_student = join(LAB, "*");
-    [topics::FK_GOAL.name(), topics::IK_GOAL.name()].map(|goal| join(&join(&every_student, "**"), goal))
+    [topics::FK_GOAL.name(), topics::IK_GOAL.name(), topics::VELOCITY_GOAL.name()].map(|goal| join(&join(&every_student, "**"), goal))
+}
+
+/// The services of every student's Jacobian node, `lab/*/**/jacobian/compute`: what `braco
+/// grade jacobian --class` may query.
+pub fn grading_queries() -> [String; 1] {
+    [join(&join(&join(LAB, "*"), "**"), crate::services::JACOBIAN_COMPUTE.name())]
 }

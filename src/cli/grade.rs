@@ -200,10 +200,13 @@ async fn with_own_arm(a: &GradeArgs, chain: &Chain, options: &Options) -> anyhow
     let ns = options.namespace.clone();
     let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
     let robot = a.robot.clone();
+    // The Jacobian assignment keeps braco's kinematics node: the grader puts the arm at each
+    // line's start with it (`fk/goal`), as it does on a student's own launch.
+    let kinematics = options.kind == Kind::Jacobian;
     let arm = tokio::spawn(async move {
         // A dropped sender (the grader gone) stops the arm as a sent stop does.
         let until = async move { stopped.await.unwrap_or(()) };
-        super::launch::simulate(&robot, &ns, &arm_net, None, until).await
+        super::launch::simulate(&robot, &ns, &arm_net, None, kinematics, until).await
     });
     let session = grader_net.open().await?;
 

@@ -61,7 +61,7 @@ pub(super) async fn run(a: &GradeArgs) -> anyhow::Result<()> {
     let (robot_arg, arm_ns) = (a.robot.clone(), ns.clone());
     let arm = tokio::spawn(async move {
         let until = async move { stopped.await.unwrap_or(()) };
-        super::launch::simulate(&robot_arg, &arm_ns, &arm_net, Some(&file), until).await
+        super::launch::simulate(&robot_arg, &arm_ns, &arm_net, Some(&file), false, until).await
     });
     let session = grader_net.open().await?;
     let result = step_each(&session, &ns, &steps, &spec, a).await;

@@ -493,14 +493,16 @@ pub(super) async fn run(args: RunArgs) -> anyhow::Result<()> {
     start(plan, braco_runtime::shutdown_signal()).await
 }
 
-/// The arm without its kinematics node, for `braco grade`: the simulator in lockstep (as fast
-/// as the controllers answer, the same run for the same goals) and the robot's controllers,
-/// in this process, until `until` completes.
+/// The arm for `braco grade`: the simulator in lockstep (as fast as the controllers answer,
+/// the same run for the same goals) and the robot's controllers, with braco's kinematics
+/// node if `kinematics` (the Jacobian assignment keeps it), in this process, until `until`
+/// completes.
 pub(super) async fn simulate(
     robot: &str,
     namespace: &Namespace,
     connect: &ConnectArgs,
     controllers: Option<&std::path::Path>,
+    kinematics: bool,
     until: impl std::future::Future<Output = ()>,
 ) -> anyhow::Result<()> {
     let sim = serde_yaml_ng::from_str("{mode: lockstep, tf_rate: 10}")?;
@@ -509,10 +511,13 @@ pub(super) async fn simulate(
         params.insert("controllers".into(), file.display().to_string().into());
         serde_yaml_ng::Value::Mapping(params)
     });
-    let nodes = [
+    let mut nodes = vec![
         NodeEntry { name: "sim".into(), node: NodeKind::Sim, params: Some(sim), restart: Restart::Never },
         NodeEntry { name: "controller_manager".into(), node: NodeKind::ControllerManager, params: manager, restart: Restart::Never },
     ];
+    if kinematics {
+        nodes.push(NodeEntry { name: "kinematics".into(), node: NodeKind::Kinematics, params: None, restart: Restart::Never });
+    }
     let plan = Plan {
         connect,
         viewer: &ViewerArgs::default(),
@@ -725,8 +730,14 @@ async fn start(plan: Plan<'_>, shutdown: impl std::future::Future<Output = ()>) 
             eprintln!("a node's supervisor stopped with a panic: {e}");
         }
     }
-    for t in running.tasks {
+    for t in &running.tasks {
         t.abort();
+    }
+    // Aborted tasks end at their next await: wait for that (briefly), so that none still
+    // publishes when the session closes ("session closed" warnings at every grader's end).
+    let ended = futures::future::join_all(running.tasks);
+    if tokio::time::timeout(std::time::Duration::from_secs(2), ended).await.is_err() {
+        tracing::debug!("a node's task did not end within 2 s of its abort");
     }
     for logger in &running.loggers {
         finish_logger(logger);

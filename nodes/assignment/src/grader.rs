@@ -47,7 +47,7 @@ pub struct Options {
     pub results_under: Option<Namespace>,
     pub tolerance: Tolerance,
     /// The position controller of each chain joint, root to tip (`P/<controller>/command`):
-    /// how the Jacobian grader puts the arm at a line's start. Empty for FK and IK.
+    /// the Jacobian grader records a node's commands there. Empty for FK and IK.
     pub controllers: Vec<String>,
 }
 
@@ -60,7 +60,7 @@ pub enum GradeError {
     NoArm { key: String, waited: f64 },
     #[error("the node under test stopped before the first case: {0}")]
     NodeExited(String),
-    #[error("the Jacobian grader moves the arm to each line's start through its position controllers: the robot has {controllers} for {joints} joints (a controller file that gives each joint one)")]
+    #[error("the Jacobian grader follows a line by the commands to each joint's position controller: the robot has {controllers} for {joints} joints (a built-in robot, or one whose controller file gives each joint one)")]
     NoControllers { controllers: usize, joints: usize },
     #[error(transparent)]
     Zenoh(#[from] braco_runtime::Error),
@@ -225,9 +225,7 @@ async fn wait_for(heard: &mut mpsc::Receiver<Heard>, id: &str, timeout: Duration
     }
 }
 
-/// rad: a joint within this of its command counts as at a line's start ...
-const AT_START: f64 = 2e-3;
-/// rad/s: ... and slower than this; also how still the arm is once a line's result came.
+/// rad/s: how still the arm is, once a line's result came, for the path to end.
 const AT_REST: f64 = 5e-3;
 /// s of simulated time the path is still recorded after a line's result, for the arm to come to rest.
 const SETTLE_AFTER: f64 = 2.0;
@@ -301,12 +299,20 @@ async fn grade_jacobian(
     })
     .await?;
     let goals = Publisher::<VelocityGoal>::on(session, goal_key.clone(), Format::Json).await?;
-    let mut commands = Vec::new();
+    // braco's kinematics node puts the arm at each line's start.
+    let fk_key = topics::FK_GOAL.key(ns);
+    let fk_goals = Publisher::<JointGoal>::on(session, fk_key.clone(), Format::Json).await?;
+    let (start_tx, mut start_results) = mpsc::channel::<MotionResult>(16);
+    let _starts = Listener::on(session, topics::FK_RESULT.key(ns), move |_, r: Result<MotionResult, _>| {
+        if let Ok(r) = r {
+            let _full = start_tx.try_send(r).is_err();
+        }
+    })
+    .await?;
     let mut _heard_commands = Vec::new();
     for (i, c) in options.controllers.iter().enumerate() {
         let key = topics::controller_command(c)?.key(ns);
-        commands.push(Publisher::<Float64>::on(session, key.clone(), Format::Postcard).await?);
-        // The node's commands while a line runs (the grader sends none then).
+        // The node's commands while a line runs.
         let w = watched.clone();
         _heard_commands.push(
             Listener::on(session, key, move |_, m: Result<Float64, _>| {
@@ -369,20 +375,15 @@ async fn grade_jacobian(
                     }
                 }
                 Goal::Line { start, linear, duration } => {
-                    // The arm at the line's start, through its position controllers.
+                    // The arm at the line's start, by braco's kinematics node (`fk/goal`).
+                    let to_start = format!("{id}-start");
+                    while start_results.try_recv().is_ok() {}
+                    fk_goals.put(&JointGoal { id: to_start.clone(), name: names.clone(), position: start.clone(), duration: None }).await?;
                     let at_start = loop {
-                        for (p, v) in commands.iter().zip(start) {
-                            p.put(&Float64 { data: *v }).await?;
-                        }
-                        tokio::time::sleep(Duration::from_millis(20)).await;
-                        let there = latest().is_some_and(|(_, q, v)| {
-                            q.iter().zip(start).all(|(a, b)| (a - b).abs() <= AT_START) && v.iter().all(|w| w.abs() <= AT_REST)
-                        });
-                        if there {
-                            break true;
-                        }
-                        if began.elapsed() > timeout {
-                            break false;
+                        match tokio::time::timeout(timeout.saturating_sub(began.elapsed()), start_results.recv()).await {
+                            Ok(Some(r)) if r.id == to_start => break r.status == braco_msgs::MotionStatus::Succeeded,
+                            Ok(Some(_)) => {}
+                            Ok(None) | Err(_) => break false,
                         }
                     };
                     if !at_start {

@@ -230,7 +230,7 @@ const ALL: &[&str] = &[
 const READ_IN: &[&str] = &["declare_subscriber", "query", "declare_liveliness_subscriber", "liveliness_query"];
 const READ_OUT: &[&str] = &["put", "delete", "reply", "liveliness_token"];
 
-/// The goal keys of every student's FK and IK nodes.
+/// The goal keys of every student's FK, IK and Jacobian nodes.
 fn grade_keys() -> Vec<String> {
     classroom::grading_goals().to_vec()
 }
@@ -339,6 +339,9 @@ fn router_config(r: &RouterSpec<'_>) -> anyhow::Result<Value> {
         // and must hear of their subscriptions to do so.
         rule("grade-send", &["put"], &["ingress"], &grade_keys()),
         rule("grade-subscribers", &["declare_subscriber"], &["egress"], &grade_keys()),
+        // ... and queries every student's Jacobian node (`braco grade jacobian --class`).
+        rule("grade-query", &["query"], &["ingress"], &classroom::grading_queries()),
+        rule("grade-queryables", &["declare_queryable"], &["egress"], &classroom::grading_queries()),
     ];
     // With TLS a person is their login and their certificate's name (both must match).
     let subject = |name: &str| match r.tls {
@@ -347,7 +350,7 @@ fn router_config(r: &RouterSpec<'_>) -> anyhow::Result<Value> {
     };
     let mut subjects = vec![subject("teacher")];
     let mut policies = vec![
-        json!({ "id": "teacher", "rules": ["shared-read-in", "shared-read-out", "estop-listen", "estop-hear", "estop-send", "estop-subscribers", "teacher-own", "teacher-read-in", "teacher-read-out", "grade-send", "grade-subscribers"], "subjects": ["teacher"] }),
+        json!({ "id": "teacher", "rules": ["shared-read-in", "shared-read-out", "estop-listen", "estop-hear", "estop-send", "estop-subscribers", "teacher-own", "teacher-read-in", "teacher-read-out", "grade-send", "grade-subscribers", "grade-query", "grade-queryables"], "subjects": ["teacher"] }),
     ];
     if !r.routers.is_empty() {
         // Between rooms, everything of the lab: each router filters its own users already.
