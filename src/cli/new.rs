@@ -92,10 +92,6 @@ pub(super) fn run(command: NewCommand) -> anyhow::Result<()> {
         braco: braco.map(|b| b.canonicalize().unwrap_or(b)),
         min_manipulability: braco_assignment::jacobian::floor(&chain),
     };
-    anyhow::ensure!(
-        !(a.kind == Kind::Jacobian && lang == Lang::Rust),
-        "a Rust Jacobian node has no skeleton yet: use --lang python (the contract is in ARCHITECTURE.md, \"The assignment\")"
-    );
     let dir = a.dir.join(&a.name);
     let files = skeleton::write(&dir, &spec)?;
     println!("wrote {} ({} node of {}, {}):", dir.display(), a.kind.as_str(), a.robot, a.lang);

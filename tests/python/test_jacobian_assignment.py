@@ -7,6 +7,8 @@ wrong manipulability, a line at the wrong speed or the wrong way, no stop before
 singularity)."""
 
 import json
+import os
+import pathlib
 import subprocess
 import sys
 
@@ -96,7 +98,9 @@ def new_jacobian_node(tmp_path, jacobian=None, manipulability=None, rate=None, n
 
 
 def grade(script, cases=12, seed=3):
-    args = [BRACO, "grade", "jacobian", "--json", "--cases", str(cases), "--seed", str(seed), "--", PYTHON, str(script)]
+    """`braco grade jacobian` of a Python script (a .py) or a program."""
+    command = [PYTHON, str(script)] if str(script).endswith(".py") else [str(script)]
+    args = [BRACO, "grade", "jacobian", "--json", "--cases", str(cases), "--seed", str(seed), "--", *command]
     out = subprocess.run(args, capture_output=True, text=True, timeout=900)
     assert out.stdout.strip(), f"no report; stderr:\n{out.stderr[-4000:]}"
     return out.returncode, json.loads(out.stdout), out.stderr
@@ -154,3 +158,70 @@ def test_each_wrong_jacobian_node_is_caught_under_the_finding_that_names_its_bug
     assert problem in problems(report, category), (problem, category, {c["id"]: [f["problem"] for f in c["findings"]] for c in report["cases"]})
     texts = [f["text"] for c in report["cases"] for f in c["findings"] if f["problem"] == problem]
     assert any(words in t for t in texts), texts
+
+
+RUST_JACOBIAN = '''
+    use braco_assignment::student::Matrix4;
+    let dh = |theta: f64, d: f64, a: f64, alpha: f64| {
+        let (st, ct, sa, ca) = (theta.sin(), theta.cos(), alpha.sin(), alpha.cos());
+        Matrix4::new(ct, -st * ca, st * sa, a * ct, st, ct * ca, -ct * sa, a * st, 0.0, sa, ca, d, 0.0, 0.0, 0.0, 1.0)
+    };
+    let base = Matrix4::new(-1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+    let tool = Matrix4::new(0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let f1 = base * dh(q[0], 1.4, 0.0, half_pi);
+    let f2 = f1 * dh(q[1] + half_pi, 0.0, 1.0, 0.0);
+    let tip = f2 * dh(q[2], 0.0, 0.8, 0.0) * tool;
+    let p = Vector3::new(tip[(0, 3)], tip[(1, 3)], tip[(2, 3)]);
+    let mut j = DMatrix::zeros(6, 3);
+    // Joint k turns about the z axis of the frame before it.
+    for (k, f) in [base, f1, f2].iter().enumerate() {
+        let z = Vector3::new(f[(0, 2)], f[(1, 2)], f[(2, 2)]);
+        let o = Vector3::new(f[(0, 3)], f[(1, 3)], f[(2, 3)]);
+        let linear = z.cross(&(p - o));
+        for r in 0..3 {
+            j[(r, k)] = linear[r];
+            j[(r + 3, k)] = z[r];
+        }
+    }
+    Ok(j)
+'''
+
+RUST_MANIPULABILITY = '''
+    let jv = j.rows(0, 3).into_owned();
+    Ok((&jv * jv.transpose()).determinant().max(0.0).sqrt())
+'''
+
+RUST_RATE = '''
+    let m = manipulability(j)?;
+    if m < min_manipulability {
+        return Err(format!("near a singularity: the manipulability {m:.2e} is below {min_manipulability:.2e}"));
+    }
+    let jv = j.rows(0, 3).into_owned();
+    let inverse = (&jv * jv.transpose()).try_inverse().ok_or("Jv Jvᵀ has no inverse")?;
+    let qdot = jv.transpose() * (inverse * DMatrix::from_column_slice(3, 1, v.as_slice()));
+    Ok(qdot.iter().copied().collect())
+'''
+
+
+def test_a_rust_jacobian_skeleton_builds_and_passes_when_filled_in(tmp_path):
+    out = subprocess.run([BRACO, "new", "node", "rust_jacobian", "--kind", "jacobian", "--lang", "rust", "--dir", str(tmp_path)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    folder = tmp_path / "rust_jacobian"
+    main = folder / "src" / "main.rs"
+    text = main.read_text()
+    for name, body in (("jacobian", RUST_JACOBIAN), ("manipulability", RUST_MANIPULABILITY), ("joint_velocities", RUST_RATE)):
+        stub = f'    Err("not implemented yet: write {name} in src/main.rs".into())\n'
+        assert stub in text, name
+        text = text.replace(stub, body, 1)
+    text = text.replace("    let _ = q;\n", "").replace("    let _ = j;\n", "").replace("    let _ = (j, v, min_manipulability);\n", "")
+    main.write_text(text)
+    assert "joint_velocities(j, v, min_manipulability)" in (folder / "README.md").read_text()
+    # braco's own target folder: its compiled dependencies are reused (test_assignment.py's Rust test does the same).
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or pathlib.Path(BRACO).resolve().parents[1])
+    build = subprocess.run(["cargo", "build", "--manifest-path", str(folder / "Cargo.toml")], capture_output=True, text=True,
+                           timeout=2400, env=dict(os.environ, CARGO_TARGET_DIR=str(target)))
+    assert build.returncode == 0, build.stderr[-4000:]
+    rc, report, stderr = grade(target / "debug" / "rust_jacobian", cases=10)
+    assert rc == 0 and all(c["passed"] for c in report["cases"]), stderr[-3000:]

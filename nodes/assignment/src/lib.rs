@@ -30,6 +30,7 @@ pub mod pid;
 pub mod report;
 pub mod skeleton;
 pub mod student;
+pub mod student_jacobian;
 
 /// Which node is graded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]

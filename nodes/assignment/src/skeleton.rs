@@ -99,7 +99,9 @@ const PY_CODEC: &str = include_str!("../../../msgs/python/braco_msgs.py");
 const RS_CARGO: &str = include_str!("../templates/rust/Cargo.toml");
 const RS_FK: &str = include_str!("../templates/rust/main_fk.rs");
 const RS_IK: &str = include_str!("../templates/rust/main_ik.rs");
+const RS_JACOBIAN: &str = include_str!("../templates/rust/main_jacobian.rs");
 const RS_README: &str = include_str!("../templates/rust/README.md");
+const RS_README_JACOBIAN: &str = include_str!("../templates/rust/README_jacobian.md");
 
 /// Writes the project into `dir` (created; it must not hold anything yet). Returns the
 /// files written.
@@ -133,8 +135,15 @@ pub fn write(dir: &Path, spec: &Spec) -> Result<Vec<PathBuf>, SkeletonError> {
             let braco = spec.braco.as_ref().ok_or(SkeletonError::NoBracoSource)?;
             vec![
                 ("Cargo.toml", fill(RS_CARGO).replace("{{BRACO}}", &braco.display().to_string())),
-                (spec.file(), fill(if spec.kind == Kind::Fk { RS_FK } else { RS_IK })),
-                ("README.md", fill(RS_README)),
+                (
+                    spec.file(),
+                    fill(match spec.kind {
+                        Kind::Fk => RS_FK,
+                        Kind::Ik => RS_IK,
+                        Kind::Jacobian => RS_JACOBIAN,
+                    }),
+                ),
+                ("README.md", fill(if spec.kind == Kind::Jacobian { RS_README_JACOBIAN } else { RS_README })),
             ]
         }
     };

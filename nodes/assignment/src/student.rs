@@ -26,7 +26,7 @@ use braco_motion::{self as motion, Kinematics, MotionConfig};
 use braco_msgs::PoseGoal;
 use braco_robot::Robot;
 use braco_runtime::{Mode, Namespace, Node, NodeOptions, SessionConfig};
-pub use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
+pub use nalgebra::{DMatrix, Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 /// The robot a skeleton was written for.
 #[derive(Debug, Clone)]
@@ -61,7 +61,7 @@ struct Student {
 }
 
 /// The student's function, with a panic turned into an answer.
-fn guarded<T>(name: &str, f: impl FnOnce() -> Result<T, String> + std::panic::UnwindSafe) -> Result<T, String> {
+pub(crate) fn guarded<T>(name: &str, f: impl FnOnce() -> Result<T, String> + std::panic::UnwindSafe) -> Result<T, String> {
     std::panic::catch_unwind(f).unwrap_or_else(|p| {
         let what = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_default();
         Err(format!("{name} panicked: {what}"))
@@ -121,7 +121,7 @@ fn serve(a: &Assignment, student: Student, name: &str) -> ExitCode {
 }
 
 /// The session from the same variables braco's commands read.
-fn session_config() -> Result<SessionConfig, String> {
+pub(crate) fn session_config() -> Result<SessionConfig, String> {
     let var = |k: &str| std::env::var(k).ok().filter(|v| !v.is_empty());
     let list = |k: &str| var(k).map(|v| v.split(',').map(str::to_string).collect()).unwrap_or_default();
     Ok(SessionConfig {

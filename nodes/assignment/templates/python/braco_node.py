@@ -58,7 +58,7 @@ TIMEOUT = 10.0
 # s of wall-clock time without joint_states before a goal gives up (no simulator?).
 SILENCE = 10.0
 # The manipulability below which joint_velocities stops the arm: braco's floor for this robot,
-# 5 % of the largest of its sample poses (robot.json; the grader uses the same).
+# 10 % of the largest of its sample poses (robot.json; the grader uses the same).
 MIN_MANIPULABILITY = ROBOT.get("min_manipulability", 0.0)
 JSON = zenoh.Encoding.APPLICATION_JSON
 
