@@ -134,6 +134,15 @@ SCHEMAS = {
         ("linear", arr(F64, 3), None),
         ("duration", F64, None),
     ],
+    "TrajectoryGoal": [
+        ("id", STR, ""),
+        ("profile", STR, None),
+        ("via", seq(seq(F64)), None),
+        ("times", seq(F64), []),
+        ("max_velocity", seq(F64), None),
+        ("max_acceleration", seq(F64), None),
+        ("dt", F64, None),
+    ],
     "Jacobian": [
         ("name", seq(STR), []),
         ("position", seq(F64), []),

@@ -165,6 +165,9 @@ pub mod services {
     /// The Jacobian at joint positions (`JointGoal` → `Jacobian`), by the Jacobian
     /// assignment's node.
     pub const JACOBIAN_COMPUTE: Service<JointGoal, Jacobian> = Service::fixed("jacobian/compute");
+    /// A trajectory through via points (`TrajectoryGoal` → `JointTrajectory`, sampled every
+    /// `dt`), by the trajectory assignment's node; nothing moves.
+    pub const TRAJECTORY_COMPUTE: Service<TrajectoryGoal, JointTrajectory> = Service::fixed("trajectory/compute");
     /// A plan around the scene (`PlanGoal` → `PlanResult`), by the kinematics node; nothing moves.
     pub const PLAN: Service<PlanGoal, PlanResult> = Service::fixed("plan");
     /// Adds an obstacle to the scene, or replaces the one of its name; answers the scene.

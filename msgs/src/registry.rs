@@ -47,6 +47,10 @@ macro_rules! dispatch {
                 type $t = Jacobian;
                 $body
             }
+            "TrajectoryGoal" => {
+                type $t = TrajectoryGoal;
+                $body
+            }
             "UInt64" => {
                 type $t = UInt64;
                 $body

@@ -309,6 +309,33 @@ pub struct VelocityGoal {
     pub duration: f64,
 }
 
+/// A joint-space trajectory to compute through via points: the trajectory assignment's
+/// `P/trajectory/compute` service (`TrajectoryGoal` → a [`JointTrajectory`] sampled every `dt`).
+///
+/// JSON: `{"profile": "cubic", "via": [[0, 0, 0], [0.5, 0.2, -0.3]], "times": [0, 2],
+/// "max_velocity": [1, 1, 1], "max_acceleration": [2, 2, 2], "dt": 0.01}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryGoal {
+    /// Chosen by the sender.
+    #[serde(default)]
+    pub id: String,
+    /// `cubic`, `quintic` (a polynomial per segment, at the given times) or `trapezoidal`
+    /// (a trapezoidal velocity per segment, rest to rest, as fast as the limits allow).
+    pub profile: String,
+    /// rad or m: the via points, the start first and the goal last, one value per joint.
+    pub via: Vec<Vec<f64>>,
+    /// s: when each via point is reached (cubic and quintic; empty for trapezoidal).
+    #[serde(default)]
+    pub times: Vec<f64>,
+    /// rad/s or m/s, per joint.
+    pub max_velocity: Vec<f64>,
+    /// rad/s² or m/s², per joint.
+    pub max_acceleration: Vec<f64>,
+    /// s, the sampling step of the answer.
+    pub dt: f64,
+}
+
 /// The geometric Jacobian at joint positions, as the `P/jacobian/compute` service answers it.
 ///
 /// Rows: the tip's linear velocity x, y, z (m/s) then its angular velocity x, y, z (rad/s),
@@ -598,4 +625,5 @@ message!(
     PlanResult,
     VelocityGoal,
     Jacobian,
+    TrajectoryGoal,
 );

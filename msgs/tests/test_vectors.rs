@@ -49,6 +49,15 @@ fn vectors() -> Vec<Value> {
         }),
         vector(&Bool { data: true }),
         vector(&VelocityGoal { id: "line-1".into(), linear: [0.05, 0.0, -0.025], duration: 1.5 }),
+        vector(&TrajectoryGoal {
+            id: "cubic-1".into(),
+            profile: "cubic".into(),
+            via: vec![vec![0.0, 0.5], vec![0.25, -1.0]],
+            times: vec![0.0, 2.0],
+            max_velocity: vec![1.0, 1.5],
+            max_acceleration: vec![2.0, 2.5],
+            dt: 0.01,
+        }),
         vector(&Jacobian {
             name: vec!["a".into(), "b".into()],
             position: vec![0.1, -0.2],

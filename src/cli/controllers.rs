@@ -11,6 +11,23 @@ const BUILTIN_CONTROL: &[(&str, &str, &str)] = &[
     ("panda", "config/panda_control.yaml", include_str!("../../config/panda_control.yaml")),
 ];
 
+/// The built-in trajectory controller files (one JointTrajectoryController for the whole arm),
+/// by the built-in robot they are tuned for: what `braco grade trajectory` carries a student's
+/// trajectories out with.
+const BUILTIN_TRAJECTORY: &[(&str, &str, &str)] =
+    &[("arm_model", "config/arm_model_trajectory.yaml", include_str!("../../config/arm_model_trajectory.yaml"))];
+
+/// A built-in robot's trajectory controller file, its name and its text; none for any other.
+pub(super) fn builtin_trajectory_controllers(robot: &str) -> Option<(&'static str, &'static str)> {
+    BUILTIN_TRAJECTORY.iter().find(|(r, _, _)| *r == robot).map(|(_, file, text)| (*file, *text))
+}
+
+/// The trajectory controller of `config` that drives every joint of `chain` (in any order).
+pub(super) fn trajectory_controller_of(chain: &braco_kinematics::Chain, config: &ControllerConfig) -> Option<String> {
+    let names = chain.joint_names();
+    config.trajectory_controllers().find(|(_, joints)| names.iter().all(|n| joints.contains(n))).map(|(name, _)| name.to_string())
+}
+
 /// The position controller of each joint of `chain`, in chain order: what the kinematics
 /// node's fk/goal and ik/goal command. None if a joint has none.
 pub(super) fn motion_controllers(chain: &braco_kinematics::Chain, controllers: Option<&ControllerConfig>) -> Option<Vec<String>> {

@@ -35,6 +35,8 @@ pub(super) enum GradeKind {
     Ik,
     /// A student's Jacobian node: `P/jacobian/compute`, and resolved rate on `P/velocity/goal`.
     Jacobian,
+    /// A student's trajectory node: `P/trajectory/compute` (cubic, quintic, trapezoidal).
+    Trajectory,
     /// A student's PID gains (the PID lab): GAINS.yaml, in the ROS controller YAML.
     Pid,
     /// What the class learned: the page of every `--class` run in DIR (DIR/report.html, .csv).
@@ -68,6 +70,11 @@ pub(super) struct GradeArgs {
     /// The robot's namespace (default: its name).
     #[arg(long)]
     pub namespace: Option<String>,
+    /// For `trajectory`: the arm's controller file, with a JointTrajectoryController of the
+    /// chain's joints that carries the student's trajectories out (default for arm_model:
+    /// config/arm_model_trajectory.yaml, built in).
+    #[arg(long, value_name = "FILE.yaml")]
+    pub controllers: Option<PathBuf>,
     /// How many cases.
     #[arg(long, default_value_t = 20)]
     pub cases: usize,
@@ -102,6 +109,7 @@ impl GradeArgs {
             GradeKind::Fk => Some(Kind::Fk),
             GradeKind::Ik => Some(Kind::Ik),
             GradeKind::Jacobian => Some(Kind::Jacobian),
+            GradeKind::Trajectory => Some(Kind::Trajectory),
             GradeKind::Pid | GradeKind::Report => None,
         }
     }
@@ -125,17 +133,25 @@ pub(super) async fn run(a: GradeArgs) -> anyhow::Result<()> {
     let controllers =
         super::controllers::builtin_controllers(&robot.name)?.and_then(|c| super::controllers::motion_controllers(&chain, Some(&c)));
     let controllers = controllers.unwrap_or_default();
+    let trajectory = match kind {
+        Kind::Trajectory => Some(trajectory_controllers(&a, &robot.name, &chain)?),
+        _ => None,
+    };
     if let Some(dir) = &a.class {
+        anyhow::ensure!(kind != Kind::Trajectory, "braco grade trajectory grades one node at a time (a classroom's rules give the teacher no trajectory controller of the students')");
         return class(&a, kind, &chain, &robot.name, &controllers, dir).await;
     }
-    let options = options(&a, kind, Namespace::new(&namespace)?, &robot.name, &controllers);
+    let options = Options {
+        trajectory_controller: trajectory.as_ref().map(|t| t.name.clone()),
+        ..options(&a, kind, Namespace::new(&namespace)?, &robot.name, &controllers)
+    };
     let report = if a.command.is_empty() {
         let session = a.connect.open().await?;
         let r = grader::grade(&session, &chain, &options, &|| None, &|g| progress(&a, g)).await;
         braco_runtime::close(&session).await;
         r?
     } else {
-        with_own_arm(&a, &chain, &options).await?
+        with_own_arm(&a, &chain, &options, trajectory.as_ref()).await?
     };
     finish(&a, &report)
 }
@@ -154,6 +170,57 @@ fn options(a: &GradeArgs, kind: Kind, namespace: Namespace, robot: &str, control
         results_under: None,
         tolerance: Tolerance::default(),
         controllers: controllers.to_vec(),
+        trajectory_controller: None,
+    }
+}
+
+/// A controller file with a trajectory controller of the chain's joints.
+struct TrajectoryControllers {
+    /// The file, as the grader's own arm loads it.
+    file: PathBuf,
+    /// The controller.
+    name: String,
+    /// A copy of a built-in file, removed with this.
+    _copy: Option<tempfile_guard::Removed>,
+}
+
+/// The arm's trajectory controller file: `--controllers`, else the robot's built-in one.
+fn trajectory_controllers(a: &GradeArgs, robot: &str, chain: &Chain) -> anyhow::Result<TrajectoryControllers> {
+    let (file, text, copy) = match &a.controllers {
+        Some(f) => (f.clone(), std::fs::read_to_string(f).map_err(|e| anyhow::anyhow!("--controllers {}: {e}", f.display()))?, None),
+        None => {
+            let (name, text) = super::controllers::builtin_trajectory_controllers(robot).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "braco grade trajectory carries the trajectories out with a JointTrajectoryController: give the arm's controller file with one (--controllers FILE.yaml); `{robot}` has none built in"
+                )
+            })?;
+            // The grader's own arm reads a file: the built-in one, copied where it can.
+            let path = std::env::temp_dir().join(format!("braco-grade-{}-{}", std::process::id(), name.replace('/', "-")));
+            std::fs::write(&path, text).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+            (path.clone(), text.to_string(), Some(tempfile_guard::Removed(path)))
+        }
+    };
+    let config = braco_control::config::ControllerConfig::from_str(&text, &file.display().to_string())?;
+    let name = super::controllers::trajectory_controller_of(chain, &config).ok_or_else(|| {
+        anyhow::anyhow!(
+            "{}: no JointTrajectoryController drives every joint of the chain ({})",
+            file.display(),
+            chain.joint_names().join(", ")
+        )
+    })?;
+    Ok(TrajectoryControllers { file, name, _copy: copy })
+}
+
+/// A file removed when this drops.
+mod tempfile_guard {
+    pub(super) struct Removed(pub(super) std::path::PathBuf);
+
+    impl Drop for Removed {
+        fn drop(&mut self) {
+            if let Err(e) = std::fs::remove_file(&self.0) {
+                tracing::debug!("{}: {e}", self.0.display());
+            }
+        }
     }
 }
 
@@ -193,7 +260,13 @@ fn finish(a: &GradeArgs, report: &Report) -> anyhow::Result<()> {
 }
 
 /// The arm in this process, the node under test as a child on a loopback-only network.
-async fn with_own_arm(a: &GradeArgs, chain: &Chain, options: &Options) -> anyhow::Result<Report> {
+/// `trajectory`: the controller file the arm runs (trajectories), else the robot's own.
+async fn with_own_arm(
+    a: &GradeArgs,
+    chain: &Chain,
+    options: &Options,
+    trajectory: Option<&TrajectoryControllers>,
+) -> anyhow::Result<Report> {
     let endpoint = super::connect::free_loopback_endpoint()?;
     let arm_net = ConnectArgs { listen: vec![endpoint.clone()], no_multicast: true, ..Default::default() };
     let grader_net = ConnectArgs { connect: vec![endpoint.clone()], no_multicast: true, ..Default::default() };
@@ -203,10 +276,12 @@ async fn with_own_arm(a: &GradeArgs, chain: &Chain, options: &Options) -> anyhow
     // The Jacobian assignment keeps braco's kinematics node: the grader puts the arm at each
     // line's start with it (`fk/goal`), as it does on a student's own launch.
     let kinematics = options.kind == Kind::Jacobian;
+    // Trajectories are carried out by the file's trajectory controller.
+    let file = trajectory.map(|t| t.file.clone());
     let arm = tokio::spawn(async move {
         // A dropped sender (the grader gone) stops the arm as a sent stop does.
         let until = async move { stopped.await.unwrap_or(()) };
-        super::launch::simulate(&robot, &ns, &arm_net, None, kinematics, until).await
+        super::launch::simulate(&robot, &ns, &arm_net, file.as_deref(), kinematics, until).await
     });
     let session = grader_net.open().await?;
 

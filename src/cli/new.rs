@@ -110,7 +110,9 @@ pub(super) fn run(command: NewCommand) -> anyhow::Result<()> {
     }
     match a.kind {
         Kind::Jacobian => println!("  braco launch                         # the arm (its kinematics node stays)"),
-        _ => println!("  braco launch --without kinematics    # the arm, for your node"),
+        // A trajectory node computes; the grader's own arm carries its answers out.
+        Kind::Trajectory => {}
+        Kind::Fk | Kind::Ik => println!("  braco launch --without kinematics    # the arm, for your node"),
     }
     println!("  {run}");
     println!("  braco grade {} --robot {} -- {run}   # check it", a.kind.as_str(), a.robot);

@@ -34,6 +34,12 @@ pub enum Category {
     /// Jacobian: a line that runs the arm out to its stretched pose; the node must stop before
     /// it, saying why.
     IntoSingularity,
+    /// Trajectory: a cubic per segment, at given times.
+    Cubic,
+    /// Trajectory: a quintic per segment, at given times.
+    Quintic,
+    /// Trajectory: a trapezoidal velocity per segment, as fast as the limits allow.
+    Trapezoidal,
 }
 
 impl Category {
@@ -50,6 +56,9 @@ impl Category {
             Category::NearSingular => "near_singular",
             Category::Line => "line",
             Category::IntoSingularity => "into_singularity",
+            Category::Cubic => "cubic",
+            Category::Quintic => "quintic",
+            Category::Trapezoidal => "trapezoidal",
         }
     }
 
@@ -62,6 +71,7 @@ impl Category {
 /// What is sent.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
+#[allow(clippy::large_enum_variant)] // a case is made once and judged once
 pub enum Goal {
     /// FK: joint values, chain order (rad or m).
     Joints(Vec<f64>),
@@ -72,6 +82,8 @@ pub enum Goal {
     /// Jacobian: from `start` (joints), the tip at `linear` (m/s, root frame) for `duration` s,
     /// on `P/velocity/goal`.
     Line { start: Vec<f64>, linear: [f64; 3], duration: f64 },
+    /// Trajectory: the request, on `P/trajectory/compute`.
+    Trajectory(braco_msgs::TrajectoryGoal),
 }
 
 /// One case.
@@ -89,8 +101,10 @@ pub struct Case {
 /// (zero, limits, singular, …, then random); a category the chain cannot give (a singular
 /// pose of an arm that has none within its limits) gives its share to random.
 pub fn generate(chain: &Chain, kind: Kind, n: usize, seed: u64) -> Vec<Case> {
-    if kind == Kind::Jacobian {
-        return crate::jacobian::cases(chain, n, seed);
+    match kind {
+        Kind::Jacobian => return crate::jacobian::cases(chain, n, seed),
+        Kind::Trajectory => return crate::trajectory::cases(chain, n, seed),
+        Kind::Fk | Kind::Ik => {}
     }
     let mut rng = StdRng::seed_from_u64(seed);
     let shares: &[(Category, f64)] = match kind {
@@ -102,7 +116,7 @@ pub fn generate(chain: &Chain, kind: Kind, n: usize, seed: u64) -> Vec<Case> {
             (Category::Boundary, 0.1),
             (Category::Unreachable, 0.1),
         ],
-        Kind::Jacobian => &[],
+        Kind::Jacobian | Kind::Trajectory => &[],
     };
     let mut cases = Vec::with_capacity(n);
     for &(category, share) in shares {
@@ -146,7 +160,12 @@ fn make(chain: &Chain, kind: Kind, category: Category, rng: &mut StdRng) -> Opti
         Category::Singular if rng.random_bool(0.5) => stretched(chain, rng).or_else(|| on_first_axis(chain, rng))?,
         Category::Singular => on_first_axis(chain, rng).or_else(|| stretched(chain, rng))?,
         // The Jacobian's own categories (`crate::jacobian`).
-        Category::NearSingular | Category::Line | Category::IntoSingularity => return None,
+        Category::NearSingular
+        | Category::Line
+        | Category::IntoSingularity
+        | Category::Cubic
+        | Category::Quintic
+        | Category::Trapezoidal => return None,
         Category::Unreachable => {
             let reach = reach(chain);
             let dir = loop {
@@ -181,7 +200,7 @@ fn make(chain: &Chain, kind: Kind, category: Category, rng: &mut StdRng) -> Opti
     };
     Some(match kind {
         Kind::Fk => (description, Goal::Joints(q)),
-        Kind::Jacobian => (description, Goal::Jacobian(q)),
+        Kind::Jacobian | Kind::Trajectory => (description, Goal::Jacobian(q)),
         Kind::Ik => {
             let p = chain.fk_unchecked(&q).translation.vector;
             (format!("the tip where {description} puts it"), Goal::Position([p.x, p.y, p.z]))

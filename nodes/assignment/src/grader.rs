@@ -49,6 +49,9 @@ pub struct Options {
     /// The position controller of each chain joint, root to tip (`P/<controller>/command`):
     /// the Jacobian grader records a node's commands there. Empty for FK and IK.
     pub controllers: Vec<String>,
+    /// The trajectory controller of the chain's joints, which carries a student's trajectory
+    /// out (the trajectory grader); none: trajectories are judged as samples only.
+    pub trajectory_controller: Option<String>,
 }
 
 /// Why grading could not start.
@@ -84,8 +87,10 @@ pub async fn grade(
     exited: &(dyn Fn() -> Option<String> + Sync),
     progress: &(dyn Fn(&Graded) + Sync),
 ) -> Result<Report, GradeError> {
-    if options.kind == Kind::Jacobian {
-        return grade_jacobian(session, chain, options, exited, progress).await;
+    match options.kind {
+        Kind::Jacobian => return grade_jacobian(session, chain, options, exited, progress).await,
+        Kind::Trajectory => return grade_trajectory(session, chain, options, exited, progress).await,
+        Kind::Fk | Kind::Ik => {}
     }
     let ns = &options.namespace;
     let result_topic = options.kind.result_topic();
@@ -167,8 +172,8 @@ pub async fn grade(
                     joint_goals.put(&JointGoal { id: id.clone(), name: chain.joint_names(), position: q.clone(), duration: None }).await?
                 }
                 Goal::Position(p) => pose_goals.put(&PoseGoal { id: id.clone(), position: *p, ..Default::default() }).await?,
-                // Only Jacobian cases have these (`grade_jacobian`).
-                Goal::Jacobian(_) | Goal::Line { .. } => {}
+                // Only the Jacobian's and the trajectory's cases have these.
+                Goal::Jacobian(_) | Goal::Line { .. } | Goal::Trajectory(_) => {}
             }
             wait_for(&mut heard, &id, Duration::from_secs_f64(options.timeout), exited).await
         };
@@ -435,10 +440,196 @@ async fn grade_jacobian(
                         }
                     }
                 }
-                Goal::Joints(_) | Goal::Position(_) => Vec::new(),
+                Goal::Joints(_) | Goal::Position(_) | Goal::Trajectory(_) => Vec::new(),
             }
         };
         let unanswered = findings.iter().any(|f| matches!(f.problem, crate::judge::Problem::NoAnswer | crate::judge::Problem::Garbage));
+        silent = if unanswered { silent + 1 } else { 0 };
+        if stopped.is_none() {
+            if let Some(why) = exited() {
+                stopped = Some(format!("the node stopped at case {} ({}): {why}", i + 1, case.id));
+            } else if silent >= options.give_up_after {
+                stopped = Some(format!("the node stopped answering: {silent} cases in a row without an answer"));
+            }
+        }
+        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64() };
+        progress(&g);
+        graded.push(g);
+    }
+    Ok(Report {
+        kind: options.kind,
+        robot: options.robot.clone(),
+        namespace: ns.to_string(),
+        seed: options.seed,
+        passing: options.passing,
+        cases: graded,
+        time: run_started.elapsed().as_secs_f64(),
+    })
+}
+
+/// s the trajectory controller gets to put the arm at a trajectory's start, per rad of the
+/// largest joint travel (at least 2 s): well under the cases' velocity limits.
+const TO_START_PER_RAD: f64 = 4.0;
+
+/// The trajectory assignment: `P/trajectory/compute` for each case, the samples judged
+/// ([`crate::trajectory`]), then carried out by the robot's trajectory controller while the
+/// joints are recorded.
+async fn grade_trajectory(
+    session: &Session,
+    chain: &Chain,
+    options: &Options,
+    exited: &(dyn Fn() -> Option<String> + Sync),
+    progress: &(dyn Fn(&Graded) + Sync),
+) -> Result<Report, GradeError> {
+    use crate::judge::{Finding, Problem};
+    use braco_msgs::{services::TRAJECTORY_COMPUTE, JointTrajectory, JointTrajectoryPoint, TrajectoryGoal};
+
+    let ns = &options.namespace;
+    let run_started = Instant::now();
+    let states_key = topics::JOINT_STATES.key(ns);
+    let watched: Arc<Mutex<Watched>> = Arc::default();
+    let w = watched.clone();
+    let order = chain.joint_names();
+    let _states = Listener::on(session, states_key.clone(), move |_, m: Result<JointState, _>| {
+        let Ok(m) = m else { return };
+        let q: Option<Vec<f64>> =
+            order.iter().map(|n| m.name.iter().position(|x| x == n).and_then(|i| m.position.get(i).copied())).collect();
+        let Some(q) = q else { return };
+        if let Ok(mut w) = w.lock() {
+            if let Some(path) = &mut w.path {
+                path.push((m.stamp, q.clone()));
+            }
+            w.latest = Some((m.stamp, q, Vec::new()));
+        }
+    })
+    .await?;
+    let latest = || watched.lock().ok().and_then(|w| w.latest.clone());
+    let compute = braco_runtime::Client::on(session, &TRAJECTORY_COMPUTE, ns, Format::Json);
+    // The trajectory controller: its command and its results.
+    let controller = match &options.trajectory_controller {
+        Some(name) => {
+            let command = Publisher::<JointTrajectory>::on(session, topics::trajectory_command(name)?.key(ns), Format::Json).await?;
+            let (tx, rx) = mpsc::channel::<MotionResult>(16);
+            let listener = Listener::on(session, topics::trajectory_result(name)?.key(ns), move |_, r: Result<MotionResult, _>| {
+                if let Ok(r) = r {
+                    let _full = tx.try_send(r).is_err();
+                }
+            })
+            .await?;
+            Some((name.clone(), command, tokio::sync::Mutex::new(rx), listener))
+        }
+        None => None,
+    };
+
+    // The node (its queryable answers) and the arm, before the first case.
+    let deadline = Instant::now() + Duration::from_secs_f64(options.startup);
+    let probe = TrajectoryGoal { profile: "probe".into(), ..Default::default() };
+    loop {
+        if let Some(why) = exited() {
+            return Err(GradeError::NodeExited(why));
+        }
+        // Any answer (an error reply included) says the node is there.
+        let node_up = !matches!(compute.call(&probe, Duration::from_millis(500)).await, Err(braco_runtime::Error::Timeout { .. }));
+        let arm_up = latest().is_some();
+        if node_up && arm_up {
+            break;
+        }
+        if Instant::now() > deadline {
+            return Err(if node_up {
+                GradeError::NoArm { key: states_key, waited: options.startup }
+            } else {
+                GradeError::NoNode { key: compute.key().to_string(), namespace: ns.to_string(), waited: options.startup }
+            });
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+
+    let timeout = Duration::from_secs_f64(options.timeout);
+    let names = chain.joint_names();
+    let cases = cases::generate(chain, Kind::Trajectory, options.cases, options.seed);
+    let mut graded = Vec::with_capacity(cases.len());
+    let mut silent = 0;
+    let mut stopped: Option<String> = None;
+    for (i, case) in cases.into_iter().enumerate() {
+        let began = Instant::now();
+        let Goal::Trajectory(goal) = &case.goal else { continue };
+        let goal = TrajectoryGoal { id: format!("grade-{}-{}-{}", options.seed, i + 1, case.id), ..goal.clone() };
+        let findings: Vec<Finding> = if let Some(why) = &stopped {
+            vec![Finding { problem: Problem::NotRun, text: why.clone() }]
+        } else {
+            match compute.call(&goal, timeout).await {
+                Err(braco_runtime::Error::Timeout { seconds, .. }) => {
+                    vec![Finding { problem: Problem::NoAnswer, text: format!("no answer on {} within {seconds:.1} s", compute.key()) }]
+                }
+                Err(braco_runtime::Error::Service { message, .. }) if message.to_lowercase().contains("not implemented") => {
+                    vec![Finding { problem: Problem::NotImplemented, text: message }]
+                }
+                Err(braco_runtime::Error::Service { message, .. }) => {
+                    vec![Finding { problem: Problem::RefusedReachable, text: format!("refused: \"{message}\"") }]
+                }
+                Err(e) => vec![Finding { problem: Problem::Garbage, text: e.to_string() }],
+                Ok(answer) => {
+                    let mut f = crate::trajectory::judge_samples(chain, &goal, &answer);
+                    // Only a trajectory whose samples are right goes to the arm: a jump in one
+                    // would be a jolt to a real arm's joints.
+                    if let (true, Some((name, command, results, _))) = (f.is_empty(), &controller) {
+                        let mut results = results.lock().await;
+                        // The arm at the start, by the controller itself.
+                        let here = latest().map(|(_, q, _)| q).unwrap_or_default();
+                        let travel = here.iter().zip(&goal.via[0]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                        let to_start = JointTrajectory {
+                            stamp: 0.0,
+                            joint_names: names.clone(),
+                            points: vec![JointTrajectoryPoint {
+                                positions: goal.via[0].clone(),
+                                velocities: vec![0.0; chain.dof()],
+                                time_from_start: (TO_START_PER_RAD * travel).max(2.0),
+                                ..Default::default()
+                            }],
+                        };
+                        while results.try_recv().is_ok() {}
+                        command.put(&to_start).await?;
+                        let started =
+                            tokio::time::timeout(timeout + Duration::from_secs_f64(to_start.points[0].time_from_start), results.recv())
+                                .await;
+                        // Then the student's samples, from a stamp just ahead (the controller starts there).
+                        let start = latest().map_or(0.0, |(t, ..)| t) + 0.2;
+                        if let Ok(mut w) = watched.lock() {
+                            w.path = Some(Vec::new());
+                        }
+                        let mut carried = answer.clone();
+                        carried.stamp = start;
+                        carried.joint_names = names.clone();
+                        // The controller starts from where the arm is (the trajectory's t = 0 sample).
+                        carried.points.retain(|p| p.time_from_start > 0.0);
+                        command.put(&carried).await?;
+                        let end = answer.points.last().map_or(0.0, |p| p.time_from_start);
+                        let result = tokio::time::timeout(timeout + Duration::from_secs_f64(end), results.recv()).await;
+                        let path: crate::jacobian::Path = watched
+                            .lock()
+                            .ok()
+                            .and_then(|mut w| w.path.take())
+                            .unwrap_or_default()
+                            .into_iter()
+                            .filter(|(t, _)| *t >= start)
+                            .map(|(t, q)| (t - start, q))
+                            .collect();
+                        let status = match (&started, &result) {
+                            (Ok(Some(s)), _) if s.status != braco_msgs::MotionStatus::Succeeded => {
+                                format!("{} (putting the arm at the start: {})", braco_msgs::registry::serde_name(s.status), s.message)
+                            }
+                            (_, Ok(Some(r))) if r.message.is_empty() => braco_msgs::registry::serde_name(r.status),
+                            (_, Ok(Some(r))) => format!("{}: {}", braco_msgs::registry::serde_name(r.status), r.message),
+                            _ => "no result".to_string(),
+                        };
+                        let error = crate::trajectory::tracking_error(&answer, &path);
+                        f.extend(crate::trajectory::judge_tracking(error, name, &status));
+                    }
+                    f
+                }
+            }
+        };
+        let unanswered = findings.iter().any(|f| matches!(f.problem, Problem::NoAnswer | Problem::Garbage));
         silent = if unanswered { silent + 1 } else { 0 };
         if stopped.is_none() {
             if let Some(why) = exited() {

@@ -78,6 +78,15 @@ pub enum Problem {
     WrongDirection,
     WrongSpeed,
     RanIntoSingularity,
+    NotATrajectory,
+    NotAtRest,
+    MissesVia,
+    VelocityJump,
+    AccelerationJump,
+    WrongDerivative,
+    OverLimits,
+    SlowerThanOptimal,
+    PoorTracking,
 }
 
 impl Problem {
@@ -115,6 +124,15 @@ impl Problem {
             Problem::WrongDirection => "wrong direction",
             Problem::WrongSpeed => "wrong speed",
             Problem::RanIntoSingularity => "ran into the singularity",
+            Problem::NotATrajectory => "not a sampled trajectory",
+            Problem::NotAtRest => "not at rest at the ends",
+            Problem::MissesVia => "misses a via point",
+            Problem::VelocityJump => "a jump in velocity",
+            Problem::AccelerationJump => "a jump in acceleration",
+            Problem::WrongDerivative => "velocities not the derivative",
+            Problem::OverLimits => "over the limits",
+            Problem::SlowerThanOptimal => "slower than time-optimal",
+            Problem::PoorTracking => "the arm could not follow it",
         }
     }
 }
@@ -229,7 +247,7 @@ pub fn judge(chain: &Chain, case: &Case, start: &[f64], outcome: &Outcome, expec
         Goal::Joints(q) => judge_fk(chain, q, result, tol, &mut out),
         Goal::Position(p) => judge_ik(chain, case.category, p, start, result, tol, &mut out),
         // Judged by `crate::jacobian`, with the arm's path.
-        Goal::Jacobian(_) | Goal::Line { .. } => {}
+        Goal::Jacobian(_) | Goal::Line { .. } | Goal::Trajectory(_) => {}
     }
     out
 }

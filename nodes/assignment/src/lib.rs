@@ -16,6 +16,8 @@
 //!
 //! - [`jacobian`]: the Jacobian assignment's cases and judges (the Jacobian column by
 //!   column, the line the arm followed by resolved rate, the stop before a singularity);
+//! - [`trajectory`]: the trajectory assignment's cases and judges (the samples' continuity,
+//!   via points, limits, duration against the time-optimal one, and the arm's tracking);
 //! - [`pid`]: the PID lab (a student's gains, judged on the step responses);
 //! - [`class`]: a class's history of runs, and the page of what it learned.
 //!
@@ -31,6 +33,7 @@ pub mod report;
 pub mod skeleton;
 pub mod student;
 pub mod student_jacobian;
+pub mod trajectory;
 
 /// Which node is graded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
@@ -43,6 +46,8 @@ pub enum Kind {
     /// The Jacobian and resolved rate: `P/jacobian/compute`, and `P/velocity/goal` →
     /// `P/velocity/result`.
     Jacobian,
+    /// Trajectories through via points: `P/trajectory/compute`.
+    Trajectory,
 }
 
 impl Kind {
@@ -52,6 +57,7 @@ impl Kind {
             Kind::Fk => "fk",
             Kind::Ik => "ik",
             Kind::Jacobian => "jacobian",
+            Kind::Trajectory => "trajectory",
         }
     }
 
@@ -61,6 +67,7 @@ impl Kind {
             Kind::Fk => braco_msgs::topics::FK_GOAL.key(ns),
             Kind::Ik => braco_msgs::topics::IK_GOAL.key(ns),
             Kind::Jacobian => braco_msgs::topics::VELOCITY_GOAL.key(ns),
+            Kind::Trajectory => braco_msgs::services::TRAJECTORY_COMPUTE.key(ns),
         }
     }
 
@@ -69,7 +76,8 @@ impl Kind {
         match self {
             Kind::Fk => braco_msgs::topics::FK_RESULT,
             Kind::Ik => braco_msgs::topics::IK_RESULT,
-            Kind::Jacobian => braco_msgs::topics::VELOCITY_RESULT,
+            // (Its answers are the service's replies; a trajectory controller's results come here.)
+            Kind::Jacobian | Kind::Trajectory => braco_msgs::topics::VELOCITY_RESULT,
         }
     }
 }

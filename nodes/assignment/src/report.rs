@@ -166,6 +166,10 @@ fn goal_words(c: &Case) -> String {
         crate::cases::Goal::Joints(q) => format!("joints [{}] rad", f(q)),
         crate::cases::Goal::Position(p) => format!("target ({}) m", f(p)),
         crate::cases::Goal::Jacobian(q) => format!("the Jacobian at [{}] rad", f(q)),
+        crate::cases::Goal::Trajectory(g) => {
+            let times = if g.times.is_empty() { String::new() } else { format!(" at [{}] s", f(&g.times)) };
+            format!("{} through {}{times}", g.profile, g.via.iter().map(|q| format!("[{}]", f(q))).collect::<Vec<_>>().join(", "))
+        }
         crate::cases::Goal::Line { start, linear, duration } => {
             format!("from [{}] rad, the tip at ({}) m/s for {duration} s", f(start), f(linear))
         }

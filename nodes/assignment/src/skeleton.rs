@@ -62,6 +62,7 @@ impl Spec {
             Kind::Fk => "forward_kinematics",
             Kind::Ik => "inverse_kinematics",
             Kind::Jacobian => "jacobian",
+            Kind::Trajectory => "cubic",
         }
     }
 
@@ -71,6 +72,7 @@ impl Spec {
             (Kind::Fk, Lang::Python) => "fk_node.py",
             (Kind::Ik, Lang::Python) => "ik_node.py",
             (Kind::Jacobian, Lang::Python) => "jacobian_node.py",
+            (Kind::Trajectory, Lang::Python) => "trajectory_node.py",
             (_, Lang::Rust) => "src/main.rs",
         }
     }
@@ -85,6 +87,8 @@ pub enum SkeletonError {
     Exists(PathBuf),
     #[error("a Rust node needs braco's source folder (it depends on braco-assignment): give it with --braco PATH")]
     NoBracoSource,
+    #[error("a Rust {0} node has no skeleton yet: use --lang python")]
+    NoRustYet(&'static str),
     #[error("cannot write {path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
 }
@@ -93,6 +97,8 @@ const PY_HARNESS: &str = include_str!("../templates/python/braco_node.py");
 const PY_FK: &str = include_str!("../templates/python/fk_node.py");
 const PY_IK: &str = include_str!("../templates/python/ik_node.py");
 const PY_JACOBIAN: &str = include_str!("../templates/python/jacobian_node.py");
+const PY_TRAJECTORY: &str = include_str!("../templates/python/trajectory_node.py");
+const PY_README_TRAJECTORY: &str = include_str!("../templates/python/README_trajectory.md");
 const PY_README: &str = include_str!("../templates/python/README.md");
 const PY_README_JACOBIAN: &str = include_str!("../templates/python/README_jacobian.md");
 const PY_CODEC: &str = include_str!("../../../msgs/python/braco_msgs.py");
@@ -124,12 +130,20 @@ pub fn write(dir: &Path, spec: &Spec) -> Result<Vec<PathBuf>, SkeletonError> {
                     Kind::Fk => PY_FK,
                     Kind::Ik => PY_IK,
                     Kind::Jacobian => PY_JACOBIAN,
+                    Kind::Trajectory => PY_TRAJECTORY,
                 }),
             ),
             ("braco_node.py", PY_HARNESS.to_string()),
             ("braco_msgs.py", PY_CODEC.to_string()),
             ("robot.json", robot_json(spec)),
-            ("README.md", fill(if spec.kind == Kind::Jacobian { PY_README_JACOBIAN } else { PY_README })),
+            (
+                "README.md",
+                fill(match spec.kind {
+                    Kind::Jacobian => PY_README_JACOBIAN,
+                    Kind::Trajectory => PY_README_TRAJECTORY,
+                    Kind::Fk | Kind::Ik => PY_README,
+                }),
+            ),
         ],
         Lang::Rust => {
             let braco = spec.braco.as_ref().ok_or(SkeletonError::NoBracoSource)?;
@@ -141,6 +155,7 @@ pub fn write(dir: &Path, spec: &Spec) -> Result<Vec<PathBuf>, SkeletonError> {
                         Kind::Fk => RS_FK,
                         Kind::Ik => RS_IK,
                         Kind::Jacobian => RS_JACOBIAN,
+                        Kind::Trajectory => return Err(SkeletonError::NoRustYet(spec.kind.as_str())),
                     }),
                 ),
                 ("README.md", fill(if spec.kind == Kind::Jacobian { RS_README_JACOBIAN } else { RS_README })),
@@ -197,6 +212,7 @@ fn fill(template: &str, spec: &Spec) -> String {
         }
         Kind::Ik => ("inverse kinematics", format!("move_to.py X Y Z --namespace {}", spec.namespace)),
         Kind::Jacobian => ("Jacobian and resolved-rate", format!("move_line.py 0.05 0 0 --namespace {}", spec.namespace)),
+        Kind::Trajectory => ("trajectory", format!("follow_trajectory.py --namespace {}", spec.namespace)),
     };
     template
         .replace("{{NAME}}", &spec.name)

@@ -9,6 +9,7 @@ as braco's own kinematics node does:
     P/jacobian/compute (a query: JointGoal)   -> jacobian(q), manipulability(J) -> a Jacobian
     P/velocity/goal VelocityGoal (m/s, for s) -> joint_velocities(J, v) at each joint state,
                                                  integrated into the position commands
+    P/trajectory/compute (a query: TrajectoryGoal) -> cubic, quintic or trapezoidal -> samples
 
 then sends the angles to the position controllers (P/<controller>/command), waits until the
 arm has settled (P/joint_states), and answers on P/fk/result or P/ik/result with a
@@ -81,6 +82,11 @@ def serve_jacobian(jacobian, manipulability, joint_velocities):
     """Runs a Jacobian node: `jacobian(q)` and `manipulability(J)` answer P/jacobian/compute;
     P/velocity/goal moves the tip by `joint_velocities(J, v)` at every joint state."""
     _JacobianNode(jacobian, manipulability, joint_velocities).run()
+
+
+def serve_trajectory(cubic, quintic, trapezoidal):
+    """Runs a trajectory node: P/trajectory/compute answered by the function of the profile asked."""
+    _TrajectoryNode({"cubic": cubic, "quintic": quintic, "trapezoidal": trapezoidal}).run()
 
 
 def matrix_from(j, rows=6, cols=None):
@@ -441,3 +447,54 @@ class _JacobianNode(_Node):
             commanded, moved = step, True
             for pub, c in zip(self.commands, commanded):
                 pub.put(json.dumps({"data": c}))
+
+
+class _TrajectoryNode:
+    """P/trajectory/compute (see the module's text)."""
+
+    def __init__(self, profiles):
+        self.profiles = profiles
+
+    def run(self):
+        args = _args()
+        ns = args.namespace.strip("/")
+        with zenoh.open(_session_config(args)) as session:
+            session.declare_queryable(f"{ns}/trajectory/compute", self.on_query)
+            print(f"trajectory node ready: {ns}/trajectory/compute", flush=True)
+            try:
+                threading.Event().wait()
+            except KeyboardInterrupt:
+                pass
+
+    def samples(self, goal):
+        profile = goal.get("profile")
+        if profile not in self.profiles:
+            raise Refused(f"no profile `{profile}`: cubic, quintic or trapezoidal")
+        via = [[float(v) for v in q] for q in goal["via"]]
+        if len(via) < 2 or any(len(q) != len(JOINTS) for q in via):
+            raise Refused(f"via points of {len(JOINTS)} joints, at least two")
+        dt = float(goal["dt"])
+        if profile == "trapezoidal":
+            answer = _call(self.profiles[profile], via, list(goal["max_velocity"]), list(goal["max_acceleration"]), dt)
+        else:
+            answer = _call(self.profiles[profile], via, [float(t) for t in goal["times"]], dt)
+        points = []
+        for k, sample in enumerate(answer or []):
+            try:
+                t, q, qd, qdd = sample
+                point = {"positions": [float(v) for v in q], "velocities": [float(v) for v in qd],
+                         "accelerations": [float(v) for v in qdd], "effort": [], "time_from_start": float(t)}
+            except (TypeError, ValueError):
+                raise Refused(f"{profile}: sample {k} is {sample!r}, not (t, q, qd, qdd)") from None
+            points.append(point)
+        return points
+
+    def on_query(self, query):
+        try:
+            payload = query.payload.to_bytes() if query.payload is not None else b""
+            goal = braco_msgs.decode(payload, str(query.encoding), "TrajectoryGoal")
+            answer = {"stamp": 0.0, "joint_names": JOINTS, "points": self.samples(goal)}
+            query.reply(query.key_expr, json.dumps(answer), encoding=JSON)
+        except (braco_msgs.DecodeError, Refused, KeyError, TypeError, ValueError) as e:
+            # An error reply: the caller reads its text.
+            query.reply_err(str(e))
