@@ -134,6 +134,14 @@ SCHEMAS = {
         ("linear", arr(F64, 3), None),
         ("duration", F64, None),
     ],
+    "CollisionCheck": [
+        ("configurations", seq(seq(F64)), None),
+        ("motion", BOOL, False),
+    ],
+    "CollisionReport": [
+        ("free", seq(BOOL), None),
+        ("contact", STR, ""),
+    ],
     "TrajectoryGoal": [
         ("id", STR, ""),
         ("profile", STR, None),

@@ -168,6 +168,12 @@ pub mod services {
     /// A trajectory through via points (`TrajectoryGoal` → `JointTrajectory`, sampled every
     /// `dt`), by the trajectory assignment's node; nothing moves.
     pub const TRAJECTORY_COMPUTE: Service<TrajectoryGoal, JointTrajectory> = Service::fixed("trajectory/compute");
+    /// Configurations (or motions) checked against the scene (`CollisionCheck` →
+    /// `CollisionReport`), by the kinematics node: what a student's planner checks with.
+    pub const COLLISION_CHECK: Service<CollisionCheck, CollisionReport> = Service::fixed("collision/check");
+    /// A student's planner (`PlanGoal` → `PlanResult`, a path; nothing moves): the planning
+    /// assignment's node, beside braco's own `plan`.
+    pub const PLANNER_PLAN: Service<PlanGoal, PlanResult> = Service::fixed("planner/plan");
     /// A plan around the scene (`PlanGoal` → `PlanResult`), by the kinematics node; nothing moves.
     pub const PLAN: Service<PlanGoal, PlanResult> = Service::fixed("plan");
     /// Adds an obstacle to the scene, or replaces the one of its name; answers the scene.

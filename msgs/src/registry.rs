@@ -51,6 +51,14 @@ macro_rules! dispatch {
                 type $t = TrajectoryGoal;
                 $body
             }
+            "CollisionCheck" => {
+                type $t = CollisionCheck;
+                $body
+            }
+            "CollisionReport" => {
+                type $t = CollisionReport;
+                $body
+            }
             "UInt64" => {
                 type $t = UInt64;
                 $body

@@ -309,6 +309,33 @@ pub struct VelocityGoal {
     pub duration: f64,
 }
 
+/// Configurations to check against the scene: the `P/collision/check` service of the
+/// kinematics node (a student's planner asks it what braco's own planner checks).
+///
+/// JSON: `{"configurations": [[0.5, 0.3, 0.6], [-0.5, 0.3, 0.6]], "motion": true}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct CollisionCheck {
+    /// rad or m, chain order: the configurations.
+    pub configurations: Vec<Vec<f64>>,
+    /// False: each configuration alone; true: each straight joint-space motion from one to the
+    /// next, at braco's planner's resolution.
+    #[serde(default)]
+    pub motion: bool,
+}
+
+/// The answer of `P/collision/check`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct CollisionReport {
+    /// One per configuration (or per motion, one fewer): whether it is free.
+    pub free: Vec<bool>,
+    /// The first contact found, in words (`link `link_02` touches obstacle `box``); empty
+    /// when all are free.
+    #[serde(default)]
+    pub contact: String,
+}
+
 /// A joint-space trajectory to compute through via points: the trajectory assignment's
 /// `P/trajectory/compute` service (`TrajectoryGoal` → a [`JointTrajectory`] sampled every `dt`).
 ///
@@ -626,4 +653,6 @@ message!(
     VelocityGoal,
     Jacobian,
     TrajectoryGoal,
+    CollisionCheck,
+    CollisionReport,
 );

@@ -49,6 +49,8 @@ fn vectors() -> Vec<Value> {
         }),
         vector(&Bool { data: true }),
         vector(&VelocityGoal { id: "line-1".into(), linear: [0.05, 0.0, -0.025], duration: 1.5 }),
+        vector(&CollisionCheck { configurations: vec![vec![0.5, 0.25], vec![-0.5, 0.25]], motion: true }),
+        vector(&CollisionReport { free: vec![true, false], contact: "link `a` touches obstacle `box`".into() }),
         vector(&TrajectoryGoal {
             id: "cubic-1".into(),
             profile: "cubic".into(),

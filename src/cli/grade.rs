@@ -37,6 +37,8 @@ pub(super) enum GradeKind {
     Jacobian,
     /// A student's trajectory node: `P/trajectory/compute` (cubic, quintic, trapezoidal).
     Trajectory,
+    /// A student's planner: `P/planner/plan`, around a box, checked on the exact geometry.
+    Planning,
     /// A student's PID gains (the PID lab): GAINS.yaml, in the ROS controller YAML.
     Pid,
     /// What the class learned: the page of every `--class` run in DIR (DIR/report.html, .csv).
@@ -110,6 +112,7 @@ impl GradeArgs {
             GradeKind::Ik => Some(Kind::Ik),
             GradeKind::Jacobian => Some(Kind::Jacobian),
             GradeKind::Trajectory => Some(Kind::Trajectory),
+            GradeKind::Planning => Some(Kind::Planning),
             GradeKind::Pid | GradeKind::Report => None,
         }
     }
@@ -138,11 +141,23 @@ pub(super) async fn run(a: GradeArgs) -> anyhow::Result<()> {
         _ => None,
     };
     if let Some(dir) = &a.class {
-        anyhow::ensure!(kind != Kind::Trajectory, "braco grade trajectory grades one node at a time (a classroom's rules give the teacher no trajectory controller of the students')");
+        anyhow::ensure!(
+            !matches!(kind, Kind::Trajectory | Kind::Planning),
+            "braco grade {} grades one node at a time (a classroom's rules give the teacher no trajectory controller or scene of the students')",
+            kind.as_str()
+        );
         return class(&a, kind, &chain, &robot.name, &controllers, dir).await;
     }
+    let collision_model = match kind {
+        Kind::Planning => Some(std::sync::Arc::new(
+            braco_planning::CollisionModel::new(&robot, &braco_planning::ModelOptions::default())
+                .map_err(|e| anyhow::anyhow!("{}: the collision model: {e}", robot.name))?,
+        )),
+        _ => None,
+    };
     let options = Options {
         trajectory_controller: trajectory.as_ref().map(|t| t.name.clone()),
+        collision_model,
         ..options(&a, kind, Namespace::new(&namespace)?, &robot.name, &controllers)
     };
     let report = if a.command.is_empty() {
@@ -171,6 +186,7 @@ fn options(a: &GradeArgs, kind: Kind, namespace: Namespace, robot: &str, control
         tolerance: Tolerance::default(),
         controllers: controllers.to_vec(),
         trajectory_controller: None,
+        collision_model: None,
     }
 }
 
@@ -273,9 +289,10 @@ async fn with_own_arm(
     let ns = options.namespace.clone();
     let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
     let robot = a.robot.clone();
-    // The Jacobian assignment keeps braco's kinematics node: the grader puts the arm at each
-    // line's start with it (`fk/goal`), as it does on a student's own launch.
-    let kinematics = options.kind == Kind::Jacobian;
+    // The Jacobian and planning assignments keep braco's kinematics node: the grader puts the
+    // arm at each line's start with it (`fk/goal`), and a student's planner checks collisions
+    // with it (`collision/check`), as on a student's own launch.
+    let kinematics = matches!(options.kind, Kind::Jacobian | Kind::Planning);
     // Trajectories are carried out by the file's trajectory controller.
     let file = trajectory.map(|t| t.file.clone());
     let arm = tokio::spawn(async move {

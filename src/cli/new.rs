@@ -112,6 +112,7 @@ pub(super) fn run(command: NewCommand) -> anyhow::Result<()> {
         Kind::Jacobian => println!("  braco launch                         # the arm (its kinematics node stays)"),
         // A trajectory node computes; the grader's own arm carries its answers out.
         Kind::Trajectory => {}
+        Kind::Planning => println!("  braco launch                         # the arm (its kinematics node checks collisions for you)"),
         Kind::Fk | Kind::Ik => println!("  braco launch --without kinematics    # the arm, for your node"),
     }
     println!("  {run}");

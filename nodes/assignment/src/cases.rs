@@ -40,6 +40,10 @@ pub enum Category {
     Quintic,
     /// Trajectory: a trapezoidal velocity per segment, as fast as the limits allow.
     Trapezoidal,
+    /// Planning: nothing between the start and the goal.
+    Free,
+    /// Planning: a box on the straight motion's way.
+    AroundBox,
 }
 
 impl Category {
@@ -59,6 +63,8 @@ impl Category {
             Category::Cubic => "cubic",
             Category::Quintic => "quintic",
             Category::Trapezoidal => "trapezoidal",
+            Category::Free => "free",
+            Category::AroundBox => "around_box",
         }
     }
 
@@ -84,6 +90,9 @@ pub enum Goal {
     Line { start: Vec<f64>, linear: [f64; 3], duration: f64 },
     /// Trajectory: the request, on `P/trajectory/compute`.
     Trajectory(braco_msgs::TrajectoryGoal),
+    /// Planning: from `start` to `goal` (joints), around `obstacle` if there is one, on
+    /// `P/planner/plan`.
+    Plan { start: Vec<f64>, goal: Vec<f64>, obstacle: Option<crate::planning::Obstacle> },
 }
 
 /// One case.
@@ -104,7 +113,8 @@ pub fn generate(chain: &Chain, kind: Kind, n: usize, seed: u64) -> Vec<Case> {
     match kind {
         Kind::Jacobian => return crate::jacobian::cases(chain, n, seed),
         Kind::Trajectory => return crate::trajectory::cases(chain, n, seed),
-        Kind::Fk | Kind::Ik => {}
+        // Planning cases need the arm's collision model: `crate::planning::cases`.
+        Kind::Fk | Kind::Ik | Kind::Planning => {}
     }
     let mut rng = StdRng::seed_from_u64(seed);
     let shares: &[(Category, f64)] = match kind {
@@ -116,7 +126,7 @@ pub fn generate(chain: &Chain, kind: Kind, n: usize, seed: u64) -> Vec<Case> {
             (Category::Boundary, 0.1),
             (Category::Unreachable, 0.1),
         ],
-        Kind::Jacobian | Kind::Trajectory => &[],
+        Kind::Jacobian | Kind::Trajectory | Kind::Planning => &[],
     };
     let mut cases = Vec::with_capacity(n);
     for &(category, share) in shares {
@@ -165,7 +175,9 @@ fn make(chain: &Chain, kind: Kind, category: Category, rng: &mut StdRng) -> Opti
         | Category::IntoSingularity
         | Category::Cubic
         | Category::Quintic
-        | Category::Trapezoidal => return None,
+        | Category::Trapezoidal
+        | Category::Free
+        | Category::AroundBox => return None,
         Category::Unreachable => {
             let reach = reach(chain);
             let dir = loop {
@@ -200,7 +212,7 @@ fn make(chain: &Chain, kind: Kind, category: Category, rng: &mut StdRng) -> Opti
     };
     Some(match kind {
         Kind::Fk => (description, Goal::Joints(q)),
-        Kind::Jacobian | Kind::Trajectory => (description, Goal::Jacobian(q)),
+        Kind::Jacobian | Kind::Trajectory | Kind::Planning => (description, Goal::Jacobian(q)),
         Kind::Ik => {
             let p = chain.fk_unchecked(&q).translation.vector;
             (format!("the tip where {description} puts it"), Goal::Position([p.x, p.y, p.z]))

@@ -52,6 +52,9 @@ pub struct Options {
     /// The trajectory controller of the chain's joints, which carries a student's trajectory
     /// out (the trajectory grader); none: trajectories are judged as samples only.
     pub trajectory_controller: Option<String>,
+    /// The arm's collision model (the planning grader: its cases, braco's plans, the exact
+    /// check of a student's path).
+    pub collision_model: Option<Arc<braco_planning::CollisionModel>>,
 }
 
 /// Why grading could not start.
@@ -65,6 +68,10 @@ pub enum GradeError {
     NodeExited(String),
     #[error("the Jacobian grader follows a line by the commands to each joint's position controller: the robot has {controllers} for {joints} joints (a built-in robot, or one whose controller file gives each joint one)")]
     NoControllers { controllers: usize, joints: usize },
+    #[error("the planning grader needs the arm's collision model: {0}")]
+    NoCollisionModel(String),
+    #[error("the kinematics node did not take the case's scene ({0}): is braco's kinematics node running beside yours (`braco launch`)?")]
+    Scene(String),
     #[error(transparent)]
     Zenoh(#[from] braco_runtime::Error),
     #[error(transparent)]
@@ -90,6 +97,7 @@ pub async fn grade(
     match options.kind {
         Kind::Jacobian => return grade_jacobian(session, chain, options, exited, progress).await,
         Kind::Trajectory => return grade_trajectory(session, chain, options, exited, progress).await,
+        Kind::Planning => return grade_planning(session, chain, options, exited, progress).await,
         Kind::Fk | Kind::Ik => {}
     }
     let ns = &options.namespace;
@@ -173,7 +181,7 @@ pub async fn grade(
                 }
                 Goal::Position(p) => pose_goals.put(&PoseGoal { id: id.clone(), position: *p, ..Default::default() }).await?,
                 // Only the Jacobian's and the trajectory's cases have these.
-                Goal::Jacobian(_) | Goal::Line { .. } | Goal::Trajectory(_) => {}
+                Goal::Jacobian(_) | Goal::Line { .. } | Goal::Trajectory(_) | Goal::Plan { .. } => {}
             }
             wait_for(&mut heard, &id, Duration::from_secs_f64(options.timeout), exited).await
         };
@@ -189,7 +197,7 @@ pub async fn grade(
             }
         }
         let findings = judge::judge(chain, &case, &start, &outcome, &result_key, &options.tolerance);
-        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64() };
+        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64(), measures: Vec::new() };
         progress(&g);
         graded.push(g);
     }
@@ -440,7 +448,7 @@ async fn grade_jacobian(
                         }
                     }
                 }
-                Goal::Joints(_) | Goal::Position(_) | Goal::Trajectory(_) => Vec::new(),
+                Goal::Joints(_) | Goal::Position(_) | Goal::Trajectory(_) | Goal::Plan { .. } => Vec::new(),
             }
         };
         let unanswered = findings.iter().any(|f| matches!(f.problem, crate::judge::Problem::NoAnswer | crate::judge::Problem::Garbage));
@@ -452,7 +460,7 @@ async fn grade_jacobian(
                 stopped = Some(format!("the node stopped answering: {silent} cases in a row without an answer"));
             }
         }
-        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64() };
+        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64(), measures: Vec::new() };
         progress(&g);
         graded.push(g);
     }
@@ -638,7 +646,126 @@ async fn grade_trajectory(
                 stopped = Some(format!("the node stopped answering: {silent} cases in a row without an answer"));
             }
         }
-        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64() };
+        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64(), measures: Vec::new() };
+        progress(&g);
+        graded.push(g);
+    }
+    Ok(Report {
+        kind: options.kind,
+        robot: options.robot.clone(),
+        namespace: ns.to_string(),
+        seed: options.seed,
+        passing: options.passing,
+        cases: graded,
+        time: run_started.elapsed().as_secs_f64(),
+    })
+}
+
+/// The planning assignment: each case's scene given to the arm's kinematics node (which
+/// the student's planner asks `P/collision/check`), the student's `P/planner/plan` called,
+/// its path judged on the exact geometry beside braco's own plan ([`crate::planning`]).
+async fn grade_planning(
+    session: &Session,
+    chain: &Chain,
+    options: &Options,
+    exited: &(dyn Fn() -> Option<String> + Sync),
+    progress: &(dyn Fn(&Graded) + Sync),
+) -> Result<Report, GradeError> {
+    use crate::judge::{Finding, Problem};
+    use braco_msgs::{
+        services::{PLANNER_PLAN, SCENE_ADD, SCENE_REMOVE},
+        PlanGoal, PlanResult, PlanningScene, Pose, SceneObject,
+    };
+
+    let ns = &options.namespace;
+    let model = options.collision_model.clone().ok_or_else(|| GradeError::NoCollisionModel("none was given".into()))?;
+    let run_started = Instant::now();
+    let planner = braco_runtime::Client::on(session, &PLANNER_PLAN, ns, Format::Json);
+    let add = braco_runtime::Client::<SceneObject, PlanningScene>::on(session, &SCENE_ADD, ns, Format::Json);
+    let remove = braco_runtime::Client::<SceneObject, PlanningScene>::on(session, &SCENE_REMOVE, ns, Format::Json);
+    let deadline = Instant::now() + Duration::from_secs_f64(options.startup);
+    // An empty goal: refused by any planner, and answered.
+    let probe = PlanGoal { id: "probe".into(), ..Default::default() };
+    loop {
+        if let Some(why) = exited() {
+            return Err(GradeError::NodeExited(why));
+        }
+        let node_up = !matches!(planner.call(&probe, Duration::from_millis(500)).await, Err(braco_runtime::Error::Timeout { .. }));
+        // The kinematics node answers a removal of nothing with an error: it is there.
+        let gone = SceneObject { name: crate::planning::OBSTACLE.into(), ..Default::default() };
+        let world_up = !matches!(remove.call(&gone, Duration::from_millis(500)).await, Err(braco_runtime::Error::Timeout { .. }));
+        if node_up && world_up {
+            break;
+        }
+        if Instant::now() > deadline {
+            let key = if node_up { remove.key().to_string() } else { planner.key().to_string() };
+            return Err(GradeError::NoNode { key, namespace: ns.to_string(), waited: options.startup });
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let timeout = Duration::from_secs_f64(options.timeout);
+    let cases = crate::planning::cases(chain, &model, options.cases, options.seed);
+    let mut graded = Vec::with_capacity(cases.len());
+    let mut silent = 0;
+    let mut stopped: Option<String> = None;
+    for (i, case) in cases.into_iter().enumerate() {
+        let began = Instant::now();
+        let Goal::Plan { start, goal, obstacle } = &case.goal else { continue };
+        let mut measures = Vec::new();
+        let findings: Vec<Finding> = if let Some(why) = &stopped {
+            vec![Finding { problem: Problem::NotRun, text: why.clone() }]
+        } else {
+            // The case's scene on the kinematics node: its box, or none.
+            let gone = SceneObject { name: crate::planning::OBSTACLE.into(), ..Default::default() };
+            let _none_there = remove.call(&gone, timeout).await;
+            if let Some(o) = obstacle {
+                let object = SceneObject {
+                    name: crate::planning::OBSTACLE.into(),
+                    shape: "box".into(),
+                    size: vec![o.size; 3],
+                    pose: Pose {
+                        position: braco_msgs::Point { x: o.center[0], y: o.center[1], z: o.center[2] },
+                        orientation: braco_msgs::Quaternion { w: 1.0, ..Default::default() },
+                    },
+                    mesh: String::new(),
+                };
+                add.call(&object, timeout).await.map_err(|e| GradeError::Scene(e.to_string()))?;
+            }
+            let request = PlanGoal {
+                id: format!("grade-{}-{}-{}", options.seed, i + 1, case.id),
+                name: chain.joint_names(),
+                position: goal.clone(),
+                start: start.clone(),
+                seed: options.seed,
+                ..Default::default()
+            };
+            match planner.call(&request, timeout).await {
+                Err(braco_runtime::Error::Timeout { seconds, .. }) => {
+                    vec![Finding { problem: Problem::NoAnswer, text: format!("no answer on {} within {seconds:.1} s", planner.key()) }]
+                }
+                Err(braco_runtime::Error::Service { message, .. }) if message.to_lowercase().contains("not implemented") => {
+                    vec![Finding { problem: Problem::NotImplemented, text: message }]
+                }
+                Err(e) => vec![Finding { problem: Problem::Garbage, text: e.to_string() }],
+                Ok(result) => {
+                    let result: PlanResult = result;
+                    if result.status == braco_msgs::MotionStatus::Succeeded {
+                        measures = crate::planning::measures(&model, &case, &result);
+                    }
+                    crate::planning::judge_path(chain, &model, &case, &result)
+                }
+            }
+        };
+        let unanswered = findings.iter().any(|f| matches!(f.problem, Problem::NoAnswer | Problem::Garbage));
+        silent = if unanswered { silent + 1 } else { 0 };
+        if stopped.is_none() {
+            if let Some(why) = exited() {
+                stopped = Some(format!("the node stopped at case {} ({}): {why}", i + 1, case.id));
+            } else if silent >= options.give_up_after {
+                stopped = Some(format!("the node stopped answering: {silent} cases in a row without an answer"));
+            }
+        }
+        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64(), measures };
         progress(&g);
         graded.push(g);
     }

@@ -87,6 +87,10 @@ pub enum Problem {
     OverLimits,
     SlowerThanOptimal,
     PoorTracking,
+    NotAPath,
+    NotFromStart,
+    MissesGoal,
+    Collides,
 }
 
 impl Problem {
@@ -133,6 +137,10 @@ impl Problem {
             Problem::OverLimits => "over the limits",
             Problem::SlowerThanOptimal => "slower than time-optimal",
             Problem::PoorTracking => "the arm could not follow it",
+            Problem::NotAPath => "not a path",
+            Problem::NotFromStart => "not from the start",
+            Problem::MissesGoal => "misses the goal",
+            Problem::Collides => "collides",
         }
     }
 }
@@ -247,7 +255,7 @@ pub fn judge(chain: &Chain, case: &Case, start: &[f64], outcome: &Outcome, expec
         Goal::Joints(q) => judge_fk(chain, q, result, tol, &mut out),
         Goal::Position(p) => judge_ik(chain, case.category, p, start, result, tol, &mut out),
         // Judged by `crate::jacobian`, with the arm's path.
-        Goal::Jacobian(_) | Goal::Line { .. } | Goal::Trajectory(_) => {}
+        Goal::Jacobian(_) | Goal::Line { .. } | Goal::Trajectory(_) | Goal::Plan { .. } => {}
     }
     out
 }

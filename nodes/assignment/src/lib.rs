@@ -18,6 +18,8 @@
 //!   column, the line the arm followed by resolved rate, the stop before a singularity);
 //! - [`trajectory`]: the trajectory assignment's cases and judges (the samples' continuity,
 //!   via points, limits, duration against the time-optimal one, and the arm's tracking);
+//! - [`planning`]: the planning assignment's cases and judge (a student's path checked on the
+//!   exact geometry, beside braco's own plan);
 //! - [`pid`]: the PID lab (a student's gains, judged on the step responses);
 //! - [`class`]: a class's history of runs, and the page of what it learned.
 //!
@@ -29,6 +31,7 @@ pub mod grader;
 pub mod jacobian;
 pub mod judge;
 pub mod pid;
+pub mod planning;
 pub mod report;
 pub mod skeleton;
 pub mod student;
@@ -48,6 +51,8 @@ pub enum Kind {
     Jacobian,
     /// Trajectories through via points: `P/trajectory/compute`.
     Trajectory,
+    /// A planner around obstacles: `P/planner/plan`.
+    Planning,
 }
 
 impl Kind {
@@ -58,6 +63,7 @@ impl Kind {
             Kind::Ik => "ik",
             Kind::Jacobian => "jacobian",
             Kind::Trajectory => "trajectory",
+            Kind::Planning => "planning",
         }
     }
 
@@ -68,6 +74,7 @@ impl Kind {
             Kind::Ik => braco_msgs::topics::IK_GOAL.key(ns),
             Kind::Jacobian => braco_msgs::topics::VELOCITY_GOAL.key(ns),
             Kind::Trajectory => braco_msgs::services::TRAJECTORY_COMPUTE.key(ns),
+            Kind::Planning => braco_msgs::services::PLANNER_PLAN.key(ns),
         }
     }
 
@@ -77,7 +84,7 @@ impl Kind {
             Kind::Fk => braco_msgs::topics::FK_RESULT,
             Kind::Ik => braco_msgs::topics::IK_RESULT,
             // (Its answers are the service's replies; a trajectory controller's results come here.)
-            Kind::Jacobian | Kind::Trajectory => braco_msgs::topics::VELOCITY_RESULT,
+            Kind::Jacobian | Kind::Trajectory | Kind::Planning => braco_msgs::topics::VELOCITY_RESULT,
         }
     }
 }

@@ -34,6 +34,10 @@ pub struct Graded {
     pub findings: Vec<Finding>,
     /// s of wall-clock time from the goal to its result (or the timeout).
     pub time: f64,
+    /// Figures of the answer beside braco's (the planning assignment: `path_length`,
+    /// `planning_time`, `braco_path_length`, `braco_planning_time`); rad, m, s.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub measures: Vec<(String, f64)>,
 }
 
 /// A whole run.
@@ -170,6 +174,7 @@ fn goal_words(c: &Case) -> String {
             let times = if g.times.is_empty() { String::new() } else { format!(" at [{}] s", f(&g.times)) };
             format!("{} through {}{times}", g.profile, g.via.iter().map(|q| format!("[{}]", f(q))).collect::<Vec<_>>().join(", "))
         }
+        crate::cases::Goal::Plan { start, goal, .. } => format!("a path from [{}] to [{}] rad", f(start), f(goal)),
         crate::cases::Goal::Line { start, linear, duration } => {
             format!("from [{}] rad, the tip at ({}) m/s for {duration} s", f(start), f(linear))
         }

@@ -63,6 +63,7 @@ impl Spec {
             Kind::Ik => "inverse_kinematics",
             Kind::Jacobian => "jacobian",
             Kind::Trajectory => "cubic",
+            Kind::Planning => "plan",
         }
     }
 
@@ -73,6 +74,7 @@ impl Spec {
             (Kind::Ik, Lang::Python) => "ik_node.py",
             (Kind::Jacobian, Lang::Python) => "jacobian_node.py",
             (Kind::Trajectory, Lang::Python) => "trajectory_node.py",
+            (Kind::Planning, Lang::Python) => "planner_node.py",
             (_, Lang::Rust) => "src/main.rs",
         }
     }
@@ -99,6 +101,8 @@ const PY_IK: &str = include_str!("../templates/python/ik_node.py");
 const PY_JACOBIAN: &str = include_str!("../templates/python/jacobian_node.py");
 const PY_TRAJECTORY: &str = include_str!("../templates/python/trajectory_node.py");
 const PY_README_TRAJECTORY: &str = include_str!("../templates/python/README_trajectory.md");
+const PY_PLANNER: &str = include_str!("../templates/python/planner_node.py");
+const PY_README_PLANNER: &str = include_str!("../templates/python/README_planner.md");
 const PY_README: &str = include_str!("../templates/python/README.md");
 const PY_README_JACOBIAN: &str = include_str!("../templates/python/README_jacobian.md");
 const PY_CODEC: &str = include_str!("../../../msgs/python/braco_msgs.py");
@@ -131,6 +135,7 @@ pub fn write(dir: &Path, spec: &Spec) -> Result<Vec<PathBuf>, SkeletonError> {
                     Kind::Ik => PY_IK,
                     Kind::Jacobian => PY_JACOBIAN,
                     Kind::Trajectory => PY_TRAJECTORY,
+                    Kind::Planning => PY_PLANNER,
                 }),
             ),
             ("braco_node.py", PY_HARNESS.to_string()),
@@ -141,6 +146,7 @@ pub fn write(dir: &Path, spec: &Spec) -> Result<Vec<PathBuf>, SkeletonError> {
                 fill(match spec.kind {
                     Kind::Jacobian => PY_README_JACOBIAN,
                     Kind::Trajectory => PY_README_TRAJECTORY,
+                    Kind::Planning => PY_README_PLANNER,
                     Kind::Fk | Kind::Ik => PY_README,
                 }),
             ),
@@ -155,7 +161,7 @@ pub fn write(dir: &Path, spec: &Spec) -> Result<Vec<PathBuf>, SkeletonError> {
                         Kind::Fk => RS_FK,
                         Kind::Ik => RS_IK,
                         Kind::Jacobian => RS_JACOBIAN,
-                        Kind::Trajectory => return Err(SkeletonError::NoRustYet(spec.kind.as_str())),
+                        Kind::Trajectory | Kind::Planning => return Err(SkeletonError::NoRustYet(spec.kind.as_str())),
                     }),
                 ),
                 ("README.md", fill(if spec.kind == Kind::Jacobian { RS_README_JACOBIAN } else { RS_README })),
@@ -213,6 +219,7 @@ fn fill(template: &str, spec: &Spec) -> String {
         Kind::Ik => ("inverse kinematics", format!("move_to.py X Y Z --namespace {}", spec.namespace)),
         Kind::Jacobian => ("Jacobian and resolved-rate", format!("move_line.py 0.05 0 0 --namespace {}", spec.namespace)),
         Kind::Trajectory => ("trajectory", format!("follow_trajectory.py --namespace {}", spec.namespace)),
+        Kind::Planning => ("planning", format!("plan_around.py --namespace {}", spec.namespace)),
     };
     template
         .replace("{{NAME}}", &spec.name)

@@ -22,7 +22,7 @@ use std::sync::{Arc, Mutex};
 use braco_kinematics::{Chain, JointOrderError, KinematicsError};
 use braco_motion::{pose_msg, solve, World};
 use braco_msgs::{
-    services::{FK_COMPUTE, IK_SOLVE, PLAN, SCENE_ADD, SCENE_MOVE, SCENE_REMOVE},
+    services::{COLLISION_CHECK, FK_COMPUTE, IK_SOLVE, PLAN, SCENE_ADD, SCENE_MOVE, SCENE_REMOVE},
     topics, JointGoal, JointState, PlanGoal, PlanningScene, PoseGoal, PoseStamped, SceneObject,
 };
 use braco_robot::Robot;
@@ -153,7 +153,47 @@ impl KinematicsNode {
     }
 }
 
-/// The `plan` service and the scene's services.
+/// A `P/collision/check` request with a configuration that is not one of the chain's.
+#[derive(Debug, thiserror::Error)]
+#[error("configuration {k} is not {dof} finite joint values, chain order")]
+struct NotAConfiguration {
+    k: usize,
+    dof: usize,
+}
+
+/// The answer of `P/collision/check`: each configuration (or each motion) against the scene,
+/// with the sphere model and resolution braco's own planner uses.
+fn collision_report(world: &World, c: &braco_msgs::CollisionCheck) -> braco_msgs::CollisionReport {
+    let mut contact = String::new();
+    let free = if c.motion {
+        c.configurations
+            .windows(2)
+            .map(|w| {
+                let ok = world.motion_is_free(&w[0], &w[1]);
+                if !ok && contact.is_empty() {
+                    contact = format!("the motion from {:?} to {:?} is not free", w[0], w[1]);
+                }
+                ok
+            })
+            .collect()
+    } else {
+        c.configurations
+            .iter()
+            .map(|q| match world.contact(q) {
+                Some(found) => {
+                    if contact.is_empty() {
+                        contact = found.to_string();
+                    }
+                    false
+                }
+                None => true,
+            })
+            .collect()
+    };
+    braco_msgs::CollisionReport { free, contact }
+}
+
+/// The `plan` service, the collision check and the scene's services.
 async fn serve_world(
     node: &Node,
     chain: Arc<Chain>,
@@ -179,8 +219,21 @@ async fn serve_world(
             async move { f(&w, &o) }
         }
     };
+    let (w, dof) = (world.clone(), chain.dof());
+    let check = node
+        .serve(&COLLISION_CHECK, move |c: braco_msgs::CollisionCheck| {
+            let w = w.clone();
+            async move {
+                match c.configurations.iter().position(|q| q.len() != dof || !q.iter().all(|v| v.is_finite())) {
+                    Some(k) => Err(NotAConfiguration { k, dof }),
+                    None => Ok(tokio::task::spawn_blocking(move || collision_report(&w, &c)).await.unwrap_or_default()),
+                }
+            }
+        })
+        .await?;
     Ok(vec![
         plan,
+        check,
         node.serve(&SCENE_ADD, edit(World::add)).await?,
         node.serve(&SCENE_MOVE, edit(World::move_object)).await?,
         node.serve(&SCENE_REMOVE, edit(World::remove)).await?,

@@ -10,6 +10,8 @@ as braco's own kinematics node does:
     P/velocity/goal VelocityGoal (m/s, for s) -> joint_velocities(J, v) at each joint state,
                                                  integrated into the position commands
     P/trajectory/compute (a query: TrajectoryGoal) -> cubic, quintic or trapezoidal -> samples
+    P/planner/plan (a query: PlanGoal)        -> plan(start, goal, is_free, motion_is_free, rng)
+                                                 -> a path (its checks: P/collision/check)
 
 then sends the angles to the position controllers (P/<controller>/command), waits until the
 arm has settled (P/joint_states), and answers on P/fk/result or P/ik/result with a
@@ -82,6 +84,12 @@ def serve_jacobian(jacobian, manipulability, joint_velocities):
     """Runs a Jacobian node: `jacobian(q)` and `manipulability(J)` answer P/jacobian/compute;
     P/velocity/goal moves the tip by `joint_velocities(J, v)` at every joint state."""
     _JacobianNode(jacobian, manipulability, joint_velocities).run()
+
+
+def serve_planner(plan):
+    """Runs a planner: P/planner/plan answered by `plan`, its collision checks asked of braco's
+    kinematics node (P/collision/check)."""
+    _PlannerNode(plan).run()
 
 
 def serve_trajectory(cubic, quintic, trapezoidal):
@@ -498,3 +506,83 @@ class _TrajectoryNode:
         except (braco_msgs.DecodeError, Refused, KeyError, TypeError, ValueError) as e:
             # An error reply: the caller reads its text.
             query.reply_err(str(e))
+
+
+class _PlannerNode:
+    """P/planner/plan (see the module's text)."""
+
+    # s to wait for braco's kinematics node to answer a check.
+    CHECK_TIMEOUT = 10.0
+
+    def __init__(self, plan):
+        self.plan, self.joints = plan, _Joints()
+
+    def run(self):
+        import random
+        self.random = random
+        args = _args()
+        ns = args.namespace.strip("/")
+        self.ns = ns
+        with zenoh.open(_session_config(args)) as session:
+            self.session = session
+            session.declare_subscriber(f"{ns}/joint_states", self.joints.on_sample)
+            session.declare_queryable(f"{ns}/planner/plan", self.on_query)
+            print(f"planning node ready: {ns}/planner/plan (checks on {ns}/collision/check)", flush=True)
+            try:
+                threading.Event().wait()
+            except KeyboardInterrupt:
+                pass
+
+    def check(self, configurations, motion):
+        """braco's kinematics node's answer: one bool per configuration (or per motion)."""
+        request = json.dumps({"configurations": [[float(v) for v in q] for q in configurations], "motion": motion})
+        for reply in self.session.get(f"{self.ns}/collision/check", payload=request, encoding=JSON, timeout=self.CHECK_TIMEOUT):
+            if reply.ok is None:
+                raise Refused(f"{self.ns}/collision/check: {reply.err.payload.to_string()}")
+            free = braco_msgs.decode(reply.ok.payload.to_bytes(), str(reply.ok.encoding), "CollisionReport")["free"]
+            if len(free) != len(configurations) - (1 if motion else 0):
+                raise Refused(f"{self.ns}/collision/check answered {len(free)} checks")
+            return free
+        raise Refused(f"no answer on {self.ns}/collision/check within {self.CHECK_TIMEOUT} s: is braco's kinematics node running (`braco launch`)?")
+
+    def on_query(self, query):
+        import time
+        try:
+            payload = query.payload.to_bytes() if query.payload is not None else b""
+            goal = braco_msgs.decode(payload, str(query.encoding), "PlanGoal")
+            try:
+                target = [float(v) for v in goal.get("position") or []]
+                start = [float(v) for v in goal.get("start") or []] or (self.joints.q or [])
+            except (TypeError, ValueError):
+                raise Refused(f"the start {goal.get('start')} or the goal {goal.get('position')} is not joint values") from None
+            for what, q in (("goal", target), ("start", start)):
+                if len(q) != len(JOINTS) or not all(math.isfinite(v) for v in q):
+                    raise Refused(f"the {what} {q} is not {len(JOINTS)} finite joint values")
+            checks = [0]
+
+            def is_free(q):
+                checks[0] += 1
+                return self.check([q], False)[0]
+
+            def motion_is_free(a, b):
+                checks[0] += 1
+                return self.check([a, b], True)[0]
+
+            began = time.monotonic()
+            path = _call(self.plan, list(start), list(target), is_free, motion_is_free, self.random.Random(int(goal.get("seed") or 0)))
+            try:
+                path = [[float(v) for v in q] for q in (path or [])]
+            except (TypeError, ValueError):
+                raise Refused(f"plan returned {path!r}, not a list of waypoints") from None
+            if not path:
+                raise Refused("no path")
+            answer = {"stamp": self.joints.stamp or 0.0, "id": goal.get("id", ""), "status": "succeeded",
+                      "message": f"{len(path)} waypoints, {checks[0]} checks", "name": JOINTS, "path": path,
+                      "trajectory": {"stamp": 0.0, "joint_names": JOINTS, "points": []}, "iterations": checks[0],
+                      "planning_time": time.monotonic() - began, "measured": []}
+        except Refused as e:
+            answer = {"stamp": self.joints.stamp or 0.0, "id": "", "status": "rejected", "message": str(e), "name": JOINTS, "path": [],
+                      "trajectory": {"stamp": 0.0, "joint_names": JOINTS, "points": []}, "iterations": 0, "planning_time": 0.0, "measured": []}
+        except braco_msgs.DecodeError as e:
+            return query.reply_err(f"the request did not decode as a PlanGoal: {e}")
+        query.reply(query.key_expr, json.dumps(answer), encoding=JSON)
