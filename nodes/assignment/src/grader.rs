@@ -196,8 +196,11 @@ pub async fn grade(
                 stopped = Some(format!("the node stopped answering: {silent} cases in a row without a result"));
             }
         }
+        let judging = Instant::now();
         let findings = judge::judge(chain, &case, &start, &outcome, &result_key, &options.tolerance);
-        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64(), measures: Vec::new() };
+        let grader_time = judging.elapsed().as_secs_f64();
+        let g =
+            Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64(), grader_time, measures: Vec::new() };
         progress(&g);
         graded.push(g);
     }
@@ -236,6 +239,14 @@ async fn wait_for(heard: &mut mpsc::Receiver<Heard>, id: &str, timeout: Duration
             }
         }
     }
+}
+
+/// `f()`, and the time it took added to `own`: the grader's own work on a case.
+fn timed<T>(own: &mut Duration, f: impl FnOnce() -> T) -> T {
+    let began = Instant::now();
+    let out = f();
+    *own += began.elapsed();
+    out
 }
 
 /// rad/s: how still the arm is, once a line's result came, for the path to end.
@@ -372,6 +383,7 @@ async fn grade_jacobian(
     for (i, case) in cases.into_iter().enumerate() {
         let id = format!("grade-{}-{}-{}", options.seed, i + 1, case.id);
         let began = Instant::now();
+        let mut own = Duration::ZERO;
         let findings = if let Some(why) = &stopped {
             vec![crate::judge::Finding { problem: crate::judge::Problem::NotRun, text: why.clone() }]
         } else {
@@ -379,7 +391,7 @@ async fn grade_jacobian(
                 Goal::Jacobian(q) => {
                     let request = JointGoal { id: id.clone(), name: names.clone(), position: q.clone(), duration: None };
                     match jacobian.call(&request, timeout).await {
-                        Ok(answer) => crate::jacobian::judge_jacobian(chain, q, &answer, &tol),
+                        Ok(answer) => timed(&mut own, || crate::jacobian::judge_jacobian(chain, q, &answer, &tol)),
                         Err(braco_runtime::Error::Timeout { seconds, .. }) => vec![crate::judge::Finding {
                             problem: crate::judge::Problem::NoAnswer,
                             text: format!("no answer on {} within {seconds:.1} s", jacobian.key()),
@@ -432,7 +444,8 @@ async fn grade_jacobian(
                             .unwrap_or_default();
                         match &outcome {
                             Outcome::Answered { result, key } => {
-                                let mut f = crate::jacobian::judge_line(chain, &case, result, &path, &sent, floor, &tol);
+                                let mut f =
+                                    timed(&mut own, || crate::jacobian::judge_line(chain, &case, result, &path, &sent, floor, &tol));
                                 if key != &result_key {
                                     f.insert(
                                         0,
@@ -444,7 +457,7 @@ async fn grade_jacobian(
                                 }
                                 f
                             }
-                            other => judge::judge(chain, &case, start, other, &result_key, &options.tolerance),
+                            other => timed(&mut own, || judge::judge(chain, &case, start, other, &result_key, &options.tolerance)),
                         }
                     }
                 }
@@ -460,7 +473,14 @@ async fn grade_jacobian(
                 stopped = Some(format!("the node stopped answering: {silent} cases in a row without an answer"));
             }
         }
-        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64(), measures: Vec::new() };
+        let g = Graded {
+            passed: findings.is_empty(),
+            findings,
+            case,
+            time: began.elapsed().as_secs_f64(),
+            grader_time: own.as_secs_f64(),
+            measures: Vec::new(),
+        };
         progress(&g);
         graded.push(g);
     }
@@ -560,6 +580,7 @@ async fn grade_trajectory(
     let mut stopped: Option<String> = None;
     for (i, case) in cases.into_iter().enumerate() {
         let began = Instant::now();
+        let mut own = Duration::ZERO;
         let Goal::Trajectory(goal) = &case.goal else { continue };
         let goal = TrajectoryGoal { id: format!("grade-{}-{}-{}", options.seed, i + 1, case.id), ..goal.clone() };
         let findings: Vec<Finding> = if let Some(why) = &stopped {
@@ -577,7 +598,7 @@ async fn grade_trajectory(
                 }
                 Err(e) => vec![Finding { problem: Problem::Garbage, text: e.to_string() }],
                 Ok(answer) => {
-                    let mut f = crate::trajectory::judge_samples(chain, &goal, &answer);
+                    let mut f = timed(&mut own, || crate::trajectory::judge_samples(chain, &goal, &answer));
                     // Only a trajectory whose samples are right goes to the arm: a jump in one
                     // would be a jolt to a real arm's joints.
                     if let (true, Some((name, command, results, _))) = (f.is_empty(), &controller) {
@@ -630,7 +651,7 @@ async fn grade_trajectory(
                             (_, Ok(Some(r))) => format!("{}: {}", braco_msgs::registry::serde_name(r.status), r.message),
                             _ => "no result".to_string(),
                         };
-                        let error = crate::trajectory::tracking_error(&answer, &path);
+                        let error = timed(&mut own, || crate::trajectory::tracking_error(&answer, &path));
                         f.extend(crate::trajectory::judge_tracking(error, name, &status));
                     }
                     f
@@ -646,7 +667,14 @@ async fn grade_trajectory(
                 stopped = Some(format!("the node stopped answering: {silent} cases in a row without an answer"));
             }
         }
-        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64(), measures: Vec::new() };
+        let g = Graded {
+            passed: findings.is_empty(),
+            findings,
+            case,
+            time: began.elapsed().as_secs_f64(),
+            grader_time: own.as_secs_f64(),
+            measures: Vec::new(),
+        };
         progress(&g);
         graded.push(g);
     }
@@ -710,6 +738,7 @@ async fn grade_planning(
     let mut stopped: Option<String> = None;
     for (i, case) in cases.into_iter().enumerate() {
         let began = Instant::now();
+        let mut own = Duration::ZERO;
         let Goal::Plan { start, goal, obstacle } = &case.goal else { continue };
         let mut measures = Vec::new();
         let findings: Vec<Finding> = if let Some(why) = &stopped {
@@ -750,9 +779,9 @@ async fn grade_planning(
                 Ok(result) => {
                     let result: PlanResult = result;
                     if result.status == braco_msgs::MotionStatus::Succeeded {
-                        measures = crate::planning::measures(&model, &case, &result);
+                        measures = timed(&mut own, || crate::planning::measures(&model, &case, &result));
                     }
-                    crate::planning::judge_path(chain, &model, &case, &result)
+                    timed(&mut own, || crate::planning::judge_path(chain, &model, &case, &result))
                 }
             }
         };
@@ -765,7 +794,14 @@ async fn grade_planning(
                 stopped = Some(format!("the node stopped answering: {silent} cases in a row without an answer"));
             }
         }
-        let g = Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64(), measures };
+        let g = Graded {
+            passed: findings.is_empty(),
+            findings,
+            case,
+            time: began.elapsed().as_secs_f64(),
+            grader_time: own.as_secs_f64(),
+            measures,
+        };
         progress(&g);
         graded.push(g);
     }

@@ -34,6 +34,9 @@ pub struct Graded {
     pub findings: Vec<Finding>,
     /// s of wall-clock time from the goal to its result (or the timeout).
     pub time: f64,
+    /// s of the grader's own work on the case (judging the answer, with braco's own
+    /// kinematics or plan beside it), apart from waiting for the node and the arm.
+    pub grader_time: f64,
     /// Figures of the answer beside braco's (the planning assignment: `path_length`,
     /// `planning_time`, `braco_path_length`, `braco_planning_time`); rad, m, s.
     #[serde(skip_serializing_if = "Vec::is_empty")]
