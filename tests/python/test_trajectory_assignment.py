@@ -7,6 +7,8 @@ simulated arm carry them out through its trajectory controller. A correct node s
 each wrong one is caught under the finding that names its bug."""
 
 import json
+import os
+import pathlib
 import subprocess
 import sys
 
@@ -199,3 +201,132 @@ def test_each_wrong_trajectory_node_is_caught_under_the_finding_that_names_its_b
     assert problem in problems(report, category), (problem, {c["id"]: [f["problem"] for f in c["findings"]] for c in report["cases"]}, stderr[-2000:])
     texts = [f["text"] for c in report["cases"] for f in c["findings"] if f["problem"] == problem]
     assert any(words in t for t in texts), texts
+
+
+RUST_HELPERS = '''
+/// Craig's via velocities: the mean of the neighbouring slopes where they agree in sign, else 0.
+fn via_velocities(via: &[Vec<f64>], times: &[f64]) -> Vec<Vec<f64>> {
+    let n = via[0].len();
+    let mut v = vec![vec![0.0; n]; via.len()];
+    for i in 1..via.len() - 1 {
+        for j in 0..n {
+            let a = (via[i][j] - via[i - 1][j]) / (times[i] - times[i - 1]);
+            let b = (via[i + 1][j] - via[i][j]) / (times[i + 1] - times[i]);
+            v[i][j] = if a * b > 0.0 { (a + b) / 2.0 } else { 0.0 };
+        }
+    }
+    v
+}
+
+/// Every dt of each segment (`one(i, s)`: the joints, velocities, accelerations at s into segment i), the end included.
+fn segments(times: &[f64], dt: f64, one: impl Fn(usize, f64) -> (Vec<f64>, Vec<f64>, Vec<f64>)) -> Vec<Sample> {
+    let mut out = Vec::new();
+    for i in 0..times.len() - 1 {
+        let mut k = 0;
+        while times[i] + k as f64 * dt < times[i + 1] - 1e-9 {
+            let (q, qd, qdd) = one(i, k as f64 * dt);
+            out.push((times[i] + k as f64 * dt, q, qd, qdd));
+            k += 1;
+        }
+    }
+    let last = times.len() - 2;
+    let (q, qd, qdd) = one(last, times[last + 1] - times[last]);
+    out.push((times[last + 1], q, qd, qdd));
+    out
+}
+
+fn polynomial(c: &[f64], s: f64) -> (f64, f64, f64) {
+    let mut out = (0.0, 0.0, 0.0);
+    for (n, a) in c.iter().enumerate() {
+        let k = n as i32;
+        out.0 += a * s.powi(k);
+        if k >= 1 {
+            out.1 += k as f64 * a * s.powi(k - 1);
+        }
+        if k >= 2 {
+            out.2 += (k * (k - 1)) as f64 * a * s.powi(k - 2);
+        }
+    }
+    out
+}
+
+'''
+
+RUST_POLYNOMIAL = '''
+    let v = via_velocities(via, times);
+    Ok(segments(times, dt, |i, s| {
+        let t = times[i + 1] - times[i];
+        let mut out = (vec![], vec![], vec![]);
+        for j in 0..via[0].len() {
+            let (q0, q1, v0, v1) = (via[i][j], via[i + 1][j], v[i][j], v[i + 1][j]);
+            let h = q1 - q0;
+            let c = COEFFICIENTS;
+            let (q, qd, qdd) = polynomial(&c, s);
+            out.0.push(q);
+            out.1.push(qd);
+            out.2.push(qdd);
+        }
+        out
+    }))
+'''
+
+CUBIC_COEFFICIENTS = "[q0, v0, (3.0 * h - (2.0 * v0 + v1) * t) / (t * t), (-2.0 * h + (v0 + v1) * t) / (t * t * t)]"
+QUINTIC_COEFFICIENTS = ("[q0, v0, 0.0, (20.0 * h - (8.0 * v1 + 12.0 * v0) * t) / (2.0 * t.powi(3)), "
+                        "(-30.0 * h + (14.0 * v1 + 16.0 * v0) * t) / (2.0 * t.powi(4)), (12.0 * h - 6.0 * (v1 + v0) * t) / (2.0 * t.powi(5))]")
+
+RUST_TRAPEZOIDAL = '''
+    let rest_to_rest = |d: f64, v: f64, a: f64| if d.abs() >= v * v / a { d.abs() / v + v / a } else { 2.0 * (d.abs() / a).sqrt() };
+    let mut times = vec![0.0];
+    for w in via.windows(2) {
+        let slowest = (0..w[0].len()).map(|j| rest_to_rest(w[1][j] - w[0][j], max_velocity[j], max_acceleration[j])).fold(0.0, f64::max);
+        times.push(times[times.len() - 1] + slowest);
+    }
+    let times = times;
+    Ok(segments(&times, dt, |i, s| {
+        let t = times[i + 1] - times[i];
+        let mut out = (vec![], vec![], vec![]);
+        for j in 0..via[0].len() {
+            let (d, a) = (via[i + 1][j] - via[i][j], max_acceleration[j]);
+            let ta = (t - (t * t - 4.0 * d.abs() / a).max(0.0).sqrt()) / 2.0;
+            let acc = if ta > 0.0 { d / (ta * (t - ta)) } else { 0.0 };
+            let (q, qd, qdd) = if s < ta {
+                (via[i][j] + acc * s * s / 2.0, acc * s, acc)
+            } else if s < t - ta {
+                (via[i][j] + acc * ta * ta / 2.0 + acc * ta * (s - ta), acc * ta, 0.0)
+            } else {
+                let r = t - s;
+                (via[i + 1][j] - acc * r * r / 2.0, acc * r, -acc)
+            };
+            out.0.push(q);
+            out.1.push(qd);
+            out.2.push(qdd);
+        }
+        out
+    }))
+'''
+
+
+def test_a_rust_trajectory_skeleton_builds_and_passes_when_filled_in(tmp_path):
+    out = subprocess.run([BRACO, "new", "node", "rust_trajectory", "--kind", "trajectory", "--lang", "rust", "--dir", str(tmp_path)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    folder = tmp_path / "rust_trajectory"
+    main = folder / "src" / "main.rs"
+    text = main.read_text()
+    bodies = {"cubic": RUST_POLYNOMIAL.replace("COEFFICIENTS", CUBIC_COEFFICIENTS),
+              "quintic": RUST_POLYNOMIAL.replace("COEFFICIENTS", QUINTIC_COEFFICIENTS), "trapezoidal": RUST_TRAPEZOIDAL}
+    for name, body in bodies.items():
+        stub = f'    Err("not implemented yet: write {name} in src/main.rs".into())\n'
+        assert stub in text, name
+        text = text.replace(stub, body, 1)
+    text = text.replace("    let _ = (via, times, dt);\n", "").replace("    let _ = (via, max_velocity, max_acceleration, dt);\n", "")
+    text = text.replace("/// A cubic per segment", RUST_HELPERS + "/// A cubic per segment", 1)
+    main.write_text(text)
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or pathlib.Path(BRACO).resolve().parents[1])
+    build = subprocess.run(["cargo", "build", "--manifest-path", str(folder / "Cargo.toml")], capture_output=True, text=True,
+                           timeout=2400, env=dict(os.environ, CARGO_TARGET_DIR=str(target)))
+    assert build.returncode == 0, build.stderr[-4000:]
+    args = [BRACO, "grade", "trajectory", "--json", "--cases", "6", "--seed", "2", "--", str(target / "debug" / "rust_trajectory")]
+    r = subprocess.run(args, capture_output=True, text=True, timeout=900)
+    report = json.loads(r.stdout)
+    assert r.returncode == 0 and all(c["passed"] for c in report["cases"]), [c for c in report["cases"] if not c["passed"]]

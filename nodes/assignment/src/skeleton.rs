@@ -110,6 +110,8 @@ const RS_CARGO: &str = include_str!("../templates/rust/Cargo.toml");
 const RS_FK: &str = include_str!("../templates/rust/main_fk.rs");
 const RS_IK: &str = include_str!("../templates/rust/main_ik.rs");
 const RS_JACOBIAN: &str = include_str!("../templates/rust/main_jacobian.rs");
+const RS_TRAJECTORY: &str = include_str!("../templates/rust/main_trajectory.rs");
+const RS_README_TRAJECTORY: &str = include_str!("../templates/rust/README_trajectory.md");
 const RS_README: &str = include_str!("../templates/rust/README.md");
 const RS_README_JACOBIAN: &str = include_str!("../templates/rust/README_jacobian.md");
 
@@ -161,10 +163,18 @@ pub fn write(dir: &Path, spec: &Spec) -> Result<Vec<PathBuf>, SkeletonError> {
                         Kind::Fk => RS_FK,
                         Kind::Ik => RS_IK,
                         Kind::Jacobian => RS_JACOBIAN,
-                        Kind::Trajectory | Kind::Planning => return Err(SkeletonError::NoRustYet(spec.kind.as_str())),
+                        Kind::Trajectory => RS_TRAJECTORY,
+                        Kind::Planning => return Err(SkeletonError::NoRustYet(spec.kind.as_str())),
                     }),
                 ),
-                ("README.md", fill(if spec.kind == Kind::Jacobian { RS_README_JACOBIAN } else { RS_README })),
+                (
+                    "README.md",
+                    fill(match spec.kind {
+                        Kind::Jacobian => RS_README_JACOBIAN,
+                        Kind::Trajectory => RS_README_TRAJECTORY,
+                        Kind::Fk | Kind::Ik | Kind::Planning => RS_README,
+                    }),
+                ),
             ]
         }
     };
