@@ -8,6 +8,8 @@ finding that names each."""
 
 import json
 import math
+import os
+import pathlib
 import subprocess
 import sys
 
@@ -137,3 +139,74 @@ def test_each_wrong_planner_is_caught_under_the_finding_that_names_its_bug(tmp_p
     assert problem in problems(report, category), (problem, {c["id"]: [f["problem"] for f in c["findings"]] for c in report["cases"]}, stderr[-2000:])
     texts = [f["text"] for c in report["cases"] for f in c["findings"] if f["problem"] == problem]
     assert any(words in t for t in texts), texts
+
+
+RUST_RRT_CONNECT = '''
+    let (lower, upper, step) = ([-3.14, -1.57, -2.6], [3.14, 1.57, 2.6], 0.3);
+    let dist = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
+    let toward = |a: &[f64], b: &[f64]| -> Vec<f64> {
+        let d = dist(a, b);
+        if d <= step { b.to_vec() } else { a.iter().zip(b).map(|(x, y)| x + (y - x) * step / d).collect() }
+    };
+    // A tree: (configuration, parent).
+    type Tree = Vec<(Vec<f64>, Option<usize>)>;
+    let extend = |tree: &mut Tree, q: &[f64]| -> Result<Option<usize>, String> {
+        let i = (0..tree.len()).min_by(|&a, &b| dist(&tree[a].0, q).total_cmp(&dist(&tree[b].0, q))).unwrap_or(0);
+        let new = toward(&tree[i].0, q);
+        if !checks.motion_is_free(&tree[i].0, &new)? {
+            return Ok(None);
+        }
+        tree.push((new, Some(i)));
+        Ok(Some(tree.len() - 1))
+    };
+    let branch = |tree: &Tree, mut i: Option<usize>| {
+        let mut out = Vec::new();
+        while let Some(k) = i {
+            out.push(tree[k].0.clone());
+            i = tree[k].1;
+        }
+        out
+    };
+    if checks.motion_is_free(start, goal)? {
+        return Ok(vec![start.to_vec(), goal.to_vec()]);
+    }
+    let (mut a, mut b): (Tree, Tree) = (vec![(start.to_vec(), None)], vec![(goal.to_vec(), None)]);
+    for _ in 0..2000 {
+        let q: Vec<f64> = lower.iter().zip(&upper).map(|(lo, hi)| rng.random_range(*lo..*hi)).collect();
+        if let Some(i) = extend(&mut a, &q)? {
+            let target = a[i].0.clone();
+            while let Some(j) = extend(&mut b, &target)? {
+                if b[j].0 == target {
+                    let mut path: Vec<Vec<f64>> = branch(&a, Some(i)).into_iter().rev().collect();
+                    path.extend(branch(&b, Some(j)).into_iter().skip(1));
+                    if path[0] != start {
+                        path.reverse();
+                    }
+                    return Ok(path);
+                }
+            }
+        }
+        std::mem::swap(&mut a, &mut b);
+    }
+    Err("no path within 2000 iterations".into())
+'''
+
+
+def test_a_rust_planner_skeleton_builds_and_goes_around_the_box_when_filled_in(tmp_path):
+    out = subprocess.run([BRACO, "new", "node", "rust_planner", "--kind", "planning", "--lang", "rust", "--dir", str(tmp_path)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    folder = tmp_path / "rust_planner"
+    main = folder / "src" / "main.rs"
+    text = main.read_text()
+    stub = '    let _ = (start, goal, checks, rng.random::<f64>());\n    Err("not implemented yet: write plan in src/main.rs".into())\n'
+    assert stub in text
+    main.write_text(text.replace(stub, RUST_RRT_CONNECT))
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or pathlib.Path(BRACO).resolve().parents[1])
+    build = subprocess.run(["cargo", "build", "--manifest-path", str(folder / "Cargo.toml")], capture_output=True, text=True,
+                           timeout=2400, env=dict(os.environ, CARGO_TARGET_DIR=str(target)))
+    assert build.returncode == 0, build.stderr[-4000:]
+    args = [BRACO, "grade", "planning", "--json", "--cases", "4", "--seed", "3", "--timeout", "120", "--", str(target / "debug" / "rust_planner")]
+    r = subprocess.run(args, capture_output=True, text=True, timeout=900)
+    report = json.loads(r.stdout)
+    assert r.returncode == 0 and all(c["passed"] for c in report["cases"]), ([c for c in report["cases"] if not c["passed"]], r.stderr[-2000:])

@@ -36,6 +36,7 @@ pub mod report;
 pub mod skeleton;
 pub mod student;
 pub mod student_jacobian;
+pub mod student_planner;
 pub mod student_trajectory;
 pub mod trajectory;
 

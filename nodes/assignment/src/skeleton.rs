@@ -89,8 +89,6 @@ pub enum SkeletonError {
     Exists(PathBuf),
     #[error("a Rust node needs braco's source folder (it depends on braco-assignment): give it with --braco PATH")]
     NoBracoSource,
-    #[error("a Rust {0} node has no skeleton yet: use --lang python")]
-    NoRustYet(&'static str),
     #[error("cannot write {path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
 }
@@ -112,6 +110,8 @@ const RS_IK: &str = include_str!("../templates/rust/main_ik.rs");
 const RS_JACOBIAN: &str = include_str!("../templates/rust/main_jacobian.rs");
 const RS_TRAJECTORY: &str = include_str!("../templates/rust/main_trajectory.rs");
 const RS_README_TRAJECTORY: &str = include_str!("../templates/rust/README_trajectory.md");
+const RS_PLANNER: &str = include_str!("../templates/rust/main_planner.rs");
+const RS_README_PLANNER: &str = include_str!("../templates/rust/README_planner.md");
 const RS_README: &str = include_str!("../templates/rust/README.md");
 const RS_README_JACOBIAN: &str = include_str!("../templates/rust/README_jacobian.md");
 
@@ -164,7 +164,7 @@ pub fn write(dir: &Path, spec: &Spec) -> Result<Vec<PathBuf>, SkeletonError> {
                         Kind::Ik => RS_IK,
                         Kind::Jacobian => RS_JACOBIAN,
                         Kind::Trajectory => RS_TRAJECTORY,
-                        Kind::Planning => return Err(SkeletonError::NoRustYet(spec.kind.as_str())),
+                        Kind::Planning => RS_PLANNER,
                     }),
                 ),
                 (
@@ -172,7 +172,8 @@ pub fn write(dir: &Path, spec: &Spec) -> Result<Vec<PathBuf>, SkeletonError> {
                     fill(match spec.kind {
                         Kind::Jacobian => RS_README_JACOBIAN,
                         Kind::Trajectory => RS_README_TRAJECTORY,
-                        Kind::Fk | Kind::Ik | Kind::Planning => RS_README,
+                        Kind::Planning => RS_README_PLANNER,
+                        Kind::Fk | Kind::Ik => RS_README,
                     }),
                 ),
             ]
