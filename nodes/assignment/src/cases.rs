@@ -92,7 +92,14 @@ pub enum Goal {
     Trajectory(braco_msgs::TrajectoryGoal),
     /// Planning: from `start` to `goal` (joints), around `obstacle` if there is one, on
     /// `P/planner/plan`.
-    Plan { start: Vec<f64>, goal: Vec<f64>, obstacle: Option<crate::planning::Obstacle> },
+    Plan { start: Vec<f64>, goal: Vec<f64>, obstacle: Option<Obstacle> },
+}
+
+/// A planning case's obstacle: a box of side `size` (m) centred at `center` (m, root frame).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Obstacle {
+    pub center: [f64; 3],
+    pub size: f64,
 }
 
 /// One case.
@@ -106,16 +113,11 @@ pub struct Case {
     pub goal: Goal,
 }
 
-/// `n` cases for `kind` with `seed`. Every category gets at least one case when `n` allows
+/// `n` cases for `kind` (FK or IK; the other kinds' cases are made by their own modules:
+/// `crate::jacobian`, `crate::trajectory`, `crate::planning`) with `seed`. Every category gets at least one case when `n` allows
 /// (zero, limits, singular, …, then random); a category the chain cannot give (a singular
 /// pose of an arm that has none within its limits) gives its share to random.
 pub fn generate(chain: &Chain, kind: Kind, n: usize, seed: u64) -> Vec<Case> {
-    match kind {
-        Kind::Jacobian => return crate::jacobian::cases(chain, n, seed),
-        Kind::Trajectory => return crate::trajectory::cases(chain, n, seed),
-        // Planning cases need the arm's collision model: `crate::planning::cases`.
-        Kind::Fk | Kind::Ik | Kind::Planning => {}
-    }
     let mut rng = StdRng::seed_from_u64(seed);
     let shares: &[(Category, f64)] = match kind {
         Kind::Fk => &[(Category::Zero, 0.0), (Category::Limits, 0.2), (Category::Singular, 0.15), (Category::OutOfLimits, 0.1)],

@@ -375,7 +375,7 @@ async fn grade_jacobian(
 
     let floor = crate::jacobian::floor(chain);
     let tol = crate::jacobian::Tolerance::default();
-    let cases = cases::generate(chain, Kind::Jacobian, options.cases, options.seed);
+    let cases = crate::jacobian::cases(chain, options.cases, options.seed);
     let timeout = Duration::from_secs_f64(options.timeout);
     let mut graded = Vec::with_capacity(cases.len());
     let mut silent = 0;
@@ -574,7 +574,7 @@ async fn grade_trajectory(
 
     let timeout = Duration::from_secs_f64(options.timeout);
     let names = chain.joint_names();
-    let cases = cases::generate(chain, Kind::Trajectory, options.cases, options.seed);
+    let cases = crate::trajectory::cases(chain, options.cases, options.seed);
     let mut graded = Vec::with_capacity(cases.len());
     let mut silent = 0;
     let mut stopped: Option<String> = None;

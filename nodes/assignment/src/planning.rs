@@ -18,7 +18,7 @@ use braco_planning::{path_length, Checker, CollisionModel, ExactChecker, PlanOpt
 use rand::{rngs::StdRng, SeedableRng};
 
 use crate::{
-    cases::{self, Case, Category, Goal},
+    cases::{self, Case, Category, Goal, Obstacle},
     judge::{Finding, Problem},
 };
 
@@ -34,13 +34,6 @@ pub const OBSTACLE: &str = "obstacle";
 pub const RESOLUTION: f64 = 1e-3;
 /// rad or m: how near the path's ends must be to the start and the goal.
 pub const AT_END: f64 = 1e-3;
-
-/// A planning case's obstacle: a box of side [`BOX`] centred at `center` (m, root frame).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Obstacle {
-    pub center: [f64; 3],
-    pub size: f64,
-}
 
 /// The scene of a case: the floor, and its box if it has one (as the kinematics node's).
 pub fn scene(obstacle: Option<&Obstacle>) -> Scene {

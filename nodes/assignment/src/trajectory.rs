@@ -315,7 +315,7 @@ pub fn at(answer: &JointTrajectory, t: f64) -> Option<Vec<f64>> {
 
 /// rad, the largest distance between the arm's joints (`measured`: s from the trajectory's
 /// start, joints) and the samples while the controller carried them out, and when.
-pub fn tracking_error(answer: &JointTrajectory, measured: &crate::jacobian::Path) -> (f64, f64) {
+pub fn tracking_error(answer: &JointTrajectory, measured: &[(f64, Vec<f64>)]) -> (f64, f64) {
     measured
         .iter()
         .filter_map(|(t, q)| at(answer, *t).map(|d| (far(q, &d), *t)))
