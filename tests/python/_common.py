@@ -139,3 +139,14 @@ class Process:
     def __exit__(self, *exc):
         self.stop()
         return False
+
+
+def build_student_crate(folder):
+    """`cargo build` of a student's Rust node in `folder`, in braco's own target folder (its
+    compiled dependencies are reused where their features match; the first build still
+    compiles a few minutes' worth): the path of the program built."""
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or pathlib.Path(BRACO).resolve().parents[1])
+    build = subprocess.run(["cargo", "build", "--manifest-path", str(pathlib.Path(folder) / "Cargo.toml")], capture_output=True, text=True,
+                           timeout=2400, env=dict(os.environ, CARGO_TARGET_DIR=str(target)))
+    assert build.returncode == 0, build.stderr[-4000:]
+    return target / "debug" / pathlib.Path(folder).name

@@ -13,7 +13,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from _common import BRACO, EXAMPLES, Process, free_port
+from _common import BRACO, EXAMPLES, Process, build_student_crate, free_port
 
 PYTHON = sys.executable
 
@@ -292,13 +292,8 @@ def test_a_rust_skeleton_builds_and_passes_when_filled_in(tmp_path):
     stub = '    let _ = q;\n    Err("not implemented yet: write forward_kinematics in src/main.rs".into())\n'
     assert stub in main.read_text()
     main.write_text(main.read_text().replace(stub, RUST_FK))
-    # The braco build's target folder: braco's compiled dependencies are reused where
-    # their features match (the first build still compiles a few minutes' worth).
-    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or pathlib.Path(BRACO).resolve().parents[1])
-    build = subprocess.run(["cargo", "build", "--manifest-path", str(folder / "Cargo.toml")], capture_output=True, text=True,
-                           timeout=2400, env=dict(os.environ, CARGO_TARGET_DIR=str(target)))
-    assert build.returncode == 0, build.stderr[-4000:]
-    rc, report, stderr = grade("fk", [str(target / "debug" / "rust_fk")], cases=6)
+    program = build_student_crate(folder)
+    rc, report, stderr = grade("fk", [str(program)], cases=6)
     assert rc == 0 and all(c["passed"] for c in report["cases"]), stderr[-3000:]
 
 

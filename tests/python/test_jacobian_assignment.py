@@ -7,14 +7,12 @@ wrong manipulability, a line at the wrong speed or the wrong way, no stop before
 singularity)."""
 
 import json
-import os
-import pathlib
 import subprocess
 import sys
 
 import pytest
 
-from _common import BRACO
+from _common import BRACO, build_student_crate
 
 PYTHON = sys.executable
 
@@ -218,10 +216,6 @@ def test_a_rust_jacobian_skeleton_builds_and_passes_when_filled_in(tmp_path):
     text = text.replace("    let _ = q;\n", "").replace("    let _ = j;\n", "").replace("    let _ = (j, v, min_manipulability);\n", "")
     main.write_text(text)
     assert "joint_velocities(j, v, min_manipulability)" in (folder / "README.md").read_text()
-    # braco's own target folder: its compiled dependencies are reused (test_assignment.py's Rust test does the same).
-    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or pathlib.Path(BRACO).resolve().parents[1])
-    build = subprocess.run(["cargo", "build", "--manifest-path", str(folder / "Cargo.toml")], capture_output=True, text=True,
-                           timeout=2400, env=dict(os.environ, CARGO_TARGET_DIR=str(target)))
-    assert build.returncode == 0, build.stderr[-4000:]
-    rc, report, stderr = grade(target / "debug" / "rust_jacobian", cases=10)
+    program = build_student_crate(folder)
+    rc, report, stderr = grade(program, cases=10)
     assert rc == 0 and all(c["passed"] for c in report["cases"]), stderr[-3000:]

@@ -8,14 +8,12 @@ finding that names each."""
 
 import json
 import math
-import os
-import pathlib
 import subprocess
 import sys
 
 import pytest
 
-from _common import BRACO
+from _common import BRACO, build_student_crate
 
 PYTHON = sys.executable
 
@@ -202,11 +200,8 @@ def test_a_rust_planner_skeleton_builds_and_goes_around_the_box_when_filled_in(t
     stub = '    let _ = (start, goal, checks, rng.random::<f64>());\n    Err("not implemented yet: write plan in src/main.rs".into())\n'
     assert stub in text
     main.write_text(text.replace(stub, RUST_RRT_CONNECT))
-    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or pathlib.Path(BRACO).resolve().parents[1])
-    build = subprocess.run(["cargo", "build", "--manifest-path", str(folder / "Cargo.toml")], capture_output=True, text=True,
-                           timeout=2400, env=dict(os.environ, CARGO_TARGET_DIR=str(target)))
-    assert build.returncode == 0, build.stderr[-4000:]
-    args = [BRACO, "grade", "planning", "--json", "--cases", "4", "--seed", "3", "--timeout", "120", "--", str(target / "debug" / "rust_planner")]
+    program = build_student_crate(folder)
+    args = [BRACO, "grade", "planning", "--json", "--cases", "4", "--seed", "3", "--timeout", "120", "--", str(program)]
     r = subprocess.run(args, capture_output=True, text=True, timeout=900)
     report = json.loads(r.stdout)
     assert r.returncode == 0 and all(c["passed"] for c in report["cases"]), ([c for c in report["cases"] if not c["passed"]], r.stderr[-2000:])

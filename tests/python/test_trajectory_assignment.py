@@ -7,14 +7,12 @@ simulated arm carry them out through its trajectory controller. A correct node s
 each wrong one is caught under the finding that names its bug."""
 
 import json
-import os
-import pathlib
 import subprocess
 import sys
 
 import pytest
 
-from _common import BRACO
+from _common import BRACO, build_student_crate
 
 PYTHON = sys.executable
 
@@ -322,11 +320,8 @@ def test_a_rust_trajectory_skeleton_builds_and_passes_when_filled_in(tmp_path):
     text = text.replace("    let _ = (via, times, dt);\n", "").replace("    let _ = (via, max_velocity, max_acceleration, dt);\n", "")
     text = text.replace("/// A cubic per segment", RUST_HELPERS + "/// A cubic per segment", 1)
     main.write_text(text)
-    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or pathlib.Path(BRACO).resolve().parents[1])
-    build = subprocess.run(["cargo", "build", "--manifest-path", str(folder / "Cargo.toml")], capture_output=True, text=True,
-                           timeout=2400, env=dict(os.environ, CARGO_TARGET_DIR=str(target)))
-    assert build.returncode == 0, build.stderr[-4000:]
-    args = [BRACO, "grade", "trajectory", "--json", "--cases", "6", "--seed", "2", "--", str(target / "debug" / "rust_trajectory")]
+    program = build_student_crate(folder)
+    args = [BRACO, "grade", "trajectory", "--json", "--cases", "6", "--seed", "2", "--", str(program)]
     r = subprocess.run(args, capture_output=True, text=True, timeout=900)
     report = json.loads(r.stdout)
     assert r.returncode == 0 and all(c["passed"] for c in report["cases"]), [c for c in report["cases"] if not c["passed"]]

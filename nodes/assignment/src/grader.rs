@@ -159,9 +159,7 @@ pub async fn grade(
     }
 
     let cases = cases::generate(chain, options.kind, options.cases, options.seed);
-    let mut graded = Vec::with_capacity(cases.len());
-    let mut silent = 0;
-    let mut stopped: Option<String> = None;
+    let mut run = Run::new(options, cases.len(), run_started);
     for (i, case) in cases.into_iter().enumerate() {
         let id = format!("grade-{}-{}-{}", options.seed, i + 1, case.id);
         let start = joints
@@ -171,8 +169,8 @@ pub async fn grade(
             .and_then(|s| chain.state_of(&s.name, &s.position).ok())
             .unwrap_or_else(|| chain.mid_limits());
         let began = Instant::now();
-        let outcome = if let Some(why) = &stopped {
-            Outcome::NotRun { reason: why.clone() }
+        let outcome = if let Some(not_run) = run.stopped() {
+            Outcome::NotRun { reason: not_run.text }
         } else {
             while heard.try_recv().is_ok() {}
             match &case.goal {
@@ -185,34 +183,11 @@ pub async fn grade(
             }
             wait_for(&mut heard, &id, Duration::from_secs_f64(options.timeout), exited).await
         };
-        match &outcome {
-            Outcome::NoAnswer { .. } | Outcome::Garbage { .. } => silent += 1,
-            _ => silent = 0,
-        }
-        if stopped.is_none() {
-            if let Some(why) = exited() {
-                stopped = Some(format!("the node stopped at case {} ({}): {why}", i + 1, case.id));
-            } else if silent >= options.give_up_after {
-                stopped = Some(format!("the node stopped answering: {silent} cases in a row without a result"));
-            }
-        }
-        let judging = Instant::now();
-        let findings = judge::judge(chain, &case, &start, &outcome, &result_key, &options.tolerance);
-        let grader_time = judging.elapsed().as_secs_f64();
-        let g =
-            Graded { passed: findings.is_empty(), findings, case, time: began.elapsed().as_secs_f64(), grader_time, measures: Vec::new() };
-        progress(&g);
-        graded.push(g);
+        let mut own = Duration::ZERO;
+        let findings = timed(&mut own, || judge::judge(chain, &case, &start, &outcome, &result_key, &options.tolerance));
+        run.judged(i, case, findings, began, own, Vec::new(), exited, progress);
     }
-    Ok(Report {
-        kind: options.kind,
-        robot: options.robot.clone(),
-        namespace: ns.to_string(),
-        seed: options.seed,
-        passing: options.passing,
-        cases: graded,
-        time: run_started.elapsed().as_secs_f64(),
-    })
+    Ok(run.report())
 }
 
 /// The result with `id`, from any key; garbage on the result key counts if nothing better comes.
@@ -377,15 +352,13 @@ async fn grade_jacobian(
     let tol = crate::jacobian::Tolerance::default();
     let cases = crate::jacobian::cases(chain, options.cases, options.seed);
     let timeout = Duration::from_secs_f64(options.timeout);
-    let mut graded = Vec::with_capacity(cases.len());
-    let mut silent = 0;
-    let mut stopped: Option<String> = None;
+    let mut run = Run::new(options, cases.len(), run_started);
     for (i, case) in cases.into_iter().enumerate() {
         let id = format!("grade-{}-{}-{}", options.seed, i + 1, case.id);
         let began = Instant::now();
         let mut own = Duration::ZERO;
-        let findings = if let Some(why) = &stopped {
-            vec![crate::judge::Finding { problem: crate::judge::Problem::NotRun, text: why.clone() }]
+        let findings = if let Some(not_run) = run.stopped() {
+            vec![not_run]
         } else {
             match &case.goal {
                 Goal::Jacobian(q) => {
@@ -464,35 +437,9 @@ async fn grade_jacobian(
                 Goal::Joints(_) | Goal::Position(_) | Goal::Trajectory(_) | Goal::Plan { .. } => Vec::new(),
             }
         };
-        let unanswered = findings.iter().any(|f| matches!(f.problem, crate::judge::Problem::NoAnswer | crate::judge::Problem::Garbage));
-        silent = if unanswered { silent + 1 } else { 0 };
-        if stopped.is_none() {
-            if let Some(why) = exited() {
-                stopped = Some(format!("the node stopped at case {} ({}): {why}", i + 1, case.id));
-            } else if silent >= options.give_up_after {
-                stopped = Some(format!("the node stopped answering: {silent} cases in a row without an answer"));
-            }
-        }
-        let g = Graded {
-            passed: findings.is_empty(),
-            findings,
-            case,
-            time: began.elapsed().as_secs_f64(),
-            grader_time: own.as_secs_f64(),
-            measures: Vec::new(),
-        };
-        progress(&g);
-        graded.push(g);
+        run.judged(i, case, findings, began, own, Vec::new(), exited, progress);
     }
-    Ok(Report {
-        kind: options.kind,
-        robot: options.robot.clone(),
-        namespace: ns.to_string(),
-        seed: options.seed,
-        passing: options.passing,
-        cases: graded,
-        time: run_started.elapsed().as_secs_f64(),
-    })
+    Ok(run.report())
 }
 
 /// s the trajectory controller gets to put the arm at a trajectory's start, per rad of the
@@ -575,16 +522,14 @@ async fn grade_trajectory(
     let timeout = Duration::from_secs_f64(options.timeout);
     let names = chain.joint_names();
     let cases = crate::trajectory::cases(chain, options.cases, options.seed);
-    let mut graded = Vec::with_capacity(cases.len());
-    let mut silent = 0;
-    let mut stopped: Option<String> = None;
+    let mut run = Run::new(options, cases.len(), run_started);
     for (i, case) in cases.into_iter().enumerate() {
         let began = Instant::now();
         let mut own = Duration::ZERO;
         let Goal::Trajectory(goal) = &case.goal else { continue };
         let goal = TrajectoryGoal { id: format!("grade-{}-{}-{}", options.seed, i + 1, case.id), ..goal.clone() };
-        let findings: Vec<Finding> = if let Some(why) = &stopped {
-            vec![Finding { problem: Problem::NotRun, text: why.clone() }]
+        let findings: Vec<Finding> = if let Some(not_run) = run.stopped() {
+            vec![not_run]
         } else {
             match compute.call(&goal, timeout).await {
                 Err(braco_runtime::Error::Timeout { seconds, .. }) => {
@@ -658,35 +603,9 @@ async fn grade_trajectory(
                 }
             }
         };
-        let unanswered = findings.iter().any(|f| matches!(f.problem, Problem::NoAnswer | Problem::Garbage));
-        silent = if unanswered { silent + 1 } else { 0 };
-        if stopped.is_none() {
-            if let Some(why) = exited() {
-                stopped = Some(format!("the node stopped at case {} ({}): {why}", i + 1, case.id));
-            } else if silent >= options.give_up_after {
-                stopped = Some(format!("the node stopped answering: {silent} cases in a row without an answer"));
-            }
-        }
-        let g = Graded {
-            passed: findings.is_empty(),
-            findings,
-            case,
-            time: began.elapsed().as_secs_f64(),
-            grader_time: own.as_secs_f64(),
-            measures: Vec::new(),
-        };
-        progress(&g);
-        graded.push(g);
+        run.judged(i, case, findings, began, own, Vec::new(), exited, progress);
     }
-    Ok(Report {
-        kind: options.kind,
-        robot: options.robot.clone(),
-        namespace: ns.to_string(),
-        seed: options.seed,
-        passing: options.passing,
-        cases: graded,
-        time: run_started.elapsed().as_secs_f64(),
-    })
+    Ok(run.report())
 }
 
 /// The planning assignment: each case's scene given to the arm's kinematics node (which
@@ -733,16 +652,14 @@ async fn grade_planning(
     }
     let timeout = Duration::from_secs_f64(options.timeout);
     let cases = crate::planning::cases(chain, &model, options.cases, options.seed);
-    let mut graded = Vec::with_capacity(cases.len());
-    let mut silent = 0;
-    let mut stopped: Option<String> = None;
+    let mut run = Run::new(options, cases.len(), run_started);
     for (i, case) in cases.into_iter().enumerate() {
         let began = Instant::now();
         let mut own = Duration::ZERO;
         let Goal::Plan { start, goal, obstacle } = &case.goal else { continue };
         let mut measures = Vec::new();
-        let findings: Vec<Finding> = if let Some(why) = &stopped {
-            vec![Finding { problem: Problem::NotRun, text: why.clone() }]
+        let findings: Vec<Finding> = if let Some(not_run) = run.stopped() {
+            vec![not_run]
         } else {
             // The case's scene on the kinematics node: its box, or none.
             let gone = SceneObject { name: crate::planning::OBSTACLE.into(), ..Default::default() };
@@ -785,13 +702,53 @@ async fn grade_planning(
                 }
             }
         };
+        run.judged(i, case, findings, began, own, measures, exited, progress);
+    }
+    Ok(run.report())
+}
+
+/// A grading run's cases as they are judged: when to stop sending (the node gone, or silent
+/// for [`Options::give_up_after`] cases), and the report at the end.
+struct Run<'o> {
+    options: &'o Options,
+    graded: Vec<Graded>,
+    silent: usize,
+    stopped: Option<String>,
+    began: Instant,
+}
+
+impl<'o> Run<'o> {
+    /// `began`: when the run started (its report's time counts from there).
+    fn new(options: &'o Options, cases: usize, began: Instant) -> Self {
+        Run { options, graded: Vec::with_capacity(cases), silent: 0, stopped: None, began }
+    }
+
+    /// Once the node has stopped or gone silent: the finding of every case left (not sent).
+    fn stopped(&self) -> Option<crate::judge::Finding> {
+        self.stopped.as_ref().map(|why| crate::judge::Finding { problem: crate::judge::Problem::NotRun, text: why.clone() })
+    }
+
+    /// Case `i` judged: kept, shown, and whether the node is still there checked.
+    #[allow(clippy::too_many_arguments)] // the case and how long it took, as the report keeps them
+    fn judged(
+        &mut self,
+        i: usize,
+        case: crate::cases::Case,
+        findings: Vec<crate::judge::Finding>,
+        began: Instant,
+        own: Duration,
+        measures: Vec<(String, f64)>,
+        exited: &(dyn Fn() -> Option<String> + Sync),
+        progress: &(dyn Fn(&Graded) + Sync),
+    ) {
+        use crate::judge::Problem;
         let unanswered = findings.iter().any(|f| matches!(f.problem, Problem::NoAnswer | Problem::Garbage));
-        silent = if unanswered { silent + 1 } else { 0 };
-        if stopped.is_none() {
+        self.silent = if unanswered { self.silent + 1 } else { 0 };
+        if self.stopped.is_none() {
             if let Some(why) = exited() {
-                stopped = Some(format!("the node stopped at case {} ({}): {why}", i + 1, case.id));
-            } else if silent >= options.give_up_after {
-                stopped = Some(format!("the node stopped answering: {silent} cases in a row without an answer"));
+                self.stopped = Some(format!("the node stopped at case {} ({}): {why}", i + 1, case.id));
+            } else if self.silent >= self.options.give_up_after {
+                self.stopped = Some(format!("the node stopped answering: {} cases in a row without an answer", self.silent));
             }
         }
         let g = Graded {
@@ -803,15 +760,19 @@ async fn grade_planning(
             measures,
         };
         progress(&g);
-        graded.push(g);
+        self.graded.push(g);
     }
-    Ok(Report {
-        kind: options.kind,
-        robot: options.robot.clone(),
-        namespace: ns.to_string(),
-        seed: options.seed,
-        passing: options.passing,
-        cases: graded,
-        time: run_started.elapsed().as_secs_f64(),
-    })
+
+    fn report(self) -> Report {
+        let o = self.options;
+        Report {
+            kind: o.kind,
+            robot: o.robot.clone(),
+            namespace: o.namespace.to_string(),
+            seed: o.seed,
+            passing: o.passing,
+            cases: self.graded,
+            time: self.began.elapsed().as_secs_f64(),
+        }
+    }
 }

@@ -104,6 +104,12 @@ pub fn isometry(m: &Matrix4<f64>) -> Isometry3<f64> {
 }
 
 fn serve(a: &Assignment, student: Student, name: &str) -> ExitCode {
+    block_on(name, run(a, student, name))
+}
+
+/// Runs `node` (a student node's whole life) on a runtime of its own; the exit code says
+/// whether it could start, and `name:` what went wrong.
+pub(crate) fn block_on(name: &str, node: impl std::future::Future<Output = Result<(), String>>) -> ExitCode {
     let rt = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
         Ok(rt) => rt,
         Err(e) => {
@@ -111,13 +117,25 @@ fn serve(a: &Assignment, student: Student, name: &str) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    match rt.block_on(run(a, student, name)) {
+    match rt.block_on(node) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("{name}: {e}");
             ExitCode::FAILURE
         }
     }
+}
+
+/// A student node's robot, namespace (`BRACO_NAMESPACE`, else the skeleton's), session and
+/// node `name`, from the environment braco's commands read.
+pub(crate) async fn open(a: &Assignment, name: &str) -> Result<(Arc<Chain>, Namespace, zenoh::Session, Node), String> {
+    let robot = Robot::load(a.robot).map_err(|e| e.to_string())?;
+    let chain = Arc::new(Chain::new(&robot, None).map_err(|e| e.to_string())?);
+    let ns = std::env::var("BRACO_NAMESPACE").ok().filter(|n| !n.is_empty()).unwrap_or_else(|| a.namespace.to_string());
+    let ns = Namespace::new(&ns).map_err(|e| format!("namespace `{ns}`: {e}"))?;
+    let session = session_config()?.open().await.map_err(|e| e.to_string())?;
+    let node = Node::new(&session, &ns, name, NodeOptions::from_env().map_err(|e| e.to_string())?).await.map_err(|e| e.to_string())?;
+    Ok((chain, ns, session, node))
 }
 
 /// The session from the same variables braco's commands read.
@@ -135,12 +153,7 @@ pub(crate) fn session_config() -> Result<SessionConfig, String> {
 
 async fn run(a: &Assignment, student: Student, name: &str) -> Result<(), String> {
     let shutdown = braco_runtime::shutdown_signal();
-    let robot = Robot::load(a.robot).map_err(|e| e.to_string())?;
-    let chain = Arc::new(Chain::new(&robot, None).map_err(|e| e.to_string())?);
-    let ns = std::env::var("BRACO_NAMESPACE").ok().filter(|n| !n.is_empty()).unwrap_or_else(|| a.namespace.to_string());
-    let ns = Namespace::new(&ns).map_err(|e| format!("namespace `{ns}`: {e}"))?;
-    let session = session_config()?.open().await.map_err(|e| e.to_string())?;
-    let node = Node::new(&session, &ns, name, NodeOptions::from_env().map_err(|e| e.to_string())?).await.map_err(|e| e.to_string())?;
+    let (chain, ns, session, node) = open(a, name).await?;
     let (fk_goals, ik_goals) = (student.forward.is_some(), student.inverse.is_some());
     let config =
         MotionConfig { controllers: a.controllers.iter().map(|c| c.to_string()).collect(), fk_goals, ik_goals, ..Default::default() };

@@ -25,16 +25,15 @@
 //!   function stops the arm (`aborted` with its reason; `rejected` before the first step), a
 //!   joint would pass its limit, or a newer goal comes (`preempted`).
 
-use std::{convert::Infallible, process::ExitCode, sync::Arc, time::Duration};
+use std::{convert::Infallible, process::ExitCode, time::Duration};
 
 use braco_kinematics::Chain;
 use braco_msgs::{services::JACOBIAN_COMPUTE, topics, Float64, Jacobian, JointGoal, JointState, MotionResult, MotionStatus, VelocityGoal};
-use braco_robot::Robot;
-use braco_runtime::{Namespace, Node, NodeOptions, Publisher, Queue};
+use braco_runtime::{Publisher, Queue};
 
 pub use nalgebra::{DMatrix, Vector3};
 
-use crate::student::{guarded, session_config, Assignment};
+use crate::student::{guarded, Assignment};
 
 /// A student's Jacobian at joint angles q (rad, root to tip): 6 × n, rows vx, vy, vz (m/s)
 /// then ωx, ωy, ωz (rad/s) of the tip in the base frame, a column per joint.
@@ -58,20 +57,7 @@ pub struct JacobianFns {
 /// `manipulability`, `P/velocity/goal` carried out by `joint_velocities` at every joint state
 /// (as the Python skeleton's `braco_node.py` does); the exit code says whether it could start.
 pub fn serve_jacobian(a: &Assignment, fns: JacobianFns) -> ExitCode {
-    let rt = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
-        Ok(rt) => rt,
-        Err(e) => {
-            eprintln!("jacobian_node: cannot start: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    match rt.block_on(run(a, fns)) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("jacobian_node: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    crate::student::block_on("jacobian_node", run(a, fns))
 }
 
 /// s of wall-clock time without joint_states before a goal gives up (no simulator?).
@@ -115,14 +101,8 @@ fn compute(fns: &JacobianFns, chain: &Chain, goal: &JointGoal) -> Jacobian {
 
 pub(crate) async fn run(a: &Assignment, fns: JacobianFns) -> Result<(), String> {
     let shutdown = braco_runtime::shutdown_signal();
-    let robot = Robot::load(a.robot).map_err(|e| e.to_string())?;
-    let chain = Arc::new(Chain::new(&robot, None).map_err(|e| e.to_string())?);
+    let (chain, ns, session, node) = crate::student::open(a, "jacobian_node").await?;
     let floor = crate::jacobian::floor(&chain);
-    let ns = std::env::var("BRACO_NAMESPACE").ok().filter(|n| !n.is_empty()).unwrap_or_else(|| a.namespace.to_string());
-    let ns = Namespace::new(&ns).map_err(|e| format!("namespace `{ns}`: {e}"))?;
-    let session = session_config()?.open().await.map_err(|e| e.to_string())?;
-    let node =
-        Node::new(&session, &ns, "jacobian_node", NodeOptions::from_env().map_err(|e| e.to_string())?).await.map_err(|e| e.to_string())?;
     let c = chain.clone();
     let _service = node
         .serve(&JACOBIAN_COMPUTE, move |g: JointGoal| {

@@ -16,18 +16,17 @@
 //! }
 //! ```
 
-use std::{process::ExitCode, sync::Arc, time::Duration};
+use std::{process::ExitCode, time::Duration};
 
 use braco_kinematics::Chain;
 use braco_msgs::{
     services::{COLLISION_CHECK, PLANNER_PLAN},
     CollisionCheck, CollisionReport, Format, MotionStatus, PlanGoal, PlanResult,
 };
-use braco_robot::Robot;
-use braco_runtime::{Client, Namespace, Node, NodeOptions};
+use braco_runtime::Client;
 pub use rand::{rngs::StdRng, Rng, SeedableRng};
 
-use crate::student::{guarded, session_config, Assignment};
+use crate::student::{guarded, Assignment};
 
 /// A student's planner: a path from `start` to `goal` (joint values, rad), start first and
 /// goal last, the arm moving straight in joint space between two waypoints; `Err("why")`
@@ -74,20 +73,7 @@ impl Checks {
 
 /// Runs a planner until Ctrl-C; the exit code says whether it could start.
 pub fn serve_planner(a: &Assignment, plan: PlanFn) -> ExitCode {
-    let rt = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
-        Ok(rt) => rt,
-        Err(e) => {
-            eprintln!("planner_node: cannot start: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    match rt.block_on(run(a, plan)) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("planner_node: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    crate::student::block_on("planner_node", run(a, plan))
 }
 
 /// Why a request gets no path: the caller's error reply (a bad request; "no path" is a result).
@@ -137,13 +123,8 @@ fn answer(plan: PlanFn, chain: &Chain, checks: &Checks, goal: &PlanGoal) -> Plan
 
 async fn run(a: &Assignment, plan: PlanFn) -> Result<(), String> {
     let shutdown = braco_runtime::shutdown_signal();
-    let robot = Robot::load(a.robot).map_err(|e| e.to_string())?;
-    let chain = Arc::new(Chain::new(&robot, None).map_err(|e| e.to_string())?);
-    let ns = std::env::var("BRACO_NAMESPACE").ok().filter(|n| !n.is_empty()).unwrap_or_else(|| a.namespace.to_string());
-    let ns = Namespace::new(&ns).map_err(|e| format!("namespace `{ns}`: {e}"))?;
-    let session = session_config()?.open().await.map_err(|e| e.to_string())?;
-    let node =
-        Node::new(&session, &ns, "planner_node", NodeOptions::from_env().map_err(|e| e.to_string())?).await.map_err(|e| e.to_string())?;
+    let (chain, ns, session, node) = crate::student::open(a, "planner_node").await?;
+
     let runtime = tokio::runtime::Handle::current();
     let (checks_session, checks_ns) = (session.clone(), ns.clone());
     let _service = node

@@ -18,14 +18,12 @@
 //! }
 //! ```
 
-use std::{process::ExitCode, sync::Arc};
+use std::process::ExitCode;
 
 use braco_kinematics::Chain;
 use braco_msgs::{services::TRAJECTORY_COMPUTE, JointTrajectory, JointTrajectoryPoint, TrajectoryGoal};
-use braco_robot::Robot;
-use braco_runtime::{Namespace, Node, NodeOptions};
 
-use crate::student::{guarded, session_config, Assignment};
+use crate::student::{guarded, Assignment};
 
 /// One sample: `(t, q, qd, qdd)`, s from the start, rad, rad/s, rad/s², one value per joint.
 pub type Sample = (f64, Vec<f64>, Vec<f64>, Vec<f64>);
@@ -82,32 +80,13 @@ fn compute(fns: &TrajectoryFns, chain: &Chain, goal: TrajectoryGoal) -> Result<J
 
 /// Runs a trajectory node until Ctrl-C; the exit code says whether it could start.
 pub fn serve_trajectory(a: &Assignment, fns: TrajectoryFns) -> ExitCode {
-    let rt = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
-        Ok(rt) => rt,
-        Err(e) => {
-            eprintln!("trajectory_node: cannot start: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    match rt.block_on(run(a, fns)) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("trajectory_node: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    crate::student::block_on("trajectory_node", run(a, fns))
 }
 
 async fn run(a: &Assignment, fns: TrajectoryFns) -> Result<(), String> {
     let shutdown = braco_runtime::shutdown_signal();
-    let robot = Robot::load(a.robot).map_err(|e| e.to_string())?;
-    let chain = Arc::new(Chain::new(&robot, None).map_err(|e| e.to_string())?);
-    let ns = std::env::var("BRACO_NAMESPACE").ok().filter(|n| !n.is_empty()).unwrap_or_else(|| a.namespace.to_string());
-    let ns = Namespace::new(&ns).map_err(|e| format!("namespace `{ns}`: {e}"))?;
-    let session = session_config()?.open().await.map_err(|e| e.to_string())?;
-    let node = Node::new(&session, &ns, "trajectory_node", NodeOptions::from_env().map_err(|e| e.to_string())?)
-        .await
-        .map_err(|e| e.to_string())?;
+    let (chain, ns, session, node) = crate::student::open(a, "trajectory_node").await?;
+
     let _service = node
         .serve(&TRAJECTORY_COMPUTE, move |goal: TrajectoryGoal| {
             let chain = chain.clone();
