@@ -34,8 +34,10 @@ import math
 import os
 import pathlib
 import queue
+import random
 import sys
 import threading
+import time
 import traceback
 
 import zenoh
@@ -281,7 +283,27 @@ def _session_config(args):
     return conf
 
 
-class _Node:
+class _Served:
+    """A node's life: the session from the flags and the environment, what it declares (its
+    `declare` says so in a ready line), then `serve` until Ctrl-C."""
+
+    def run(self):
+        args = _args()
+        self.ns = args.namespace.strip("/")
+        with zenoh.open(_session_config(args)) as session:
+            self.session = session
+            print(self.declare(session, self.ns), flush=True)
+            try:
+                self.serve()
+            except KeyboardInterrupt:
+                pass
+
+    def serve(self):
+        """A node of queryables only: they answer on Zenoh's threads."""
+        threading.Event().wait()
+
+
+class _Node(_Served):
     def __init__(self, kind, goal_type, plan, forward):
         self.kind, self.goal_type, self.plan, self.forward = kind, goal_type, plan, forward
         self.goals = queue.Queue(maxsize=16)
@@ -293,20 +315,16 @@ class _Node:
         except queue.Full:
             print(f"{self.kind}/goal: 16 goals waiting; dropped one", file=sys.stderr, flush=True)
 
-    def run(self):
-        args = _args()
-        ns = args.namespace.strip("/")
-        with zenoh.open(_session_config(args)) as session:
-            self.results = session.declare_publisher(f"{ns}/{self.kind}/result", encoding=JSON)
-            self.commands = [session.declare_publisher(f"{ns}/{c}/command", encoding=JSON) for c in CONTROLLERS]
-            session.declare_subscriber(f"{ns}/joint_states", self.joints.on_sample)
-            session.declare_subscriber(f"{ns}/{self.kind}/goal", self.on_goal)
-            print(f"{self.kind} node ready: goals on {ns}/{self.kind}/goal, results on {ns}/{self.kind}/result", flush=True)
-            try:
-                while True:
-                    self.handle(self.goals.get())
-            except KeyboardInterrupt:
-                pass
+    def declare(self, session, ns):
+        self.results = session.declare_publisher(f"{ns}/{self.kind}/result", encoding=JSON)
+        self.commands = [session.declare_publisher(f"{ns}/{c}/command", encoding=JSON) for c in CONTROLLERS]
+        session.declare_subscriber(f"{ns}/joint_states", self.joints.on_sample)
+        session.declare_subscriber(f"{ns}/{self.kind}/goal", self.on_goal)
+        return f"{self.kind} node ready: goals on {ns}/{self.kind}/goal, results on {ns}/{self.kind}/result"
+
+    def serve(self):
+        while True:
+            self.handle(self.goals.get())
 
     def reply(self, goal_id, status, message="", commanded=(), solutions=(), predicted=None, stamp=None, time_to_settle=0.0, q=None):
         measured = list(q) if q is not None else []
@@ -371,21 +389,10 @@ class _JacobianNode(_Node):
         super().__init__("velocity", "VelocityGoal", None, None)
         self.jacobian, self.manipulability, self.joint_velocities = jacobian, manipulability, joint_velocities
 
-    def run(self):
-        args = _args()
-        ns = args.namespace.strip("/")
-        with zenoh.open(_session_config(args)) as session:
-            self.results = session.declare_publisher(f"{ns}/velocity/result", encoding=JSON)
-            self.commands = [session.declare_publisher(f"{ns}/{c}/command", encoding=JSON) for c in CONTROLLERS]
-            session.declare_subscriber(f"{ns}/joint_states", self.joints.on_sample)
-            session.declare_subscriber(f"{ns}/velocity/goal", self.on_goal)
-            session.declare_queryable(f"{ns}/jacobian/compute", self.on_query)
-            print(f"jacobian node ready: {ns}/jacobian/compute, goals on {ns}/velocity/goal, results on {ns}/velocity/result", flush=True)
-            try:
-                while True:
-                    self.handle(self.goals.get())
-            except KeyboardInterrupt:
-                pass
+    def declare(self, session, ns):
+        super().declare(session, ns)
+        session.declare_queryable(f"{ns}/jacobian/compute", self.on_query)
+        return f"jacobian node ready: {ns}/jacobian/compute, goals on {ns}/velocity/goal, results on {ns}/velocity/result"
 
     def on_query(self, query):
         q = []
@@ -457,22 +464,15 @@ class _JacobianNode(_Node):
                 pub.put(json.dumps({"data": c}))
 
 
-class _TrajectoryNode:
+class _TrajectoryNode(_Served):
     """P/trajectory/compute (see the module's text)."""
 
     def __init__(self, profiles):
         self.profiles = profiles
 
-    def run(self):
-        args = _args()
-        ns = args.namespace.strip("/")
-        with zenoh.open(_session_config(args)) as session:
-            session.declare_queryable(f"{ns}/trajectory/compute", self.on_query)
-            print(f"trajectory node ready: {ns}/trajectory/compute", flush=True)
-            try:
-                threading.Event().wait()
-            except KeyboardInterrupt:
-                pass
+    def declare(self, session, ns):
+        session.declare_queryable(f"{ns}/trajectory/compute", self.on_query)
+        return f"trajectory node ready: {ns}/trajectory/compute"
 
     def samples(self, goal):
         profile = goal.get("profile")
@@ -508,7 +508,7 @@ class _TrajectoryNode:
             query.reply_err(str(e))
 
 
-class _PlannerNode:
+class _PlannerNode(_Served):
     """P/planner/plan (see the module's text)."""
 
     # s to wait for braco's kinematics node to answer a check.
@@ -517,21 +517,10 @@ class _PlannerNode:
     def __init__(self, plan):
         self.plan, self.joints = plan, _Joints()
 
-    def run(self):
-        import random
-        self.random = random
-        args = _args()
-        ns = args.namespace.strip("/")
-        self.ns = ns
-        with zenoh.open(_session_config(args)) as session:
-            self.session = session
-            session.declare_subscriber(f"{ns}/joint_states", self.joints.on_sample)
-            session.declare_queryable(f"{ns}/planner/plan", self.on_query)
-            print(f"planning node ready: {ns}/planner/plan (checks on {ns}/collision/check)", flush=True)
-            try:
-                threading.Event().wait()
-            except KeyboardInterrupt:
-                pass
+    def declare(self, session, ns):
+        session.declare_subscriber(f"{ns}/joint_states", self.joints.on_sample)
+        session.declare_queryable(f"{ns}/planner/plan", self.on_query)
+        return f"planning node ready: {ns}/planner/plan (checks on {ns}/collision/check)"
 
     def check(self, configurations, motion):
         """braco's kinematics node's answer: one bool per configuration (or per motion)."""
@@ -546,7 +535,6 @@ class _PlannerNode:
         raise Refused(f"no answer on {self.ns}/collision/check within {self.CHECK_TIMEOUT} s: is braco's kinematics node running (`braco launch`)?")
 
     def on_query(self, query):
-        import time
         try:
             payload = query.payload.to_bytes() if query.payload is not None else b""
             goal = braco_msgs.decode(payload, str(query.encoding), "PlanGoal")
@@ -569,7 +557,7 @@ class _PlannerNode:
                 return self.check([a, b], True)[0]
 
             began = time.monotonic()
-            path = _call(self.plan, list(start), list(target), is_free, motion_is_free, self.random.Random(int(goal.get("seed") or 0)))
+            path = _call(self.plan, list(start), list(target), is_free, motion_is_free, random.Random(int(goal.get("seed") or 0)))
             try:
                 path = [[float(v) for v in q] for q in (path or [])]
             except (TypeError, ValueError):
