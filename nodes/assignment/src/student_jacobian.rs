@@ -198,11 +198,11 @@ async fn follow(
             let _ = newer; // the newer goal is dropped with this one's preemption: send it again
             return result(MotionStatus::Preempted, "replaced by a newer goal (send it again)".into(), &commanded, &q, s.stamp);
         }
-        if s.stamp - started >= goal.duration - 1e-9 {
-            return result(MotionStatus::Succeeded, String::new(), &commanded, &q, s.stamp);
-        }
-        let dt = s.stamp - last;
-        last = s.stamp;
+        // The step up to this state, or to the end of the duration if it came later (a state
+        // this node was too slow to see is in the step, not lost).
+        let end = s.stamp.min(started + goal.duration);
+        let dt = end - last;
+        last = end;
         let step = jacobian_at(fns, chain.dof(), &commanded).and_then(|j| {
             let f = fns.joint_velocities;
             let qdot = guarded("joint_velocities", move || f(&j, &v, floor))?;
@@ -221,6 +221,9 @@ async fn follow(
                 moved = true;
                 for (p, c) in commands.iter().zip(&commanded) {
                     p.publish(&Float64 { data: *c }).await;
+                }
+                if s.stamp - started >= goal.duration - 1e-9 {
+                    return result(MotionStatus::Succeeded, String::new(), &commanded, &q, s.stamp);
                 }
             }
             Err(why) => {

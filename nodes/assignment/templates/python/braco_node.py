@@ -440,9 +440,10 @@ class _JacobianNode(_Node):
             seen = n
             if not self.goals.empty():
                 return self.velocity_reply(gid, "preempted", "replaced by a newer goal", commanded, q, stamp)
-            if stamp - started >= duration - 1e-9:
-                return self.velocity_reply(gid, "succeeded", "", commanded, q, stamp)
-            dt, last = stamp - last, stamp
+            # The step up to this state, or to the end of the duration if it came later (a
+            # state this node was too slow to see is in the step, not lost).
+            end = min(stamp, started + duration)
+            dt, last = end - last, end
             try:
                 j = matrix_from(_call(self.jacobian, list(commanded)))
                 qdot = _call(self.joint_velocities, j, list(v))
@@ -462,6 +463,8 @@ class _JacobianNode(_Node):
             commanded, moved = step, True
             for pub, c in zip(self.commands, commanded):
                 pub.put(json.dumps({"data": c}))
+            if stamp - started >= duration - 1e-9:
+                return self.velocity_reply(gid, "succeeded", "", commanded, q, stamp)
 
 
 class _TrajectoryNode(_Served):
