@@ -354,3 +354,34 @@ impl TryFrom<ros::braco::PlanResult> for b::PlanResult {
         ))
     }
 }
+
+impl From<b::TrajectoryGoal> for ros::braco::TrajectoryGoal {
+    fn from(g: b::TrajectoryGoal) -> Self {
+        same_fields!(g => ros::braco::TrajectoryGoal { id, profile, times, max_velocity, max_acceleration, dt }
+            via: g.via.into_iter().map(|position| ros::braco::JointPositionList { position }).collect(),
+        )
+    }
+}
+
+impl From<ros::braco::TrajectoryGoal> for b::TrajectoryGoal {
+    fn from(g: ros::braco::TrajectoryGoal) -> Self {
+        same_fields!(g => b::TrajectoryGoal { id, profile, times, max_velocity, max_acceleration, dt }
+            via: g.via.into_iter().map(|l| l.position).collect(),
+        )
+    }
+}
+
+impl From<b::CollisionCheck> for ros::braco::CollisionCheck {
+    fn from(c: b::CollisionCheck) -> Self {
+        ros::braco::CollisionCheck {
+            configurations: c.configurations.into_iter().map(|position| ros::braco::JointPositionList { position }).collect(),
+            motion: c.motion,
+        }
+    }
+}
+
+impl From<ros::braco::CollisionCheck> for b::CollisionCheck {
+    fn from(c: ros::braco::CollisionCheck) -> Self {
+        b::CollisionCheck { configurations: c.configurations.into_iter().map(|l| l.position).collect(), motion: c.motion }
+    }
+}

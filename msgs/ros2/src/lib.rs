@@ -81,6 +81,11 @@ macro_rules! twins {
             PlanningScene => "braco_msgs/msg/PlanningScene", ros::braco::PlanningScene;
             PlanGoal => "braco_msgs/msg/PlanGoal", ros::braco::PlanGoal;
             PlanResult => "braco_msgs/msg/PlanResult", ros::braco::PlanResult;
+            VelocityGoal => "braco_msgs/msg/VelocityGoal", b::VelocityGoal;
+            Jacobian => "braco_msgs/msg/Jacobian", b::Jacobian;
+            TrajectoryGoal => "braco_msgs/msg/TrajectoryGoal", ros::braco::TrajectoryGoal;
+            CollisionCheck => "braco_msgs/msg/CollisionCheck", ros::braco::CollisionCheck;
+            CollisionReport => "braco_msgs/msg/CollisionReport", b::CollisionReport;
         }
     };
 }

@@ -270,6 +270,25 @@ pub mod braco {
         pub time_limit: Option<f64>,
     }
 
+    /// `braco_msgs/msg/TrajectoryGoal`: its via points as a sequence of lists.
+    #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+    pub struct TrajectoryGoal {
+        pub id: String,
+        pub profile: String,
+        pub via: Vec<JointPositionList>,
+        pub times: Vec<f64>,
+        pub max_velocity: Vec<f64>,
+        pub max_acceleration: Vec<f64>,
+        pub dt: f64,
+    }
+
+    /// `braco_msgs/msg/CollisionCheck`: its configurations as a sequence of lists.
+    #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+    pub struct CollisionCheck {
+        pub configurations: Vec<JointPositionList>,
+        pub motion: bool,
+    }
+
     /// `braco_msgs/msg/PlanResult`.
     #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
     pub struct PlanResult {
@@ -428,6 +447,24 @@ const INTERFACES: &[Interface] = &[
                  trajectory_msgs/JointTrajectory trajectory\nuint64 iterations\nfloat64 planning_time\nfloat64[] measured\n",
         uses: &["builtin_interfaces/msg/Time", "braco_msgs/msg/JointPositionList", "trajectory_msgs/msg/JointTrajectory"],
     },
+    Interface { name: "braco_msgs/msg/VelocityGoal", fields: "string id\nfloat64[3] linear\nfloat64 duration\n", uses: &[] },
+    Interface {
+        name: "braco_msgs/msg/Jacobian",
+        fields: "string[] name\nfloat64[] position\nfloat64[] matrix\nfloat64 manipulability\nstring message\n",
+        uses: &[],
+    },
+    Interface {
+        name: "braco_msgs/msg/TrajectoryGoal",
+        fields: "string id\nstring profile\nJointPositionList[] via\nfloat64[] times\nfloat64[] max_velocity\nfloat64[] max_acceleration\n\
+                 float64 dt\n",
+        uses: &["braco_msgs/msg/JointPositionList"],
+    },
+    Interface {
+        name: "braco_msgs/msg/CollisionCheck",
+        fields: "JointPositionList[] configurations\nbool motion\n",
+        uses: &["braco_msgs/msg/JointPositionList"],
+    },
+    Interface { name: "braco_msgs/msg/CollisionReport", fields: "bool[] free\nstring contact\n", uses: &[] },
     Interface { name: "braco_msgs/msg/Untyped", fields: "string encoding\nuint8[] data\n", uses: &[] },
 ];
 
