@@ -96,11 +96,16 @@ def test_from_another_pc_only_the_token_or_alices_own_certificate_drives_alices_
     """Every refused request is sent between two allowed ones, once the teacher's subscriber
     hears alice's commands: the subscriber hears the allowed values only."""
     token = {"Authorization": f"token {lab.token}"}
+    # Until the teacher's subscriber is routed through the router, a command goes unheard:
+    # sent again until one is heard (each try waits 2 s for it).
     deadline = time.monotonic() + 60
-    while 0.1 not in heard(lab):
-        assert time.monotonic() < deadline, f"the teacher heard no command in 60 s:\n{lab.echo.output}"
+    while True:
         assert ask(lab, "bob", joint(0.1, token))[0]["status"] == 200
-        time.sleep(0.5)  # the subscriber's route through the router, before the next try
+        try:
+            lab.echo.wait_for('"data":0.1', timeout=2)
+            break
+        except AssertionError:
+            assert time.monotonic() < deadline, f"the teacher heard no command in 60 s:\n{lab.echo.output}"
     own = f"https://{ALICE}:{PORT}"
     refused = [
         (joint(0.5), 401, "no token"),

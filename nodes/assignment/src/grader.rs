@@ -78,6 +78,32 @@ pub enum GradeError {
     Name(#[from] braco_msgs::NameError),
 }
 
+/// The results of `options.kind` heard on `expected` (garbage there too) and, as the wrong
+/// namespace, anywhere else under `options.results_under`: the listener, and what it hears.
+async fn results(session: &Session, options: &Options, expected: &str) -> Result<(Listener, mpsc::Receiver<Heard>), GradeError> {
+    let result_topic = options.kind.result_topic();
+    let everywhere = match &options.results_under {
+        Some(under) => result_topic.anywhere_under(under),
+        None => result_topic.anywhere(),
+    };
+    let (tx, heard) = mpsc::channel::<Heard>(256);
+    let expected = expected.to_string();
+    let listener = Listener::on(session, everywhere, move |key, r: Result<MotionResult, _>| {
+        let h = match r {
+            Ok(r) => Heard::Result(Box::new(r), key.to_string()),
+            Err(e) if key == expected => Heard::Garbage(e.to_string()),
+            Err(_) => return,
+        };
+        // A full queue (256 answers not yet read) drops the newest: the grader waits for
+        // one id at a time, and a case without its answer is judged as unanswered.
+        if tx.try_send(h).is_err() {
+            tracing::warn!("grader: more than 256 answers unread; one on {key} was dropped");
+        }
+    })
+    .await?;
+    Ok((listener, heard))
+}
+
 /// Something on a result key.
 enum Heard {
     Result(Box<MotionResult>, String),
@@ -113,25 +139,7 @@ pub async fn grade(
         }
     })
     .await?;
-    let everywhere = match &options.results_under {
-        Some(under) => result_topic.anywhere_under(under),
-        None => result_topic.anywhere(),
-    };
-    let (tx, mut heard) = mpsc::channel::<Heard>(256);
-    let expected = result_key.clone();
-    let _results = Listener::on(session, everywhere, move |key, r: Result<MotionResult, _>| {
-        let h = match r {
-            Ok(r) => Heard::Result(Box::new(r), key.to_string()),
-            Err(e) if key == expected => Heard::Garbage(e.to_string()),
-            Err(_) => return,
-        };
-        // A full queue (256 answers not yet read) drops the newest: the grader waits for
-        // one id at a time, and a case without its answer is judged as unanswered.
-        if tx.try_send(h).is_err() {
-            tracing::warn!("grader: more than 256 answers unread; one on {key} was dropped");
-        }
-    })
-    .await?;
+    let (_results, mut heard) = results(session, options, &result_key).await?;
     // Goals go as JSON, what a student's script reads without braco's codec: joints for an
     // FK node, a position for an IK node, on the kind's goal key.
     let joint_goals = Publisher::<JointGoal>::on(session, goal_key.clone(), Format::Json).await?;
@@ -280,23 +288,7 @@ async fn grade_jacobian(
         }
     })
     .await?;
-    let everywhere = match &options.results_under {
-        Some(under) => result_topic.anywhere_under(under),
-        None => result_topic.anywhere(),
-    };
-    let (tx, mut heard) = mpsc::channel::<Heard>(256);
-    let expected = result_key.clone();
-    let _results = Listener::on(session, everywhere, move |key, r: Result<MotionResult, _>| {
-        let h = match r {
-            Ok(r) => Heard::Result(Box::new(r), key.to_string()),
-            Err(e) if key == expected => Heard::Garbage(e.to_string()),
-            Err(_) => return,
-        };
-        if tx.try_send(h).is_err() {
-            tracing::warn!("grader: more than 256 answers unread; one on {key} was dropped");
-        }
-    })
-    .await?;
+    let (_results, mut heard) = results(session, options, &result_key).await?;
     let goals = Publisher::<VelocityGoal>::on(session, goal_key.clone(), Format::Json).await?;
     // braco's kinematics node puts the arm at each line's start.
     let fk_key = topics::FK_GOAL.key(ns);

@@ -194,8 +194,8 @@ async fn follow(
             );
         };
         let q = chain.state_of(&s.name, &s.position).unwrap_or_default();
-        if let Ok(Some(newer)) = goals.try_recv().await {
-            let _ = newer; // the newer goal is dropped with this one's preemption: send it again
+        // A newer goal preempts this one, and is dropped with it: its sender sends it again.
+        if let Ok(Some(_newer)) = goals.try_recv().await {
             return result(MotionStatus::Preempted, "replaced by a newer goal (send it again)".into(), &commanded, &q, s.stamp);
         }
         // The step up to this state, or to the end of the duration if it came later (a state

@@ -322,7 +322,8 @@ impl Site {
         let at = self.https.clone().unwrap_or_default();
         // Its request is read (within the header bounds) so that closing does not reset the
         // connection before the answer is read; nothing in it is used.
-        let _ = tokio::time::timeout(HEADER_TIMEOUT, async {
+        // A client slower than the header bound gets the answer anyway.
+        let _read_or_not = tokio::time::timeout(HEADER_TIMEOUT, async {
             let (mut seen, mut buf) = (Vec::new(), [0u8; 2048]);
             while seen.len() < MAX_HEADERS && !seen.windows(4).any(|w| w == b"\r\n\r\n") {
                 match stream.read(&mut buf).await {
@@ -339,11 +340,14 @@ impl Site {
             "HTTP/1.1 400 Bad Request\r\nContent-Type: text/plain; charset=utf-8\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
             body.len()
         );
-        let _ = tokio::time::timeout(HEADER_TIMEOUT, async {
-            let _ = stream.write_all(answer.as_bytes()).await;
-            let _ = stream.shutdown().await;
+        let sent = tokio::time::timeout(HEADER_TIMEOUT, async {
+            stream.write_all(answer.as_bytes()).await?;
+            stream.shutdown().await
         })
         .await;
+        if !matches!(sent, Ok(Ok(()))) {
+            tracing::debug!("teach page: the answer to a plain HTTP request was not sent whole (the client went)");
+        }
     }
 
     /// braco's own answer to one request.
