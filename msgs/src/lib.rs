@@ -33,6 +33,7 @@ mod types;
 pub mod classroom;
 pub mod graph;
 pub mod registry;
+pub mod ros2;
 
 pub use codec::{parse_name, DecodeError, Format, Message, UnknownName, JSON_ENCODING, POSTCARD_ENCODING};
 pub use name::{validate as validate_name, NameError, Namespace, Service, Topic, RESERVED_CHUNK};

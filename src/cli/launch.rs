@@ -183,6 +183,9 @@ pub(super) enum NodeKind {
     Sim,
     /// FK/IK services and ee_pose, and the fk/goal and ik/goal motions.
     Kinematics,
+    /// The ROS 2 face: joint_states, /tf, /tf_static, robot_description, /clock and ee_pose
+    /// as ROS 2 messages for zenoh-bridge-ros2dds; trajectories and commands back.
+    Ros2,
 }
 
 impl NodeKind {
@@ -195,6 +198,7 @@ impl NodeKind {
             NodeKind::ControllerManager => "ros_control controllers from the ROS controller YAML: joint_states, <controller>/command|state",
             NodeKind::Sim => "rapier physics: hardware/state, hardware/effort, tf, clock, sim/reset|pause|step",
             NodeKind::Kinematics => "FK/IK services and ee_pose",
+            NodeKind::Ros2 => "the ROS 2 face: joint_states, /tf, /tf_static, robot_description, /clock, ee_pose for zenoh-bridge-ros2dds; trajectories and commands back",
         }
     }
 
@@ -205,6 +209,7 @@ impl NodeKind {
             NodeKind::ControllerManager => "controller_manager",
             NodeKind::Sim => "sim",
             NodeKind::Kinematics => "kinematics",
+            NodeKind::Ros2 => "ros2",
         }
     }
 }
@@ -242,6 +247,9 @@ struct LaunchFile {
     /// What the publishers send.
     #[serde(default)]
     format: Option<Format>,
+    /// Add the ROS 2 face (a `ros2` node), as `--ros2` does.
+    #[serde(default)]
+    ros2: bool,
     nodes: Vec<NodeEntry>,
 }
 
@@ -307,6 +315,10 @@ pub(super) struct LaunchOptions {
     /// your own FK/IK node (see `braco new node`).
     #[arg(long, value_name = "KIND")]
     pub without: Vec<String>,
+    /// Add the ROS 2 face (a `ros2` node): the arm's topics for Zenoh's ROS 2 bridge
+    /// (docs/ros2.md).
+    #[arg(long)]
+    pub ros2: bool,
 }
 
 #[derive(clap::Args)]
@@ -410,6 +422,9 @@ pub(super) async fn launch_robot(mut args: LaunchArgs, robot: Option<String>) ->
             nodes.iter().map(|n| format!("{} ({})", n.name, n.node)).collect::<Vec<_>>().join(", ")
         );
         nodes.retain(|n| n.node.as_str() != kind);
+    }
+    if (args.options.ros2 || file.ros2) && !nodes.iter().any(|n| n.node == NodeKind::Ros2) {
+        nodes.push(NodeEntry { name: "ros2".into(), node: NodeKind::Ros2, params: None, restart: Restart::Never });
     }
     let wants_viewer =
         args.viewer.save.is_some() || args.viewer.spawn || !args.connect.viewer_urls().is_empty() || (args.web && cfg!(feature = "logger"));
@@ -855,6 +870,21 @@ async fn start_node(
             running.loggers.push(logger);
             running.tasks.extend(tasks);
         }
+        (NodeKind::Ros2, _) => {
+            let config = ros2_config(ns, params.as_ref(), controllers, origin, name)?;
+            let faces = config.topics(ns)?;
+            running.tasks.extend(braco_ros2_node::spawn(node.clone(), robot.clone(), config.clone()).await?);
+            say!(
+                quiet,
+                "  ros2: {} topic(s) for zenoh-bridge-ros2dds with `namespace: \"/{}\"` (docs/ros2.md):",
+                faces.len(),
+                config.prefix
+            );
+            for f in &faces {
+                let arrow = if f.role == braco_msgs::ros2::Role::Publisher { "<-" } else { "->" };
+                say!(quiet, "    {} ({}) {arrow} {}", f.ros.name(), f.ros.ros_type(), f.braco);
+            }
+        }
         // A controller manager always has its file (read above).
         (NodeKind::ControllerManager, None) => anyhow::bail!("{origin}: node `{name}`: no controller file"),
     }
@@ -918,6 +948,51 @@ async fn start_logger(
     anyhow::bail!(
         "{origin}: node `{name}` (logger): this braco was built without the logger; build it with `cargo build --features logger`"
     )
+}
+
+/// The ROS 2 face's parameters in a launch file.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct Ros2Params {
+    /// The key prefix of the face's topics: the bridge's `namespace` (default `ros2`).
+    #[serde(default)]
+    prefix: Option<String>,
+    /// The ROS 2 namespace of the arm's topics (default `/` and braco's namespace).
+    #[serde(default)]
+    ros_namespace: Option<String>,
+}
+
+/// The ROS 2 face's configuration: its parameters, and the controllers it takes commands for.
+fn ros2_config(
+    ns: &Namespace,
+    params: Option<&serde_yaml_ng::Value>,
+    controllers: Option<&ControllerConfig>,
+    origin: &str,
+    name: &str,
+) -> anyhow::Result<braco_ros2_node::Ros2Config> {
+    let p: Ros2Params = match params {
+        Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (ros2) params: {e}"))?,
+        None => Ros2Params::default(),
+    };
+    let mut c = braco_ros2_node::Ros2Config::new(ns);
+    if let Some(prefix) = p.prefix {
+        c.prefix = Namespace::new(&prefix).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (ros2): prefix: {e}"))?;
+    }
+    if let Some(ros_ns) = p.ros_namespace {
+        anyhow::ensure!(ros_ns.starts_with('/'), "{origin}: node `{name}` (ros2): ros_namespace `{ros_ns}` must start with `/`");
+        c.ros_namespace = ros_ns;
+    }
+    for (controller, spec) in controllers.map(|c| &c.controllers).into_iter().flatten() {
+        use braco_control::config::ControllerType as T;
+        match spec.kind {
+            T::EffortTrajectory | T::PositionTrajectory => c.trajectory_controllers.push(controller.clone()),
+            T::EffortPosition | T::EffortVelocity | T::EffortEffort | T::PositionPosition => {
+                c.position_controllers.push(controller.clone())
+            }
+            T::JointState | T::PositionGripper | T::EffortGripper | T::Unknown(_) => {}
+        }
+    }
+    Ok(c)
 }
 
 /// The simulator node's configuration from its launch-file `params`, each checked.

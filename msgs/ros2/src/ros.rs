@@ -122,6 +122,12 @@ pub struct TFMessage {
     pub transforms: Vec<TransformStamped>,
 }
 
+/// `std_msgs/msg/String` (the robot description on ROS 2's `robot_description`).
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct StringMessage {
+    pub data: String,
+}
+
 /// `trajectory_msgs/msg/JointTrajectoryPoint`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct JointTrajectoryPoint {

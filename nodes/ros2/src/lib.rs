@@ -1,0 +1,269 @@
+//! braco's ROS 2 face (`braco run ros2`, `ros2` in a launch): an arm's topics as ROS 2 nodes
+//! see them, for Eclipse Zenoh's ROS 2 bridge (`zenoh-bridge-ros2dds`) to carry into DDS, and
+//! the controllers' commands back.
+//!
+//! | ROS 2 topic | type | from / to braco |
+//! |---|---|---|
+//! | `/<ns>/joint_states` | `sensor_msgs/msg/JointState` | ← `P/joint_states` |
+//! | `/tf` | `tf2_msgs/msg/TFMessage` | ← `P/joint_states`, a transform per moving joint ([`robot_state`]) |
+//! | `/tf_static` (transient local) | `tf2_msgs/msg/TFMessage` | the fixed joints, once |
+//! | `/<ns>/robot_description` (transient local) | `std_msgs/msg/String` | the URDF braco loaded |
+//! | `/clock` | `rosgraph_msgs/msg/Clock` | ← `P/clock` |
+//! | `/<ns>/ee_pose` | `geometry_msgs/msg/PoseStamped` | ← `P/ee_pose` |
+//! | `/<ns>/<controller>/joint_trajectory` | `trajectory_msgs/msg/JointTrajectory` | → `P/<controller>/command` (a trajectory controller's) |
+//! | `/<ns>/<controller>/command` | `std_msgs/msg/Float64` | → `P/<controller>/command` (a position controller's) |
+//!
+//! The messages are CDR with ROS 2's own types ([`braco_ros2`], as braco's bags hold them), on
+//! the keys the bridge gives those ROS 2 names under a prefix of their own
+//! ([`braco_msgs::ros2`]): braco's postcard keys are unchanged. Each topic is announced with
+//! the bridge's liveliness token, so the bridge makes its DDS writer or reader at once (and
+//! `ros2 topic list` lists it); the transient-local ones are kept in zenoh-ext's publication
+//! cache, which the bridge queries for a late joiner (rviz2's RobotModel, started after the arm).
+//!
+//! A command that is not CDR of its type is reported on `P/rosout` and dropped; the face goes
+//! on. The face is what `robot_state_publisher` and the controllers' topics are in a ROS 2
+//! system; services and actions are not mirrored (docs/ros2.md says why).
+
+pub mod robot_state;
+
+use std::sync::Arc;
+
+use braco_msgs::ros2::{Durability, Role, RosTopic};
+use braco_msgs::{topics, Float64, JointTrajectory, Message, NameError, Namespace, Topic};
+use braco_robot::Robot;
+use braco_ros2::ros;
+use braco_runtime::{Node, Queue};
+use tokio::task::JoinHandle;
+use zenoh::handlers::FifoChannel;
+use zenoh::liveliness::LivelinessToken;
+use zenoh_ext::{AdvancedPublisherBuilderExt, CacheConfig, MissDetectionConfig};
+
+pub use robot_state::RobotState;
+
+/// What the face mirrors, and where.
+#[derive(Debug, Clone)]
+pub struct Ros2Config {
+    /// The key prefix of the face's topics, the bridge's `namespace` ([`braco_msgs::ros2::DEFAULT_PREFIX`]).
+    pub prefix: Namespace,
+    /// The ROS 2 namespace of the arm's own topics (`/arm_model`): braco's namespace.
+    pub ros_namespace: String,
+    /// Position controllers: `/<ns>/<controller>/command` (`std_msgs/msg/Float64`).
+    pub position_controllers: Vec<String>,
+    /// Trajectory controllers: `/<ns>/<controller>/joint_trajectory`.
+    pub trajectory_controllers: Vec<String>,
+}
+
+impl Ros2Config {
+    /// The face of the arm in `ns`, under the default prefix, commanding no controller.
+    pub fn new(ns: &Namespace) -> Ros2Config {
+        Ros2Config {
+            prefix: Namespace::new(braco_msgs::ros2::DEFAULT_PREFIX).expect("a valid prefix"),
+            ros_namespace: ["", ns.as_str()].join("/"),
+            position_controllers: Vec::new(),
+            trajectory_controllers: Vec::new(),
+        }
+    }
+
+    /// Every topic of the face, with the braco key it mirrors, the direction and a word on
+    /// what it carries: the table a user reads at start.
+    pub fn topics(&self, ns: &Namespace) -> Result<Vec<Mirrored>, NameError> {
+        let here = |relative: &str, ros_type, durability| RosTopic::in_namespace(&self.ros_namespace, relative, ros_type, durability);
+        let global = |name: &str, ros_type, durability| RosTopic::new(name, ros_type, durability);
+        use Durability::*;
+        let mut out = vec![
+            Mirrored::out(here("joint_states", "sensor_msgs/msg/JointState", Volatile)?, topics::JOINT_STATES.key(ns)),
+            Mirrored::out(global("/tf", "tf2_msgs/msg/TFMessage", Volatile)?, topics::JOINT_STATES.key(ns)),
+            Mirrored::out(global("/tf_static", "tf2_msgs/msg/TFMessage", TransientLocal)?, "the description's fixed joints".into()),
+            Mirrored::out(here("robot_description", "std_msgs/msg/String", TransientLocal)?, "the description (URDF)".into()),
+            Mirrored::out(global("/clock", "rosgraph_msgs/msg/Clock", Volatile)?, topics::CLOCK.key(ns)),
+            Mirrored::out(here("ee_pose", "geometry_msgs/msg/PoseStamped", Volatile)?, topics::EE_POSE.key(ns)),
+        ];
+        for c in &self.trajectory_controllers {
+            let ros = here(&[c.as_str(), "joint_trajectory"].join("/"), "trajectory_msgs/msg/JointTrajectory", Volatile)?;
+            out.push(Mirrored::into(ros, topics::trajectory_command(c)?.key(ns)));
+        }
+        for c in &self.position_controllers {
+            let ros = here(&[c.as_str(), "command"].join("/"), "std_msgs/msg/Float64", Volatile)?;
+            out.push(Mirrored::into(ros, topics::controller_command(c)?.key(ns)));
+        }
+        Ok(out)
+    }
+}
+
+/// One topic of the face.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Mirrored {
+    /// The ROS 2 topic.
+    pub ros: RosTopic,
+    /// The braco key it comes from or goes to (or what it is made of).
+    pub braco: String,
+    /// Whether the face publishes it (braco → ROS 2) or takes it (ROS 2 → braco).
+    pub role: Role,
+}
+
+impl Mirrored {
+    fn out(ros: RosTopic, braco: String) -> Mirrored {
+        Mirrored { ros, braco, role: Role::Publisher }
+    }
+    fn into(ros: RosTopic, braco: String) -> Mirrored {
+        Mirrored { ros, braco, role: Role::Subscriber }
+    }
+}
+
+/// What stops the face from starting.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A controller or namespace that makes no ROS 2 name.
+    #[error(transparent)]
+    Name(#[from] NameError),
+    /// braco's side of a topic.
+    #[error(transparent)]
+    Runtime(#[from] braco_runtime::Error),
+    /// Zenoh refused a declaration.
+    #[error("declaring `{key}` on Zenoh: {reason}")]
+    Zenoh {
+        /// The key.
+        key: String,
+        /// Zenoh's words.
+        reason: String,
+    },
+}
+
+fn zenoh_error(key: &str) -> impl FnOnce(zenoh::Error) -> Error + '_ {
+    move |e| Error::Zenoh { key: key.to_string(), reason: e.to_string() }
+}
+
+/// The face's side of one ROS 2 topic: its key, and the bridge's token for it.
+struct Face {
+    key: String,
+    _token: LivelinessToken,
+}
+
+impl Face {
+    async fn declare(node: &Node, config: &Ros2Config, ros: &RosTopic, role: Role) -> Result<Face, Error> {
+        let key = ros.key(&config.prefix);
+        let zid = node.session().zid().to_string();
+        let token_key = ros.bridge_token(&zid, &config.prefix, role);
+        let token = node.session().liveliness().declare_token(token_key.clone()).await.map_err(zenoh_error(&token_key))?;
+        Ok(Face { key, _token: token })
+    }
+}
+
+/// Starts the face of `robot` for `node`'s namespace; the tasks run until aborted.
+pub async fn spawn(node: Node, robot: Arc<Robot>, config: Ros2Config) -> Result<Vec<JoinHandle<()>>, Error> {
+    let topics = config.topics(node.namespace())?;
+    let find =
+        |name: &str| topics.iter().find(|t| t.ros.name() == name || t.ros.name().ends_with(&["/", name].concat())).map(|t| t.ros.clone());
+    let ros = |name: &str| find(name).ok_or_else(|| NameError { name: name.to_string(), reason: "not a topic of the face" });
+    let session = node.session().clone();
+    let state = RobotState::new(&robot);
+    let mut tasks = Vec::new();
+
+    // Transient local: kept in the publication cache that the bridge queries for late joiners.
+    let latched = [
+        (ros("tf_static")?, braco_ros2::cdr(&ros::TFMessage { transforms: state.static_transforms(0.0) })),
+        (ros("robot_description")?, braco_ros2::cdr(&ros::StringMessage { data: robot.urdf.clone() })),
+    ];
+    let mut held = Vec::new();
+    for (topic, bytes) in latched {
+        let face = Face::declare(&node, &config, &topic, Role::Publisher).await?;
+        let publisher = session
+            .declare_publisher(face.key.clone())
+            .cache(CacheConfig::default().max_samples(1))
+            // Sequence numbers, not timestamps: a braco session has no clock of its own.
+            .sample_miss_detection(MissDetectionConfig::default())
+            .publisher_detection()
+            .await
+            .map_err(zenoh_error(&face.key))?;
+        publisher.put(bytes).await.map_err(zenoh_error(&face.key))?;
+        held.push((face, publisher));
+    }
+    tasks.push(tokio::spawn(async move {
+        let _held = held;
+        std::future::pending::<()>().await
+    }));
+
+    // joint_states, and the moving joints' TF with them.
+    let joint_states = Face::declare(&node, &config, &ros("joint_states")?, Role::Publisher).await?;
+    let tf = Face::declare(&node, &config, &ros("/tf")?, Role::Publisher).await?;
+    let mut states = node.subscriber(&topics::JOINT_STATES, Queue::Fifo(256)).await?;
+    let (js_pub, tf_pub) = (publisher(&session, &joint_states.key).await?, publisher(&session, &tf.key).await?);
+    tasks.push(tokio::spawn(async move {
+        let _faces = (joint_states, tf);
+        while let Ok(js) = states.recv().await {
+            let transforms = state.transforms(&js);
+            put(&js_pub, braco_ros2::cdr(&ros::JointState::from(js))).await;
+            put(&tf_pub, braco_ros2::cdr(&ros::TFMessage { transforms })).await;
+        }
+    }));
+
+    tasks.push(mirror(&node, &config, &topics::CLOCK, ros("/clock")?, |c| braco_ros2::cdr(&ros::Clock::from(c))).await?);
+    tasks.push(mirror(&node, &config, &topics::EE_POSE, ros("ee_pose")?, |p| braco_ros2::cdr(&ros::PoseStamped::from(p))).await?);
+
+    for c in &config.trajectory_controllers {
+        let topic = ros(&[c.as_str(), "joint_trajectory"].join("/"))?;
+        tasks.push(
+            command(&node, &config, topic, topics::trajectory_command(c)?, |t: ros::JointTrajectory| JointTrajectory::from(t)).await?,
+        );
+    }
+    for c in &config.position_controllers {
+        let topic = ros(&[c.as_str(), "command"].join("/"))?;
+        tasks.push(command(&node, &config, topic, topics::controller_command(c)?, |f: Float64| f).await?);
+    }
+    Ok(tasks)
+}
+
+async fn publisher(session: &zenoh::Session, key: &str) -> Result<zenoh::pubsub::Publisher<'static>, Error> {
+    session.declare_publisher(key.to_string()).await.map_err(zenoh_error(key))
+}
+
+async fn put(publisher: &zenoh::pubsub::Publisher<'static>, bytes: Vec<u8>) {
+    if let Err(e) = publisher.put(bytes).await {
+        tracing::warn!("ros2: could not put on `{}`: {e}", publisher.key_expr());
+    }
+}
+
+/// A braco topic to its ROS 2 twin, message by message.
+async fn mirror<B: Message>(
+    node: &Node,
+    config: &Ros2Config,
+    from: &Topic<B>,
+    to: RosTopic,
+    encode: fn(B) -> Vec<u8>,
+) -> Result<JoinHandle<()>, Error> {
+    let face = Face::declare(node, config, &to, Role::Publisher).await?;
+    let out = publisher(node.session(), &face.key).await?;
+    let mut input = node.subscriber(from, Queue::Fifo(256)).await?;
+    Ok(tokio::spawn(async move {
+        let _face = face;
+        while let Ok(m) = input.recv().await {
+            put(&out, encode(m)).await;
+        }
+    }))
+}
+
+/// A ROS 2 command topic (CDR of `R`) to a braco controller's command topic.
+async fn command<R, B>(node: &Node, config: &Ros2Config, from: RosTopic, to: Topic<B>, convert: fn(R) -> B) -> Result<JoinHandle<()>, Error>
+where
+    R: serde::de::DeserializeOwned + Send + 'static,
+    B: Message,
+{
+    let face = Face::declare(node, config, &from, Role::Subscriber).await?;
+    let input = node.session().declare_subscriber(face.key.clone()).with(FifoChannel::new(64)).await.map_err(zenoh_error(&face.key))?;
+    let out = node.publisher(&to).await?;
+    let node = node.clone();
+    let ros_type = from.ros_type();
+    Ok(tokio::spawn(async move {
+        let _face = face;
+        while let Ok(sample) = input.recv_async().await {
+            let bytes = sample.payload().to_bytes();
+            match braco_ros2::uncdr::<R>(&bytes) {
+                Ok(m) => out.publish(&convert(m)).await,
+                Err(e) => {
+                    let problem = format!("not a {ros_type} in CDR ({e}); dropped");
+                    node.report_bad_input(sample.key_expr().as_str(), &problem).await;
+                }
+            }
+        }
+    }))
+}
