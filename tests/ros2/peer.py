@@ -5,8 +5,10 @@ what it waited for, 1 (saying what it saw) when its timeout passed.
     python peer.py joint-states --topic /arm_model/joint_states --count 100
     python peer.py latched --topic /arm_model/robot_description
     python peer.py tf --count 5                      # /tf_static and /tf, by Cyclone DDS
-    python peer.py trajectory --topic /arm_model/arm_controller/joint_trajectory --joints a,b --to 0.1,0.2 --duration 2
-    python peer.py command --topic /arm_model/joint1_position_controller/command --value 0.4
+    python peer.py trajectory --topic /arm_model/arm_controller/joint_trajectory --joints a,b --to 0.1,0.2 --duration 2 \
+        --watch /arm_model/joint_states                # until the joints are there
+    python peer.py command --topic /arm_model/joint1_position_controller/command --joints a --value 0.4 \
+        --watch /arm_model/joint_states
     python peer.py latency --topic /bench/joint_states --count 3000   # wall-clock stamps
     python peer.py talker --topic /bench/joint_states --rate 1000 --count 3000
 
@@ -186,6 +188,42 @@ def wait_for_subscriber(node, publisher, timeout):
     return spin_until(node, lambda: publisher.get_subscription_count() > 0, timeout)
 
 
+def send_until_reached(node, args, publish, joints, goal):
+    """Publishes, then watches `--watch` (a JointState topic) until `joints` are at `goal`.
+
+    The bridge forwards a ROS 2 publisher's messages once it has discovered the publisher's
+    node, a moment after the DDS match that `wait_for_subscriber` sees: a goal published in
+    that moment is lost, as a goal sent before its subscriber is there is in any ROS 2 system.
+    So a goal that has not started the arm moving within 2 s is sent again.
+    """
+    from sensor_msgs.msg import JointState
+
+    last, held = {}, [0]
+
+    def on(m):
+        last.update(zip(m.name, m.position))
+        # Joint states in a row with the joints within the tolerance of the goal.
+        there = all(j in last for j in joints) and max(abs(last[j] - g) for j, g in zip(joints, goal)) < args.tolerance
+        held[0] = held[0] + 1 if there else 0
+
+    node.create_subscription(JointState, args.watch, on, 10)
+    if not spin_until(node, lambda: all(j in last for j in joints), args.timeout):
+        out({"error": f"no joint state of {joints} on {args.watch} in {args.timeout} s"})
+        return False
+    start = [last[j] for j in joints]
+    sent, deadline = 0, time.monotonic() + args.timeout
+    while time.monotonic() < deadline:
+        publish()
+        sent += 1
+        moved = spin_until(node, lambda: max(abs(last[j] - s) for j, s in zip(joints, start)) > 1e-3, 2.0)
+        if moved:
+            break
+    # There, and staying there: 25 joint states in a row (0.5 s at 50 Hz).
+    reached = spin_until(node, lambda: held[0] >= 25, max(0.0, deadline - time.monotonic()))
+    out({"sent": sent, "position": [last[j] for j in joints], "reached": reached})
+    return reached
+
+
 def trajectory(args):
     import rclpy
     from builtin_interfaces.msg import Duration
@@ -205,11 +243,7 @@ def trajectory(args):
     sec = int(args.duration)
     point.time_from_start = Duration(sec=sec, nanosec=int(round((args.duration - sec) * 1e9)))
     msg.points = [point]
-    pub.publish(msg)
-    out({"sent": {"joint_names": msg.joint_names, "positions": list(point.positions), "time_from_start": args.duration}})
-    # Let Fast DDS deliver it before the process ends.
-    spin_until(node, lambda: False, 1.0)
-    return True
+    return send_until_reached(node, args, lambda: pub.publish(msg), msg.joint_names, list(point.positions))
 
 
 def command(args):
@@ -222,10 +256,7 @@ def command(args):
     if not wait_for_subscriber(node, pub, args.timeout):
         out({"error": f"no subscriber of {args.topic} in {args.timeout} s"})
         return False
-    pub.publish(Float64(data=args.value))
-    out({"sent": args.value})
-    spin_until(node, lambda: False, 1.0)
-    return True
+    return send_until_reached(node, args, lambda: pub.publish(Float64(data=args.value)), [args.joints], [args.value])
 
 
 def latency(args):
@@ -289,6 +320,8 @@ def main():
         s.add_argument("--duration", type=float, default=2.0)
         s.add_argument("--value", type=float, default=0.0)
         s.add_argument("--rate", type=float, default=50.0)
+        s.add_argument("--watch", default="", help="trajectory, command: the JointState topic to watch")
+        s.add_argument("--tolerance", type=float, default=2e-3, help="rad")
     args = p.parse_args()
     run = {"joint-states": joint_states, "latched": latched, "tf": tf, "trajectory": trajectory, "command": command,
            "latency": latency, "talker": talker}[args.cmd]
