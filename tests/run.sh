@@ -23,7 +23,7 @@ left_behind() {
         { tr '\0' '\n' < "$p/environ"; } 2>/dev/null | grep -qx "BRACO_TEST_RUN=$BRACO_TEST_RUN" || continue
         cmd=$({ tr '\0' ' ' < "$p/cmdline"; } 2>/dev/null)
         case "$(cat "$p/comm" 2>/dev/null) $cmd" in
-            braco\ *|rerun\ *|*"-m rerun"*|*bin/rerun\ *) printf '%s %s\n' "${p#/proc/}" "$cmd" ;;
+            braco\ *|braco-ros2-brid*|rerun\ *|*"-m rerun"*|*bin/rerun\ *|*tests/ros2/peer.py*) printf '%s %s\n' "${p#/proc/}" "$cmd" ;;
         esac
     done
 }
@@ -66,6 +66,18 @@ cargo build --workspace --tests --bins
 
 step "cargo test (Rust unit, integration and doc tests)"
 cargo test --workspace
+
+step "The ROS 2 side for tests/python/test_ros2.py (tests/ros2/setup.sh: Zenoh's ROS 2 bridge and rclpy, built once, cached)"
+if [ "$(id -u)" = 0 ]; then
+    # As root (CI) it must work: it installs what it needs.
+    eval "$(bash tests/ros2/setup.sh | tee /dev/stderr | grep '^BRACO_ROS2_')"
+    export BRACO_ROS2_BRIDGE BRACO_ROS2_PYTHON
+elif ros2_env=$(bash tests/ros2/setup.sh); then
+    eval "$(printf '%s\n' "$ros2_env" | grep '^BRACO_ROS2_')"
+    export BRACO_ROS2_BRIDGE BRACO_ROS2_PYTHON
+else
+    echo "no ROS 2 side (see above): the ROS 2 tests will skip, saying so"
+fi
 
 step "pytest (Python codec and clients against real braco processes)"
 status=0

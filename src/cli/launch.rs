@@ -873,7 +873,7 @@ async fn start_node(
         (NodeKind::Ros2, _) => {
             let config = ros2_config(ns, params.as_ref(), controllers, origin, name)?;
             let faces = config.topics(ns)?;
-            running.tasks.extend(braco_ros2_node::spawn(node.clone(), robot.clone(), config.clone()).await?);
+            running.tasks.extend(braco_ros2_face::spawn(node.clone(), robot.clone(), config.clone()).await?);
             say!(
                 quiet,
                 "  ros2: {} topic(s) for zenoh-bridge-ros2dds with `namespace: \"/{}\"` (docs/ros2.md):",
@@ -969,12 +969,12 @@ fn ros2_config(
     controllers: Option<&ControllerConfig>,
     origin: &str,
     name: &str,
-) -> anyhow::Result<braco_ros2_node::Ros2Config> {
+) -> anyhow::Result<braco_ros2_face::Ros2Config> {
     let p: Ros2Params = match params {
         Some(v) => serde_yaml_ng::from_value(v.clone()).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (ros2) params: {e}"))?,
         None => Ros2Params::default(),
     };
-    let mut c = braco_ros2_node::Ros2Config::new(ns);
+    let mut c = braco_ros2_face::Ros2Config::new(ns);
     if let Some(prefix) = p.prefix {
         c.prefix = Namespace::new(&prefix).map_err(|e| anyhow::anyhow!("{origin}: node `{name}` (ros2): prefix: {e}"))?;
     }

@@ -6,7 +6,8 @@
 #   - a venv with ROS 2 Kilted's rclpy and messages from PyPI (Fast DDS; no ROS install),
 #     and the Python cyclonedds wheel (a DDS peer for tf2_msgs, which PyPI has no wheel of).
 #
-#   bash tests/ros2/setup.sh          # prints the two paths when it is done
+#   bash tests/ros2/setup.sh            # prints the two paths when it is done
+#   bash tests/ros2/setup.sh --release  # the bridge built with optimizations, for the benchmark
 #
 # The cache is ${BRACO_CACHE_DIR:-~/.cache/braco}/ros2, keyed on the bridge's sources and
 # the pinned versions: a second run takes a second. A cold run took 9-12 minutes on two cores
@@ -20,8 +21,14 @@ mkdir -p "$CACHE"
 ROS_PACKAGES="ros-rclpy==9.1.2 ros-rmw-fastrtps-cpp==9.3.3 ros-std-msgs==5.5.1 ros-sensor-msgs==5.5.1 \
 ros-geometry-msgs==5.5.1 ros-trajectory-msgs==5.5.1 ros-rosgraph-msgs==2.3.0 cyclonedds==11.0.1"
 
+PROFILE=dev
+OUT=debug
+if [ "${1:-}" = "--release" ]; then
+    PROFILE=release
+    OUT=release
+fi
 key=$(cat bridge/Cargo.toml bridge/Cargo.lock bridge/src/main.rs | sha256sum | cut -c1-16)
-BRIDGE="$CACHE/braco-ros2-bridge-$key"
+BRIDGE="$CACHE/braco-ros2-bridge-$OUT-$key"
 if [ ! -x "$BRIDGE" ]; then
     if ! command -v cmake >/dev/null 2>&1 || ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1; then
         if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
@@ -34,10 +41,10 @@ if [ ! -x "$BRIDGE" ]; then
             exit 1
         fi
     fi
-    echo "building Zenoh's ROS 2 bridge (zenoh-plugin-ros2dds 1.10.2, release; 8-10 minutes cold on two cores)"
+    echo "building Zenoh's ROS 2 bridge (zenoh-plugin-ros2dds 1.10.2, $PROFILE profile; minutes, once)"
     start=$(date +%s)
-    CARGO_TARGET_DIR="$CACHE/bridge-target" cargo build --release --locked --manifest-path bridge/Cargo.toml
-    cp "$CACHE/bridge-target/release/braco-ros2-bridge" "$BRIDGE.tmp" && mv "$BRIDGE.tmp" "$BRIDGE"
+    CARGO_TARGET_DIR="$CACHE/bridge-target" cargo build --profile "$PROFILE" --locked --manifest-path bridge/Cargo.toml
+    cp "$CACHE/bridge-target/$OUT/braco-ros2-bridge" "$BRIDGE.tmp" && mv "$BRIDGE.tmp" "$BRIDGE"
     echo "built the bridge in $(( $(date +%s) - start )) s"
 fi
 
