@@ -33,27 +33,31 @@ PEER = ROOT / "tests" / "ros2" / "peer.py"
 sys.path.insert(0, str(ROOT / "msgs" / "python"))
 
 PUBLISHER = r"""
-import sys, time, zenoh
+import sys, threading, time, zenoh
 sys.path.insert(0, sys.argv[1])
 import braco_msgs
 rate, count, endpoint = float(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 conf = zenoh.Config()
 conf.insert_json5("connect/endpoints", f'["{endpoint}"]')
 conf.insert_json5("scouting/multicast/enabled", "false")
+names = ["j1", "j2", "j3", "j4", "j5", "j6"]
+go = threading.Event()
+threading.Thread(target=lambda: (sys.stdin.readline(), go.set()), daemon=True).start()
 with zenoh.open(conf) as s:
     pub = s.declare_publisher("bench/joint_states")
-    deadline = time.monotonic() + 30
-    while not pub.matching_status.matching and time.monotonic() < deadline:
-        time.sleep(0.01)
-    time.sleep(1.0)
+    def send(seq):
+        msg = {"stamp": time.time(), "name": names, "position": [float(seq), 0.0, 0.0, 0.0, 0.0, 0.0], "velocity": [], "effort": []}
+        payload, encoding = braco_msgs.encode("JointState", msg)
+        pub.put(payload, encoding=encoding)
+    # Warm-up (sequence -1) until the listener has heard one: the routes are up.
+    while not go.is_set():
+        send(-1)
+        time.sleep(1.0 / rate)
     period, start = 1.0 / rate, time.monotonic()
-    names = ["j1", "j2", "j3", "j4", "j5", "j6"]
     for i in range(count):
         while time.monotonic() < start + i * period:
             pass
-        msg = {"stamp": time.time(), "name": names, "position": [float(i), 0.0, 0.0, 0.0, 0.0, 0.0], "velocity": [], "effort": []}
-        payload, encoding = braco_msgs.encode("JointState", msg)
-        pub.put(payload, encoding=encoding)
+        send(i)
     print("sent", count, flush=True)
 """
 
@@ -68,8 +72,8 @@ def percentile(xs, p):
 
 
 def run(ns, env, ros_python, *cmd):
-    return subprocess.Popen(["ip", "netns", "exec", ns, *map(str, cmd)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env=env, start_new_session=True)
+    return subprocess.Popen(["ip", "netns", "exec", ns, *map(str, cmd)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, env=env, start_new_session=True)
 
 
 def listen(ns, env, ros_python, topic, count, timeout):
@@ -132,14 +136,18 @@ def main():
             # braco → face → bridge → rclpy
             sub = listen(ns, env, args.ros_python, "/bench/joint_states", count, timeout)
             pub = run(ns, env, args.ros_python, sys.executable, "-c", PUBLISHER, ROOT / "msgs" / "python", rate, count, "tcp/127.0.0.1:7448")
-            pub.communicate()
+            warm = sub.stdout.readline()
+            assert "warm" in warm, warm
+            pub.communicate("go\n")
             rows.append(summary("braco → ROS 2 face → zenoh-bridge-ros2dds → rclpy", rate, count, result(sub)))
             print(json.dumps(rows[-1]), flush=True)
             # rclpy → rclpy over Fast DDS
             sub = listen(ns, env, args.ros_python, "/peer/joint_states", count, timeout)
             pub = run(ns, env, args.ros_python, args.ros_python, PEER, "talker", "--topic", "/peer/joint_states", "--rate", rate,
                       "--count", count, "--timeout", 30)
-            pub.communicate()
+            warm = sub.stdout.readline()
+            assert "warm" in warm, warm
+            pub.communicate("go\n")
             rows.append(summary("rclpy → rclpy (Fast DDS)", rate, count, result(sub)))
             print(json.dumps(rows[-1]), flush=True)
         print("\n| path | rate | sent | lost | p50 | p99 |\n|---|---|---|---|---|---|")

@@ -144,6 +144,23 @@ def test_the_launch_says_which_ros2_topics_it_mirrors_and_how_to_start_the_bridg
         assert line in out, out
 
 
+def test_ros2_topic_list_shows_the_arms_topics_with_their_types_before_any_ros2_node_uses_them(pc, arm):
+    want = {
+        "/arm_model/joint_states": "sensor_msgs/msg/JointState",
+        "/tf": "tf2_msgs/msg/TFMessage",
+        "/tf_static": "tf2_msgs/msg/TFMessage",
+        "/arm_model/robot_description": "std_msgs/msg/String",
+        "/clock": "rosgraph_msgs/msg/Clock",
+        "/arm_model/ee_pose": "geometry_msgs/msg/PoseStamped",
+        "/arm_model/arm_controller/joint_trajectory": "trajectory_msgs/msg/JointTrajectory",
+    }
+    listed = pc.peer("topics", "--topic", ",".join(want), "--timeout", "60")[-1]["topics"]
+    for name, ros_type in want.items():
+        assert listed.get(name) == [ros_type], (name, listed)
+    # braco's own postcard keys do not leak into ROS 2 under braco's names.
+    assert not any(n.startswith("/arm_model/hardware") for n in listed), listed
+
+
 def test_a_ros2_subscriber_gets_the_arms_joint_states_at_its_rate_with_braco_s_names_and_values(pc, arm):
     braco_side = pc.start(sys.executable, EXAMPLES / "watch_joints.py", "--namespace", "arm_model", "--count", "100000", "--json",
                           "--timeout", "600", "--connect", ARM, "--no-multicast", name="watch")

@@ -3,6 +3,7 @@ and the benchmark of the ROS 2 face. Each command prints JSON lines and exits 0 
 what it waited for, 1 (saying what it saw) when its timeout passed.
 
     python peer.py joint-states --topic /arm_model/joint_states --count 100
+    python peer.py topics --topic /tf,/clock         # as `ros2 topic list -t` lists them
     python peer.py latched --topic /arm_model/robot_description
     python peer.py tf --count 5                      # /tf_static and /tf, by Cyclone DDS
     python peer.py trajectory --topic /arm_model/arm_controller/joint_trajectory --joints a,b --to 0.1,0.2 --duration 2 \
@@ -56,6 +57,25 @@ def joint_states(args):
     ok = spin_until(node, lambda: len(got) >= args.count, args.timeout)
     if not ok:
         out({"error": f"{len(got)} of {args.count} messages on {args.topic} in {args.timeout} s"})
+    return ok
+
+
+def topics(args):
+    """What `ros2 topic list -t` lists (it asks rclpy's graph, as here), once `--topic`'s
+    comma-separated names are all in it."""
+    import rclpy
+
+    rclpy.init()
+    node = rclpy.create_node("braco_test_topic_list")
+    want = set(args.topic.split(","))
+    found = {}
+
+    def listed():
+        found.update(node.get_topic_names_and_types())
+        return want <= set(found)
+
+    ok = spin_until(node, listed, args.timeout)
+    out({"topics": {name: types for name, types in sorted(found.items())}})
     return ok
 
 
@@ -261,46 +281,64 @@ def command(args):
 
 def latency(args):
     """Each JointState's latency: the wall clock on arrival less its header stamp (which the
-    benchmark's publishers set to the wall clock when they send)."""
+    benchmark's publishers set to the wall clock when they send). Messages whose position[0]
+    is negative are a warm-up: the first one is announced ({"warm": true}), none is counted."""
     import rclpy
     from sensor_msgs.msg import JointState
 
     rclpy.init()
     node = rclpy.create_node("braco_bench_listener")
-    lat, seqs = [], []
+    lat, seqs, warm = [], [], [False]
 
     def on(m):
+        seq = int(m.position[0]) if m.position else -1
+        if seq < 0:
+            if not warm[0]:
+                warm[0] = True
+                out({"warm": True})
+            return
         lat.append(time.time() - stamp(m.header))
-        seqs.append(int(m.position[0]) if m.position else -1)
+        seqs.append(seq)
 
     node.create_subscription(JointState, args.topic, on, 1000)
     out({"ready": True})
-    spin_until(node, lambda: len(lat) >= args.count, args.timeout)
+    spin_until(node, lambda: len(lat) >= args.count or (lat and seqs[-1] >= args.count - 1), args.timeout)
+    # What is still on its way.
+    spin_until(node, lambda: len(lat) >= args.count, 1.0)
     out({"latencies": lat, "seqs": seqs})
-    return len(lat) >= args.count
+    return True
 
 
 def talker(args):
-    """JointStates at `rate` Hz, each stamped with the wall clock, position[0] its sequence number."""
+    """JointStates at `rate` Hz, each stamped with the wall clock, position[0] its sequence
+    number; a warm-up (sequence -1) until a line comes on stdin."""
+    import threading
+
     import rclpy
     from sensor_msgs.msg import JointState
 
     rclpy.init()
     node = rclpy.create_node("braco_bench_talker")
     pub = node.create_publisher(JointState, args.topic, 1000)
-    if not wait_for_subscriber(node, pub, args.timeout):
-        out({"error": f"no subscriber of {args.topic} in {args.timeout} s"})
-        return False
-    period, start = 1.0 / args.rate, time.monotonic()
-    for i in range(args.count):
-        while time.monotonic() < start + i * period:
-            pass
+    go = threading.Event()
+    threading.Thread(target=lambda: (sys.stdin.readline(), go.set()), daemon=True).start()
+
+    def send(seq):
         m = JointState()
         now = time.time()
         m.header.stamp.sec, m.header.stamp.nanosec = int(now), int((now % 1) * 1e9)
         m.name = ["j1", "j2", "j3", "j4", "j5", "j6"]
-        m.position = [float(i), 0.0, 0.0, 0.0, 0.0, 0.0]
+        m.position = [float(seq), 0.0, 0.0, 0.0, 0.0, 0.0]
         pub.publish(m)
+
+    while not go.is_set():
+        send(-1)
+        time.sleep(1.0 / args.rate)
+    period, start = 1.0 / args.rate, time.monotonic()
+    for i in range(args.count):
+        while time.monotonic() < start + i * period:
+            pass
+        send(i)
     out({"sent": args.count})
     spin_until(node, lambda: False, 1.0)
     return True
@@ -309,7 +347,7 @@ def talker(args):
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="cmd", required=True)
-    for name in ["joint-states", "latched", "tf", "trajectory", "command", "latency", "talker"]:
+    for name in ["topics", "joint-states", "latched", "tf", "trajectory", "command", "latency", "talker"]:
         s = sub.add_parser(name)
         s.add_argument("--topic", default="")
         s.add_argument("--count", type=int, default=1)
@@ -323,7 +361,7 @@ def main():
         s.add_argument("--watch", default="", help="trajectory, command: the JointState topic to watch")
         s.add_argument("--tolerance", type=float, default=2e-3, help="rad")
     args = p.parse_args()
-    run = {"joint-states": joint_states, "latched": latched, "tf": tf, "trajectory": trajectory, "command": command,
+    run = {"topics": topics, "joint-states": joint_states, "latched": latched, "tf": tf, "trajectory": trajectory, "command": command,
            "latency": latency, "talker": talker}[args.cmd]
     sys.exit(0 if run(args) else 1)
 
