@@ -119,3 +119,18 @@ impl RosTopic {
 pub fn bridge_tokens() -> &'static str {
     "@/*/@ros2_lv/**"
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_ros_name_must_be_full_and_valid() {
+        assert!(RosTopic::new("arm_model/joint_states", "sensor_msgs/msg/JointState", Durability::Volatile).is_err());
+        assert!(RosTopic::new("/arm model/x", "std_msgs/msg/Float64", Durability::Volatile).is_err());
+        let tf = RosTopic::in_namespace("/", "tf", "tf2_msgs/msg/TFMessage", Durability::Volatile).unwrap();
+        assert_eq!(tf.name(), "/tf");
+        let latched = RosTopic::new("/tf_static", "tf2_msgs/msg/TFMessage", Durability::TransientLocal).unwrap();
+        assert!(latched.bridge_token("z", &Namespace::new("ros2").unwrap(), Role::Publisher).ends_with("/:1:1:0,1"));
+    }
+}

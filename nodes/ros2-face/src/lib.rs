@@ -267,3 +267,41 @@ where
         }
     }))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_face_names_each_controller_s_topic_as_ros_2_does_and_says_where_it_goes() {
+        let ns = Namespace::new("lab/alice/arm_model").unwrap();
+        let mut config = Ros2Config::new(&ns);
+        config.trajectory_controllers.push("arm_controller".into());
+        config.position_controllers.push("joint1_position_controller".into());
+        let topics = config.topics(&ns).unwrap();
+        let find = |name: &str| topics.iter().find(|t| t.ros.name() == name).unwrap_or_else(|| panic!("no {name} in {topics:?}"));
+        let js = find("/lab/alice/arm_model/joint_states");
+        assert_eq!((js.braco.as_str(), js.role), ("lab/alice/arm_model/joint_states", Role::Publisher));
+        assert_eq!(js.ros.key(&config.prefix), "ros2/lab/alice/arm_model/joint_states");
+        assert_eq!(find("/tf_static").ros.durability(), Durability::TransientLocal);
+        assert_eq!(find("/lab/alice/arm_model/robot_description").ros.durability(), Durability::TransientLocal);
+        let traj = find("/lab/alice/arm_model/arm_controller/joint_trajectory");
+        assert_eq!((traj.braco.as_str(), traj.role), ("lab/alice/arm_model/arm_controller/command", Role::Subscriber));
+        assert_eq!(traj.ros.ros_type(), "trajectory_msgs/msg/JointTrajectory");
+        let cmd = find("/lab/alice/arm_model/joint1_position_controller/command");
+        assert_eq!(cmd.ros.ros_type(), "std_msgs/msg/Float64");
+        assert!(cmd
+            .ros
+            .bridge_token("ab12", &config.prefix, Role::Subscriber)
+            .starts_with("@/ab12/@ros2_lv/MS/ros2§lab§alice§arm_model§joint1_position_controller§command/std_msgs§msg§Float64/"));
+    }
+
+    #[test]
+    fn a_controller_name_that_makes_no_ros_name_is_refused_with_the_name() {
+        let ns = Namespace::new("arm_model").unwrap();
+        let mut config = Ros2Config::new(&ns);
+        config.position_controllers.push("bad name".into());
+        let e = config.topics(&ns).unwrap_err();
+        assert!(e.to_string().contains("bad name"), "{e}");
+    }
+}
