@@ -204,15 +204,24 @@ def tf(args):
     return True
 
 
-def wait_for_subscriber(node, publisher, timeout):
-    return spin_until(node, lambda: publisher.get_subscription_count() > 0, timeout)
+def matched_publisher(name, msg_type, args):
+    """A node `name` and its publisher on `--topic`, once a subscriber matches it (else None)."""
+    import rclpy
+
+    rclpy.init()
+    node = rclpy.create_node(name)
+    pub = node.create_publisher(msg_type, args.topic, 10)
+    if not spin_until(node, lambda: pub.get_subscription_count() > 0, args.timeout):
+        out({"error": f"no subscriber of {args.topic} in {args.timeout} s"})
+        return node, None
+    return node, pub
 
 
 def send_until_reached(node, args, publish, joints, goal):
     """Publishes, then watches `--watch` (a JointState topic) until `joints` are at `goal`.
 
     The bridge forwards a ROS 2 publisher's messages once it has discovered the publisher's
-    node, a moment after the DDS match that `wait_for_subscriber` sees: a goal published in
+    node, a moment after the DDS match that `matched_publisher` waits for: a goal published in
     that moment is lost, as a goal sent before its subscriber is there is in any ROS 2 system.
     So a goal that has not started the arm moving within 2 s is sent again.
     """
@@ -245,15 +254,11 @@ def send_until_reached(node, args, publish, joints, goal):
 
 
 def trajectory(args):
-    import rclpy
     from builtin_interfaces.msg import Duration
     from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-    rclpy.init()
-    node = rclpy.create_node("braco_test_trajectory_sender")
-    pub = node.create_publisher(JointTrajectory, args.topic, 10)
-    if not wait_for_subscriber(node, pub, args.timeout):
-        out({"error": f"no subscriber of {args.topic} in {args.timeout} s"})
+    node, pub = matched_publisher("braco_test_trajectory_sender", JointTrajectory, args)
+    if pub is None:
         return False
     msg = JointTrajectory()
     msg.joint_names = args.joints.split(",")
@@ -267,14 +272,10 @@ def trajectory(args):
 
 
 def command(args):
-    import rclpy
     from std_msgs.msg import Float64
 
-    rclpy.init()
-    node = rclpy.create_node("braco_test_commander")
-    pub = node.create_publisher(Float64, args.topic, 10)
-    if not wait_for_subscriber(node, pub, args.timeout):
-        out({"error": f"no subscriber of {args.topic} in {args.timeout} s"})
+    node, pub = matched_publisher("braco_test_commander", Float64, args)
+    if pub is None:
         return False
     return send_until_reached(node, args, lambda: pub.publish(Float64(data=args.value)), [args.joints], [args.value])
 
