@@ -146,25 +146,12 @@ pub async fn grade(
     let pose_goals = Publisher::<PoseGoal>::on(session, goal_key.clone(), Format::Json).await?;
 
     // The node and the arm, before the first case.
-    let deadline = Instant::now() + Duration::from_secs_f64(options.startup);
-    loop {
-        if let Some(why) = exited() {
-            return Err(GradeError::NodeExited(why));
-        }
+    wait_until_ready(options, exited, Duration::from_millis(50), async || {
         let matching = joint_goals.has_subscribers().await;
         let arm = joints.lock().map(|j| j.is_some()).unwrap_or(false);
-        if matching && arm {
-            break;
-        }
-        if Instant::now() > deadline {
-            return Err(if matching {
-                GradeError::NoArm { key: states_key, waited: options.startup }
-            } else {
-                GradeError::NoNode { key: goal_key, namespace: ns.to_string(), waited: options.startup }
-            });
-        }
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
+        node_and_arm(options, matching, arm, &goal_key, &states_key)
+    })
+    .await?;
 
     let cases = cases::generate(chain, options.kind, options.cases, options.seed);
     let mut run = Run::new(options, cases.len(), run_started);
@@ -249,6 +236,66 @@ struct Watched {
     commands: Vec<Option<f64>>,
 }
 
+/// The arm's `joint_states` into `watched`, in the chain's joint order: the latest (stamp,
+/// positions, velocities, zeros when the message has none), and, while a path is recorded,
+/// each state and the commands in force then (once every joint has one).
+async fn watch_joint_states(session: &Session, key: &str, chain: &Chain, watched: &Arc<Mutex<Watched>>) -> Result<Listener, GradeError> {
+    let w = watched.clone();
+    let order = chain.joint_names();
+    Ok(Listener::on(session, key.to_string(), move |_, m: Result<JointState, _>| {
+        let Ok(m) = m else { return };
+        let pick = |values: &[f64]| -> Option<Vec<f64>> {
+            order.iter().map(|n| m.name.iter().position(|x| x == n).and_then(|i| values.get(i).copied())).collect()
+        };
+        let (Some(q), v) = (pick(&m.position), pick(&m.velocity)) else { return };
+        if let Ok(mut w) = w.lock() {
+            if let Some(path) = &mut w.path {
+                path.push((m.stamp, q.clone()));
+                if !w.commands.is_empty() {
+                    if let Some(c) = w.commands.iter().copied().collect::<Option<Vec<f64>>>() {
+                        w.commanded.push((m.stamp, c));
+                    }
+                }
+            }
+            w.latest = Some((m.stamp, q.clone(), v.unwrap_or_else(|| vec![0.0; q.len()])));
+        }
+    })
+    .await?)
+}
+
+/// Why a runner is not ready yet: no node (nothing answers on `node_key`), or no arm (no
+/// joint states on `states_key`); `None` when both are there.
+fn node_and_arm(options: &Options, node_up: bool, arm_up: bool, node_key: &str, states_key: &str) -> Option<GradeError> {
+    match (node_up, arm_up) {
+        (true, true) => None,
+        (true, false) => Some(GradeError::NoArm { key: states_key.to_string(), waited: options.startup }),
+        (false, _) => {
+            Some(GradeError::NoNode { key: node_key.to_string(), namespace: options.namespace.to_string(), waited: options.startup })
+        }
+    }
+}
+
+/// Polls `not_ready` every `every` until it answers `None` (the node and the arm are there),
+/// the node exits, or `options.startup` passes: then its last answer is the error.
+async fn wait_until_ready(
+    options: &Options,
+    exited: &(dyn Fn() -> Option<String> + Sync),
+    every: Duration,
+    mut not_ready: impl AsyncFnMut() -> Option<GradeError>,
+) -> Result<(), GradeError> {
+    let deadline = Instant::now() + Duration::from_secs_f64(options.startup);
+    loop {
+        if let Some(why) = exited() {
+            return Err(GradeError::NodeExited(why));
+        }
+        match not_ready().await {
+            None => return Ok(()),
+            Some(e) if Instant::now() > deadline => return Err(e),
+            Some(_) => tokio::time::sleep(every).await,
+        }
+    }
+}
+
 /// The Jacobian assignment: `P/jacobian/compute` at each pose case, `P/velocity/goal` for
 /// each line, the arm's path recorded from `P/joint_states` (see [`crate::jacobian`]).
 async fn grade_jacobian(
@@ -268,26 +315,8 @@ async fn grade_jacobian(
     let (goal_key, result_key, states_key) = (options.kind.goal_key(ns), result_topic.key(ns), topics::JOINT_STATES.key(ns));
     let run_started = Instant::now();
     let watched: Arc<Mutex<Watched>> = Arc::default();
-    let w = watched.clone();
     let names = chain.joint_names();
-    let order = names.clone();
-    let _states = Listener::on(session, states_key.clone(), move |_, m: Result<JointState, _>| {
-        let Ok(m) = m else { return };
-        let pick = |values: &[f64]| -> Option<Vec<f64>> {
-            order.iter().map(|n| m.name.iter().position(|x| x == n).and_then(|i| values.get(i).copied())).collect()
-        };
-        let (Some(q), v) = (pick(&m.position), pick(&m.velocity)) else { return };
-        if let Ok(mut w) = w.lock() {
-            if let Some(path) = &mut w.path {
-                path.push((m.stamp, q.clone()));
-                if let Some(c) = w.commands.iter().copied().collect::<Option<Vec<f64>>>() {
-                    w.commanded.push((m.stamp, c));
-                }
-            }
-            w.latest = Some((m.stamp, q.clone(), v.unwrap_or_else(|| vec![0.0; q.len()])));
-        }
-    })
-    .await?;
+    let _states = watch_joint_states(session, &states_key, chain, &watched).await?;
     let (_results, mut heard) = results(session, options, &result_key).await?;
     let goals = Publisher::<VelocityGoal>::on(session, goal_key.clone(), Format::Json).await?;
     // braco's kinematics node puts the arm at each line's start.
@@ -321,24 +350,11 @@ async fn grade_jacobian(
     let jacobian = braco_runtime::Client::on(session, &JACOBIAN_COMPUTE, ns, Format::Json);
 
     let latest = || watched.lock().ok().and_then(|w| w.latest.clone());
-    let deadline = Instant::now() + Duration::from_secs_f64(options.startup);
-    loop {
-        if let Some(why) = exited() {
-            return Err(GradeError::NodeExited(why));
-        }
+    wait_until_ready(options, exited, Duration::from_millis(50), async || {
         let matching = goals.has_subscribers().await;
-        if matching && latest().is_some() {
-            break;
-        }
-        if Instant::now() > deadline {
-            return Err(if matching {
-                GradeError::NoArm { key: states_key, waited: options.startup }
-            } else {
-                GradeError::NoNode { key: goal_key, namespace: ns.to_string(), waited: options.startup }
-            });
-        }
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
+        node_and_arm(options, matching, latest().is_some(), &goal_key, &states_key)
+    })
+    .await?;
 
     let floor = crate::jacobian::floor(chain);
     let tol = crate::jacobian::Tolerance::default();
@@ -455,21 +471,7 @@ async fn grade_trajectory(
     let run_started = Instant::now();
     let states_key = topics::JOINT_STATES.key(ns);
     let watched: Arc<Mutex<Watched>> = Arc::default();
-    let w = watched.clone();
-    let order = chain.joint_names();
-    let _states = Listener::on(session, states_key.clone(), move |_, m: Result<JointState, _>| {
-        let Ok(m) = m else { return };
-        let q: Option<Vec<f64>> =
-            order.iter().map(|n| m.name.iter().position(|x| x == n).and_then(|i| m.position.get(i).copied())).collect();
-        let Some(q) = q else { return };
-        if let Ok(mut w) = w.lock() {
-            if let Some(path) = &mut w.path {
-                path.push((m.stamp, q.clone()));
-            }
-            w.latest = Some((m.stamp, q, Vec::new()));
-        }
-    })
-    .await?;
+    let _states = watch_joint_states(session, &states_key, chain, &watched).await?;
     let latest = || watched.lock().ok().and_then(|w| w.latest.clone());
     let compute = braco_runtime::Client::on(session, &TRAJECTORY_COMPUTE, ns, Format::Json);
     // The trajectory controller: its command and its results.
@@ -489,27 +491,13 @@ async fn grade_trajectory(
     };
 
     // The node (its queryable answers) and the arm, before the first case.
-    let deadline = Instant::now() + Duration::from_secs_f64(options.startup);
     let probe = TrajectoryGoal { profile: "probe".into(), ..Default::default() };
-    loop {
-        if let Some(why) = exited() {
-            return Err(GradeError::NodeExited(why));
-        }
+    wait_until_ready(options, exited, Duration::from_millis(100), async || {
         // Any answer (an error reply included) says the node is there.
         let node_up = !matches!(compute.call(&probe, Duration::from_millis(500)).await, Err(braco_runtime::Error::Timeout { .. }));
-        let arm_up = latest().is_some();
-        if node_up && arm_up {
-            break;
-        }
-        if Instant::now() > deadline {
-            return Err(if node_up {
-                GradeError::NoArm { key: states_key, waited: options.startup }
-            } else {
-                GradeError::NoNode { key: compute.key().to_string(), namespace: ns.to_string(), waited: options.startup }
-            });
-        }
-        tokio::time::sleep(Duration::from_millis(100)).await;
-    }
+        node_and_arm(options, node_up, latest().is_some(), compute.key(), &states_key)
+    })
+    .await?;
 
     let timeout = Duration::from_secs_f64(options.timeout);
     let names = chain.joint_names();
@@ -622,26 +610,21 @@ async fn grade_planning(
     let planner = braco_runtime::Client::on(session, &PLANNER_PLAN, ns, Format::Json);
     let add = braco_runtime::Client::<SceneObject, PlanningScene>::on(session, &SCENE_ADD, ns, Format::Json);
     let remove = braco_runtime::Client::<SceneObject, PlanningScene>::on(session, &SCENE_REMOVE, ns, Format::Json);
-    let deadline = Instant::now() + Duration::from_secs_f64(options.startup);
     // An empty goal: refused by any planner, and answered.
     let probe = PlanGoal { id: "probe".into(), ..Default::default() };
-    loop {
-        if let Some(why) = exited() {
-            return Err(GradeError::NodeExited(why));
-        }
+    wait_until_ready(options, exited, Duration::from_millis(100), async || {
         let node_up = !matches!(planner.call(&probe, Duration::from_millis(500)).await, Err(braco_runtime::Error::Timeout { .. }));
         // The kinematics node answers a removal of nothing with an error: it is there.
         let gone = SceneObject { name: crate::planning::OBSTACLE.into(), ..Default::default() };
         let world_up = !matches!(remove.call(&gone, Duration::from_millis(500)).await, Err(braco_runtime::Error::Timeout { .. }));
-        if node_up && world_up {
-            break;
-        }
-        if Instant::now() > deadline {
-            let key = if node_up { remove.key().to_string() } else { planner.key().to_string() };
-            return Err(GradeError::NoNode { key, namespace: ns.to_string(), waited: options.startup });
-        }
-        tokio::time::sleep(Duration::from_millis(100)).await;
-    }
+        let key = if node_up { remove.key() } else { planner.key() };
+        (!(node_up && world_up)).then(|| GradeError::NoNode {
+            key: key.to_string(),
+            namespace: options.namespace.to_string(),
+            waited: options.startup,
+        })
+    })
+    .await?;
     let timeout = Duration::from_secs_f64(options.timeout);
     let cases = crate::planning::cases(chain, &model, options.cases, options.seed);
     let mut run = Run::new(options, cases.len(), run_started);
