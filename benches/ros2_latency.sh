@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 SECONDS_PER_RATE=${1:-60}
 TARGET=${CARGO_TARGET_DIR:-$PWD/target}
 cargo build --release --bin braco
-eval "$(bash tests/ros2/setup.sh --release | grep '^BRACO_ROS2_')"
+eval "$(bash tests/ros2/setup.sh --release)"
 VENV=${BRACO_VENV:-$PWD/.venv}
 [ -x "$VENV/bin/python" ] || { python3 -m venv "$VENV" && "$VENV/bin/python" -m pip install -q -r tests/python/requirements.txt; }
 "$VENV/bin/python" benches/ros2_latency.py --seconds "$SECONDS_PER_RATE" --bridge "$BRACO_ROS2_BRIDGE" \

@@ -68,13 +68,14 @@ step "cargo test (Rust unit, integration and doc tests)"
 cargo test --workspace
 
 step "The ROS 2 side for tests/python/test_ros2.py (tests/ros2/setup.sh: Zenoh's ROS 2 bridge and rclpy, built once, cached)"
-if [ "$(id -u)" = 0 ]; then
-    # As root (CI) it must work: it installs what it needs.
-    eval "$(bash tests/ros2/setup.sh | tee /dev/stderr | grep '^BRACO_ROS2_')"
-    export BRACO_ROS2_BRIDGE BRACO_ROS2_PYTHON
-elif ros2_env=$(bash tests/ros2/setup.sh); then
+if ros2_env=$(bash tests/ros2/setup.sh); then
     eval "$(printf '%s\n' "$ros2_env" | grep '^BRACO_ROS2_')"
     export BRACO_ROS2_BRIDGE BRACO_ROS2_PYTHON
+    printf '%s\n' "$ros2_env"
+elif [ "$(id -u)" = 0 ]; then
+    # As root (CI) it must work: it installs what it needs.
+    echo "FAILED: tests/ros2/setup.sh (above)" >&2
+    exit 1
 else
     echo "no ROS 2 side (see above): the ROS 2 tests will skip, saying so"
 fi

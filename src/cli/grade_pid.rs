@@ -5,10 +5,15 @@
 //! Each position controller in turn gets a step from where its joint rests; the controller
 //! manager's `P/<controller>/step_response` is judged against the specification
 //! (`braco_assignment::pid`).
+//!
+//! `--class DIR` grades every student's `DIR/pid/<student>.yaml` in turn, writes
+//! `DIR/grades-pid.csv` and adds the run to the class's history (what `braco grade report`
+//! draws), a figure of the specification standing for a category.
 
 use std::time::Duration;
 
 use anyhow::Context;
+use braco_assignment::class;
 use braco_assignment::pid::{self, JointStep, PidReport, Spec};
 use braco_control::config::ControllerConfig;
 use braco_msgs::{topics, Float64, JointState, StepResponse};
@@ -23,13 +28,104 @@ const WAIT: Duration = Duration::from_secs(120);
 
 pub(super) async fn run(a: &GradeArgs) -> anyhow::Result<()> {
     let robot = &Robot::load(&a.robot)?;
+    let spec: Spec =
+        a.spec.as_deref().context("`braco grade pid` needs --spec, e.g. --spec overshoot=5%,settling=0.5s,error=0.01")?.parse()?;
+    anyhow::ensure!(a.step.is_finite() && a.step > 0.0, "--step must be a positive number (rad, or m for a prismatic joint)");
+    if let Some(dir) = &a.class {
+        anyhow::ensure!(a.file.is_none(), "with --class, each student's gains are DIR/{PID_FOLDER}/<student>.yaml: give no GAINS.yaml");
+        return class(a, robot, &spec, dir).await;
+    }
     let gains = a
         .file
         .as_deref()
         .context("`braco grade pid` needs the gains: braco grade pid GAINS.yaml --spec overshoot=5%,settling=0.5s,error=0.01")?;
-    let spec: Spec =
-        a.spec.as_deref().context("`braco grade pid` needs --spec, e.g. --spec overshoot=5%,settling=0.5s,error=0.01")?.parse()?;
-    anyhow::ensure!(a.step.is_finite() && a.step > 0.0, "--step must be a positive number (rad, or m for a prismatic joint)");
+    let report = grade_gains(a, robot, gains, &spec).await?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.table());
+    }
+    if !report.passed() {
+        std::process::exit(1);
+    }
+    Ok(())
+}
+
+/// Where `--class DIR` takes each student's gains: `DIR/pid/<student>.yaml`.
+const PID_FOLDER: &str = "pid";
+
+/// `braco grade pid --class DIR --spec …`: every student's gains, one after another (each
+/// runs the arm in this process), into the class's history and `DIR/grades-pid.csv`.
+async fn class(a: &GradeArgs, robot: &Robot, spec: &Spec, dir: &std::path::Path) -> anyhow::Result<()> {
+    let students = super::classroom::students_of(dir)?;
+    let folder = dir.join(PID_FOLDER);
+    let began = std::time::Instant::now();
+    let mut rows: Vec<(String, Result<PidReport, String>)> = Vec::new();
+    for s in &students {
+        let file = folder.join(format!("{s}.yaml"));
+        eprintln!("grading {s} ({})", file.display());
+        let r = if file.is_file() {
+            grade_gains(a, robot, &file, spec).await.map_err(|e| format!("{e:#}"))
+        } else {
+            Err(format!("no gains file {}: put the student's controller YAML there", file.display()))
+        };
+        if let Err(e) = &r {
+            eprintln!("  {s}: {e}");
+        }
+        rows.push((s.clone(), r));
+    }
+    let mut csv = String::from("student,score,figures_met,figures,missed,error\n");
+    let q = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+    let runs: Vec<class::StudentRun> =
+        rows.iter().map(|(s, r)| class::StudentRun::from_pid(s, r.as_ref().map_err(String::as_str))).collect();
+    for st in &runs {
+        let (met, of) = st.categories.values().fold((0, 0), |(m, o), (a, b)| (m + a, o + b));
+        let missed: Vec<String> = st.findings.iter().map(|(f, n)| format!("{f}: {n}")).collect();
+        csv.push_str(&format!(
+            "{},{:.1},{met},{of},{},{}\n",
+            q(&st.student),
+            st.score,
+            q(&missed.join("; ")),
+            q(st.error.as_deref().unwrap_or(""))
+        ));
+    }
+    let table = dir.join("grades-pid.csv");
+    std::fs::write(&table, &csv).with_context(|| format!("cannot write {}", table.display()))?;
+    let run = class::Run {
+        time: std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64()),
+        kind: "pid".into(),
+        robot: robot.name.clone(),
+        // A "case" of the PID lab is a joint's step.
+        cases: rows.iter().filter_map(|(_, r)| r.as_ref().ok()).map(|r| r.joints.len()).max().unwrap_or(0),
+        seed: 0,
+        students: runs.clone(),
+    };
+    let history = class::append(dir, &run)?;
+    if a.json {
+        let v: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|(s, r)| match r {
+                Ok(rep) => serde_json::json!({ "student": s, "score": rep.score(), "report": rep }),
+                Err(e) => serde_json::json!({ "student": s, "score": 0.0, "error": e }),
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!("gradebook: braco grade pid on {}, --spec {}", robot.name, a.spec.as_deref().unwrap_or(""));
+        println!("  {:<16} {:>6}  figures missed", "student", "score");
+        for st in &runs {
+            let missed: Vec<String> = st.findings.iter().map(|(f, n)| format!("{f} ({n} joint(s))")).collect();
+            let why = st.error.clone().unwrap_or_else(|| if missed.is_empty() { "none".into() } else { missed.join(", ") });
+            println!("  {:<16} {:>4.0} %  {why}", st.student, st.score);
+        }
+        println!("the class in {:.1} s; CSV: {}", began.elapsed().as_secs_f64(), table.display());
+        println!("history: {} (`braco grade report {}` draws what the class learned)", history.display(), dir.display());
+    }
+    Ok(())
+}
+
+/// One gains file, judged on the arm: each position controller's step, against `spec`.
+async fn grade_gains(a: &GradeArgs, robot: &Robot, gains: &std::path::Path, spec: &Spec) -> anyhow::Result<PidReport> {
     let config = ControllerConfig::from_file(gains)?;
     let file = std::fs::canonicalize(gains).with_context(|| format!("{}", gains.display()))?;
     let mut steps = Vec::new();
@@ -64,26 +160,16 @@ pub(super) async fn run(a: &GradeArgs) -> anyhow::Result<()> {
         super::launch::simulate(&robot_arg, &arm_ns, &arm_net, Some(&file), false, until).await
     });
     let session = grader_net.open().await?;
-    let result = step_each(&session, &ns, &steps, &spec, a).await;
+    let result = step_each(&session, &ns, &steps, spec, a).await;
     braco_runtime::close(&session).await;
     super::grade::stop_arm(stop, arm).await;
-    let joints = result?;
-    let report = PidReport {
+    Ok(PidReport {
         robot: robot.name.clone(),
         gains: gains.display().to_string(),
-        spec,
-        joints,
+        spec: *spec,
+        joints: result?,
         grader_time: began.elapsed().as_secs_f64(),
-    };
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        print!("{}", report.table());
-    }
-    if !report.passed() {
-        std::process::exit(1);
-    }
-    Ok(())
+    })
 }
 
 /// Commands `to` and waits for the controller manager's report of that step.

@@ -71,3 +71,33 @@ def test_a_wrong_joint_a_bad_spec_and_no_gains_are_named(tmp_path):
     assert r.returncode != 0 and "settle=1s" in r.stderr and "not a figure braco measures" in r.stderr, r.stderr
     r = subprocess.run([BRACO, "grade", "pid", "--spec", "overshoot=5%"], capture_output=True, text=True, timeout=60)
     assert r.returncode != 0 and "needs the gains" in r.stderr, r.stderr
+
+
+def test_a_class_s_gains_are_graded_into_its_history_and_its_report(tmp_path):
+    # A classroom folder as `braco classroom init` makes it (no network needed: the PID lab
+    # runs the arm in the grader), and the gains the teacher collected in DIR/pid/.
+    (tmp_path / "roster.txt").write_text("alice\nbob\ncarol\n")
+    r = subprocess.run([BRACO, "classroom", "init", "--roster", tmp_path / "roster.txt", "--out", tmp_path / "lab", "--plain"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    lab = tmp_path / "lab"
+    (lab / "pid").mkdir()
+    gains(lab / "pid", "pid: {p: 8000.0, i: 2000.0, d: 1500.0, i_clamp: 1000.0}", "alice.yaml")
+    (lab / "pid" / "bob.yaml").write_text(DEFAULTS)
+    r = grade("--class", lab, "--step", "0.2", "--spec", "overshoot=10%,settling=8s,error=0.01")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert re.search(r"alice +100 % +none", r.stdout), r.stdout
+    assert re.search(r"carol +0 % +no gains file .*pid/carol\.yaml", r.stdout), r.stdout
+    run = json.loads((lab / "history.jsonl").read_text().splitlines()[-1])
+    assert run["kind"] == "pid" and run["cases"] == 3
+    by = {s["student"]: s for s in run["students"]}
+    assert by["alice"]["categories"] == {"overshoot": [3, 3], "settling": [3, 3], "error": [3, 3]}
+    # The paper's gains (p 100 on a 3 m arm) miss: named figure by figure, in how many joints.
+    assert by["bob"]["score"] < 100 and by["bob"]["findings"], by["bob"]
+    assert all(f.endswith(" missed") for f in by["bob"]["findings"])
+    assert "no gains file" in by["carol"]["error"]
+    assert (lab / "grades-pid.csv").read_text().startswith("student,score,figures_met,figures,missed,error\n")
+    r = subprocess.run([BRACO, "grade", "report", lab], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    page = (lab / "report.html").read_text()
+    assert "pid" in page and "overshoot missed" in page, page[:2000]

@@ -246,9 +246,12 @@ def test_bytes_that_are_not_a_trajectory_are_reported_on_rosout_and_the_face_goe
     assert len(pc.peer("joint-states", "--topic", "/arm_model/joint_states", "--count", "5")) == 5
 
 
-def test_a_ros2_float64_command_moves_a_position_controllers_joint(pc, arm):
-    # The demo's arm: a position controller per joint, in a namespace of its own.
-    p = pc.start(BRACO, "launch", "--ros2", "--prefix", "second", "--connect", ENDPOINT, "--listen", SECOND_ARM, "--no-multicast",
+def test_a_ros2_float64_command_moves_a_position_controllers_joint(pc, arm, tmp_path):
+    # The demo's arm (a position controller per joint) in a namespace of its own, its face
+    # asked for by the launch file's `ros2: true`.
+    launch = tmp_path / "demo_ros2.launch.yaml"
+    launch.write_text((ROOT / "config" / "demo.launch.yaml").read_text().replace("robot: arm_model", "robot: arm_model\nros2: true"))
+    p = pc.start(BRACO, "launch", launch, "--prefix", "second", "--connect", ENDPOINT, "--listen", SECOND_ARM, "--no-multicast",
                  name="demo")
     try:
         p.wait_for("Ctrl-C stops")

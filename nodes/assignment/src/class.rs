@@ -73,14 +73,44 @@ impl StudentRun {
                 }
                 StudentRun { student: student.into(), score: r.score(), error: None, categories, findings }
             }
-            Err(e) => StudentRun {
-                student: student.into(),
-                score: 0.0,
-                error: Some(e.to_string()),
-                categories: BTreeMap::new(),
-                findings: BTreeMap::new(),
-            },
+            Err(e) => StudentRun::unreported(student, e),
         }
+    }
+
+    /// A student with no report, and why.
+    fn unreported(student: &str, why: &str) -> StudentRun {
+        StudentRun {
+            student: student.into(),
+            score: 0.0,
+            error: Some(why.to_string()),
+            categories: BTreeMap::new(),
+            findings: BTreeMap::new(),
+        }
+    }
+}
+
+impl StudentRun {
+    /// A student's line from their PID lab (`braco grade pid --class`): the score is the
+    /// figures met; each figure of the specification is a category (the joints that met it, of
+    /// the joints stepped), and each figure missed a finding (`overshoot missed`, in how many
+    /// joints).
+    pub fn from_pid(student: &str, report: Result<&crate::pid::PidReport, &str>) -> StudentRun {
+        let r = match report {
+            Ok(r) => r,
+            Err(e) => return StudentRun::unreported(student, e),
+        };
+        let mut categories = BTreeMap::new();
+        let mut findings = BTreeMap::new();
+        for c in r.joints.iter().flat_map(|j| &j.checks) {
+            let (met, of) = categories.entry(c.figure.to_string()).or_insert((0, 0));
+            *of += 1;
+            if c.met {
+                *met += 1;
+            } else {
+                *findings.entry([c.figure, "missed"].join(" ")).or_insert(0) += 1;
+            }
+        }
+        StudentRun { student: student.into(), score: r.score(), error: None, categories, findings }
     }
 }
 
