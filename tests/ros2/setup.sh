@@ -10,8 +10,8 @@
 #   bash tests/ros2/setup.sh --release  # the bridge built with optimizations, for the benchmark
 #
 # The cache is ${BRACO_CACHE_DIR:-~/.cache/braco}/ros2, keyed on the bridge's sources and
-# the pinned versions: a second run takes a second. A cold run took 9-12 minutes on two cores
-# (docs/ros2.md). The tests read BRACO_ROS2_BRIDGE and BRACO_ROS2_PYTHON, else this cache.
+# the pinned versions: a second run takes a second. Cold, on two cores: the debug bridge about
+# 5 minutes, the release one about 13, the venv about one (docs/ros2.md). The tests read BRACO_ROS2_BRIDGE and BRACO_ROS2_PYTHON, else this cache.
 set -euo pipefail
 cd "$(dirname "$0")"
 HERE=$PWD
