@@ -184,8 +184,7 @@ def test_a_late_joiner_gets_the_robot_description_and_tf_as_rviz2_needs_them(pc,
     # The face published both when it started; these subscribers come later.
     description = pc.peer("latched", "--topic", "/arm_model/robot_description", "--timeout", "60")[0]["data"]
     urdf = subprocess.run([BRACO, "robot", "urdf", "arm_model"], capture_output=True, text=True, check=True).stdout
-    # The same document (braco's xacro writes attributes in no fixed order: compared canonical).
-    assert ET.canonicalize(description, strip_text=True) == ET.canonicalize(urdf, strip_text=True)
+    assert description.strip() == urdf.strip()
     robot = ET.fromstring(description)
     joints = {j.get("name"): (j.get("type"), j.find("parent").get("link"), j.find("child").get("link")) for j in robot.findall("joint")}
     tf = pc.peer("tf", "--count", "3", "--timeout", "60")

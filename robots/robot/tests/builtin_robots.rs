@@ -107,3 +107,14 @@ fn the_panda_starts_at_frankas_ready_pose_inside_its_limits_and_the_others_at_ze
     assert!(Robot::builtin("ur5").unwrap().initial_positions().is_empty());
     assert!(Robot::builtin("arm_model").unwrap().initial_positions().is_empty());
 }
+
+/// The expanded URDF is the same text every time, with each element's attributes in the
+/// source's order (as ROS's xacro writes them): a description can be diffed, and a ROS 2 tool
+/// that compares `robot_description` strings sees one.
+#[test]
+fn the_expanded_urdf_is_the_same_text_every_time_in_the_source_s_attribute_order() {
+    let texts: Vec<String> = (0..4).map(|_| Robot::builtin("arm_model").unwrap().urdf).collect();
+    assert!(texts.iter().all(|t| t == &texts[0]), "the expanded URDF changed from one load to the next");
+    assert!(texts[0].contains(r#"<origin rpy="0 0 0" xyz="0 0 0.5"/>"#), "{}", &texts[0][..texts[0].len().min(3000)]);
+    assert!(texts[0].contains(r#"<inertia ixx="170.667" ixy="0" ixz="0" iyy="170.667" iyz="0" izz="170.667"/>"#));
+}
