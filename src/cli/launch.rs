@@ -881,7 +881,7 @@ async fn start_node(
                 config.prefix
             );
             for f in &faces {
-                let arrow = if f.role == braco_msgs::ros2::Role::Publisher { "<-" } else { "->" };
+                let arrow = if f.role() == braco_msgs::ros2::Role::Publisher { "<-" } else { "->" };
                 say!(quiet, "    {} ({}) {arrow} {}", f.ros.name(), f.ros.ros_type(), f.braco);
             }
         }

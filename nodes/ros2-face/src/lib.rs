@@ -71,23 +71,56 @@ impl Ros2Config {
         let global = |name: &str, ros_type, durability| RosTopic::new(name, ros_type, durability);
         use Durability::*;
         let mut out = vec![
-            Mirrored::out(here("joint_states", "sensor_msgs/msg/JointState", Volatile)?, topics::JOINT_STATES.key(ns)),
-            Mirrored::out(global("/tf", "tf2_msgs/msg/TFMessage", Volatile)?, topics::JOINT_STATES.key(ns)),
-            Mirrored::out(global("/tf_static", "tf2_msgs/msg/TFMessage", TransientLocal)?, "the description's fixed joints".into()),
-            Mirrored::out(here("robot_description", "std_msgs/msg/String", TransientLocal)?, "the description (URDF)".into()),
-            Mirrored::out(global("/clock", "rosgraph_msgs/msg/Clock", Volatile)?, topics::CLOCK.key(ns)),
-            Mirrored::out(here("ee_pose", "geometry_msgs/msg/PoseStamped", Volatile)?, topics::EE_POSE.key(ns)),
+            Mirrored::new(
+                here("joint_states", "sensor_msgs/msg/JointState", Volatile)?,
+                topics::JOINT_STATES.key(ns),
+                Carries::JointStates,
+            ),
+            Mirrored::new(global("/tf", "tf2_msgs/msg/TFMessage", Volatile)?, topics::JOINT_STATES.key(ns), Carries::Tf),
+            Mirrored::new(
+                global("/tf_static", "tf2_msgs/msg/TFMessage", TransientLocal)?,
+                "the description's fixed joints".into(),
+                Carries::TfStatic,
+            ),
+            Mirrored::new(
+                here("robot_description", "std_msgs/msg/String", TransientLocal)?,
+                "the description (URDF)".into(),
+                Carries::Description,
+            ),
+            Mirrored::new(global("/clock", "rosgraph_msgs/msg/Clock", Volatile)?, topics::CLOCK.key(ns), Carries::Clock),
+            Mirrored::new(here("ee_pose", "geometry_msgs/msg/PoseStamped", Volatile)?, topics::EE_POSE.key(ns), Carries::EePose),
         ];
         for c in &self.trajectory_controllers {
             let ros = here(&[c.as_str(), "joint_trajectory"].join("/"), "trajectory_msgs/msg/JointTrajectory", Volatile)?;
-            out.push(Mirrored::into(ros, topics::trajectory_command(c)?.key(ns)));
+            out.push(Mirrored::new(ros, topics::trajectory_command(c)?.key(ns), Carries::Trajectory(c.clone())));
         }
         for c in &self.position_controllers {
             let ros = here(&[c.as_str(), "command"].join("/"), "std_msgs/msg/Float64", Volatile)?;
-            out.push(Mirrored::into(ros, topics::controller_command(c)?.key(ns)));
+            out.push(Mirrored::new(ros, topics::controller_command(c)?.key(ns), Carries::Command(c.clone())));
         }
         Ok(out)
     }
+}
+
+/// What a topic of the face carries.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Carries {
+    /// The arm's joint states.
+    JointStates,
+    /// The moving joints' transforms, with each joint state.
+    Tf,
+    /// The fixed joints' transforms, once.
+    TfStatic,
+    /// The URDF.
+    Description,
+    /// Simulated time.
+    Clock,
+    /// The end effector's pose.
+    EePose,
+    /// Trajectories for this trajectory controller.
+    Trajectory(String),
+    /// Setpoints for this position (velocity, effort) controller.
+    Command(String),
 }
 
 /// One topic of the face.
@@ -97,16 +130,22 @@ pub struct Mirrored {
     pub ros: RosTopic,
     /// The braco key it comes from or goes to (or what it is made of).
     pub braco: String,
-    /// Whether the face publishes it (braco → ROS 2) or takes it (ROS 2 → braco).
-    pub role: Role,
+    /// What it carries.
+    pub carries: Carries,
 }
 
 impl Mirrored {
-    fn out(ros: RosTopic, braco: String) -> Mirrored {
-        Mirrored { ros, braco, role: Role::Publisher }
+    fn new(ros: RosTopic, braco: String, carries: Carries) -> Mirrored {
+        Mirrored { ros, braco, carries }
     }
-    fn into(ros: RosTopic, braco: String) -> Mirrored {
-        Mirrored { ros, braco, role: Role::Subscriber }
+
+    /// Whether the face publishes it (braco → ROS 2) or takes it (ROS 2 → braco): commands
+    /// come in, everything else goes out.
+    pub fn role(&self) -> Role {
+        match self.carries {
+            Carries::Trajectory(_) | Carries::Command(_) => Role::Subscriber,
+            _ => Role::Publisher,
+        }
     }
 }
 
@@ -151,19 +190,29 @@ impl Face {
 
 /// Starts the face of `robot` for `node`'s namespace; the tasks run until aborted.
 pub async fn spawn(node: Node, robot: Arc<Robot>, config: Ros2Config) -> Result<Vec<JoinHandle<()>>, Error> {
-    let topics = config.topics(node.namespace())?;
-    let find =
-        |name: &str| topics.iter().find(|t| t.ros.name() == name || t.ros.name().ends_with(&["/", name].concat())).map(|t| t.ros.clone());
-    let ros = |name: &str| find(name).ok_or_else(|| NameError { name: name.to_string(), reason: "not a topic of the face" });
     let session = node.session().clone();
     let state = RobotState::new(&robot);
     let mut tasks = Vec::new();
+    let mut latched = Vec::new();
+    let (mut joint_states, mut tf) = (None, None);
+    for t in config.topics(node.namespace())? {
+        match t.carries {
+            Carries::TfStatic => latched.push((t.ros, braco_ros2::cdr(&ros::TFMessage { transforms: state.static_transforms(0.0) }))),
+            Carries::Description => latched.push((t.ros, braco_ros2::cdr(&ros::StringMessage { data: robot.urdf.clone() }))),
+            Carries::JointStates => joint_states = Some(t.ros),
+            Carries::Tf => tf = Some(t.ros),
+            Carries::Clock => tasks.push(mirror(&node, &config, &topics::CLOCK, t.ros, |c| braco_ros2::cdr(&ros::Clock::from(c))).await?),
+            Carries::EePose => {
+                tasks.push(mirror(&node, &config, &topics::EE_POSE, t.ros, |p| braco_ros2::cdr(&ros::PoseStamped::from(p))).await?)
+            }
+            Carries::Trajectory(c) => tasks.push(
+                command(&node, &config, t.ros, topics::trajectory_command(&c)?, |t: ros::JointTrajectory| JointTrajectory::from(t)).await?,
+            ),
+            Carries::Command(c) => tasks.push(command(&node, &config, t.ros, topics::controller_command(&c)?, |f: Float64| f).await?),
+        }
+    }
 
     // Transient local: kept in the publication cache that the bridge queries for late joiners.
-    let latched = [
-        (ros("tf_static")?, braco_ros2::cdr(&ros::TFMessage { transforms: state.static_transforms(0.0) })),
-        (ros("robot_description")?, braco_ros2::cdr(&ros::StringMessage { data: robot.urdf.clone() })),
-    ];
     let mut held = Vec::new();
     for (topic, bytes) in latched {
         let face = Face::declare(&node, &config, &topic, Role::Publisher).await?;
@@ -183,32 +232,20 @@ pub async fn spawn(node: Node, robot: Arc<Robot>, config: Ros2Config) -> Result<
         std::future::pending::<()>().await
     }));
 
-    // joint_states, and the moving joints' TF with them.
-    let joint_states = Face::declare(&node, &config, &ros("joint_states")?, Role::Publisher).await?;
-    let tf = Face::declare(&node, &config, &ros("/tf")?, Role::Publisher).await?;
-    let mut states = node.subscriber(&topics::JOINT_STATES, Queue::Fifo(256)).await?;
-    let (js_pub, tf_pub) = (publisher(&session, &joint_states.key).await?, publisher(&session, &tf.key).await?);
-    tasks.push(tokio::spawn(async move {
-        let _faces = (joint_states, tf);
-        while let Ok(js) = states.recv().await {
-            let transforms = state.transforms(&js);
-            put(&js_pub, braco_ros2::cdr(&ros::JointState::from(js))).await;
-            put(&tf_pub, braco_ros2::cdr(&ros::TFMessage { transforms })).await;
-        }
-    }));
-
-    tasks.push(mirror(&node, &config, &topics::CLOCK, ros("/clock")?, |c| braco_ros2::cdr(&ros::Clock::from(c))).await?);
-    tasks.push(mirror(&node, &config, &topics::EE_POSE, ros("ee_pose")?, |p| braco_ros2::cdr(&ros::PoseStamped::from(p))).await?);
-
-    for c in &config.trajectory_controllers {
-        let topic = ros(&[c.as_str(), "joint_trajectory"].join("/"))?;
-        tasks.push(
-            command(&node, &config, topic, topics::trajectory_command(c)?, |t: ros::JointTrajectory| JointTrajectory::from(t)).await?,
-        );
-    }
-    for c in &config.position_controllers {
-        let topic = ros(&[c.as_str(), "command"].join("/"))?;
-        tasks.push(command(&node, &config, topic, topics::controller_command(c)?, |f: Float64| f).await?);
+    // joint_states, and the moving joints' TF with them: one subscription for both.
+    if let (Some(joint_states), Some(tf)) = (joint_states, tf) {
+        let joint_states = Face::declare(&node, &config, &joint_states, Role::Publisher).await?;
+        let tf = Face::declare(&node, &config, &tf, Role::Publisher).await?;
+        let mut states = node.subscriber(&topics::JOINT_STATES, Queue::Fifo(256)).await?;
+        let (js_pub, tf_pub) = (publisher(&session, &joint_states.key).await?, publisher(&session, &tf.key).await?);
+        tasks.push(tokio::spawn(async move {
+            let _faces = (joint_states, tf);
+            while let Ok(js) = states.recv().await {
+                let transforms = state.transforms(&js);
+                put(&js_pub, braco_ros2::cdr(&ros::JointState::from(js))).await;
+                put(&tf_pub, braco_ros2::cdr(&ros::TFMessage { transforms })).await;
+            }
+        }));
     }
     Ok(tasks)
 }
@@ -281,12 +318,12 @@ mod tests {
         let topics = config.topics(&ns).unwrap();
         let find = |name: &str| topics.iter().find(|t| t.ros.name() == name).unwrap_or_else(|| panic!("no {name} in {topics:?}"));
         let js = find("/lab/alice/arm_model/joint_states");
-        assert_eq!((js.braco.as_str(), js.role), ("lab/alice/arm_model/joint_states", Role::Publisher));
+        assert_eq!((js.braco.as_str(), js.role()), ("lab/alice/arm_model/joint_states", Role::Publisher));
         assert_eq!(js.ros.key(&config.prefix), "ros2/lab/alice/arm_model/joint_states");
         assert_eq!(find("/tf_static").ros.durability(), Durability::TransientLocal);
         assert_eq!(find("/lab/alice/arm_model/robot_description").ros.durability(), Durability::TransientLocal);
         let traj = find("/lab/alice/arm_model/arm_controller/joint_trajectory");
-        assert_eq!((traj.braco.as_str(), traj.role), ("lab/alice/arm_model/arm_controller/command", Role::Subscriber));
+        assert_eq!((traj.braco.as_str(), traj.role()), ("lab/alice/arm_model/arm_controller/command", Role::Subscriber));
         assert_eq!(traj.ros.ros_type(), "trajectory_msgs/msg/JointTrajectory");
         let cmd = find("/lab/alice/arm_model/joint1_position_controller/command");
         assert_eq!(cmd.ros.ros_type(), "std_msgs/msg/Float64");
