@@ -186,9 +186,17 @@ def tf(args):
 
     info = ParticipantEntitiesInfo(gid(dp), [NodeEntitiesInfo("/", "braco_test_tf_listener", [gid(static), gid(moving)], [])])
     DataWriter(dp, Topic(dp, "ros_discovery_info", ParticipantEntitiesInfo), qos=latched_qos).write(info)
+    from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
+    from cyclonedds.util import duration
+
+    # Woken by what arrives on either reader, not by a clock.
+    waitset = WaitSet(dp)
+    for reader in (static, moving):
+        waitset.attach(ReadCondition(reader, SampleState.NotRead | ViewState.Any | InstanceState.Any))
     got_static, got_moving = None, 0
     deadline = time.monotonic() + args.timeout
     while time.monotonic() < deadline and (got_static is None or got_moving < args.count):
+        waitset.wait(duration(seconds=max(0.0, deadline - time.monotonic())))
         for m in static.take(N=4):
             if got_static is None:
                 got_static = as_json(m)
@@ -197,7 +205,6 @@ def tf(args):
             if got_moving < args.count:
                 got_moving += 1
                 out({"tf": as_json(m)})
-        time.sleep(0.01)
     if got_static is None or got_moving < args.count:
         out({"error": f"tf_static {'seen' if got_static is not None else 'not seen'}, {got_moving} of {args.count} on /tf"})
         return False
