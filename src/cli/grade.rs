@@ -466,7 +466,7 @@ fn failures_by_category(r: &Report) -> String {
 
 fn gradebook_csv(rows: &[Row]) -> String {
     let mut s = String::from("student,score,cases,passed,failures,time_s,error\n");
-    let q = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+    let q = braco_assignment::class::csv_field;
     for r in rows {
         match &r.report {
             Ok(rep) => s.push_str(&format!(

@@ -75,7 +75,7 @@ async fn class(a: &GradeArgs, robot: &Robot, spec: &Spec, dir: &std::path::Path)
         rows.push((s.clone(), r));
     }
     let mut csv = String::from("student,score,figures_met,figures,missed,error\n");
-    let q = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+    let q = braco_assignment::class::csv_field;
     let runs: Vec<class::StudentRun> =
         rows.iter().map(|(s, r)| class::StudentRun::from_pid(s, r.as_ref().map_err(String::as_str))).collect();
     for st in &runs {

@@ -114,6 +114,11 @@ impl StudentRun {
     }
 }
 
+/// A CSV field, quoted, its quotes doubled (RFC 4180): what every gradebook column of text is.
+pub fn csv_field(text: &str) -> String {
+    format!("\"{}\"", text.replace('"', "\"\""))
+}
+
 /// What is wrong with a history file.
 #[derive(Debug, thiserror::Error)]
 pub enum HistoryError {
@@ -176,7 +181,7 @@ pub fn read(dir: &Path) -> Result<Vec<Run>, HistoryError> {
 /// Every run as CSV: a line per run and student.
 pub fn csv(runs: &[Run]) -> String {
     let mut s = String::from("run,time,assignment,robot,student,score,cases_passed,cases,findings,error\n");
-    let q = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+    let q = csv_field;
     for (n, r) in runs.iter().enumerate() {
         for st in &r.students {
             let (passed, total) = st.categories.values().fold((0, 0), |(p, t), (a, b)| (p + a, t + b));
