@@ -9,7 +9,7 @@ use parry3d_f64::query::PointQuery;
 pub use crate::contact::Contact;
 use crate::{
     geometry as exact,
-    model::{CollisionModel, Scratch},
+    model::{CollisionModel, Levers, Scratch},
     scene::{Scene, Shape},
 };
 
@@ -122,8 +122,6 @@ pub struct Checker {
     against: Vec<Vec<usize>>,
     /// A contact that no planned joint can end: a link that does not move, in an obstacle.
     fixed_contact: Option<Contact>,
-    /// The largest lever of any sphere, m per rad.
-    max_lever: f64,
 }
 
 impl Checker {
@@ -152,8 +150,7 @@ impl Checker {
             }
             against.push(list);
         }
-        let max_lever = model.levers().iter().copied().fold(0.0, f64::max);
-        Checker { model, obstacles, against, fixed_contact, max_lever }
+        Checker { model, obstacles, against, fixed_contact }
     }
 
     /// The model it checks.
@@ -175,7 +172,7 @@ impl Checker {
         let bodies = self.model.bodies();
         for (b, list) in self.against.iter().enumerate() {
             for &k in list {
-                if self.body_hits(b, k, 0.0, scratch) {
+                if self.body_hits(b, k, 0.0, self.model.levers(), scratch) {
                     return Some(Contact { link: bodies[b].link.clone(), other: self.obstacles[k].name.clone(), other_is_link: false });
                 }
             }
@@ -198,52 +195,56 @@ impl Checker {
     /// unit of joint motion) misses everything.
     pub fn free_within(&self, q: &[f64], delta: f64, scratch: &mut Scratch) -> bool {
         self.model.place(q, scratch);
-        self.placed_free_within(delta, scratch)
+        self.placed_free_within(delta, self.model.levers(), scratch)
     }
 
-    /// [`Checker::free_within`] for the arm as `scratch` already holds it (placed).
-    fn placed_free_within(&self, delta: f64, scratch: &Scratch) -> bool {
+    /// Whether the arm as `scratch` holds it (placed) is free within `delta` of motion, each
+    /// sphere grown by `delta` times its lever in `levers`.
+    fn placed_free_within(&self, delta: f64, levers: &Levers, scratch: &Scratch) -> bool {
         if self.fixed_contact.is_some() {
             return false;
         }
         for (b, list) in self.against.iter().enumerate() {
             for &k in list {
-                if self.body_hits(b, k, delta, scratch) {
+                if self.body_hits(b, k, delta, levers, scratch) {
                     return false;
                 }
             }
         }
-        !self.model.self_pairs.iter().any(|&[a, b]| scratch.bodies_touch_within(&self.model, a, b, delta))
+        !self.model.self_pairs.iter().any(|&[a, b]| scratch.bodies_touch_within(&self.model, a, b, delta, levers))
     }
 
     #[inline]
-    fn body_hits(&self, b: usize, k: usize, delta: f64, scratch: &Scratch) -> bool {
+    fn body_hits(&self, b: usize, k: usize, delta: f64, levers: &Levers, scratch: &Scratch) -> bool {
         let o = &self.obstacles[k];
         let body = &self.model.bodies()[b];
         if let Some((c, r)) = o.bound {
-            let reach = r + body.bound.radius + delta * self.model.bound_levers()[b];
+            let reach = r + body.bound.radius + delta * levers.bound[b];
             if (scratch.centres[b] - c).norm_squared() > reach * reach {
                 return false;
             }
         }
-        let levers = self.model.levers();
         // The spheres hold the link: when they miss, so does it; when they touch, the link's
         // own geometry says (its distance against how far it may move within `delta`).
-        body.spheres.clone().any(|s| o.hits(&scratch.world[s], scratch.radius[s] + delta * levers[s]))
-            && body.exact.near(&scratch.poses[body.link_id], &[(o.exact.0, &o.exact.1)], delta * self.model.point_levers()[b])
+        body.spheres.clone().any(|s| o.hits(&scratch.world[s], scratch.radius[s] + delta * levers.sphere[s]))
+            && body.exact.near(&scratch.poses[body.link_id], &[(o.exact.0, &o.exact.1)], delta * levers.point[b])
     }
 
     /// Whether the straight motion from `a` to `b` (joint space) is free, on the spheres,
     /// everywhere along it and not only at samples: a check at the middle of a stretch with
-    /// every sphere grown by its lever times half the stretch's length holds for the whole
-    /// stretch (no point of the arm moves farther). A stretch that fails so is halved, coarse
-    /// to fine, until one of its middles is in contact (not free) or its spheres grow by less
-    /// than `tolerance` (m) and the middle is free (free, to within that tolerance).
+    /// every sphere grown by how far it can move over half the stretch holds for the whole
+    /// stretch (no point of the arm moves farther). How far is the motion's own lever of each
+    /// sphere, Σ_k |b_k − a_k| ρ_k ([`CollisionModel`]'s per-joint levers), not the joint-space
+    /// length times the sphere's largest lever: a motion of the wrist grows the upper arm's
+    /// spheres by nothing. A stretch that fails so is halved, coarse to fine, until one of its
+    /// middles is in contact (not free) or its spheres grow by less than `tolerance` (m) and
+    /// the middle is free (free, to within that tolerance).
     ///
     /// `checks` counts the configurations checked.
     pub fn motion_is_free(&self, a: &[f64], b: &[f64], tolerance: f64, scratch: &mut Scratch, checks: &mut u64) -> bool {
-        let length = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
-        let lever = self.max_lever;
+        // m per unit of t: how far each point of the arm moves along the whole motion.
+        let levers = self.model.motion_levers(a, b);
+        let lever = levers.max();
         let mut q = vec![0.0; a.len()];
         let at = |t: f64, q: &mut Vec<f64>| {
             for k in 0..a.len() {
@@ -253,16 +254,17 @@ impl Checker {
         // Stretches as (start, end) of t, coarse to fine.
         let mut stretches = std::collections::VecDeque::from([(0.0_f64, 1.0_f64)]);
         while let Some((t0, t1)) = stretches.pop_front() {
-            let half = (t1 - t0) / 2.0 * length;
+            let half = (t1 - t0) / 2.0;
             let tm = (t0 + t1) / 2.0;
             at(tm, &mut q);
             *checks += 1;
-            if self.free_within(&q, half, scratch) {
+            self.model.place(&q, scratch);
+            if self.placed_free_within(half, &levers, scratch) {
                 continue;
             }
             *checks += 1;
             // The arm is placed at `q` already: the same configuration, ungrown.
-            if !self.placed_free_within(0.0, scratch) {
+            if !self.placed_free_within(0.0, &levers, scratch) {
                 return false;
             }
             if half * lever < tolerance {

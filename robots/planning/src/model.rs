@@ -199,15 +199,18 @@ pub struct CollisionModel {
     bodies: Vec<Body>,
     /// The spheres of every body, each in its link's frame, grouped by body.
     spheres: Vec<Sphere>,
-    /// Per sphere, m per rad: how far its centre can move at most when the planned joints
-    /// move by a joint-space (Euclidean) distance of 1 (see [`CollisionModel::lever`]).
-    levers: Vec<f64>,
-    /// Per body, the largest of its spheres' levers.
-    bound_levers: Vec<f64>,
-    /// Per body, a lever for every point of its geometry (not only the spheres' centres): a
-    /// point is within a sphere's radius r of its centre, so its distance from each joint's
-    /// origin is at most r more, and its lever at most r·√n more (n planned joints move it).
-    point_levers: Vec<f64>,
+    /// How far the arm's points can move at most, m, when the planned joints move by a
+    /// joint-space (Euclidean) distance of 1 (see [`CollisionModel::lever`]).
+    levers: Levers,
+    /// Per sphere, then per planned joint (`dof` a sphere), m per rad (or per m): a bound on
+    /// how far its centre moves when that joint alone moves by 1. A motion Δq moves it at most
+    /// Σ_k |Δq_k| ρ_k ([`CollisionModel::motion_levers`]).
+    rho: Vec<f64>,
+    /// Per body, then per planned joint (`dof` a body): the sum of |multiplier| over the tree
+    /// joints on its way from the root that that planned joint moves (1 for a joint, more
+    /// with its mimics). A point at distance r from a sphere's centre moves at most
+    /// r Σ_k w_k |Δq_k| farther than the centre.
+    moved_by: Vec<f64>,
     /// Pairs of bodies checked against each other.
     pub(crate) self_pairs: Vec<[usize; 2]>,
     /// Pairs of bodies not checked, with why.
@@ -313,9 +316,9 @@ impl CollisionModel {
             values,
             on_floor: vec![false; bodies.len()],
             from_cache: cached.is_some(),
-            levers: Vec::new(),
-            bound_levers: Vec::new(),
-            point_levers: Vec::new(),
+            levers: Levers::default(),
+            rho: Vec::new(),
+            moved_by: Vec::new(),
             bodies,
             spheres: all,
             self_pairs: Vec::new(),
@@ -323,21 +326,32 @@ impl CollisionModel {
             robot_model: robot.clone(),
             chain,
         };
-        model.levers = (0..model.bodies.len())
+        model.rho = (0..model.bodies.len())
             .flat_map(|b| model.bodies[b].spheres.clone().map(move |s| (b, s)))
-            .map(|(b, s)| model.lever(robot, model.bodies[b].link_id, &model.spheres[s].center))
+            .flat_map(|(b, s)| model.rho(robot, model.bodies[b].link_id, &model.spheres[s].center))
             .collect();
-        // Each sphere lies inside its body's bound and grows by its own lever: the bound grows
-        // by the largest.
-        model.bound_levers = model.bodies.iter().map(|b| b.spheres.clone().map(|s| model.levers[s]).fold(0.0, f64::max)).collect();
-        model.point_levers = model
+        model.moved_by = model
             .bodies
             .iter()
-            .map(|b| {
-                let n = robot.path_to(b.link_id).iter().filter(|&&j| matches!(model.values[j], Value::Planned { .. })).count() as f64;
-                b.spheres.clone().map(|s| model.levers[s] + model.spheres[s].radius * n.sqrt()).fold(0.0, f64::max)
+            .flat_map(|b| {
+                let mut w = vec![0.0; model.dof()];
+                for j in robot.path_to(b.link_id) {
+                    if let Value::Planned { index, multiplier, .. } = model.values[j] {
+                        w[index] += multiplier.abs();
+                    }
+                }
+                w
             })
             .collect();
+        // The Euclidean levers: ‖ρ‖ per sphere (Cauchy–Schwarz: Σ_k |Δq_k| ρ_k ≤ |Δq| ‖ρ‖).
+        let dof = model.dof();
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let sphere: Vec<f64> = rows(&model.rho, dof, model.spheres.len()).map(norm).collect();
+        // A point of the geometry lies within a sphere's radius r of its centre, so its
+        // distance from each joint's origin is at most r more, and its lever at most r·‖w‖ more
+        // (w: the weights of the planned joints that move it; √n for n joints, no mimics).
+        let reach: Vec<f64> = rows(&model.moved_by, dof, model.bodies.len()).map(norm).collect();
+        model.levers = model.levers_of(sphere, &reach);
         match cached {
             Some(c) => {
                 model.self_pairs = c.self_pairs;
@@ -354,13 +368,13 @@ impl CollisionModel {
         Ok(model)
     }
 
-    /// m per rad: a bound on how far a point of `link` (at `local` in its frame) moves when the
-    /// planned joints move by a joint-space distance of 1. A revolute joint moves it by its
-    /// angle times the point's distance from the axis, at most the distance from the joint's
-    /// origin: the sum of the joint origins after it on the way to the link, and the point's
-    /// distance from the link's origin; a prismatic joint by its travel. For a motion Δq the
-    /// point moves at most Σ_k |Δq_k| ρ_k ≤ |Δq| ‖ρ‖ (Cauchy–Schwarz), and ‖ρ‖ is returned.
-    fn lever(&self, robot: &Robot, link: LinkId, local: &nalgebra::Vector3<f64>) -> f64 {
+    /// m per rad, per planned joint: a bound on how far a point of `link` (at `local` in its
+    /// frame) moves when that joint alone moves by 1. A revolute joint moves it by its angle
+    /// times the point's distance from the axis, at most the distance from the joint's origin:
+    /// the sum of the joint origins after it on the way to the link, and the point's distance
+    /// from the link's origin; a prismatic joint by its travel. A motion Δq moves the point at
+    /// most Σ_k |Δq_k| ρ_k.
+    fn rho(&self, robot: &Robot, link: LinkId, local: &nalgebra::Vector3<f64>) -> Vec<f64> {
         let path = robot.path_to(link);
         let mut rho = vec![0.0; self.dof()];
         for (i, &j) in path.iter().enumerate() {
@@ -373,7 +387,34 @@ impl CollisionModel {
                 rho[index] += multiplier.abs() * arm;
             }
         }
-        rho.iter().map(|r| r * r).sum::<f64>().sqrt()
+        rho
+    }
+
+    /// The levers of a motion from the spheres' own: each body's bound grows by its spheres'
+    /// largest, and a point of its geometry by its sphere's lever plus the sphere's radius
+    /// times `reach[body]` (how far a point at 1 m from a joint's origin moves, at most).
+    fn levers_of(&self, sphere: Vec<f64>, reach: &[f64]) -> Levers {
+        let bound = self.bodies.iter().map(|b| b.spheres.clone().map(|s| sphere[s]).fold(0.0, f64::max)).collect();
+        let point = self
+            .bodies
+            .iter()
+            .zip(reach)
+            .map(|(b, r)| b.spheres.clone().map(|s| sphere[s] + self.spheres[s].radius * r).fold(0.0, f64::max))
+            .collect();
+        Levers { sphere, bound, point }
+    }
+
+    /// The levers of the straight motion from `a` to `b`, m per unit of its parameter t ∈
+    /// [0, 1]: a sphere's centre moves at most Σ_k |b_k − a_k| ρ_k along it, and a point of a
+    /// body's geometry at most its sphere's radius times Σ_k w_k |b_k − a_k| (the weights of
+    /// the joints that move the body) more. Never more than the Euclidean levers times |b − a|, and less when
+    /// the motion is not along the joints that move a sphere the most.
+    pub(crate) fn motion_levers(&self, a: &[f64], b: &[f64]) -> Levers {
+        let dq: Vec<f64> = a.iter().zip(b).map(|(x, y)| (y - x).abs()).collect();
+        let along = |w: &[f64]| w.iter().zip(&dq).map(|(w, d)| w * d).sum::<f64>();
+        let sphere = rows(&self.rho, self.dof(), self.spheres.len()).map(along).collect();
+        let reach: Vec<f64> = rows(&self.moved_by, self.dof(), self.bodies.len()).map(along).collect();
+        self.levers_of(sphere, &reach)
     }
 
     /// Which pairs of bodies are checked, and which bodies stand on the floor.
@@ -531,19 +572,9 @@ impl CollisionModel {
         self.on_floor[b]
     }
 
-    /// Per sphere, its lever (m per rad of joint-space motion, see [`CollisionModel::spheres`]).
-    pub(crate) fn levers(&self) -> &[f64] {
+    /// How far the arm's points move at most per unit of joint-space (Euclidean) distance.
+    pub(crate) fn levers(&self) -> &Levers {
         &self.levers
-    }
-
-    /// Per body, the largest of its spheres' levers.
-    pub(crate) fn bound_levers(&self) -> &[f64] {
-        &self.bound_levers
-    }
-
-    /// Per body, a lever for every point of its geometry.
-    pub(crate) fn point_levers(&self) -> &[f64] {
-        &self.point_levers
     }
 
     /// Buffers for [`CollisionModel::place`].
@@ -598,17 +629,37 @@ pub struct Scratch {
     pub centres: Vec<nalgebra::Vector3<f64>>,
 }
 
+/// How far the arm's points can move at most, m per unit of some measure of motion (a
+/// joint-space distance, or a motion's parameter): what a sphere grows by to hold the arm
+/// everywhere within that much motion.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Levers {
+    /// Per sphere: its centre.
+    pub sphere: Vec<f64>,
+    /// Per body: the largest of its spheres' (its bound grows by it).
+    pub bound: Vec<f64>,
+    /// Per body: any point of its geometry (not only the spheres' centres).
+    pub point: Vec<f64>,
+}
+
+impl Levers {
+    /// The largest of the spheres'.
+    pub(crate) fn max(&self) -> f64 {
+        self.sphere.iter().copied().fold(0.0, f64::max)
+    }
+}
+
 impl Scratch {
     /// Whether two placed bodies' spheres overlap.
     pub(crate) fn bodies_touch(&self, model: &CollisionModel, a: usize, b: usize) -> bool {
-        self.bodies_touch_within(model, a, b, 0.0)
+        self.bodies_touch_within(model, a, b, 0.0, model.levers())
     }
 
     /// Whether two placed bodies' spheres overlap when each grows by `delta` times its lever:
-    /// whether they may touch anywhere within a joint-space distance `delta` of here.
-    pub(crate) fn bodies_touch_within(&self, model: &CollisionModel, a: usize, b: usize, delta: f64) -> bool {
+    /// whether they may touch anywhere within `delta` of motion from here (as `levers` measure it).
+    pub(crate) fn bodies_touch_within(&self, model: &CollisionModel, a: usize, b: usize, delta: f64, levers: &Levers) -> bool {
         let (ba, bb) = (&model.bodies[a], &model.bodies[b]);
-        let (la, lb) = (model.levers(), model.bound_levers());
+        let (la, lb) = (&levers.sphere, &levers.bound);
         let reach = ba.bound.radius + bb.bound.radius + delta * (lb[a] + lb[b]);
         if (self.centres[a] - self.centres[b]).norm_squared() > reach * reach {
             return false;
@@ -623,10 +674,15 @@ impl Scratch {
         // geometry says (its distance against how far the two may move within `delta`).
         spheres_touch && {
             let other = bb.exact.placed(&self.poses[bb.link_id]);
-            let pl = model.point_levers();
+            let pl = &levers.point;
             ba.exact.near(&self.poses[ba.link_id], &other, delta * (pl[a] + pl[b]))
         }
     }
+}
+
+/// The `count` rows of `n` values each of a table kept row after row (none empty when `n` is 0).
+fn rows(table: &[f64], n: usize, count: usize) -> impl Iterator<Item = &[f64]> {
+    (0..count).map(move |i| &table[i * n..(i + 1) * n])
 }
 
 /// A sphere around spheres (the centre of their box).
@@ -640,4 +696,42 @@ fn bound(spheres: &[Sphere]) -> Sphere {
         });
     let center = (lo + hi) / 2.0;
     Sphere { center, radius: spheres.iter().map(|s| (s.center - center).norm() + s.radius).fold(0.0, f64::max) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// Along random motions of the UR5, every sphere's centre stays within its motion lever
+    /// times the fraction of the motion from where it started, and the motion's levers never
+    /// exceed the Euclidean ones times the motion's length.
+    #[test]
+    fn no_sphere_moves_farther_than_its_motion_lever_says() {
+        let robot = Robot::builtin("ur5").unwrap();
+        let options = ModelOptions { samples: 0, cache_dir: None, ..Default::default() };
+        let model = CollisionModel::new(&robot, &options).unwrap();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let (mut at_a, mut at_t) = (model.scratch(), model.scratch());
+        for _ in 0..200 {
+            let a: Vec<f64> = (0..model.dof()).map(|k| rng.random_range(model.lower[k]..=model.upper[k])).collect();
+            // Mostly one or two joints, as a shortcut or a wrist motion moves them.
+            let b: Vec<f64> = a.iter().map(|x| if rng.random_bool(0.3) { x + rng.random_range(-1.0..1.0) } else { *x }).collect();
+            let levers = model.motion_levers(&a, &b);
+            let length = a.iter().zip(&b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
+            for (m, e) in levers.sphere.iter().zip(&model.levers().sphere) {
+                assert!(*m <= e * length + 1e-12, "{m} > {e} × {length}");
+            }
+            model.place(&a, &mut at_a);
+            for k in 1..=10 {
+                let t = k as f64 / 10.0;
+                let q: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x + (y - x) * t).collect();
+                model.place(&q, &mut at_t);
+                for s in 0..model.spheres().len() {
+                    let moved = (at_t.world[s] - at_a.world[s]).norm();
+                    assert!(moved <= levers.sphere[s] * t + 1e-9, "sphere {s} moved {moved} m, its lever allows {}", levers.sphere[s] * t);
+                }
+            }
+        }
+    }
 }
