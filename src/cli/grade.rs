@@ -1,5 +1,5 @@
-//! `braco grade fk|ik|jacobian`: checks a student's FK, IK or Jacobian node against braco's
-//! kinematics;
+//! `braco grade fk|ik|jacobian|trajectory|planning`: checks a student's node against braco's
+//! kinematics, trajectories or plans;
 //! `braco grade pid GAINS.yaml --spec …`: the PID lab, a student's gains judged on the
 //! simulated arm's step responses.
 //!
@@ -74,7 +74,9 @@ pub(super) struct GradeArgs {
     pub namespace: Option<String>,
     /// For `trajectory`: the arm's controller file, with a JointTrajectoryController of the
     /// chain's joints that carries the student's trajectories out (default for arm_model:
-    /// config/arm_model_trajectory.yaml, built in).
+    /// config/arm_model_trajectory.yaml, built in). With `--class`: the file the students'
+    /// arms run, whose trajectory controller the classroom's rules let the teacher command
+    /// only if it is named `arm_controller`.
     #[arg(long, value_name = "FILE.yaml")]
     pub controllers: Option<PathBuf>,
     /// How many cases.
@@ -140,14 +142,6 @@ pub(super) async fn run(a: GradeArgs) -> anyhow::Result<()> {
         Kind::Trajectory => Some(trajectory_controllers(&a, &robot.name, &chain)?),
         _ => None,
     };
-    if let Some(dir) = &a.class {
-        anyhow::ensure!(
-            !matches!(kind, Kind::Trajectory | Kind::Planning),
-            "braco grade {} grades one node at a time (a classroom's rules give the teacher no trajectory controller or scene of the students')",
-            kind.as_str()
-        );
-        return class(&a, kind, &chain, &robot.name, &controllers, dir).await;
-    }
     let collision_model = match kind {
         Kind::Planning => Some(std::sync::Arc::new(
             braco_planning::CollisionModel::new(&robot, &braco_planning::ModelOptions::default())
@@ -155,6 +149,26 @@ pub(super) async fn run(a: GradeArgs) -> anyhow::Result<()> {
         )),
         _ => None,
     };
+    if let Some(dir) = &a.class {
+        if let Some(t) = &trajectory {
+            anyhow::ensure!(
+                t.name == classroom::GRADED_TRAJECTORY_CONTROLLER,
+                "{}: the trajectory controller is `{}`, and a classroom's rules let the teacher command only each student's `{}`: name it so in the file the students launch with",
+                t.file.display(),
+                t.name,
+                classroom::GRADED_TRAJECTORY_CONTROLLER
+            );
+        }
+        let work = ClassWork {
+            kind,
+            chain: &chain,
+            robot: &robot.name,
+            controllers: &controllers,
+            trajectory: trajectory.as_ref(),
+            collision_model,
+        };
+        return class(&a, &work, dir).await;
+    }
     let options = Options {
         trajectory_controller: trajectory.as_ref().map(|t| t.name.clone()),
         collision_model,
@@ -187,6 +201,9 @@ fn options(a: &GradeArgs, kind: Kind, namespace: Namespace, robot: &str, control
         controllers: controllers.to_vec(),
         trajectory_controller: None,
         collision_model: None,
+        // A student's arm in real time, across a router, hears commands later than the
+        // grader's own in lockstep.
+        lead: if a.command.is_empty() { 3.0 } else { 0.2 },
     }
 }
 
@@ -293,13 +310,12 @@ async fn with_own_arm(
     // arm at each line's start with it (`fk/goal`), and a student's planner checks collisions
     // with it (`collision/check`), as on a student's own launch.
     let kinematics = matches!(options.kind, Kind::Jacobian | Kind::Planning);
+    // A planning case never moves the arm.
+    let paused = options.kind == Kind::Planning;
     // Trajectories are carried out by the file's trajectory controller.
     let file = trajectory.map(|t| t.file.clone());
-    let arm = tokio::spawn(async move {
-        // A dropped sender (the grader gone) stops the arm as a sent stop does.
-        let until = async move { stopped.await.unwrap_or(()) };
-        super::launch::simulate(&robot, &ns, &arm_net, file.as_deref(), kinematics, until).await
-    });
+    let arm = super::launch::GraderArm { controllers: file, kinematics, paused };
+    let arm = super::launch::spawn_grader_arm(robot, ns, arm_net, arm, stopped);
     let session = grader_net.open().await?;
 
     let mut cmd = tokio::process::Command::new(&a.command[0]);
@@ -376,7 +392,21 @@ struct Row {
     time: f64,
 }
 
-async fn class(a: &GradeArgs, kind: Kind, chain: &Chain, robot: &str, controllers: &[String], dir: &std::path::Path) -> anyhow::Result<()> {
+/// What a class is graded on: the same for every student.
+struct ClassWork<'a> {
+    kind: Kind,
+    chain: &'a Chain,
+    robot: &'a str,
+    /// Each chain joint's position controller (the Jacobian grader).
+    controllers: &'a [String],
+    /// The trajectory controller that carries the trajectories out (the trajectory grader).
+    trajectory: Option<&'a TrajectoryControllers>,
+    /// The arm's collision model (the planning grader).
+    collision_model: Option<std::sync::Arc<braco_planning::CollisionModel>>,
+}
+
+async fn class(a: &GradeArgs, g: &ClassWork<'_>, dir: &std::path::Path) -> anyhow::Result<()> {
+    let (kind, robot) = (g.kind, g.robot);
     let students = super::classroom::students_of(dir)?;
     let mut connect = a.connect.clone();
     if connect.config.is_none() {
@@ -392,9 +422,14 @@ async fn class(a: &GradeArgs, kind: Kind, chain: &Chain, robot: &str, controller
         let ns = Namespace::new(&ns_tail)?.prefixed(space.as_str())?;
         // Results anywhere in the student's own space: the router lets a student's node
         // hear only of subscribers inside it, so a wider key would hear nothing at all.
-        let options = Options { results_under: Some(space), ..options(a, kind, ns.clone(), robot, controllers) };
+        let options = Options {
+            results_under: Some(space),
+            trajectory_controller: g.trajectory.map(|t| t.name.clone()),
+            collision_model: g.collision_model.clone(),
+            ..options(a, kind, ns.clone(), robot, g.controllers)
+        };
         eprintln!("grading {s} ({ns})");
-        let session = &session;
+        let (session, chain) = (&session, g.chain);
         gradings.push(async move {
             let began = std::time::Instant::now();
             let r = grader::grade(session, chain, &options, &|| None, &|g| progress_of(a, s, g)).await.map_err(|e| e.to_string());

@@ -155,10 +155,8 @@ async fn grade_gains(a: &GradeArgs, robot: &Robot, gains: &std::path::Path, spec
     let grader_net = ConnectArgs { connect: vec![endpoint], no_multicast: true, ..Default::default() };
     let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
     let (robot_arg, arm_ns) = (a.robot.clone(), ns.clone());
-    let arm = tokio::spawn(async move {
-        let until = async move { stopped.await.unwrap_or(()) };
-        super::launch::simulate(&robot_arg, &arm_ns, &arm_net, Some(&file), false, until).await
-    });
+    let arm = super::launch::GraderArm { controllers: Some(file.clone()), kinematics: false, paused: false };
+    let arm = super::launch::spawn_grader_arm(robot_arg, arm_ns, arm_net, arm, stopped);
     let session = grader_net.open().await?;
     let result = step_each(&session, &ns, &steps, spec, a).await;
     braco_runtime::close(&session).await;

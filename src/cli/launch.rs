@@ -508,19 +508,53 @@ pub(super) async fn run(args: RunArgs) -> anyhow::Result<()> {
     start(plan, braco_runtime::shutdown_signal()).await
 }
 
+/// What the arm of `braco grade` runs besides the simulator.
+pub(super) struct GraderArm {
+    /// The controller file (none: the robot's own).
+    pub controllers: Option<PathBuf>,
+    /// braco's kinematics node too.
+    pub kinematics: bool,
+    /// The simulator starts paused: an assignment that never moves the arm (planning asks
+    /// the kinematics node's scene only) leaves the physics idle instead of stepping it as
+    /// fast as the controllers answer.
+    pub paused: bool,
+}
+
 /// The arm for `braco grade`: the simulator in lockstep (as fast as the controllers answer,
 /// the same run for the same goals) and the robot's controllers, with braco's kinematics
-/// node if `kinematics` (the Jacobian assignment keeps it), in this process, until `until`
-/// completes.
-pub(super) async fn simulate(
+/// node if `arm.kinematics` (the Jacobian and planning assignments keep it), in this process,
+/// until `stop` is sent or dropped.
+///
+/// It runs on a Tokio runtime of its own with one worker thread: the simulator and its
+/// controller manager hand every step to each other there without waking another thread.
+/// On the grader's own runtime each of the thousand steps of a simulated second crossed
+/// between worker threads twice, and a grading of 50 FK cases took 1.4 times as long
+/// (docs/benchmarks.md, "Grading one student").
+pub(super) fn spawn_grader_arm(
+    robot: String,
+    namespace: Namespace,
+    connect: ConnectArgs,
+    arm: GraderArm,
+    stop: tokio::sync::oneshot::Receiver<()>,
+) -> tokio::task::JoinHandle<anyhow::Result<()>> {
+    tokio::task::spawn_blocking(move || {
+        // Zenoh needs a multi-thread runtime; one worker keeps the lockstep on one thread.
+        let runtime = tokio::runtime::Builder::new_multi_thread().worker_threads(1).thread_name("grader-arm").enable_all().build()?;
+        // A dropped sender (the grader gone) stops the arm as a sent stop does.
+        let until = async move { stop.await.unwrap_or(()) };
+        runtime.block_on(simulate(&robot, &namespace, &connect, arm, until))
+    })
+}
+
+async fn simulate(
     robot: &str,
     namespace: &Namespace,
     connect: &ConnectArgs,
-    controllers: Option<&std::path::Path>,
-    kinematics: bool,
+    arm: GraderArm,
     until: impl std::future::Future<Output = ()>,
 ) -> anyhow::Result<()> {
-    let sim = serde_yaml_ng::from_str("{mode: lockstep, tf_rate: 10}")?;
+    let GraderArm { controllers, kinematics, paused } = arm;
+    let sim = serde_yaml_ng::from_str(&format!("{{mode: lockstep, tf_rate: 10, paused: {paused}}}"))?;
     let manager = controllers.map(|file| {
         let mut params = serde_yaml_ng::Mapping::new();
         params.insert("controllers".into(), file.display().to_string().into());

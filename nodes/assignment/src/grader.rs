@@ -52,6 +52,12 @@ pub struct Options {
     /// The trajectory controller of the chain's joints, which carries a student's trajectory
     /// out (the trajectory grader); none: trajectories are judged as samples only.
     pub trajectory_controller: Option<String>,
+    /// s of simulated time ahead of the arm's latest joint state that a trajectory carried out
+    /// is stamped to start: the command must reach the controller before then, or the
+    /// controller starts it part-way through and the arm cannot follow. 0.2 on the grader's
+    /// own arm (in lockstep, a step waits for the controllers); more on a student's arm, which
+    /// runs in real time across the router while the grader hears its state late.
+    pub lead: f64,
     /// The arm's collision model (the planning grader: its cases, braco's plans, the exact
     /// check of a student's path).
     pub collision_model: Option<Arc<braco_planning::CollisionModel>>,
@@ -547,7 +553,7 @@ async fn grade_trajectory(
                             tokio::time::timeout(timeout + Duration::from_secs_f64(to_start.points[0].time_from_start), results.recv())
                                 .await;
                         // Then the student's samples, from a stamp just ahead (the controller starts there).
-                        let start = latest().map_or(0.0, |(t, ..)| t) + 0.2;
+                        let start = latest().map_or(0.0, |(t, ..)| t) + options.lead;
                         if let Ok(mut w) = watched.lock() {
                             w.path = Some(Vec::new());
                         }

@@ -138,9 +138,8 @@ pub fn judge_path(chain: &Chain, model: &Arc<CollisionModel>, case: &Case, resul
             format!("the path ends at {}, not at the goal {}", fmt_v(&path[path.len() - 1]), fmt_v(goal)),
         ));
     }
-    let exact = ExactChecker::new(model.clone(), &scene(obstacle.as_ref()));
     let resolution = RESOLUTION;
-    if let Some((q, contact)) = exact.path_contact(path, resolution) {
+    if let Some((q, contact)) = path_contact(model, &scene(obstacle.as_ref()), path) {
         out.push(finding(
             Problem::Collides,
             format!(
@@ -150,6 +149,23 @@ pub fn judge_path(chain: &Chain, model: &Arc<CollisionModel>, case: &Case, resul
         ));
     }
     out
+}
+
+/// The first contact along `path` on the exact geometry, checked every [`RESOLUTION`] rad,
+/// with the configuration where it is. A motion that the planner's own checker certifies free
+/// is free on the exact geometry too, and is not sampled: its spheres hold every point of each
+/// link's geometry, a contact of spheres is confirmed on the convex hulls (which hold the
+/// meshes), and it is certified everywhere along the motion to [`PlanOptions::tolerance`]
+/// (0.1 mm), not only at samples. Only a motion it cannot certify is sampled on the meshes and
+/// primitives, where the contact is found and named: on a grading run's paths that is most of
+/// the exact check's time saved (docs/benchmarks.md, "Grading one student").
+fn path_contact(model: &Arc<CollisionModel>, scene: &Scene, path: &[Vec<f64>]) -> Option<(Vec<f64>, braco_planning::Contact)> {
+    let checker = Checker::new(model.clone(), scene);
+    let exact = ExactChecker::new(model.clone(), scene);
+    let (mut scratch, tolerance) = (checker.scratch(), PlanOptions::default().tolerance);
+    path.windows(2)
+        .filter(|w| !checker.motion_is_free(&w[0], &w[1], tolerance, &mut scratch, &mut 0))
+        .find_map(|w| exact.path_contact(w, RESOLUTION))
 }
 
 /// The figures of a plan beside braco's: its length and planning time, and braco's.

@@ -230,7 +230,8 @@ const ALL: &[&str] = &[
 const READ_IN: &[&str] = &["declare_subscriber", "query", "declare_liveliness_subscriber", "liveliness_query"];
 const READ_OUT: &[&str] = &["put", "delete", "reply", "liveliness_token"];
 
-/// The goal keys of every student's FK, IK and Jacobian nodes.
+/// The goal keys of every student's FK, IK and Jacobian nodes, and the command of their
+/// trajectory controller (`classroom::GRADED_TRAJECTORY_CONTROLLER`).
 fn grade_keys() -> Vec<String> {
     classroom::grading_goals().to_vec()
 }
@@ -335,11 +336,13 @@ fn router_config(r: &RouterSpec<'_>) -> anyhow::Result<Value> {
         rule("teacher-own", ALL, &["ingress", "egress"], &[classroom::teacher().everything(), shared]),
         rule("teacher-read-in", READ_IN, &["ingress"], std::slice::from_ref(&lab)),
         rule("teacher-read-out", READ_OUT, &["egress"], std::slice::from_ref(&lab)),
-        // `braco grade --class`: the teacher sends goals to every student's FK and IK node,
-        // and must hear of their subscriptions to do so.
+        // `braco grade --class`: the teacher sends goals to every student's FK, IK and Jacobian
+        // node and trajectories to their `arm_controller`, and must hear of their
+        // subscriptions to do so.
         rule("grade-send", &["put"], &["ingress"], &grade_keys()),
         rule("grade-subscribers", &["declare_subscriber"], &["egress"], &grade_keys()),
-        // ... and queries every student's Jacobian node (`braco grade jacobian --class`).
+        // ... and queries every student's Jacobian, trajectory and planning node, and the scene
+        // of their kinematics node (each planning case's obstacle).
         rule("grade-query", &["query"], &["ingress"], &classroom::grading_queries()),
         rule("grade-queryables", &["declare_queryable"], &["egress"], &classroom::grading_queries()),
     ];
