@@ -9,6 +9,7 @@ use parry3d_f64::query::PointQuery;
 pub use crate::contact::Contact;
 use crate::{
     geometry as exact,
+    lanes::{self, less, Fixed, L, LANES, V4},
     model::{CollisionModel, Levers, Scratch},
     scene::{Scene, Shape},
 };
@@ -16,13 +17,15 @@ use crate::{
 /// An obstacle in the form the spheres are tested against.
 #[derive(Debug, Clone)]
 enum Prim {
-    /// The inverse of its pose, and its half sides.
+    /// The inverse of its pose (also as a matrix, for the lanes), and its half sides.
     Box {
         inv: Isometry3<f64>,
+        m: Fixed,
         half: Vector3<f64>,
     },
     Cylinder {
         inv: Isometry3<f64>,
+        m: Fixed,
         radius: f64,
         half: f64,
     },
@@ -63,10 +66,11 @@ impl Obstacle {
         let (prim, reach) = match &o.shape {
             Shape::Box { size } => {
                 let half = crate::scene::v3(*size) / 2.0;
-                (Prim::Box { inv: o.pose.inverse(), half }, Some(half.norm()))
+                let inv = o.pose.inverse();
+                (Prim::Box { inv, m: (&inv).into(), half }, Some(half.norm()))
             }
             Shape::Cylinder { radius, length } => (
-                Prim::Cylinder { inv: o.pose.inverse(), radius: *radius, half: length / 2.0 },
+                Prim::Cylinder { inv: o.pose.inverse(), m: (&o.pose.inverse()).into(), radius: *radius, half: length / 2.0 },
                 Some((radius * radius + length * length / 4.0).sqrt()),
             ),
             Shape::Sphere { radius } => (Prim::Sphere { center: centre, radius: *radius }, Some(*radius)),
@@ -89,12 +93,12 @@ impl Obstacle {
     #[inline]
     fn hits(&self, c: &Vector3<f64>, r: f64) -> bool {
         match &self.prim {
-            Prim::Box { inv, half } => {
+            Prim::Box { inv, half, .. } => {
                 let p = inv * Point3::from(*c);
                 let d = (p.coords.abs() - half).sup(&Vector3::zeros());
                 d.norm_squared() < r * r
             }
-            Prim::Cylinder { inv, radius, half } => {
+            Prim::Cylinder { inv, radius, half, .. } => {
                 let p = inv * Point3::from(*c);
                 let dr = ((p.x * p.x + p.y * p.y).sqrt() - radius).max(0.0);
                 let dz = (p.z.abs() - half).max(0.0);
@@ -108,6 +112,36 @@ impl Obstacle {
             }
             Prim::HalfSpace { point, normal } => (c - point).dot(normal) < r,
             Prim::Mesh { pose, mesh } => mesh.distance_to_point(pose, exact::vector(c), true) < r,
+        }
+    }
+
+    /// m from a sphere's centre in each lane of `c` to it (0 inside, or less: a half-space's
+    /// is signed); a mesh's is 0 in every lane (the one-configuration check decides).
+    #[inline]
+    fn distance_lanes(&self, c: &V4) -> L {
+        let zero = L::ZERO;
+        match &self.prim {
+            Prim::Box { m, half, .. } => {
+                let p = c.transformed(m);
+                let (dx, dy, dz) = ((p.x.abs() - half.x).max(zero), (p.y.abs() - half.y).max(zero), (p.z.abs() - half.z).max(zero));
+                (dx * dx + dy * dy + dz * dz).sqrt()
+            }
+            Prim::Cylinder { m, radius, half, .. } => {
+                let p = c.transformed(m);
+                let dr = ((p.x * p.x + p.y * p.y).sqrt() - *radius).max(zero);
+                let dz = (p.z.abs() - *half).max(zero);
+                (dr * dr + dz * dz).sqrt()
+            }
+            Prim::Sphere { center, radius } => c.sub(center).norm_squared().sqrt() - *radius,
+            Prim::Capsule { a, b, radius } => {
+                let ab = b - a;
+                let ca = c.sub(a);
+                let t = if ab.norm_squared() > 0.0 { (ca.dot(&ab) * (1.0 / ab.norm_squared())).max(zero).min(L::ONE) } else { zero };
+                let d = V4 { x: ca.x - t * ab.x, y: ca.y - t * ab.y, z: ca.z - t * ab.z };
+                d.norm_squared().sqrt() - *radius
+            }
+            Prim::HalfSpace { point, normal } => c.sub(point).dot(normal),
+            Prim::Mesh { .. } => zero,
         }
     }
 }
@@ -230,48 +264,148 @@ impl Checker {
             && body.exact.near(&scratch.poses[body.link_id], &[(o.exact.0, &o.exact.1)], delta * levers.point[b])
     }
 
-    /// Whether the straight motion from `a` to `b` (joint space) is free, on the spheres,
-    /// everywhere along it and not only at samples: a check at the middle of a stretch with
-    /// every sphere grown by how far it can move over half the stretch holds for the whole
-    /// stretch (no point of the arm moves farther). How far is the motion's own lever of each
-    /// sphere, Σ_k |b_k − a_k| ρ_k ([`CollisionModel`]'s per-joint levers), not the joint-space
-    /// length times the sphere's largest lever: a motion of the wrist grows the upper arm's
-    /// spheres by nothing. A stretch that fails so is halved, coarse to fine, until one of its
-    /// middles is in contact (not free) or its spheres grow by less than `tolerance` (m) and
-    /// the middle is free (free, to within that tolerance).
+    /// How far along a motion the arm is sure to stay free, in each lane of `scratch.lanes`
+    /// (placed by [`CollisionModel::place_lanes`]): a span of the motion's parameter t, either
+    /// way, within which no sphere can reach anything (each sphere's clearance over how far it
+    /// moves per unit of t, in `levers`). And, as bits, the lanes where a sphere touches
+    /// something: their spans are not read (the spheres overhang the links; the links' own
+    /// geometry decides, [`Checker::motion_is_free`]).
     ///
-    /// `checks` counts the configurations checked.
+    /// No span is measured longer than `enough` (per lane): a pair of bodies, or a body and
+    /// an obstacle, whose bounds alone give that much is not looked into.
+    fn lanes_free_span(&self, enough: L, levers: &Levers, scratch: &Scratch) -> (L, u32) {
+        if self.fixed_contact.is_some() {
+            return (L::ZERO, lanes::ALL);
+        }
+        let s = &scratch.lanes;
+        let bodies = self.model.bodies();
+        let (ls, lb) = (&levers.sphere, &levers.bound);
+        let mut best = enough;
+        let mut touching = 0;
+        // Lanes where a span of `step` would shorten the best (and that still count).
+        let shorter = |step: L, best: L, touching: u32| less(step, best) & !touching;
+        for (b, list) in self.against.iter().enumerate() {
+            let body = &bodies[b];
+            for &k in list {
+                let o = &self.obstacles[k];
+                if let Some((c, r)) = o.bound {
+                    let d = s.centres[b].sub(&c).norm_squared().sqrt() - (r + body.bound.radius);
+                    if shorter(d / lb[b], best, touching) == 0 {
+                        continue;
+                    }
+                }
+                for i in body.spheres.clone() {
+                    let d = o.distance_lanes(&s.world[i]) - scratch.radius[i];
+                    touching |= lanes::ALL & !less(L::ZERO, d);
+                    best = best.min(d / ls[i]);
+                }
+                if touching == lanes::ALL {
+                    return (best, touching);
+                }
+            }
+        }
+        for &[a, b] in &self.model.self_pairs {
+            let (ba, bb) = (&bodies[a], &bodies[b]);
+            let d = s.centres[a].minus(&s.centres[b]).norm_squared().sqrt() - (ba.bound.radius + bb.bound.radius);
+            if shorter(d / (lb[a] + lb[b]), best, touching) == 0 {
+                continue;
+            }
+            for i in ba.spheres.clone() {
+                let d = s.world[i].minus(&s.centres[b]).norm_squared().sqrt() - (scratch.radius[i] + bb.bound.radius);
+                if shorter(d / (ls[i] + lb[b]), best, touching) == 0 {
+                    continue;
+                }
+                for k in bb.spheres.clone() {
+                    let d = s.world[i].minus(&s.world[k]).norm_squared().sqrt() - (scratch.radius[i] + scratch.radius[k]);
+                    touching |= lanes::ALL & !less(L::ZERO, d);
+                    best = best.min(d / (ls[i] + ls[k]));
+                }
+            }
+            if touching == lanes::ALL {
+                break;
+            }
+        }
+        (best, touching)
+    }
+
+    /// Whether the straight motion from `a` to `b` (joint space) is free, everywhere along it
+    /// and not only at samples. A check at the middle of a stretch of the motion gives how far
+    /// along it the arm's spheres are sure to stay clear ([`Checker::lanes_free_span`]: each
+    /// sphere's clearance over how far it moves per unit of the motion, Σ_k |b_k − a_k| ρ_k,
+    /// its own lever per joint), which covers a stretch around it; what is left uncovered is
+    /// checked at its middle in turn, coarse to fine. Where the spheres touch something (they
+    /// overhang their links), the middle is checked on the links' convex hulls with every
+    /// point grown by how far it can move over half the stretch: free so, the whole stretch
+    /// is; not, and the middle itself in contact, the motion is not free; else the stretch is
+    /// halved. It ends when a check finds a contact (not free) or what is left is so short
+    /// that no point of the arm moves `tolerance` (m) along it from a checked, free middle
+    /// (free, to within that tolerance).
+    ///
+    /// The middles of four stretches are checked at once, in SIMD lanes ([`crate::lanes`]):
+    /// FK, every sphere placed, and their clearances.
+    ///
+    /// `checks` counts the configurations checked (a middle once; once more when its hull
+    /// check is grown and fails).
     pub fn motion_is_free(&self, a: &[f64], b: &[f64], tolerance: f64, scratch: &mut Scratch, checks: &mut u64) -> bool {
         // m per unit of t: how far each point of the arm moves along the whole motion.
         let levers = self.model.motion_levers(a, b);
         let lever = levers.max();
         let mut q = vec![0.0; a.len()];
-        let at = |t: f64, q: &mut Vec<f64>| {
-            for k in 0..a.len() {
-                q[k] = a[k] + (b[k] - a[k]) * t;
-            }
-        };
-        // Stretches as (start, end) of t, coarse to fine.
+        let (from, step): (Vec<L>, Vec<L>) = a.iter().zip(b).map(|(x, y)| (L::splat(*x), L::splat(y - x))).unzip();
+        let mut q_lanes = from.clone();
+        // Stretches of t not yet covered, coarse to fine.
         let mut stretches = std::collections::VecDeque::from([(0.0_f64, 1.0_f64)]);
-        while let Some((t0, t1)) = stretches.pop_front() {
-            let half = (t1 - t0) / 2.0;
-            let tm = (t0 + t1) / 2.0;
-            at(tm, &mut q);
-            *checks += 1;
-            self.model.place(&q, scratch);
-            if self.placed_free_within(half, &levers, scratch) {
-                continue;
+        let mut batch = [(0.0, 0.0); LANES];
+        while !stretches.is_empty() {
+            let n = stretches.len().min(LANES);
+            for (slot, stretch) in batch.iter_mut().zip(stretches.drain(..n)) {
+                *slot = stretch;
             }
-            *checks += 1;
-            // The arm is placed at `q` already: the same configuration, ungrown.
-            if !self.placed_free_within(0.0, &levers, scratch) {
-                return false;
+            // Lanes past the n-th repeat the last stretch (their answers are not read).
+            let middle: [f64; LANES] = std::array::from_fn(|k| (batch[k.min(n - 1)].0 + batch[k.min(n - 1)].1) / 2.0);
+            let t = L::from(middle);
+            for (q, (f, s)) in q_lanes.iter_mut().zip(from.iter().zip(&step)) {
+                *q = *f + *s * t;
             }
-            if half * lever < tolerance {
-                continue;
+            *checks += n as u64;
+            self.model.place_lanes(&q_lanes, scratch);
+            // A span as long as half the stretch covers it.
+            let half: [f64; LANES] = std::array::from_fn(|k| (batch[k.min(n - 1)].1 - batch[k.min(n - 1)].0) / 2.0);
+            let (spans, touching) = self.lanes_free_span(L::from(half), &levers, scratch);
+            let spans = spans.to_array();
+            for (k, &(t0, t1)) in batch.iter().enumerate().take(n) {
+                let (m, half) = (middle[k], half[k]);
+                if touching & (1 << k) == 0 {
+                    let span = spans[k];
+                    if half * lever < tolerance {
+                        continue;
+                    }
+                    if m - span > t0 {
+                        stretches.push_back((t0, m - span));
+                    }
+                    if m + span < t1 {
+                        stretches.push_back((m + span, t1));
+                    }
+                    continue;
+                }
+                for (x, (a, b)) in q.iter_mut().zip(a.iter().zip(b)) {
+                    *x = a + (b - a) * m;
+                }
+                self.model.place(&q, scratch);
+                if self.placed_free_within(half, &levers, scratch) {
+                    continue;
+                }
+                *checks += 1;
+                // The arm is placed at the middle already: the same configuration, ungrown.
+                if !self.placed_free_within(0.0, &levers, scratch) {
+                    return false;
+                }
+                if half * lever < tolerance {
+                    continue;
+                }
+                stretches.push_back((t0, m));
+                stretches.push_back((m, t1));
             }
-            stretches.push_back((t0, tm));
-            stretches.push_back((tm, t1));
         }
         true
     }

@@ -42,6 +42,7 @@ mod contact;
 mod exact;
 mod geometry;
 pub mod goals;
+mod lanes;
 mod model;
 mod plan;
 pub mod scene;

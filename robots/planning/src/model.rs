@@ -9,7 +9,10 @@ use rand::{Rng, SeedableRng};
 use braco_kinematics::Chain;
 use braco_robot::{LinkId, Robot, Shape as LinkShape};
 
-use crate::spheres::{self, Sphere};
+use crate::{
+    lanes::{self, Pose4, V4},
+    spheres::{self, Sphere},
+};
 
 /// How a [`CollisionModel`] is built.
 #[derive(Debug, Clone)]
@@ -163,6 +166,23 @@ enum Value {
     Constant(f64),
 }
 
+/// One tree joint as the lanes place it ([`CollisionModel::place_lanes`]): its constant part
+/// (the origin, and a joint not planned at its value) and how a planned value moves it.
+#[derive(Debug, Clone)]
+struct LaneJoint {
+    parent: LinkId,
+    child: LinkId,
+    origin: lanes::Fixed,
+    motion: LaneMotion,
+}
+
+#[derive(Debug, Clone)]
+enum LaneMotion {
+    Still,
+    Turn { index: usize, multiplier: f64, offset: f64, axis: lanes::Axis },
+    Slide { index: usize, multiplier: f64, offset: f64, axis: nalgebra::Vector3<f64> },
+}
+
 /// A link with collision geometry.
 #[derive(Debug, Clone)]
 pub struct Body {
@@ -196,6 +216,8 @@ pub struct CollisionModel {
     /// Per tree joint, in an order where a parent link comes before its children.
     order: Vec<usize>,
     values: Vec<Value>,
+    /// The joints of `order`, as the lanes place them.
+    lane_joints: Vec<LaneJoint>,
     bodies: Vec<Body>,
     /// The spheres of every body, each in its link's frame, grouped by body.
     spheres: Vec<Sphere>,
@@ -306,7 +328,34 @@ impl CollisionModel {
             .map(|j| if j.continuous || !j.lower.is_finite() { (-std::f64::consts::PI, std::f64::consts::PI) } else { (j.lower, j.upper) })
             .unzip();
         let continuous = chain.joints().iter().map(|j| j.continuous || !j.lower.is_finite()).collect();
+        let lane_joints = order
+            .iter()
+            .map(|&j| {
+                let joint = &robot.joints[j];
+                let (index, multiplier, offset) = match values[j] {
+                    Value::Planned { index, multiplier, offset } => (index, multiplier, offset),
+                    // Not planned: the joint at its value, folded into its origin.
+                    Value::Constant(v) => {
+                        return LaneJoint {
+                            parent: joint.parent,
+                            child: joint.child,
+                            origin: (&joint.transform(v)).into(),
+                            motion: LaneMotion::Still,
+                        };
+                    }
+                };
+                let motion = match joint.kind {
+                    braco_robot::JointKind::Prismatic => LaneMotion::Slide { index, multiplier, offset, axis: joint.axis.into_inner() },
+                    braco_robot::JointKind::Revolute | braco_robot::JointKind::Continuous => {
+                        LaneMotion::Turn { index, multiplier, offset, axis: lanes::Axis::new(&joint.axis) }
+                    }
+                    _ => LaneMotion::Still,
+                };
+                LaneJoint { parent: joint.parent, child: joint.child, origin: (&joint.origin).into(), motion }
+            })
+            .collect();
         let mut model = CollisionModel {
+            lane_joints,
             continuous,
             robot: robot.name.clone(),
             names: planned.iter().map(|s| s.to_string()).collect(),
@@ -584,6 +633,36 @@ impl CollisionModel {
             world: vec![nalgebra::Vector3::zeros(); self.spheres.len()],
             radius: self.spheres.iter().map(|s| s.radius).collect(),
             centres: vec![nalgebra::Vector3::zeros(); self.bodies.len()],
+            lanes: LaneScratch {
+                poses: vec![Pose4::identity(); self.robot_model.links.len()],
+                world: vec![V4::ZERO; self.spheres.len()],
+                centres: vec![V4::ZERO; self.bodies.len()],
+            },
+        }
+    }
+
+    /// [`CollisionModel::place`] for [`lanes::LANES`] configurations at once: `q[k]` holds
+    /// joint k's value in each lane. Into `scratch.lanes`: every link's pose and every sphere's
+    /// and bound's centre.
+    pub(crate) fn place_lanes(&self, q: &[lanes::L], scratch: &mut Scratch) {
+        let s = &mut scratch.lanes;
+        for j in &self.lane_joints {
+            let at = s.poses[j.parent].then(&j.origin);
+            s.poses[j.child] = match &j.motion {
+                LaneMotion::Still => at,
+                LaneMotion::Turn { index, multiplier, offset, axis } => {
+                    let (sin, cos) = (q[*index] * *multiplier + *offset).sin_cos();
+                    at.turn(axis, cos, sin)
+                }
+                LaneMotion::Slide { index, multiplier, offset, axis } => at.slide(axis, q[*index] * *multiplier + *offset),
+            };
+        }
+        for (b, body) in self.bodies.iter().enumerate() {
+            let pose = &s.poses[body.link_id];
+            for i in body.spheres.clone() {
+                s.world[i] = pose.apply(&self.spheres[i].center);
+            }
+            s.centres[b] = pose.apply(&body.bound.center);
         }
     }
 
@@ -627,6 +706,19 @@ pub struct Scratch {
     pub radius: Vec<f64>,
     /// Per body, the centre of its bound in the root frame.
     pub centres: Vec<nalgebra::Vector3<f64>>,
+    /// The same for several configurations at once ([`CollisionModel::place_lanes`]).
+    pub(crate) lanes: LaneScratch,
+}
+
+/// Where the arm's links and spheres are, for [`lanes::LANES`] configurations at once.
+#[derive(Debug, Clone)]
+pub(crate) struct LaneScratch {
+    /// Per link, its pose in the root frame.
+    pub poses: Vec<Pose4>,
+    /// Per sphere, its centre in the root frame, m.
+    pub world: Vec<V4>,
+    /// Per body, the centre of its bound in the root frame.
+    pub centres: Vec<V4>,
 }
 
 /// How far the arm's points can move at most, m per unit of some measure of motion (a
@@ -643,9 +735,9 @@ pub(crate) struct Levers {
 }
 
 impl Levers {
-    /// The largest of the spheres'.
+    /// The largest of any point's: how far the arm's farthest-moving point can go.
     pub(crate) fn max(&self) -> f64 {
-        self.sphere.iter().copied().fold(0.0, f64::max)
+        self.point.iter().copied().fold(0.0, f64::max)
     }
 }
 
@@ -664,7 +756,14 @@ impl Scratch {
         if (self.centres[a] - self.centres[b]).norm_squared() > reach * reach {
             return false;
         }
+        // Each of a's spheres against b's bound first (b's grown spheres lie inside its grown
+        // bound): most of a's spheres are far from most of b.
+        let rb = bb.bound.radius + delta * lb[b];
         let spheres_touch = ba.spheres.clone().any(|i| {
+            let reach = self.radius[i] + delta * la[i] + rb;
+            if (self.world[i] - self.centres[b]).norm_squared() > reach * reach {
+                return false;
+            }
             bb.spheres.clone().any(|k| {
                 let r = self.radius[i] + self.radius[k] + delta * (la[i] + la[k]);
                 (self.world[i] - self.world[k]).norm_squared() < r * r

@@ -1,0 +1,213 @@
+//! Four configurations at once, one per SIMD lane (`wide::f64x4`, a structure of arrays): the
+//! arm placed (every link's pose, every sphere's centre) for four configurations in one pass
+//! over its joints, as VAMP places and checks its spheres (Thomason, Kingston and Kavraki,
+//! "Motions in Microseconds via Vectorized Sampling-Based Planning", ICRA 2024). The checker
+//! tests the spheres in the lanes ([`crate::Checker`]'s motion check, four stretches' middles
+//! at a time); a lane whose spheres touch something is confirmed on its own, on the links'
+//! geometry, by the one-configuration check.
+//!
+//! Written here, as braco's closed-form IK writes its lanes (`braco_kinematics`' `lanes`):
+//! `wide` gives the lane types, and no kept-up Rust library places a joint tree in them.
+
+use nalgebra::{Isometry3, Matrix3, Vector3};
+use wide::f64x4;
+
+/// The lane type: four f64 configurations.
+pub(crate) type L = f64x4;
+/// Configurations per pass.
+pub(crate) const LANES: usize = 4;
+/// Every lane's bit in a mask's [`f64x4::to_bitmask`].
+pub(crate) const ALL: u32 = (1 << LANES) - 1;
+
+/// A 3-vector per lane.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct V4 {
+    pub x: L,
+    pub y: L,
+    pub z: L,
+}
+
+impl V4 {
+    pub(crate) const ZERO: V4 = V4 { x: L::ZERO, y: L::ZERO, z: L::ZERO };
+
+    #[inline(always)]
+    pub(crate) fn sub(&self, v: &Vector3<f64>) -> V4 {
+        V4 { x: self.x - v.x, y: self.y - v.y, z: self.z - v.z }
+    }
+
+    #[inline(always)]
+    pub(crate) fn minus(&self, o: &V4) -> V4 {
+        V4 { x: self.x - o.x, y: self.y - o.y, z: self.z - o.z }
+    }
+
+    #[inline(always)]
+    pub(crate) fn dot(&self, v: &Vector3<f64>) -> L {
+        self.x * v.x + self.y * v.y + self.z * v.z
+    }
+
+    #[inline(always)]
+    pub(crate) fn norm_squared(&self) -> L {
+        self.x * self.x + self.y * self.y + self.z * self.z
+    }
+
+    /// `m · self + t`, a constant transform applied in every lane.
+    #[inline(always)]
+    pub(crate) fn transformed(&self, m: &Fixed) -> V4 {
+        let r = &m.r;
+        V4 {
+            x: self.x * r[(0, 0)] + self.y * r[(0, 1)] + self.z * r[(0, 2)] + m.t.x,
+            y: self.x * r[(1, 0)] + self.y * r[(1, 1)] + self.z * r[(1, 2)] + m.t.y,
+            z: self.x * r[(2, 0)] + self.y * r[(2, 1)] + self.z * r[(2, 2)] + m.t.z,
+        }
+    }
+
+    /// Lane `k`.
+    #[cfg(test)]
+    pub(crate) fn lane(&self, k: usize) -> Vector3<f64> {
+        Vector3::new(self.x.to_array()[k], self.y.to_array()[k], self.z.to_array()[k])
+    }
+}
+
+/// Bit k set where lane k of `a` is less than `b`'s.
+#[inline(always)]
+pub(crate) fn less(a: L, b: L) -> u32 {
+    a.simd_lt(b).to_bitmask()
+}
+
+/// A constant rigid transform as a rotation matrix and a translation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Fixed {
+    pub r: Matrix3<f64>,
+    pub t: Vector3<f64>,
+}
+
+impl From<&Isometry3<f64>> for Fixed {
+    fn from(iso: &Isometry3<f64>) -> Fixed {
+        Fixed { r: iso.rotation.to_rotation_matrix().into_inner(), t: iso.translation.vector }
+    }
+}
+
+/// A joint axis: one of the frame's own (most arms' joints turn about one), or any unit vector.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Axis {
+    /// Column `i` of the frame, `sign` ±1.
+    Own {
+        i: usize,
+        sign: f64,
+    },
+    Any(Vector3<f64>),
+}
+
+impl Axis {
+    pub(crate) fn new(axis: &Vector3<f64>) -> Axis {
+        for i in 0..3 {
+            let (a, b) = ((i + 1) % 3, (i + 2) % 3);
+            if axis[a] == 0.0 && axis[b] == 0.0 && axis[i].abs() == 1.0 {
+                return Axis::Own { i, sign: axis[i] };
+            }
+        }
+        Axis::Any(*axis)
+    }
+}
+
+/// A pose per lane: `r[row][col]` and `t`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Pose4 {
+    pub r: [[L; 3]; 3],
+    pub t: V4,
+}
+
+impl Pose4 {
+    pub(crate) fn identity() -> Pose4 {
+        let (o, z) = (L::ONE, L::ZERO);
+        Pose4 { r: [[o, z, z], [z, o, z], [z, z, o]], t: V4::ZERO }
+    }
+
+    /// `self · m`.
+    #[inline(always)]
+    pub(crate) fn then(&self, m: &Fixed) -> Pose4 {
+        let mut r = [[L::ZERO; 3]; 3];
+        for (i, row) in r.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = self.r[i][0] * m.r[(0, j)] + self.r[i][1] * m.r[(1, j)] + self.r[i][2] * m.r[(2, j)];
+            }
+        }
+        Pose4 { r, t: self.apply(&m.t) }
+    }
+
+    /// `self · R(axis, θ)`, given cos θ and sin θ per lane.
+    #[inline(always)]
+    pub(crate) fn turn(&self, axis: &Axis, c: L, s: L) -> Pose4 {
+        let mut out = *self;
+        match *axis {
+            Axis::Own { i, sign } => {
+                // The two columns across the axis turn into each other.
+                let (a, b) = ((i + 1) % 3, (i + 2) % 3);
+                let s = s * sign;
+                for row in 0..3 {
+                    let (ca, cb) = (self.r[row][a], self.r[row][b]);
+                    out.r[row][a] = ca * c + cb * s;
+                    out.r[row][b] = cb * c - ca * s;
+                }
+            }
+            Axis::Any(k) => {
+                // Rodrigues: R = c I + s [k]x + (1 − c) k kᵀ.
+                let v = L::ONE - c;
+                let m = [
+                    [c + v * (k.x * k.x), v * (k.x * k.y) - s * k.z, v * (k.x * k.z) + s * k.y],
+                    [v * (k.y * k.x) + s * k.z, c + v * (k.y * k.y), v * (k.y * k.z) - s * k.x],
+                    [v * (k.z * k.x) - s * k.y, v * (k.z * k.y) + s * k.x, c + v * (k.z * k.z)],
+                ];
+                for (out_row, row) in out.r.iter_mut().zip(&self.r) {
+                    for (col, x) in out_row.iter_mut().enumerate() {
+                        *x = row[0] * m[0][col] + row[1] * m[1][col] + row[2] * m[2][col];
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// `self · translation(axis · d)`.
+    #[inline(always)]
+    pub(crate) fn slide(&self, axis: &Vector3<f64>, d: L) -> Pose4 {
+        let mut out = *self;
+        let along = |row: usize| (self.r[row][0] * axis.x + self.r[row][1] * axis.y + self.r[row][2] * axis.z) * d;
+        out.t = V4 { x: self.t.x + along(0), y: self.t.y + along(1), z: self.t.z + along(2) };
+        out
+    }
+
+    /// A point of the frame, in the lanes' parent frame.
+    #[inline(always)]
+    pub(crate) fn apply(&self, p: &Vector3<f64>) -> V4 {
+        let row = |i: usize| self.r[i][0] * p.x + self.r[i][1] * p.y + self.r[i][2] * p.z;
+        V4 { x: row(0) + self.t.x, y: row(1) + self.t.y, z: row(2) + self.t.z }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Point3, Translation3, UnitQuaternion};
+
+    /// Every lane of a chain of turns, slides and constant transforms lands where nalgebra's
+    /// isometries put it.
+    #[test]
+    fn a_pose_in_lanes_is_the_pose_of_each_configuration() {
+        let origin = Isometry3::new(Vector3::new(0.1, -0.2, 0.3), Vector3::new(0.3, 0.2, -0.5));
+        let axes = [Vector3::x(), -Vector3::y(), Vector3::z(), Vector3::new(0.6, 0.0, 0.8)];
+        let angles = [0.3, -1.2, 2.5, -3.0];
+        let point = Vector3::new(0.05, 0.07, -0.4);
+        for axis in axes {
+            let theta = L::from(angles);
+            let (s, c) = theta.sin_cos();
+            let lanes = Pose4::identity().then(&Fixed::from(&origin)).turn(&Axis::new(&axis), c, s).slide(&axis, theta * 0.1).apply(&point);
+            for (k, a) in angles.iter().enumerate() {
+                let unit = nalgebra::Unit::new_normalize(axis);
+                let iso = origin * UnitQuaternion::from_axis_angle(&unit, *a) * Translation3::from(axis * (a * 0.1));
+                let want = (iso * Point3::from(point)).coords;
+                assert!((lanes.lane(k) - want).norm() < 1e-12, "axis {axis:?} lane {k}: {:?} vs {want:?}", lanes.lane(k));
+            }
+        }
+    }
+}
