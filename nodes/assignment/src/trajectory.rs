@@ -6,7 +6,8 @@
 //! - [`cases`]: seeded, one profile per category: `cubic` and `quintic` at given times (a
 //!   polynomial per segment), `trapezoidal` as fast as the limits allow (rest to rest per
 //!   segment, every joint finishing together); each from rest to rest, through zero to two via
-//!   points;
+//!   points, and each starting where the one before ends (the arm carries them out one after
+//!   the other without a move in between);
 //! - [`judge_samples`]: the samples alone: at rest at both ends, through each via point (at
 //!   its time), velocities that are the positions' derivative and accelerations the
 //!   velocities', no jump in velocity (nor, for a quintic, in acceleration), and for the
@@ -63,7 +64,9 @@ pub fn time_optimal(via: &[Vec<f64>], v: &[f64], a: &[f64]) -> f64 {
     via.windows(2).map(|w| (0..w[0].len()).map(|j| rest_to_rest(w[1][j] - w[0][j], v[j], a[j])).fold(0.0, f64::max)).sum()
 }
 
-/// `n` cases with `seed`: the three profiles in turn, from rest to rest through 0 to 2 via points.
+/// `n` cases with `seed`: the three profiles in turn, from rest to rest through 0 to 2 via
+/// points; the first from a random configuration, each next one from where the one before
+/// ends, so that an arm carrying them out in turn is already at each start.
 pub fn cases(chain: &Chain, n: usize, seed: u64) -> Vec<Case> {
     let mut rng = StdRng::seed_from_u64(seed);
     let (v, a) = limits(chain);
@@ -72,7 +75,11 @@ pub fn cases(chain: &Chain, n: usize, seed: u64) -> Vec<Case> {
     for i in 0..n {
         let category = profiles[i % profiles.len()];
         let vias = rng.random_range(0..=2);
-        let mut via = vec![cases::random_q(chain, &mut rng)];
+        let start = match out.last().map(|c| &c.goal) {
+            Some(Goal::Trajectory(before)) => before.via.last().cloned().unwrap_or_default(),
+            _ => cases::random_q(chain, &mut rng),
+        };
+        let mut via = vec![start];
         for _ in 0..=vias {
             let last = via.last().cloned().unwrap_or_default();
             let next = chain
@@ -423,5 +430,17 @@ mod tests {
             assert_eq!(g.times.is_empty(), x.category == Category::Trapezoidal);
         }
         assert_eq!(c, cases(&chain, 9, 4));
+    }
+
+    #[test]
+    fn each_case_starts_where_the_one_before_ends() {
+        let c = cases(&arm(), 12, 5);
+        let via = |x: &Case| match &x.goal {
+            Goal::Trajectory(g) => g.via.clone(),
+            _ => panic!("not a trajectory case"),
+        };
+        for w in c.windows(2) {
+            assert_eq!(via(&w[0]).last(), via(&w[1]).first(), "{} then {}", w[0].id, w[1].id);
+        }
     }
 }
