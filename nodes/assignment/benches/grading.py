@@ -1,7 +1,8 @@
 """One student's grading, per kind: a correct node of each (the tests' bodies), `CASES` cases,
 with `braco grade KIND --json`: the wall time of the run, and of it the grader's own work
 (`grader_time`, summed) and the time the cases took (`time`, summed: the node's answer, the
-arm's motion). Run by grading.sh, which builds braco in release."""
+arm's motion). Run by grading.sh, which builds braco in release; `grading.sh 50 fk,trajectory`
+grades only those kinds."""
 
 import json
 import pathlib
@@ -20,7 +21,7 @@ from test_planning_assignment import new_planner, rrt  # noqa: E402
 from test_trajectory_assignment import new_trajectory_node, right  # noqa: E402
 
 
-def main(cases):
+def main(cases, kinds=None):
     work = pathlib.Path(tempfile.mkdtemp(prefix="braco-grading-"))
     nodes = {
         "fk": work / "my_fk" / "fk_node.py",
@@ -34,6 +35,8 @@ def main(cases):
     print(f"braco grade KIND --cases {cases}, one correct node each, release build ({BRACO})")
     print(f"{'kind':<11} {'score':>6} {'wall s':>8} {'cases s':>8} {'grader s':>9} {'per case ms':>12}")
     for kind, script in nodes.items():
+        if kinds and kind not in kinds:
+            continue
         began = time.monotonic()
         r = subprocess.run([BRACO, "grade", kind, "--json", "--cases", str(cases), "--timeout", "60", "--", sys.executable, str(script)],
                            capture_output=True, text=True, timeout=3600)
@@ -46,4 +49,4 @@ def main(cases):
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 50)
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 50, sys.argv[2].split(",") if len(sys.argv) > 2 else None)

@@ -459,13 +459,24 @@ async fn grade_jacobian(
 /// s the trajectory controller gets to put the arm at a trajectory's start, per rad of the
 /// largest joint travel (at least 2 s): well under the cases' velocity limits.
 const TO_START_PER_RAD: f64 = 4.0;
-/// rad: an arm this near a trajectory's start (the joints' largest distance) is put there in
-/// [`TO_START_SETTLE`] s, not the 2 s of a move: it is where the case before left it (each case
-/// starts where the one before ends), off by that case's tracking error.
+/// rad: an arm this near a trajectory's start (the joints' largest distance) is where the case
+/// before left it (each case starts where the one before ends), off by that case's tracking
+/// error: it is put there by a cubic no faster than [`SETTLE_ACCELERATION`] allows, not by a
+/// 2 s move.
 const AT_START: f64 = 0.02;
-/// s the controller gets to take up an arm within [`AT_START`] of the start: a cubic of 0.02 rad
-/// in 0.5 s asks at most 0.5 rad/s² (6 d / T²).
-const TO_START_SETTLE: f64 = 0.5;
+/// rad/s²: the largest acceleration of the cubic that takes up an arm within [`AT_START`] of
+/// the start (a cubic over d in T s peaks at 6 d / T²): 0.11 s for 1 mrad, 0.49 s for 0.02 rad.
+const SETTLE_ACCELERATION: f64 = 0.5;
+
+/// s the trajectory controller gets to put the arm at a trajectory's start, `travel` rad away
+/// (the joints' largest distance).
+fn to_start_time(travel: f64) -> f64 {
+    if travel < AT_START {
+        (6.0 * travel / SETTLE_ACCELERATION).sqrt().max(0.1)
+    } else {
+        (TO_START_PER_RAD * travel).max(2.0)
+    }
+}
 
 /// The trajectory assignment: `P/trajectory/compute` for each case, the samples judged
 /// ([`crate::trajectory`]), then carried out by the robot's trajectory controller while the
@@ -550,7 +561,7 @@ async fn grade_trajectory(
                             points: vec![JointTrajectoryPoint {
                                 positions: goal.via[0].clone(),
                                 velocities: vec![0.0; chain.dof()],
-                                time_from_start: if travel < AT_START { TO_START_SETTLE } else { (TO_START_PER_RAD * travel).max(2.0) },
+                                time_from_start: to_start_time(travel),
                                 ..Default::default()
                             }],
                         };
