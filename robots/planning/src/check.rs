@@ -69,10 +69,13 @@ impl Obstacle {
                 let inv = o.pose.inverse();
                 (Prim::Box { inv, m: (&inv).into(), half }, Some(half.norm()))
             }
-            Shape::Cylinder { radius, length } => (
-                Prim::Cylinder { inv: o.pose.inverse(), m: (&o.pose.inverse()).into(), radius: *radius, half: length / 2.0 },
-                Some((radius * radius + length * length / 4.0).sqrt()),
-            ),
+            Shape::Cylinder { radius, length } => {
+                let inv = o.pose.inverse();
+                (
+                    Prim::Cylinder { inv, m: (&inv).into(), radius: *radius, half: length / 2.0 },
+                    Some((radius * radius + length * length / 4.0).sqrt()),
+                )
+            }
             Shape::Sphere { radius } => (Prim::Sphere { center: centre, radius: *radius }, Some(*radius)),
             Shape::Capsule { radius, length } => {
                 let axis = o.pose.rotation * Vector3::z() * (length / 2.0);
