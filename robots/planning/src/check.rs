@@ -333,7 +333,7 @@ impl Checker {
 
     /// Whether the straight motion from `a` to `b` (joint space) is free, everywhere along it
     /// and not only at samples. A check at the middle of a stretch of the motion gives how far
-    /// along it the arm's spheres are sure to stay clear ([`Checker::lanes_free_span`]: each
+    /// along it the arm's spheres are sure to stay clear (`lanes_free_span`: each
     /// sphere's clearance over how far it moves per unit of the motion, Σ_k |b_k − a_k| ρ_k,
     /// its own lever per joint), which covers a stretch around it; what is left uncovered is
     /// checked at its middle in turn, coarse to fine. Where the spheres touch something (they
@@ -344,7 +344,7 @@ impl Checker {
     /// that no point of the arm moves `tolerance` (m) along it from a checked, free middle
     /// (free, to within that tolerance).
     ///
-    /// The middles of four stretches are checked at once, in SIMD lanes ([`crate::lanes`]):
+    /// The middles of four stretches are checked at once, in SIMD lanes (the crate's `lanes`):
     /// FK, every sphere placed, and their clearances.
     ///
     /// `checks` counts the configurations checked (a middle once; once more when its hull
@@ -365,15 +365,16 @@ impl Checker {
                 *slot = stretch;
             }
             // Lanes past the n-th repeat the last stretch (their answers are not read).
-            let middle: [f64; LANES] = std::array::from_fn(|k| (batch[k.min(n - 1)].0 + batch[k.min(n - 1)].1) / 2.0);
+            let padded: [(f64, f64); LANES] = std::array::from_fn(|k| batch[k.min(n - 1)]);
+            let middle = padded.map(|(t0, t1)| (t0 + t1) / 2.0);
+            // A span as long as half the stretch covers it.
+            let half = padded.map(|(t0, t1)| (t1 - t0) / 2.0);
             let t = L::from(middle);
             for (q, (f, s)) in q_lanes.iter_mut().zip(from.iter().zip(&step)) {
                 *q = *f + *s * t;
             }
             *checks += n as u64;
             self.model.place_lanes(&q_lanes, scratch);
-            // A span as long as half the stretch covers it.
-            let half: [f64; LANES] = std::array::from_fn(|k| (batch[k.min(n - 1)].1 - batch[k.min(n - 1)].0) / 2.0);
             let (spans, touching) = self.lanes_free_span(L::from(half), &levers, scratch);
             let spans = spans.to_array();
             for (k, &(t0, t1)) in batch.iter().enumerate().take(n) {

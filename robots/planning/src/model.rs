@@ -222,7 +222,7 @@ pub struct CollisionModel {
     /// The spheres of every body, each in its link's frame, grouped by body.
     spheres: Vec<Sphere>,
     /// How far the arm's points can move at most, m, when the planned joints move by a
-    /// joint-space (Euclidean) distance of 1 (see [`CollisionModel::lever`]).
+    /// joint-space (Euclidean) distance of 1: the norms of [`CollisionModel::rho`]'s rows.
     levers: Levers,
     /// Per sphere, then per planned joint (`dof` a sphere), m per rad (or per m): a bound on
     /// how far its centre moves when that joint alone moves by 1. A motion Δq moves it at most
