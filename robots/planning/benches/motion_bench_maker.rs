@@ -15,6 +15,8 @@
 //! The problems come from `benches/fetch_mbm.sh` (downloaded, cached, never committed).
 //! Single thread; the budget is iterations (the time a problem takes does not change its path).
 //!
+//! `BRACO_MBM_MODELS=panda_spherized.urdf` (or `panda.urdf`) runs one of the two models.
+//!
 //! `BRACO_MBM_PATHS=FILE` also writes every verified path of the first model, with the joints'
 //! limits and braco's timed duration, one JSON object a line: what `benches/toppra_compare.sh`
 //! times again with toppra.
@@ -103,9 +105,14 @@ fn main() {
     let sets: Vec<String> = std::env::var("BRACO_MBM_SETS")
         .map(|s| s.split(',').map(str::to_string).collect())
         .unwrap_or_else(|_| SETS.iter().map(|s| s.to_string()).collect());
+    // `BRACO_MBM_MODELS=panda_spherized.urdf` runs one model only.
+    let models = std::env::var("BRACO_MBM_MODELS").unwrap_or_default();
     for (label, urdf) in
         [("automatic spheres (panda.urdf meshes)", "panda.urdf"), ("VAMP's spheres (panda_spherized.urdf)", "panda_spherized.urdf")]
     {
+        if !models.is_empty() && !models.split(',').any(|m| m == urdf) {
+            continue;
+        }
         let robot = Robot::load(&dir.join(urdf).to_string_lossy()).unwrap_or_else(|e| panic!("{urdf}: {e}"));
         for w in &robot.warnings {
             eprintln!("{urdf}: {w}");

@@ -118,33 +118,36 @@ impl Obstacle {
         }
     }
 
-    /// m from a sphere's centre in each lane of `c` to it (0 inside, or less: a half-space's
-    /// is signed); a mesh's is 0 in every lane (the one-configuration check decides).
+    /// In each lane of `c`, a sphere's centre against it as `(x, inflate)`: the centre's
+    /// squared distance `x` to its core, m², and how far its surface stands out of that core,
+    /// m (a box's and a cylinder's core is the solid itself, a sphere's its centre, a
+    /// capsule's its segment): the distance is `√x − inflate` (0 or less: inside). A
+    /// half-space's is not asked (its signed distance is linear); a mesh's is 0 in every lane
+    /// (the one-configuration check decides).
     #[inline]
-    fn distance_lanes(&self, c: &V4) -> L {
+    fn core_lanes(&self, c: &V4) -> (L, f64) {
         let zero = L::ZERO;
         match &self.prim {
             Prim::Box { m, half, .. } => {
                 let p = c.transformed(m);
                 let (dx, dy, dz) = ((p.x.abs() - half.x).max(zero), (p.y.abs() - half.y).max(zero), (p.z.abs() - half.z).max(zero));
-                (dx * dx + dy * dy + dz * dz).sqrt()
+                (dx * dx + dy * dy + dz * dz, 0.0)
             }
             Prim::Cylinder { m, radius, half, .. } => {
                 let p = c.transformed(m);
                 let dr = ((p.x * p.x + p.y * p.y).sqrt() - *radius).max(zero);
                 let dz = (p.z.abs() - *half).max(zero);
-                (dr * dr + dz * dz).sqrt()
+                (dr * dr + dz * dz, 0.0)
             }
-            Prim::Sphere { center, radius } => c.sub(center).norm_squared().sqrt() - *radius,
+            Prim::Sphere { center, radius } => (c.sub(center).norm_squared(), *radius),
             Prim::Capsule { a, b, radius } => {
                 let ab = b - a;
                 let ca = c.sub(a);
                 let t = if ab.norm_squared() > 0.0 { (ca.dot(&ab) * (1.0 / ab.norm_squared())).max(zero).min(L::ONE) } else { zero };
                 let d = V4 { x: ca.x - t * ab.x, y: ca.y - t * ab.y, z: ca.z - t * ab.z };
-                d.norm_squared().sqrt() - *radius
+                (d.norm_squared(), *radius)
             }
-            Prim::HalfSpace { point, normal } => c.sub(point).dot(normal),
-            Prim::Mesh { .. } => zero,
+            Prim::HalfSpace { .. } | Prim::Mesh { .. } => (zero, 0.0),
         }
     }
 }
@@ -275,8 +278,9 @@ impl Checker {
     /// geometry decides, [`Checker::motion_is_free`]).
     ///
     /// No span is measured longer than `enough` (per lane): a pair of bodies, or a body and
-    /// an obstacle, whose bounds alone give that much is not looked into.
-    fn lanes_free_span(&self, enough: L, levers: &Levers, scratch: &Scratch) -> (L, u32) {
+    /// an obstacle, whose bounds alone give that much is not looked into. `inverse` holds one
+    /// over each sphere's lever, `pairs` the self pairs' own ([`CollisionModel::pair_levers`]).
+    fn lanes_free_span(&self, enough: L, levers: &Levers, inverse: &[f64], pairs: &[f64], scratch: &Scratch) -> (L, u32) {
         if self.fixed_contact.is_some() {
             return (L::ZERO, lanes::ALL);
         }
@@ -285,43 +289,69 @@ impl Checker {
         let (ls, lb) = (&levers.sphere, &levers.bound);
         let mut best = enough;
         let mut touching = 0;
-        // Lanes where a span of `step` would shorten the best (and that still count).
-        let shorter = |step: L, best: L, touching: u32| less(step, best) & !touching;
+        // The lanes where a squared distance `x` is within `reach` (m): where a clearance of
+        // √x less what surrounds it could shorten the best span, or be a contact. Compared
+        // squared, so that the far pairs (most of them) take no square root and no division.
+        let within = |x: L, reach: L, touching: u32| {
+            let r = reach.max(L::ZERO);
+            x.simd_le(r * r).to_bitmask() & !touching
+        };
         for (b, list) in self.against.iter().enumerate() {
             let body = &bodies[b];
             for &k in list {
                 let o = &self.obstacles[k];
                 if let Some((c, r)) = o.bound {
-                    let d = s.centres[b].sub(&c).norm_squared().sqrt() - (r + body.bound.radius);
-                    if shorter(d / lb[b], best, touching) == 0 {
+                    if within(s.centres[b].sub(&c).norm_squared(), best * lb[b] + (r + body.bound.radius), touching) == 0 {
                         continue;
                     }
                 }
-                for i in body.spheres.clone() {
-                    let d = o.distance_lanes(&s.world[i]) - scratch.radius[i];
-                    touching |= lanes::ALL & !less(L::ZERO, d);
-                    best = best.min(d / ls[i]);
+                if let Prim::HalfSpace { point, normal } = &o.prim {
+                    for i in body.spheres.clone() {
+                        let d = s.world[i].sub(point).dot(normal) - scratch.radius[i];
+                        touching |= lanes::ALL & !less(L::ZERO, d);
+                        best = best.min(d * inverse[i]);
+                    }
+                } else {
+                    for i in body.spheres.clone() {
+                        let (x, inflate) = o.core_lanes(&s.world[i]);
+                        let r = inflate + scratch.radius[i];
+                        if within(x, best * ls[i] + r, touching) == 0 {
+                            continue;
+                        }
+                        let d = x.sqrt() - r;
+                        touching |= lanes::ALL & !less(L::ZERO, d);
+                        best = best.min(d * inverse[i]);
+                    }
                 }
                 if touching == lanes::ALL {
                     return (best, touching);
                 }
             }
         }
-        for &[a, b] in &self.model.self_pairs {
+        for (p, &[a, b]) in self.model.self_pairs.iter().enumerate() {
             let (ba, bb) = (&bodies[a], &bodies[b]);
-            let d = s.centres[a].minus(&s.centres[b]).norm_squared().sqrt() - (ba.bound.radius + bb.bound.radius);
-            if shorter(d / (lb[a] + lb[b]), best, touching) == 0 {
+            // This pair's levers: a's spheres, b's, then each body's bound.
+            let (na, nb) = (ba.spheres.len(), bb.spheres.len());
+            let pair = &pairs[self.model.pair_offset[p]..][..na + nb + 2];
+            let (la, lk, lba, lbb) = (&pair[..na], &pair[na..na + nb], pair[na + nb], pair[na + nb + 1]);
+            let x = s.centres[a].minus(&s.centres[b]).norm_squared();
+            if within(x, best * (lba + lbb) + (ba.bound.radius + bb.bound.radius), touching) == 0 {
                 continue;
             }
-            for i in ba.spheres.clone() {
-                let d = s.world[i].minus(&s.centres[b]).norm_squared().sqrt() - (scratch.radius[i] + bb.bound.radius);
-                if shorter(d / (ls[i] + lb[b]), best, touching) == 0 {
+            for (i, &li) in ba.spheres.clone().zip(la) {
+                let x = s.world[i].minus(&s.centres[b]).norm_squared();
+                if within(x, best * (li + lbb) + (scratch.radius[i] + bb.bound.radius), touching) == 0 {
                     continue;
                 }
-                for k in bb.spheres.clone() {
-                    let d = s.world[i].minus(&s.world[k]).norm_squared().sqrt() - (scratch.radius[i] + scratch.radius[k]);
+                for (k, &lk) in bb.spheres.clone().zip(lk) {
+                    let (r, lever) = (scratch.radius[i] + scratch.radius[k], li + lk);
+                    let x = s.world[i].minus(&s.world[k]).norm_squared();
+                    if within(x, best * lever + r, touching) == 0 {
+                        continue;
+                    }
+                    let d = x.sqrt() - r;
                     touching |= lanes::ALL & !less(L::ZERO, d);
-                    best = best.min(d / (ls[i] + ls[k]));
+                    best = best.min(d / lever);
                 }
             }
             if touching == lanes::ALL {
@@ -353,6 +383,9 @@ impl Checker {
         // m per unit of t: how far each point of the arm moves along the whole motion.
         let levers = self.model.motion_levers(a, b);
         let lever = levers.max();
+        // A sphere that does not move has no lever: its clearance covers any span.
+        let inverse: Vec<f64> = levers.sphere.iter().map(|l| if *l > 0.0 { 1.0 / l } else { f64::INFINITY }).collect();
+        let pairs = self.model.pair_levers(a, b);
         let mut q = vec![0.0; a.len()];
         let (from, step): (Vec<L>, Vec<L>) = a.iter().zip(b).map(|(x, y)| (L::splat(*x), L::splat(y - x))).unzip();
         let mut q_lanes = from.clone();
@@ -360,6 +393,14 @@ impl Checker {
         let mut stretches = std::collections::VecDeque::from([(0.0_f64, 1.0_f64)]);
         let mut batch = [(0.0, 0.0); LANES];
         while !stretches.is_empty() {
+            // Lanes left empty take halves of the longest stretches: checked at no cost.
+            while stretches.len() < LANES {
+                let (k, &(t0, t1)) =
+                    stretches.iter().enumerate().max_by(|x, y| (x.1 .1 - x.1 .0).total_cmp(&(y.1 .1 - y.1 .0))).expect("not empty");
+                let m = (t0 + t1) / 2.0;
+                stretches[k] = (t0, m);
+                stretches.push_back((m, t1));
+            }
             let n = stretches.len().min(LANES);
             for (slot, stretch) in batch.iter_mut().zip(stretches.drain(..n)) {
                 *slot = stretch;
@@ -375,7 +416,7 @@ impl Checker {
             }
             *checks += n as u64;
             self.model.place_lanes(&q_lanes, scratch);
-            let (spans, touching) = self.lanes_free_span(L::from(half), &levers, scratch);
+            let (spans, touching) = self.lanes_free_span(L::from(half), &levers, &inverse, &pairs, scratch);
             let spans = spans.to_array();
             for (k, &(t0, t1)) in batch.iter().enumerate().take(n) {
                 let (m, half) = (middle[k], half[k]);

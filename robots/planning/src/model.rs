@@ -235,6 +235,12 @@ pub struct CollisionModel {
     moved_by: Vec<f64>,
     /// Pairs of bodies checked against each other.
     pub(crate) self_pairs: Vec<[usize; 2]>,
+    /// Per self pair, the planned joints that move one of its bodies relative to the other:
+    /// those that drive a tree joint below the two links' common ancestor. The joints above it
+    /// carry both bodies together and change no distance between them.
+    pair_joints: Vec<Vec<usize>>,
+    /// Where each self pair's levers start in [`CollisionModel::pair_levers`]' table.
+    pub(crate) pair_offset: Vec<usize>,
     /// Pairs of bodies not checked, with why.
     pub(crate) skipped_pairs: Vec<([usize; 2], PairReason)>,
     /// Bodies that touch the floor in every sampled configuration (a base standing on it):
@@ -371,6 +377,8 @@ impl CollisionModel {
             bodies,
             spheres: all,
             self_pairs: Vec::new(),
+            pair_joints: Vec::new(),
+            pair_offset: Vec::new(),
             skipped_pairs: Vec::new(),
             robot_model: robot.clone(),
             chain,
@@ -414,6 +422,7 @@ impl CollisionModel {
                 }
             }
         }
+        model.relate_pairs(robot);
         Ok(model)
     }
 
@@ -464,6 +473,70 @@ impl CollisionModel {
         let sphere = rows(&self.rho, self.dof(), self.spheres.len()).map(along).collect();
         let reach: Vec<f64> = rows(&self.moved_by, self.dof(), self.bodies.len()).map(along).collect();
         self.levers_of(sphere, &reach)
+    }
+
+    /// The levers of the straight motion from `a` to `b` for the self pairs, m per unit of
+    /// its parameter: how fast the distance between a sphere of one body of a pair and the
+    /// other body can change. Only the joints that move one body relative to the other count
+    /// (Σ_k |b_k − a_k| ρ_k over them): the distance between two points is the same in any
+    /// frame, and in the frame of the two links' common ancestor the joints above it do not
+    /// move them. Per pair, from [`CollisionModel::pair_offset`]: the levers of the first
+    /// body's spheres, then the second's, then the largest of each body's (its bound's).
+    pub(crate) fn pair_levers(&self, a: &[f64], b: &[f64]) -> Vec<f64> {
+        let dof = self.dof();
+        let dq: Vec<f64> = a.iter().zip(b).map(|(x, y)| (y - x).abs()).collect();
+        let mut out = Vec::with_capacity(self.pair_offset.last().map_or(0, |&o| o + 2 + self.pair_width(self.self_pairs.len() - 1)));
+        for (pair, joints) in self.self_pairs.iter().zip(&self.pair_joints) {
+            let mut bounds = [0.0_f64; 2];
+            for (bound, &body) in bounds.iter_mut().zip(pair) {
+                for s in self.bodies[body].spheres.clone() {
+                    let row = &self.rho[s * dof..(s + 1) * dof];
+                    let lever: f64 = joints.iter().map(|&k| row[k] * dq[k]).sum();
+                    *bound = bound.max(lever);
+                    out.push(lever);
+                }
+            }
+            out.extend(bounds);
+        }
+        out
+    }
+
+    /// Spheres in self pair `p`, both bodies.
+    fn pair_width(&self, p: usize) -> usize {
+        self.self_pairs[p].iter().map(|&b| self.bodies[b].spheres.len()).sum()
+    }
+
+    /// Per self pair, the planned joints that move its bodies relative to each other, and where
+    /// its levers start in [`CollisionModel::pair_levers`]' table.
+    fn relate_pairs(&mut self, robot: &Robot) {
+        let planned = |joints: &[usize], out: &mut Vec<usize>| {
+            for &j in joints {
+                if let Value::Planned { index, .. } = self.values[j] {
+                    if !out.contains(&index) {
+                        out.push(index);
+                    }
+                }
+            }
+        };
+        let mut pair_joints = Vec::new();
+        for &[a, b] in &self.self_pairs {
+            let (pa, pb) = (robot.path_to(self.bodies[a].link_id), robot.path_to(self.bodies[b].link_id));
+            let common = pa.iter().zip(&pb).take_while(|(x, y)| x == y).count();
+            let mut joints = Vec::new();
+            planned(&pa[common..], &mut joints);
+            planned(&pb[common..], &mut joints);
+            joints.sort_unstable();
+            pair_joints.push(joints);
+        }
+        self.pair_joints = pair_joints;
+        let mut offset = 0;
+        self.pair_offset = (0..self.self_pairs.len())
+            .map(|p| {
+                let start = offset;
+                offset += self.pair_width(p) + 2;
+                start
+            })
+            .collect();
     }
 
     /// Which pairs of bodies are checked, and which bodies stand on the floor.
@@ -831,6 +904,52 @@ mod tests {
                     assert!(moved <= levers.sphere[s] * t + 1e-9, "sphere {s} moved {moved} m, its lever allows {}", levers.sphere[s] * t);
                 }
             }
+        }
+    }
+
+    /// Along random motions of the UR5, the distance between a sphere of one body of a self
+    /// pair and a sphere of the other changes by no more than their two pair levers allow; and
+    /// a turn of the base alone moves no two links above it relative to each other.
+    #[test]
+    fn no_self_pair_closes_faster_than_its_pair_levers_say() {
+        let robot = Robot::builtin("ur5").unwrap();
+        let options = ModelOptions { samples: 0, cache_dir: None, ..Default::default() };
+        let model = CollisionModel::new(&robot, &options).unwrap();
+        assert!(!model.self_pairs.is_empty());
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        let (mut at_a, mut at_t) = (model.scratch(), model.scratch());
+        let distance = |s: &Scratch, i: usize, k: usize| (s.world[i] - s.world[k]).norm();
+        for _ in 0..200 {
+            let a: Vec<f64> = (0..model.dof()).map(|k| rng.random_range(model.lower[k]..=model.upper[k])).collect();
+            let b: Vec<f64> = a.iter().map(|x| if rng.random_bool(0.4) { x + rng.random_range(-1.0..1.0) } else { *x }).collect();
+            let levers = model.pair_levers(&a, &b);
+            model.place(&a, &mut at_a);
+            for step in 1..=10 {
+                let t = step as f64 / 10.0;
+                let q: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x + (y - x) * t).collect();
+                model.place(&q, &mut at_t);
+                for (p, &[x, y]) in model.self_pairs.iter().enumerate() {
+                    let (sx, sy) = (model.bodies[x].spheres.clone(), model.bodies[y].spheres.clone());
+                    let pair = &levers[model.pair_offset[p]..];
+                    for (ii, i) in sx.clone().enumerate() {
+                        for (kk, k) in sy.clone().enumerate() {
+                            let change = (distance(&at_t, i, k) - distance(&at_a, i, k)).abs();
+                            let allowed = (pair[ii] + pair[sx.len() + kk]) * t;
+                            assert!(change <= allowed + 1e-9, "spheres {i} and {k} of pair {p}: {change} m, levers allow {allowed}");
+                        }
+                    }
+                }
+            }
+        }
+        // The base joint alone: only pairs with the base link itself have levers.
+        let mut b = vec![0.0; model.dof()];
+        b[0] = 1.0;
+        let levers = model.pair_levers(&vec![0.0; model.dof()], &b);
+        for (p, &[x, y]) in model.self_pairs.iter().enumerate() {
+            let width = model.bodies[x].spheres.len() + model.bodies[y].spheres.len();
+            let moving = levers[model.pair_offset[p]..][..width + 2].iter().any(|l| *l > 0.0);
+            let with_base = [x, y].iter().any(|&body| !model.bodies[body].moves);
+            assert_eq!(moving, with_base, "{} and {}", model.bodies[x].link, model.bodies[y].link);
         }
     }
 }
