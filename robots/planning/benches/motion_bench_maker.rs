@@ -2,7 +2,7 @@
 //! Generate and Benchmark Motion Planning Datasets", RA-L 2022; 7 sets × 100, as VAMP's
 //! sdist ships them): braco's RRT-Connect + shortcutting on each, every path verified on the
 //! exact geometry (the meshes, with parry) at 0.002 rad; per set: solved, median and p95 of
-//! plan + shortcut time, and the configurations checked. Each path is verified on the
+//! plan + shortcut time, the configurations checked, and the paths' joint-space length. Each path is verified on the
 //! geometry of the description it was planned with (the meshes; VAMP's spheres), and the
 //! count of those also free on the meshes is given (VAMP's spheres do not hold the meshes
 //! everywhere: a path on them may graze a mesh).
@@ -68,6 +68,8 @@ struct Row {
     times: Vec<f64>,
     /// Configurations checked per solved problem.
     checks: Vec<f64>,
+    /// Joint-space lengths of the paths, rad.
+    lengths: Vec<f64>,
 }
 
 impl Row {
@@ -75,15 +77,17 @@ impl Row {
     fn print(&mut self, set: &str) {
         self.times.sort_by(f64::total_cmp);
         self.checks.sort_by(f64::total_cmp);
+        self.lengths.sort_by(f64::total_cmp);
         println!(
-            "{set:<18} {:>4}/{:<3} {:>8} {:>12.3} {:>12.3} {:>14.0} {:>15}",
+            "{set:<18} {:>4}/{:<3} {:>8} {:>12.3} {:>12.3} {:>14.0} {:>15} {:>12.2}",
             self.solved,
             self.total,
             self.wrong,
             percentile(&self.times, 0.5),
             percentile(&self.times, 0.95),
             percentile(&self.checks, 0.5),
-            self.on_meshes
+            self.on_meshes,
+            percentile(&self.lengths, 0.5)
         );
     }
 }
@@ -146,13 +150,13 @@ fn main() {
         assert!(!mesh_model.bodies().is_empty() && !model.bodies().is_empty(), "{urdf}: no collision geometry was read");
         let names = model.joint_names().to_vec();
         println!(
-            "{:<18} {:>8} {:>8} {:>12} {:>12} {:>14} {:>15}",
-            "set", "solved", "wrong", "median ms", "p95 ms", "median checks", "free on meshes"
+            "{:<18} {:>8} {:>8} {:>12} {:>12} {:>14} {:>15} {:>12}",
+            "set", "solved", "wrong", "median ms", "p95 ms", "median checks", "free on meshes", "median rad"
         );
-        let mut all = Row { solved: 0, on_meshes: 0, total: 0, wrong: 0, times: vec![], checks: vec![] };
+        let mut all = Row { solved: 0, on_meshes: 0, total: 0, wrong: 0, times: vec![], checks: vec![], lengths: vec![] };
         for set in &sets {
             let folder = dir.join("problems").join(format!("{set}_panda"));
-            let mut row = Row { solved: 0, on_meshes: 0, total: 0, wrong: 0, times: vec![], checks: vec![] };
+            let mut row = Row { solved: 0, on_meshes: 0, total: 0, wrong: 0, times: vec![], checks: vec![], lengths: vec![] };
             for i in 1..=per_set {
                 let request = folder.join(format!("request{i:04}.yaml"));
                 let Ok(text) = std::fs::read_to_string(&request) else { continue };
@@ -175,6 +179,7 @@ fn main() {
                             row.solved += 1;
                             row.times.push(took);
                             row.checks.push(plan.checks as f64);
+                            row.lengths.push(braco_planning::path_length(&plan.path));
                             if let (Some(out), "panda.urdf") = (paths_out.as_mut(), urdf) {
                                 use std::io::Write;
                                 let limits = timing::JointLimits::from_model(&model);
@@ -205,6 +210,7 @@ fn main() {
             all.on_meshes += row.on_meshes;
             all.times.extend(row.times);
             all.checks.extend(row.checks);
+            all.lengths.extend(row.lengths);
         }
         all.print("all");
         // Only the first model's paths are written.

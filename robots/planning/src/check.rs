@@ -10,7 +10,7 @@ pub use crate::contact::Contact;
 use crate::{
     geometry as exact,
     lanes::{self, less, Fixed, L, LANES, V4},
-    model::{CollisionModel, Levers, Scratch},
+    model::{CollisionModel, Levers, PairLevers, Scratch},
     scene::{Scene, Shape},
 };
 
@@ -235,12 +235,14 @@ impl Checker {
     /// unit of joint motion) misses everything.
     pub fn free_within(&self, q: &[f64], delta: f64, scratch: &mut Scratch) -> bool {
         self.model.place(q, scratch);
-        self.placed_free_within(delta, self.model.levers(), scratch)
+        self.placed_free_within(delta, self.model.levers(), None, scratch)
     }
 
     /// Whether the arm as `scratch` holds it (placed) is free within `delta` of motion, each
     /// sphere grown by `delta` times its lever in `levers`.
-    fn placed_free_within(&self, delta: f64, levers: &Levers, scratch: &Scratch) -> bool {
+    /// `pairs`: the self pairs' own levers ([`CollisionModel::pair_levers`]), if known, else
+    /// each body's.
+    fn placed_free_within(&self, delta: f64, levers: &Levers, pairs: Option<&[f64]>, scratch: &Scratch) -> bool {
         if self.fixed_contact.is_some() {
             return false;
         }
@@ -251,7 +253,13 @@ impl Checker {
                 }
             }
         }
-        !self.model.self_pairs.iter().any(|&[a, b]| scratch.bodies_touch_within(&self.model, a, b, delta, levers))
+        !self.model.self_pairs.iter().enumerate().any(|(p, &[a, b])| {
+            let pair = match pairs {
+                Some(table) => PairLevers::of_pair(table, &self.model, p),
+                None => PairLevers::of_bodies(levers, &self.model, a, b),
+            };
+            scratch.bodies_touch_within(&self.model, a, b, delta, &pair)
+        })
     }
 
     #[inline]
@@ -330,10 +338,7 @@ impl Checker {
         }
         for (p, &[a, b]) in self.model.self_pairs.iter().enumerate() {
             let (ba, bb) = (&bodies[a], &bodies[b]);
-            // This pair's levers: a's spheres, b's, then each body's bound.
-            let (na, nb) = (ba.spheres.len(), bb.spheres.len());
-            let pair = &pairs[self.model.pair_offset[p]..][..na + nb + 2];
-            let (la, lk, lba, lbb) = (&pair[..na], &pair[na..na + nb], pair[na + nb], pair[na + nb + 1]);
+            let PairLevers { a: la, b: lk, bound: [lba, lbb], .. } = PairLevers::of_pair(pairs, &self.model, p);
             let x = s.centres[a].minus(&s.centres[b]).norm_squared();
             if within(x, best * (lba + lbb) + (ba.bound.radius + bb.bound.radius), touching) == 0 {
                 continue;
@@ -437,12 +442,12 @@ impl Checker {
                     *x = a + (b - a) * m;
                 }
                 self.model.place(&q, scratch);
-                if self.placed_free_within(half, &levers, scratch) {
+                if self.placed_free_within(half, &levers, Some(&pairs), scratch) {
                     continue;
                 }
                 *checks += 1;
                 // The arm is placed at the middle already: the same configuration, ungrown.
-                if !self.placed_free_within(0.0, &levers, scratch) {
+                if !self.placed_free_within(0.0, &levers, Some(&pairs), scratch) {
                     return false;
                 }
                 if half * lever < tolerance {

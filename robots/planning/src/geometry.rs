@@ -97,12 +97,15 @@ impl LinkGeometry {
 pub(crate) fn near(a: &[(Pose, &SharedShape)], b: &[(Pose, &SharedShape)], margin: f64) -> bool {
     a.iter().any(|(pa, sa)| {
         b.iter().any(|(pb, sb)| {
+            // Two solids (hulls, primitives) are tested as solids; only a mesh's surface can
+            // miss a solid it holds.
+            let surface = sa.as_trimesh().is_some() || sb.as_trimesh().is_some();
             if margin <= 0.0 {
                 parry3d_f64::query::intersection_test(pa, sa.as_ref(), pb, sb.as_ref()).map(|r| r.intersecting).unwrap_or(true)
-                    || inside(pa, sa, pb, sb)
+                    || (surface && inside(pa, sa, pb, sb))
             } else {
                 parry3d_f64::query::distance(pa, sa.as_ref(), pb, sb.as_ref()).map(|r| r.distance < margin).unwrap_or(true)
-                    || inside(pa, sa, pb, sb)
+                    || (surface && inside(pa, sa, pb, sb))
             }
         })
     })

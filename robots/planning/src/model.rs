@@ -481,22 +481,28 @@ impl CollisionModel {
     /// (Σ_k |b_k − a_k| ρ_k over them): the distance between two points is the same in any
     /// frame, and in the frame of the two links' common ancestor the joints above it do not
     /// move them. Per pair, from [`CollisionModel::pair_offset`]: the levers of the first
-    /// body's spheres, then the second's, then the largest of each body's (its bound's).
+    /// body's spheres, then the second's, then the largest of each body's (its bound's), then
+    /// each body's for any point of its geometry ([`PairLevers`]).
     pub(crate) fn pair_levers(&self, a: &[f64], b: &[f64]) -> Vec<f64> {
         let dof = self.dof();
         let dq: Vec<f64> = a.iter().zip(b).map(|(x, y)| (y - x).abs()).collect();
-        let mut out = Vec::with_capacity(self.pair_offset.last().map_or(0, |&o| o + 2 + self.pair_width(self.self_pairs.len() - 1)));
+        let mut out = Vec::with_capacity(self.pair_offset.last().map_or(0, |&o| o + 4 + self.pair_width(self.self_pairs.len() - 1)));
         for (pair, joints) in self.self_pairs.iter().zip(&self.pair_joints) {
-            let mut bounds = [0.0_f64; 2];
-            for (bound, &body) in bounds.iter_mut().zip(pair) {
+            let (mut bounds, mut points) = ([0.0_f64; 2], [0.0_f64; 2]);
+            for ((bound, point), &body) in bounds.iter_mut().zip(&mut points).zip(pair) {
+                // How far a point 1 m from a sphere's centre moves farther than the centre.
+                let moved_by = &self.moved_by[body * dof..(body + 1) * dof];
+                let reach: f64 = joints.iter().map(|&k| moved_by[k] * dq[k]).sum();
                 for s in self.bodies[body].spheres.clone() {
                     let row = &self.rho[s * dof..(s + 1) * dof];
                     let lever: f64 = joints.iter().map(|&k| row[k] * dq[k]).sum();
                     *bound = bound.max(lever);
+                    *point = point.max(lever + self.spheres[s].radius * reach);
                     out.push(lever);
                 }
             }
             out.extend(bounds);
+            out.extend(points);
         }
         out
     }
@@ -533,7 +539,7 @@ impl CollisionModel {
         self.pair_offset = (0..self.self_pairs.len())
             .map(|p| {
                 let start = offset;
-                offset += self.pair_width(p) + 2;
+                offset += self.pair_width(p) + 4;
                 start
             })
             .collect();
@@ -817,28 +823,27 @@ impl Levers {
 impl Scratch {
     /// Whether two placed bodies' spheres overlap.
     pub(crate) fn bodies_touch(&self, model: &CollisionModel, a: usize, b: usize) -> bool {
-        self.bodies_touch_within(model, a, b, 0.0, model.levers())
+        self.bodies_touch_within(model, a, b, 0.0, &PairLevers::of_bodies(model.levers(), model, a, b))
     }
 
     /// Whether two placed bodies' spheres overlap when each grows by `delta` times its lever:
     /// whether they may touch anywhere within `delta` of motion from here (as `levers` measure it).
-    pub(crate) fn bodies_touch_within(&self, model: &CollisionModel, a: usize, b: usize, delta: f64, levers: &Levers) -> bool {
+    pub(crate) fn bodies_touch_within(&self, model: &CollisionModel, a: usize, b: usize, delta: f64, levers: &PairLevers<'_>) -> bool {
         let (ba, bb) = (&model.bodies[a], &model.bodies[b]);
-        let (la, lb) = (&levers.sphere, &levers.bound);
-        let reach = ba.bound.radius + bb.bound.radius + delta * (lb[a] + lb[b]);
+        let reach = ba.bound.radius + bb.bound.radius + delta * (levers.bound[0] + levers.bound[1]);
         if (self.centres[a] - self.centres[b]).norm_squared() > reach * reach {
             return false;
         }
         // Each of a's spheres against b's bound first (b's grown spheres lie inside its grown
         // bound): most of a's spheres are far from most of b.
-        let rb = bb.bound.radius + delta * lb[b];
-        let spheres_touch = ba.spheres.clone().any(|i| {
-            let reach = self.radius[i] + delta * la[i] + rb;
+        let rb = bb.bound.radius + delta * levers.bound[1];
+        let spheres_touch = ba.spheres.clone().zip(levers.a).any(|(i, li)| {
+            let reach = self.radius[i] + delta * li + rb;
             if (self.world[i] - self.centres[b]).norm_squared() > reach * reach {
                 return false;
             }
-            bb.spheres.clone().any(|k| {
-                let r = self.radius[i] + self.radius[k] + delta * (la[i] + la[k]);
+            bb.spheres.clone().zip(levers.b).any(|(k, lk)| {
+                let r = self.radius[i] + self.radius[k] + delta * (li + lk);
                 (self.world[i] - self.world[k]).norm_squared() < r * r
             })
         });
@@ -846,9 +851,38 @@ impl Scratch {
         // geometry says (its distance against how far the two may move within `delta`).
         spheres_touch && {
             let other = bb.exact.placed(&self.poses[bb.link_id]);
-            let pl = &levers.point;
-            ba.exact.near(&self.poses[ba.link_id], &other, delta * (pl[a] + pl[b]))
+            ba.exact.near(&self.poses[ba.link_id], &other, delta * (levers.point[0] + levers.point[1]))
         }
+    }
+}
+
+/// The levers of a pair of bodies (m per unit of some measure of motion): its first body's
+/// spheres, its second's, each body's bound, and each body's for any point of its geometry.
+pub(crate) struct PairLevers<'a> {
+    pub a: &'a [f64],
+    pub b: &'a [f64],
+    pub bound: [f64; 2],
+    pub point: [f64; 2],
+}
+
+impl<'a> PairLevers<'a> {
+    /// Each body's own levers, as they move in the root frame (a bound for any pair).
+    pub(crate) fn of_bodies(levers: &'a Levers, model: &CollisionModel, a: usize, b: usize) -> PairLevers<'a> {
+        let (ba, bb) = (&model.bodies[a], &model.bodies[b]);
+        PairLevers {
+            a: &levers.sphere[ba.spheres.clone()],
+            b: &levers.sphere[bb.spheres.clone()],
+            bound: [levers.bound[a], levers.bound[b]],
+            point: [levers.point[a], levers.point[b]],
+        }
+    }
+
+    /// Self pair `p`'s from a table of [`CollisionModel::pair_levers`].
+    pub(crate) fn of_pair(table: &'a [f64], model: &CollisionModel, p: usize) -> PairLevers<'a> {
+        let [a, b] = model.self_pairs[p];
+        let (na, nb) = (model.bodies[a].spheres.len(), model.bodies[b].spheres.len());
+        let t = &table[model.pair_offset[p]..][..na + nb + 4];
+        PairLevers { a: &t[..na], b: &t[na..na + nb], bound: [t[na + nb], t[na + nb + 1]], point: [t[na + nb + 2], t[na + nb + 3]] }
     }
 }
 
@@ -947,7 +981,7 @@ mod tests {
         let levers = model.pair_levers(&vec![0.0; model.dof()], &b);
         for (p, &[x, y]) in model.self_pairs.iter().enumerate() {
             let width = model.bodies[x].spheres.len() + model.bodies[y].spheres.len();
-            let moving = levers[model.pair_offset[p]..][..width + 2].iter().any(|l| *l > 0.0);
+            let moving = levers[model.pair_offset[p]..][..width + 4].iter().any(|l| *l > 0.0);
             let with_base = [x, y].iter().any(|&body| !model.bodies[body].moves);
             assert_eq!(moving, with_base, "{} and {}", model.bodies[x].link, model.bodies[y].link);
         }

@@ -32,7 +32,9 @@ pub struct PlanOptions {
     /// The search's budget: samples drawn, each one step of one tree and a connection attempt
     /// of the other.
     pub max_iterations: usize,
-    /// Random shortcuts tried after the path is found.
+    /// Random shortcuts tried after the path is found (20 by default: on the MotionBenchMaker
+    /// Panda problems, 100 gave paths 2–6 % shorter and took 3–4× as long to shortcut, see
+    /// docs/benchmarks.md).
     pub shortcut_iterations: usize,
     /// Fixes every random choice: the same seed, scene and request give the same path.
     pub seed: u64,
@@ -42,7 +44,7 @@ pub struct PlanOptions {
 
 impl Default for PlanOptions {
     fn default() -> Self {
-        PlanOptions { tolerance: 1e-4, range: 1.0, max_iterations: 100_000, shortcut_iterations: 100, seed: 0, time_limit: None }
+        PlanOptions { tolerance: 1e-4, range: 1.0, max_iterations: 100_000, shortcut_iterations: 20, seed: 0, time_limit: None }
     }
 }
 
