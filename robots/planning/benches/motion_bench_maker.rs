@@ -10,6 +10,12 @@
 //!     taskset -c 0 cargo bench -p braco-planning --bench motion_bench_maker
 //!     BRACO_MBM_SETS=cage BRACO_MBM_PROBLEMS=20 cargo bench -p braco-planning --bench motion_bench_maker
 //!
+//! Built for this machine's own instructions, as VAMP builds itself (`-march=native -mavx2`,
+//! its `cmake/CompilerSettings.cmake`), in a target folder of its own (the flag rebuilds every
+//! crate):
+//!
+//!     RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR=target/native taskset -c 1 cargo bench -p braco-planning --bench motion_bench_maker
+//!
 //! Two models of the arm, each reported: braco's automatic spheres from the description's own
 //! collision meshes (`panda.urdf`), and VAMP's hand-made spheres (`panda_spherized.urdf`).
 //! The problems come from `benches/fetch_mbm.sh` (downloaded, cached, never committed).
