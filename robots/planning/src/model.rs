@@ -235,12 +235,14 @@ pub struct CollisionModel {
     moved_by: Vec<f64>,
     /// Pairs of bodies checked against each other.
     pub(crate) self_pairs: Vec<[usize; 2]>,
-    /// Per self pair, the planned joints that move one of its bodies relative to the other:
-    /// those that drive a tree joint below the two links' common ancestor. The joints above it
-    /// carry both bodies together and change no distance between them.
-    pair_joints: Vec<Vec<usize>>,
-    /// Where each self pair's levers start in [`CollisionModel::pair_levers`]' table.
-    pub(crate) pair_offset: Vec<usize>,
+    /// The sides of the self pairs, each once: a body and the planned joints that move it
+    /// relative to the other body of a pair (those that drive a tree joint below the two
+    /// links' common ancestor; the joints above it carry both bodies together and change no
+    /// distance between them), with where its levers start in
+    /// [`CollisionModel::pair_levers`]' table.
+    sides: Vec<Side>,
+    /// Per self pair, its two sides in `sides`.
+    pair_sides: Vec<[usize; 2]>,
     /// Pairs of bodies not checked, with why.
     pub(crate) skipped_pairs: Vec<([usize; 2], PairReason)>,
     /// Bodies that touch the floor in every sampled configuration (a base standing on it):
@@ -377,8 +379,8 @@ impl CollisionModel {
             bodies,
             spheres: all,
             self_pairs: Vec::new(),
-            pair_joints: Vec::new(),
-            pair_offset: Vec::new(),
+            sides: Vec::new(),
+            pair_sides: Vec::new(),
             skipped_pairs: Vec::new(),
             robot_model: robot.clone(),
             chain,
@@ -480,69 +482,71 @@ impl CollisionModel {
     /// other body can change. Only the joints that move one body relative to the other count
     /// (Σ_k |b_k − a_k| ρ_k over them): the distance between two points is the same in any
     /// frame, and in the frame of the two links' common ancestor the joints above it do not
-    /// move them. Per pair, from [`CollisionModel::pair_offset`]: the levers of the first
-    /// body's spheres, then the second's, then the largest of each body's (its bound's), then
-    /// each body's for any point of its geometry ([`PairLevers`]).
+    /// move them. A table of each side's (a body against the pairs it shares a common ancestor
+    /// with): its spheres', then the largest of them (its bound's), then its lever for any
+    /// point of its geometry; [`PairLevers::of_pair`] reads a pair's.
     pub(crate) fn pair_levers(&self, a: &[f64], b: &[f64]) -> Vec<f64> {
         let dof = self.dof();
         let dq: Vec<f64> = a.iter().zip(b).map(|(x, y)| (y - x).abs()).collect();
-        let mut out = Vec::with_capacity(self.pair_offset.last().map_or(0, |&o| o + 4 + self.pair_width(self.self_pairs.len() - 1)));
-        for (pair, joints) in self.self_pairs.iter().zip(&self.pair_joints) {
-            let (mut bounds, mut points) = ([0.0_f64; 2], [0.0_f64; 2]);
-            for ((bound, point), &body) in bounds.iter_mut().zip(&mut points).zip(pair) {
-                // How far a point 1 m from a sphere's centre moves farther than the centre.
-                let moved_by = &self.moved_by[body * dof..(body + 1) * dof];
-                let reach: f64 = joints.iter().map(|&k| moved_by[k] * dq[k]).sum();
-                for s in self.bodies[body].spheres.clone() {
-                    let row = &self.rho[s * dof..(s + 1) * dof];
-                    let lever: f64 = joints.iter().map(|&k| row[k] * dq[k]).sum();
-                    *bound = bound.max(lever);
-                    *point = point.max(lever + self.spheres[s].radius * reach);
-                    out.push(lever);
-                }
+        let mut out = Vec::with_capacity(self.sides.last().map_or(0, |s| s.start + self.bodies[s.body].spheres.len() + 2));
+        for side in &self.sides {
+            // How far a point 1 m from a sphere's centre moves farther than the centre.
+            let moved_by = &self.moved_by[side.body * dof..(side.body + 1) * dof];
+            let reach: f64 = side.joints.iter().map(|&k| moved_by[k] * dq[k]).sum();
+            let (mut bound, mut point) = (0.0_f64, 0.0_f64);
+            for s in self.bodies[side.body].spheres.clone() {
+                let row = &self.rho[s * dof..(s + 1) * dof];
+                let lever: f64 = side.joints.iter().map(|&k| row[k] * dq[k]).sum();
+                bound = bound.max(lever);
+                point = point.max(lever + self.spheres[s].radius * reach);
+                out.push(lever);
             }
-            out.extend(bounds);
-            out.extend(points);
+            out.push(bound);
+            out.push(point);
         }
         out
     }
 
-    /// Spheres in self pair `p`, both bodies.
-    fn pair_width(&self, p: usize) -> usize {
-        self.self_pairs[p].iter().map(|&b| self.bodies[b].spheres.len()).sum()
-    }
-
-    /// Per self pair, the planned joints that move its bodies relative to each other, and where
-    /// its levers start in [`CollisionModel::pair_levers`]' table.
+    /// The sides of the self pairs (each once) and each pair's two.
     fn relate_pairs(&mut self, robot: &Robot) {
-        let planned = |joints: &[usize], out: &mut Vec<usize>| {
-            for &j in joints {
-                if let Value::Planned { index, .. } = self.values[j] {
-                    if !out.contains(&index) {
-                        out.push(index);
-                    }
-                }
-            }
+        let planned = |joints: &[usize]| -> Vec<usize> {
+            let mut out: Vec<usize> = joints
+                .iter()
+                .filter_map(|&j| match self.values[j] {
+                    Value::Planned { index, .. } => Some(index),
+                    Value::Constant(_) => None,
+                })
+                .collect();
+            out.sort_unstable();
+            out.dedup();
+            out
         };
-        let mut pair_joints = Vec::new();
+        let mut sides: Vec<Side> = Vec::new();
+        let mut pair_sides = Vec::new();
         for &[a, b] in &self.self_pairs {
             let (pa, pb) = (robot.path_to(self.bodies[a].link_id), robot.path_to(self.bodies[b].link_id));
             let common = pa.iter().zip(&pb).take_while(|(x, y)| x == y).count();
-            let mut joints = Vec::new();
-            planned(&pa[common..], &mut joints);
-            planned(&pb[common..], &mut joints);
-            joints.sort_unstable();
-            pair_joints.push(joints);
+            let mut both = planned(&pa[common..]);
+            both.extend(planned(&pb[common..]));
+            both.sort_unstable();
+            both.dedup();
+            let ends = [a, b].map(|body| {
+                // Of those, the ones that move this body at all (the others have no lever on it).
+                let dof = self.dof();
+                let joints: Vec<usize> = both.iter().copied().filter(|&k| self.moved_by[body * dof + k] > 0.0).collect();
+                match sides.iter().position(|s| s.body == body && s.joints == joints) {
+                    Some(i) => i,
+                    None => {
+                        let start = sides.last().map_or(0, |s| s.start + self.bodies[s.body].spheres.len() + 2);
+                        sides.push(Side { body, joints, start });
+                        sides.len() - 1
+                    }
+                }
+            });
+            pair_sides.push(ends);
         }
-        self.pair_joints = pair_joints;
-        let mut offset = 0;
-        self.pair_offset = (0..self.self_pairs.len())
-            .map(|p| {
-                let start = offset;
-                offset += self.pair_width(p) + 4;
-                start
-            })
-            .collect();
+        self.sides = sides;
+        self.pair_sides = pair_sides;
     }
 
     /// Which pairs of bodies are checked, and which bodies stand on the floor.
@@ -856,6 +860,15 @@ impl Scratch {
     }
 }
 
+/// A body of a self pair, and the planned joints that move it relative to the other body.
+#[derive(Debug, Clone)]
+struct Side {
+    body: usize,
+    joints: Vec<usize>,
+    /// Where its levers start in [`CollisionModel::pair_levers`]' table.
+    start: usize,
+}
+
 /// The levers of a pair of bodies (m per unit of some measure of motion): its first body's
 /// spheres, its second's, each body's bound, and each body's for any point of its geometry.
 pub(crate) struct PairLevers<'a> {
@@ -879,10 +892,13 @@ impl<'a> PairLevers<'a> {
 
     /// Self pair `p`'s from a table of [`CollisionModel::pair_levers`].
     pub(crate) fn of_pair(table: &'a [f64], model: &CollisionModel, p: usize) -> PairLevers<'a> {
-        let [a, b] = model.self_pairs[p];
-        let (na, nb) = (model.bodies[a].spheres.len(), model.bodies[b].spheres.len());
-        let t = &table[model.pair_offset[p]..][..na + nb + 4];
-        PairLevers { a: &t[..na], b: &t[na..na + nb], bound: [t[na + nb], t[na + nb + 1]], point: [t[na + nb + 2], t[na + nb + 3]] }
+        let side = |i: usize| {
+            let s = &model.sides[model.pair_sides[p][i]];
+            let n = model.bodies[s.body].spheres.len();
+            (&table[s.start..s.start + n], table[s.start + n], table[s.start + n + 1])
+        };
+        let ((a, bound_a, point_a), (b, bound_b, point_b)) = (side(0), side(1));
+        PairLevers { a, b, bound: [bound_a, bound_b], point: [point_a, point_b] }
     }
 }
 
@@ -963,12 +979,11 @@ mod tests {
                 let q: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x + (y - x) * t).collect();
                 model.place(&q, &mut at_t);
                 for (p, &[x, y]) in model.self_pairs.iter().enumerate() {
-                    let (sx, sy) = (model.bodies[x].spheres.clone(), model.bodies[y].spheres.clone());
-                    let pair = &levers[model.pair_offset[p]..];
-                    for (ii, i) in sx.clone().enumerate() {
-                        for (kk, k) in sy.clone().enumerate() {
+                    let pair = PairLevers::of_pair(&levers, &model, p);
+                    for (i, li) in model.bodies[x].spheres.clone().zip(pair.a) {
+                        for (k, lk) in model.bodies[y].spheres.clone().zip(pair.b) {
                             let change = (distance(&at_t, i, k) - distance(&at_a, i, k)).abs();
-                            let allowed = (pair[ii] + pair[sx.len() + kk]) * t;
+                            let allowed = (li + lk) * t;
                             assert!(change <= allowed + 1e-9, "spheres {i} and {k} of pair {p}: {change} m, levers allow {allowed}");
                         }
                     }
@@ -980,8 +995,8 @@ mod tests {
         b[0] = 1.0;
         let levers = model.pair_levers(&vec![0.0; model.dof()], &b);
         for (p, &[x, y]) in model.self_pairs.iter().enumerate() {
-            let width = model.bodies[x].spheres.len() + model.bodies[y].spheres.len();
-            let moving = levers[model.pair_offset[p]..][..width + 4].iter().any(|l| *l > 0.0);
+            let pair = PairLevers::of_pair(&levers, &model, p);
+            let moving = pair.a.iter().chain(pair.b).chain(&pair.bound).chain(&pair.point).any(|l| *l > 0.0);
             let with_base = [x, y].iter().any(|&body| !model.bodies[body].moves);
             assert_eq!(moving, with_base, "{} and {}", model.bodies[x].link, model.bodies[y].link);
         }
