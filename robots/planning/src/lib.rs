@@ -10,7 +10,7 @@
 //!   `disable_collisions` as it is, or adjacent links and the pairs found never to touch by
 //!   sampling, as MoveIt's Setup Assistant does).
 //! - [`Checker`]: is the arm free at a configuration, and along a straight motion (checked
-//!   at a stated resolution).
+//!   everywhere along it, not at samples, to a stated tolerance: 0.1 mm by default).
 //! - [`Planner`]: RRT-Connect in joint space, then shortcutting. The same seed gives the
 //!   same path; the budget is iterations, and a time limit only ends a request.
 //! - [`goals`]: a pose goal as every IK branch that is free, nearest first.
