@@ -488,7 +488,7 @@ impl CollisionModel {
     pub(crate) fn pair_levers(&self, a: &[f64], b: &[f64]) -> Vec<f64> {
         let dof = self.dof();
         let dq: Vec<f64> = a.iter().zip(b).map(|(x, y)| (y - x).abs()).collect();
-        let mut out = Vec::with_capacity(self.sides.last().map_or(0, |s| s.start + self.bodies[s.body].spheres.len() + 2));
+        let mut out = Vec::with_capacity(self.sides.last().map_or(0, |s| s.end(self)));
         for side in &self.sides {
             // How far a point 1 m from a sphere's centre moves farther than the centre.
             let moved_by = &self.moved_by[side.body * dof..(side.body + 1) * dof];
@@ -509,35 +509,30 @@ impl CollisionModel {
 
     /// The sides of the self pairs (each once) and each pair's two.
     fn relate_pairs(&mut self, robot: &Robot) {
-        let planned = |joints: &[usize]| -> Vec<usize> {
-            let mut out: Vec<usize> = joints
-                .iter()
-                .filter_map(|&j| match self.values[j] {
-                    Value::Planned { index, .. } => Some(index),
-                    Value::Constant(_) => None,
-                })
-                .collect();
-            out.sort_unstable();
-            out.dedup();
-            out
-        };
+        let dof = self.dof();
         let mut sides: Vec<Side> = Vec::new();
         let mut pair_sides = Vec::new();
         for &[a, b] in &self.self_pairs {
             let (pa, pb) = (robot.path_to(self.bodies[a].link_id), robot.path_to(self.bodies[b].link_id));
             let common = pa.iter().zip(&pb).take_while(|(x, y)| x == y).count();
-            let mut both = planned(&pa[common..]);
-            both.extend(planned(&pb[common..]));
-            both.sort_unstable();
-            both.dedup();
+            // The planned joints that drive a tree joint below the common ancestor, either side.
+            let mut below: Vec<usize> = pa[common..]
+                .iter()
+                .chain(&pb[common..])
+                .filter_map(|&j| match self.values[j] {
+                    Value::Planned { index, .. } => Some(index),
+                    Value::Constant(_) => None,
+                })
+                .collect();
+            below.sort_unstable();
+            below.dedup();
             let ends = [a, b].map(|body| {
                 // Of those, the ones that move this body at all (the others have no lever on it).
-                let dof = self.dof();
-                let joints: Vec<usize> = both.iter().copied().filter(|&k| self.moved_by[body * dof + k] > 0.0).collect();
+                let joints: Vec<usize> = below.iter().copied().filter(|&k| self.moved_by[body * dof + k] > 0.0).collect();
                 match sides.iter().position(|s| s.body == body && s.joints == joints) {
                     Some(i) => i,
                     None => {
-                        let start = sides.last().map_or(0, |s| s.start + self.bodies[s.body].spheres.len() + 2);
+                        let start = sides.last().map_or(0, |s| s.end(self));
                         sides.push(Side { body, joints, start });
                         sides.len() - 1
                     }
@@ -867,6 +862,14 @@ struct Side {
     joints: Vec<usize>,
     /// Where its levers start in [`CollisionModel::pair_levers`]' table.
     start: usize,
+}
+
+impl Side {
+    /// Where the next side's levers start: after this one's spheres', its bound's and its
+    /// points'.
+    fn end(&self, model: &CollisionModel) -> usize {
+        self.start + model.bodies[self.body].spheres.len() + 2
+    }
 }
 
 /// The levers of a pair of bodies (m per unit of some measure of motion): its first body's
