@@ -240,9 +240,9 @@ impl Checker {
 
     /// Whether the arm as `scratch` holds it (placed) is free within `delta` of motion, each
     /// sphere grown by `delta` times its lever in `levers`.
-    /// `pairs`: the self pairs' own levers ([`CollisionModel::pair_levers`]), if known, else
-    /// each body's.
-    fn placed_free_within(&self, delta: f64, levers: &Levers, pairs: Option<&[f64]>, scratch: &Scratch) -> bool {
+    /// `pairs`: the self pairs' own levers (per pair, from [`CollisionModel::pair_levers`]), if
+    /// known, else each body's.
+    fn placed_free_within(&self, delta: f64, levers: &Levers, pairs: Option<&[PairLevers<'_>]>, scratch: &Scratch) -> bool {
         if self.fixed_contact.is_some() {
             return false;
         }
@@ -253,12 +253,9 @@ impl Checker {
                 }
             }
         }
-        !self.model.self_pairs.iter().enumerate().any(|(p, &[a, b])| {
-            let pair = match pairs {
-                Some(table) => PairLevers::of_pair(table, &self.model, p),
-                None => PairLevers::of_bodies(levers, &self.model, a, b),
-            };
-            scratch.bodies_touch_within(&self.model, a, b, delta, &pair)
+        !self.model.self_pairs.iter().enumerate().any(|(p, &[a, b])| match pairs {
+            Some(pairs) => scratch.bodies_touch_within(&self.model, a, b, delta, &pairs[p]),
+            None => scratch.bodies_touch_within(&self.model, a, b, delta, &PairLevers::of_bodies(levers, &self.model, a, b)),
         })
     }
 
@@ -287,8 +284,9 @@ impl Checker {
     ///
     /// No span is measured longer than `enough` (per lane): a pair of bodies, or a body and
     /// an obstacle, whose bounds alone give that much is not looked into. `inverse` holds one
-    /// over each sphere's lever, `pairs` the self pairs' own ([`CollisionModel::pair_levers`]).
-    fn lanes_free_span(&self, enough: L, levers: &Levers, inverse: &[f64], pairs: &[f64], scratch: &Scratch) -> (L, u32) {
+    /// over each sphere's lever, `pairs` the self pairs' own (per pair, from
+    /// [`CollisionModel::pair_levers`]).
+    fn lanes_free_span(&self, enough: L, levers: &Levers, inverse: &[f64], pairs: &[PairLevers<'_>], scratch: &Scratch) -> (L, u32) {
         if self.fixed_contact.is_some() {
             return (L::ZERO, lanes::ALL);
         }
@@ -338,7 +336,7 @@ impl Checker {
         }
         for (p, &[a, b]) in self.model.self_pairs.iter().enumerate() {
             let (ba, bb) = (&bodies[a], &bodies[b]);
-            let PairLevers { a: la, b: lk, bound: [lba, lbb], .. } = PairLevers::of_pair(pairs, &self.model, p);
+            let PairLevers { a: la, b: lk, bound: [lba, lbb], .. } = pairs[p];
             let x = s.centres[a].minus(&s.centres[b]).norm_squared();
             if within(x, best * (lba + lbb) + (ba.bound.radius + bb.bound.radius), touching) == 0 {
                 continue;
@@ -390,7 +388,9 @@ impl Checker {
         let lever = levers.max();
         // A sphere that does not move has no lever: its clearance covers any span.
         let inverse: Vec<f64> = levers.sphere.iter().map(|l| if *l > 0.0 { 1.0 / l } else { f64::INFINITY }).collect();
-        let pairs = self.model.pair_levers(a, b);
+        // Each self pair's levers, read out of their table once for the whole motion.
+        let table = self.model.pair_levers(a, b);
+        let pairs: Vec<PairLevers<'_>> = (0..self.model.self_pairs.len()).map(|p| PairLevers::of_pair(&table, &self.model, p)).collect();
         let mut q = vec![0.0; a.len()];
         let (from, step): (Vec<L>, Vec<L>) = a.iter().zip(b).map(|(x, y)| (L::splat(*x), L::splat(y - x))).unzip();
         let mut q_lanes = from.clone();

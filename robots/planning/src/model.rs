@@ -874,6 +874,7 @@ impl Side {
 
 /// The levers of a pair of bodies (m per unit of some measure of motion): its first body's
 /// spheres, its second's, each body's bound, and each body's for any point of its geometry.
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct PairLevers<'a> {
     pub a: &'a [f64],
     pub b: &'a [f64],
