@@ -79,6 +79,24 @@ class Replayed:
             s.close()
 
 
+def stuck(session, counts, counted, sent, seen):
+    """What went on in s00's launch when a goal's result does not come: whether its
+    simulator still published joint states (the teacher's copy) since the goal was sent, and
+    whether its kinematics node still answers a service."""
+    with counted:
+        stamps = list(counts["lab/s00/arm_model"])
+    last = f", the last stamped {stamps[-1]:.3f} s" if stamps else ""
+    sim = f"the teacher got {len(stamps) - seen} joint_states of s00 since the goal was sent{last}"
+    request = {"position": [0.0, 0.3, 0.6]}
+    try:
+        replies = list(session.get("lab/s00/arm_model/fk/compute", payload=json.dumps(request),
+                                   encoding=zenoh.Encoding.APPLICATION_JSON, timeout=10))
+        answer = f"fk/compute answered {len(replies)} time(s)" if replies else "fk/compute did not answer within 10 s"
+    except Exception as e:  # noqa: BLE001 - a diagnosis, reported as it is
+        answer = f"fk/compute failed: {e!r}"
+    return f"{sim}; {answer} (asked {time.monotonic() - sent:.0f} s after the goal)"
+
+
 @pytest.fixture(scope="module")
 def classroom():
     configs = pathlib.Path(tempfile.mkdtemp())
@@ -116,6 +134,7 @@ def test_thirty_students_through_one_router_lose_no_joint_state_and_the_teacher_
 
         teacher = zenoh.open(zenoh.Config.from_file(str(configs / "teacher.json5")))
         teacher.declare_subscriber("lab/*/arm_model/joint_states", on_states)
+        s00 = zenoh.open(zenoh.Config.from_file(str(configs / "s00.json5")))
         replayed = Replayed(configs, students[1:])
         try:
             wait_for_subscriber(replayed.pubs[-1][0], "the teacher's subscription")
@@ -126,7 +145,6 @@ def test_thirty_students_through_one_router_lose_no_joint_state_and_the_teacher_
             feeder.start()
             # The real student's goals meanwhile: small moves, goal → result through the router.
             latencies = []
-            s00 = zenoh.open(zenoh.Config.from_file(str(configs / "s00.json5")))
             results, came = {}, threading.Condition()
 
             def on_result(sample):
@@ -143,6 +161,8 @@ def test_thirty_students_through_one_router_lose_no_joint_state_and_the_teacher_
                 k += 1
                 gid = f"load-{k}"
                 sent = time.monotonic()
+                with counted:
+                    seen = len(counts["lab/s00/arm_model"])
                 pub.put(json.dumps({"id": gid, "position": [0.0, 0.3 + 0.01 * (k % 2), 0.6]}))
                 with came:
                     # A result always comes (succeeded, or timed_out after 10 s of simulated
@@ -150,7 +170,7 @@ def test_thirty_students_through_one_router_lose_no_joint_state_and_the_teacher_
                     # machine cannot keep up (the simulator waits for its controllers): a
                     # generous guard, and what the launch said if even that runs out.
                     got = came.wait_for(lambda: gid in results, timeout=120)
-                assert got, f"no result for goal {gid} within 120 s; the launch said:\n{real.output[-6000:]}"
+                assert got, f"no result for goal {gid} within 120 s; {stuck(s00, counts, counted, sent, seen)}; the launch said:\n{real.output[-6000:]}"
                 latencies.append(results[gid][0] - sent)
             feeder.join()
             assert replayed.error is None, f"the replay failed: {replayed.error!r}"
@@ -161,10 +181,12 @@ def test_thirty_students_through_one_router_lose_no_joint_state_and_the_teacher_
                 counted.wait_for(lambda: all(len(set(counts[ns])) >= replayed.sent for ns in namespaces[1:]), timeout=30)
             elapsed = time.monotonic() - t0
             cpu1, rss = proc_usage(router.proc.pid)
-            s00.close()
         finally:
+            # Every session closed whatever happened: an open one's callback threads would
+            # keep the test's Python from exiting.
             replayed.close()
-        teacher.close()
+            s00.close()
+            teacher.close()
         logger.stop()
     lost = {ns: replayed.sent - len(set(counts[ns])) for ns in namespaces[1:]}
     ok = [r for _, r in results.values() if r["status"] == "succeeded"]
