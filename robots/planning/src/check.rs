@@ -124,7 +124,7 @@ impl Obstacle {
     /// capsule's its segment): the distance is `√x − inflate` (0 or less: inside). A
     /// half-space's is not asked (its signed distance is linear); a mesh's is 0 in every lane
     /// (the one-configuration check decides).
-    #[inline]
+    #[inline(always)]
     fn core_lanes(&self, c: &V4) -> (L, f64) {
         let zero = L::ZERO;
         match &self.prim {
@@ -162,6 +162,15 @@ pub struct Checker {
     against: Vec<Vec<usize>>,
     /// A contact that no planned joint can end: a link that does not move, in an obstacle.
     fixed_contact: Option<Contact>,
+}
+
+/// The lanes where a sphere touches something, and of those, the ones whose contact the
+/// links' own geometry must confirm (the rest are contacts: spheres that are their links'
+/// shapes, against a primitive or each other).
+#[derive(Debug, Clone, Copy)]
+struct Touching {
+    lanes: u32,
+    unconfirmed: u32,
 }
 
 impl Checker {
@@ -280,21 +289,25 @@ impl Checker {
     /// way, within which no sphere can reach anything (each sphere's clearance over how far it
     /// moves per unit of t, in `levers`). And, as bits, the lanes where a sphere touches
     /// something: their spans are not read (the spheres overhang the links; the links' own
-    /// geometry decides, [`Checker::motion_is_free`]).
+    /// geometry decides, [`Checker::motion_is_free`]), and of those the ones it must decide
+    /// (all but the contacts of spheres that are their links' shapes with a primitive or
+    /// with each other).
     ///
     /// No span is measured longer than `enough` (per lane): a pair of bodies, or a body and
     /// an obstacle, whose bounds alone give that much is not looked into. `inverse` holds one
     /// over each sphere's lever, `pairs` the self pairs' own (per pair, from
     /// [`CollisionModel::pair_levers`]).
-    fn lanes_free_span(&self, enough: L, levers: &Levers, inverse: &[f64], pairs: &[PairLevers<'_>], scratch: &Scratch) -> (L, u32) {
+    fn lanes_free_span(&self, enough: L, levers: &Levers, inverse: &[f64], pairs: &[PairLevers<'_>], scratch: &Scratch) -> (L, Touching) {
         if self.fixed_contact.is_some() {
-            return (L::ZERO, lanes::ALL);
+            return (L::ZERO, Touching { lanes: lanes::ALL, unconfirmed: lanes::ALL });
         }
         let s = &scratch.lanes;
         let bodies = self.model.bodies();
         let (ls, lb) = (&levers.sphere, &levers.bound);
         let mut best = enough;
         let mut touching = 0;
+        // The touching lanes whose contact needs confirming on the links' own geometry.
+        let mut unconfirmed = 0;
         // The lanes where a squared distance `x` is within `reach` (m): where a clearance of
         // √x less what surrounds it could shorten the best span, or be a contact. Compared
         // squared, so that the far pairs (most of them) take no square root and no division.
@@ -311,13 +324,31 @@ impl Checker {
                         continue;
                     }
                 }
+                // The body's bounding sphere against the solid itself: a board or a table top is
+                // thin and wide, its own bounding sphere far larger than it.
+                if matches!(o.prim, Prim::Box { .. } | Prim::Cylinder { .. } | Prim::Capsule { .. }) {
+                    let (x, inflate) = o.core_lanes(&s.centres[b]);
+                    if within(x, best * lb[b] + (inflate + body.bound.radius), touching) == 0 {
+                        continue;
+                    }
+                }
                 if let Prim::HalfSpace { point, normal } = &o.prim {
+                    // Every sphere is at least as far above the plane as the body's bound's
+                    // lowest point, and moves no faster than the body's fastest.
+                    let d = s.centres[b].sub(point).dot(normal) - body.bound.radius;
+                    if less(best * lb[b], d) & !touching == lanes::ALL & !touching {
+                        continue;
+                    }
                     for i in body.spheres.clone() {
                         let d = s.world[i].sub(point).dot(normal) - scratch.radius[i];
-                        touching |= lanes::ALL & !less(L::ZERO, d);
+                        let t = lanes::ALL & !less(L::ZERO, d) & !touching;
+                        unconfirmed |= if body.spheres_are_its_shapes { 0 } else { t };
+                        touching |= t;
                         best = best.min(d * inverse[i]);
                     }
                 } else {
+                    // A mesh's spheres always touch it (the one-configuration check decides).
+                    let exact = body.spheres_are_its_shapes && !matches!(o.prim, Prim::Mesh { .. });
                     for i in body.spheres.clone() {
                         let (x, inflate) = o.core_lanes(&s.world[i]);
                         let r = inflate + scratch.radius[i];
@@ -325,18 +356,21 @@ impl Checker {
                             continue;
                         }
                         let d = x.sqrt() - r;
-                        touching |= lanes::ALL & !less(L::ZERO, d);
+                        let t = lanes::ALL & !less(L::ZERO, d) & !touching;
+                        unconfirmed |= if exact { 0 } else { t };
+                        touching |= t;
                         best = best.min(d * inverse[i]);
                     }
                 }
                 if touching == lanes::ALL {
-                    return (best, touching);
+                    return (best, Touching { lanes: touching, unconfirmed });
                 }
             }
         }
         for (p, &[a, b]) in self.model.self_pairs.iter().enumerate() {
             let (ba, bb) = (&bodies[a], &bodies[b]);
             let PairLevers { a: la, b: lk, bound: [lba, lbb], .. } = pairs[p];
+            let exact = ba.spheres_are_its_shapes && bb.spheres_are_its_shapes;
             let x = s.centres[a].minus(&s.centres[b]).norm_squared();
             if within(x, best * (lba + lbb) + (ba.bound.radius + bb.bound.radius), touching) == 0 {
                 continue;
@@ -353,7 +387,9 @@ impl Checker {
                         continue;
                     }
                     let d = x.sqrt() - r;
-                    touching |= lanes::ALL & !less(L::ZERO, d);
+                    let t = lanes::ALL & !less(L::ZERO, d) & !touching;
+                    unconfirmed |= if exact { 0 } else { t };
+                    touching |= t;
                     best = best.min(d / lever);
                 }
             }
@@ -361,7 +397,7 @@ impl Checker {
                 break;
             }
         }
-        (best, touching)
+        (best, Touching { lanes: touching, unconfirmed })
     }
 
     /// Whether the straight motion from `a` to `b` (joint space) is free, everywhere along it
@@ -373,7 +409,9 @@ impl Checker {
     /// overhang their links), the middle is checked on the links' convex hulls with every
     /// point grown by how far it can move over half the stretch: free so, the whole stretch
     /// is; not, and the middle itself in contact, the motion is not free; else the stretch is
-    /// halved. It ends when a check finds a contact (not free) or what is left is so short
+    /// halved; spheres that are the links' own shapes (a spherized description's) touching a
+    /// primitive or each other are a contact as they are. It ends when a check finds a
+    /// contact (not free) or what is left is so short
     /// that no point of the arm moves `tolerance` (m) along it from a checked, free middle
     /// (free, to within that tolerance).
     ///
@@ -425,7 +463,11 @@ impl Checker {
             let spans = spans.to_array();
             for (k, &(t0, t1)) in batch.iter().enumerate().take(n) {
                 let (m, half) = (middle[k], half[k]);
-                if touching & (1 << k) == 0 {
+                if touching.lanes & (1 << k) != 0 && touching.unconfirmed & (1 << k) == 0 {
+                    // Spheres that are the links' shapes touch at the middle: a contact.
+                    return false;
+                }
+                if touching.lanes & (1 << k) == 0 {
                     let span = spans[k];
                     if half * lever < tolerance {
                         continue;

@@ -201,6 +201,10 @@ pub struct Body {
     /// The same as parry shapes, each mesh as its convex hull: what a contact of the spheres
     /// is confirmed on.
     pub(crate) exact: crate::geometry::LinkGeometry,
+    /// Whether its shapes are all spheres (a spherized description's, as VAMP's Panda): its
+    /// spheres are then its shapes, to within [`spheres::SLACK`], and a contact of theirs with
+    /// a primitive or another such link needs no confirming.
+    pub(crate) spheres_are_its_shapes: bool,
 }
 
 /// The arm as the planner sees it. Build it once per robot, tip and finger values.
@@ -328,6 +332,7 @@ impl CollisionModel {
                 moves,
                 shapes: link.collisions.clone(),
                 exact: crate::geometry::LinkGeometry::hulls(&link.collisions),
+                spheres_are_its_shapes: link.collisions.iter().all(|c| matches!(c.geometry, braco_robot::Geometry::Sphere { .. })),
             });
         }
         let (lower, upper) = chain
@@ -488,18 +493,36 @@ impl CollisionModel {
     pub(crate) fn pair_levers(&self, a: &[f64], b: &[f64]) -> Vec<f64> {
         let dof = self.dof();
         let dq: Vec<f64> = a.iter().zip(b).map(|(x, y)| (y - x).abs()).collect();
+        // Per sphere (then per body), Σ_{k ≥ c} ρ_k |Δq_k| for every c: a side whose joints are
+        // all those from c on that move its body (a serial chain's, below a common ancestor)
+        // reads its levers there, one lookup per sphere.
+        let suffix = |table: &[f64], rows: usize| {
+            let mut out = vec![0.0; rows * (dof + 1)];
+            for (row, sums) in table.chunks_exact(dof.max(1)).take(rows).zip(out.chunks_exact_mut(dof + 1)) {
+                for k in (0..dof).rev() {
+                    sums[k] = sums[k + 1] + row[k] * dq[k];
+                }
+            }
+            out
+        };
+        let (spheres, bodies) = (suffix(&self.rho, self.spheres.len()), suffix(&self.moved_by, self.bodies.len()));
         let mut out = Vec::with_capacity(self.sides.last().map_or(0, |s| s.end(self)));
         for side in &self.sides {
+            let body = &self.bodies[side.body];
             // How far a point 1 m from a sphere's centre moves farther than the centre.
-            let moved_by = &self.moved_by[side.body * dof..(side.body + 1) * dof];
-            let reach: f64 = side.joints.iter().map(|&k| moved_by[k] * dq[k]).sum();
+            let reach = match side.from {
+                Some(c) => bodies[side.body * (dof + 1) + c],
+                None => side.joints.iter().map(|&k| self.moved_by[side.body * dof + k] * dq[k]).sum(),
+            };
+            let start = out.len();
+            match side.from {
+                Some(c) => out.extend(body.spheres.clone().map(|s| spheres[s * (dof + 1) + c])),
+                None => out.extend(body.spheres.clone().map(|s| side.joints.iter().map(|&k| self.rho[s * dof + k] * dq[k]).sum::<f64>())),
+            }
             let (mut bound, mut point) = (0.0_f64, 0.0_f64);
-            for s in self.bodies[side.body].spheres.clone() {
-                let row = &self.rho[s * dof..(s + 1) * dof];
-                let lever: f64 = side.joints.iter().map(|&k| row[k] * dq[k]).sum();
-                bound = bound.max(lever);
+            for (lever, s) in out[start..].iter().zip(body.spheres.clone()) {
+                bound = bound.max(*lever);
                 point = point.max(lever + self.spheres[s].radius * reach);
-                out.push(lever);
             }
             out.push(bound);
             out.push(point);
@@ -533,7 +556,12 @@ impl CollisionModel {
                     Some(i) => i,
                     None => {
                         let start = sides.last().map_or(0, |s| s.end(self));
-                        sides.push(Side { body, joints, start });
+                        // The joints from the first of them on that move the body, when
+                        // they are exactly those.
+                        let first = joints.first().copied().unwrap_or(dof);
+                        let from =
+                            (first..dof).filter(|&k| self.moved_by[body * dof + k] > 0.0).eq(joints.iter().copied()).then_some(first);
+                        sides.push(Side { body, joints, from, start });
                         sides.len() - 1
                     }
                 }
@@ -860,6 +888,8 @@ impl Scratch {
 struct Side {
     body: usize,
     joints: Vec<usize>,
+    /// `Some(c)` when `joints` are every joint from c on that moves `body`.
+    from: Option<usize>,
     /// Where its levers start in [`CollisionModel::pair_levers`]' table.
     start: usize,
 }
@@ -1003,6 +1033,26 @@ mod tests {
             let moving = pair.a.iter().chain(pair.b).chain(&pair.bound).chain(&pair.point).any(|l| *l > 0.0);
             let with_base = [x, y].iter().any(|&body| !model.bodies[body].moves);
             assert_eq!(moving, with_base, "{} and {}", model.bodies[x].link, model.bodies[y].link);
+        }
+    }
+
+    /// A serial arm's sides read their levers from the per-sphere sums of the joints from
+    /// theirs on; summed over each side's own joints instead, the table is the same.
+    #[test]
+    fn a_serial_arms_pair_levers_from_its_sums_are_those_over_each_sides_joints() {
+        let robot = Robot::builtin("panda").unwrap();
+        let options = ModelOptions { samples: 0, cache_dir: None, ..Default::default() };
+        let model = CollisionModel::new(&robot, &options).unwrap();
+        assert!(model.sides.iter().all(|s| s.from.is_some()), "every side of a serial arm is a suffix of its joints");
+        let mut summed = model.clone();
+        summed.sides.iter_mut().for_each(|s| s.from = None);
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        for _ in 0..50 {
+            let a: Vec<f64> = (0..model.dof()).map(|k| rng.random_range(model.lower[k]..=model.upper[k])).collect();
+            let b: Vec<f64> = (0..model.dof()).map(|k| rng.random_range(model.lower[k]..=model.upper[k])).collect();
+            for (x, y) in model.pair_levers(&a, &b).iter().zip(summed.pair_levers(&a, &b)) {
+                assert!((x - y).abs() <= 1e-12 * (1.0 + y.abs()), "{x} from the sums, {y} summed");
+            }
         }
     }
 }

@@ -288,3 +288,98 @@ fn a_models_spheres_and_pairs_are_read_back_from_the_cache_until_its_description
     assert!(CollisionModel::new(&robot, &options).unwrap().from_cache());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every kind of obstacle around the UR5, and a thin wide board (its bounding sphere far
+/// larger than it, as a shelf's or a table's).
+const UR5_CLUTTER: &str = "
+objects:
+  - {name: board, box: {size: [0.6, 0.8, 0.02]}, xyz: [-0.5, 0.0, 0.45]}
+  - {name: block, box: {size: [0.2, 0.2, 0.3]}, xyz: [-0.4, 0.4, 0.15]}
+  - {name: post, cylinder: {radius: 0.05, length: 0.8}, xyz: [0.35, -0.35, 0.4]}
+  - {name: bar, capsule: {radius: 0.04, length: 0.6}, xyz: [0.0, 0.45, 0.5], rpy: [1.5708, 0.0, 0.0]}
+  - {name: ball, sphere: {radius: 0.12}, xyz: [0.4, 0.3, 0.4]}
+";
+
+/// Random motions between free ends among `scene`'s obstacles: every one the check calls
+/// free is free on the exact geometry at ten times the planner's resolution, and at least
+/// `blocked` of them are not called free.
+fn motions_called_free_are_free_on_the_exact_geometry(
+    model: Arc<CollisionModel>,
+    scene: &Scene,
+    free_wanted: usize,
+    blocked_wanted: usize,
+) {
+    use rand::{Rng, SeedableRng};
+    let checker = Checker::new(model, scene);
+    let exact = ExactChecker::new(checker.model().clone(), scene);
+    let dof = checker.model().dof();
+    let limits: Vec<(f64, f64)> = (0..dof).map(|k| checker.model().limits(k)).collect();
+    let mut scratch = checker.scratch();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let (mut free, mut blocked) = (0, 0);
+    while free < free_wanted {
+        let a: Vec<f64> = (0..dof).map(|k| rng.random_range(limits[k].0.max(-3.0)..=limits[k].1.min(3.0))).collect();
+        let b: Vec<f64> = a.iter().map(|x| x + rng.random_range(-1.5..1.5)).collect();
+        if !checker.is_free(&a, &mut scratch) || !checker.is_free(&b, &mut scratch) {
+            continue;
+        }
+        if !checker.motion_is_free(&a, &b, PlanOptions::default().tolerance, &mut scratch, &mut 0) {
+            blocked += 1;
+            continue;
+        }
+        free += 1;
+        if let Some((q, contact)) = exact.path_contact(&[a.clone(), b.clone()], EXACT_STEP) {
+            panic!("the motion {a:?} → {b:?} was called free, but at {q:?}: {contact}");
+        }
+    }
+    assert!(blocked >= blocked_wanted, "the scene blocks some motions between free ends ({blocked} of {})", blocked + free);
+}
+
+#[test]
+fn a_motion_the_check_calls_free_touches_nothing_anywhere_along_it_on_the_exact_geometry() {
+    motions_called_free_are_free_on_the_exact_geometry(model("ur5"), &scene(UR5_CLUTTER), 60, 10);
+}
+
+/// The Gen3-class arm with each link's cylinder given as the spheres along its axis, as a
+/// spherized description (VAMP's Panda) gives its links: written at test time from the fixture.
+fn spherized_gen3_class() -> Robot {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/gen3_class.urdf");
+    let text = std::fs::read_to_string(file).unwrap();
+    let value = |line: &str, name: &str| -> f64 {
+        let rest = &line[line.find(&format!("{name}=\"")).unwrap() + name.len() + 2..];
+        rest[..rest.find('"').unwrap()].split_whitespace().last().unwrap().parse().unwrap()
+    };
+    let spherized: String = text
+        .lines()
+        .map(|line| {
+            if !line.contains("<collision>") {
+                return line.to_string();
+            }
+            let (z, radius, length) = (value(line, "xyz"), value(line, "radius"), value(line, "length"));
+            let n = (length / radius).ceil() as usize + 1;
+            (0..n)
+                .map(|i| {
+                    let at = z - length / 2.0 + length * i as f64 / (n - 1) as f64;
+                    format!("    <collision><origin xyz=\"0 0 {at}\"/><geometry><sphere radius=\"{radius}\"/></geometry></collision>")
+                })
+                .collect::<Vec<_>>()
+                .join("\n")
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let dir = std::env::temp_dir().join(format!("braco-spherized-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("gen3_spherized.urdf");
+    std::fs::write(&path, spherized).unwrap();
+    let robot = Robot::load(&path.to_string_lossy()).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    robot
+}
+
+#[test]
+fn on_a_spherized_arm_a_motion_the_check_calls_free_touches_nothing_on_its_own_spheres() {
+    let robot = spherized_gen3_class();
+    assert!(robot.links.iter().flat_map(|l| &l.collisions).all(|c| matches!(c.geometry, braco_robot::Geometry::Sphere { .. })));
+    let model = Arc::new(CollisionModel::new(&robot, &ModelOptions { cache_dir: None, ..Default::default() }).unwrap());
+    motions_called_free_are_free_on_the_exact_geometry(model, &scene(UR5_CLUTTER), 60, 10);
+}
