@@ -510,15 +510,18 @@ impl CollisionModel {
         for side in &self.sides {
             let body = &self.bodies[side.body];
             // How far a point 1 m from a sphere's centre moves farther than the centre.
-            let reach = match side.from {
-                Some(c) => bodies[side.body * (dof + 1) + c],
-                None => side.joints.iter().map(|&k| self.moved_by[side.body * dof + k] * dq[k]).sum(),
-            };
             let start = out.len();
-            match side.from {
-                Some(c) => out.extend(body.spheres.clone().map(|s| spheres[s * (dof + 1) + c])),
-                None => out.extend(body.spheres.clone().map(|s| side.joints.iter().map(|&k| self.rho[s * dof + k] * dq[k]).sum::<f64>())),
-            }
+            let reach = match side.from {
+                Some(c) => {
+                    out.extend(body.spheres.clone().map(|s| spheres[s * (dof + 1) + c]));
+                    bodies[side.body * (dof + 1) + c]
+                }
+                None => {
+                    let over = |table: &[f64], row: usize| side.joints.iter().map(|&k| table[row * dof + k] * dq[k]).sum::<f64>();
+                    out.extend(body.spheres.clone().map(|s| over(&self.rho, s)));
+                    over(&self.moved_by, side.body)
+                }
+            };
             let (mut bound, mut point) = (0.0_f64, 0.0_f64);
             for (lever, s) in out[start..].iter().zip(body.spheres.clone()) {
                 bound = bound.max(*lever);

@@ -301,8 +301,8 @@ objects:
 ";
 
 /// Random motions between free ends among `scene`'s obstacles: every one the check calls
-/// free is free on the exact geometry at ten times the planner's resolution, and at least
-/// `blocked` of them are not called free.
+/// free is free on the exact geometry at ten times the planner's resolution (`free_wanted` of
+/// them), and at least `blocked_wanted` are not called free.
 fn motions_called_free_are_free_on_the_exact_geometry(
     model: Arc<CollisionModel>,
     scene: &Scene,
