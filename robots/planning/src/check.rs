@@ -167,10 +167,23 @@ pub struct Checker {
 /// The lanes where a sphere touches something, and of those, the ones whose contact the
 /// links' own geometry must confirm (the rest are contacts: spheres that are their links'
 /// shapes, against a primitive or each other).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct Touching {
     lanes: u32,
     unconfirmed: u32,
+}
+
+impl Touching {
+    /// The lanes not yet touching where clearance `d` is none; `exact` when such a contact
+    /// needs no confirming.
+    #[inline(always)]
+    fn add(&mut self, d: L, exact: bool) {
+        let t = lanes::ALL & !less(L::ZERO, d) & !self.lanes;
+        if !exact {
+            self.unconfirmed |= t;
+        }
+        self.lanes |= t;
+    }
 }
 
 impl Checker {
@@ -305,9 +318,7 @@ impl Checker {
         let bodies = self.model.bodies();
         let (ls, lb) = (&levers.sphere, &levers.bound);
         let mut best = enough;
-        let mut touching = 0;
-        // The touching lanes whose contact needs confirming on the links' own geometry.
-        let mut unconfirmed = 0;
+        let mut touching = Touching::default();
         // The lanes where a squared distance `x` is within `reach` (m): where a clearance of
         // √x less what surrounds it could shorten the best span, or be a contact. Compared
         // squared, so that the far pairs (most of them) take no square root and no division.
@@ -320,7 +331,7 @@ impl Checker {
             for &k in list {
                 let o = &self.obstacles[k];
                 if let Some((c, r)) = o.bound {
-                    if within(s.centres[b].sub(&c).norm_squared(), best * lb[b] + (r + body.bound.radius), touching) == 0 {
+                    if within(s.centres[b].sub(&c).norm_squared(), best * lb[b] + (r + body.bound.radius), touching.lanes) == 0 {
                         continue;
                     }
                 }
@@ -328,7 +339,7 @@ impl Checker {
                 // thin and wide, its own bounding sphere far larger than it.
                 if matches!(o.prim, Prim::Box { .. } | Prim::Cylinder { .. } | Prim::Capsule { .. }) {
                     let (x, inflate) = o.core_lanes(&s.centres[b]);
-                    if within(x, best * lb[b] + (inflate + body.bound.radius), touching) == 0 {
+                    if within(x, best * lb[b] + (inflate + body.bound.radius), touching.lanes) == 0 {
                         continue;
                     }
                 }
@@ -336,14 +347,12 @@ impl Checker {
                     // Every sphere is at least as far above the plane as the body's bound's
                     // lowest point, and moves no faster than the body's fastest.
                     let d = s.centres[b].sub(point).dot(normal) - body.bound.radius;
-                    if less(best * lb[b], d) & !touching == lanes::ALL & !touching {
+                    if less(best * lb[b], d) & !touching.lanes == lanes::ALL & !touching.lanes {
                         continue;
                     }
                     for i in body.spheres.clone() {
                         let d = s.world[i].sub(point).dot(normal) - scratch.radius[i];
-                        let t = lanes::ALL & !less(L::ZERO, d) & !touching;
-                        unconfirmed |= if body.spheres_are_its_shapes { 0 } else { t };
-                        touching |= t;
+                        touching.add(d, body.spheres_are_its_shapes);
                         best = best.min(d * inverse[i]);
                     }
                 } else {
@@ -352,18 +361,16 @@ impl Checker {
                     for i in body.spheres.clone() {
                         let (x, inflate) = o.core_lanes(&s.world[i]);
                         let r = inflate + scratch.radius[i];
-                        if within(x, best * ls[i] + r, touching) == 0 {
+                        if within(x, best * ls[i] + r, touching.lanes) == 0 {
                             continue;
                         }
                         let d = x.sqrt() - r;
-                        let t = lanes::ALL & !less(L::ZERO, d) & !touching;
-                        unconfirmed |= if exact { 0 } else { t };
-                        touching |= t;
+                        touching.add(d, exact);
                         best = best.min(d * inverse[i]);
                     }
                 }
-                if touching == lanes::ALL {
-                    return (best, Touching { lanes: touching, unconfirmed });
+                if touching.lanes == lanes::ALL {
+                    return (best, touching);
                 }
             }
         }
@@ -372,32 +379,30 @@ impl Checker {
             let PairLevers { a: la, b: lk, bound: [lba, lbb], .. } = pairs[p];
             let exact = ba.spheres_are_its_shapes && bb.spheres_are_its_shapes;
             let x = s.centres[a].minus(&s.centres[b]).norm_squared();
-            if within(x, best * (lba + lbb) + (ba.bound.radius + bb.bound.radius), touching) == 0 {
+            if within(x, best * (lba + lbb) + (ba.bound.radius + bb.bound.radius), touching.lanes) == 0 {
                 continue;
             }
             for (i, &li) in ba.spheres.clone().zip(la) {
                 let x = s.world[i].minus(&s.centres[b]).norm_squared();
-                if within(x, best * (li + lbb) + (scratch.radius[i] + bb.bound.radius), touching) == 0 {
+                if within(x, best * (li + lbb) + (scratch.radius[i] + bb.bound.radius), touching.lanes) == 0 {
                     continue;
                 }
                 for (k, &lk) in bb.spheres.clone().zip(lk) {
                     let (r, lever) = (scratch.radius[i] + scratch.radius[k], li + lk);
                     let x = s.world[i].minus(&s.world[k]).norm_squared();
-                    if within(x, best * lever + r, touching) == 0 {
+                    if within(x, best * lever + r, touching.lanes) == 0 {
                         continue;
                     }
                     let d = x.sqrt() - r;
-                    let t = lanes::ALL & !less(L::ZERO, d) & !touching;
-                    unconfirmed |= if exact { 0 } else { t };
-                    touching |= t;
+                    touching.add(d, exact);
                     best = best.min(d / lever);
                 }
             }
-            if touching == lanes::ALL {
+            if touching.lanes == lanes::ALL {
                 break;
             }
         }
-        (best, Touching { lanes: touching, unconfirmed })
+        (best, touching)
     }
 
     /// Whether the straight motion from `a` to `b` (joint space) is free, everywhere along it
