@@ -10,7 +10,7 @@ pub use crate::contact::Contact;
 use crate::{
     geometry as exact,
     lanes::{self, less, Fixed, L, LANES, V4},
-    model::{CollisionModel, Levers, PairLevers, Scratch},
+    model::{CollisionModel, LaneScratch, Levers, MotionLevers, PairLevers, Scratch},
     scene::{Scene, Shape},
 };
 
@@ -186,6 +186,14 @@ impl Touching {
     }
 }
 
+/// The pairs a motion's check still looks at: a body and an obstacle, and self pairs (by
+/// index in the model's). The buffers are kept from one motion to the next.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct NearPairs {
+    obstacles: Vec<[usize; 2]>,
+    selves: Vec<usize>,
+}
+
 impl Checker {
     /// The checker of `model` in `scene`.
     pub fn new(model: Arc<CollisionModel>, scene: &Scene) -> Checker {
@@ -262,9 +270,9 @@ impl Checker {
 
     /// Whether the arm as `scratch` holds it (placed) is free within `delta` of motion, each
     /// sphere grown by `delta` times its lever in `levers`.
-    /// `pairs`: the self pairs' own levers (per pair, from [`CollisionModel::pair_levers`]), if
+    /// `pairs`: the self pairs' own levers (the table of [`CollisionModel::motion_levers`]), if
     /// known, else each body's.
-    fn placed_free_within(&self, delta: f64, levers: &Levers, pairs: Option<&[PairLevers<'_>]>, scratch: &Scratch) -> bool {
+    fn placed_free_within(&self, delta: f64, levers: &Levers, pairs: Option<&[f64]>, scratch: &Scratch) -> bool {
         if self.fixed_contact.is_some() {
             return false;
         }
@@ -276,7 +284,7 @@ impl Checker {
             }
         }
         !self.model.self_pairs.iter().enumerate().any(|(p, &[a, b])| match pairs {
-            Some(pairs) => scratch.bodies_touch_within(&self.model, a, b, delta, &pairs[p]),
+            Some(table) => scratch.bodies_touch_within(&self.model, a, b, delta, &PairLevers::of_pair(table, &self.model, p)),
             None => scratch.bodies_touch_within(&self.model, a, b, delta, &PairLevers::of_bodies(levers, &self.model, a, b)),
         })
     }
@@ -307,16 +315,28 @@ impl Checker {
     /// with each other).
     ///
     /// No span is measured longer than `enough` (per lane): a pair of bodies, or a body and
-    /// an obstacle, whose bounds alone give that much is not looked into. `inverse` holds one
-    /// over each sphere's lever, `pairs` the self pairs' own (per pair, from
-    /// [`CollisionModel::pair_levers`]).
-    fn lanes_free_span(&self, enough: L, levers: &Levers, inverse: &[f64], pairs: &[PairLevers<'_>], scratch: &Scratch) -> (L, Touching) {
+    /// an obstacle, whose bounds alone give that much is not looked into. `radius` holds the
+    /// spheres' radii. A body's spheres are placed (in `s`) only when its bound comes near
+    /// something.
+    ///
+    /// Only the pairs in `near` are looked at. On a motion's first batch (`whole`: its lanes'
+    /// stretches make up the whole motion) a pair whose bounds alone give every lane its
+    /// whole stretch is free all along the motion, and is taken out of `near` for the rest of
+    /// it.
+    fn lanes_free_span(
+        &self,
+        enough: L,
+        whole: bool,
+        motion: &MotionLevers,
+        radius: &[f64],
+        s: &mut LaneScratch,
+        near: &mut NearPairs,
+    ) -> (L, Touching) {
         if self.fixed_contact.is_some() {
             return (L::ZERO, Touching { lanes: lanes::ALL, unconfirmed: lanes::ALL });
         }
-        let s = &scratch.lanes;
         let bodies = self.model.bodies();
-        let (ls, lb) = (&levers.sphere, &levers.bound);
+        let (ls, lb, inverse) = (&motion.levers.sphere, &motion.levers.bound, &motion.inverse);
         let mut best = enough;
         let mut touching = Touching::default();
         // The lanes where a squared distance `x` is within `reach` (m): where a clearance of
@@ -326,69 +346,109 @@ impl Checker {
             let r = reach.max(L::ZERO);
             x.simd_le(r * r).to_bitmask() & !touching
         };
-        for (b, list) in self.against.iter().enumerate() {
-            let body = &bodies[b];
-            for &k in list {
-                let o = &self.obstacles[k];
-                if let Some((c, r)) = o.bound {
-                    if within(s.centres[b].sub(&c).norm_squared(), best * lb[b] + (r + body.bound.radius), touching.lanes) == 0 {
+        // On the first batch, whether a squared distance `x` is beyond `reach` plus the whole
+        // stretch's worth of motion (`lever` m per unit of t) in every lane.
+        let far = |x: L, reach: f64, lever: f64| {
+            let r = enough * lever + reach;
+            whole && x.simd_gt(r * r).to_bitmask() == lanes::ALL
+        };
+        let mut kept = 0;
+        for n in 0..near.obstacles.len() {
+            let [b, k] = near.obstacles[n];
+            let (body, o) = (&bodies[b], &self.obstacles[k]);
+            let mut skip = false;
+            if let Some((c, r)) = o.bound {
+                let x = s.centres[b].sub(&c).norm_squared();
+                if far(x, r + body.bound.radius, lb[b]) {
+                    continue;
+                }
+                skip = within(x, best * lb[b] + (r + body.bound.radius), touching.lanes) == 0;
+            }
+            // The body's bounding sphere against the solid itself: a board or a table top is
+            // thin and wide, its own bounding sphere far larger than it.
+            if !skip && matches!(o.prim, Prim::Box { .. } | Prim::Cylinder { .. } | Prim::Capsule { .. }) {
+                let (x, inflate) = o.core_lanes(&s.centres[b]);
+                if far(x, inflate + body.bound.radius, lb[b]) {
+                    continue;
+                }
+                skip = within(x, best * lb[b] + (inflate + body.bound.radius), touching.lanes) == 0;
+            }
+            if let (false, Prim::HalfSpace { point, normal }) = (skip, &o.prim) {
+                // Every sphere is at least as far above the plane as the body's bound's
+                // lowest point, and moves no faster than the body's fastest.
+                let d = s.centres[b].sub(point).dot(normal) - body.bound.radius;
+                if whole && less(enough * lb[b], d) == lanes::ALL {
+                    continue;
+                }
+                skip = less(best * lb[b], d) & !touching.lanes == lanes::ALL & !touching.lanes;
+            }
+            if whole {
+                near.obstacles[kept] = [b, k];
+                kept += 1;
+            }
+            if skip {
+                continue;
+            }
+            self.model.place_spheres_lanes(b, s);
+            if let Prim::HalfSpace { point, normal } = &o.prim {
+                for i in body.spheres.clone() {
+                    let d = s.world[i].sub(point).dot(normal) - radius[i];
+                    touching.add(d, body.spheres_are_its_shapes);
+                    best = best.min(d * inverse[i]);
+                }
+            } else {
+                // A mesh's spheres always touch it (the one-configuration check decides).
+                let exact = body.spheres_are_its_shapes && !matches!(o.prim, Prim::Mesh { .. });
+                for i in body.spheres.clone() {
+                    let (x, inflate) = o.core_lanes(&s.world[i]);
+                    let r = inflate + radius[i];
+                    if within(x, best * ls[i] + r, touching.lanes) == 0 {
                         continue;
                     }
-                }
-                // The body's bounding sphere against the solid itself: a board or a table top is
-                // thin and wide, its own bounding sphere far larger than it.
-                if matches!(o.prim, Prim::Box { .. } | Prim::Cylinder { .. } | Prim::Capsule { .. }) {
-                    let (x, inflate) = o.core_lanes(&s.centres[b]);
-                    if within(x, best * lb[b] + (inflate + body.bound.radius), touching.lanes) == 0 {
-                        continue;
-                    }
-                }
-                if let Prim::HalfSpace { point, normal } = &o.prim {
-                    // Every sphere is at least as far above the plane as the body's bound's
-                    // lowest point, and moves no faster than the body's fastest.
-                    let d = s.centres[b].sub(point).dot(normal) - body.bound.radius;
-                    if less(best * lb[b], d) & !touching.lanes == lanes::ALL & !touching.lanes {
-                        continue;
-                    }
-                    for i in body.spheres.clone() {
-                        let d = s.world[i].sub(point).dot(normal) - scratch.radius[i];
-                        touching.add(d, body.spheres_are_its_shapes);
-                        best = best.min(d * inverse[i]);
-                    }
-                } else {
-                    // A mesh's spheres always touch it (the one-configuration check decides).
-                    let exact = body.spheres_are_its_shapes && !matches!(o.prim, Prim::Mesh { .. });
-                    for i in body.spheres.clone() {
-                        let (x, inflate) = o.core_lanes(&s.world[i]);
-                        let r = inflate + scratch.radius[i];
-                        if within(x, best * ls[i] + r, touching.lanes) == 0 {
-                            continue;
-                        }
-                        let d = x.sqrt() - r;
-                        touching.add(d, exact);
-                        best = best.min(d * inverse[i]);
-                    }
-                }
-                if touching.lanes == lanes::ALL {
-                    return (best, touching);
+                    let d = x.sqrt() - r;
+                    touching.add(d, exact);
+                    best = best.min(d * inverse[i]);
                 }
             }
+            if touching.lanes == lanes::ALL {
+                if whole {
+                    // The pairs not looked at stay.
+                    near.obstacles.copy_within(n + 1.., kept);
+                    near.obstacles.truncate(kept + near.obstacles.len() - n - 1);
+                }
+                return (best, touching);
+            }
         }
-        for (p, &[a, b]) in self.model.self_pairs.iter().enumerate() {
+        if whole {
+            near.obstacles.truncate(kept);
+        }
+        let mut kept = 0;
+        for n in 0..near.selves.len() {
+            let p = near.selves[n];
+            let [a, b] = self.model.self_pairs[p];
             let (ba, bb) = (&bodies[a], &bodies[b]);
-            let PairLevers { a: la, b: lk, bound: [lba, lbb], .. } = pairs[p];
+            let PairLevers { a: la, b: lk, bound: [lba, lbb], .. } = PairLevers::of_pair(&motion.pairs, &self.model, p);
             let exact = ba.spheres_are_its_shapes && bb.spheres_are_its_shapes;
             let x = s.centres[a].minus(&s.centres[b]).norm_squared();
+            if far(x, ba.bound.radius + bb.bound.radius, lba + lbb) {
+                continue;
+            }
+            if whole {
+                near.selves[kept] = p;
+                kept += 1;
+            }
             if within(x, best * (lba + lbb) + (ba.bound.radius + bb.bound.radius), touching.lanes) == 0 {
                 continue;
             }
+            self.model.place_spheres_lanes(a, s);
             for (i, &li) in ba.spheres.clone().zip(la) {
                 let x = s.world[i].minus(&s.centres[b]).norm_squared();
-                if within(x, best * (li + lbb) + (scratch.radius[i] + bb.bound.radius), touching.lanes) == 0 {
+                if within(x, best * (li + lbb) + (radius[i] + bb.bound.radius), touching.lanes) == 0 {
                     continue;
                 }
+                self.model.place_spheres_lanes(b, s);
                 for (k, &lk) in bb.spheres.clone().zip(lk) {
-                    let (r, lever) = (scratch.radius[i] + scratch.radius[k], li + lk);
+                    let (r, lever) = (radius[i] + radius[k], li + lk);
                     let x = s.world[i].minus(&s.world[k]).norm_squared();
                     if within(x, best * lever + r, touching.lanes) == 0 {
                         continue;
@@ -399,8 +459,15 @@ impl Checker {
                 }
             }
             if touching.lanes == lanes::ALL {
-                break;
+                if whole {
+                    near.selves.copy_within(n + 1.., kept);
+                    near.selves.truncate(kept + near.selves.len() - n - 1);
+                }
+                return (best, touching);
             }
+        }
+        if whole {
+            near.selves.truncate(kept);
         }
         (best, touching)
     }
@@ -426,20 +493,39 @@ impl Checker {
     /// `checks` counts the configurations checked (a middle once; once more when its hull
     /// check is grown and fails).
     pub fn motion_is_free(&self, a: &[f64], b: &[f64], tolerance: f64, scratch: &mut Scratch, checks: &mut u64) -> bool {
-        // m per unit of t: how far each point of the arm moves along the whole motion.
-        let levers = self.model.motion_levers(a, b);
+        // m per unit of t: how far each point of the arm moves along the whole motion. Its
+        // buffers are the scratch's, lent out for the motion.
+        let mut motion = std::mem::take(&mut scratch.motion);
+        self.model.motion_levers(a, b, &mut motion);
+        // Every pair, until the first batch says which are far all along.
+        let near = &mut scratch.near;
+        near.obstacles.clear();
+        near.obstacles.extend(self.against.iter().enumerate().flat_map(|(b, list)| list.iter().map(move |&k| [b, k])));
+        near.selves.clear();
+        near.selves.extend(0..self.model.self_pairs.len());
+        let free = self.motion_is_free_with(a, b, tolerance, &motion, scratch, checks);
+        scratch.motion = motion;
+        free
+    }
+
+    fn motion_is_free_with(
+        &self,
+        a: &[f64],
+        b: &[f64],
+        tolerance: f64,
+        motion: &MotionLevers,
+        scratch: &mut Scratch,
+        checks: &mut u64,
+    ) -> bool {
+        let levers = &motion.levers;
         let lever = levers.max();
-        // A sphere that does not move has no lever: its clearance covers any span.
-        let inverse: Vec<f64> = levers.sphere.iter().map(|l| if *l > 0.0 { 1.0 / l } else { f64::INFINITY }).collect();
-        // Each self pair's levers, read out of their table once for the whole motion.
-        let table = self.model.pair_levers(a, b);
-        let pairs: Vec<PairLevers<'_>> = (0..self.model.self_pairs.len()).map(|p| PairLevers::of_pair(&table, &self.model, p)).collect();
         let mut q = vec![0.0; a.len()];
         let (from, step): (Vec<L>, Vec<L>) = a.iter().zip(b).map(|(x, y)| (L::splat(*x), L::splat(y - x))).unzip();
         let mut q_lanes = from.clone();
         // Stretches of t not yet covered, coarse to fine.
         let mut stretches = std::collections::VecDeque::from([(0.0_f64, 1.0_f64)]);
         let mut batch = [(0.0, 0.0); LANES];
+        let mut whole = true;
         while !stretches.is_empty() {
             // Lanes left empty take halves of the longest stretches: checked at no cost.
             while stretches.len() < LANES {
@@ -463,8 +549,10 @@ impl Checker {
                 *q = *f + *s * t;
             }
             *checks += n as u64;
-            self.model.place_lanes(&q_lanes, scratch);
-            let (spans, touching) = self.lanes_free_span(L::from(half), &levers, &inverse, &pairs, scratch);
+            self.model.place_lanes(&q_lanes, &mut scratch.lanes);
+            let (spans, touching) =
+                self.lanes_free_span(L::from(half), whole, motion, &scratch.radius, &mut scratch.lanes, &mut scratch.near);
+            whole = false;
             let spans = spans.to_array();
             for (k, &(t0, t1)) in batch.iter().enumerate().take(n) {
                 let (m, half) = (middle[k], half[k]);
@@ -489,12 +577,12 @@ impl Checker {
                     *x = a + (b - a) * m;
                 }
                 self.model.place(&q, scratch);
-                if self.placed_free_within(half, &levers, Some(&pairs), scratch) {
+                if self.placed_free_within(half, levers, Some(&motion.pairs), scratch) {
                     continue;
                 }
                 *checks += 1;
                 // The arm is placed at the middle already: the same configuration, ungrown.
-                if !self.placed_free_within(0.0, &levers, Some(&pairs), scratch) {
+                if !self.placed_free_within(0.0, levers, Some(&motion.pairs), scratch) {
                     return false;
                 }
                 if half * lever < tolerance {
@@ -505,5 +593,73 @@ impl Checker {
             }
         }
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::ModelOptions;
+    use braco_robot::Robot;
+    use rand::{Rng, SeedableRng};
+
+    /// A motion's check sets aside, after its first batch, the pairs whose bounds alone keep
+    /// them apart all along it: along random motions of the UR5 among a board, a block, a
+    /// post, a bar and a ball (and the floor), no sphere of a set-aside pair touches the other
+    /// side anywhere, at 200 points, and some pairs are set aside and some kept.
+    #[test]
+    fn a_pair_set_aside_after_the_first_batch_stays_apart_all_along_the_motion() {
+        let robot = Robot::builtin("ur5").unwrap();
+        let model = Arc::new(CollisionModel::new(&robot, &ModelOptions { samples: 0, cache_dir: None, ..Default::default() }).unwrap());
+        let scene = Scene::from_yaml(
+            "
+objects:
+  - {name: board, box: {size: [0.6, 0.8, 0.02]}, xyz: [-0.5, 0.0, 0.45]}
+  - {name: block, box: {size: [0.2, 0.2, 0.3]}, xyz: [-0.4, 0.4, 0.15]}
+  - {name: post, cylinder: {radius: 0.05, length: 0.8}, xyz: [0.35, -0.35, 0.4]}
+  - {name: bar, capsule: {radius: 0.04, length: 0.6}, xyz: [0.0, 0.45, 0.5], rpy: [1.5708, 0.0, 0.0]}
+  - {name: ball, sphere: {radius: 0.12}, xyz: [0.4, 0.3, 0.4]}
+",
+            "clutter.yaml".as_ref(),
+        )
+        .unwrap();
+        let checker = Checker::new(model.clone(), &scene);
+        let (mut scratch, mut at) = (checker.scratch(), checker.scratch());
+        let every: usize = checker.against.iter().map(Vec::len).sum();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(9);
+        let (mut set_aside, mut kept) = (0, 0);
+        for _ in 0..300 {
+            let a: Vec<f64> = (0..model.dof()).map(|k| rng.random_range(model.lower[k].max(-3.0)..=model.upper[k].min(3.0))).collect();
+            let b: Vec<f64> = a.iter().map(|x| x + rng.random_range(-1.5..1.5)).collect();
+            checker.motion_is_free(&a, &b, 1e-4, &mut scratch, &mut 0);
+            let near = scratch.near.clone();
+            set_aside += every - near.obstacles.len() + model.self_pairs.len() - near.selves.len();
+            kept += near.obstacles.len() + near.selves.len();
+            for step in 0..=200 {
+                let t = step as f64 / 200.0;
+                let q: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x + (y - x) * t).collect();
+                model.place(&q, &mut at);
+                for (body, list) in checker.against.iter().enumerate() {
+                    for &k in list.iter().filter(|&&k| !near.obstacles.contains(&[body, k])) {
+                        let o = &checker.obstacles[k];
+                        for i in model.bodies()[body].spheres.clone() {
+                            assert!(!o.hits(&at.world[i], at.radius[i]), "{a:?} → {b:?} at t = {t}: sphere {i} touches `{}`", o.name);
+                        }
+                    }
+                }
+                for (p, &[x, y]) in model.self_pairs.iter().enumerate().filter(|(p, _)| !near.selves.contains(p)) {
+                    for i in model.bodies()[x].spheres.clone() {
+                        for k in model.bodies()[y].spheres.clone() {
+                            let r = at.radius[i] + at.radius[k];
+                            assert!(
+                                (at.world[i] - at.world[k]).norm() > r,
+                                "{a:?} → {b:?} at t = {t}: pair {p}'s spheres {i} and {k} touch"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        assert!(set_aside > 0 && kept > 0, "{set_aside} pairs set aside, {kept} kept");
     }
 }

@@ -243,10 +243,12 @@ pub struct CollisionModel {
     /// relative to the other body of a pair (those that drive a tree joint below the two
     /// links' common ancestor; the joints above it carry both bodies together and change no
     /// distance between them), with where its levers start in
-    /// [`CollisionModel::pair_levers`]' table.
+    /// the pair table of [`CollisionModel::motion_levers`].
     sides: Vec<Side>,
-    /// Per self pair, its two sides in `sides`.
-    pair_sides: Vec<[usize; 2]>,
+    /// Per self pair, where its two sides' sphere levers lie in the pair table of
+    /// [`CollisionModel::motion_levers`] (each side's bound's lever just after them, then its
+    /// points').
+    pair_sides: Vec<[Range<usize>; 2]>,
     /// Pairs of bodies not checked, with why.
     pub(crate) skipped_pairs: Vec<([usize; 2], PairReason)>,
     /// Bodies that touch the floor in every sampled configuration (a base standing on it):
@@ -415,7 +417,9 @@ impl CollisionModel {
         // distance from each joint's origin is at most r more, and its lever at most r·‖w‖ more
         // (w: the weights of the planned joints that move it; √n for n joints, no mimics).
         let reach: Vec<f64> = rows(&model.moved_by, dof, model.bodies.len()).map(norm).collect();
-        model.levers = model.levers_of(sphere, &reach);
+        let mut levers = Levers { sphere, ..Default::default() };
+        model.bodies_levers(&mut levers, |b| reach[b]);
+        model.levers = levers;
         match cached {
             Some(c) => {
                 model.self_pairs = c.self_pairs;
@@ -455,82 +459,94 @@ impl CollisionModel {
         rho
     }
 
-    /// The levers of a motion from the spheres' own: each body's bound grows by its spheres'
-    /// largest, and a point of its geometry by its sphere's lever plus the sphere's radius
-    /// times `reach[body]` (how far a point at 1 m from a joint's origin moves, at most).
-    fn levers_of(&self, sphere: Vec<f64>, reach: &[f64]) -> Levers {
-        let bound = self.bodies.iter().map(|b| b.spheres.clone().map(|s| sphere[s]).fold(0.0, f64::max)).collect();
-        let point = self
-            .bodies
-            .iter()
-            .zip(reach)
-            .map(|(b, r)| b.spheres.clone().map(|s| sphere[s] + self.spheres[s].radius * r).fold(0.0, f64::max))
-            .collect();
-        Levers { sphere, bound, point }
+    /// The bodies' levers from their spheres' (`levers.sphere`): each body's bound grows by its
+    /// spheres' largest, and a point of its geometry by its sphere's lever plus the sphere's
+    /// radius times `reach(body)` (how far a point at 1 m from a joint's origin moves, at most).
+    fn bodies_levers(&self, levers: &mut Levers, reach: impl Fn(usize) -> f64) {
+        levers.bound.clear();
+        levers.point.clear();
+        for (b, body) in self.bodies.iter().enumerate() {
+            let (r, mut bound, mut point) = (reach(b), 0.0_f64, 0.0_f64);
+            for s in body.spheres.clone() {
+                bound = bound.max(levers.sphere[s]);
+                point = point.max(levers.sphere[s] + self.spheres[s].radius * r);
+            }
+            levers.bound.push(bound);
+            levers.point.push(point);
+        }
     }
 
-    /// The levers of the straight motion from `a` to `b`, m per unit of its parameter t ∈
-    /// [0, 1]: a sphere's centre moves at most Σ_k |b_k − a_k| ρ_k along it, and a point of a
-    /// body's geometry at most its sphere's radius times Σ_k w_k |b_k − a_k| (the weights of
-    /// the joints that move the body) more. Never more than the Euclidean levers times |b − a|, and less when
-    /// the motion is not along the joints that move a sphere the most.
-    pub(crate) fn motion_levers(&self, a: &[f64], b: &[f64]) -> Levers {
-        let dq: Vec<f64> = a.iter().zip(b).map(|(x, y)| (y - x).abs()).collect();
-        let along = |w: &[f64]| w.iter().zip(&dq).map(|(w, d)| w * d).sum::<f64>();
-        let sphere = rows(&self.rho, self.dof(), self.spheres.len()).map(along).collect();
-        let reach: Vec<f64> = rows(&self.moved_by, self.dof(), self.bodies.len()).map(along).collect();
-        self.levers_of(sphere, &reach)
-    }
-
-    /// The levers of the straight motion from `a` to `b` for the self pairs, m per unit of
-    /// its parameter: how fast the distance between a sphere of one body of a pair and the
-    /// other body can change. Only the joints that move one body relative to the other count
-    /// (Σ_k |b_k − a_k| ρ_k over them): the distance between two points is the same in any
-    /// frame, and in the frame of the two links' common ancestor the joints above it do not
-    /// move them. A table of each side's (a body against the pairs it shares a common ancestor
-    /// with): its spheres', then the largest of them (its bound's), then its lever for any
-    /// point of its geometry; [`PairLevers::of_pair`] reads a pair's.
-    pub(crate) fn pair_levers(&self, a: &[f64], b: &[f64]) -> Vec<f64> {
+    /// The levers of the straight motion from `a` to `b`, into `out` (its buffers kept from
+    /// one motion to the next: no allocation once they have grown).
+    ///
+    /// In the root frame, m per unit of the motion's parameter t ∈ [0, 1]: a sphere's centre
+    /// moves at most Σ_k |b_k − a_k| ρ_k along it, and a point of a body's geometry at most
+    /// its sphere's radius times Σ_k w_k |b_k − a_k| (the weights of the joints that move the
+    /// body) more. Never more than the Euclidean levers times |b − a|, and less when the
+    /// motion is not along the joints that move a sphere the most.
+    ///
+    /// For the self pairs: how fast the distance between a sphere of one body of a pair and
+    /// the other body can change. Only the joints that move one body relative to the other
+    /// count (Σ_k |b_k − a_k| ρ_k over them): the distance between two points is the same in
+    /// any frame, and in the frame of the two links' common ancestor the joints above it do
+    /// not move them. A table of each side's (a body against the pairs it shares a common
+    /// ancestor with): its spheres', then the largest of them (its bound's), then its lever
+    /// for any point of its geometry; [`PairLevers::of_pair`] reads a pair's.
+    pub(crate) fn motion_levers(&self, a: &[f64], b: &[f64], out: &mut MotionLevers) {
         let dof = self.dof();
-        let dq: Vec<f64> = a.iter().zip(b).map(|(x, y)| (y - x).abs()).collect();
-        // Per sphere (then per body), Σ_{k ≥ c} ρ_k |Δq_k| for every c: a side whose joints are
-        // all those from c on that move its body (a serial chain's, below a common ancestor)
-        // reads its levers there, one lookup per sphere.
-        let suffix = |table: &[f64], rows: usize| {
-            let mut out = vec![0.0; rows * (dof + 1)];
+        out.dq.clear();
+        out.dq.extend(a.iter().zip(b).map(|(x, y)| (y - x).abs()));
+        let dq = &out.dq;
+        // Per sphere (then per body), Σ_{k ≥ c} ρ_k |Δq_k| for every c: the root frame's levers
+        // are the sums from 0; a side whose joints are all those from c on that move its body
+        // (a serial chain's, below a common ancestor) reads its levers at c, one lookup per
+        // sphere.
+        let suffix = |table: &[f64], rows: usize, out: &mut Vec<f64>| {
+            out.clear();
+            out.resize(rows * (dof + 1), 0.0);
             for (row, sums) in table.chunks_exact(dof.max(1)).take(rows).zip(out.chunks_exact_mut(dof + 1)) {
-                for k in (0..dof).rev() {
-                    sums[k] = sums[k + 1] + row[k] * dq[k];
+                let mut sum = 0.0;
+                for ((x, r), d) in sums.iter_mut().zip(row).zip(dq).rev() {
+                    sum += r * d;
+                    *x = sum;
                 }
             }
-            out
         };
-        let (spheres, bodies) = (suffix(&self.rho, self.spheres.len()), suffix(&self.moved_by, self.bodies.len()));
-        let mut out = Vec::with_capacity(self.sides.last().map_or(0, |s| s.end(self)));
+        suffix(&self.rho, self.spheres.len(), &mut out.spheres);
+        suffix(&self.moved_by, self.bodies.len(), &mut out.bodies);
+        let (spheres, bodies) = (&out.spheres, &out.bodies);
+        let levers = &mut out.levers;
+        levers.sphere.clear();
+        levers.sphere.extend(spheres.chunks_exact(dof + 1).map(|sums| sums[0]));
+        self.bodies_levers(levers, |b| bodies[b * (dof + 1)]);
+        // A sphere that does not move has no lever: its clearance covers any span.
+        out.inverse.clear();
+        out.inverse.extend(levers.sphere.iter().map(|l| if *l > 0.0 { 1.0 / l } else { f64::INFINITY }));
+        let table = &mut out.pairs;
+        table.clear();
         for side in &self.sides {
             let body = &self.bodies[side.body];
             // How far a point 1 m from a sphere's centre moves farther than the centre.
-            let start = out.len();
+            let start = table.len();
             let reach = match side.from {
                 Some(c) => {
-                    out.extend(body.spheres.clone().map(|s| spheres[s * (dof + 1) + c]));
+                    table.extend(body.spheres.clone().map(|s| spheres[s * (dof + 1) + c]));
                     bodies[side.body * (dof + 1) + c]
                 }
                 None => {
                     let over = |table: &[f64], row: usize| side.joints.iter().map(|&k| table[row * dof + k] * dq[k]).sum::<f64>();
-                    out.extend(body.spheres.clone().map(|s| over(&self.rho, s)));
+                    table.extend(body.spheres.clone().map(|s| over(&self.rho, s)));
                     over(&self.moved_by, side.body)
                 }
             };
             let (mut bound, mut point) = (0.0_f64, 0.0_f64);
-            for (lever, s) in out[start..].iter().zip(body.spheres.clone()) {
+            for (lever, s) in table[start..].iter().zip(body.spheres.clone()) {
                 bound = bound.max(*lever);
                 point = point.max(lever + self.spheres[s].radius * reach);
             }
-            out.push(bound);
-            out.push(point);
+            table.push(bound);
+            table.push(point);
         }
-        out
     }
 
     /// The sides of the self pairs (each once) and each pair's two.
@@ -569,7 +585,10 @@ impl CollisionModel {
                     }
                 }
             });
-            pair_sides.push(ends);
+            pair_sides.push(ends.map(|i| {
+                let side: &Side = &sides[i];
+                side.start..side.start + self.bodies[side.body].spheres.len()
+            }));
         }
         self.sides = sides;
         self.pair_sides = pair_sides;
@@ -746,15 +765,20 @@ impl CollisionModel {
                 poses: vec![Pose4::identity(); self.robot_model.links.len()],
                 world: vec![V4::ZERO; self.spheres.len()],
                 centres: vec![V4::ZERO; self.bodies.len()],
+                placed: vec![0; self.bodies.len()],
+                generation: 0,
             },
+            motion: MotionLevers::default(),
+            near: Default::default(),
         }
     }
 
     /// [`CollisionModel::place`] for [`lanes::LANES`] configurations at once: `q[k]` holds
-    /// joint k's value in each lane. Into `scratch.lanes`: every link's pose and every sphere's
-    /// and bound's centre.
-    pub(crate) fn place_lanes(&self, q: &[lanes::L], scratch: &mut Scratch) {
-        let s = &mut scratch.lanes;
+    /// joint k's value in each lane. Into `lanes`: every link's pose and every body's bound's
+    /// centre; a body's spheres are placed when they are first asked for
+    /// ([`CollisionModel::place_spheres_lanes`]): most bodies are far from everything, and
+    /// their bounds say so.
+    pub(crate) fn place_lanes(&self, q: &[lanes::L], s: &mut LaneScratch) {
         for j in &self.lane_joints {
             let at = s.poses[j.parent].then(&j.origin);
             s.poses[j.child] = match &j.motion {
@@ -767,11 +791,22 @@ impl CollisionModel {
             };
         }
         for (b, body) in self.bodies.iter().enumerate() {
+            s.centres[b] = s.poses[body.link_id].apply(&body.bound.center);
+        }
+        s.generation += 1;
+    }
+
+    /// Body `b`'s spheres in `lanes.world`, placed where [`CollisionModel::place_lanes`] last
+    /// put its link (once per placing).
+    #[inline]
+    pub(crate) fn place_spheres_lanes(&self, b: usize, s: &mut LaneScratch) {
+        if s.placed[b] != s.generation {
+            let body = &self.bodies[b];
             let pose = &s.poses[body.link_id];
             for i in body.spheres.clone() {
                 s.world[i] = pose.apply(&self.spheres[i].center);
             }
-            s.centres[b] = pose.apply(&body.bound.center);
+            s.placed[b] = s.generation;
         }
     }
 
@@ -817,6 +852,10 @@ pub struct Scratch {
     pub centres: Vec<nalgebra::Vector3<f64>>,
     /// The same for several configurations at once ([`CollisionModel::place_lanes`]).
     pub(crate) lanes: LaneScratch,
+    /// The levers of the motion being checked.
+    pub(crate) motion: MotionLevers,
+    /// The pairs its check still looks at.
+    pub(crate) near: crate::check::NearPairs,
 }
 
 /// Where the arm's links and spheres are, for [`lanes::LANES`] configurations at once.
@@ -828,6 +867,10 @@ pub(crate) struct LaneScratch {
     pub world: Vec<V4>,
     /// Per body, the centre of its bound in the root frame.
     pub centres: Vec<V4>,
+    /// Per body, the placing its spheres in `world` are from.
+    placed: Vec<u64>,
+    /// How many times the lanes were placed.
+    generation: u64,
 }
 
 /// How far the arm's points can move at most, m per unit of some measure of motion (a
@@ -848,6 +891,23 @@ impl Levers {
     pub(crate) fn max(&self) -> f64 {
         self.point.iter().copied().fold(0.0, f64::max)
     }
+}
+
+/// A straight motion's levers ([`CollisionModel::motion_levers`]), with the buffers they are
+/// summed in.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct MotionLevers {
+    /// In the root frame, m per unit of the motion's parameter.
+    pub levers: Levers,
+    /// Per sphere, one over its lever (infinite for a sphere the motion does not move).
+    pub inverse: Vec<f64>,
+    /// The self pairs' sides' levers, as [`PairLevers::of_pair`] reads them.
+    pub pairs: Vec<f64>,
+    /// |b_k − a_k| per planned joint.
+    dq: Vec<f64>,
+    /// Per sphere, then per body: the sums from each joint on.
+    spheres: Vec<f64>,
+    bodies: Vec<f64>,
 }
 
 impl Scratch {
@@ -893,7 +953,7 @@ struct Side {
     joints: Vec<usize>,
     /// `Some(c)` when `joints` are every joint from c on that moves `body`.
     from: Option<usize>,
-    /// Where its levers start in [`CollisionModel::pair_levers`]' table.
+    /// Where its levers start in the pair table of [`CollisionModel::motion_levers`].
     start: usize,
 }
 
@@ -927,15 +987,16 @@ impl<'a> PairLevers<'a> {
         }
     }
 
-    /// Self pair `p`'s from a table of [`CollisionModel::pair_levers`].
+    /// Self pair `p`'s, from the pair table of [`CollisionModel::motion_levers`].
+    #[inline]
     pub(crate) fn of_pair(table: &'a [f64], model: &CollisionModel, p: usize) -> PairLevers<'a> {
-        let side = |i: usize| {
-            let s = &model.sides[model.pair_sides[p][i]];
-            let n = model.bodies[s.body].spheres.len();
-            (&table[s.start..s.start + n], table[s.start + n], table[s.start + n + 1])
-        };
-        let ((a, bound_a, point_a), (b, bound_b, point_b)) = (side(0), side(1));
-        PairLevers { a, b, bound: [bound_a, bound_b], point: [point_a, point_b] }
+        let [a, b] = &model.pair_sides[p];
+        PairLevers {
+            a: &table[a.clone()],
+            b: &table[b.clone()],
+            bound: [table[a.end], table[b.end]],
+            point: [table[a.end + 1], table[b.end + 1]],
+        }
     }
 }
 
@@ -976,7 +1037,9 @@ mod tests {
             let a: Vec<f64> = (0..model.dof()).map(|k| rng.random_range(model.lower[k]..=model.upper[k])).collect();
             // Mostly one or two joints, as a shortcut or a wrist motion moves them.
             let b: Vec<f64> = a.iter().map(|x| if rng.random_bool(0.3) { x + rng.random_range(-1.0..1.0) } else { *x }).collect();
-            let levers = model.motion_levers(&a, &b);
+            let mut motion = MotionLevers::default();
+            model.motion_levers(&a, &b, &mut motion);
+            let levers = &motion.levers;
             let length = a.iter().zip(&b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
             for (m, e) in levers.sphere.iter().zip(&model.levers().sphere) {
                 assert!(*m <= e * length + 1e-12, "{m} > {e} × {length}");
@@ -1009,7 +1072,9 @@ mod tests {
         for _ in 0..200 {
             let a: Vec<f64> = (0..model.dof()).map(|k| rng.random_range(model.lower[k]..=model.upper[k])).collect();
             let b: Vec<f64> = a.iter().map(|x| if rng.random_bool(0.4) { x + rng.random_range(-1.0..1.0) } else { *x }).collect();
-            let levers = model.pair_levers(&a, &b);
+            let mut motion = MotionLevers::default();
+            model.motion_levers(&a, &b, &mut motion);
+            let levers = motion.pairs;
             model.place(&a, &mut at_a);
             for step in 1..=10 {
                 let t = step as f64 / 10.0;
@@ -1030,7 +1095,9 @@ mod tests {
         // The base joint alone: only pairs with the base link itself have levers.
         let mut b = vec![0.0; model.dof()];
         b[0] = 1.0;
-        let levers = model.pair_levers(&vec![0.0; model.dof()], &b);
+        let mut motion = MotionLevers::default();
+        model.motion_levers(&vec![0.0; model.dof()], &b, &mut motion);
+        let levers = motion.pairs;
         for (p, &[x, y]) in model.self_pairs.iter().enumerate() {
             let pair = PairLevers::of_pair(&levers, &model, p);
             let moving = pair.a.iter().chain(pair.b).chain(&pair.bound).chain(&pair.point).any(|l| *l > 0.0);
@@ -1053,7 +1120,10 @@ mod tests {
         for _ in 0..50 {
             let a: Vec<f64> = (0..model.dof()).map(|k| rng.random_range(model.lower[k]..=model.upper[k])).collect();
             let b: Vec<f64> = (0..model.dof()).map(|k| rng.random_range(model.lower[k]..=model.upper[k])).collect();
-            for (x, y) in model.pair_levers(&a, &b).iter().zip(summed.pair_levers(&a, &b)) {
+            let (mut from_sums, mut over_joints) = (MotionLevers::default(), MotionLevers::default());
+            model.motion_levers(&a, &b, &mut from_sums);
+            summed.motion_levers(&a, &b, &mut over_joints);
+            for (x, y) in from_sums.pairs.iter().zip(&over_joints.pairs) {
                 assert!((x - y).abs() <= 1e-12 * (1.0 + y.abs()), "{x} from the sums, {y} summed");
             }
         }
