@@ -79,11 +79,27 @@ pub(crate) fn less(a: L, b: L) -> u32 {
 pub(crate) struct Fixed {
     pub r: Matrix3<f64>,
     pub t: Vector3<f64>,
+    /// What the rotation leaves out: most joint origins turn about none of their axes or one.
+    turn: Turn,
+}
+
+/// The shape of a [`Fixed`]'s rotation matrix, as its exact zeros and ones say.
+#[derive(Debug, Clone, Copy)]
+enum Turn {
+    /// The identity.
+    None,
+    /// About the frame's own axis `i`: row and column `i` are zero but for their common entry
+    /// (an origin's roll, pitch or yaw alone).
+    About(usize),
+    Any,
 }
 
 impl From<&Isometry3<f64>> for Fixed {
     fn from(iso: &Isometry3<f64>) -> Fixed {
-        Fixed { r: iso.rotation.to_rotation_matrix().into_inner(), t: iso.translation.vector }
+        let r = iso.rotation.to_rotation_matrix().into_inner();
+        let unit = |i: usize| (0..3).all(|k| k == i || (r[(i, k)] == 0.0 && r[(k, i)] == 0.0));
+        let turn = if r == Matrix3::identity() { Turn::None } else { (0..3).find(|&i| unit(i)).map_or(Turn::Any, Turn::About) };
+        Fixed { r, t: iso.translation.vector, turn }
     }
 }
 
@@ -123,16 +139,37 @@ impl Pose4 {
         Pose4 { r: [[o, z, z], [z, o, z], [z, z, o]], t: V4::ZERO }
     }
 
-    /// `self · m`.
+    /// `self · m`. The terms of `m`'s exact zeros are left out (the same sums: a product
+    /// with a zero adds nothing), as are those of its translation's.
     #[inline(always)]
     pub(crate) fn then(&self, m: &Fixed) -> Pose4 {
-        let mut r = [[L::ZERO; 3]; 3];
-        for (i, row) in r.iter_mut().enumerate() {
-            for (j, x) in row.iter_mut().enumerate() {
-                *x = self.r[i][0] * m.r[(0, j)] + self.r[i][1] * m.r[(1, j)] + self.r[i][2] * m.r[(2, j)];
+        let mut r = self.r;
+        match m.turn {
+            Turn::None => {}
+            Turn::About(i) => {
+                // Column i keeps its direction; the two across it turn into each other.
+                let (a, b) = ((i + 1) % 3, (i + 2) % 3);
+                for (out, row) in r.iter_mut().zip(&self.r) {
+                    out[i] = row[i] * m.r[(i, i)];
+                    out[a] = row[a] * m.r[(a, a)] + row[b] * m.r[(b, a)];
+                    out[b] = row[a] * m.r[(a, b)] + row[b] * m.r[(b, b)];
+                }
+            }
+            Turn::Any => {
+                for (out, row) in r.iter_mut().zip(&self.r) {
+                    for (j, x) in out.iter_mut().enumerate() {
+                        *x = row[0] * m.r[(0, j)] + row[1] * m.r[(1, j)] + row[2] * m.r[(2, j)];
+                    }
+                }
             }
         }
-        Pose4 { r, t: self.apply(&m.t) }
+        let mut d = V4::ZERO;
+        for k in (0..3).filter(|&k| m.t[k] != 0.0) {
+            d.x += self.r[0][k] * m.t[k];
+            d.y += self.r[1][k] * m.t[k];
+            d.z += self.r[2][k] * m.t[k];
+        }
+        Pose4 { r, t: V4 { x: d.x + self.t.x, y: d.y + self.t.y, z: d.z + self.t.z } }
     }
 
     /// `self · R(axis, θ)`, given cos θ and sin θ per lane.
@@ -191,22 +228,40 @@ mod tests {
     use nalgebra::{Point3, Translation3, UnitQuaternion};
 
     /// Every lane of a chain of turns, slides and constant transforms lands where nalgebra's
-    /// isometries put it.
+    /// isometries put it: for an origin that turns about none of its axes, about one (a roll,
+    /// a pitch, a yaw alone), or about any.
     #[test]
     fn a_pose_in_lanes_is_the_pose_of_each_configuration() {
-        let origin = Isometry3::new(Vector3::new(0.1, -0.2, 0.3), Vector3::new(0.3, 0.2, -0.5));
+        let origins = [
+            (Isometry3::new(Vector3::new(0.1, -0.2, 0.3), Vector3::new(0.3, 0.2, -0.5)), "any"),
+            (Isometry3::translation(0.0, 0.0, 0.333), "none"),
+            (Isometry3::from_parts(Translation3::new(0.0, -0.316, 0.0), UnitQuaternion::from_euler_angles(1.2, 0.0, 0.0)), "about 0"),
+            (Isometry3::from_parts(Translation3::new(0.0825, 0.0, 0.0), UnitQuaternion::from_euler_angles(0.0, -0.7, 0.0)), "about 1"),
+            (Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.0), UnitQuaternion::from_euler_angles(0.0, 0.0, 2.1)), "about 2"),
+        ];
         let axes = [Vector3::x(), -Vector3::y(), Vector3::z(), Vector3::new(0.6, 0.0, 0.8)];
         let angles = [0.3, -1.2, 2.5, -3.0];
         let point = Vector3::new(0.05, 0.07, -0.4);
-        for axis in axes {
-            let theta = L::from(angles);
-            let (s, c) = theta.sin_cos();
-            let lanes = Pose4::identity().then(&Fixed::from(&origin)).turn(&Axis::new(&axis), c, s).slide(&axis, theta * 0.1).apply(&point);
-            for (k, a) in angles.iter().enumerate() {
-                let unit = nalgebra::Unit::new_normalize(axis);
-                let iso = origin * UnitQuaternion::from_axis_angle(&unit, *a) * Translation3::from(axis * (a * 0.1));
-                let want = (iso * Point3::from(point)).coords;
-                assert!((lanes.lane(k) - want).norm() < 1e-12, "axis {axis:?} lane {k}: {:?} vs {want:?}", lanes.lane(k));
+        for (origin, kind) in origins {
+            let fixed = Fixed::from(&origin);
+            let seen = match fixed.turn {
+                Turn::None => "none".to_string(),
+                Turn::About(i) => format!("about {i}"),
+                Turn::Any => "any".to_string(),
+            };
+            assert_eq!(seen, kind, "{origin:?}");
+            for axis in axes {
+                let theta = L::from(angles);
+                let (s, c) = theta.sin_cos();
+                // Twice the origin: once from the identity, once from a turned pose.
+                let lanes =
+                    Pose4::identity().then(&fixed).turn(&Axis::new(&axis), c, s).slide(&axis, theta * 0.1).then(&fixed).apply(&point);
+                for (k, a) in angles.iter().enumerate() {
+                    let unit = nalgebra::Unit::new_normalize(axis);
+                    let iso = origin * UnitQuaternion::from_axis_angle(&unit, *a) * Translation3::from(axis * (a * 0.1)) * origin;
+                    let want = (iso * Point3::from(point)).coords;
+                    assert!((lanes.lane(k) - want).norm() < 1e-12, "{kind}, axis {axis:?} lane {k}: {:?} vs {want:?}", lanes.lane(k));
+                }
             }
         }
     }

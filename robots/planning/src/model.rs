@@ -183,6 +183,38 @@ enum LaneMotion {
     Slide { index: usize, multiplier: f64, offset: f64, axis: nalgebra::Vector3<f64> },
 }
 
+/// The joints the lanes place, from the tree's (parent first): a joint whose subtree holds no
+/// body is left out, and one that does not move into a link with no body of its own is folded
+/// into the joints below it (their origins composed with its), so that the lanes place only
+/// the links that carry a body or move one.
+fn lane_joints(robot: &Robot, tree: impl Iterator<Item = (LinkId, LinkId, Isometry3<f64>, LaneMotion)>, bodies: &[Body]) -> Vec<LaneJoint> {
+    let mut carries = vec![false; robot.links.len()];
+    for body in bodies {
+        for &j in &robot.path_to(body.link_id) {
+            carries[robot.joints[j].parent] = true;
+        }
+        carries[body.link_id] = true;
+    }
+    let has_body: Vec<bool> = (0..robot.links.len()).map(|l| bodies.iter().any(|b| b.link_id == l)).collect();
+    // Per link folded away, the link it hangs from and how.
+    let mut folded: Vec<Option<(LinkId, Isometry3<f64>)>> = vec![None; robot.links.len()];
+    let mut out = Vec::new();
+    for (mut parent, child, mut origin, motion) in tree {
+        if !carries[child] {
+            continue;
+        }
+        if let Some((above, before)) = folded[parent] {
+            (parent, origin) = (above, before * origin);
+        }
+        if matches!(motion, LaneMotion::Still) && !has_body[child] {
+            folded[child] = Some((parent, origin));
+            continue;
+        }
+        out.push(LaneJoint { parent, child, origin: (&origin).into(), motion });
+    }
+    out
+}
+
 /// A link with collision geometry.
 #[derive(Debug, Clone)]
 pub struct Body {
@@ -343,32 +375,23 @@ impl CollisionModel {
             .map(|j| if j.continuous || !j.lower.is_finite() { (-std::f64::consts::PI, std::f64::consts::PI) } else { (j.lower, j.upper) })
             .unzip();
         let continuous = chain.joints().iter().map(|j| j.continuous || !j.lower.is_finite()).collect();
-        let lane_joints = order
-            .iter()
-            .map(|&j| {
-                let joint = &robot.joints[j];
-                let (index, multiplier, offset) = match values[j] {
-                    Value::Planned { index, multiplier, offset } => (index, multiplier, offset),
-                    // Not planned: the joint at its value, folded into its origin.
-                    Value::Constant(v) => {
-                        return LaneJoint {
-                            parent: joint.parent,
-                            child: joint.child,
-                            origin: (&joint.transform(v)).into(),
-                            motion: LaneMotion::Still,
-                        };
-                    }
-                };
-                let motion = match joint.kind {
-                    braco_robot::JointKind::Prismatic => LaneMotion::Slide { index, multiplier, offset, axis: joint.axis.into_inner() },
-                    braco_robot::JointKind::Revolute | braco_robot::JointKind::Continuous => {
-                        LaneMotion::Turn { index, multiplier, offset, axis: lanes::Axis::new(&joint.axis) }
-                    }
-                    _ => LaneMotion::Still,
-                };
-                LaneJoint { parent: joint.parent, child: joint.child, origin: (&joint.origin).into(), motion }
-            })
-            .collect();
+        let tree_joints = order.iter().map(|&j| {
+            let joint = &robot.joints[j];
+            let (index, multiplier, offset) = match values[j] {
+                Value::Planned { index, multiplier, offset } => (index, multiplier, offset),
+                // Not planned: the joint at its value, folded into its origin.
+                Value::Constant(v) => return (joint.parent, joint.child, joint.transform(v), LaneMotion::Still),
+            };
+            let motion = match joint.kind {
+                braco_robot::JointKind::Prismatic => LaneMotion::Slide { index, multiplier, offset, axis: joint.axis.into_inner() },
+                braco_robot::JointKind::Revolute | braco_robot::JointKind::Continuous => {
+                    LaneMotion::Turn { index, multiplier, offset, axis: lanes::Axis::new(&joint.axis) }
+                }
+                _ => LaneMotion::Still,
+            };
+            (joint.parent, joint.child, joint.origin, motion)
+        });
+        let lane_joints = lane_joints(robot, tree_joints, &bodies);
         let mut model = CollisionModel {
             lane_joints,
             continuous,
@@ -1021,6 +1044,7 @@ fn bound(spheres: &[Sphere]) -> Sphere {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lanes::LANES;
     use rand::{Rng, SeedableRng};
 
     /// Along random motions of the UR5, every sphere's centre stays within its motion lever
@@ -1103,6 +1127,44 @@ mod tests {
             let moving = pair.a.iter().chain(pair.b).chain(&pair.bound).chain(&pair.point).any(|l| *l > 0.0);
             let with_base = [x, y].iter().any(|&body| !model.bodies[body].moves);
             assert_eq!(moving, with_base, "{} and {}", model.bodies[x].link, model.bodies[y].link);
+        }
+    }
+
+    /// Four configurations placed at once in the lanes put every sphere and every body's bound
+    /// where placing each alone does, on every built-in arm and the Gen3-class fixture (its
+    /// fixed joints folded into the joints below them, links that carry no body left out).
+    #[test]
+    fn the_lanes_place_every_sphere_where_placing_each_configuration_alone_does() {
+        let fixture = Robot::load(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/gen3_class.urdf")).unwrap();
+        let robots = ["arm_model", "ur5", "panda"].map(|name| Robot::builtin(name).unwrap());
+        let mut rng = rand::rngs::StdRng::seed_from_u64(13);
+        for robot in robots.iter().chain([&fixture]) {
+            let options = ModelOptions { samples: 0, cache_dir: None, ..Default::default() };
+            let model = CollisionModel::new(robot, &options).unwrap();
+            assert!(model.lane_joints.len() < robot.joints.len(), "{}: its tool link, which carries no body, is not placed", robot.name);
+            let (mut lanes, mut one) = (model.scratch(), model.scratch());
+            for _ in 0..20 {
+                let q: Vec<[f64; LANES]> = (0..model.dof())
+                    .map(|k| std::array::from_fn(|_| rng.random_range(model.lower[k].max(-4.0)..=model.upper[k].min(4.0))))
+                    .collect();
+                let q_lanes: Vec<lanes::L> = q.iter().map(|v| lanes::L::from(*v)).collect();
+                model.place_lanes(&q_lanes, &mut lanes.lanes);
+                for b in 0..model.bodies.len() {
+                    model.place_spheres_lanes(b, &mut lanes.lanes);
+                }
+                for k in 0..LANES {
+                    let at: Vec<f64> = q.iter().map(|v| v[k]).collect();
+                    model.place(&at, &mut one);
+                    for (i, want) in one.world.iter().enumerate() {
+                        let got = lanes.lanes.world[i].lane(k);
+                        assert!((got - want).norm() < 1e-12, "{}: sphere {i} lane {k}: {got:?}, alone {want:?}", robot.name);
+                    }
+                    for (b, want) in one.centres.iter().enumerate() {
+                        let got = lanes.lanes.centres[b].lane(k);
+                        assert!((got - want).norm() < 1e-12, "{}: body {b} lane {k}: {got:?}, alone {want:?}", robot.name);
+                    }
+                }
+            }
         }
     }
 
