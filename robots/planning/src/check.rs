@@ -194,6 +194,19 @@ pub(crate) struct NearPairs {
     selves: Vec<usize>,
 }
 
+/// The buffers of a motion's check, kept from one motion to the next.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct MotionWork {
+    /// The motion's levers.
+    levers: MotionLevers,
+    /// A configuration (a middle checked alone).
+    q: Vec<f64>,
+    /// The configurations of a batch, per joint.
+    q_lanes: Vec<L>,
+    /// Stretches of the motion's parameter not yet covered, coarse to fine.
+    stretches: std::collections::VecDeque<(f64, f64)>,
+}
+
 impl Checker {
     /// The checker of `model` in `scene`.
     pub fn new(model: Arc<CollisionModel>, scene: &Scene) -> Checker {
@@ -493,18 +506,18 @@ impl Checker {
     /// `checks` counts the configurations checked (a middle once; once more when its hull
     /// check is grown and fails).
     pub fn motion_is_free(&self, a: &[f64], b: &[f64], tolerance: f64, scratch: &mut Scratch, checks: &mut u64) -> bool {
-        // m per unit of t: how far each point of the arm moves along the whole motion. Its
-        // buffers are the scratch's, lent out for the motion.
-        let mut motion = std::mem::take(&mut scratch.motion);
-        self.model.motion_levers(a, b, &mut motion);
+        // The scratch's buffers for a motion, lent out for this one.
+        let mut work = std::mem::take(&mut scratch.work);
+        // m per unit of t: how far each point of the arm moves along the whole motion.
+        self.model.motion_levers(a, b, &mut work.levers);
         // Every pair, until the first batch says which are far all along.
         let near = &mut scratch.near;
         near.obstacles.clear();
         near.obstacles.extend(self.against.iter().enumerate().flat_map(|(b, list)| list.iter().map(move |&k| [b, k])));
         near.selves.clear();
         near.selves.extend(0..self.model.self_pairs.len());
-        let free = self.motion_is_free_with(a, b, tolerance, &motion, scratch, checks);
-        scratch.motion = motion;
+        let free = self.motion_is_free_with(a, b, tolerance, &mut work, scratch, checks);
+        scratch.work = work;
         free
     }
 
@@ -513,17 +526,19 @@ impl Checker {
         a: &[f64],
         b: &[f64],
         tolerance: f64,
-        motion: &MotionLevers,
+        work: &mut MotionWork,
         scratch: &mut Scratch,
         checks: &mut u64,
     ) -> bool {
+        let MotionWork { levers: motion, q, q_lanes, stretches } = work;
         let levers = &motion.levers;
         let lever = levers.max();
-        let mut q = vec![0.0; a.len()];
-        let (from, step): (Vec<L>, Vec<L>) = a.iter().zip(b).map(|(x, y)| (L::splat(*x), L::splat(y - x))).unzip();
-        let mut q_lanes = from.clone();
-        // Stretches of t not yet covered, coarse to fine.
-        let mut stretches = std::collections::VecDeque::from([(0.0_f64, 1.0_f64)]);
+        q.clear();
+        q.resize(a.len(), 0.0);
+        q_lanes.clear();
+        q_lanes.resize(a.len(), L::ZERO);
+        stretches.clear();
+        stretches.push_back((0.0, 1.0));
         let mut batch = [(0.0, 0.0); LANES];
         let mut whole = true;
         while !stretches.is_empty() {
@@ -545,11 +560,11 @@ impl Checker {
             // A span as long as half the stretch covers it.
             let half = padded.map(|(t0, t1)| (t1 - t0) / 2.0);
             let t = L::from(middle);
-            for (q, (f, s)) in q_lanes.iter_mut().zip(from.iter().zip(&step)) {
-                *q = *f + *s * t;
+            for (q, (a, b)) in q_lanes.iter_mut().zip(a.iter().zip(b)) {
+                *q = L::splat(*a) + L::splat(b - a) * t;
             }
             *checks += n as u64;
-            self.model.place_lanes(&q_lanes, &mut scratch.lanes);
+            self.model.place_lanes(q_lanes, &mut scratch.lanes);
             let (spans, touching) =
                 self.lanes_free_span(L::from(half), whole, motion, &scratch.radius, &mut scratch.lanes, &mut scratch.near);
             whole = false;
@@ -576,7 +591,7 @@ impl Checker {
                 for (x, (a, b)) in q.iter_mut().zip(a.iter().zip(b)) {
                     *x = a + (b - a) * m;
                 }
-                self.model.place(&q, scratch);
+                self.model.place(q, scratch);
                 if self.placed_free_within(half, levers, Some(&motion.pairs), scratch) {
                     continue;
                 }

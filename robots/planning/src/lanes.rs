@@ -139,24 +139,31 @@ impl Pose4 {
         Pose4 { r: [[o, z, z], [z, o, z], [z, z, o]], t: V4::ZERO }
     }
 
-    /// `self · m`. The terms of `m`'s exact zeros are left out (the same sums: a product
-    /// with a zero adds nothing), as are those of its translation's.
+    /// `out = self · m`. The terms of `m`'s exact zeros are left out (the same sums: a
+    /// product with a zero adds nothing), as are those of its translation's. Written in place,
+    /// as [`Pose4::turn`] and [`Pose4::slide`] are: a pose is 12 lanes, and moving one by value
+    /// costs a copy.
     #[inline(always)]
-    pub(crate) fn then(&self, m: &Fixed) -> Pose4 {
-        let mut r = self.r;
+    pub(crate) fn then_into(&self, m: &Fixed, out: &mut Pose4) {
         match m.turn {
-            Turn::None => {}
+            Turn::None => {
+                for (out, row) in out.r.iter_mut().zip(&self.r) {
+                    for (x, y) in out.iter_mut().zip(row) {
+                        *x = *y;
+                    }
+                }
+            }
             Turn::About(i) => {
                 // Column i keeps its direction; the two across it turn into each other.
                 let (a, b) = ((i + 1) % 3, (i + 2) % 3);
-                for (out, row) in r.iter_mut().zip(&self.r) {
+                for (out, row) in out.r.iter_mut().zip(&self.r) {
                     out[i] = row[i] * m.r[(i, i)];
                     out[a] = row[a] * m.r[(a, a)] + row[b] * m.r[(b, a)];
                     out[b] = row[a] * m.r[(a, b)] + row[b] * m.r[(b, b)];
                 }
             }
             Turn::Any => {
-                for (out, row) in r.iter_mut().zip(&self.r) {
+                for (out, row) in out.r.iter_mut().zip(&self.r) {
                     for (j, x) in out.iter_mut().enumerate() {
                         *x = row[0] * m.r[(0, j)] + row[1] * m.r[(1, j)] + row[2] * m.r[(2, j)];
                     }
@@ -169,22 +176,21 @@ impl Pose4 {
             d.y += self.r[1][k] * m.t[k];
             d.z += self.r[2][k] * m.t[k];
         }
-        Pose4 { r, t: V4 { x: d.x + self.t.x, y: d.y + self.t.y, z: d.z + self.t.z } }
+        out.t = V4 { x: d.x + self.t.x, y: d.y + self.t.y, z: d.z + self.t.z };
     }
 
-    /// `self · R(axis, θ)`, given cos θ and sin θ per lane.
+    /// `self ← self · R(axis, θ)`, given cos θ and sin θ per lane.
     #[inline(always)]
-    pub(crate) fn turn(&self, axis: &Axis, c: L, s: L) -> Pose4 {
-        let mut out = *self;
+    pub(crate) fn turn(&mut self, axis: &Axis, c: L, s: L) {
         match *axis {
             Axis::Own { i, sign } => {
                 // The two columns across the axis turn into each other.
                 let (a, b) = ((i + 1) % 3, (i + 2) % 3);
                 let s = s * sign;
-                for row in 0..3 {
-                    let (ca, cb) = (self.r[row][a], self.r[row][b]);
-                    out.r[row][a] = ca * c + cb * s;
-                    out.r[row][b] = cb * c - ca * s;
+                for row in self.r.iter_mut() {
+                    let (ca, cb) = (row[a], row[b]);
+                    row[a] = ca * c + cb * s;
+                    row[b] = cb * c - ca * s;
                 }
             }
             Axis::Any(k) => {
@@ -195,23 +201,21 @@ impl Pose4 {
                     [v * (k.y * k.x) + s * k.z, c + v * (k.y * k.y), v * (k.y * k.z) - s * k.x],
                     [v * (k.z * k.x) - s * k.y, v * (k.z * k.y) + s * k.x, c + v * (k.z * k.z)],
                 ];
-                for (out_row, row) in out.r.iter_mut().zip(&self.r) {
-                    for (col, x) in out_row.iter_mut().enumerate() {
-                        *x = row[0] * m[0][col] + row[1] * m[1][col] + row[2] * m[2][col];
+                for row in self.r.iter_mut() {
+                    let was = *row;
+                    for (col, x) in row.iter_mut().enumerate() {
+                        *x = was[0] * m[0][col] + was[1] * m[1][col] + was[2] * m[2][col];
                     }
                 }
             }
         }
-        out
     }
 
-    /// `self · translation(axis · d)`.
+    /// `self ← self · translation(axis · d)`.
     #[inline(always)]
-    pub(crate) fn slide(&self, axis: &Vector3<f64>, d: L) -> Pose4 {
-        let mut out = *self;
+    pub(crate) fn slide(&mut self, axis: &Vector3<f64>, d: L) {
         let along = |row: usize| (self.r[row][0] * axis.x + self.r[row][1] * axis.y + self.r[row][2] * axis.z) * d;
-        out.t = V4 { x: self.t.x + along(0), y: self.t.y + along(1), z: self.t.z + along(2) };
-        out
+        self.t = V4 { x: self.t.x + along(0), y: self.t.y + along(1), z: self.t.z + along(2) };
     }
 
     /// A point of the frame, in the lanes' parent frame.
@@ -254,8 +258,12 @@ mod tests {
                 let theta = L::from(angles);
                 let (s, c) = theta.sin_cos();
                 // Twice the origin: once from the identity, once from a turned pose.
-                let lanes =
-                    Pose4::identity().then(&fixed).turn(&Axis::new(&axis), c, s).slide(&axis, theta * 0.1).then(&fixed).apply(&point);
+                let (mut once, mut twice) = (Pose4::identity(), Pose4::identity());
+                Pose4::identity().then_into(&fixed, &mut once);
+                once.turn(&Axis::new(&axis), c, s);
+                once.slide(&axis, theta * 0.1);
+                once.then_into(&fixed, &mut twice);
+                let lanes = twice.apply(&point);
                 for (k, a) in angles.iter().enumerate() {
                     let unit = nalgebra::Unit::new_normalize(axis);
                     let iso = origin * UnitQuaternion::from_axis_angle(&unit, *a) * Translation3::from(axis * (a * 0.1)) * origin;

@@ -525,8 +525,11 @@ impl CollisionModel {
         // (a serial chain's, below a common ancestor) reads its levers at c, one lookup per
         // sphere.
         let suffix = |table: &[f64], rows: usize, out: &mut Vec<f64>| {
-            out.clear();
-            out.resize(rows * (dof + 1), 0.0);
+            // Each row's last sum (from past the last joint) stays 0.
+            if out.len() != rows * (dof + 1) {
+                out.clear();
+                out.resize(rows * (dof + 1), 0.0);
+            }
             for (row, sums) in table.chunks_exact(dof.max(1)).take(rows).zip(out.chunks_exact_mut(dof + 1)) {
                 let mut sum = 0.0;
                 for ((x, r), d) in sums.iter_mut().zip(row).zip(dq).rev() {
@@ -791,8 +794,8 @@ impl CollisionModel {
                 placed: vec![0; self.bodies.len()],
                 generation: 0,
             },
-            motion: MotionLevers::default(),
             near: Default::default(),
+            work: Default::default(),
         }
     }
 
@@ -803,15 +806,26 @@ impl CollisionModel {
     /// their bounds say so.
     pub(crate) fn place_lanes(&self, q: &[lanes::L], s: &mut LaneScratch) {
         for j in &self.lane_joints {
-            let at = s.poses[j.parent].then(&j.origin);
-            s.poses[j.child] = match &j.motion {
-                LaneMotion::Still => at,
+            // A link's pose is written where it is kept (a pose is 12 lanes: no copies).
+            let (parent, child) = match j.parent < j.child {
+                true => {
+                    let (before, from) = s.poses.split_at_mut(j.child);
+                    (&before[j.parent], &mut from[0])
+                }
+                false => {
+                    let (before, from) = s.poses.split_at_mut(j.parent);
+                    (&from[0], &mut before[j.child])
+                }
+            };
+            parent.then_into(&j.origin, child);
+            match &j.motion {
+                LaneMotion::Still => {}
                 LaneMotion::Turn { index, multiplier, offset, axis } => {
                     let (sin, cos) = (q[*index] * *multiplier + *offset).sin_cos();
-                    at.turn(axis, cos, sin)
+                    child.turn(axis, cos, sin);
                 }
-                LaneMotion::Slide { index, multiplier, offset, axis } => at.slide(axis, q[*index] * *multiplier + *offset),
-            };
+                LaneMotion::Slide { index, multiplier, offset, axis } => child.slide(axis, q[*index] * *multiplier + *offset),
+            }
         }
         for (b, body) in self.bodies.iter().enumerate() {
             s.centres[b] = s.poses[body.link_id].apply(&body.bound.center);
@@ -875,10 +889,10 @@ pub struct Scratch {
     pub centres: Vec<nalgebra::Vector3<f64>>,
     /// The same for several configurations at once ([`CollisionModel::place_lanes`]).
     pub(crate) lanes: LaneScratch,
-    /// The levers of the motion being checked.
-    pub(crate) motion: MotionLevers,
     /// The pairs its check still looks at.
     pub(crate) near: crate::check::NearPairs,
+    /// The buffers of a motion's check: its levers and the rest.
+    pub(crate) work: crate::check::MotionWork,
 }
 
 /// Where the arm's links and spheres are, for [`lanes::LANES`] configurations at once.
@@ -1011,7 +1025,7 @@ impl<'a> PairLevers<'a> {
     }
 
     /// Self pair `p`'s, from the pair table of [`CollisionModel::motion_levers`].
-    #[inline]
+    #[inline(always)]
     pub(crate) fn of_pair(table: &'a [f64], model: &CollisionModel, p: usize) -> PairLevers<'a> {
         let [a, b] = &model.pair_sides[p];
         PairLevers {
