@@ -269,6 +269,10 @@ pub struct CollisionModel {
     /// with its mimics). A point at distance r from a sphere's centre moves at most
     /// r Σ_k w_k |Δq_k| farther than the centre.
     moved_by: Vec<f64>,
+    /// `rho` and `moved_by` per planned joint, then per sphere (or body): what a motion's
+    /// levers sum, a joint at a time over every sphere ([`CollisionModel::motion_levers`]).
+    rho_by_joint: Vec<f64>,
+    moved_by_joint: Vec<f64>,
     /// Pairs of bodies checked against each other.
     pub(crate) self_pairs: Vec<[usize; 2]>,
     /// The sides of the self pairs, each once: a body and the planned joints that move it
@@ -406,6 +410,8 @@ impl CollisionModel {
             levers: Levers::default(),
             rho: Vec::new(),
             moved_by: Vec::new(),
+            rho_by_joint: Vec::new(),
+            moved_by_joint: Vec::new(),
             bodies,
             spheres: all,
             self_pairs: Vec::new(),
@@ -434,6 +440,10 @@ impl CollisionModel {
             .collect();
         // The Euclidean levers: ‖ρ‖ per sphere (Cauchy–Schwarz: Σ_k |Δq_k| ρ_k ≤ |Δq| ‖ρ‖).
         let dof = model.dof();
+        let by_joint =
+            |table: &[f64], rows: usize| -> Vec<f64> { (0..dof).flat_map(|k| (0..rows).map(move |i| table[i * dof + k])).collect() };
+        model.rho_by_joint = by_joint(&model.rho, model.spheres.len());
+        model.moved_by_joint = by_joint(&model.moved_by, model.bodies.len());
         let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
         let sphere: Vec<f64> = rows(&model.rho, dof, model.spheres.len()).map(norm).collect();
         // A point of the geometry lies within a sphere's radius r of its centre, so its
@@ -520,31 +530,31 @@ impl CollisionModel {
         out.dq.clear();
         out.dq.extend(a.iter().zip(b).map(|(x, y)| (y - x).abs()));
         let dq = &out.dq;
-        // Per sphere (then per body), Σ_{k ≥ c} ρ_k |Δq_k| for every c: the root frame's levers
-        // are the sums from 0; a side whose joints are all those from c on that move its body
-        // (a serial chain's, below a common ancestor) reads its levers at c, one lookup per
-        // sphere.
-        let suffix = |table: &[f64], rows: usize, out: &mut Vec<f64>| {
-            // Each row's last sum (from past the last joint) stays 0.
+        // Per sphere (then per body), Σ_{k ≥ c} ρ_k |Δq_k| for every c, column c after column
+        // c + 1 over every sphere: the root frame's levers are column 0; a side whose joints
+        // are all those from c on that move its body (a serial chain's, below a common
+        // ancestor) reads its levers in column c.
+        let suffix = |by_joint: &[f64], rows: usize, out: &mut Vec<f64>| {
+            // The last column (the sums from past the last joint) stays 0.
             if out.len() != rows * (dof + 1) {
                 out.clear();
                 out.resize(rows * (dof + 1), 0.0);
             }
-            for (row, sums) in table.chunks_exact(dof.max(1)).take(rows).zip(out.chunks_exact_mut(dof + 1)) {
-                let mut sum = 0.0;
-                for ((x, r), d) in sums.iter_mut().zip(row).zip(dq).rev() {
-                    sum += r * d;
-                    *x = sum;
+            for (k, d) in dq.iter().enumerate().rev() {
+                let (column, next) = out[k * rows..(k + 2) * rows].split_at_mut(rows);
+                for ((x, n), r) in column.iter_mut().zip(&*next).zip(&by_joint[k * rows..(k + 1) * rows]) {
+                    *x = n + r * d;
                 }
             }
         };
-        suffix(&self.rho, self.spheres.len(), &mut out.spheres);
-        suffix(&self.moved_by, self.bodies.len(), &mut out.bodies);
+        let (n, nb) = (self.spheres.len(), self.bodies.len());
+        suffix(&self.rho_by_joint, n, &mut out.spheres);
+        suffix(&self.moved_by_joint, nb, &mut out.bodies);
         let (spheres, bodies) = (&out.spheres, &out.bodies);
         let levers = &mut out.levers;
         levers.sphere.clear();
-        levers.sphere.extend(spheres.chunks_exact(dof + 1).map(|sums| sums[0]));
-        self.bodies_levers(levers, |b| bodies[b * (dof + 1)]);
+        levers.sphere.extend_from_slice(&spheres[..n]);
+        self.bodies_levers(levers, |b| bodies[b]);
         // A sphere that does not move has no lever: its clearance covers any span.
         out.inverse.clear();
         out.inverse.extend(levers.sphere.iter().map(|l| if *l > 0.0 { 1.0 / l } else { f64::INFINITY }));
@@ -556,8 +566,8 @@ impl CollisionModel {
             let start = table.len();
             let reach = match side.from {
                 Some(c) => {
-                    table.extend(body.spheres.clone().map(|s| spheres[s * (dof + 1) + c]));
-                    bodies[side.body * (dof + 1) + c]
+                    table.extend_from_slice(&spheres[c * n + body.spheres.start..c * n + body.spheres.end]);
+                    bodies[c * nb + side.body]
                 }
                 None => {
                     let over = |table: &[f64], row: usize| side.joints.iter().map(|&k| table[row * dof + k] * dq[k]).sum::<f64>();
