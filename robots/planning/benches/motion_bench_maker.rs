@@ -23,6 +23,10 @@
 //!
 //! `BRACO_MBM_MODELS=panda_spherized.urdf` (or `panda.urdf`) runs one of the two models.
 //!
+//! `BRACO_MBM_REPEAT=N` plans each problem N times (the same seed, so the same path) and takes
+//! the median of its times: less noise from a shared machine (5 is enough to tell two builds
+//! apart by a few percent).
+//!
 //! `BRACO_MBM_PATHS=FILE` also writes every verified path of the first model, with the joints'
 //! limits and braco's timed duration, one JSON object a line: what `benches/toppra_compare.sh`
 //! times again with toppra.
@@ -111,6 +115,7 @@ fn main() {
     }
     let dir = problems_dir();
     let per_set: usize = std::env::var("BRACO_MBM_PROBLEMS").ok().and_then(|s| s.parse().ok()).unwrap_or(100);
+    let repeat: usize = std::env::var("BRACO_MBM_REPEAT").ok().and_then(|s| s.parse().ok()).unwrap_or(1).max(1);
     let mut paths_out = std::env::var("BRACO_MBM_PATHS").ok().map(|f| std::io::BufWriter::new(std::fs::File::create(f).unwrap()));
     let sets: Vec<String> = std::env::var("BRACO_MBM_SETS")
         .map(|s| s.split(',').map(str::to_string).collect())
@@ -171,9 +176,17 @@ fn main() {
                 let start = joints(&req["start_state"]["joint_state"], &names);
                 let goal = goal(&req, &names);
                 let checker = Checker::new(model.clone(), &scene);
+                let planner = Planner::new(&checker, PlanOptions { seed: i as u64, ..PlanOptions::default() });
                 let began = Instant::now();
-                let result = Planner::new(&checker, PlanOptions { seed: i as u64, ..PlanOptions::default() }).plan(&start, &goal);
-                let took = began.elapsed().as_secs_f64() * 1e3;
+                let result = planner.plan(&start, &goal);
+                let mut tries = vec![began.elapsed().as_secs_f64() * 1e3];
+                for _ in 1..repeat {
+                    let began = Instant::now();
+                    std::hint::black_box(planner.plan(&start, &goal)).ok();
+                    tries.push(began.elapsed().as_secs_f64() * 1e3);
+                }
+                tries.sort_by(f64::total_cmp);
+                let took = percentile(&tries, 0.5);
                 row.total += 1;
                 match result {
                     Ok(plan) => {

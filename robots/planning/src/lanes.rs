@@ -244,7 +244,8 @@ mod tests {
             (Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.0), UnitQuaternion::from_euler_angles(0.0, 0.0, 2.1)), "about 2"),
         ];
         let axes = [Vector3::x(), -Vector3::y(), Vector3::z(), Vector3::new(0.6, 0.0, 0.8)];
-        let angles = [0.3, -1.2, 2.5, -3.0];
+        // One angle per lane, from −3 to 3 rad.
+        let angles: [f64; LANES] = std::array::from_fn(|k| -3.0 + 6.0 * k as f64 / (LANES - 1) as f64);
         let point = Vector3::new(0.05, 0.07, -0.4);
         for (origin, kind) in origins {
             let fixed = Fixed::from(&origin);
