@@ -194,6 +194,13 @@ pub(crate) struct NearPairs {
     selves: Vec<usize>,
 }
 
+/// Keeps `list`'s first `kept` entries and those from `from` on: what a first batch that ended
+/// before looking at entry `from` keeps (the entries it did not look at stay).
+fn keep_unvisited<T: Copy>(list: &mut Vec<T>, kept: usize, from: usize) {
+    list.copy_within(from.., kept);
+    list.truncate(kept + list.len() - from);
+}
+
 /// The buffers of a motion's check, kept from one motion to the next.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct MotionWork {
@@ -425,9 +432,7 @@ impl Checker {
             }
             if touching.lanes == lanes::ALL {
                 if whole {
-                    // The pairs not looked at stay.
-                    near.obstacles.copy_within(n + 1.., kept);
-                    near.obstacles.truncate(kept + near.obstacles.len() - n - 1);
+                    keep_unvisited(&mut near.obstacles, kept, n + 1);
                 }
                 return (best, touching);
             }
@@ -473,8 +478,7 @@ impl Checker {
             }
             if touching.lanes == lanes::ALL {
                 if whole {
-                    near.selves.copy_within(n + 1.., kept);
-                    near.selves.truncate(kept + near.selves.len() - n - 1);
+                    keep_unvisited(&mut near.selves, kept, n + 1);
                 }
                 return (best, touching);
             }
@@ -626,18 +630,7 @@ mod tests {
     fn a_pair_set_aside_after_the_first_batch_stays_apart_all_along_the_motion() {
         let robot = Robot::builtin("ur5").unwrap();
         let model = Arc::new(CollisionModel::new(&robot, &ModelOptions { samples: 0, cache_dir: None, ..Default::default() }).unwrap());
-        let scene = Scene::from_yaml(
-            "
-objects:
-  - {name: board, box: {size: [0.6, 0.8, 0.02]}, xyz: [-0.5, 0.0, 0.45]}
-  - {name: block, box: {size: [0.2, 0.2, 0.3]}, xyz: [-0.4, 0.4, 0.15]}
-  - {name: post, cylinder: {radius: 0.05, length: 0.8}, xyz: [0.35, -0.35, 0.4]}
-  - {name: bar, capsule: {radius: 0.04, length: 0.6}, xyz: [0.0, 0.45, 0.5], rpy: [1.5708, 0.0, 0.0]}
-  - {name: ball, sphere: {radius: 0.12}, xyz: [0.4, 0.3, 0.4]}
-",
-            "clutter.yaml".as_ref(),
-        )
-        .unwrap();
+        let scene = Scene::from_yaml(include_str!("../tests/fixtures/ur5_clutter.yaml"), "ur5_clutter.yaml".as_ref()).unwrap();
         let checker = Checker::new(model.clone(), &scene);
         let (mut scratch, mut at) = (checker.scratch(), checker.scratch());
         let every: usize = checker.against.iter().map(Vec::len).sum();

@@ -291,14 +291,7 @@ fn a_models_spheres_and_pairs_are_read_back_from_the_cache_until_its_description
 
 /// Every kind of obstacle around the UR5, and a thin wide board (its bounding sphere far
 /// larger than it, as a shelf's or a table's).
-const UR5_CLUTTER: &str = "
-objects:
-  - {name: board, box: {size: [0.6, 0.8, 0.02]}, xyz: [-0.5, 0.0, 0.45]}
-  - {name: block, box: {size: [0.2, 0.2, 0.3]}, xyz: [-0.4, 0.4, 0.15]}
-  - {name: post, cylinder: {radius: 0.05, length: 0.8}, xyz: [0.35, -0.35, 0.4]}
-  - {name: bar, capsule: {radius: 0.04, length: 0.6}, xyz: [0.0, 0.45, 0.5], rpy: [1.5708, 0.0, 0.0]}
-  - {name: ball, sphere: {radius: 0.12}, xyz: [0.4, 0.3, 0.4]}
-";
+const UR5_CLUTTER: &str = include_str!("fixtures/ur5_clutter.yaml");
 
 /// Random motions between free ends among `scene`'s obstacles: every one the check calls
 /// free is free on the exact geometry at ten times the planner's resolution (`free_wanted` of
