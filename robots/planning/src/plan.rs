@@ -117,16 +117,22 @@ pub enum PlanError {
     },
 }
 
-/// One tree of RRT-Connect: configurations stored flat, each with its parent.
+/// One tree of RRT-Connect: configurations stored flat, each with its parent, and again a
+/// joint at a time (what the nearest-node search runs along, in lanes).
 struct Tree {
     dof: usize,
     q: Vec<f64>,
     parent: Vec<usize>,
+    /// Per joint, every node's value.
+    columns: Vec<Vec<f64>>,
+    /// Every node's squared distance to the last query.
+    distances: Vec<f64>,
 }
 
 impl Tree {
     fn new(root: &[f64]) -> Tree {
-        Tree { dof: root.len(), q: root.to_vec(), parent: vec![usize::MAX] }
+        let columns = root.iter().map(|x| vec![*x]).collect();
+        Tree { dof: root.len(), q: root.to_vec(), parent: vec![usize::MAX], columns, distances: Vec::new() }
     }
 
     fn len(&self) -> usize {
@@ -139,14 +145,27 @@ impl Tree {
 
     fn add(&mut self, q: &[f64], parent: usize) -> usize {
         self.q.extend_from_slice(q);
+        for (column, x) in self.columns.iter_mut().zip(q) {
+            column.push(*x);
+        }
         self.parent.push(parent);
         self.parent.len() - 1
     }
 
-    fn nearest(&self, q: &[f64]) -> usize {
+    /// The node nearest `q` (joint-space Euclidean; the first of equals). Every node's
+    /// squared distance is summed a joint at a time, which the compiler runs in lanes: linear
+    /// in the nodes, as a scan is, at a few instructions a node.
+    fn nearest(&mut self, q: &[f64]) -> usize {
+        self.distances.clear();
+        self.distances.resize(self.len(), 0.0);
+        for (column, x) in self.columns.iter().zip(q) {
+            for (d, c) in self.distances.iter_mut().zip(column) {
+                let e = c - x;
+                *d += e * e;
+            }
+        }
         let mut best = (f64::INFINITY, 0);
-        for (i, node) in self.q.chunks_exact(self.dof).enumerate() {
-            let d: f64 = node.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum();
+        for (i, &d) in self.distances.iter().enumerate() {
             if d < best.0 {
                 best = (d, i);
             }
