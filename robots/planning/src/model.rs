@@ -10,7 +10,7 @@ use braco_kinematics::Chain;
 use braco_robot::{LinkId, Robot, Shape as LinkShape};
 
 use crate::{
-    lanes::{self, Pose4, V4},
+    lanes::{self, Pose4, L, LANES, V4},
     spheres::{self, Sphere},
 };
 
@@ -501,8 +501,8 @@ impl CollisionModel {
         for (b, body) in self.bodies.iter().enumerate() {
             let (r, mut bound, mut point) = (reach(b), 0.0_f64, 0.0_f64);
             for s in body.spheres.clone() {
-                bound = bound.max(levers.sphere[s]);
-                point = point.max(levers.sphere[s] + self.spheres[s].radius * r);
+                bound = larger(bound, levers.sphere[s]);
+                point = larger(point, levers.sphere[s] + self.spheres[s].radius * r);
             }
             levers.bound.push(bound);
             levers.point.push(point);
@@ -542,8 +542,16 @@ impl CollisionModel {
             }
             for (k, d) in dq.iter().enumerate().rev() {
                 let (column, next) = out[k * rows..(k + 2) * rows].split_at_mut(rows);
-                for ((x, n), r) in column.iter_mut().zip(&*next).zip(&by_joint[k * rows..(k + 1) * rows]) {
-                    *x = n + r * d;
+                // In lanes of four, then the rows left over.
+                let (column, next, by) = (&mut column[..rows], &next[..rows], &by_joint[k * rows..][..rows]);
+                let whole = rows - rows % LANES;
+                let d4 = L::splat(*d);
+                for i in (0..whole).step_by(LANES) {
+                    let lane = |x: &[f64]| L::from(<[f64; LANES]>::try_from(&x[i..i + LANES]).expect("LANES values"));
+                    column[i..i + LANES].copy_from_slice(&(lane(next) + lane(by) * d4).to_array());
+                }
+                for i in whole..rows {
+                    column[i] = next[i] + by[i] * d;
                 }
             }
         };
@@ -577,8 +585,8 @@ impl CollisionModel {
             };
             let (mut bound, mut point) = (0.0_f64, 0.0_f64);
             for (lever, s) in table[start..].iter().zip(body.spheres.clone()) {
-                bound = bound.max(*lever);
-                point = point.max(lever + self.spheres[s].radius * reach);
+                bound = larger(bound, *lever);
+                point = larger(point, lever + self.spheres[s].radius * reach);
             }
             table.push(bound);
             table.push(point);
@@ -1044,6 +1052,17 @@ impl<'a> PairLevers<'a> {
             bound: [table[a.end], table[b.end]],
             point: [table[a.end + 1], table[b.end + 1]],
         }
+    }
+}
+
+/// The larger of two levers (finite, never NaN): `f64::max` without its NaN rule, so that the
+/// compiler takes one instruction for it.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
     }
 }
 

@@ -18,6 +18,7 @@ use rand::{rngs::StdRng, Rng, SeedableRng};
 
 use crate::{
     check::{Checker, Contact},
+    lanes::{L, LANES},
     model::Scratch,
 };
 
@@ -156,21 +157,21 @@ impl Tree {
     /// squared distance is summed a joint at a time, which the compiler runs in lanes: linear
     /// in the nodes, as a scan is, at a few instructions a node.
     fn nearest(&mut self, q: &[f64]) -> usize {
+        let (first, rest) = self.columns.split_first().expect("a tree plans at least one joint");
         self.distances.clear();
-        self.distances.resize(self.len(), 0.0);
-        for (column, x) in self.columns.iter().zip(q) {
+        self.distances.extend(first.iter().map(|c| (c - q[0]) * (c - q[0])));
+        for (column, x) in rest.iter().zip(&q[1..]) {
             for (d, c) in self.distances.iter_mut().zip(column) {
                 let e = c - x;
                 *d += e * e;
             }
         }
-        let mut best = (f64::INFINITY, 0);
-        for (i, &d) in self.distances.iter().enumerate() {
-            if d < best.0 {
-                best = (d, i);
-            }
-        }
-        best.1
+        // The least distance in lanes, then the first node at it.
+        let chunks = self.distances.chunks_exact(LANES);
+        let tail = chunks.remainder().iter().fold(f64::INFINITY, |m, &d| if d < m { d } else { m });
+        let least = chunks.fold(L::splat(f64::INFINITY), |m, c| m.min(L::from(<[f64; LANES]>::try_from(c).expect("a chunk of LANES"))));
+        let least = least.to_array().into_iter().fold(tail, |m, d| if d < m { d } else { m });
+        self.distances.iter().position(|&d| d == least).unwrap_or(0)
     }
 
     /// From node `i` back to the root.
@@ -213,9 +214,14 @@ impl Search<'_> {
         self.checker.motion_is_free(a, b, self.options.tolerance, &mut self.scratch, &mut self.checks)
     }
 
-    /// One step of `tree` toward `target`, at most `range` long.
+    /// One step of `tree` toward `target`, at most `range` long, from its nearest node.
     fn extend(&mut self, tree: &mut Tree, target: &[f64]) -> Step {
         let near = tree.nearest(target);
+        self.step(tree, near, target)
+    }
+
+    /// One step of `tree` from its node `near` toward `target`, at most `range` long.
+    fn step(&mut self, tree: &mut Tree, near: usize, target: &[f64]) -> Step {
         let from = tree.at(near).to_vec();
         let d = from.iter().zip(target).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
         let (to, reached) = if d <= self.options.range {
@@ -235,12 +241,16 @@ impl Search<'_> {
         }
     }
 
-    /// Steps of `tree` toward `target` until it reaches it or is blocked.
+    /// Steps of `tree` toward `target` until it reaches it or is blocked. Each step after the
+    /// first starts from the node the last one grew, with no search: that node is the tree's
+    /// nearest to `target` (the nearest before it was `d` away, every other node at least as
+    /// far, and it is `range` nearer), so the path is the one a search at each step gives.
     fn connect(&mut self, tree: &mut Tree, target: &[f64]) -> Option<usize> {
+        let mut near = tree.nearest(target);
         loop {
-            match self.extend(tree, target) {
+            match self.step(tree, near, target) {
                 Step::Trapped => return None,
-                Step::Advanced(_) => continue,
+                Step::Advanced(i) => near = i,
                 Step::Reached(i) => return Some(i),
             }
         }
