@@ -223,13 +223,7 @@ impl Search<'_> {
     /// One step of `tree` from its node `near` toward `target`, at most `range` long.
     fn step(&mut self, tree: &mut Tree, near: usize, target: &[f64]) -> Step {
         let from = tree.at(near).to_vec();
-        let d = from.iter().zip(target).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
-        let (to, reached) = if d <= self.options.range {
-            (target.to_vec(), true)
-        } else {
-            let t = self.options.range / d;
-            (from.iter().zip(target).map(|(a, b)| a + (b - a) * t).collect(), false)
-        };
+        let (to, reached) = toward(&from, target, self.options.range);
         if !self.motion_free(&from, &to) {
             return Step::Trapped;
         }
@@ -403,6 +397,18 @@ fn reduce(path: Vec<Vec<f64>>, search: &mut Search<'_>) -> Vec<Vec<f64>> {
     out
 }
 
+/// The configuration at most `range` from `from` on the straight way to `target`, and whether
+/// it is `target`.
+fn toward(from: &[f64], target: &[f64], range: f64) -> (Vec<f64>, bool) {
+    let d = distance(from, target);
+    if d <= range {
+        (target.to_vec(), true)
+    } else {
+        let t = range / d;
+        (from.iter().zip(target).map(|(a, b)| a + (b - a) * t).collect(), false)
+    }
+}
+
 /// Joint-space Euclidean distance.
 pub fn distance(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
@@ -411,4 +417,47 @@ pub fn distance(a: &[f64], b: &[f64]) -> f64 {
 /// The length of a path in joint space (the sum of its straight motions).
 pub fn path_length(path: &[Vec<f64>]) -> f64 {
     path.windows(2).map(|w| distance(&w[0], &w[1])).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The nearest-node search finds the first node at the least distance (against a plain
+    /// scan, on random trees with repeated nodes), and the node a step grows toward a target is
+    /// the tree's nearest to it, which is why a connect steps on from it without a search.
+    #[test]
+    fn the_node_a_step_grew_toward_a_target_is_the_trees_nearest_to_it() {
+        let mut rng = StdRng::seed_from_u64(3);
+        let range = PlanOptions::default().range;
+        let random = |rng: &mut StdRng| -> Vec<f64> { (0..7).map(|_| rng.random_range(-3.0..3.0)).collect() };
+        let scan = |tree: &Tree, target: &[f64]| {
+            let d: Vec<f64> = (0..tree.len()).map(|i| distance(tree.at(i), target)).collect();
+            (0..tree.len()).find(|&i| d.iter().all(|&x| d[i] <= x)).unwrap()
+        };
+        let mut steps = 0;
+        for _ in 0..200 {
+            let mut tree = Tree::new(&random(&mut rng));
+            for _ in 0..rng.random_range(0..300) {
+                let parent = rng.random_range(0..tree.len());
+                // Every fifth node again, so that some distances are equal.
+                let q = if rng.random_range(0..5) == 0 { tree.at(parent).to_vec() } else { random(&mut rng) };
+                tree.add(&q, parent);
+            }
+            let target = if rng.random_range(0..5) == 0 { tree.at(tree.len() - 1).to_vec() } else { random(&mut rng) };
+            let mut near = tree.nearest(&target);
+            assert_eq!(near, scan(&tree, &target));
+            loop {
+                let (to, reached) = toward(tree.at(near), &target, range);
+                near = tree.add(&to, near);
+                if reached {
+                    // A connect ends here, with no search after.
+                    break;
+                }
+                assert_eq!(tree.nearest(&target), near, "after {steps} steps");
+                steps += 1;
+            }
+        }
+        assert!(steps > 200, "{steps} steps");
+    }
 }
