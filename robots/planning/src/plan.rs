@@ -168,9 +168,11 @@ impl Tree {
         }
         // The least distance in lanes, then the first node at it.
         let chunks = self.distances.chunks_exact(LANES);
-        let tail = chunks.remainder().iter().fold(f64::INFINITY, |m, &d| if d < m { d } else { m });
+        // Distances are never NaN: a plain comparison, with no rule for NaN to branch on.
+        let smaller = |m: f64, d: f64| if d < m { d } else { m };
+        let tail = chunks.remainder().iter().copied().fold(f64::INFINITY, smaller);
         let least = chunks.fold(L::splat(f64::INFINITY), |m, c| m.min(L::from(<[f64; LANES]>::try_from(c).expect("a chunk of LANES"))));
-        let least = least.to_array().into_iter().fold(tail, |m, d| if d < m { d } else { m });
+        let least = least.to_array().into_iter().fold(tail, smaller);
         self.distances.iter().position(|&d| d == least).unwrap_or(0)
     }
 
