@@ -158,6 +158,23 @@ def test_each_wrong_jacobian_node_is_caught_under_the_finding_that_names_its_bug
     assert any(words in t for t in texts), texts
 
 
+# A node that stalls: every fourth Jacobian takes 0.3 s, and the joint states it misses meanwhile
+# (15 at 50 Hz) come as one step, as on a busy machine.
+STALL = '''
+    import time
+    jacobian.calls = getattr(jacobian, "calls", 0) + 1
+    if jacobian.calls % 4 == 0:
+        time.sleep(0.3)
+'''
+
+
+def test_a_node_that_stalls_follows_the_line_and_stops_before_the_singularity_as_a_quick_one_does(tmp_path):
+    script = new_jacobian_node(tmp_path, STALL + jacobian_solution(), manipulability_solution(), rate_solution())
+    rc, report, stderr = grade(script, cases=8)
+    assert {"line", "into_singularity"} <= {c["category"] for c in report["cases"]}
+    assert rc == 0 and all(c["passed"] for c in report["cases"]), [(c["category"], c["findings"]) for c in report["cases"] if not c["passed"]]
+
+
 RUST_JACOBIAN = '''
     use braco_assignment::student::Matrix4;
     let dh = |theta: f64, d: f64, a: f64, alpha: f64| {

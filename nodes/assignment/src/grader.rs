@@ -238,13 +238,34 @@ struct Watched {
     path: Option<crate::jacobian::Path>,
     /// ... and the node's joint commands in force then (once every joint has one).
     commanded: crate::jacobian::Path,
-    /// The latest command to each joint's controller during the line.
+    /// The latest command to each joint's controller during the line ...
     commands: Vec<Option<f64>>,
+    /// ... and how many each has had.
+    counts: Vec<usize>,
+}
+
+impl Watched {
+    /// The node's joint commands as one whole batch: every joint has one, and all as many (a
+    /// state heard while the node is part way through sending a batch would mix two).
+    fn whole_batch(&self) -> Option<Vec<f64>> {
+        if self.counts.windows(2).any(|w| w[0] != w[1]) {
+            return None;
+        }
+        self.commands.iter().copied().collect()
+    }
+
+    /// A line's recording from its start: no path, no commands.
+    fn start_line(&mut self, dof: usize) {
+        self.path = Some(Vec::new());
+        self.commanded.clear();
+        self.commands = vec![None; dof];
+        self.counts = vec![0; dof];
+    }
 }
 
 /// The arm's `joint_states` into `watched`, in the chain's joint order: the latest (stamp,
 /// positions, velocities, zeros when the message has none), and, while a path is recorded,
-/// each state and the commands in force then (once every joint has one).
+/// each state and the commands in force then (once every joint has one, a whole batch).
 async fn watch_joint_states(session: &Session, key: &str, chain: &Chain, watched: &Arc<Mutex<Watched>>) -> Result<Listener, GradeError> {
     let w = watched.clone();
     let order = chain.joint_names();
@@ -258,7 +279,7 @@ async fn watch_joint_states(session: &Session, key: &str, chain: &Chain, watched
             if let Some(path) = &mut w.path {
                 path.push((m.stamp, q.clone()));
                 if !w.commands.is_empty() {
-                    if let Some(c) = w.commands.iter().copied().collect::<Option<Vec<f64>>>() {
+                    if let Some(c) = w.whole_batch() {
                         w.commanded.push((m.stamp, c));
                     }
                 }
@@ -344,8 +365,9 @@ async fn grade_jacobian(
             Listener::on(session, key, move |_, m: Result<Float64, _>| {
                 if let (Ok(m), Ok(mut w)) = (m, w.lock()) {
                     if w.path.is_some() {
-                        if let Some(slot) = w.commands.get_mut(i) {
-                            *slot = Some(m.data);
+                        let w = &mut *w;
+                        if let (Some(slot), Some(count)) = (w.commands.get_mut(i), w.counts.get_mut(i)) {
+                            (*slot, *count) = (Some(m.data), *count + 1);
                         }
                     }
                 }
@@ -409,9 +431,7 @@ async fn grade_jacobian(
                     } else {
                         while heard.try_recv().is_ok() {}
                         if let Ok(mut w) = watched.lock() {
-                            w.path = Some(Vec::new());
-                            w.commanded.clear();
-                            w.commands = vec![None; chain.dof()];
+                            w.start_line(chain.dof());
                         }
                         goals.put(&VelocityGoal { id: id.clone(), linear: *linear, duration: *duration }).await?;
                         let outcome = wait_for(&mut heard, &id, timeout + Duration::from_secs_f64(*duration), exited).await;
@@ -427,7 +447,17 @@ async fn grade_jacobian(
                         let (path, sent) = watched
                             .lock()
                             .ok()
-                            .map(|mut w| (w.path.take().unwrap_or_default(), std::mem::take(&mut w.commanded)))
+                            .map(|mut w| {
+                                // The commands last sent count even if no state came after them
+                                // (a slow node's last batch, sent while the arm stood still).
+                                let mut sent = std::mem::take(&mut w.commanded);
+                                if let (Some(c), Some((t, ..))) = (w.whole_batch(), &w.latest) {
+                                    if sent.last().is_none_or(|(_, last)| *last != c) {
+                                        sent.push((*t, c));
+                                    }
+                                }
+                                (w.path.take().unwrap_or_default(), sent)
+                            })
                             .unwrap_or_default();
                         match &outcome {
                             Outcome::Answered { result, key } => {

@@ -20,8 +20,8 @@
 //! - `P/jacobian/compute` (`JointGoal` → `Jacobian`): the student's Jacobian and
 //!   manipulability at the joints asked for, or a message saying why not;
 //! - `P/velocity/goal` (`VelocityGoal`): at every joint state, the student's joint velocities
-//!   at the commanded joints, integrated by the states' time step into the position
-//!   controllers' commands, until the duration has passed (`succeeded`), the student's
+//!   at the commanded joints, integrated by the states' time step (in steps of at most 1/50 s,
+//!   each with its own Jacobian) into the position controllers' commands, until the duration has passed (`succeeded`), the student's
 //!   function stops the arm (`aborted` with its reason; `rejected` before the first step), a
 //!   joint would pass its limit, or a newer goal comes (`preempted`).
 
@@ -62,6 +62,41 @@ pub fn serve_jacobian(a: &Assignment, fns: JacobianFns) -> ExitCode {
 
 /// s of wall-clock time without joint_states before a goal gives up (no simulator?).
 const SILENCE: Duration = Duration::from_secs(10);
+
+/// s: the longest step of a velocity goal integrated with one Jacobian, the period of
+/// joint_state_controller's publish_rate (50 Hz); a longer gap between states is cut into these.
+const STEP: f64 = 1.0 / 50.0;
+
+/// The joints `dt` s on from `q` at the student's joint velocities for `v` (m/s), or why not
+/// (the student's function stopped the arm, or a joint would pass its limit).
+fn step(fns: &JacobianFns, chain: &Chain, floor: f64, v: &Vector3<f64>, q: &[f64], dt: f64) -> Result<Vec<f64>, String> {
+    let j = jacobian_at(fns, chain.dof(), q)?;
+    let (f, v) = (fns.joint_velocities, *v);
+    let qdot = guarded("joint_velocities", move || f(&j, &v, floor))?;
+    if qdot.len() != chain.dof() || !qdot.iter().all(|w| w.is_finite()) {
+        return Err(format!("joint_velocities returned {qdot:?}, not {} finite joint velocities", chain.dof()));
+    }
+    let next: Vec<f64> = q.iter().zip(&qdot).map(|(a, w)| a + w * dt).collect();
+    match chain.joints().iter().zip(&next).find(|(j, x)| **x < j.lower || **x > j.upper) {
+        Some((j, x)) => Err(format!("stopped at the joint limits: `{}` = {x:.4} is outside [{}, {}]", j.name, j.lower, j.upper)),
+        None => Ok(next),
+    }
+}
+
+/// The joints `span` s on from `q`, in steps of at most [`STEP`] each with its own Jacobian:
+/// (the joints reached, the steps taken, why they stopped short if they did).
+fn advance(fns: &JacobianFns, chain: &Chain, floor: f64, v: &Vector3<f64>, q: &[f64], span: f64) -> (Vec<f64>, usize, Option<String>) {
+    let steps = (span / STEP - 1e-9).ceil().max(1.0) as usize;
+    let dt = span / steps as f64;
+    let mut q = q.to_vec();
+    for taken in 0..steps {
+        match step(fns, chain, floor, v, &q, dt) {
+            Ok(next) => q = next,
+            Err(why) => return (q, taken, Some(why)),
+        }
+    }
+    (q, steps, None)
+}
 
 /// The student's Jacobian at `q`, checked: 6 × n and finite.
 fn jacobian_at(fns: &JacobianFns, dof: usize, q: &[f64]) -> Result<DMatrix<f64>, String> {
@@ -198,38 +233,83 @@ async fn follow(
         if let Ok(Some(_newer)) = goals.try_recv().await {
             return result(MotionStatus::Preempted, "replaced by a newer goal (send it again)".into(), &commanded, &q, s.stamp);
         }
-        // The step up to this state, or to the end of the duration if it came later (a state
-        // this node was too slow to see is in the step, not lost).
+        // The time up to this state, or to the end of the duration if it came later, in steps
+        // of at most STEP, each with its own Jacobian: a node that was too slow to see some
+        // states (a busy machine) commands the path a quick one does.
         let end = s.stamp.min(started + goal.duration);
-        let dt = end - last;
+        let (next, taken, stopped) = advance(fns, chain, floor, &v, &commanded, end - last);
         last = end;
-        let step = jacobian_at(fns, chain.dof(), &commanded).and_then(|j| {
-            let f = fns.joint_velocities;
-            let qdot = guarded("joint_velocities", move || f(&j, &v, floor))?;
-            if qdot.len() != chain.dof() || !qdot.iter().all(|w| w.is_finite()) {
-                return Err(format!("joint_velocities returned {qdot:?}, not {} finite joint velocities", chain.dof()));
-            }
-            let next: Vec<f64> = commanded.iter().zip(&qdot).map(|(a, w)| a + w * dt).collect();
-            match chain.joints().iter().zip(&next).find(|(j, x)| **x < j.lower || **x > j.upper) {
-                Some((j, x)) => Err(format!("stopped at the joint limits: `{}` = {x:.4} is outside [{}, {}]", j.name, j.lower, j.upper)),
-                None => Ok(next),
-            }
-        });
-        match step {
-            Ok(next) => {
-                commanded = next;
-                moved = true;
-                for (p, c) in commands.iter().zip(&commanded) {
-                    p.publish(&Float64 { data: *c }).await;
-                }
-                if s.stamp - started >= goal.duration - 1e-9 {
-                    return result(MotionStatus::Succeeded, String::new(), &commanded, &q, s.stamp);
-                }
-            }
-            Err(why) => {
-                let status = if moved { MotionStatus::Aborted } else { MotionStatus::Rejected };
-                return result(status, why, &commanded, &q, s.stamp);
+        if taken > 0 {
+            (commanded, moved) = (next, true);
+        }
+        if taken > 0 {
+            for (p, c) in commands.iter().zip(&commanded) {
+                p.publish(&Float64 { data: *c }).await;
             }
         }
+        if let Some(why) = stopped {
+            let status = if moved { MotionStatus::Aborted } else { MotionStatus::Rejected };
+            return result(status, why, &commanded, &q, s.stamp);
+        }
+        if s.stamp - started >= goal.duration - 1e-9 {
+            return result(MotionStatus::Succeeded, String::new(), &commanded, &q, s.stamp);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::OnceLock;
+
+    use super::*;
+
+    fn arm() -> &'static Chain {
+        static ARM: OnceLock<Chain> = OnceLock::new();
+        ARM.get_or_init(|| Chain::new(&braco_robot::Robot::load("arm_model").unwrap(), None).unwrap())
+    }
+
+    fn jacobian(q: &[f64]) -> Result<DMatrix<f64>, String> {
+        let j = arm().jacobian(q).map_err(|e| e.to_string())?;
+        Ok(DMatrix::from_fn(6, j.ncols(), |r, c| j[(r, c)]))
+    }
+
+    fn manipulability(j: &DMatrix<f64>) -> Result<f64, String> {
+        let jv = j.rows(0, 3).into_owned();
+        Ok((&jv * jv.transpose()).determinant().max(0.0).sqrt())
+    }
+
+    fn joint_velocities(j: &DMatrix<f64>, v: &Vector3<f64>, floor: f64) -> Result<Vec<f64>, String> {
+        let m = manipulability(j)?;
+        if m < floor {
+            return Err(format!("near a singularity: {m:.2e}"));
+        }
+        let jv = j.rows(0, 3).into_owned();
+        let inverse = (&jv * jv.transpose()).try_inverse().ok_or("no inverse")?;
+        Ok((jv.transpose() * (inverse * DMatrix::from_column_slice(3, 1, v.as_slice()))).iter().copied().collect())
+    }
+
+    const FNS: JacobianFns = JacobianFns { jacobian, manipulability, joint_velocities };
+
+    /// A node too slow to see fifteen joint states integrates the gap as fifteen steps, and so
+    /// commands what a quick node does; into a singularity it stops where a quick one stops.
+    #[test]
+    fn a_gap_between_joint_states_is_integrated_as_the_states_a_quick_node_would_have_seen() {
+        let (chain, floor) = (arm(), crate::jacobian::floor(arm()));
+        let v = Vector3::new(0.05, 0.0, 0.0);
+        let start = [0.3, 0.6, -0.9];
+        let (slow, taken, stopped) = advance(&FNS, chain, floor, &v, &start, 15.0 * STEP);
+        assert_eq!((taken, stopped), (15, None));
+        let mut quick = start.to_vec();
+        for _ in 0..15 {
+            quick = advance(&FNS, chain, floor, &v, &quick, STEP).0;
+        }
+        assert!(slow.iter().zip(&quick).all(|(a, b)| (a - b).abs() < 1e-12), "{slow:?} against {quick:?}");
+        // Outward until the arm is stretched: one long gap stops at the floor, at the step a
+        // quick node stops at (one Euler step of 20 ms past it would go much farther).
+        let out = Vector3::new(0.5, 0.0, 0.0);
+        let (at, _, why) = advance(&FNS, chain, floor, &out, &start, 10.0);
+        assert!(why.is_some_and(|w| w.contains("near a singularity")));
+        let m = manipulability(&jacobian(&at).unwrap()).unwrap();
+        assert!(m >= floor * 0.5, "stopped at a manipulability of {m:.3e}, the floor {floor:.3e}");
     }
 }

@@ -8,7 +8,8 @@ as braco's own kinematics node does:
     P/ik/goal  PoseGoal  (a tip position, m)  -> inverse_kinematics(p)  -> every solution
     P/jacobian/compute (a query: JointGoal)   -> jacobian(q), manipulability(J) -> a Jacobian
     P/velocity/goal VelocityGoal (m/s, for s) -> joint_velocities(J, v) at each joint state,
-                                                 integrated into the position commands
+                                                 integrated into the position commands in
+                                                 steps of at most 1/50 s
     P/trajectory/compute (a query: TrajectoryGoal) -> cubic, quintic or trapezoidal -> samples
     P/planner/plan (a query: PlanGoal)        -> plan(start, goal, is_free, motion_is_free, rng)
                                                  -> a path (its checks: P/collision/check)
@@ -62,6 +63,9 @@ SETTLE_VELOCITY = 5e-3
 TIMEOUT = 10.0
 # s of wall-clock time without joint_states before a goal gives up (no simulator?).
 SILENCE = 10.0
+# s: the longest step of a velocity goal integrated with one Jacobian, the period of
+# joint_state_controller's publish_rate (50 Hz); a longer gap between states is cut into these.
+STEP = 1 / 50
 # The manipulability below which joint_velocities stops the arm: braco's floor for this robot,
 # 10 % of the largest of its sample poses (robot.json; the grader uses the same).
 MIN_MANIPULABILITY = ROBOT.get("min_manipulability", 0.0)
@@ -419,6 +423,27 @@ class _JacobianNode(_Node):
         self.results.put(json.dumps(result))
         print(f"velocity goal {goal_id!r}: {status}" + (f" ({message})" if message else ""), flush=True)
 
+    def step(self, q, v, dt):
+        """The joints `dt` s on from `q` at the student's joint velocities for `v` m/s (Refused:
+        the student's function stopped the arm, or a joint would pass its limit)."""
+        j = matrix_from(_call(self.jacobian, list(q)))
+        qdot = _call(self.joint_velocities, j, list(v))
+        try:
+            qdot = [float(w) for w in qdot]
+        except (TypeError, ValueError):
+            raise Refused(f"joint_velocities returned {qdot!r}, not {len(JOINTS)} numbers") from None
+        if len(qdot) != len(JOINTS) or not all(math.isfinite(w) for w in qdot):
+            raise Refused(f"joint_velocities returned {qdot}, not {len(JOINTS)} finite joint velocities")
+        step = [a + w * dt for a, w in zip(q, qdot)]
+        bad = _outside_limits(step)
+        if bad:
+            raise Refused(f"stopped at the joint limits: {bad}")
+        return step
+
+    def command(self, q):
+        for pub, c in zip(self.commands, q):
+            pub.put(json.dumps({"data": c}))
+
     def handle(self, sample):
         try:
             goal = braco_msgs.decode(sample.payload.to_bytes(), str(sample.encoding), "VelocityGoal")
@@ -440,29 +465,22 @@ class _JacobianNode(_Node):
             seen = n
             if not self.goals.empty():
                 return self.velocity_reply(gid, "preempted", "replaced by a newer goal", commanded, q, stamp)
-            # The step up to this state, or to the end of the duration if it came later (a
-            # state this node was too slow to see is in the step, not lost).
+            # The time up to this state, or to the end of the duration if it came later, in
+            # steps of at most STEP, each with its own Jacobian: a node that was too slow to see
+            # some states (a busy machine) commands the path a quick one does.
             end = min(stamp, started + duration)
-            dt, last = end - last, end
+            steps = max(1, math.ceil((end - last) / STEP - 1e-9))
+            dt, last, before = (end - last) / steps, end, commanded
             try:
-                j = matrix_from(_call(self.jacobian, list(commanded)))
-                qdot = _call(self.joint_velocities, j, list(v))
-                try:
-                    qdot = [float(w) for w in qdot]
-                except (TypeError, ValueError):
-                    raise Refused(f"joint_velocities returned {qdot!r}, not {len(JOINTS)} numbers") from None
-                if len(qdot) != len(JOINTS) or not all(math.isfinite(w) for w in qdot):
-                    raise Refused(f"joint_velocities returned {qdot}, not {len(JOINTS)} finite joint velocities")
-                step = [a + w * dt for a, w in zip(commanded, qdot)]
-                bad = _outside_limits(step)
-                if bad:
-                    raise Refused(f"stopped at the joint limits: {bad}")
+                for _ in range(steps):
+                    commanded = self.step(commanded, v, dt)
+                    moved = True
             except Refused as e:
                 # Before the first step nothing moved (rejected); after it, the arm stops where it is.
+                if commanded is not before:
+                    self.command(commanded)
                 return self.velocity_reply(gid, "aborted" if moved else "rejected", str(e), commanded, q, stamp)
-            commanded, moved = step, True
-            for pub, c in zip(self.commands, commanded):
-                pub.put(json.dumps({"data": c}))
+            self.command(commanded)
             if stamp - started >= duration - 1e-9:
                 return self.velocity_reply(gid, "succeeded", "", commanded, q, stamp)
 
