@@ -20,10 +20,11 @@
 //! - `P/jacobian/compute` (`JointGoal` → `Jacobian`): the student's Jacobian and
 //!   manipulability at the joints asked for, or a message saying why not;
 //! - `P/velocity/goal` (`VelocityGoal`): at every joint state, the student's joint velocities
-//!   at the commanded joints, integrated by the states' time step (in steps of at most 1/50 s,
-//!   each with its own Jacobian) into the position controllers' commands, until the duration has passed (`succeeded`), the student's
-//!   function stops the arm (`aborted` with its reason; `rejected` before the first step), a
-//!   joint would pass its limit, or a newer goal comes (`preempted`).
+//!   at the commanded joints, integrated by the states' time step (in steps of at most
+//!   1/50 s, each with its own Jacobian) into the position controllers' commands, until the
+//!   duration has passed (`succeeded`), the student's function stops the arm (`aborted` with
+//!   its reason; `rejected` before the first step), a joint would pass its limit, or a newer
+//!   goal comes (`preempted`).
 
 use std::{convert::Infallible, process::ExitCode, time::Duration};
 
@@ -241,8 +242,6 @@ async fn follow(
         last = end;
         if taken > 0 {
             (commanded, moved) = (next, true);
-        }
-        if taken > 0 {
             for (p, c) in commands.iter().zip(&commanded) {
                 p.publish(&Float64 { data: *c }).await;
             }
