@@ -15,7 +15,6 @@ solved within the time limit counts as unsolved. Run by `benches/ompl_compare.sh
 import os
 import pathlib
 import re
-import statistics
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
@@ -23,6 +22,8 @@ import xml.etree.ElementTree as ET
 import pybullet as pb
 import yaml
 from ompl import base as ob, geometric as og
+
+from mbm_stats import percentile
 
 SETS = ["table_pick", "table_under_pick", "bookshelf_small", "bookshelf_tall", "bookshelf_thin", "box", "cage"]
 JOINTS = [f"panda_joint{i}" for i in range(1, 8)]
@@ -122,11 +123,6 @@ def problem(folder, set_name, i, time_limit):
         return True, setup.getLastPlanComputationTime() + setup.getLastSimplificationTime()
     finally:
         pb.disconnect(client)
-
-
-def percentile(xs, p):
-    xs = sorted(xs)
-    return xs[round((len(xs) - 1) * p)] if xs else float("nan")
 
 
 def main():

@@ -11,11 +11,12 @@ PANDA_DIR is the `resources/panda` folder of the `vamp-planner` 0.6.4 sdist (wha
 "rrtc")` with its defaults and the Halton sampler reset per problem, as VAMP's
 `scripts/evaluate_mbm.py` runs it. The time is plan + simplify in VAMP's own clocks (its results'
 nanoseconds); the path length is the simplified path's, the sum of its motions' joint-space
-Euclidean lengths (VAMP's `cost`, braco's `path_length`). A problem whose start or goal VAMP finds in collision is left out, as VAMP's own
-dataset marks it invalid. Run by `benches/vamp_compare.sh`, which builds VAMP.
+Euclidean lengths (VAMP's `cost`, braco's `path_length`). Medians and p95 by braco's bench's
+rule (`mbm_stats.percentile`). A problem whose start or goal VAMP finds in collision is left
+out, as VAMP's own dataset marks it invalid. Run by `benches/vamp_compare.sh`, which builds
+VAMP.
 """
 import pathlib
-import statistics
 import sys
 
 import yaml
@@ -23,12 +24,9 @@ import yaml
 import vamp
 from problem_tar_to_pkl_json import load_moveit_yaml_request, load_moveit_yaml_scene
 
+from mbm_stats import percentile
+
 SETS = ["table_pick", "table_under_pick", "bookshelf_small", "bookshelf_tall", "bookshelf_thin", "box", "cage"]
-
-
-def percentile(xs, p):
-    xs = sorted(xs)
-    return xs[min(len(xs) - 1, int(p * len(xs)))]
 
 
 def main(folder, per_set):
@@ -62,11 +60,11 @@ def main(folder, per_set):
             totals.append((result.nanoseconds + simple.nanoseconds) / 1e6)
             lengths.append(simple.path.cost())
         everything += totals
-        print(f"| {name} | {solved}/{valid} | {statistics.median(totals):.3f} | {percentile(totals, 0.95):.3f} "
-              f"| {statistics.median(plans):.3f} | {statistics.median(simplifies):.3f} | {statistics.median(lengths):.3f} |", flush=True)
+        print(f"| {name} | {solved}/{valid} | {percentile(totals, 0.5):.3f} | {percentile(totals, 0.95):.3f} "
+              f"| {percentile(plans, 0.5):.3f} | {percentile(simplifies, 0.5):.3f} | {percentile(lengths, 0.5):.3f} |", flush=True)
         every_length += lengths
-    print(f"| all | {len(everything)} | {statistics.median(everything):.3f} | {percentile(everything, 0.95):.3f} | | "
-          f"| {statistics.median(every_length):.3f} |")
+    print(f"| all | {len(everything)} | {percentile(everything, 0.5):.3f} | {percentile(everything, 0.95):.3f} | | "
+          f"| {percentile(every_length, 0.5):.3f} |")
 
 
 if __name__ == "__main__":
