@@ -184,6 +184,18 @@ impl Touching {
         }
         self.lanes |= t;
     }
+
+    /// A contact that needs no confirming: the motion is not free, whatever the other lanes.
+    #[inline(always)]
+    fn is_contact(&self) -> bool {
+        self.lanes & !self.unconfirmed != 0
+    }
+
+    /// Nothing more to learn from the batch: every lane touches, or one is a contact.
+    #[inline(always)]
+    fn is_done(&self) -> bool {
+        self.lanes == lanes::ALL || self.is_contact()
+    }
 }
 
 /// The pairs a motion's check still looks at: a body and an obstacle, and self pairs (by
@@ -192,6 +204,54 @@ impl Touching {
 pub(crate) struct NearPairs {
     obstacles: Vec<[usize; 2]>,
     selves: Vec<usize>,
+    /// The pair of the last contact a motion's check found, looked at first by the next: the
+    /// order of the pairs changes what a check costs, never what it answers.
+    last: Option<Last>,
+}
+
+/// A pair of [`NearPairs`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Last {
+    Obstacle([usize; 2]),
+    Selves(usize),
+}
+
+/// What a batch's pass over the pairs has found so far ([`Checker::lanes_free_span`]).
+struct Span {
+    /// The longest span measured, per lane.
+    enough: L,
+    /// The motion's first batch.
+    whole: bool,
+    /// The shortest span so far, per lane.
+    best: L,
+    touching: Touching,
+}
+
+impl Span {
+    /// The lanes, not yet touching, where a squared distance `x` is within `reach` (m): where
+    /// a clearance of √x less what surrounds it could shorten the best span, or be a contact.
+    /// Compared squared, so that the far pairs (most of them) take no square root and no
+    /// division.
+    #[inline(always)]
+    fn within(&self, x: L, reach: L) -> u32 {
+        let r = reach.max(L::ZERO);
+        x.simd_le(r * r).to_bitmask() & !self.touching.lanes
+    }
+
+    /// On the first batch, whether a squared distance `x` is beyond `reach` plus the whole
+    /// stretch's worth of motion (`lever` m per unit of t) in every lane.
+    #[inline(always)]
+    fn far(&self, x: L, reach: f64, lever: f64) -> bool {
+        let r = self.enough * lever + reach;
+        self.whole && x.simd_gt(r * r).to_bitmask() == lanes::ALL
+    }
+}
+
+/// Moves `item`, where `list` has it, to the front.
+fn to_front<T: PartialEq>(list: &mut [T], item: &T) {
+    if let Some(i) = list.iter().position(|x| x == item) {
+        list.swap(0, i);
+    }
 }
 
 /// Keeps `list`'s first `kept` entries and those from `from` on: what a first batch that ended
@@ -332,7 +392,8 @@ impl Checker {
     /// something: their spans are not read (the spheres overhang the links; the links' own
     /// geometry decides, [`Checker::motion_is_free`]), and of those the ones it must decide
     /// (all but the contacts of spheres that are their links' shapes with a primitive or
-    /// with each other).
+    /// with each other). It stops at the first such contact that needs no deciding: the
+    /// motion is not free, and no span is read.
     ///
     /// No span is measured longer than `enough` (per lane): a pair of bodies, or a body and
     /// an obstacle, whose bounds alone give that much is not looked into. `radius` holds the
@@ -347,7 +408,7 @@ impl Checker {
         &self,
         enough: L,
         whole: bool,
-        motion: &MotionLevers,
+        motion: &mut MotionLevers,
         radius: &[f64],
         s: &mut LaneScratch,
         near: &mut NearPairs,
@@ -355,23 +416,22 @@ impl Checker {
         if self.fixed_contact.is_some() {
             return (L::ZERO, Touching { lanes: lanes::ALL, unconfirmed: lanes::ALL });
         }
+        let mut span = Span { enough, whole, best: enough, touching: Touching::default() };
+        // The pair of the last contact first: the next motion's check most often ends on it.
+        if matches!(near.last, Some(Last::Selves(_))) {
+            let _ = self.selves_span(&mut span, motion, radius, s, near) || self.obstacles_span(&mut span, motion, radius, s, near);
+        } else {
+            let _ = self.obstacles_span(&mut span, motion, radius, s, near) || self.selves_span(&mut span, motion, radius, s, near);
+        }
+        (span.best, span.touching)
+    }
+
+    /// [`Checker::lanes_free_span`] over the body–obstacle pairs in `near`; true when it is
+    /// done ([`Touching::is_done`]).
+    fn obstacles_span(&self, span: &mut Span, motion: &MotionLevers, radius: &[f64], s: &mut LaneScratch, near: &mut NearPairs) -> bool {
         let bodies = self.model.bodies();
         let (ls, lb, inverse) = (&motion.levers.sphere, &motion.levers.bound, &motion.inverse);
-        let mut best = enough;
-        let mut touching = Touching::default();
-        // The lanes where a squared distance `x` is within `reach` (m): where a clearance of
-        // √x less what surrounds it could shorten the best span, or be a contact. Compared
-        // squared, so that the far pairs (most of them) take no square root and no division.
-        let within = |x: L, reach: L, touching: u32| {
-            let r = reach.max(L::ZERO);
-            x.simd_le(r * r).to_bitmask() & !touching
-        };
-        // On the first batch, whether a squared distance `x` is beyond `reach` plus the whole
-        // stretch's worth of motion (`lever` m per unit of t) in every lane.
-        let far = |x: L, reach: f64, lever: f64| {
-            let r = enough * lever + reach;
-            whole && x.simd_gt(r * r).to_bitmask() == lanes::ALL
-        };
+        let whole = span.whole;
         let mut kept = 0;
         for n in 0..near.obstacles.len() {
             let [b, k] = near.obstacles[n];
@@ -379,28 +439,29 @@ impl Checker {
             let mut skip = false;
             if let Some((c, r)) = o.bound {
                 let x = s.centres[b].sub(&c).norm_squared();
-                if far(x, r + body.bound.radius, lb[b]) {
+                if span.far(x, r + body.bound.radius, lb[b]) {
                     continue;
                 }
-                skip = within(x, best * lb[b] + (r + body.bound.radius), touching.lanes) == 0;
+                skip = span.within(x, span.best * lb[b] + (r + body.bound.radius)) == 0;
             }
             // The body's bounding sphere against the solid itself: a board or a table top is
             // thin and wide, its own bounding sphere far larger than it.
             if !skip && matches!(o.prim, Prim::Box { .. } | Prim::Cylinder { .. } | Prim::Capsule { .. }) {
                 let (x, inflate) = o.core_lanes(&s.centres[b]);
-                if far(x, inflate + body.bound.radius, lb[b]) {
+                if span.far(x, inflate + body.bound.radius, lb[b]) {
                     continue;
                 }
-                skip = within(x, best * lb[b] + (inflate + body.bound.radius), touching.lanes) == 0;
+                skip = span.within(x, span.best * lb[b] + (inflate + body.bound.radius)) == 0;
             }
             if let (false, Prim::HalfSpace { point, normal }) = (skip, &o.prim) {
                 // Every sphere is at least as far above the plane as the body's bound's
                 // lowest point, and moves no faster than the body's fastest.
                 let d = s.centres[b].sub(point).dot(normal) - body.bound.radius;
-                if whole && less(enough * lb[b], d) == lanes::ALL {
+                if whole && less(span.enough * lb[b], d) == lanes::ALL {
                     continue;
                 }
-                skip = less(best * lb[b], d) & !touching.lanes == lanes::ALL & !touching.lanes;
+                let lanes = lanes::ALL & !span.touching.lanes;
+                skip = less(span.best * lb[b], d) & lanes == lanes;
             }
             if whole {
                 near.obstacles[kept] = [b, k];
@@ -413,8 +474,8 @@ impl Checker {
             if let Prim::HalfSpace { point, normal } = &o.prim {
                 for i in body.spheres.clone() {
                     let d = s.world[i].sub(point).dot(normal) - radius[i];
-                    touching.add(d, body.spheres_are_its_shapes);
-                    best = best.min(d * inverse[i]);
+                    span.touching.add(d, body.spheres_are_its_shapes);
+                    span.best = span.best.min(d * inverse[i]);
                 }
             } else {
                 // A mesh's spheres always touch it (the one-configuration check decides).
@@ -422,71 +483,85 @@ impl Checker {
                 for i in body.spheres.clone() {
                     let (x, inflate) = o.core_lanes(&s.world[i]);
                     let r = inflate + radius[i];
-                    if within(x, best * ls[i] + r, touching.lanes) == 0 {
+                    if span.within(x, span.best * ls[i] + r) == 0 {
                         continue;
                     }
                     let d = x.sqrt() - r;
-                    touching.add(d, exact);
-                    best = best.min(d * inverse[i]);
+                    span.touching.add(d, exact);
+                    span.best = span.best.min(d * inverse[i]);
                 }
             }
-            if touching.lanes == lanes::ALL {
+            if span.touching.is_done() {
+                if span.touching.is_contact() {
+                    near.last = Some(Last::Obstacle([b, k]));
+                }
                 if whole {
                     keep_unvisited(&mut near.obstacles, kept, n + 1);
                 }
-                return (best, touching);
+                return true;
             }
         }
         if whole {
             near.obstacles.truncate(kept);
         }
+        false
+    }
+
+    /// [`Checker::lanes_free_span`] over the self pairs in `near`; true when it is done.
+    fn selves_span(&self, span: &mut Span, motion: &mut MotionLevers, radius: &[f64], s: &mut LaneScratch, near: &mut NearPairs) -> bool {
+        let bodies = self.model.bodies();
+        let table = motion.pairs(&self.model);
+        let whole = span.whole;
         let mut kept = 0;
         for n in 0..near.selves.len() {
             let p = near.selves[n];
             let [a, b] = self.model.self_pairs[p];
             let (ba, bb) = (&bodies[a], &bodies[b]);
-            let PairLevers { a: la, b: lk, bound: [lba, lbb], .. } = PairLevers::of_pair(&motion.pairs, &self.model, p);
+            let PairLevers { a: la, b: lk, bound: [lba, lbb], .. } = PairLevers::of_pair(table, &self.model, p);
             let exact = ba.spheres_are_its_shapes && bb.spheres_are_its_shapes;
             let x = s.centres[a].minus(&s.centres[b]).norm_squared();
-            if far(x, ba.bound.radius + bb.bound.radius, lba + lbb) {
+            if span.far(x, ba.bound.radius + bb.bound.radius, lba + lbb) {
                 continue;
             }
             if whole {
                 near.selves[kept] = p;
                 kept += 1;
             }
-            if within(x, best * (lba + lbb) + (ba.bound.radius + bb.bound.radius), touching.lanes) == 0 {
+            if span.within(x, span.best * (lba + lbb) + (ba.bound.radius + bb.bound.radius)) == 0 {
                 continue;
             }
             self.model.place_spheres_lanes(a, s);
             for (i, &li) in ba.spheres.clone().zip(la) {
                 let x = s.world[i].minus(&s.centres[b]).norm_squared();
-                if within(x, best * (li + lbb) + (radius[i] + bb.bound.radius), touching.lanes) == 0 {
+                if span.within(x, span.best * (li + lbb) + (radius[i] + bb.bound.radius)) == 0 {
                     continue;
                 }
                 self.model.place_spheres_lanes(b, s);
                 for (k, &lk) in bb.spheres.clone().zip(lk) {
                     let (r, lever) = (radius[i] + radius[k], li + lk);
                     let x = s.world[i].minus(&s.world[k]).norm_squared();
-                    if within(x, best * lever + r, touching.lanes) == 0 {
+                    if span.within(x, span.best * lever + r) == 0 {
                         continue;
                     }
                     let d = x.sqrt() - r;
-                    touching.add(d, exact);
-                    best = best.min(d / lever);
+                    span.touching.add(d, exact);
+                    span.best = span.best.min(d / lever);
                 }
             }
-            if touching.lanes == lanes::ALL {
+            if span.touching.is_done() {
+                if span.touching.is_contact() {
+                    near.last = Some(Last::Selves(p));
+                }
                 if whole {
                     keep_unvisited(&mut near.selves, kept, n + 1);
                 }
-                return (best, touching);
+                return true;
             }
         }
         if whole {
             near.selves.truncate(kept);
         }
-        (best, touching)
+        false
     }
 
     /// Whether the straight motion from `a` to `b` (joint space) is free, everywhere along it
@@ -520,6 +595,11 @@ impl Checker {
         near.obstacles.extend(self.against.iter().enumerate().flat_map(|(b, list)| list.iter().map(move |&k| [b, k])));
         near.selves.clear();
         near.selves.extend(0..self.model.self_pairs.len());
+        match near.last {
+            Some(Last::Obstacle(pair)) => to_front(&mut near.obstacles, &pair),
+            Some(Last::Selves(p)) => to_front(&mut near.selves, &p),
+            None => {}
+        }
         let free = self.motion_is_free_with(a, b, tolerance, &mut work, scratch, checks);
         scratch.work = work;
         free
@@ -535,8 +615,7 @@ impl Checker {
         checks: &mut u64,
     ) -> bool {
         let MotionWork { levers: motion, q, q_lanes, stretches } = work;
-        let levers = &motion.levers;
-        let lever = levers.max();
+        let lever = motion.levers.max();
         q.clear();
         q.resize(a.len(), 0.0);
         q_lanes.clear();
@@ -572,13 +651,14 @@ impl Checker {
             let (spans, touching) =
                 self.lanes_free_span(L::from(half), whole, motion, &scratch.radius, &mut scratch.lanes, &mut scratch.near);
             whole = false;
+            if touching.is_contact() {
+                // Spheres that are the links' shapes touch at a middle: a contact (the spans
+                // were left unfinished).
+                return false;
+            }
             let spans = spans.to_array();
             for (k, &(t0, t1)) in batch.iter().enumerate().take(n) {
                 let (m, half) = (middle[k], half[k]);
-                if touching.lanes & (1 << k) != 0 && touching.unconfirmed & (1 << k) == 0 {
-                    // Spheres that are the links' shapes touch at the middle: a contact.
-                    return false;
-                }
                 if touching.lanes & (1 << k) == 0 {
                     let span = spans[k];
                     if half * lever < tolerance {
@@ -596,12 +676,13 @@ impl Checker {
                     *x = a + (b - a) * m;
                 }
                 self.model.place(q, scratch);
-                if self.placed_free_within(half, levers, Some(&motion.pairs), scratch) {
+                let (levers, pairs) = motion.with_pairs(&self.model);
+                if self.placed_free_within(half, levers, Some(pairs), scratch) {
                     continue;
                 }
                 *checks += 1;
                 // The arm is placed at the middle already: the same configuration, ungrown.
-                if !self.placed_free_within(0.0, levers, Some(&motion.pairs), scratch) {
+                if !self.placed_free_within(0.0, levers, Some(pairs), scratch) {
                     return false;
                 }
                 if half * lever < tolerance {

@@ -524,7 +524,9 @@ impl CollisionModel {
     /// any frame, and in the frame of the two links' common ancestor the joints above it do
     /// not move them. A table of each side's (a body against the pairs it shares a common
     /// ancestor with): its spheres', then the largest of them (its bound's), then its lever
-    /// for any point of its geometry; [`PairLevers::of_pair`] reads a pair's.
+    /// for any point of its geometry; [`PairLevers::of_pair`] reads a pair's. The table is
+    /// built when first asked for ([`MotionLevers::pairs`]): a motion whose check ends on its
+    /// first contact with an obstacle never needs it.
     pub(crate) fn motion_levers(&self, a: &[f64], b: &[f64], out: &mut MotionLevers) {
         let dof = self.dof();
         out.dq.clear();
@@ -566,6 +568,13 @@ impl CollisionModel {
         // A sphere that does not move has no lever: its clearance covers any span.
         out.inverse.clear();
         out.inverse.extend(levers.sphere.iter().map(|l| if *l > 0.0 { 1.0 / l } else { f64::INFINITY }));
+        out.pairs_ready = false;
+    }
+
+    /// The self pairs' table of [`CollisionModel::motion_levers`], from its sums.
+    fn pair_levers(&self, out: &mut MotionLevers) {
+        let (dof, n, nb) = (self.dof(), self.spheres.len(), self.bodies.len());
+        let (spheres, bodies, dq) = (&out.spheres, &out.bodies, &out.dq);
         let table = &mut out.pairs;
         table.clear();
         for side in &self.sides {
@@ -956,13 +965,31 @@ pub(crate) struct MotionLevers {
     pub levers: Levers,
     /// Per sphere, one over its lever (infinite for a sphere the motion does not move).
     pub inverse: Vec<f64>,
-    /// The self pairs' sides' levers, as [`PairLevers::of_pair`] reads them.
-    pub pairs: Vec<f64>,
+    /// The self pairs' sides' levers, as [`PairLevers::of_pair`] reads them, once built.
+    pairs: Vec<f64>,
+    pairs_ready: bool,
     /// |b_k − a_k| per planned joint.
     dq: Vec<f64>,
     /// Per sphere, then per body: the sums from each joint on.
     spheres: Vec<f64>,
     bodies: Vec<f64>,
+}
+
+impl MotionLevers {
+    /// The self pairs' sides' levers, as [`PairLevers::of_pair`] reads them: built on first
+    /// asking, after [`CollisionModel::motion_levers`].
+    pub(crate) fn pairs(&mut self, model: &CollisionModel) -> &[f64] {
+        self.with_pairs(model).1
+    }
+
+    /// The root frame's levers and the self pairs' ([`MotionLevers::pairs`]).
+    pub(crate) fn with_pairs(&mut self, model: &CollisionModel) -> (&Levers, &[f64]) {
+        if !self.pairs_ready {
+            model.pair_levers(self);
+            self.pairs_ready = true;
+        }
+        (&self.levers, &self.pairs)
+    }
 }
 
 impl Scratch {
@@ -1141,7 +1168,7 @@ mod tests {
             let b: Vec<f64> = a.iter().map(|x| if rng.random_bool(0.4) { x + rng.random_range(-1.0..1.0) } else { *x }).collect();
             let mut motion = MotionLevers::default();
             model.motion_levers(&a, &b, &mut motion);
-            let levers = motion.pairs;
+            let levers = motion.pairs(&model).to_vec();
             model.place(&a, &mut at_a);
             for step in 1..=10 {
                 let t = step as f64 / 10.0;
@@ -1164,7 +1191,7 @@ mod tests {
         b[0] = 1.0;
         let mut motion = MotionLevers::default();
         model.motion_levers(&vec![0.0; model.dof()], &b, &mut motion);
-        let levers = motion.pairs;
+        let levers = motion.pairs(&model).to_vec();
         for (p, &[x, y]) in model.self_pairs.iter().enumerate() {
             let pair = PairLevers::of_pair(&levers, &model, p);
             let moving = pair.a.iter().chain(pair.b).chain(&pair.bound).chain(&pair.point).any(|l| *l > 0.0);
@@ -1228,7 +1255,7 @@ mod tests {
             let (mut from_sums, mut over_joints) = (MotionLevers::default(), MotionLevers::default());
             model.motion_levers(&a, &b, &mut from_sums);
             summed.motion_levers(&a, &b, &mut over_joints);
-            for (x, y) in from_sums.pairs.iter().zip(&over_joints.pairs) {
+            for (x, y) in from_sums.pairs(&model).iter().zip(over_joints.pairs(&summed)) {
                 assert!((x - y).abs() <= 1e-12 * (1.0 + y.abs()), "{x} from the sums, {y} summed");
             }
         }
