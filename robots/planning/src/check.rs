@@ -418,10 +418,15 @@ impl Checker {
         }
         let mut span = Span { enough, whole, best: enough, touching: Touching::default() };
         // The pair of the last contact first: the next motion's check most often ends on it.
-        if matches!(near.last, Some(Last::Selves(_))) {
-            let _ = self.selves_span(&mut span, motion, radius, s, near) || self.obstacles_span(&mut span, motion, radius, s, near);
-        } else {
-            let _ = self.obstacles_span(&mut span, motion, radius, s, near) || self.selves_span(&mut span, motion, radius, s, near);
+        let selves_first = matches!(near.last, Some(Last::Selves(_)));
+        for selves in [selves_first, !selves_first] {
+            let done = match selves {
+                true => self.selves_span(&mut span, motion, radius, s, near),
+                false => self.obstacles_span(&mut span, motion, radius, s, near),
+            };
+            if done {
+                break;
+            }
         }
         (span.best, span.touching)
     }
