@@ -23,9 +23,8 @@ import pybullet as pb
 import yaml
 from ompl import base as ob, geometric as og
 
-from mbm_stats import percentile
+from mbm_stats import SETS, percentile
 
-SETS = ["table_pick", "table_under_pick", "bookshelf_small", "bookshelf_tall", "bookshelf_thin", "box", "cage"]
 JOINTS = [f"panda_joint{i}" for i in range(1, 8)]
 
 

@@ -24,9 +24,7 @@ import yaml
 import vamp
 from problem_tar_to_pkl_json import load_moveit_yaml_request, load_moveit_yaml_scene
 
-from mbm_stats import percentile
-
-SETS = ["table_pick", "table_under_pick", "bookshelf_small", "bookshelf_tall", "bookshelf_thin", "box", "cage"]
+from mbm_stats import SETS, percentile
 
 
 def main(folder, per_set):
