@@ -584,7 +584,7 @@ impl Checker {
     /// that no point of the arm moves `tolerance` (m) along it from a checked, free middle
     /// (free, to within that tolerance).
     ///
-    /// The middles of four stretches are checked at once, in SIMD lanes (the crate's `lanes`):
+    /// The middles of eight stretches are checked at once, in SIMD lanes (the crate's `lanes`):
     /// FK, every sphere placed, and their clearances.
     ///
     /// `checks` counts the configurations checked (a middle once; once more when its hull

@@ -1,22 +1,29 @@
-//! Four configurations at once, one per SIMD lane (`wide::f64x4`, a structure of arrays): the
-//! arm placed (every link's pose, every sphere's centre) for four configurations in one pass
-//! over its joints, as VAMP places and checks its spheres (Thomason, Kingston and Kavraki,
-//! "Motions in Microseconds via Vectorized Sampling-Based Planning", ICRA 2024). The checker
-//! tests the spheres in the lanes ([`crate::Checker`]'s motion check, four stretches' middles
-//! at a time); a lane whose spheres touch something is confirmed on its own, on the links'
-//! geometry, by the one-configuration check.
+//! Eight configurations at once, one per SIMD lane (`wide::f64x8`, a structure of arrays):
+//! the arm placed (every link's pose, every sphere's centre) for eight configurations in one
+//! pass over its joints, as VAMP places and checks its spheres (Thomason, Kingston and
+//! Kavraki, "Motions in Microseconds via Vectorized Sampling-Based Planning", ICRA 2024). The
+//! checker tests the spheres in the lanes ([`crate::Checker`]'s motion check, eight
+//! stretches' middles at a time); a lane whose spheres touch something is confirmed on its
+//! own, on the links' geometry, by the one-configuration check.
+//!
+//! Eight lanes of f64, whatever the CPU: one AVX-512 register where the build enables it
+//! (`-C target-cpu=native` on a CPU that has it), two AVX2 halves (or four SSE2 quarters)
+//! where not. VAMP's eight lanes are f32; f64 keeps the checker's bounds free of a rounding
+//! margin. The width is not chosen per machine, because the lanes decide how a motion is cut
+//! into stretches: the same seed gives the same path on every machine. The MotionBenchMaker
+//! bench measured eight lanes against four (docs/benchmarks.md).
 //!
 //! Written here, as braco's closed-form IK writes its lanes (`braco_kinematics`' `lanes`):
 //! `wide` gives the lane types, and no kept-up Rust library places a joint tree in them.
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
-use wide::f64x4;
+use wide::f64x8;
 
-/// The lane type: four f64 configurations.
-pub(crate) type L = f64x4;
+/// The lane type: eight f64 configurations.
+pub(crate) type L = f64x8;
 /// Configurations per pass.
-pub(crate) const LANES: usize = 4;
-/// Every lane's bit in a mask's [`f64x4::to_bitmask`].
+pub(crate) const LANES: usize = 8;
+/// Every lane's bit in a mask's [`f64x8::to_bitmask`].
 pub(crate) const ALL: u32 = (1 << LANES) - 1;
 
 /// A 3-vector per lane.

@@ -544,7 +544,7 @@ impl CollisionModel {
             }
             for (k, d) in dq.iter().enumerate().rev() {
                 let (column, next) = out[k * rows..(k + 2) * rows].split_at_mut(rows);
-                // In lanes of four, then the rows left over.
+                // In lanes, then the rows left over.
                 let (column, next, by) = (&mut column[..rows], &next[..rows], &by_joint[k * rows..][..rows]);
                 let whole = rows - rows % LANES;
                 let d4 = L::splat(*d);
@@ -1200,7 +1200,7 @@ mod tests {
         }
     }
 
-    /// Four configurations placed at once in the lanes put every sphere and every body's bound
+    /// Eight configurations placed at once in the lanes put every sphere and every body's bound
     /// where placing each alone does, on every built-in arm and the Gen3-class fixture (its
     /// fixed joints folded into the joints below them, links that carry no body left out).
     #[test]
