@@ -476,24 +476,27 @@ impl Checker {
                 continue;
             }
             self.model.place_spheres_lanes(b, s);
+            // The body's spheres' slices, walked together (no index checked per sphere).
+            let at = body.spheres.clone();
+            let (world, radius, ls, inverse) = (&s.world[at.clone()], &radius[at.clone()], &ls[at.clone()], &inverse[at]);
             if let Prim::HalfSpace { point, normal } = &o.prim {
-                for i in body.spheres.clone() {
-                    let d = s.world[i].sub(point).dot(normal) - radius[i];
+                for ((w, &r), &inverse) in world.iter().zip(radius).zip(inverse) {
+                    let d = w.sub(point).dot(normal) - r;
                     span.touching.add(d, body.spheres_are_its_shapes);
-                    span.best = span.best.min(d * inverse[i]);
+                    span.best = span.best.min(d * inverse);
                 }
             } else {
                 // A mesh's spheres always touch it (the one-configuration check decides).
                 let exact = body.spheres_are_its_shapes && !matches!(o.prim, Prim::Mesh { .. });
-                for i in body.spheres.clone() {
-                    let (x, inflate) = o.core_lanes(&s.world[i]);
-                    let r = inflate + radius[i];
-                    if span.within(x, span.best * ls[i] + r) == 0 {
+                for (((w, &r), &l), &inverse) in world.iter().zip(radius).zip(ls).zip(inverse) {
+                    let (x, inflate) = o.core_lanes(w);
+                    let r = inflate + r;
+                    if span.within(x, span.best * l + r) == 0 {
                         continue;
                     }
                     let d = x.sqrt() - r;
                     span.touching.add(d, exact);
-                    span.best = span.best.min(d * inverse[i]);
+                    span.best = span.best.min(d * inverse);
                 }
             }
             if span.touching.is_done() {
@@ -536,15 +539,17 @@ impl Checker {
                 continue;
             }
             self.model.place_spheres_lanes(a, s);
+            let (centre, rb) = (s.centres[b], bb.bound.radius);
             for (i, &li) in ba.spheres.clone().zip(la) {
-                let x = s.world[i].minus(&s.centres[b]).norm_squared();
-                if span.within(x, span.best * (li + lbb) + (radius[i] + bb.bound.radius)) == 0 {
+                let (wi, ri) = (s.world[i], radius[i]);
+                if span.within(wi.minus(&centre).norm_squared(), span.best * (li + lbb) + (ri + rb)) == 0 {
                     continue;
                 }
                 self.model.place_spheres_lanes(b, s);
-                for (k, &lk) in bb.spheres.clone().zip(lk) {
-                    let (r, lever) = (radius[i] + radius[k], li + lk);
-                    let x = s.world[i].minus(&s.world[k]).norm_squared();
+                let at = bb.spheres.clone();
+                for ((wk, &rk), &lk) in s.world[at.clone()].iter().zip(&radius[at]).zip(lk) {
+                    let (r, lever) = (ri + rk, li + lk);
+                    let x = wi.minus(wk).norm_squared();
                     if span.within(x, span.best * lever + r) == 0 {
                         continue;
                     }

@@ -867,8 +867,9 @@ impl CollisionModel {
         if s.placed[b] != s.generation {
             let body = &self.bodies[b];
             let pose = &s.poses[body.link_id];
-            for i in body.spheres.clone() {
-                s.world[i] = pose.apply(&self.spheres[i].center);
+            let at = body.spheres.clone();
+            for (w, sphere) in s.world[at.clone()].iter_mut().zip(&self.spheres[at]) {
+                *w = pose.apply(&sphere.center);
             }
             s.placed[b] = s.generation;
         }
