@@ -9,7 +9,7 @@ use parry3d_f64::query::PointQuery;
 pub use crate::contact::Contact;
 use crate::{
     geometry as exact,
-    lanes::{self, less, Fixed, L, LANES, V4},
+    lanes::{self, less, Fixed, LaneVector, L, LANES},
     model::{CollisionModel, LaneScratch, Levers, MotionLevers, PairLevers, Scratch},
     scene::{Scene, Shape},
 };
@@ -125,7 +125,7 @@ impl Obstacle {
     /// half-space's is not asked (its signed distance is linear); a mesh's is 0 in every lane
     /// (the one-configuration check decides).
     #[inline(always)]
-    fn core_lanes(&self, c: &V4) -> (L, f64) {
+    fn core_lanes(&self, c: &LaneVector) -> (L, f64) {
         let zero = L::ZERO;
         match &self.prim {
             Prim::Box { m, half, .. } => {
@@ -144,7 +144,7 @@ impl Obstacle {
                 let ab = b - a;
                 let ca = c.sub(a);
                 let t = if ab.norm_squared() > 0.0 { (ca.dot(&ab) * (1.0 / ab.norm_squared())).max(zero).min(L::ONE) } else { zero };
-                let d = V4 { x: ca.x - t * ab.x, y: ca.y - t * ab.y, z: ca.z - t * ab.z };
+                let d = LaneVector { x: ca.x - t * ab.x, y: ca.y - t * ab.y, z: ca.z - t * ab.z };
                 (d.norm_squared(), *radius)
             }
             Prim::HalfSpace { .. } | Prim::Mesh { .. } => (zero, 0.0),

@@ -28,23 +28,23 @@ pub(crate) const ALL: u32 = (1 << LANES) - 1;
 
 /// A 3-vector per lane.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct V4 {
+pub(crate) struct LaneVector {
     pub x: L,
     pub y: L,
     pub z: L,
 }
 
-impl V4 {
-    pub(crate) const ZERO: V4 = V4 { x: L::ZERO, y: L::ZERO, z: L::ZERO };
+impl LaneVector {
+    pub(crate) const ZERO: LaneVector = LaneVector { x: L::ZERO, y: L::ZERO, z: L::ZERO };
 
     #[inline(always)]
-    pub(crate) fn sub(&self, v: &Vector3<f64>) -> V4 {
-        V4 { x: self.x - v.x, y: self.y - v.y, z: self.z - v.z }
+    pub(crate) fn sub(&self, v: &Vector3<f64>) -> LaneVector {
+        LaneVector { x: self.x - v.x, y: self.y - v.y, z: self.z - v.z }
     }
 
     #[inline(always)]
-    pub(crate) fn minus(&self, o: &V4) -> V4 {
-        V4 { x: self.x - o.x, y: self.y - o.y, z: self.z - o.z }
+    pub(crate) fn minus(&self, o: &LaneVector) -> LaneVector {
+        LaneVector { x: self.x - o.x, y: self.y - o.y, z: self.z - o.z }
     }
 
     #[inline(always)]
@@ -59,9 +59,9 @@ impl V4 {
 
     /// `m · self + t`, a constant transform applied in every lane.
     #[inline(always)]
-    pub(crate) fn transformed(&self, m: &Fixed) -> V4 {
+    pub(crate) fn transformed(&self, m: &Fixed) -> LaneVector {
         let r = &m.r;
-        V4 {
+        LaneVector {
             x: self.x * r[(0, 0)] + self.y * r[(0, 1)] + self.z * r[(0, 2)] + m.t.x,
             y: self.x * r[(1, 0)] + self.y * r[(1, 1)] + self.z * r[(1, 2)] + m.t.y,
             z: self.x * r[(2, 0)] + self.y * r[(2, 1)] + self.z * r[(2, 2)] + m.t.z,
@@ -135,23 +135,23 @@ impl Axis {
 
 /// A pose per lane: `r[row][col]` and `t`.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Pose4 {
+pub(crate) struct LanePose {
     pub r: [[L; 3]; 3],
-    pub t: V4,
+    pub t: LaneVector,
 }
 
-impl Pose4 {
-    pub(crate) fn identity() -> Pose4 {
+impl LanePose {
+    pub(crate) fn identity() -> LanePose {
         let (o, z) = (L::ONE, L::ZERO);
-        Pose4 { r: [[o, z, z], [z, o, z], [z, z, o]], t: V4::ZERO }
+        LanePose { r: [[o, z, z], [z, o, z], [z, z, o]], t: LaneVector::ZERO }
     }
 
     /// `out = self · m`. The terms of `m`'s exact zeros are left out (the same sums: a
     /// product with a zero adds nothing), as are those of its translation's. Written in place,
-    /// as [`Pose4::turn`] and [`Pose4::slide`] are: a pose is 12 lanes, and moving one by value
+    /// as [`LanePose::turn`] and [`LanePose::slide`] are: a pose is 12 lanes, and moving one by value
     /// costs a copy.
     #[inline(always)]
-    pub(crate) fn then_into(&self, m: &Fixed, out: &mut Pose4) {
+    pub(crate) fn then_into(&self, m: &Fixed, out: &mut LanePose) {
         match m.turn {
             Turn::None => {
                 for (out, row) in out.r.iter_mut().zip(&self.r) {
@@ -177,13 +177,13 @@ impl Pose4 {
                 }
             }
         }
-        let mut d = V4::ZERO;
+        let mut d = LaneVector::ZERO;
         for k in (0..3).filter(|&k| m.t[k] != 0.0) {
             d.x += self.r[0][k] * m.t[k];
             d.y += self.r[1][k] * m.t[k];
             d.z += self.r[2][k] * m.t[k];
         }
-        out.t = V4 { x: d.x + self.t.x, y: d.y + self.t.y, z: d.z + self.t.z };
+        out.t = LaneVector { x: d.x + self.t.x, y: d.y + self.t.y, z: d.z + self.t.z };
     }
 
     /// `self ← self · R(axis, θ)`, given cos θ and sin θ per lane.
@@ -222,14 +222,14 @@ impl Pose4 {
     #[inline(always)]
     pub(crate) fn slide(&mut self, axis: &Vector3<f64>, d: L) {
         let along = |row: usize| (self.r[row][0] * axis.x + self.r[row][1] * axis.y + self.r[row][2] * axis.z) * d;
-        self.t = V4 { x: self.t.x + along(0), y: self.t.y + along(1), z: self.t.z + along(2) };
+        self.t = LaneVector { x: self.t.x + along(0), y: self.t.y + along(1), z: self.t.z + along(2) };
     }
 
     /// A point of the frame, in the lanes' parent frame.
     #[inline(always)]
-    pub(crate) fn apply(&self, p: &Vector3<f64>) -> V4 {
+    pub(crate) fn apply(&self, p: &Vector3<f64>) -> LaneVector {
         let row = |i: usize| self.r[i][0] * p.x + self.r[i][1] * p.y + self.r[i][2] * p.z;
-        V4 { x: row(0) + self.t.x, y: row(1) + self.t.y, z: row(2) + self.t.z }
+        LaneVector { x: row(0) + self.t.x, y: row(1) + self.t.y, z: row(2) + self.t.z }
     }
 }
 
@@ -266,8 +266,8 @@ mod tests {
                 let theta = L::from(angles);
                 let (s, c) = theta.sin_cos();
                 // Twice the origin: once from the identity, once from a turned pose.
-                let (mut once, mut twice) = (Pose4::identity(), Pose4::identity());
-                Pose4::identity().then_into(&fixed, &mut once);
+                let (mut once, mut twice) = (LanePose::identity(), LanePose::identity());
+                LanePose::identity().then_into(&fixed, &mut once);
                 once.turn(&Axis::new(&axis), c, s);
                 once.slide(&axis, theta * 0.1);
                 once.then_into(&fixed, &mut twice);

@@ -10,7 +10,7 @@ use braco_kinematics::Chain;
 use braco_robot::{LinkId, Robot, Shape as LinkShape};
 
 use crate::{
-    lanes::{self, Pose4, L, LANES, V4},
+    lanes::{self, LanePose, LaneVector, L, LANES},
     spheres::{self, Sphere},
 };
 
@@ -547,10 +547,10 @@ impl CollisionModel {
                 // In lanes, then the rows left over.
                 let (column, next, by) = (&mut column[..rows], &next[..rows], &by_joint[k * rows..][..rows]);
                 let whole = rows - rows % LANES;
-                let d4 = L::splat(*d);
+                let d_lanes = L::splat(*d);
                 for i in (0..whole).step_by(LANES) {
                     let lane = |x: &[f64]| L::from(<[f64; LANES]>::try_from(&x[i..i + LANES]).expect("LANES values"));
-                    column[i..i + LANES].copy_from_slice(&(lane(next) + lane(by) * d4).to_array());
+                    column[i..i + LANES].copy_from_slice(&(lane(next) + lane(by) * d_lanes).to_array());
                 }
                 for i in whole..rows {
                     column[i] = next[i] + by[i] * d;
@@ -815,9 +815,9 @@ impl CollisionModel {
             radius: self.spheres.iter().map(|s| s.radius).collect(),
             centres: vec![nalgebra::Vector3::zeros(); self.bodies.len()],
             lanes: LaneScratch {
-                poses: vec![Pose4::identity(); self.robot_model.links.len()],
-                world: vec![V4::ZERO; self.spheres.len()],
-                centres: vec![V4::ZERO; self.bodies.len()],
+                poses: vec![LanePose::identity(); self.robot_model.links.len()],
+                world: vec![LaneVector::ZERO; self.spheres.len()],
+                centres: vec![LaneVector::ZERO; self.bodies.len()],
                 placed: vec![0; self.bodies.len()],
                 generation: 0,
             },
@@ -927,11 +927,11 @@ pub struct Scratch {
 #[derive(Debug, Clone)]
 pub(crate) struct LaneScratch {
     /// Per link, its pose in the root frame.
-    pub poses: Vec<Pose4>,
+    pub poses: Vec<LanePose>,
     /// Per sphere, its centre in the root frame, m.
-    pub world: Vec<V4>,
+    pub world: Vec<LaneVector>,
     /// Per body, the centre of its bound in the root frame.
-    pub centres: Vec<V4>,
+    pub centres: Vec<LaneVector>,
     /// Per body, the placing its spheres in `world` are from.
     placed: Vec<u64>,
     /// How many times the lanes were placed.
