@@ -10,8 +10,9 @@
 //! (`-C target-cpu=native` on a CPU that has it), two AVX2 halves (or four SSE2 quarters)
 //! where not. VAMP's eight lanes are f32; f64 keeps the checker's bounds free of a rounding
 //! margin. The width is not chosen per machine, because the lanes decide how a motion is cut
-//! into stretches: the same seed gives the same path on every machine. The MotionBenchMaker
-//! bench measured eight lanes against four (docs/benchmarks.md).
+//! into stretches: no machine cuts it otherwise (a build with FMA may still round a sine
+//! differently in its last bit). The MotionBenchMaker bench measured eight lanes against four
+//! (docs/benchmarks.md).
 //!
 //! Written here, as braco's closed-form IK writes its lanes (`braco_kinematics`' `lanes`):
 //! `wide` gives the lane types, and no kept-up Rust library places a joint tree in them.
