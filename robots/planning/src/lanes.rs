@@ -149,8 +149,8 @@ impl LanePose {
 
     /// `out = self · m`. The terms of `m`'s exact zeros are left out (the same sums: a
     /// product with a zero adds nothing), as are those of its translation's. Written in place,
-    /// as [`LanePose::turn`] and [`LanePose::slide`] are: a pose is 12 lanes, and moving one by value
-    /// costs a copy.
+    /// as [`LanePose::turn`] and [`LanePose::slide`] are: a pose is 12 lane values, and moving
+    /// one by value costs a copy.
     #[inline(always)]
     pub(crate) fn then_into(&self, m: &Fixed, out: &mut LanePose) {
         match m.turn {
